@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.20)
+project(pamctl VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Robust adaptive control of pneumatic-artificial-muscle manipulators")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PAMCTL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PAMCTL_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(PAMCTL_WERROR "Treat warnings as errors" OFF)
+option(PAMCTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.70 REQUIRED)            # Odeint is header-only
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(PAMCTL_WARNINGS -Wall -Wextra -Wpedantic)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string operator+ at -O2/-O3
+# (GCC bug 105329, fixed in GCC 13); everything else stays an error.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND PAMCTL_WARNINGS -Wno-restrict)
+endif()
+if(PAMCTL_WERROR)
+  list(APPEND PAMCTL_WARNINGS -Werror)
+endif()
+if(PAMCTL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- library ---------------------------------------------------------------
+file(GLOB_RECURSE PAMCTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(pamctl ${PAMCTL_SOURCES})
+add_library(pamctl::pamctl ALIAS pamctl)
+target_include_directories(pamctl PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pamctl PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(pamctl PRIVATE ${PAMCTL_WARNINGS})
+set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- command-line tool -----------------------------------------------------
+add_executable(pamctl_cli apps/pamctl/main.cpp)
+set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl)
+target_link_libraries(pamctl_cli PRIVATE pamctl CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(pamctl_cli PRIVATE ${PAMCTL_WARNINGS})
+
+# ---- tests -------------------------------------------------------------------
+if(PAMCTL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PAMCTL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# ---- install / export --------------------------------------------------------
+install(TARGETS pamctl EXPORT pamctlTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pamctl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/pamctl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT pamctlTargets NAMESPACE pamctl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pamctl)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/pamctlConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/pamctlConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pamctl)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pamctlConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pamctlConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/pamctlConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pamctl)

@@ -1,0 +1,99 @@
+// pamctl — command-line tool. Subcommands:
+//   pamctl run [SCENARIO.yaml] [-o DIR]     one scenario (default: built-in paper-steps)
+//   pamctl select-k [SCENARIO.yaml]         the paper's K-selection procedure (SPEC §4, eq 12)
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "pamctl/error.hpp"
+#include "pamctl/io/scenario.hpp"
+#include "pamctl/study/k_selection.hpp"
+#include "pamctl/study/run.hpp"
+
+using namespace pamctl;
+
+namespace {
+
+Scenario scenario_from(const std::string& arg) {
+  if (arg.empty()) return builtin_scenario("paper-steps");
+  for (const auto& n : builtin_scenario_names())
+    if (arg == n) return builtin_scenario(n);
+  return load_scenario(arg);
+}
+
+int cmd_run(const std::string& file, const std::string& out, bool plots, bool svg) {
+  const Scenario s = scenario_from(file);
+  const std::filesystem::path dir = out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
+  RunOptions opt;
+  opt.plots = plots;
+  opt.svg = svg;
+  const RunOutcome r = run_scenario(s, dir, opt);
+  if (r.sim.aborted) {
+    std::fprintf(stderr, "pamctl: run '%s' ABORTED: %s\n", s.name.c_str(), r.sim.abort_reason.c_str());
+    std::fprintf(stderr, "pamctl: partial log kept as %s (not a result)\n", (dir / "log.aborted.csv").c_str());
+    return 3;
+  }
+  std::printf("scenario %s, controller %s: %zu samples, %.3f s simulated in %.3f s wall (%.0fx real time), "
+              "controller median %.0f ns/step\n",
+              s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
+              s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  std::printf("metrics over [%.3g, %.3g] s:\n", r.metrics.window_from, r.metrics.window_to);
+  std::printf("  joint   RMSE[rad]   max|e|[rad]  IAE[rad s]   TV(u)      HFR     energy\n");
+  for (std::size_t j = 0; j < r.metrics.joints.size(); ++j) {
+    const auto& m = r.metrics.joints[j];
+    std::printf("  %5zu  %10.3e  %11.3e  %10.3e  %9.3e  %6.4f  %9.3e\n", j + 1, m.rmse, m.max_abs_e, m.iae,
+                m.total_variation, m.hf_ratio, m.energy);
+  }
+  std::printf("results in %s\n", dir.c_str());
+  return 0;
+}
+
+int cmd_select_k(const std::string& file, const std::vector<double>& k0) {
+  Scenario s = scenario_from(file);
+  const KSelection ks = select_k(s, k0);
+  std::printf("K-selection (SPEC 4, eq 12): run with K = [");
+  for (std::size_t i = 0; i < ks.k_trial.size(); ++i) std::printf("%s%g", i ? ", " : "", ks.k_trial[i]);
+  std::printf("], record df = (M^ - M) qr_ddot + (C1^ - C1) qr_dot along the run\n");
+  for (std::size_t i = 0; i < ks.max_abs_df.size(); ++i)
+    std::printf("  joint %zu: max |df| = %.4f at t = %.3f s  ->  suggested K%zu = %.0f\n", i + 1, ks.max_abs_df[i],
+                ks.t_at_max[i], i + 1, ks.suggested[i]);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"pamctl: sliding-mode and adaptive fuzzy control of pneumatic-muscle manipulators"};
+  app.require_subcommand(1);
+  std::string file, out;
+  bool no_plots = false, svg = false;
+  auto* run = app.add_subcommand("run", "run one scenario (default: built-in paper-steps)");
+  run->add_option("scenario", file, "scenario YAML file or built-in name (paper-steps)");
+  run->add_option("-o,--output", out, "output folder (default results/<scenario name>)");
+  run->add_flag("--no-plots", no_plots, "skip figures");
+  run->add_flag("--svg", svg, "also write SVG figures");
+
+  std::vector<double> k0{20.0, 10.0};
+  auto* sk = app.add_subcommand("select-k", "the paper's K-selection procedure: max |df| along a run, suggested K");
+  sk->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
+  sk->add_option("--k-trial", k0, "trial switching gains K for the recording run (default 20 10)")
+      ->check(CLI::PositiveNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*run) return cmd_run(file, out, !no_plots, svg);
+    if (*sk) return cmd_select_k(file, k0);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "pamctl: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pamctl: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

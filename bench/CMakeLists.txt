@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+file(GLOB PAMCTL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+add_executable(pamctl_bench ${PAMCTL_BENCH_SOURCES})
+target_link_libraries(pamctl_bench PRIVATE pamctl benchmark::benchmark benchmark::benchmark_main)
+target_compile_options(pamctl_bench PRIVATE ${PAMCTL_WARNINGS})

@@ -1,0 +1,84 @@
+#pragma once
+/// @file controller.hpp
+/// The controller contract (DESIGN.md "Controller contract"):
+///
+///   construct (validate, allocate; may throw)  →  reset(measurement, reference)
+///   →  update(t, measurement, reference, u) once per control period.
+///
+/// `update` is the real-time path: it allocates nothing, throws nothing and does no I/O
+/// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
+/// the command u keeps its last finite value when the status is not Ok.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pamctl/model/rigid_arm.hpp"
+#include "pamctl/types.hpp"
+
+namespace pamctl {
+
+enum class ControlStatus : std::uint8_t {
+  Ok = 0,
+  NonFinite,         ///< an input or the computed command was NaN/Inf
+  EstimateSingular,  ///< an estimated input matrix could not be inverted
+};
+
+[[nodiscard]] constexpr std::string_view to_string(ControlStatus s) noexcept {
+  switch (s) {
+    case ControlStatus::Ok: return "ok";
+    case ControlStatus::NonFinite: return "non-finite value in controller";
+    case ControlStatus::EstimateSingular: return "estimated input matrix singular";
+  }
+  return "unknown";
+}
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  [[nodiscard]] virtual std::string_view name() const noexcept = 0;
+  [[nodiscard]] std::size_t dof() const noexcept { return static_cast<std::size_t>(lambda_.size()); }
+
+  /// Prepares the controller for a run starting at the given state. Resets adaptive state.
+  virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
+
+  /// Computes the command u (size dof()). Real-time safe: noexcept, no allocation, no I/O.
+  virtual ControlStatus update(double t, const Measurement& m, const ReferenceSample& r,
+                               VecRef u) noexcept = 0;
+
+  /// Sliding surface s = ė + λ e of the last update (e = q − q_d, paper eq 7–8). Controllers
+  /// that do not use s still compute it with their λ, so every log has it.
+  [[nodiscard]] const Eigen::VectorXd& surface() const noexcept { return s_; }
+  [[nodiscard]] const Eigen::VectorXd& lambda() const noexcept { return lambda_; }
+
+  /// Names of the controller's internal signals, logged every sample.
+  [[nodiscard]] const std::vector<std::string>& internal_names() const noexcept { return internal_names_; }
+  /// Writes internal_names().size() values of the last update into out.
+  virtual void internals(double* out) const noexcept { (void)out; }
+
+  /// Number of fuzzy rules (or memory cells) the controller holds; 0 for crisp laws.
+  [[nodiscard]] virtual std::size_t rule_count() const noexcept { return 0; }
+
+ protected:
+  explicit Controller(Eigen::VectorXd lambda)
+      : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}
+  /// e = q − q_d, ė = q̇ − q̇_d, s = ė + λ e (no allocation when e, de are preallocated).
+  void compute_surface(const Measurement& m, const ReferenceSample& r, Eigen::VectorXd& e,
+                       Eigen::VectorXd& de) noexcept {
+    e = m.q - r.q;
+    de = m.dq - r.dq;
+    s_ = de + lambda_.cwiseProduct(e);
+  }
+
+  Eigen::VectorXd lambda_;
+  Eigen::VectorXd s_;
+  std::vector<std::string> internal_names_;
+};
+
+/// True when every entry of v is finite.
+[[nodiscard]] inline bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
+  return v.allFinite();
+}
+
+}  // namespace pamctl

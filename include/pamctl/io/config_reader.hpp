@@ -1,0 +1,68 @@
+#pragma once
+/// @file config_reader.hpp
+/// Strict, self-documenting YAML section reader used by every scenario loader.
+///
+/// Each getter reads one key, checks type and range, and records the value it resolved
+/// (given or default) into the *effective* configuration, so the config written next to a
+/// result is exactly what ran. `finish()` rejects keys nobody read. Every error is an
+/// InputError of the form  "FILE:LINE: key 'a.b.c': what is allowed (got X)".
+
+#include <yaml-cpp/yaml.h>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "pamctl/error.hpp"
+
+namespace pamctl {
+
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;  ///< lo itself excluded
+  bool hi_open = false;
+  [[nodiscard]] bool contains(double v) const noexcept {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  [[nodiscard]] std::string describe() const;
+  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
+  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
+  static Range any() { return {}; }
+  static Range closed(double a, double b) { return {a, b, false, false}; }
+};
+
+class ConfigSection {
+ public:
+  ConfigSection(YAML::Node node, std::string path, std::string file, YAML::Node effective);
+
+  [[nodiscard]] bool has(const std::string& key) const;
+  double number(const std::string& key, double def, Range r = Range::any());
+  long integer(const std::string& key, long def, long lo, long hi);
+  bool boolean(const std::string& key, bool def);
+  std::string text(const std::string& key, const std::string& def);
+  std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed);
+  /// A list of numbers; `size` 0 means any non-empty length.
+  std::vector<double> vector(const std::string& key, const std::vector<double>& def, std::size_t size,
+                             Range r = Range::any());
+  /// A list of lists of numbers (e.g. step levels per joint).
+  std::vector<std::vector<double>> matrix(const std::string& key, const std::vector<std::vector<double>>& def,
+                                          std::size_t rows, Range r = Range::any());
+  /// A sub-mapping (absent: an empty section whose getters give defaults).
+  ConfigSection section(const std::string& key);
+  /// Throws for any key that no getter read, listing the keys this section accepts.
+  void finish() const;
+
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  [[nodiscard]] std::string key_path(const std::string& key) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+
+ private:
+  [[nodiscard]] std::string where(const YAML::Node& n) const;
+  YAML::Node node_;
+  std::string path_, file_;
+  YAML::Node eff_;
+  mutable std::vector<std::string> read_;
+};
+
+}  // namespace pamctl

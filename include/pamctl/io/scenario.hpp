@@ -1,0 +1,72 @@
+#pragma once
+/// @file scenario.hpp
+/// Scenario files: one YAML document describing plant, reference, controller, simulation and
+/// metrics, loaded into typed structs. Omitted keys keep their defaults (which are the paper's
+/// `paper-steps` study); unknown keys, wrong types and out-of-range values are errors naming
+/// the file, line and key. The effective configuration (every value that ran) is kept as YAML
+/// text and written next to every result.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pamctl/analysis/metrics.hpp"
+#include "pamctl/control/controller.hpp"
+#include "pamctl/control/smc.hpp"
+#include "pamctl/model/plant.hpp"
+#include "pamctl/model/rigid_arm.hpp"
+#include "pamctl/reference/reference.hpp"
+#include "pamctl/sim/simulator.hpp"
+
+namespace pamctl {
+
+struct PlantConfig {
+  std::string type = "two-link";
+  TwoLinkParams arm;                         ///< true P1 = 1, P2 = 2 (SPEC §2)
+  std::vector<double> q0{0.5, 0.5};          ///< [rad]
+  std::vector<double> dq0{0.0, 0.0};         ///< [rad/s]
+};
+
+struct ReferenceConfig {
+  std::string type = "steps";  ///< steps | sinusoid | ellipse | csv
+  StepSequenceConfig steps{{}, 5.0, {{1.0, 0.0, -1.0, 0.0}, {0.0, 1.0, 0.0, -1.0}}, {}};
+  SinusoidConfig sinusoid{{0.0, 0.0}, {0.5, 0.5}, {0.1, 0.1}, {0.0, 0.0}};
+  EllipseConfig ellipse;
+  std::filesystem::path csv_file;  ///< resolved against the scenario file's folder
+};
+
+struct ControllerConfig {
+  std::string type = "smc";
+  SmcConfig smc;
+  TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};  ///< p̂1, p̂2 (SPEC §2)
+};
+
+struct Scenario {
+  std::string name = "paper-steps";
+  std::string description;
+  std::string source = "<built-in>";  ///< file it came from
+  PlantConfig plant;
+  ReferenceConfig reference;
+  ControllerConfig controller;
+  SimulationConfig simulation;
+  MetricsConfig metrics{2.0, 1e300, 5.0, 0.0};
+  std::string effective_yaml;  ///< every resolved value, as YAML
+};
+
+/// Parses YAML text; `source` names it in error messages and relative paths are resolved
+/// against `base_dir`. Throws InputError.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::filesystem::path& base_dir = ".");
+/// Loads a scenario file. Throws InputError naming the file.
+Scenario load_scenario(const std::filesystem::path& file);
+/// The built-in scenarios by name ("paper-steps"). Throws InputError for unknown names.
+Scenario builtin_scenario(const std::string& name);
+[[nodiscard]] std::vector<std::string> builtin_scenario_names();
+
+std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p);
+std::unique_ptr<Plant> make_plant(const Scenario& s);
+std::unique_ptr<Reference> make_reference(const Scenario& s);
+std::unique_ptr<Controller> make_controller(const Scenario& s);
+
+}  // namespace pamctl

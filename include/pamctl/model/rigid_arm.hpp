@@ -1,0 +1,88 @@
+#pragma once
+/// @file rigid_arm.hpp
+/// Rigid serial manipulators: M(q) q̈ + C1(q, q̇) q̇ + G(q) = τ (paper eq 1, 5, 41).
+///
+/// `RigidArm` is the abstract model used both as the simulated plant and as the *estimated*
+/// model inside model-based controllers (SMC eq 10, computed torque). All methods are const,
+/// allocation-free when the outputs are preallocated to size dof(), and noexcept.
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+
+namespace pamctl {
+
+using VecRef = Eigen::Ref<Eigen::VectorXd>;
+using CVecRef = Eigen::Ref<const Eigen::VectorXd>;
+using MatRef = Eigen::Ref<Eigen::MatrixXd>;
+
+class RigidArm {
+ public:
+  virtual ~RigidArm() = default;
+  [[nodiscard]] virtual std::size_t dof() const noexcept = 0;
+  /// Inertia matrix M(q), symmetric positive definite.
+  virtual void mass_matrix(CVecRef q, MatRef M) const noexcept = 0;
+  /// Coriolis/centrifugal matrix C1(q, q̇) in the factorisation for which Ṁ − 2 C1 is
+  /// skew-symmetric (paper eq 6, 15–16).
+  virtual void coriolis_matrix(CVecRef q, CVecRef dq, MatRef C) const noexcept = 0;
+  /// Gravity torque G(q) (zero in the paper's horizontal-plane study).
+  virtual void gravity(CVecRef q, VecRef G) const noexcept = 0;
+  /// q̈ = M⁻¹ (τ − C1 q̇ − G) (paper eq 22).
+  virtual void forward_dynamics(CVecRef q, CVecRef dq, CVecRef tau, VecRef ddq) const noexcept = 0;
+  /// τ = M q̈ + C1 q̇ + G.
+  virtual void inverse_dynamics(CVecRef q, CVecRef dq, CVecRef ddq, VecRef tau) const noexcept = 0;
+  /// Kinetic energy ½ q̇ᵀ M q̇.
+  [[nodiscard]] virtual double kinetic_energy(CVecRef q, CVecRef dq) const noexcept = 0;
+  [[nodiscard]] virtual std::unique_ptr<RigidArm> clone() const = 0;
+};
+
+/// Parameters of the paper's two-link arm (SPEC §2): point masses at the link tips, equal
+/// link length l, P1 = m1 l², P2 = m2 l².
+struct TwoLinkParams {
+  double P1 = 1.0;        ///< m1 l² [kg m²]
+  double P2 = 2.0;        ///< m2 l² [kg m²]
+  double length = 1.0;    ///< l [m]: only used by gravity and kinematics
+  bool gravity = false;   ///< the paper's arm lies in a horizontal plane (G = 0)
+  double g = 9.81;        ///< [m/s²], gravity acts along −y of the arm's plane
+};
+
+/// The paper's 2-link arm in closed form (eq 41–44), with erratum E1 applied:
+/// M12 = M21 = P2 (1 + cos q2), not the printed P1 + P2 cos q2.
+class TwoLinkArm final : public RigidArm {
+ public:
+  explicit TwoLinkArm(const TwoLinkParams& p = {}) noexcept : p_(p) {}
+  [[nodiscard]] const TwoLinkParams& params() const noexcept { return p_; }
+
+  [[nodiscard]] std::size_t dof() const noexcept override { return 2; }
+  void mass_matrix(CVecRef q, MatRef M) const noexcept override;
+  void coriolis_matrix(CVecRef q, CVecRef dq, MatRef C) const noexcept override;
+  void gravity(CVecRef q, VecRef G) const noexcept override;
+  void forward_dynamics(CVecRef q, CVecRef dq, CVecRef tau, VecRef ddq) const noexcept override;
+  void inverse_dynamics(CVecRef q, CVecRef dq, CVecRef ddq, VecRef tau) const noexcept override;
+  [[nodiscard]] double kinetic_energy(CVecRef q, CVecRef dq) const noexcept override;
+  [[nodiscard]] std::unique_ptr<RigidArm> clone() const override {
+    return std::make_unique<TwoLinkArm>(*this);
+  }
+
+  // Fixed-size kernels (no virtual dispatch, no allocation) used by the 2-DOF hot paths.
+  [[nodiscard]] Eigen::Matrix2d M(double q2) const noexcept {
+    const double c2 = std::cos(q2);
+    Eigen::Matrix2d m;
+    m << p_.P1 + 2.0 * p_.P2 + 2.0 * p_.P2 * c2, p_.P2 * (1.0 + c2), p_.P2 * (1.0 + c2), p_.P2;
+    return m;
+  }
+  [[nodiscard]] Eigen::Matrix2d C1(double q2, double dq1, double dq2) const noexcept {
+    const double h = p_.P2 * std::sin(q2);
+    Eigen::Matrix2d c;
+    c << -h * dq2, -h * (dq1 + dq2), h * dq1, 0.0;
+    return c;
+  }
+  [[nodiscard]] Eigen::Vector2d G(double q1, double q2) const noexcept;
+
+ private:
+  TwoLinkParams p_;
+};
+
+}  // namespace pamctl

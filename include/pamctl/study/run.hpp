@@ -1,0 +1,57 @@
+#pragma once
+/// @file run.hpp
+/// One scenario run end to end: build → simulate → metrics → files. Output is written into a
+/// temporary folder beside the target and moved into place only when complete, so a failed
+/// run never leaves a partial result behind.
+
+#include <filesystem>
+#include <string>
+
+#include "pamctl/analysis/metrics.hpp"
+#include "pamctl/io/scenario.hpp"
+#include "pamctl/sim/simulator.hpp"
+
+namespace pamctl {
+
+struct RunOptions {
+  bool plots = true;  ///< PNG figures by gnuplot
+  bool svg = false;   ///< SVG copies of the figures
+};
+
+struct RunOutcome {
+  SimulationResult sim;
+  Metrics metrics;                 ///< empty joints when the run aborted
+  std::string controller;          ///< controller name
+  std::size_t rule_count = 0;
+  std::filesystem::path dir;       ///< where the files are
+};
+
+/// Simulates a scenario without writing anything.
+RunOutcome simulate_scenario(const Scenario& s);
+
+/// Metrics as JSON text (the metrics.json written by run_scenario).
+std::string metrics_json(const Scenario& s, const RunOutcome& r);
+
+/// Runs and writes DIR/{log.csv, metrics.json, config.yaml, plots/*.png}. When the run aborts
+/// (divergence, NaN, controller fault) it writes DIR/{log.aborted.csv, aborted.json,
+/// config.yaml} instead, so nothing aborted can be mistaken for a result, and returns with
+/// outcome.sim.aborted set. Throws InputError / std::runtime_error on I/O trouble (nothing left
+/// behind).
+RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt = {});
+
+/// Writes files into a fresh temporary sibling of `dir`, then replaces `dir` by it.
+class StagedDirectory {
+ public:
+  explicit StagedDirectory(std::filesystem::path target);
+  ~StagedDirectory();  ///< removes the staging folder unless committed
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return tmp_; }
+  void commit();
+
+ private:
+  std::filesystem::path target_, tmp_;
+  bool committed_ = false;
+};
+
+}  // namespace pamctl

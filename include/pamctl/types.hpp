@@ -1,0 +1,32 @@
+#pragma once
+/// @file types.hpp
+/// Small value types shared by plants, references, controllers and the simulator.
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cstddef>
+
+namespace pamctl {
+
+/// What the controller sees each control period: measured joint positions and velocities.
+struct Measurement {
+  Eigen::VectorXd q;   ///< joint angles [rad]
+  Eigen::VectorXd dq;  ///< joint velocities [rad/s]
+  explicit Measurement(std::size_t n = 0) : q(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
+                                            dq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))) {}
+};
+
+/// Desired trajectory at one instant, with exact derivatives.
+struct ReferenceSample {
+  Eigen::VectorXd q;    ///< q_d [rad]
+  Eigen::VectorXd dq;   ///< q̇_d [rad/s]
+  Eigen::VectorXd ddq;  ///< q̈_d [rad/s²]
+  explicit ReferenceSample(std::size_t n = 0)
+      : q(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
+        dq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
+        ddq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))) {}
+};
+
+inline Eigen::Index idx(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }
+
+}  // namespace pamctl

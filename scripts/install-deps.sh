@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Installs every build, test and report dependency of pamctl from Debian's packages.
+# Idempotent: packages already present are skipped. Needs root (or sudo) for apt-get.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev            # linear algebra (fixed-size kernels)
+  libboost-dev             # Boost.Odeint (header-only)
+  libyaml-cpp-dev          # scenario files
+  libcli11-dev             # command line
+  nlohmann-json3-dev       # metrics / report JSON
+  libgtest-dev libgmock-dev googletest   # tests
+  libbenchmark-dev         # benchmarks
+  gnuplot-nox              # figures (PNG via pngcairo, SVG)
+  libfuzzylite-dev         # independent oracle for the fuzzy kernel, FIS/FLL interchange
+  liborocos-kdl-dev        # independent oracle for manipulator dynamics
+  libmatio-dev             # MAT files for MATLAB users
+  libnlopt-cxx-dev         # gain tuning
+  clang-format
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
+    echo "install-deps: need root to install: ${missing[*]}" >&2; exit 1
+  fi
+fi
+
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

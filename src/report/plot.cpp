@@ -1,0 +1,97 @@
+#include "pamctl/report/plot.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace pamctl {
+
+namespace {
+std::string quote(const std::filesystem::path& p) {
+  std::string s = p.string(), out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "''";
+    else out += c;
+  }
+  return out + "'";
+}
+std::string shell_quote(const std::filesystem::path& p) {
+  std::string s = p.string(), out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+}  // namespace
+
+bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+void run_gnuplot(const std::string& script, const std::filesystem::path& work_dir) {
+  const auto gp = work_dir / ".plot.gp";
+  const auto err = work_dir / ".plot.err";
+  {
+    std::ofstream f(gp);
+    f << script;
+    if (!f) throw std::runtime_error("cannot write " + gp.string());
+  }
+  const std::string cmd = "gnuplot " + shell_quote(gp) + " 2>" + shell_quote(err);
+  const int rc = std::system(cmd.c_str());
+  std::string msg;
+  {
+    std::ifstream e(err);
+    std::stringstream ss;
+    ss << e.rdbuf();
+    msg = ss.str();
+  }
+  std::filesystem::remove(gp);
+  std::filesystem::remove(err);
+  if (rc != 0) throw std::runtime_error("gnuplot failed (exit " + std::to_string(rc) + "): " + msg);
+}
+
+std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
+  std::vector<std::filesystem::path> written;
+  std::ostringstream g;
+  g << "set datafile separator ','\n"
+    << "set key top right box opaque\n"
+    << "set grid\n"
+    << "set xlabel 'time t [s]'\n";
+  struct Fig {
+    std::string stem, what, ylabel, plot;
+  };
+  std::vector<std::string> terms{"pngcairo size 900,420 font 'Sans,10'"};
+  if (s.svg) terms.push_back("svg size 900,420 font 'Sans,10' dynamic");
+  for (std::size_t j = 1; j <= s.dof; ++j) {
+    const std::string J = std::to_string(j);
+    const std::string data = quote(s.csv);
+    const std::vector<Fig> figs{
+        {"tracking_" + J, "tracking, joint " + J, "joint angle q_" + J + " [rad]",
+         data + " using 't':'qd" + J + "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired q_{d" + J +
+             "}', " + data + " using 't':'q" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual q_" + J + "'"},
+        {"error_" + J, "tracking error, joint " + J, "error e_" + J + " = q_" + J + " - q_{d" + J + "} [rad]",
+         data + " using 't':'e" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" + J + "'"},
+        {"control_" + J, "control input, joint " + J, s.input_label,
+         data + " using 't':'" + s.input + J + "' with lines lw 1 lc rgb '#2ca02c' title '" + s.input + "_" + J + "'"},
+        {"surface_" + J, "sliding surface, joint " + J, "s_" + J + " [rad/s]",
+         data + " using 't':'s" + J + "' with lines lw 1 lc rgb '#9467bd' title 's_" + J + "'"},
+    };
+    for (const auto& f : figs) {
+      for (std::size_t k = 0; k < terms.size(); ++k) {
+        const std::string ext = k == 0 ? ".png" : ".svg";
+        const auto path = s.out_dir / (f.stem + ext);
+        g << "set terminal " << terms[k] << "\n"
+          << "set output " << quote(path) << "\n"
+          << "set title " << quote(s.title + ": " + f.what) << " noenhanced\n"
+          << "set ylabel " << quote(f.ylabel) << "\n"
+          << "plot " << f.plot << "\n"
+          << "unset output\n";
+        written.push_back(path);
+      }
+    }
+  }
+  run_gnuplot(g.str(), s.out_dir);
+  return written;
+}
+
+}  // namespace pamctl

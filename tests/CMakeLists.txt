@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# Every tests/test_*.cpp goes into one binary; CTest sees each TEST as its own case.
+file(GLOB PAMCTL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(pamctl_tests ${PAMCTL_TEST_SOURCES})
+target_link_libraries(pamctl_tests PRIVATE pamctl GTest::gtest GTest::gtest_main Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(pamctl_tests PRIVATE ${PAMCTL_WARNINGS})
+target_compile_definitions(pamctl_tests PRIVATE
+  PAMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PAMCTL_CLI="$<TARGET_FILE:pamctl_cli>")
+add_dependencies(pamctl_tests pamctl_cli)
+gtest_discover_tests(pamctl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
