@@ -1,5 +1,7 @@
 find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
 file(GLOB PAMCTL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 add_executable(pamctl_bench ${PAMCTL_BENCH_SOURCES})
-target_link_libraries(pamctl_bench PRIVATE pamctl benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(pamctl_bench PRIVATE pamctl benchmark::benchmark benchmark::benchmark_main PkgConfig::FUZZYLITE)
 target_compile_options(pamctl_bench PRIVATE ${PAMCTL_WARNINGS})

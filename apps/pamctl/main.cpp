@@ -24,7 +24,8 @@ Scenario scenario_from(const std::string& arg) {
 
 int cmd_run(const std::string& file, const std::string& out, bool plots, bool svg) {
   const Scenario s = scenario_from(file);
-  const std::filesystem::path dir = out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
+  const std::filesystem::path dir =
+      out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
   RunOptions opt;
   opt.plots = plots;
   opt.svg = svg;
@@ -34,10 +35,11 @@ int cmd_run(const std::string& file, const std::string& out, bool plots, bool sv
     std::fprintf(stderr, "pamctl: partial log kept as %s (not a result)\n", (dir / "log.aborted.csv").c_str());
     return 3;
   }
-  std::printf("scenario %s, controller %s: %zu samples, %.3f s simulated in %.3f s wall (%.0fx real time), "
-              "controller median %.0f ns/step\n",
-              s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
-              s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  std::printf(
+      "scenario %s, controller %s: %zu samples, %.3f s simulated in %.3f s wall (%.0fx real time), "
+      "controller median %.0f ns/step\n",
+      s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
+      s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
   std::printf("metrics over [%.3g, %.3g] s:\n", r.metrics.window_from, r.metrics.window_to);
   std::printf("  joint   RMSE[rad]   max|e|[rad]  IAE[rad s]   TV(u)      HFR     energy\n");
   for (std::size_t j = 0; j < r.metrics.joints.size(); ++j) {

@@ -12,8 +12,9 @@ namespace pamctl {
 struct Measurement {
   Eigen::VectorXd q;   ///< joint angles [rad]
   Eigen::VectorXd dq;  ///< joint velocities [rad/s]
-  explicit Measurement(std::size_t n = 0) : q(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
-                                            dq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))) {}
+  explicit Measurement(std::size_t n = 0)
+      : q(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
+        dq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))) {}
 };
 
 /// Desired trajectory at one instant, with exact derivatives.

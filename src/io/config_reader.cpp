@@ -77,7 +77,8 @@ double ConfigSection::number(const std::string& key, double def, Range r) {
   if (has(key)) {
     const YAML::Node n = node_[key];
     if (!parse_number(n, v)) fail(key, "expected " + r.describe() + " (got " + scalar_text(n) + ")");
-    if (!std::isfinite(v)) fail(key, "expected " + r.describe() + ", NaN and Inf are not allowed (got " + scalar_text(n) + ")");
+    if (!std::isfinite(v))
+      fail(key, "expected " + r.describe() + ", NaN and Inf are not allowed (got " + scalar_text(n) + ")");
     if (!r.contains(v)) fail(key, "expected " + r.describe() + " (got " + fmt(v) + ")");
   }
   eff_[key] = v;
@@ -91,7 +92,8 @@ long ConfigSection::integer(const std::string& key, long def, long lo, long hi) 
     const YAML::Node n = node_[key];
     double d = 0;
     if (!parse_number(n, d) || !std::isfinite(d) || d != std::floor(d))
-      fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " + scalar_text(n) + ")");
+      fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
+                    scalar_text(n) + ")");
     if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
       fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " + fmt(d) + ")");
     v = static_cast<long>(d);
@@ -106,9 +108,12 @@ bool ConfigSection::boolean(const std::string& key, bool def) {
   if (has(key)) {
     const YAML::Node n = node_[key];
     const std::string s = n.IsScalar() ? n.Scalar() : "";
-    if (s == "true" || s == "True" || s == "yes" || s == "on") v = true;
-    else if (s == "false" || s == "False" || s == "no" || s == "off") v = false;
-    else fail(key, "expected true or false (got " + scalar_text(n) + ")");
+    if (s == "true" || s == "True" || s == "yes" || s == "on")
+      v = true;
+    else if (s == "false" || s == "False" || s == "no" || s == "off")
+      v = false;
+    else
+      fail(key, "expected true or false (got " + scalar_text(n) + ")");
   }
   eff_[key] = v;
   return v;
@@ -181,7 +186,8 @@ std::vector<std::vector<double>> ConfigSection::matrix(const std::string& key,
     v.clear();
     for (std::size_t i = 0; i < n.size(); ++i) {
       if (!n[i].IsSequence() || n[i].size() == 0)
-        fail(key, "row " + std::to_string(i + 1) + ": expected a non-empty list of numbers (got " + scalar_text(n[i]) + ")");
+        fail(key,
+             "row " + std::to_string(i + 1) + ": expected a non-empty list of numbers (got " + scalar_text(n[i]) + ")");
       std::vector<double> row;
       for (std::size_t k = 0; k < n[i].size(); ++k) {
         double d = 0;

@@ -62,7 +62,8 @@ void read_reference(ConfigSection sec, ReferenceConfig& r, std::size_t n, const 
     e.period = sec.number("period", e.period, Range::positive());
     e.elbow_up = sec.choice("elbow", e.elbow_up ? "up" : "down", {"up", "down"}) == "up";
   } else {
-    if (!sec.has("file")) sec.fail("file", "required for type csv: path of a CSV with columns t, q1..qn [, dq.., ddq..]");
+    if (!sec.has("file"))
+      sec.fail("file", "required for type csv: path of a CSV with columns t, q1..qn [, dq.., ddq..]");
     const std::string f = sec.text("file", "");
     r.csv_file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : base / f;
   }
@@ -75,10 +76,10 @@ void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n) {
   s.lambda = to_eigen(sec.vector("lambda", to_std(s.lambda), n, Range::positive()));
   s.A = to_eigen(sec.vector("A", to_std(s.A), n, Range::non_negative()));
   s.K = to_eigen(sec.vector("K", to_std(s.K), n, Range::non_negative()));
-  s.switching = sec.choice("switching", s.switching == Switching::Sign ? "sign" : "saturation",
-                           {"sign", "saturation"}) == "sign"
-                    ? Switching::Sign
-                    : Switching::Saturation;
+  s.switching =
+      sec.choice("switching", s.switching == Switching::Sign ? "sign" : "saturation", {"sign", "saturation"}) == "sign"
+          ? Switching::Sign
+          : Switching::Saturation;
   s.phi = to_eigen(sec.vector("boundary_layer", to_std(s.phi), n, Range::positive()));
   auto est = sec.section("estimate");
   read_two_link(est, c.estimate);
@@ -89,9 +90,10 @@ void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n) {
 void read_simulation(ConfigSection sec, SimulationConfig& s) {
   s.duration = sec.number("duration", s.duration, {0.0, 1e7, true, false});
   s.period = sec.number("period", s.period, {0.0, 1.0, true, false});
-  s.integrator = sec.choice("integrator", s.integrator == Integrator::Rk4 ? "rk4" : "dopri5", {"rk4", "dopri5"}) == "rk4"
-                     ? Integrator::Rk4
-                     : Integrator::Dopri5;
+  s.integrator =
+      sec.choice("integrator", s.integrator == Integrator::Rk4 ? "rk4" : "dopri5", {"rk4", "dopri5"}) == "rk4"
+          ? Integrator::Rk4
+          : Integrator::Dopri5;
   s.substeps = static_cast<int>(sec.integer("substeps", s.substeps, 1, 100000));
   s.abs_tol = sec.number("abs_tol", s.abs_tol, Range::positive());
   s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::positive());
@@ -110,7 +112,8 @@ void read_metrics(ConfigSection sec, MetricsConfig& m, double duration) {
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::filesystem::path& base_dir) {
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::filesystem::path& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -143,8 +146,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos)
-    throw InputError(file.string() + ": not a text file (contains NUL bytes)");
+  if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
   if (text.size() > (16u << 20)) throw InputError(file.string() + ": scenario file larger than 16 MiB");
   return parse_scenario(text, file.string(), file.parent_path().empty() ? "." : file.parent_path());
 }

@@ -6,9 +6,7 @@ namespace pamctl {
 
 void TwoLinkArm::mass_matrix(CVecRef q, MatRef M_out) const noexcept { M_out = M(q[1]); }
 
-void TwoLinkArm::coriolis_matrix(CVecRef q, CVecRef dq, MatRef C) const noexcept {
-  C = C1(q[1], dq[0], dq[1]);
-}
+void TwoLinkArm::coriolis_matrix(CVecRef q, CVecRef dq, MatRef C) const noexcept { C = C1(q[1], dq[0], dq[1]); }
 
 Eigen::Vector2d TwoLinkArm::G(double q1, double q2) const noexcept {
   if (!p_.gravity) return Eigen::Vector2d::Zero();

@@ -37,8 +37,7 @@ PrefilterResponse::PrefilterResponse(const PrefilterConfig& f, std::vector<doubl
   }
 }
 
-void PrefilterResponse::propagate(double z0, double v0, double tau, double& z,
-                                  double& v) const noexcept {
+void PrefilterResponse::propagate(double z0, double v0, double tau, double& z, double& v) const noexcept {
   const double a1 = f_.a1, a0 = f_.a0;
   const double disc = a1 * a1 - 4.0 * a0;
   const double tol = 1e-12 * a1 * a1;
@@ -96,8 +95,7 @@ StepSequenceReference::StepSequenceReference(const StepSequenceConfig& c) {
 }
 
 void StepSequenceReference::sample(double t, ReferenceSample& out) const noexcept {
-  for (std::size_t j = 0; j < joints_.size(); ++j)
-    joints_[j].eval(t, out.q[idx(j)], out.dq[idx(j)], out.ddq[idx(j)]);
+  for (std::size_t j = 0; j < joints_.size(); ++j) joints_[j].eval(t, out.q[idx(j)], out.dq[idx(j)], out.ddq[idx(j)]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -172,8 +170,7 @@ void EllipseReference::sample(double t, ReferenceSample& out) const noexcept {
   const Eigen::Vector2d dq = J.inverse() * Eigen::Vector2d(p[2], p[3]);
   const double w1 = dq[0], w12 = dq[0] + dq[1];
   // J̇ q̇ = −l [c1 w1² + c12 w12², s1 w1² + s12 w12²]
-  const Eigen::Vector2d Jdot_dq(-l * (c1 * w1 * w1 + c12 * w12 * w12),
-                                -l * (s1 * w1 * w1 + s12 * w12 * w12));
+  const Eigen::Vector2d Jdot_dq(-l * (c1 * w1 * w1 + c12 * w12 * w12), -l * (s1 * w1 * w1 + s12 * w12 * w12));
   const Eigen::Vector2d ddq = J.inverse() * (Eigen::Vector2d(p[4], p[5]) - Jdot_dq);
   out.q[0] = q1;
   out.q[1] = q2;
@@ -240,9 +237,10 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
       if (end == first.c_str()) {
         ncols = cells.size();
         if (ncols != 1 + n_ && ncols != 1 + 2 * n_ && ncols != 1 + 3 * n_)
-          csv_fail(file, lineno, "header has " + std::to_string(ncols) + " columns; expected " +
-                                     std::to_string(1 + n_) + " (t, q), " + std::to_string(1 + 2 * n_) +
-                                     " (t, q, dq) or " + std::to_string(1 + 3 * n_) + " (t, q, dq, ddq)");
+          csv_fail(file, lineno,
+                   "header has " + std::to_string(ncols) + " columns; expected " + std::to_string(1 + n_) +
+                       " (t, q), " + std::to_string(1 + 2 * n_) + " (t, q, dq) or " + std::to_string(1 + 3 * n_) +
+                       " (t, q, dq, ddq)");
         continue;
       }
       csv_fail(file, lineno, "missing header line (e.g. 't,q1,q2')");
@@ -261,7 +259,8 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
         csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": value must be finite (got '" + s + "')");
     }
     if (!t_.empty() && !(v[0] > t_.back()))
-      csv_fail(file, lineno, "time " + cells[0] + " is not greater than the previous row's; time must increase strictly");
+      csv_fail(file, lineno,
+               "time " + cells[0] + " is not greater than the previous row's; time must increase strictly");
     if (t_.empty() && v[0] < 0.0) csv_fail(file, lineno, "time must be >= 0");
     t_.push_back(v[0]);
     for (std::size_t j = 0; j < n_; ++j) {

@@ -11,16 +11,20 @@ namespace {
 std::string quote(const std::filesystem::path& p) {
   std::string s = p.string(), out = "'";
   for (char c : s) {
-    if (c == '\'') out += "''";
-    else out += c;
+    if (c == '\'')
+      out += "''";
+    else
+      out += c;
   }
   return out + "'";
 }
 std::string shell_quote(const std::filesystem::path& p) {
   std::string s = p.string(), out = "'";
   for (char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
   }
   return out + "'";
 }
@@ -67,8 +71,8 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
     const std::string data = quote(s.csv);
     const std::vector<Fig> figs{
         {"tracking_" + J, "tracking, joint " + J, "joint angle q_" + J + " [rad]",
-         data + " using 't':'qd" + J + "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired q_{d" + J +
-             "}', " + data + " using 't':'q" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual q_" + J + "'"},
+         data + " using 't':'qd" + J + "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired q_{d" + J + "}', " +
+             data + " using 't':'q" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual q_" + J + "'"},
         {"error_" + J, "tracking error, joint " + J, "error e_" + J + " = q_" + J + " - q_{d" + J + "} [rad]",
          data + " using 't':'e" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" + J + "'"},
         {"control_" + J, "control input, joint " + J, s.input_label,

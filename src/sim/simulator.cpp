@@ -29,8 +29,7 @@ std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl
   return names;
 }
 
-SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl,
-                          const SimulationConfig& cfg) {
+SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg) {
   if (!(cfg.period > 0.0) || !(cfg.duration > 0.0) || cfg.substeps < 1)
     throw std::invalid_argument("simulate: period, duration and substeps must be > 0");
   const std::size_t n = plant.dof();

@@ -8,7 +8,8 @@ namespace pamctl {
 
 KSelection select_k(Scenario s, const std::vector<double>& k_trial) {
   if (s.controller.type != "smc")
-    throw InputError(s.source + ": key 'controller.type': select-k needs an smc controller (got " + s.controller.type + ")");
+    throw InputError(s.source + ": key 'controller.type': select-k needs an smc controller (got " + s.controller.type +
+                     ")");
   const std::size_t n = 2;
   if (k_trial.size() != n)
     throw InputError("--k-trial: expected " + std::to_string(n) + " values (one per joint), got " +

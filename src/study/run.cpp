@@ -68,7 +68,9 @@ std::string metrics_json(const Scenario& s, const RunOutcome& r) {
   j["wall_time_s"] = r.sim.wall_time_s;
   j["controller_median_ns"] = r.sim.controller_median_ns;
   if (!r.sim.aborted) {
-    j["window"] = {{"from_s", r.metrics.window_from}, {"to_s", r.metrics.window_to}, {"samples", r.metrics.samples},
+    j["window"] = {{"from_s", r.metrics.window_from},
+                   {"to_s", r.metrics.window_to},
+                   {"samples", r.metrics.samples},
                    {"hf_cutoff_hz", r.metrics.config.hf_cutoff_hz}};
     auto& js = j["joints"];
     js = nlohmann::ordered_json::array();

@@ -18,15 +18,15 @@ struct MetricsConfig {
 };
 
 struct JointMetrics {
-  double rmse = 0;          ///< sqrt(mean e²) [rad]
-  double max_abs_e = 0;     ///< max |e| [rad]
-  double iae = 0;           ///< Σ |e| Ts [rad s]
-  double itae = 0;          ///< Σ t |e| Ts [rad s²]  (t measured from the window start)
-  double energy = 0;        ///< Σ ũ² Ts [N² m² s] (or V² s)
+  double rmse = 0;             ///< sqrt(mean e²) [rad]
+  double max_abs_e = 0;        ///< max |e| [rad]
+  double iae = 0;              ///< Σ |e| Ts [rad s]
+  double itae = 0;             ///< Σ t |e| Ts [rad s²]  (t measured from the window start)
+  double energy = 0;           ///< Σ ũ² Ts [N² m² s] (or V² s)
   double total_variation = 0;  ///< Σ |u_{k+1} − u_k| [N m] (or V)
-  double tv_rate = 0;       ///< total_variation / window length [N m/s]
-  double hf_ratio = 0;      ///< Σ_{f>f_c} |U|² / Σ_{f>0} |U|², U = DFT of Hann-windowed ũ
-  double rms_s = 0;         ///< sqrt(mean s²)
+  double tv_rate = 0;          ///< total_variation / window length [N m/s]
+  double hf_ratio = 0;         ///< Σ_{f>f_c} |U|² / Σ_{f>0} |U|², U = DFT of Hann-windowed ũ
+  double rms_s = 0;            ///< sqrt(mean s²)
 };
 
 struct Metrics {

@@ -27,9 +27,12 @@ enum class ControlStatus : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(ControlStatus s) noexcept {
   switch (s) {
-    case ControlStatus::Ok: return "ok";
-    case ControlStatus::NonFinite: return "non-finite value in controller";
-    case ControlStatus::EstimateSingular: return "estimated input matrix singular";
+    case ControlStatus::Ok:
+      return "ok";
+    case ControlStatus::NonFinite:
+      return "non-finite value in controller";
+    case ControlStatus::EstimateSingular:
+      return "estimated input matrix singular";
   }
   return "unknown";
 }
@@ -44,8 +47,7 @@ class Controller {
   virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
 
   /// Computes the command u (size dof()). Real-time safe: noexcept, no allocation, no I/O.
-  virtual ControlStatus update(double t, const Measurement& m, const ReferenceSample& r,
-                               VecRef u) noexcept = 0;
+  virtual ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept = 0;
 
   /// Sliding surface s = ė + λ e of the last update (e = q − q_d, paper eq 7–8). Controllers
   /// that do not use s still compute it with their λ, so every log has it.
@@ -61,8 +63,7 @@ class Controller {
   [[nodiscard]] virtual std::size_t rule_count() const noexcept { return 0; }
 
  protected:
-  explicit Controller(Eigen::VectorXd lambda)
-      : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}
+  explicit Controller(Eigen::VectorXd lambda) : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}
   /// e = q − q_d, ė = q̇ − q̇_d, s = ė + λ e (no allocation when e, de are preallocated).
   void compute_surface(const Measurement& m, const ReferenceSample& r, Eigen::VectorXd& e,
                        Eigen::VectorXd& de) noexcept {
@@ -77,8 +78,6 @@ class Controller {
 };
 
 /// True when every entry of v is finite.
-[[nodiscard]] inline bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
-  return v.allFinite();
-}
+[[nodiscard]] inline bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept { return v.allFinite(); }
 
 }  // namespace pamctl

@@ -26,7 +26,7 @@ struct SmcConfig {
   Eigen::VectorXd A = Eigen::Vector2d(1.0, 1.0);       ///< A [N m s/rad]
   Eigen::VectorXd K = Eigen::Vector2d(45.0, 21.0);     ///< K [N m]
   Switching switching = Switching::Saturation;
-  Eigen::VectorXd phi = Eigen::Vector2d(0.05, 0.05);   ///< boundary layer Φ [rad/s]
+  Eigen::VectorXd phi = Eigen::Vector2d(0.05, 0.05);  ///< boundary layer Φ [rad/s]
 };
 
 class SlidingModeController final : public Controller {

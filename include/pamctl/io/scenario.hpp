@@ -23,9 +23,9 @@ namespace pamctl {
 
 struct PlantConfig {
   std::string type = "two-link";
-  TwoLinkParams arm;                         ///< true P1 = 1, P2 = 2 (SPEC §2)
-  std::vector<double> q0{0.5, 0.5};          ///< [rad]
-  std::vector<double> dq0{0.0, 0.0};         ///< [rad/s]
+  TwoLinkParams arm;                  ///< true P1 = 1, P2 = 2 (SPEC §2)
+  std::vector<double> q0{0.5, 0.5};   ///< [rad]
+  std::vector<double> dq0{0.0, 0.0};  ///< [rad/s]
 };
 
 struct ReferenceConfig {

@@ -41,11 +41,11 @@ class RigidArm {
 /// Parameters of the paper's two-link arm (SPEC §2): point masses at the link tips, equal
 /// link length l, P1 = m1 l², P2 = m2 l².
 struct TwoLinkParams {
-  double P1 = 1.0;        ///< m1 l² [kg m²]
-  double P2 = 2.0;        ///< m2 l² [kg m²]
-  double length = 1.0;    ///< l [m]: only used by gravity and kinematics
-  bool gravity = false;   ///< the paper's arm lies in a horizontal plane (G = 0)
-  double g = 9.81;        ///< [m/s²], gravity acts along −y of the arm's plane
+  double P1 = 1.0;       ///< m1 l² [kg m²]
+  double P2 = 2.0;       ///< m2 l² [kg m²]
+  double length = 1.0;   ///< l [m]: only used by gravity and kinematics
+  bool gravity = false;  ///< the paper's arm lies in a horizontal plane (G = 0)
+  double g = 9.81;       ///< [m/s²], gravity acts along −y of the arm's plane
 };
 
 /// The paper's 2-link arm in closed form (eq 41–44), with erratum E1 applied:
@@ -62,9 +62,7 @@ class TwoLinkArm final : public RigidArm {
   void forward_dynamics(CVecRef q, CVecRef dq, CVecRef tau, VecRef ddq) const noexcept override;
   void inverse_dynamics(CVecRef q, CVecRef dq, CVecRef ddq, VecRef tau) const noexcept override;
   [[nodiscard]] double kinetic_energy(CVecRef q, CVecRef dq) const noexcept override;
-  [[nodiscard]] std::unique_ptr<RigidArm> clone() const override {
-    return std::make_unique<TwoLinkArm>(*this);
-  }
+  [[nodiscard]] std::unique_ptr<RigidArm> clone() const override { return std::make_unique<TwoLinkArm>(*this); }
 
   // Fixed-size kernels (no virtual dispatch, no allocation) used by the 2-DOF hot paths.
   [[nodiscard]] Eigen::Matrix2d M(double q2) const noexcept {

@@ -36,8 +36,8 @@ class PrefilterResponse {
  public:
   /// `switch_times` strictly increasing, starting at 0; `inputs[i]` holds on
   /// [switch_times[i], switch_times[i+1]). Initial filter state y(0) = y0, ẏ(0) = 0.
-  PrefilterResponse(const PrefilterConfig& f, std::vector<double> switch_times,
-                    std::vector<double> inputs, double y0 = 0.0);
+  PrefilterResponse(const PrefilterConfig& f, std::vector<double> switch_times, std::vector<double> inputs,
+                    double y0 = 0.0);
   /// y, ẏ, ÿ at time t.
   void eval(double t, double& y, double& dy, double& ddy) const noexcept;
 
@@ -51,9 +51,9 @@ class PrefilterResponse {
 /// passed through the prefilter. After the last level the input stays at that level.
 struct StepSequenceConfig {
   PrefilterConfig prefilter;
-  double hold = 5.0;                          ///< seconds per level
-  std::vector<std::vector<double>> levels;    ///< levels[joint][segment], rad
-  std::vector<double> initial;                ///< filter output at t = 0 per joint (default 0)
+  double hold = 5.0;                        ///< seconds per level
+  std::vector<std::vector<double>> levels;  ///< levels[joint][segment], rad
+  std::vector<double> initial;              ///< filter output at t = 0 per joint (default 0)
 };
 
 class StepSequenceReference final : public Reference {
@@ -85,7 +85,7 @@ class SinusoidReference final : public Reference {
 /// x = cx + ax cos(ω t), y = cy + ay sin(ω t), ω = 2π / period; joint references by inverse
 /// kinematics with exact q̇_d = J⁻¹ ẋ and q̈_d = J⁻¹ (ẍ − J̇ q̇_d).
 struct EllipseConfig {
-  double link_length = 1.0;  ///< l1 = l2 [m]
+  double link_length = 1.0;   ///< l1 = l2 [m]
   double cx = 1.0, cy = 1.0;  ///< centre [m]
   double ax = 0.4, ay = 0.2;  ///< semi-axes [m]
   double period = 10.0;       ///< [s]
@@ -125,7 +125,7 @@ class CsvReference final : public Reference {
   bool has_dq_ = false, has_ddq_ = false;
   std::vector<double> t_;
   std::vector<std::vector<double>> q_, dq_, ddq_;  ///< [joint][row]
-  std::vector<std::vector<double>> m_;            ///< spline second derivatives [joint][row]
+  std::vector<std::vector<double>> m_;             ///< spline second derivatives [joint][row]
 };
 
 }  // namespace pamctl

@@ -13,9 +13,9 @@ struct RunPlotSpec {
   std::filesystem::path out_dir;  ///< PNG (and SVG) files go here
   std::string title;              ///< e.g. "SMC, paper-steps"
   std::size_t dof = 2;
-  std::string input = "tau";      ///< input signal prefix in the log
+  std::string input = "tau";  ///< input signal prefix in the log
   std::string input_label = "torque {/Symbol t} [N m]";
-  bool svg = false;               ///< also write SVG copies
+  bool svg = false;  ///< also write SVG copies
 };
 
 /// Writes, per joint j: tracking_j, error_j, control_j, surface_j (.png, optionally .svg),

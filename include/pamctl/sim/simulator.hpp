@@ -25,28 +25,27 @@ namespace pamctl {
 enum class Integrator { Rk4, Dopri5 };
 
 struct SimulationConfig {
-  double duration = 20.0;          ///< [s]
-  double period = 1e-3;            ///< control period Ts [s]
+  double duration = 20.0;  ///< [s]
+  double period = 1e-3;    ///< control period Ts [s]
   Integrator integrator = Integrator::Rk4;
-  int substeps = 10;               ///< RK4 steps per control period
-  double abs_tol = 1e-9;           ///< Dopri5
-  double rel_tol = 1e-9;           ///< Dopri5
-  double divergence_limit = 1e3;   ///< |q|, |q̇| above this [rad, rad/s] count as divergence
+  int substeps = 10;              ///< RK4 steps per control period
+  double abs_tol = 1e-9;          ///< Dopri5
+  double rel_tol = 1e-9;          ///< Dopri5
+  double divergence_limit = 1e3;  ///< |q|, |q̇| above this [rad, rad/s] count as divergence
 };
 
 struct SimulationResult {
   SignalLog log;
-  bool aborted = false;          ///< true when the run stopped early (see abort_reason)
-  double abort_time = 0.0;       ///< [s]
-  std::string abort_reason;      ///< which signal, which sample
-  double wall_time_s = 0.0;      ///< wall time of the whole loop
+  bool aborted = false;               ///< true when the run stopped early (see abort_reason)
+  double abort_time = 0.0;            ///< [s]
+  std::string abort_reason;           ///< which signal, which sample
+  double wall_time_s = 0.0;           ///< wall time of the whole loop
   double controller_median_ns = 0.0;  ///< median wall time of one controller update
-  std::size_t steps = 0;         ///< control samples taken
+  std::size_t steps = 0;              ///< control samples taken
 };
 
 /// Runs the loop. The controller is reset at t = 0 with the initial measurement.
-SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl,
-                          const SimulationConfig& cfg);
+SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg);
 
 /// Names of the logged signals for a plant/controller pair (the CSV header).
 std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl);

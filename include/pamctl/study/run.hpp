@@ -20,10 +20,10 @@ struct RunOptions {
 
 struct RunOutcome {
   SimulationResult sim;
-  Metrics metrics;                 ///< empty joints when the run aborted
-  std::string controller;          ///< controller name
+  Metrics metrics;         ///< empty joints when the run aborted
+  std::string controller;  ///< controller name
   std::size_t rule_count = 0;
-  std::filesystem::path dir;       ///< where the files are
+  std::filesystem::path dir;  ///< where the files are
 };
 
 /// Simulates a scenario without writing anything.

@@ -1,0 +1,55 @@
+#pragma once
+/// @file basis.hpp
+/// Normalised fuzzy basis functions ξ (paper eq 27, 29, 30): product t-norm over a full grid
+/// of rules, centre-average (singleton) defuzzification, so that an output is θᵀ ξ(x).
+///
+/// Definition (GridBasis, immutable) and workspace (GridWorkspace, preallocated scratch) are
+/// apart; the adaptive consequents θ are held by the user of the basis (a controller's state).
+///
+/// Rule ordering: rule l corresponds to MF indices (a_0, …, a_{m−1}) with
+///   l = Σ_i a_i · stride_i,  stride_{m−1} = 1, stride_i = stride_{i+1} · k_{i+1}
+/// (input 0 most significant, the last input varies fastest).
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "pamctl/fuzzy/membership.hpp"
+
+namespace pamctl::fuzzy {
+
+class GridBasis;
+
+/// Scratch for GridBasis::eval; make one per basis with GridBasis::make_workspace().
+struct GridWorkspace {
+  std::vector<double> mu;      ///< concatenated per-input memberships
+  std::vector<double> scratch; ///< size rule_count()
+};
+
+class GridBasis {
+ public:
+  /// One partition per input (m = inputs.size() ≥ 1). Throws std::invalid_argument on an
+  /// empty partition or more than 2^24 rules.
+  explicit GridBasis(std::vector<InputPartition> inputs);
+  [[nodiscard]] std::size_t inputs() const noexcept { return inputs_.size(); }
+  [[nodiscard]] std::size_t rule_count() const noexcept { return rules_; }
+  [[nodiscard]] const InputPartition& partition(std::size_t i) const noexcept { return inputs_[i]; }
+  [[nodiscard]] GridWorkspace make_workspace() const;
+
+  /// ξ(x) into xi (xi.size() == rule_count()), Σ ξ = 1. Returns the total firing Σ_l Π_i μ
+  /// before normalisation; when it is below 1e-300 (no rule fires) xi is set to zero and the
+  /// return value is 0, so callers can detect "input outside the partition". No allocation.
+  double eval(std::span<const double> x, std::span<double> xi, GridWorkspace& ws) const noexcept;
+
+  /// MF index of input i in rule l.
+  [[nodiscard]] std::size_t mf_index(std::size_t rule, std::size_t input) const noexcept;
+
+ private:
+  std::vector<InputPartition> inputs_;
+  std::vector<std::size_t> stride_;
+  std::vector<std::size_t> offset_;  ///< start of input i in GridWorkspace::mu
+  std::size_t rules_ = 1;
+  std::size_t mu_total_ = 0;
+};
+
+}  // namespace pamctl::fuzzy

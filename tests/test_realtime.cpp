@@ -1,0 +1,84 @@
+// Real-time path: a controller's update allocates nothing, throws nothing (noexcept) and does no
+// I/O. Allocation is proven with counting replacements of the global operator new.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <new>
+
+#include "alloc_counter.hpp"
+#include "pamctl/io/scenario.hpp"
+
+namespace pamctl::testing {
+std::atomic<std::size_t> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace pamctl::testing
+
+namespace {
+void* counted_alloc(std::size_t n) {
+  if (pamctl::testing::g_counting.load(std::memory_order_relaxed)) ++pamctl::testing::g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace pamctl;
+
+TEST(RealTime, AllocationCounterSeesAllocations) {
+  pamctl::testing::AllocationCounter c;
+  auto* v = new std::vector<double>(100);
+  delete v;
+  EXPECT_GE(c.count(), 2u);  // the counter itself works
+}
+
+// The contract itself: update is declared noexcept (a throw would terminate, never propagate).
+using UpdateFn = ControlStatus (Controller::*)(double, const Measurement&, const ReferenceSample&, VecRef) noexcept;
+static_assert(std::is_same_v<decltype(&Controller::update), UpdateFn>, "Controller::update must be noexcept");
+
+namespace {
+// Drives a controller through a closed loop on the paper's plant and counts allocations made
+// by update() after a warm-up of 100 steps.
+std::size_t allocations_in_update(const Scenario& s, std::size_t steps) {
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  auto ctrl = make_controller(s);
+  const std::size_t n = plant->dof();
+  Measurement m(n);
+  ReferenceSample r(n);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  std::vector<double> x(plant->state_size()), dx(plant->state_size());
+  plant->initial_state(x);
+  plant->joints(x, m);
+  ref->sample(0.0, r);
+  ctrl->reset(m, r);
+  VecRef ur(u);
+  std::size_t allocs = 0;
+  const double dt = s.simulation.period;
+  for (std::size_t k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    plant->joints(x, m);
+    ref->sample(t, r);
+    {
+      pamctl::testing::AllocationCounter c;
+      const auto st = ctrl->update(t, m, r, ur);
+      if (k >= 100) allocs += c.count();
+      EXPECT_EQ(st, ControlStatus::Ok);
+    }
+    for (int sub = 0; sub < 10; ++sub) {  // explicit Euler is enough to move the state
+      plant->derivative(t, x, std::span<const double>(u.data(), n), dx);
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] += 0.1 * dt * dx[i];
+    }
+  }
+  return allocs;
+}
+}  // namespace
+
+TEST(RealTime, SmcUpdateAllocatesNothing) {
+  EXPECT_EQ(allocations_in_update(builtin_scenario("paper-steps"), 3000), 0u);
+}

@@ -1,0 +1,91 @@
+// Scenario files: typed config, defaults = paper-steps, strict errors naming file, line, key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pamctl/error.hpp"
+#include "pamctl/io/scenario.hpp"
+
+using namespace pamctl;
+
+namespace {
+std::string error_of(const std::string& yaml) {
+  try {
+    (void)parse_scenario(yaml, "bad.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Scenario, ShippedPaperStepsEqualsTheBuiltIn) {
+  const Scenario file = load_scenario(std::string(PAMCTL_SOURCE_DIR) + "/scenarios/paper-steps.yaml");
+  const Scenario builtin = builtin_scenario("paper-steps");
+  EXPECT_EQ(file.effective_yaml, builtin.effective_yaml);
+  EXPECT_EQ(builtin.controller.smc.K[0], 45.0);
+  EXPECT_EQ(builtin.controller.estimate.P1, 1.5);
+  EXPECT_EQ(builtin.plant.q0[0], 0.5);
+  EXPECT_EQ(builtin.reference.steps.prefilter.gain, 4.0);
+}
+
+TEST(Scenario, EffectiveConfigReloadsToTheSameConfig) {
+  const Scenario a =
+      parse_scenario("controller: {K: [30, 12], switching: sign}\nsimulation: {period: 0.002}\n", "a.yaml");
+  const Scenario b = parse_scenario(a.effective_yaml, "effective.yaml");
+  EXPECT_EQ(a.effective_yaml, b.effective_yaml);
+  EXPECT_EQ(b.controller.smc.K[1], 12.0);
+  EXPECT_EQ(b.controller.smc.switching, Switching::Sign);
+  EXPECT_EQ(b.simulation.period, 0.002);
+}
+
+TEST(Scenario, UnknownKeyIsNamedWithLineAndAllowedKeys) {
+  const std::string msg = error_of("name: x\ncontroller:\n  type: smc\n  Kp: [1, 2]\n");
+  EXPECT_NE(msg.find("bad.yaml:4:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown key 'controller.Kp'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("allowed here:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("K,"), std::string::npos) << msg;
+}
+
+TEST(Scenario, WrongTypeIsNamed) {
+  const std::string msg = error_of("simulation:\n  duration: twenty\n");
+  EXPECT_NE(msg.find("bad.yaml:2:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("key 'simulation.duration'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'twenty'"), std::string::npos) << msg;
+}
+
+TEST(Scenario, NegativePeriodIsNamedWithTheAllowedRange) {
+  const std::string msg = error_of("simulation:\n  period: -0.001\n");
+  EXPECT_NE(msg.find("key 'simulation.period'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("(0, 1]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("-0.001"), std::string::npos) << msg;
+}
+
+TEST(Scenario, MoreBadInputs) {
+  EXPECT_NE(error_of("controller: {K: [1, 2, 3]}").find("key 'controller.K': expected a list of 2 numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of("controller: {switching: bang}").find("expected one of sign, saturation"), std::string::npos);
+  EXPECT_NE(error_of("simulation: {duration: .nan}").find("NaN and Inf are not allowed"), std::string::npos);
+  EXPECT_NE(error_of("plant: [1, 2]").find("key 'plant': expected a mapping"), std::string::npos);
+  EXPECT_NE(error_of("reference: {type: csv}").find("key 'reference.file': required"), std::string::npos);
+  EXPECT_NE(error_of("metrics: {from: 5, to: 3}").find("key 'metrics.to'"), std::string::npos);
+  EXPECT_NE(error_of("simulation: {substeps: 2.5}").find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of("a: [1, 2\n").find("YAML syntax error"), std::string::npos);
+  EXPECT_NE(error_of("plant: {P1: -1}").find("key 'plant.P1': expected a number > 0"), std::string::npos);
+}
+
+TEST(Scenario, MissingAndBinaryFilesAreErrors) {
+  EXPECT_THROW(load_scenario("/nonexistent/x.yaml"), InputError);
+  const auto p = std::filesystem::temp_directory_path() / "pamctl_binary.yaml";
+  {
+    std::ofstream f(p, std::ios::binary);
+    const char junk[] = {'\x7f', 'E', 'L', 'F', '\0', '\x01', '\x02'};
+    f.write(junk, sizeof junk);
+  }
+  try {
+    (void)load_scenario(p);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a text file"), std::string::npos);
+  }
+}
