@@ -35,6 +35,7 @@ simulation:
   abs_tol: 1.0e-9     # dopri5 only
   rel_tol: 1.0e-9
   divergence_limit: 1000   # |q|, |dq| beyond this abort the run
+  error_limit: 3.141592653589793   # |q - qd| [rad] beyond this aborts the run (divergence)
 metrics:
   from: 2      # s: window after the first transient
   to: 20

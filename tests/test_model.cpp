@@ -110,7 +110,8 @@ TEST(TwoLinkArm, KineticEnergyConservedWithZeroTorqueAndNoGravity) {
   SimulationConfig cfg;
   cfg.duration = 10.0;
   cfg.period = 1e-3;
-  cfg.substeps = 20;  // RK4 h = 5e-5 s
+  cfg.substeps = 20;      // RK4 h = 5e-5 s
+  cfg.error_limit = 1e9;  // the free arm swings far from the (zero) reference
   const auto res = simulate(plant, ref, zero, cfg);
   ASSERT_FALSE(res.aborted) << res.abort_reason;
   const TwoLinkArm arm(p);

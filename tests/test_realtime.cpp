@@ -82,3 +82,12 @@ std::size_t allocations_in_update(const Scenario& s, std::size_t steps) {
 TEST(RealTime, SmcUpdateAllocatesNothing) {
   EXPECT_EQ(allocations_in_update(builtin_scenario("paper-steps"), 3000), 0u);
 }
+
+TEST(RealTime, EafsmcUpdateAllocatesNothing) {
+  for (const std::string set : {"tuned", "paper-corrected"}) {
+    Scenario s = builtin_scenario("paper-steps");
+    s.controller.type = "eafsmc";
+    s.controller.eafsmc = eafsmc_preset(set);
+    EXPECT_EQ(allocations_in_update(s, 3000), 0u) << set;
+  }
+}

@@ -1,12 +1,19 @@
 #include "pamctl/io/config_reader.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
 namespace pamctl {
 
 namespace {
+// Shortest text that reads back as the same double (0.05, not 0.050000000000000003).
+YAML::Node num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return YAML::Node(std::string(buf, r.ptr));
+}
 std::string fmt(double v) {
   std::ostringstream o;
   o << v;
@@ -81,7 +88,7 @@ double ConfigSection::number(const std::string& key, double def, Range r) {
       fail(key, "expected " + r.describe() + ", NaN and Inf are not allowed (got " + scalar_text(n) + ")");
     if (!r.contains(v)) fail(key, "expected " + r.describe() + " (got " + fmt(v) + ")");
   }
-  eff_[key] = v;
+  eff_[key] = num(v);
   return v;
 }
 
@@ -168,8 +175,10 @@ std::vector<double> ConfigSection::vector(const std::string& key, const std::vec
   } else if (size && v.size() != size) {
     fail(key, "required: " + shape + " (no default for this size)");
   }
-  eff_[key] = v;
-  eff_[key].SetStyle(YAML::EmitterStyle::Flow);
+  YAML::Node seq(YAML::NodeType::Sequence);
+  for (double d : v) seq.push_back(num(d));
+  seq.SetStyle(YAML::EmitterStyle::Flow);
+  eff_[key] = seq;
   return v;
 }
 
@@ -204,7 +213,7 @@ std::vector<std::vector<double>> ConfigSection::matrix(const std::string& key,
   YAML::Node out;
   for (const auto& row : v) {
     YAML::Node rn;
-    for (double d : row) rn.push_back(d);
+    for (double d : row) rn.push_back(num(d));
     rn.SetStyle(YAML::EmitterStyle::Flow);
     out.push_back(rn);
   }
@@ -218,6 +227,25 @@ ConfigSection ConfigSection::section(const std::string& key) {
   eff_[key] = YAML::Node(YAML::NodeType::Map);
   YAML::Node eff = eff_[key];
   return ConfigSection(child, key_path(key), file_, eff);
+}
+
+bool ConfigSection::is_list(const std::string& key) const { return has(key) && node_[key].IsSequence(); }
+
+std::vector<ConfigSection> ConfigSection::section_list(const std::string& key) {
+  read_.push_back(key);
+  std::vector<ConfigSection> out;
+  if (!is_list(key)) fail(key, "expected a list of mappings");
+  const YAML::Node n = node_[key];
+  if (n.size() == 0) fail(key, "expected a non-empty list");
+  eff_[key] = YAML::Node(YAML::NodeType::Sequence);
+  YAML::Node seq = eff_[key];
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    seq.push_back(YAML::Node(YAML::NodeType::Map));
+    YAML::Node e = seq[i];
+    e.SetStyle(YAML::EmitterStyle::Flow);
+    out.emplace_back(n[i], key_path(key) + "[" + std::to_string(i) + "]", file_, e);
+  }
+  return out;
 }
 
 void ConfigSection::finish() const {

@@ -70,8 +70,98 @@ void read_reference(ConfigSection sec, ReferenceConfig& r, std::size_t n, const 
   sec.finish();
 }
 
+Eigen::MatrixXd to_eigen(const std::vector<std::vector<double>>& m) {
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(m.size()), static_cast<Eigen::Index>(m.empty() ? 0 : m[0].size()));
+  for (std::size_t i = 0; i < m.size(); ++i)
+    for (std::size_t j = 0; j < m[i].size(); ++j) out(idx(i), idx(j)) = m[i][j];
+  return out;
+}
+std::vector<std::vector<double>> to_std(const Eigen::MatrixXd& m) {
+  std::vector<std::vector<double>> out(static_cast<std::size_t>(m.rows()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) out[static_cast<std::size_t>(i)].push_back(m(i, j));
+  return out;
+}
+
+Eigen::MatrixXd square(ConfigSection& sec, const std::string& key, const Eigen::MatrixXd& def, std::size_t n, Range r) {
+  const auto m = sec.matrix(key, to_std(def), n, r);
+  for (const auto& row : m)
+    if (row.size() != n) sec.fail(key, "expected " + std::to_string(n) + " rows of " + std::to_string(n) + " numbers");
+  return to_eigen(m);
+}
+
+const std::vector<std::string> kMfPresets{"paper-eq46", "paper-eq46-5"};
+
+fuzzy::InputPartition read_partition(ConfigSection& sec, const std::string& key, const std::string& def) {
+  if (!sec.is_list(key)) {
+    const std::string name = sec.choice(key, def, kMfPresets);
+    return name == "paper-eq46" ? fuzzy::paper_eq46_partition() : fuzzy::paper_eq46_partition5();
+  }
+  std::vector<fuzzy::MembershipFunction> mfs;
+  for (auto& item : sec.section_list(key)) {
+    fuzzy::MembershipFunction mf;
+    mf.name = item.text("name", "MF" + std::to_string(mfs.size() + 1));
+    const std::string shape =
+        item.choice("shape", "gaussian", {"gaussian", "triangular", "sigmoid-left", "sigmoid-right"});
+    const std::size_t np = shape == "triangular" ? 3 : 2;
+    const auto p = item.vector("params", {}, np);
+    mf.shape = shape == "gaussian"       ? fuzzy::MfShape::Gaussian
+               : shape == "triangular"   ? fuzzy::MfShape::Triangular
+               : shape == "sigmoid-left" ? fuzzy::MfShape::SigmoidLeft
+                                         : fuzzy::MfShape::SigmoidRight;
+    for (std::size_t i = 0; i < np; ++i) mf.p[i] = p[i];
+    try {
+      mf.validate();
+    } catch (const std::invalid_argument& e) {
+      item.fail("params", e.what());
+    }
+    item.finish();
+    mfs.push_back(mf);
+  }
+  return fuzzy::InputPartition(std::move(mfs));
+}
+
+void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
+  const std::string set = sec.choice("parameter_set", "tuned", {"tuned", "paper-corrected", "paper-literal"});
+  c = eafsmc_preset(set);
+  c.lambda = to_eigen(sec.vector("lambda", to_std(c.lambda), n, Range::positive()));
+  c.mf_grid = read_partition(sec, "mf_grid", "paper-eq46");
+  c.mf_single = read_partition(sec, "mf_single", "paper-eq46");
+  c.chi_f = to_eigen(sec.vector("chi_f", to_std(c.chi_f), n, Range::non_negative()));
+  c.chi_b = square(sec, "chi_b", c.chi_b, n, Range::non_negative());
+  c.chi_h = to_eigen(sec.vector("chi_h", to_std(c.chi_h), n, Range::non_negative()));
+  c.B0 = square(sec, "B0", c.B0, n, Range::any());
+  c.theta_f0 = sec.number("theta_f0", c.theta_f0);
+  c.theta_h0 = sec.number("theta_h0", c.theta_h0);
+  c.printed_sign =
+      sec.choice("adaptation_sign", c.printed_sign ? "printed" : "corrected", {"corrected", "printed"}) == "printed";
+  c.tau_in_b_law = sec.boolean("tau_in_b_law", c.tau_in_b_law);
+  auto pr = sec.section("projection");
+  c.projection = pr.boolean("enabled", c.projection);
+  c.sigma_min = pr.number("sigma_min", c.sigma_min, Range::positive());
+  c.sigma_max = pr.number("sigma_max", c.sigma_max, Range::positive());
+  c.skew_max = pr.number("skew_max", c.skew_max, Range::non_negative());
+  if (c.projection && c.sigma_max <= c.sigma_min) pr.fail("sigma_max", "must be greater than sigma_min");
+  pr.finish();
+  auto rb = sec.section("robust");
+  c.robust_K = to_eigen(rb.vector("K", to_std(c.robust_K), n, Range::non_negative()));
+  c.robust_phi = to_eigen(rb.vector("boundary_layer", to_std(c.robust_phi), n, Range::positive()));
+  rb.finish();
+  c.lyapunov_s_bound = sec.number("lyapunov_s_bound", c.lyapunov_s_bound, Range::positive());
+  try {
+    Eafsmc probe(c);  // validates cross-key constraints (B0 inside the projection set, ...)
+  } catch (const std::invalid_argument& e) {
+    sec.fail("B0", e.what());
+  }
+}
+
 void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n) {
-  c.type = sec.choice("type", c.type, {"smc"});
+  c.type = sec.choice("type", c.type, {"smc", "eafsmc"});
+  if (c.type == "eafsmc") {
+    read_eafsmc(sec, c.eafsmc, n);
+    sec.finish();
+    return;
+  }
   auto& s = c.smc;
   s.lambda = to_eigen(sec.vector("lambda", to_std(s.lambda), n, Range::positive()));
   s.A = to_eigen(sec.vector("A", to_std(s.A), n, Range::non_negative()));
@@ -98,6 +188,7 @@ void read_simulation(ConfigSection sec, SimulationConfig& s) {
   s.abs_tol = sec.number("abs_tol", s.abs_tol, Range::positive());
   s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::positive());
   s.divergence_limit = sec.number("divergence_limit", s.divergence_limit, Range::positive());
+  s.error_limit = sec.number("error_limit", s.error_limit, Range::positive());
   if (s.duration / s.period > 1e9) sec.fail("duration", "duration / period exceeds 1e9 samples");
   sec.finish();
 }
@@ -178,7 +269,27 @@ std::unique_ptr<Reference> make_reference(const Scenario& s) {
 
 std::unique_ptr<Controller> make_controller(const Scenario& s) {
   const auto& c = s.controller;
+  if (c.type == "eafsmc") return std::make_unique<Eafsmc>(c.eafsmc);
   return std::make_unique<SlidingModeController>(c.smc, make_arm(c.estimate));
+}
+
+EafsmcConfig eafsmc_preset(const std::string& name) {
+  EafsmcConfig c;  // printed gains: chi_f = chi_b = 4.5e3, chi_h = 0.02, B0 = diag(1, 2)
+  c.parameter_set = name;
+  if (name == "paper-literal") {
+    c.printed_sign = true;
+    c.tau_in_b_law = false;
+    c.projection = false;
+  } else if (name == "paper-corrected") {
+  } else if (name == "tuned") {
+    // From the sweep in docs/paper.md ("EAFSMC parameter sets"): a faster F̂ (χ_f = 2e4) and a
+    // slow B̂ (χ_b = 5) reach max |e| < 1.3e-3 rad for t >= 5 s; χ_b = 4.5e3 diverges in long runs.
+    c.chi_f.setConstant(2.0e4);
+    c.chi_b.setConstant(5.0);
+  } else {
+    throw InputError("unknown EAFSMC parameter set '" + name + "' (available: tuned, paper-corrected, paper-literal)");
+  }
+  return c;
 }
 
 }  // namespace pamctl

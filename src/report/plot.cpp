@@ -98,4 +98,50 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
   return written;
 }
 
+std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& csv,
+                                                   const std::filesystem::path& out_dir,
+                                                   const std::vector<std::string>& names, const std::string& title,
+                                                   const std::string& stem, bool svg) {
+  std::vector<std::filesystem::path> written;
+  std::ostringstream g;
+  g << "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'sliding surface s_j [rad/s]'\n"
+    << "set ylabel 'membership {/Symbol m}(s_j) [-]'\nset yrange [-0.05:1.05]\n";
+  std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 900,420 font 'Sans,10'", ".png"}};
+  if (svg) terms.emplace_back("svg size 900,420 font 'Sans,10' dynamic", ".svg");
+  for (const auto& [term, ext] : terms) {
+    const auto path = out_dir / (stem + ext);
+    g << "set terminal " << term << "\nset output " << quote(path) << "\nset title " << quote(title) << " noenhanced\n"
+      << "plot ";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      g << (i ? ", " : "") << quote(csv) << " using 's':'" << names[i] << "' with lines lw 2 title '" << names[i]
+        << "'";
+    g << "\nunset output\n";
+    written.push_back(path);
+  }
+  run_gnuplot(g.str(), out_dir);
+  return written;
+}
+
+std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                                 const std::vector<std::string>& outputs, const std::string& title,
+                                                 bool svg) {
+  std::vector<std::filesystem::path> written;
+  std::ostringstream g;
+  g << "set datafile separator ','\nset xlabel 's_1 [rad/s]'\nset ylabel 's_2 [rad/s]'\n"
+    << "set view 60,30\nset pm3d at s\nset palette rgb 33,13,10\nunset key\nset hidden3d\n";
+  std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 700,560 font 'Sans,10'", ".png"}};
+  if (svg) terms.emplace_back("svg size 700,560 font 'Sans,10' dynamic", ".svg");
+  for (const auto& out : outputs) {
+    for (const auto& [term, ext] : terms) {
+      const auto path = out_dir / ("adapted_" + out + ext);
+      g << "set terminal " << term << "\nset output " << quote(path) << "\nset title "
+        << quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel '" << out << "' rotate\n"
+        << "splot " << quote(csv) << " using 's1':'s2':'" << out << "' with pm3d\nunset output\n";
+      written.push_back(path);
+    }
+  }
+  run_gnuplot(g.str(), out_dir);
+  return written;
+}
+
 }  // namespace pamctl

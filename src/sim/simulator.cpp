@@ -82,6 +82,13 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
                      " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
         break;
       }
+      if (std::abs(qi - r.q[idx(i)]) > cfg.error_limit) {
+        abort(t, "divergence: tracking error |e" + std::to_string(i + 1) +
+                     "| = " + std::to_string(std::abs(qi - r.q[idx(i)])) + " rad exceeds error_limit " +
+                     std::to_string(cfg.error_limit) + " rad at t = " + std::to_string(t) + " s (sample " +
+                     std::to_string(k) + ")");
+        break;
+      }
       if (std::abs(qi) > cfg.divergence_limit || std::abs(dqi) > cfg.divergence_limit) {
         abort(t, "divergence: |q" + std::to_string(i + 1) + "| or |dq" + std::to_string(i + 1) + "| exceeds " +
                      std::to_string(cfg.divergence_limit) + " at t = " + std::to_string(t) + " s (sample " +

@@ -23,6 +23,7 @@ enum class ControlStatus : std::uint8_t {
   Ok = 0,
   NonFinite,         ///< an input or the computed command was NaN/Inf
   EstimateSingular,  ///< an estimated input matrix could not be inverted
+  InputOutOfRange,   ///< a fuzzy system's input lies where no rule fires
 };
 
 [[nodiscard]] constexpr std::string_view to_string(ControlStatus s) noexcept {
@@ -33,6 +34,8 @@ enum class ControlStatus : std::uint8_t {
       return "non-finite value in controller";
     case ControlStatus::EstimateSingular:
       return "estimated input matrix singular";
+    case ControlStatus::InputOutOfRange:
+      return "fuzzy input outside every membership function (no rule fires)";
   }
   return "unknown";
 }

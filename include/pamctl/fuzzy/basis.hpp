@@ -22,8 +22,8 @@ class GridBasis;
 
 /// Scratch for GridBasis::eval; make one per basis with GridBasis::make_workspace().
 struct GridWorkspace {
-  std::vector<double> mu;      ///< concatenated per-input memberships
-  std::vector<double> scratch; ///< size rule_count()
+  std::vector<double> mu;       ///< concatenated per-input memberships
+  std::vector<double> scratch;  ///< size rule_count()
 };
 
 class GridBasis {

@@ -50,6 +50,10 @@ class ConfigSection {
                                           std::size_t rows, Range r = Range::any());
   /// A sub-mapping (absent: an empty section whose getters give defaults).
   ConfigSection section(const std::string& key);
+  /// True when the key holds a list.
+  [[nodiscard]] bool is_list(const std::string& key) const;
+  /// A list of mappings, one section per entry (each must be finish()ed by the caller).
+  std::vector<ConfigSection> section_list(const std::string& key);
   /// Throws for any key that no getter read, listing the keys this section accepts.
   void finish() const;
 

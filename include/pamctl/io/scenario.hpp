@@ -13,6 +13,7 @@
 
 #include "pamctl/analysis/metrics.hpp"
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/smc.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/model/rigid_arm.hpp"
@@ -37,8 +38,9 @@ struct ReferenceConfig {
 };
 
 struct ControllerConfig {
-  std::string type = "smc";
+  std::string type = "smc";  ///< smc | eafsmc
   SmcConfig smc;
+  EafsmcConfig eafsmc;
   TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};  ///< p̂1, p̂2 (SPEC §2)
 };
 
@@ -68,5 +70,10 @@ std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p);
 std::unique_ptr<Plant> make_plant(const Scenario& s);
 std::unique_ptr<Reference> make_reference(const Scenario& s);
 std::unique_ptr<Controller> make_controller(const Scenario& s);
+
+/// EAFSMC parameter presets (SPEC §5): "paper-literal" (printed signs and gains, no τ_k, no
+/// projection: diverges), "paper-corrected" (printed gains, corrected laws, projection),
+/// "tuned" (the project default). Throws InputError for unknown names.
+EafsmcConfig eafsmc_preset(const std::string& name);
 
 }  // namespace pamctl

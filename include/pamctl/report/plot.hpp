@@ -23,6 +23,18 @@ struct RunPlotSpec {
 /// written. Throws std::runtime_error when gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_run(const RunPlotSpec& spec);
 
+/// Figure 8: the membership functions of a partition, from a CSV with columns s, <mf names>.
+std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& csv,
+                                                   const std::filesystem::path& out_dir,
+                                                   const std::vector<std::string>& names, const std::string& title,
+                                                   const std::string& stem, bool svg);
+
+/// Adapted estimates over the (s1, s2) plane, from a CSV with columns s1, s2, <outputs>
+/// written row by row on a grid (blank line between s1 values): one heat-map surface each.
+std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                                 const std::vector<std::string>& outputs, const std::string& title,
+                                                 bool svg);
+
 /// Runs gnuplot on a script; throws std::runtime_error with gnuplot's stderr on failure.
 void run_gnuplot(const std::string& script, const std::filesystem::path& work_dir);
 

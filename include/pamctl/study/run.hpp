@@ -5,6 +5,7 @@
 /// run never leaves a partial result behind.
 
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "pamctl/analysis/metrics.hpp"
@@ -18,12 +19,23 @@ struct RunOptions {
   bool svg = false;   ///< SVG copies of the figures
 };
 
+/// Lyapunov check of eq 38 along a run (EAFSMC only), a posteriori: θ* = the final θ.
+struct LyapunovCheck {
+  bool available = false;
+  double s_bound = 0;                      ///< |s_j| above which ΔV_j > 0 counts as a violation [rad/s]
+  std::vector<double> violation_fraction;  ///< per joint: share of samples with ΔV_j > 0 and |s_j| > bound
+  std::vector<double> increase_fraction;   ///< per joint: share of samples with ΔV_j > 0 at all
+  std::vector<double> V0, Vend;            ///< V_j at start and end
+};
+
 struct RunOutcome {
   SimulationResult sim;
+  LyapunovCheck lyapunov;
   Metrics metrics;         ///< empty joints when the run aborted
   std::string controller;  ///< controller name
   std::size_t rule_count = 0;
-  std::filesystem::path dir;  ///< where the files are
+  std::filesystem::path dir;                     ///< where the files are
+  std::shared_ptr<Controller> final_controller;  ///< the controller after the run (adapted state)
 };
 
 /// Simulates a scenario without writing anything.
@@ -38,6 +50,10 @@ std::string metrics_json(const Scenario& s, const RunOutcome& r);
 /// outcome.sim.aborted set. Throws InputError / std::runtime_error on I/O trouble (nothing left
 /// behind).
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt = {});
+
+/// Figure 8 (membership functions) and the adapted surfaces F̂_j(s), b̂_jk(s) of an EAFSMC
+/// controller: CSV data in dir, PNG (and SVG) in dir/plots.
+void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, const std::string& title, bool svg);
 
 /// Writes files into a fresh temporary sibling of `dir`, then replaces `dir` by it.
 class StagedDirectory {

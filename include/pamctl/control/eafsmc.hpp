@@ -1,0 +1,115 @@
+#pragma once
+/// @file eafsmc.hpp
+/// Enhanced adaptive fuzzy sliding mode controller, the paper's controller (eq 22–31, 46;
+/// SPEC §5), with errata E3/E4 corrected and gap G1 closed by a projection.
+///
+/// @system
+///   inputs:  q, q̇ [rad, rad/s]; q_d, q̇_d, q̈_d
+///   output:  τ [N m]
+///   state:   θ_f (m × R), θ_b (m·m × R), θ_h (m × k): the adaptive singleton consequents,
+///            R = k^m rules of the grid over (s_1..s_m), k rules per single-input system
+///   law:     e = q − q_d, s = ė + λ e                                      (eq 23)
+///            F̂_j(s) = θ_fjᵀ ξ(s),  b̂_jk(s) = θ_bjkᵀ ξ(s),  ĥ_j(s_j) = θ_hjᵀ ξ_j(s_j)   (eq 27–30)
+///            τ = B̂(s)⁻¹ (q̈_d − F̂(s) − λ ė − Ĥ(s)) − K_r sat(s/Φ_r)        (eq 26; K_r = 0 in the paper)
+///   adaptation (corrected, E3/E4), integrated by forward Euler at the control period Ts with
+///   the rates sampled at t_k and held over the period (the same zero-order hold as τ):
+///            θ_fj  += Ts χ_fj  s_j ξ(s)
+///            θ_bjk += Ts χ_bjk s_j τ_k ξ(s)
+///            θ_hj  += Ts χ_hj  s_j ξ_j(s_j)
+///   projection (G1): every rule's m×m matrix B_l (its consequents of b̂_jk) is kept in
+///            P = { B : σ_min I ⪯ sym(B) ⪯ σ_max I,  ‖skew(B)‖_F ≤ κ }
+///   by the exact Euclidean projection onto P (eigenvalue clipping of the symmetric part,
+///   radial clipping of the skew part). P is convex and ξ(s) is a convex weight vector, so
+///   B̂(s) = Σ_l ξ_l B_l ∈ P for every s: xᵀB̂x ≥ σ_min |x|², hence B̂(s) is invertible with
+///   ‖B̂(s)⁻¹‖₂ ≤ 1/σ_min. The true B = M⁻¹ is symmetric positive definite, so θ_b* ∈ P for
+///   suitable bounds and the projection does not break eq 39 (standard projection argument).
+/// @endsystem
+///
+/// `paper-literal` keeps the printed law: θ̇ = −χ s ξ (eq 31), no τ_k in the b law, no
+/// projection. It diverges; the simulator detects and reports it.
+
+#include <Eigen/LU>
+#include <vector>
+
+#include "pamctl/control/controller.hpp"
+#include "pamctl/fuzzy/basis.hpp"
+#include "pamctl/fuzzy/membership.hpp"
+
+namespace pamctl {
+
+struct EafsmcConfig {
+  std::string parameter_set = "tuned";  ///< tuned | paper-corrected | paper-literal (labels the preset)
+  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);
+  fuzzy::InputPartition mf_grid = fuzzy::paper_eq46_partition();              ///< MFs of each s_i in ξ(s)
+  fuzzy::InputPartition mf_single = fuzzy::paper_eq46_partition();            ///< MFs of s_j in ξ_j(s_j)
+  Eigen::VectorXd chi_f = Eigen::Vector2d(4.5e3, 4.5e3);                      ///< χ_fj
+  Eigen::MatrixXd chi_b = Eigen::Matrix2d::Constant(4.5e3);                   ///< χ_bjk
+  Eigen::VectorXd chi_h = Eigen::Vector2d(0.02, 0.02);                        ///< χ_hj
+  Eigen::MatrixXd B0 = (Eigen::Matrix2d() << 1.0, 0.0, 0.0, 2.0).finished();  ///< every rule's initial B_l
+  double theta_f0 = 0.0, theta_h0 = 0.0;                                      ///< initial consequents of F̂ and Ĥ
+  bool printed_sign = false;                                   ///< E3: true = θ̇ = −χ s ξ as printed (diverges)
+  bool tau_in_b_law = true;                                    ///< E4: false = printed law without τ_k
+  bool projection = true;                                      ///< G1
+  double sigma_min = 0.05, sigma_max = 50.0, skew_max = 50.0;  ///< projection set P
+  Eigen::VectorXd robust_K = Eigen::Vector2d::Zero();          ///< optional K_r (extension, 0 = paper)
+  Eigen::VectorXd robust_phi = Eigen::Vector2d(0.1, 0.1);
+  /// Surface of ±|s| outside which the Lyapunov monitor counts V̇_j > 0 as a violation [rad/s].
+  double lyapunov_s_bound = 0.01;
+};
+
+/// The adaptive state θ (explicit, resettable, serialisable). Column j of `grid` is θ_fj for
+/// j < m and θ_bjk for column m + j·m + k: every grid-rule consequent of F̂ and B̂ in one R × (m + m²)
+/// matrix, so the estimates are one product Θᵀ ξ and the adaptation one rank-1 update.
+struct EafsmcState {
+  Eigen::MatrixXd grid;     ///< R × (m + m²): [θ_f1 .. θ_fm | θ_b11 θ_b12 .. θ_bmm]
+  Eigen::MatrixXd theta_h;  ///< k × m: column j is θ_hj
+  [[nodiscard]] auto theta_f(Eigen::Index j) const { return grid.col(j); }
+  [[nodiscard]] auto theta_b(Eigen::Index j, Eigen::Index k, Eigen::Index m) const { return grid.col(m + j * m + k); }
+};
+
+class Eafsmc final : public Controller {
+ public:
+  explicit Eafsmc(const EafsmcConfig& c);  ///< validates and allocates; throws std::invalid_argument
+  [[nodiscard]] std::string_view name() const noexcept override { return "eafsmc"; }
+  void reset(const Measurement& m, const ReferenceSample& r) override;
+  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  void internals(double* out) const noexcept override;
+  /// Rules per joint, counted from the fuzzy systems: F̂_j + b̂_j1..b̂_jm (grid) + ĥ_j (single).
+  [[nodiscard]] std::size_t rule_count() const noexcept override;
+  [[nodiscard]] std::size_t grid_rules() const noexcept { return grid_.rule_count(); }
+  [[nodiscard]] std::size_t single_rules() const noexcept { return single_.rule_count(); }
+
+  [[nodiscard]] const EafsmcState& state() const noexcept { return st_; }
+  [[nodiscard]] const EafsmcConfig& config() const noexcept { return c_; }
+  /// Reference consequents θ* for the Lyapunov monitor (eq 38); default: θ(0).
+  void set_lyapunov_reference(const EafsmcState& theta_star);
+
+  /// Evaluates the adapted estimates at an arbitrary surface value (for plots and tests).
+  void evaluate(const Eigen::VectorXd& s, Eigen::VectorXd& F, Eigen::MatrixXd& B, Eigen::VectorXd& H) const;
+  /// Smallest eigenvalue of sym(B_l) over all rules (≥ sigma_min with the projection on).
+  [[nodiscard]] double min_rule_sym_eigenvalue() const;
+  /// Number of projections applied since reset.
+  [[nodiscard]] std::size_t projections() const noexcept { return projections_; }
+
+ private:
+  void project_rule(Eigen::Index l) noexcept;
+  void project_all() noexcept;
+  void reset_state();
+  double lyapunov(Eigen::Index j) const noexcept;
+
+  EafsmcConfig c_;
+  fuzzy::GridBasis grid_, single_;
+  mutable fuzzy::GridWorkspace ws_grid_, ws_single_;
+  EafsmcState st_, ref_;
+  // workspace
+  Eigen::VectorXd e_, de_, xi_, F_, H_, rhs_, tau_, s_prev_;
+  Eigen::VectorXd est_, gain_;  ///< Θᵀ ξ = [F̂; vec B̂] and the rank-1 update gains (m + m²)
+  Eigen::VectorXd chi_grid_;    ///< [χ_f; vec χ_b] (m + m²)
+  Eigen::MatrixXd B_, xis_;     ///< B̂(s), ξ_j(s_j) per joint (k × m)
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  std::size_t projections_ = 0;
+  double t_prev_ = 0, det_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace pamctl

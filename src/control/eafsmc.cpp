@@ -1,0 +1,297 @@
+#include "pamctl/control/eafsmc.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <stdexcept>
+
+namespace pamctl {
+
+namespace {
+fuzzy::GridBasis make_grid(const fuzzy::InputPartition& p, std::size_t m) {
+  return fuzzy::GridBasis(std::vector<fuzzy::InputPartition>(m, p));
+}
+}  // namespace
+
+Eafsmc::Eafsmc(const EafsmcConfig& c)
+    : Controller(c.lambda),
+      c_(c),
+      grid_(make_grid(c.mf_grid, static_cast<std::size_t>(c.lambda.size()))),
+      single_(make_grid(c.mf_single, 1)),
+      ws_grid_(grid_.make_workspace()),
+      ws_single_(single_.make_workspace()) {
+  const Eigen::Index m = c_.lambda.size();
+  const auto R = static_cast<Eigen::Index>(grid_.rule_count());
+  const auto k = static_cast<Eigen::Index>(single_.rule_count());
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("eafsmc: " + what);
+  };
+  need(m >= 1, "needs at least one joint");
+  need((c_.lambda.array() > 0).all(), "lambda must be > 0");
+  need(c_.chi_f.size() == m && c_.chi_h.size() == m, "chi_f and chi_h need one entry per joint");
+  need(c_.chi_b.rows() == m && c_.chi_b.cols() == m, "chi_b must be m x m");
+  need(c_.B0.rows() == m && c_.B0.cols() == m, "B0 must be m x m");
+  need((c_.chi_f.array() >= 0).all() && (c_.chi_b.array() >= 0).all() && (c_.chi_h.array() >= 0).all(),
+       "adaptation gains must be >= 0");
+  need(c_.robust_K.size() == m && c_.robust_phi.size() == m, "robust K and boundary layer need one entry per joint");
+  need((c_.robust_K.array() >= 0).all() && (c_.robust_phi.array() > 0).all(), "robust K >= 0, boundary layer > 0");
+  if (c_.projection) {
+    need(c_.sigma_min > 0 && c_.sigma_max > c_.sigma_min && c_.skew_max >= 0,
+         "projection needs 0 < sigma_min < sigma_max and skew_max >= 0");
+    const Eigen::MatrixXd S0 = 0.5 * (c_.B0 + c_.B0.transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S0);
+    need(es.eigenvalues().minCoeff() >= c_.sigma_min - 1e-12 && es.eigenvalues().maxCoeff() <= c_.sigma_max + 1e-12,
+         "B0's symmetric part must have eigenvalues in [sigma_min, sigma_max]");
+  }
+  st_.grid = Eigen::MatrixXd::Zero(R, m + m * m);
+  st_.theta_h = Eigen::MatrixXd::Zero(k, m);
+  chi_grid_ = Eigen::VectorXd::Zero(m + m * m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    chi_grid_[j] = c_.chi_f[j];
+    for (Eigen::Index q = 0; q < m; ++q) chi_grid_[m + j * m + q] = c_.chi_b(j, q);
+  }
+  est_ = Eigen::VectorXd::Zero(m + m * m);
+  gain_ = Eigen::VectorXd::Zero(m + m * m);
+  reset_state();
+  ref_ = st_;
+  for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_}) *v = Eigen::VectorXd::Zero(m);
+  xi_ = Eigen::VectorXd::Zero(R);
+  B_ = Eigen::MatrixXd::Zero(m, m);
+  xis_ = Eigen::MatrixXd::Zero(k, m);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(m);
+  for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("F" + std::to_string(j + 1));
+  for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("H" + std::to_string(j + 1));
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index q = 0; q < m; ++q) internal_names_.push_back("B" + std::to_string(j + 1) + std::to_string(q + 1));
+  internal_names_.push_back("detB");
+  for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("V" + std::to_string(j + 1));
+}
+
+std::size_t Eafsmc::rule_count() const noexcept {
+  const std::size_t m = static_cast<std::size_t>(lambda_.size());
+  return (m + 1) * grid_.rule_count() + single_.rule_count();
+}
+
+void Eafsmc::set_lyapunov_reference(const EafsmcState& theta_star) {
+  if (theta_star.grid.rows() != st_.grid.rows() || theta_star.grid.cols() != st_.grid.cols() ||
+      theta_star.theta_h.rows() != st_.theta_h.rows() || theta_star.theta_h.cols() != st_.theta_h.cols())
+    throw std::invalid_argument("eafsmc: Lyapunov reference has the wrong shape");
+  ref_ = theta_star;
+}
+
+void Eafsmc::reset_state() {
+  const Eigen::Index n = lambda_.size();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    st_.grid.col(j).setConstant(c_.theta_f0);
+    for (Eigen::Index q = 0; q < n; ++q) st_.grid.col(n + j * n + q).setConstant(c_.B0(j, q));
+  }
+  st_.theta_h.setConstant(c_.theta_h0);
+}
+
+void Eafsmc::reset(const Measurement& m, const ReferenceSample& r) {
+  reset_state();
+  compute_surface(m, r, e_, de_);
+  tau_.setZero();
+  projections_ = 0;
+  started_ = false;
+}
+
+void Eafsmc::project_all() noexcept {
+  const Eigen::Index R = st_.grid.rows();
+  if (lambda_.size() != 2) {
+    for (Eigen::Index l = 0; l < R; ++l) project_rule(l);
+    return;
+  }
+  // Fast membership test of P for every rule (no square roots); only rules outside P are
+  // projected. Columns 2..5 of the grid hold b11, b12, b21, b22 contiguously over the rules.
+  const double lo = c_.sigma_min, hi = c_.sigma_max, w2max = 0.5 * c_.skew_max * c_.skew_max;
+  const double* b11 = st_.grid.col(2).data();
+  const double* b12 = st_.grid.col(3).data();
+  const double* b21 = st_.grid.col(4).data();
+  const double* b22 = st_.grid.col(5).data();
+  for (Eigen::Index l = 0; l < R; ++l) {
+    const double a = b11[l], d = b22[l], b = 0.5 * (b12[l] + b21[l]), w = 0.5 * (b12[l] - b21[l]);
+    const bool inside = a >= lo && d >= lo && a <= hi && d <= hi && (a - lo) * (d - lo) >= b * b &&
+                        (hi - a) * (hi - d) >= b * b && 2.0 * w * w <= 2.0 * w2max;
+    if (!inside) project_rule(l);
+  }
+}
+
+void Eafsmc::project_rule(Eigen::Index l) noexcept {
+  const Eigen::Index m = lambda_.size();
+  auto& G = st_.grid;
+  if (m == 2) {
+    const double b11 = G(l, 2), b12 = G(l, 3), b21 = G(l, 4), b22 = G(l, 5);
+    const double a = b11, d = b22, b = 0.5 * (b12 + b21);
+    double w = 0.5 * (b12 - b21);
+    const double lo = c_.sigma_min, hi = c_.sigma_max;
+    const double wmax = c_.skew_max / std::sqrt(2.0);  // ‖[[0, w], [−w, 0]]‖_F = √2 |w|
+    const bool sym_ok =
+        a >= lo && d >= lo && (a - lo) * (d - lo) >= b * b && a <= hi && d <= hi && (hi - a) * (hi - d) >= b * b;
+    const bool skew_ok = std::abs(w) <= wmax;
+    if (sym_ok && skew_ok) return;
+    ++projections_;
+    double na = a, nb = b, nd = d;
+    if (!sym_ok) {
+      const double mean = 0.5 * (a + d), rad = std::hypot(0.5 * (a - d), b);
+      const double mu1 = mean + rad, mu2 = mean - rad;
+      const double c1 = std::clamp(mu1, lo, hi), c2 = std::clamp(mu2, lo, hi);
+      if (!(rad > 0.0)) {
+        na = nd = c1;
+        nb = 0.0;
+      } else {
+        // S = μ1 P1 + μ2 P2 with the spectral projector P1 = (S − μ2 I)/(μ1 − μ2), written with
+        // μ1 − μ2 = 2 rad so that every entry stays in [−1, 1] (no cancellation when rad ≪ mean).
+        const double p11 = 0.5 + (a - d) / (4.0 * rad), p22 = 0.5 - (a - d) / (4.0 * rad), p12 = b / (2.0 * rad);
+        na = c2 + (c1 - c2) * p11;
+        nb = (c1 - c2) * p12;
+        nd = c2 + (c1 - c2) * p22;
+      }
+    }
+    if (!skew_ok) w = std::copysign(wmax, w);
+    G(l, 2) = na;
+    G(l, 3) = nb + w;
+    G(l, 4) = nb - w;
+    G(l, 5) = nd;
+    return;
+  }
+  // General m: eigen-decompose the symmetric part (only when it violates the bounds).
+  Eigen::MatrixXd Bl(m, m);  // TODO(n-DOF issue): preallocate for allocation-free m > 2
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index q = 0; q < m; ++q) Bl(j, q) = G(l, m + j * m + q);
+  const Eigen::MatrixXd S = 0.5 * (Bl + Bl.transpose());
+  Eigen::MatrixXd A = 0.5 * (Bl - Bl.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  const Eigen::VectorXd mu = es.eigenvalues();
+  const Eigen::VectorXd muc = mu.cwiseMax(c_.sigma_min).cwiseMin(c_.sigma_max);
+  const double an = A.norm();
+  if ((mu - muc).cwiseAbs().maxCoeff() == 0.0 && an <= c_.skew_max) return;
+  ++projections_;
+  const Eigen::MatrixXd Sn = es.eigenvectors() * muc.asDiagonal() * es.eigenvectors().transpose();
+  if (an > c_.skew_max) A *= c_.skew_max / an;
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index q = 0; q < m; ++q) G(l, m + j * m + q) = Sn(j, q) + A(j, q);
+}
+
+ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+  const Eigen::Index n = lambda_.size();
+  // 1. Adaptation over the last period with the rates sampled at the previous step (forward
+  //    Euler, dt = elapsed time): θ_k = θ_{k−1} + dt · θ̇(t_{k−1}).
+  if (started_) {
+    const double dt = t - t_prev_;
+    const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double sj = s_prev_[j];
+      gain_[j] = g * chi_grid_[j] * sj;
+      for (Eigen::Index q = 0; q < n; ++q)
+        gain_[n + j * n + q] = g * chi_grid_[n + j * n + q] * sj * (c_.tau_in_b_law ? tau_[q] : 1.0);
+      st_.theta_h.col(j) += (g * c_.chi_h[j] * sj) * xis_.col(j);
+    }
+    if (!gain_.allFinite() || !st_.theta_h.allFinite()) return ControlStatus::NonFinite;
+    st_.grid.noalias() += xi_ * gain_.transpose();  // θ_l += ξ_l · [χ s (τ)] for every rule l
+    if (c_.projection) project_all();
+  }
+
+  // 2. Surface and fuzzy bases at t_k.
+  compute_surface(m, r, e_, de_);
+  const double fired = grid_.eval(std::span<const double>(s_.data(), static_cast<std::size_t>(n)),
+                                  std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
+  if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double sj = s_[j];
+    const double f1 =
+        single_.eval(std::span<const double>(&sj, 1),
+                     std::span<double>(xis_.col(j).data(), static_cast<std::size_t>(xis_.rows())), ws_single_);
+    if (!(f1 > 0.0)) return ControlStatus::InputOutOfRange;
+  }
+
+  // 3. Estimates (eq 27–30) and the control law (eq 26).
+  est_.noalias() = st_.grid.transpose() * xi_;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    F_[j] = est_[j];
+    H_[j] = st_.theta_h.col(j).dot(xis_.col(j));
+    for (Eigen::Index q = 0; q < n; ++q) B_(j, q) = est_[n + j * n + q];
+  }
+  rhs_ = r.ddq - F_ - lambda_.cwiseProduct(de_) - H_;
+  if (n == 2) {
+    det_ = B_(0, 0) * B_(1, 1) - B_(0, 1) * B_(1, 0);
+    const double scale = B_.cwiseAbs().maxCoeff();
+    if (!(std::abs(det_) > 1e-12 * scale * scale)) return ControlStatus::EstimateSingular;
+    tau_[0] = (B_(1, 1) * rhs_[0] - B_(0, 1) * rhs_[1]) / det_;
+    tau_[1] = (-B_(1, 0) * rhs_[0] + B_(0, 0) * rhs_[1]) / det_;
+  } else {
+    lu_.compute(B_);
+    det_ = lu_.determinant();
+    const double scale = B_.cwiseAbs().maxCoeff();
+    if (!(std::abs(det_) > 1e-12 * std::pow(scale, static_cast<double>(n)))) return ControlStatus::EstimateSingular;
+    tau_ = lu_.solve(rhs_);
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (c_.robust_K[j] > 0.0) {
+      const double x = s_[j] / c_.robust_phi[j];
+      tau_[j] -= c_.robust_K[j] * (x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x));
+    }
+  }
+  if (!tau_.allFinite() || !est_.allFinite()) return ControlStatus::NonFinite;
+  u = tau_;
+  s_prev_ = s_;
+  t_prev_ = t;
+  started_ = true;
+  return ControlStatus::Ok;
+}
+
+double Eafsmc::lyapunov(Eigen::Index j) const noexcept {
+  const Eigen::Index n = lambda_.size();
+  double v = s_[j] * s_[j];
+  auto term = [&](Eigen::Index col) {
+    const double chi = chi_grid_[col];
+    return chi > 0 ? (ref_.grid.col(col) - st_.grid.col(col)).squaredNorm() / chi : 0.0;
+  };
+  v += term(j);
+  for (Eigen::Index q = 0; q < n; ++q) v += term(n + j * n + q);
+  if (c_.chi_h[j] > 0) v += (ref_.theta_h.col(j) - st_.theta_h.col(j)).squaredNorm() / c_.chi_h[j];
+  return 0.5 * v;
+}
+
+void Eafsmc::internals(double* out) const noexcept {
+  const Eigen::Index n = lambda_.size();
+  Eigen::Index c = 0;
+  for (Eigen::Index j = 0; j < n; ++j) out[c++] = F_[j];
+  for (Eigen::Index j = 0; j < n; ++j) out[c++] = H_[j];
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index q = 0; q < n; ++q) out[c++] = B_(j, q);
+  out[c++] = det_;
+  for (Eigen::Index j = 0; j < n; ++j) out[c++] = lyapunov(j);
+}
+
+void Eafsmc::evaluate(const Eigen::VectorXd& s, Eigen::VectorXd& F, Eigen::MatrixXd& B, Eigen::VectorXd& H) const {
+  const Eigen::Index n = lambda_.size();
+  Eigen::VectorXd xi(xi_.size()), xs(xis_.rows());
+  (void)grid_.eval(std::span<const double>(s.data(), static_cast<std::size_t>(n)),
+                   std::span<double>(xi.data(), static_cast<std::size_t>(xi.size())), ws_grid_);
+  const Eigen::VectorXd est = st_.grid.transpose() * xi;
+  F = est.head(n);
+  B.resize(n, n);
+  H.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index q = 0; q < n; ++q) B(j, q) = est[n + j * n + q];
+    const double sj = s[j];
+    (void)single_.eval(std::span<const double>(&sj, 1),
+                       std::span<double>(xs.data(), static_cast<std::size_t>(xs.size())), ws_single_);
+    H[j] = st_.theta_h.col(j).dot(xs);
+  }
+}
+
+double Eafsmc::min_rule_sym_eigenvalue() const {
+  const Eigen::Index n = lambda_.size();
+  double worst = 1e300;
+  Eigen::MatrixXd Bl(n, n);
+  for (Eigen::Index l = 0; l < st_.grid.rows(); ++l) {
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index q = 0; q < n; ++q) Bl(j, q) = st_.grid(l, n + j * n + q);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Bl + Bl.transpose()));
+    worst = std::min(worst, es.eigenvalues().minCoeff());
+  }
+  return worst;
+}
+
+}  // namespace pamctl

@@ -1,0 +1,258 @@
+// EAFSMC (paper eq 22-31, 46; SPEC §5): adaptation laws, projection, divergence of the printed
+// law, tracking and chattering against SMC, rule counts, Lyapunov monitor.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <filesystem>
+
+#include "pamctl/control/eafsmc.hpp"
+#include "pamctl/error.hpp"
+#include "pamctl/io/scenario.hpp"
+#include "pamctl/study/run.hpp"
+
+using namespace pamctl;
+
+namespace {
+Scenario eafsmc_scenario(const std::string& set) {
+  Scenario s = builtin_scenario("paper-steps");
+  s.name = "eafsmc-" + set;
+  s.controller.type = "eafsmc";
+  s.controller.eafsmc = eafsmc_preset(set);
+  return s;
+}
+std::string src(const std::string& rel) { return std::string(PAMCTL_SOURCE_DIR) + "/" + rel; }
+}  // namespace
+
+TEST(Eafsmc, RuleCountsComeFromTheFuzzySystems) {
+  const Eafsmc c(eafsmc_preset("tuned"));
+  EXPECT_EQ(c.grid_rules(), 49u);   // 7^2 rules over (s1, s2)
+  EXPECT_EQ(c.single_rules(), 7u);  // 7 rules over s_j
+  EXPECT_EQ(c.rule_count(), 154u);  // (m+1) k^m + k per joint (Table 2)
+  EafsmcConfig five = eafsmc_preset("tuned");
+  five.mf_grid = fuzzy::paper_eq46_partition5();
+  five.mf_single = fuzzy::paper_eq46_partition5();
+  EXPECT_EQ(Eafsmc(five).rule_count(), 3u * 25u + 5u);
+}
+
+TEST(Eafsmc, ZeroErrorLeavesThetaUnchanged) {
+  Eafsmc c(eafsmc_preset("tuned"));
+  const SinusoidReference ref({{0.1, -0.2}, {0.5, 0.3}, {0.2, 0.3}, {0.0, 0.5}});
+  Measurement m(2);
+  ReferenceSample r(2);
+  ref.sample(0.0, r);
+  m.q = r.q;
+  m.dq = r.dq;
+  c.reset(m, r);
+  const EafsmcState before = c.state();
+  Eigen::VectorXd u(2);
+  for (int k = 0; k < 2000; ++k) {
+    const double t = 1e-3 * k;
+    ref.sample(t, r);
+    m.q = r.q;  // the plant follows the reference exactly: e = ė = s = 0
+    m.dq = r.dq;
+    ASSERT_EQ(c.update(t, m, r, u), ControlStatus::Ok);
+  }
+  EXPECT_EQ((c.state().grid - before.grid).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((c.state().theta_h - before.theta_h).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(Eafsmc, AdaptationFollowsTheCorrectedLawsForOneStep) {
+  // One forward-Euler step of eq 31 with E3 (sign +) and E4 (τ_k in the b law), checked
+  // against the controller's own ξ evaluation at s: θ_f1 changes by Ts χ_f s_1 ξ(s).
+  EafsmcConfig cfg = eafsmc_preset("paper-corrected");
+  cfg.projection = false;
+  Eafsmc c(cfg);
+  Measurement m(2);
+  ReferenceSample r(2);
+  m.q << 0.1, -0.05;  // e = q, ė = 0 → s = λ e = (0.2, −0.1)
+  c.reset(m, r);
+  Eigen::VectorXd u(2);
+  ASSERT_EQ(c.update(0.0, m, r, u), ControlStatus::Ok);
+  const EafsmcState s0 = c.state();
+  ASSERT_EQ(c.update(1e-3, m, r, u), ControlStatus::Ok);  // applies the step from t = 0
+  const EafsmcState s1 = c.state();
+  fuzzy::GridBasis grid(std::vector<fuzzy::InputPartition>(2, fuzzy::paper_eq46_partition()));
+  auto ws = grid.make_workspace();
+  std::vector<double> xi(grid.rule_count());
+  const double sv[2] = {0.2, -0.1};
+  grid.eval(sv, xi, ws);
+  const Eigen::Map<const Eigen::VectorXd> Xi(xi.data(), static_cast<Eigen::Index>(xi.size()));
+  const Eigen::VectorXd dF1 = s1.theta_f(0) - s0.theta_f(0);
+  EXPECT_LT((dF1 - 1e-3 * 4.5e3 * 0.2 * Xi).cwiseAbs().maxCoeff(), 1e-12);
+  const Eigen::VectorXd dF2 = s1.theta_f(1) - s0.theta_f(1);
+  EXPECT_LT((dF2 - 1e-3 * 4.5e3 * (-0.1) * Xi).cwiseAbs().maxCoeff(), 1e-12);
+  // b̂_12: χ_b s_1 τ_2 ξ with the τ computed at t = 0 (held over the period).
+  Eafsmc c2(cfg);
+  c2.reset(m, r);
+  Eigen::VectorXd u0(2);
+  ASSERT_EQ(c2.update(0.0, m, r, u0), ControlStatus::Ok);
+  const Eigen::VectorXd dB12 = s1.theta_b(0, 1, 2) - s0.theta_b(0, 1, 2);
+  EXPECT_LT((dB12 - 1e-3 * 4.5e3 * 0.2 * u0[1] * Xi).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Eafsmc, PrintedLawDivergesAndIsReported) {
+  const RunOutcome r = simulate_scenario(eafsmc_scenario("paper-literal"));
+  ASSERT_TRUE(r.sim.aborted);
+  EXPECT_NE(r.sim.abort_reason.find("divergence"), std::string::npos) << r.sim.abort_reason;
+  EXPECT_LT(r.sim.abort_time, 20.0);
+  EXPECT_TRUE(r.metrics.joints.empty());  // no metrics for an aborted run
+}
+
+TEST(Eafsmc, PrintedLawThroughTheCliExitsNonZeroAndWritesNoResult) {
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl_literal";
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(PAMCTL_CLI) + " run " + src("scenarios/paper-eafsmc-literal.yaml") +
+                          " --no-plots -o " + dir.string() + " >/dev/null 2>&1";
+  const int st = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(st), 3);
+  EXPECT_FALSE(std::filesystem::exists(dir / "metrics.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "log.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "aborted.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "log.aborted.csv"));
+}
+
+TEST(Eafsmc, TunedBeatsSmcOnRmseAndChattering) {
+  const RunOutcome smc = simulate_scenario(builtin_scenario("paper-steps"));  // Φ = 0.05
+  const RunOutcome ea = simulate_scenario(load_scenario(src("scenarios/paper-eafsmc.yaml")));
+  ASSERT_FALSE(smc.sim.aborted);
+  ASSERT_FALSE(ea.sim.aborted) << ea.sim.abort_reason;
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_LT(ea.metrics.joints[j].rmse, smc.metrics.joints[j].rmse) << "joint " << j + 1;
+    EXPECT_LT(ea.metrics.joints[j].total_variation, smc.metrics.joints[j].total_variation / 100.0) << "joint " << j + 1;
+  }
+  // The paper's ±0.005 rad claim, after the transient (t ≥ 5 s).
+  for (std::size_t row = 0; row < ea.sim.log.rows(); ++row) {
+    if (ea.sim.log.at(row, 0) < 5.0) continue;
+    EXPECT_LT(std::abs(ea.sim.log.at(row, ea.sim.log.index("e1"))), 0.005);
+    EXPECT_LT(std::abs(ea.sim.log.at(row, ea.sim.log.index("e2"))), 0.005);
+  }
+}
+
+TEST(Eafsmc, PrintedGainsWithCorrectedLawsTrack) {
+  const RunOutcome r = simulate_scenario(eafsmc_scenario("paper-corrected"));
+  ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
+  EXPECT_LT(r.metrics.joints[0].max_abs_e, 0.1);
+  EXPECT_LT(r.metrics.joints[1].max_abs_e, 0.1);
+}
+
+TEST(Eafsmc, BHatNeverSingularOverA200sRunAndStaysInTheProjectionSet) {
+  for (const std::string set : {"tuned", "paper-corrected"}) {
+    Scenario s = eafsmc_scenario(set);
+    s.simulation.duration = 200.0;
+    s.metrics.t_to = 200.0;
+    for (auto& lv : s.reference.steps.levels) {
+      const auto base = lv;
+      for (int rep = 1; rep < 10; ++rep) lv.insert(lv.end(), base.begin(), base.end());
+    }
+    auto plant = make_plant(s);
+    auto ref = make_reference(s);
+    Eafsmc c(s.controller.eafsmc);
+    const auto r = simulate(*plant, *ref, c, s.simulation);
+    if (set == "paper-corrected") {
+      // χ_b = 4.5e3 (printed) does not track over 200 s — but it must fail loudly, never with a
+      // singular B̂: the projection holds, so the abort is a divergence, not a singular matrix.
+      if (r.aborted) {
+        EXPECT_NE(r.abort_reason.find("divergence"), std::string::npos) << r.abort_reason;
+      }
+    } else {
+      ASSERT_FALSE(r.aborted) << r.abort_reason;
+    }
+    const auto detB = r.log.column("ctrl.detB");
+    const auto B11 = r.log.column("ctrl.B11"), B12 = r.log.column("ctrl.B12"), B21 = r.log.column("ctrl.B21"),
+               B22 = r.log.column("ctrl.B22");
+    double min_eig = 1e300;
+    for (std::size_t k = 0; k < detB.size(); ++k) {
+      EXPECT_GT(detB[k], 0.0);
+      Eigen::Matrix2d S;
+      S << B11[k], 0.5 * (B12[k] + B21[k]), 0.5 * (B12[k] + B21[k]), B22[k];
+      min_eig = std::min(min_eig, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues().minCoeff());
+    }
+    EXPECT_GE(min_eig, 0.05 - 1e-9) << set;  // σ_min(sym B̂(s)) ≥ sigma_min at every sample
+    EXPECT_GE(c.min_rule_sym_eigenvalue(), 0.05 - 1e-12) << set;
+    if (set == "paper-corrected") {
+      EXPECT_GT(c.projections(), 0u);  // the projection did work
+    }
+  }
+}
+
+TEST(Eafsmc, ProjectionIsForcedAndHolds) {
+  // A B0 on the edge of the set and a large χ_b force the projection on every step.
+  EafsmcConfig cfg = eafsmc_preset("tuned");
+  cfg.chi_b.setConstant(1e5);
+  cfg.B0 << 0.05, 0.0, 0.0, 0.05;
+  cfg.sigma_max = 0.5;
+  cfg.skew_max = 0.01;
+  Scenario s = eafsmc_scenario("tuned");
+  s.simulation.duration = 5.0;
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  Eafsmc c(cfg);
+  (void)simulate(*plant, *ref, c, s.simulation);
+  EXPECT_GT(c.projections(), 100u);
+  EXPECT_GE(c.min_rule_sym_eigenvalue(), 0.05 - 1e-12);
+  const auto& G = c.state().grid;
+  for (Eigen::Index l = 0; l < G.rows(); ++l) {
+    Eigen::Matrix2d B;
+    B << G(l, 2), G(l, 3), G(l, 4), G(l, 5);
+    const Eigen::Matrix2d S = 0.5 * (B + B.transpose()), A = 0.5 * (B - B.transpose());
+    const auto ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues();
+    EXPECT_GE(ev.minCoeff(), 0.05 - 1e-12);
+    EXPECT_LE(ev.maxCoeff(), 0.5 + 1e-12);
+    EXPECT_LE(A.norm(), 0.01 + 1e-12);
+  }
+}
+
+TEST(Eafsmc, RejectsBadConfigurations) {
+  EafsmcConfig c = eafsmc_preset("tuned");
+  c.B0 << 0.01, 0, 0, 1;  // outside the projection set
+  EXPECT_THROW(Eafsmc{c}, std::invalid_argument);
+  EafsmcConfig d = eafsmc_preset("tuned");
+  d.chi_f = Eigen::Vector3d(1, 1, 1);
+  EXPECT_THROW(Eafsmc{d}, std::invalid_argument);
+  EXPECT_THROW(eafsmc_preset("bogus"), InputError);
+}
+
+TEST(Eafsmc, LyapunovMonitorReportsAPosterioriV) {
+  const RunOutcome r = simulate_scenario(eafsmc_scenario("tuned"));
+  ASSERT_TRUE(r.lyapunov.available);
+  ASSERT_EQ(r.lyapunov.violation_fraction.size(), 2u);
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_GT(r.lyapunov.V0[j], 0.0);
+    EXPECT_LT(r.lyapunov.Vend[j], 1e-6 * r.lyapunov.V0[j]);  // θ → θ*, s → 0
+    EXPECT_GE(r.lyapunov.violation_fraction[j], 0.0);
+    EXPECT_LE(r.lyapunov.violation_fraction[j], r.lyapunov.increase_fraction[j]);
+  }
+}
+
+TEST(Eafsmc, ScenarioFileKeysAndErrors) {
+  const Scenario s = load_scenario(src("scenarios/paper-eafsmc.yaml"));
+  EXPECT_EQ(s.controller.type, "eafsmc");
+  EXPECT_EQ(s.controller.eafsmc.chi_f[0], 2e4);
+  EXPECT_EQ(s.controller.eafsmc.mf_grid.size(), 7u);
+  const Scenario lit = load_scenario(src("scenarios/paper-eafsmc-literal.yaml"));
+  EXPECT_TRUE(lit.controller.eafsmc.printed_sign);
+  EXPECT_FALSE(lit.controller.eafsmc.projection);
+  auto err = [](const std::string& y) {
+    try {
+      (void)parse_scenario(y, "e.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("controller: {type: eafsmc, parameter_set: magic}").find("tuned, paper-corrected, paper-literal"),
+            std::string::npos);
+  EXPECT_NE(err("controller: {type: eafsmc, chi_b: [[1, 2]]}").find("controller.chi_b"), std::string::npos);
+  EXPECT_NE(err("controller: {type: eafsmc, mf_grid: [{shape: gaussian, params: [0, -1]}]}")
+                .find("controller.mf_grid[0].params"),
+            std::string::npos);
+  EXPECT_NE(err("controller: {type: eafsmc, K: [1, 2]}").find("unknown key 'controller.K'"), std::string::npos);
+  // Custom MF lists are read and echoed in the effective config.
+  const Scenario custom = parse_scenario(
+      "controller:\n  type: eafsmc\n  mf_single:\n    - {name: N, shape: triangular, params: [-1, -1, 0]}\n"
+      "    - {name: Z, shape: triangular, params: [-1, 0, 1]}\n    - {name: P, shape: triangular, params: [0, 1, 1]}\n",
+      "c.yaml");
+  EXPECT_EQ(custom.controller.eafsmc.mf_single.size(), 3u);
+  EXPECT_NE(custom.effective_yaml.find("name: Z"), std::string::npos) << custom.effective_yaml;
+}
