@@ -256,3 +256,20 @@ TEST(Eafsmc, ScenarioFileKeysAndErrors) {
   EXPECT_EQ(custom.controller.eafsmc.mf_single.size(), 3u);
   EXPECT_NE(custom.effective_yaml.find("name: Z"), std::string::npos) << custom.effective_yaml;
 }
+
+TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
+  // When ĥ uses the grid's partition the controller reuses the grid's normalised memberships;
+  // a renamed (so not shared) but identical partition must give the same run bit for bit.
+  Scenario shared = eafsmc_scenario("tuned");
+  shared.simulation.duration = 3.0;
+  Scenario separate = shared;
+  auto mfs = fuzzy::paper_eq46_partition().mfs();
+  for (auto& mf : mfs) mf.name += "'";
+  separate.controller.eafsmc.mf_single = fuzzy::InputPartition(mfs);
+  const auto a = simulate_scenario(shared), b = simulate_scenario(separate);
+  ASSERT_EQ(a.sim.log.rows(), b.sim.log.rows());
+  for (const char* sig : {"tau1", "tau2", "ctrl.H1", "ctrl.H2"}) {
+    const auto x = a.sim.log.column(sig), y = b.sim.log.column(sig);
+    for (std::size_t k = 0; k < x.size(); ++k) ASSERT_EQ(x[k], y[k]) << sig << " at sample " << k;
+  }
+}

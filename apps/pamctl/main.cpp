@@ -40,6 +40,16 @@ int cmd_run(const std::string& file, const std::string& out, bool plots, bool sv
       "controller median %.0f ns/step\n",
       s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
       s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  if (const auto* ea = dynamic_cast<const Eafsmc*>(r.final_controller.get()))
+    std::printf(
+        "fuzzy rules per joint: %zu = (m+1) x %zu (grid over s: F^_j, b^_j1..b^_jm) + %zu (single-input h^_j)\n",
+        ea->rule_count(), ea->grid_rules(), ea->single_rules());
+  if (r.lyapunov.available) {
+    std::printf("Lyapunov check (eq 38, theta* = final theta): V_j increases with |s_j| > %.3g on", r.lyapunov.s_bound);
+    for (std::size_t j = 0; j < r.lyapunov.violation_fraction.size(); ++j)
+      std::printf("%s %.2f %%", j ? "," : "", 100.0 * r.lyapunov.violation_fraction[j]);
+    std::printf(" of samples\n");
+  }
   std::printf("metrics over [%.3g, %.3g] s:\n", r.metrics.window_from, r.metrics.window_to);
   std::printf("  joint   RMSE[rad]   max|e|[rad]  IAE[rad s]   TV(u)      HFR     energy\n");
   for (std::size_t j = 0; j < r.metrics.joints.size(); ++j) {

@@ -58,6 +58,7 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   B_ = Eigen::MatrixXd::Zero(m, m);
   xis_ = Eigen::MatrixXd::Zero(k, m);
   lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(m);
+  share_single_ = c_.mf_single == c_.mf_grid;
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("F" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("H" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j)
@@ -196,12 +197,21 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
   const double fired = grid_.eval(std::span<const double>(s_.data(), static_cast<std::size_t>(n)),
                                   std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
   if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double sj = s_[j];
-    const double f1 =
-        single_.eval(std::span<const double>(&sj, 1),
-                     std::span<double>(xis_.col(j).data(), static_cast<std::size_t>(xis_.rows())), ws_single_);
-    if (!(f1 > 0.0)) return ControlStatus::InputOutOfRange;
+  if (share_single_) {
+    // Same partition for ĥ_j as for the grid: ξ_j(s_j) is input j's normalised membership
+    // vector, already computed by the grid evaluation.
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const auto mu = grid_.normalized_memberships(ws_grid_, static_cast<std::size_t>(j));
+      for (std::size_t a = 0; a < mu.size(); ++a) xis_(static_cast<Eigen::Index>(a), j) = mu[a];
+    }
+  } else {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double sj = s_[j];
+      const double f1 =
+          single_.eval(std::span<const double>(&sj, 1),
+                       std::span<double>(xis_.col(j).data(), static_cast<std::size_t>(xis_.rows())), ws_single_);
+      if (!(f1 > 0.0)) return ControlStatus::InputOutOfRange;
+    }
   }
 
   // 3. Estimates (eq 27–30) and the control law (eq 26).

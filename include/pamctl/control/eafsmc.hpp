@@ -110,6 +110,7 @@ class Eafsmc final : public Controller {
   std::size_t projections_ = 0;
   double t_prev_ = 0, det_ = 0;
   bool started_ = false;
+  bool share_single_ = false;  ///< ĥ uses the grid's partition: reuse its memberships
 };
 
 }  // namespace pamctl

@@ -41,6 +41,14 @@ class GridBasis {
   /// return value is 0, so callers can detect "input outside the partition". No allocation.
   double eval(std::span<const double> x, std::span<double> xi, GridWorkspace& ws) const noexcept;
 
+  /// After eval() returned a positive firing: input i's memberships normalised by their sum,
+  /// μ_i(a) / Σ_a μ_i(a), which is also the normalised basis of a single-input system over the
+  /// same partition (views ws, valid until the next eval).
+  [[nodiscard]] std::span<const double> normalized_memberships(const GridWorkspace& ws,
+                                                               std::size_t input) const noexcept {
+    return {ws.mu.data() + offset_[input], inputs_[input].size()};
+  }
+
   /// MF index of input i in rule l.
   [[nodiscard]] std::size_t mf_index(std::size_t rule, std::size_t input) const noexcept;
 

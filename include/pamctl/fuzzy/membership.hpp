@@ -29,6 +29,7 @@ struct MembershipFunction {
   [[nodiscard]] double eval(double x) const noexcept;
   /// Throws std::invalid_argument when parameters are inconsistent (w ≤ 0, a > b, …).
   void validate() const;
+  bool operator==(const MembershipFunction&) const = default;
 };
 
 /// The membership functions of one input variable.
@@ -40,6 +41,7 @@ class InputPartition {
   [[nodiscard]] const std::vector<MembershipFunction>& mfs() const noexcept { return mfs_; }
   /// μ_k(x) for every MF k into mu (mu.size() == size()).
   void eval(double x, std::span<double> mu) const noexcept;
+  bool operator==(const InputPartition& o) const { return mfs_ == o.mfs_; }
 
  private:
   std::vector<MembershipFunction> mfs_;
