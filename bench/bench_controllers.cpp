@@ -38,24 +38,41 @@ static void BM_SimulatePaperSteps(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulatePaperSteps)->Unit(benchmark::kMillisecond);
 
+// EAFSMC step (fuzzy evaluation + 2×2 solve + adaptation + projection check) on the states of
+// a real closed-loop run: the paper-steps run is recorded once, then its measurements and
+// references are replayed through a fresh controller, so θ evolves as in the run.
 static void BM_EafsmcStep(benchmark::State& state) {
   Scenario s = builtin_scenario("paper-steps");
   s.controller.type = "eafsmc";
   s.controller.eafsmc = eafsmc_preset("tuned");
+  const auto rec = simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
+  const auto& log = rec.log;
+  const std::size_t rows = log.rows();
+  std::vector<Measurement> ms(rows, Measurement(2));
+  std::vector<ReferenceSample> rs(rows, ReferenceSample(2));
+  for (std::size_t k = 0; k < rows; ++k) {
+    for (int j = 0; j < 2; ++j) {
+      const std::string J = std::to_string(j + 1);
+      ms[k].q[j] = log.at(k, log.index("q" + J));
+      ms[k].dq[j] = log.at(k, log.index("dq" + J));
+      rs[k].q[j] = log.at(k, log.index("qd" + J));
+      rs[k].dq[j] = log.at(k, log.index("dqd" + J));
+      rs[k].ddq[j] = log.at(k, log.index("ddqd" + J));
+    }
+  }
   auto ctrl = make_controller(s);
-  Measurement m(2);
-  m.q << 0.5, 0.4;
-  m.dq << 0.1, -0.2;
-  ReferenceSample r(2);
-  r.q << 0.6, 0.3;
   Eigen::VectorXd u(2);
-  ctrl->reset(m, r);
-  double t = 0;
+  ctrl->reset(ms[0], rs[0]);
+  std::size_t k = 0;
   for (auto _ : state) {
-    m.q[0] = 0.5 + 0.01 * std::sin(t);  // keeps s bounded and varying
-    benchmark::DoNotOptimize(ctrl->update(t, m, r, u));
+    benchmark::DoNotOptimize(ctrl->update(1e-3 * static_cast<double>(k), ms[k], rs[k], u));
     benchmark::DoNotOptimize(u.data());
-    t += 1e-3;
+    if (++k == rows) {
+      state.PauseTiming();
+      k = 0;
+      ctrl->reset(ms[0], rs[0]);
+      state.ResumeTiming();
+    }
   }
 }
 BENCHMARK(BM_EafsmcStep);

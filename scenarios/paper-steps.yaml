@@ -31,7 +31,7 @@ simulation:
   duration: 20        # s
   period: 0.001       # control period Ts [s]
   integrator: rk4     # rk4 (fixed step) | dopri5 (adaptive)
-  substeps: 10        # RK4 steps per control period
+  substeps: 4         # RK4 steps per control period (1..10 give the same metrics to 4 digits)
   abs_tol: 1.0e-9     # dopri5 only
   rel_tol: 1.0e-9
   divergence_limit: 1000   # |q|, |dq| beyond this abort the run

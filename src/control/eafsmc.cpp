@@ -102,19 +102,22 @@ void Eafsmc::project_all() noexcept {
     for (Eigen::Index l = 0; l < R; ++l) project_rule(l);
     return;
   }
-  // Fast membership test of P for every rule (no square roots); only rules outside P are
-  // projected. Columns 2..5 of the grid hold b11, b12, b21, b22 contiguously over the rules.
-  const double lo = c_.sigma_min, hi = c_.sigma_max, w2max = 0.5 * c_.skew_max * c_.skew_max;
-  const double* b11 = st_.grid.col(2).data();
-  const double* b12 = st_.grid.col(3).data();
-  const double* b21 = st_.grid.col(4).data();
-  const double* b22 = st_.grid.col(5).data();
-  for (Eigen::Index l = 0; l < R; ++l) {
-    const double a = b11[l], d = b22[l], b = 0.5 * (b12[l] + b21[l]), w = 0.5 * (b12[l] - b21[l]);
-    const bool inside = a >= lo && d >= lo && a <= hi && d <= hi && (a - lo) * (d - lo) >= b * b &&
-                        (hi - a) * (hi - d) >= b * b && 2.0 * w * w <= 2.0 * w2max;
-    if (!inside) project_rule(l);
-  }
+  // Fast membership test of P for every rule, branch-free over the contiguous columns 2..5
+  // (b11, b12, b21, b22) so that it vectorises; only the rules outside P are projected.
+  const double lo = c_.sigma_min, hi = c_.sigma_max, k2 = c_.skew_max * c_.skew_max;
+  const auto a = st_.grid.col(2).array(), d = st_.grid.col(5).array();
+  const auto b = 0.5 * (st_.grid.col(3).array() + st_.grid.col(4).array());
+  const auto w = 0.5 * (st_.grid.col(3).array() - st_.grid.col(4).array());
+  // Violation measure ≤ 0 inside P: every condition as a difference that must be ≥ 0.
+  const auto inside = (a - lo)
+                          .min(d - lo)
+                          .min(hi - a)
+                          .min(hi - d)
+                          .min((a - lo) * (d - lo) - b * b)
+                          .min((hi - a) * (hi - d) - b * b)
+                          .min(k2 - 2.0 * w * w);
+  if (inside.minCoeff() >= 0.0) return;  // the common case: every rule inside P
+  for (Eigen::Index l = 0; l < R; ++l) project_rule(l);
 }
 
 void Eafsmc::project_rule(Eigen::Index l) noexcept {

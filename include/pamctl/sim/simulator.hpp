@@ -28,7 +28,7 @@ struct SimulationConfig {
   double duration = 20.0;  ///< [s]
   double period = 1e-3;    ///< control period Ts [s]
   Integrator integrator = Integrator::Rk4;
-  int substeps = 10;                       ///< RK4 steps per control period
+  int substeps = 4;                        ///< RK4 steps per control period
   double abs_tol = 1e-9;                   ///< Dopri5
   double rel_tol = 1e-9;                   ///< Dopri5
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
