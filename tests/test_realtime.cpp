@@ -91,3 +91,10 @@ TEST(RealTime, EafsmcUpdateAllocatesNothing) {
     EXPECT_EQ(allocations_in_update(s, 3000), 0u) << set;
   }
 }
+
+TEST(RealTime, ComparatorUpdatesAllocateNothing) {
+  for (const std::string type : {"fsmc", "sofsmc", "asofsmc", "pid", "ctc"}) {
+    const Scenario s = with_controller(builtin_scenario("paper-steps"), type);
+    EXPECT_EQ(allocations_in_update(s, 3000), 0u) << type;
+  }
+}

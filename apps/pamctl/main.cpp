@@ -8,6 +8,7 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
 #include "pamctl/study/run.hpp"
 
@@ -73,6 +74,25 @@ int cmd_select_k(const std::string& file, const std::vector<double>& k0) {
   return 0;
 }
 
+int cmd_compare(const std::string& file, const std::string& list, const std::string& out, bool plots, bool svg) {
+  const auto controllers = parse_controller_list(list);
+  const Scenario s = scenario_from(file);
+  const std::filesystem::path dir =
+      out.empty() ? std::filesystem::path("results") / (s.name + "-compare") : std::filesystem::path(out);
+  RunOptions opt;
+  opt.plots = plots;
+  opt.svg = svg;
+  const CompareResult r = run_compare(s, controllers, dir, opt);
+  std::printf("%s", r.table_markdown.c_str());
+  std::printf("results in %s (comparison.md, comparison.csv, one folder per controller%s)\n", dir.c_str(),
+              plots ? ", plots/" : "");
+  if (r.any_aborted()) {
+    std::fprintf(stderr, "pamctl: at least one controller ABORTED (see the table); its folder holds no result\n");
+    return 3;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,6 +112,14 @@ int main(int argc, char** argv) {
   sk->add_option("--k-trial", k0, "trial switching gains K for the recording run (default 20 10)")
       ->check(CLI::PositiveNumber);
 
+  std::string list = "smc,eafsmc";
+  auto* cmp = app.add_subcommand("compare", "one scenario, several controllers: one table of every metric, overlays");
+  cmp->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
+  cmp->add_option("--controllers", list, "comma-separated controller types (default smc,eafsmc)");
+  cmp->add_option("-o,--output", out, "output folder (default results/<scenario>-compare)");
+  cmp->add_flag("--no-plots", no_plots, "skip figures");
+  cmp->add_flag("--svg", svg, "also write SVG figures");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -100,6 +128,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(file, out, !no_plots, svg);
     if (*sk) return cmd_select_k(file, k0);
+    if (*cmp) return cmd_compare(file, list, out, !no_plots, svg);
   } catch (const InputError& e) {
     std::fprintf(stderr, "pamctl: error: %s\n", e.what());
     return 2;

@@ -1,5 +1,6 @@
 #include "pamctl/io/scenario.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -155,13 +156,7 @@ void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   }
 }
 
-void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n) {
-  c.type = sec.choice("type", c.type, {"smc", "eafsmc"});
-  if (c.type == "eafsmc") {
-    read_eafsmc(sec, c.eafsmc, n);
-    sec.finish();
-    return;
-  }
+void read_smc(ConfigSection& sec, ControllerConfig& c, std::size_t n) {
   auto& s = c.smc;
   s.lambda = to_eigen(sec.vector("lambda", to_std(s.lambda), n, Range::positive()));
   s.A = to_eigen(sec.vector("A", to_std(s.A), n, Range::non_negative()));
@@ -171,9 +166,83 @@ void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n) {
           ? Switching::Sign
           : Switching::Saturation;
   s.phi = to_eigen(sec.vector("boundary_layer", to_std(s.phi), n, Range::positive()));
+}
+
+void read_estimate(ConfigSection& sec, ControllerConfig& c) {
   auto est = sec.section("estimate");
   read_two_link(est, c.estimate);
   est.finish();
+}
+
+void read_pid(ConfigSection& sec, PidConfig& p, std::size_t n) {
+  p.lambda = to_eigen(sec.vector("lambda", to_std(p.lambda), n, Range::positive()));
+  p.Kp = to_eigen(sec.vector("Kp", to_std(p.Kp), n, Range::non_negative()));
+  p.Ki = to_eigen(sec.vector("Ki", to_std(p.Ki), n, Range::non_negative()));
+  p.Kd = to_eigen(sec.vector("Kd", to_std(p.Kd), n, Range::non_negative()));
+  p.derivative = sec.choice("derivative", p.derivative == PidDerivative::Velocity ? "velocity" : "filtered-difference",
+                            {"velocity", "filtered-difference"}) == "velocity"
+                     ? PidDerivative::Velocity
+                     : PidDerivative::FilteredDifference;
+  p.Tf = sec.number("Tf", p.Tf, Range::positive());
+  p.u_max = to_eigen(sec.vector("u_max", to_std(p.u_max), n, Range::positive()));
+}
+
+void read_ctc(ConfigSection& sec, ControllerConfig& c, std::size_t n) {
+  auto& k = c.ctc;
+  k.lambda = to_eigen(sec.vector("lambda", to_std(k.lambda), n, Range::positive()));
+  k.Kp = to_eigen(sec.vector("Kp", to_std(k.Kp), n, Range::non_negative()));
+  k.Kd = to_eigen(sec.vector("Kd", to_std(k.Kd), n, Range::non_negative()));
+  read_estimate(sec, c);
+}
+
+void read_fsmc(ConfigSection& sec, FsmcConfig& f, const std::string& type, std::size_t n) {
+  f.mode = type == "fsmc" ? FsmcMode::Static : type == "sofsmc" ? FsmcMode::SelfOrganizing : FsmcMode::Adaptive;
+  f.lambda = to_eigen(sec.vector("lambda", to_std(f.lambda), n, Range::positive()));
+  f.inputs =
+      sec.choice("input_set", f.inputs == FsmcInputs::SurfacePair ? "s-ds" : "e-de-all", {"s-ds", "e-de-all"}) == "s-ds"
+          ? FsmcInputs::SurfacePair
+          : FsmcInputs::AllJointErrors;
+  f.mfs = static_cast<int>(sec.integer("mfs", f.mfs, 3, 15));
+  if (f.mfs % 2 == 0) sec.fail("mfs", "expected an odd number of membership functions (3, 5, 7, ...)");
+  f.G_s = sec.number("G_s", f.G_s, Range::positive());
+  f.G_ds = sec.number("G_ds", f.G_ds, Range::positive());
+  f.G_e = sec.number("G_e", f.G_e, Range::positive());
+  f.G_de = sec.number("G_de", f.G_de, Range::positive());
+  f.G_u = to_eigen(sec.vector("G_u", to_std(f.G_u), n, Range::positive()));
+  f.ds_cutoff_hz = sec.number("ds_cutoff", f.ds_cutoff_hz, Range::positive());
+  f.warm_start =
+      sec.choice("table_init", f.warm_start ? "anti-diagonal" : "zero", {"anti-diagonal", "zero"}) == "anti-diagonal";
+  if (f.mode != FsmcMode::Static) {
+    f.eta = sec.number("eta", f.eta, Range::non_negative());
+    f.W_s = sec.number("W_s", f.W_s, Range::closed(0.0, 1.0));
+    f.delay = static_cast<int>(sec.integer("delay", f.delay, 0, 1000));
+    f.dead_zone = sec.number("dead_zone", f.dead_zone, Range::non_negative());
+  }
+  if (f.mode == FsmcMode::Adaptive) {
+    f.gamma_eta = sec.number("gamma_eta", f.gamma_eta, Range::non_negative());
+    f.gamma_W = sec.number("gamma_W", f.gamma_W, Range::non_negative());
+    f.eta_min = sec.number("eta_min", f.eta_min, Range::non_negative());
+    f.eta_max = sec.number("eta_max", f.eta_max, Range::non_negative());
+    if (f.eta_max < f.eta_min) sec.fail("eta_max", "must be >= eta_min");
+  }
+}
+
+void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n, const std::string& forced = "") {
+  c.type = forced.empty() ? sec.choice("type", c.type, controller_types()) : forced;
+  if (!forced.empty() && sec.has("type") && sec.choice("type", forced, controller_types()) != forced)
+    sec.fail("type", "must be " + forced + " inside controllers." + forced);
+  if (c.type == "eafsmc") {
+    read_eafsmc(sec, c.eafsmc, n);
+  } else if (c.type == "smc") {
+    read_smc(sec, c, n);
+    read_estimate(sec, c);
+  } else if (c.type == "pid") {
+    read_pid(sec, c.pid, n);
+  } else if (c.type == "ctc") {
+    read_ctc(sec, c, n);
+  } else {
+    read_fsmc(sec, c.fsmc, c.type, n);
+  }
   sec.finish();
 }
 
@@ -221,6 +290,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   const std::size_t n = 2;  // the two-link plant; n-link plants come with their own type
   read_reference(top.section("reference"), s.reference, n, base_dir);
   read_controller(top.section("controller"), s.controller, n);
+  if (top.has("controllers")) {
+    auto cs = top.section("controllers");
+    for (const auto& t : controller_types())
+      if (cs.has(t)) read_controller(cs.section(t), s.controllers[t], n, t);
+    cs.finish();
+  }
   read_simulation(top.section("simulation"), s.simulation);
   read_metrics(top.section("metrics"), s.metrics, s.simulation.duration);
   top.finish();
@@ -267,26 +342,60 @@ std::unique_ptr<Reference> make_reference(const Scenario& s) {
   return std::make_unique<CsvReference>(r.csv_file, 2);
 }
 
-std::unique_ptr<Controller> make_controller(const Scenario& s) {
-  const auto& c = s.controller;
+const std::vector<std::string>& controller_types() {
+  static const std::vector<std::string> types{"smc", "eafsmc", "fsmc", "sofsmc", "asofsmc", "pid", "ctc"};
+  return types;
+}
+
+std::unique_ptr<Controller> make_controller(const ControllerConfig& c) {
   if (c.type == "eafsmc") return std::make_unique<Eafsmc>(c.eafsmc);
-  return std::make_unique<SlidingModeController>(c.smc, make_arm(c.estimate));
+  if (c.type == "smc") return std::make_unique<SlidingModeController>(c.smc, make_arm(c.estimate));
+  if (c.type == "pid") return std::make_unique<PidController>(c.pid);
+  if (c.type == "ctc") return std::make_unique<ComputedTorqueController>(c.ctc, make_arm(c.estimate));
+  if (c.type == "fsmc" || c.type == "sofsmc" || c.type == "asofsmc") {
+    FsmcConfig f = c.fsmc;
+    f.mode = c.type == "fsmc" ? FsmcMode::Static : c.type == "sofsmc" ? FsmcMode::SelfOrganizing : FsmcMode::Adaptive;
+    return std::make_unique<FuzzySlidingModeController>(f);
+  }
+  throw InputError("unknown controller type '" + c.type + "'");
+}
+
+std::unique_ptr<Controller> make_controller(const Scenario& s) { return make_controller(s.controller); }
+
+Scenario with_controller(const Scenario& s, const std::string& type) {
+  const auto& types = controller_types();
+  if (std::find(types.begin(), types.end(), type) == types.end()) {
+    std::string list;
+    for (const auto& t : types) list += (list.empty() ? "" : ", ") + t;
+    throw InputError("unknown controller '" + type + "' (available: " + list + ")");
+  }
+  Scenario out = s;
+  if (s.controller.type == type) return out;
+  if (const auto it = s.controllers.find(type); it != s.controllers.end()) {
+    out.controller = it->second;
+  } else {
+    out.controller = ControllerConfig{};
+    out.controller.type = type;
+  }
+  return out;
 }
 
 EafsmcConfig eafsmc_preset(const std::string& name) {
-  EafsmcConfig c;  // printed gains: chi_f = chi_b = 4.5e3, chi_h = 0.02, B0 = diag(1, 2)
+  // The struct defaults are the tuned set: from the sweep in docs/paper.md, a faster F̂
+  // (χ_f = 2e4) and a slow B̂ (χ_b = 5) reach max |e| < 1.3e-3 rad for t >= 5 s, while
+  // χ_b = 4.5e3 diverges in long runs. The paper sets restore the printed gains
+  // (χ_f = χ_b = 4.5e3; χ_h = 0.02 and B0 = diag(1, 2) are printed values in every set).
+  EafsmcConfig c;
   c.parameter_set = name;
+  if (name == "paper-literal" || name == "paper-corrected") {
+    c.chi_f.setConstant(4.5e3);
+    c.chi_b.setConstant(4.5e3);
+  }
   if (name == "paper-literal") {
     c.printed_sign = true;
     c.tau_in_b_law = false;
     c.projection = false;
-  } else if (name == "paper-corrected") {
-  } else if (name == "tuned") {
-    // From the sweep in docs/paper.md ("EAFSMC parameter sets"): a faster F̂ (χ_f = 2e4) and a
-    // slow B̂ (χ_b = 5) reach max |e| < 1.3e-3 rad for t >= 5 s; χ_b = 4.5e3 diverges in long runs.
-    c.chi_f.setConstant(2.0e4);
-    c.chi_b.setConstant(5.0);
-  } else {
+  } else if (name != "paper-corrected" && name != "tuned") {
     throw InputError("unknown EAFSMC parameter set '" + name + "' (available: tuned, paper-corrected, paper-literal)");
   }
   return c;

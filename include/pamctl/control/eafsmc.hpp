@@ -42,8 +42,9 @@ struct EafsmcConfig {
   Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);
   fuzzy::InputPartition mf_grid = fuzzy::paper_eq46_partition();              ///< MFs of each s_i in ξ(s)
   fuzzy::InputPartition mf_single = fuzzy::paper_eq46_partition();            ///< MFs of s_j in ξ_j(s_j)
-  Eigen::VectorXd chi_f = Eigen::Vector2d(4.5e3, 4.5e3);                      ///< χ_fj
-  Eigen::MatrixXd chi_b = Eigen::Matrix2d::Constant(4.5e3);                   ///< χ_bjk
+  // Defaults = the "tuned" preset (docs/paper.md); the paper prints χ_f = χ_b = 4.5e3.
+  Eigen::VectorXd chi_f = Eigen::Vector2d(2.0e4, 2.0e4);                      ///< χ_fj
+  Eigen::MatrixXd chi_b = Eigen::Matrix2d::Constant(5.0);                     ///< χ_bjk
   Eigen::VectorXd chi_h = Eigen::Vector2d(0.02, 0.02);                        ///< χ_hj
   Eigen::MatrixXd B0 = (Eigen::Matrix2d() << 1.0, 0.0, 0.0, 2.0).finished();  ///< every rule's initial B_l
   double theta_f0 = 0.0, theta_h0 = 0.0;                                      ///< initial consequents of F̂ and Ĥ

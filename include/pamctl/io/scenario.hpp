@@ -7,13 +7,16 @@
 /// text and written next to every result.
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "pamctl/analysis/metrics.hpp"
+#include "pamctl/control/baselines.hpp"
 #include "pamctl/control/controller.hpp"
 #include "pamctl/control/eafsmc.hpp"
+#include "pamctl/control/fsmc.hpp"
 #include "pamctl/control/smc.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/model/rigid_arm.hpp"
@@ -37,10 +40,16 @@ struct ReferenceConfig {
   std::filesystem::path csv_file;  ///< resolved against the scenario file's folder
 };
 
+/// Controller types a scenario can name (controller.type, compare --controllers).
+const std::vector<std::string>& controller_types();
+
 struct ControllerConfig {
-  std::string type = "smc";  ///< smc | eafsmc
+  std::string type = "smc";  ///< one of controller_types()
   SmcConfig smc;
   EafsmcConfig eafsmc;
+  FsmcConfig fsmc;
+  PidConfig pid;
+  CtcConfig ctc;
   TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};  ///< p̂1, p̂2 (SPEC §2)
 };
 
@@ -51,6 +60,9 @@ struct Scenario {
   PlantConfig plant;
   ReferenceConfig reference;
   ControllerConfig controller;
+  /// Optional per-type settings (`controllers:` section) used when `compare` switches the
+  /// controller by name; a type without an entry runs with its defaults.
+  std::map<std::string, ControllerConfig> controllers;
   SimulationConfig simulation;
   MetricsConfig metrics{2.0, 1e300, 5.0, 0.0};
   std::string effective_yaml;  ///< every resolved value, as YAML
@@ -70,6 +82,10 @@ std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p);
 std::unique_ptr<Plant> make_plant(const Scenario& s);
 std::unique_ptr<Reference> make_reference(const Scenario& s);
 std::unique_ptr<Controller> make_controller(const Scenario& s);
+std::unique_ptr<Controller> make_controller(const ControllerConfig& c);
+/// The scenario with its controller switched to `type` (its `controllers.<type>` entry, or
+/// the type's defaults). Throws InputError naming the allowed types.
+Scenario with_controller(const Scenario& s, const std::string& type);
 
 /// EAFSMC parameter presets (SPEC §5): "paper-literal" (printed signs and gains, no τ_k, no
 /// projection: diverges), "paper-corrected" (printed gains, corrected laws, projection),

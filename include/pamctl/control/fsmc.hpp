@@ -1,0 +1,91 @@
+#pragma once
+/// @file fsmc.hpp
+/// Fuzzy sliding mode controllers: static FSMC, self-organising FSMC (SOFSMC) and the adaptive
+/// self-organising FSMC (ASOFSMC) of Chang's line — a RECONSTRUCTION (Chang's text is not
+/// available; research/comparators-and-pam-models.md §1 and SPEC §6).
+///
+/// @system
+///   inputs:  q, q̇; q_d, q̇_d
+///   output:  τ [N m]
+///   state:   per joint a table of singleton consequents U (one per rule), the firing vectors of
+///            the last d samples (delay-in-reward), ṡ filter state; ASOFSMC also η_j, W_s,j
+///   law:     e = q − q_d, s = ė + λ e, ṡ ≈ low-pass filtered backward difference of s
+///            inputs per joint j (input_set):
+///              s-ds:      x = (sat(G_s s_j), sat(G_ds ṡ_j))                      k² rules per joint
+///              e-de-all:  x = (sat(G_e e_1), sat(G_de ė_1), …, sat(G_e e_m), sat(G_de ė_m))
+///                                                                                k^(2m) rules per joint
+///            each input: k triangular MFs (default 7, centres (a − (k−1)/2)/((k−1)/2), shoulders at ±1)
+///            u_f = Σ_l ξ_l(x) U_l (product t-norm, centre average),   τ_j = G_u,j u_f
+///            initial table: anti-diagonal U = −sat((a_s + a_ds − (k−1))/((k−1)/2)) (a_s, a_ds the MF
+///            indices of joint j's own surface pair, or of (e_j, ė_j)), or all zeros
+///   self-organising law (Procyk–Mamdani with delay in reward d; sign for e = q − q_d):
+///            p(k) = W_s s_n(k) + W_ds ṡ_n(k),  W_ds = 1 − W_s;   skipped while |s_n| < dead_zone
+///            U_l ← clamp(U_l − η p(k) ξ_l(k − d), −1, 1)
+///   adaptive variant (ASOFSMC, gradient on ½ s_n², a reconstruction):
+///            η ← clamp(η + γ_η s_n(k) p(k − d), η_min, η_max)
+///            W_s ← clamp(W_s + γ_W s_n(k) η (s_n(k − d) − ṡ_n(k − d)), 0, 1)
+/// @endsystem
+
+#include <vector>
+
+#include "pamctl/control/controller.hpp"
+#include "pamctl/fuzzy/basis.hpp"
+
+namespace pamctl {
+
+enum class FsmcMode { Static, SelfOrganizing, Adaptive };
+enum class FsmcInputs { SurfacePair, AllJointErrors };
+
+struct FsmcConfig {
+  FsmcMode mode = FsmcMode::Adaptive;
+  FsmcInputs inputs = FsmcInputs::SurfacePair;
+  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);
+  int mfs = 7;                                         ///< triangular MFs per input (odd, ≥ 3)
+  double G_s = 2.0;                                    ///< 1/s_max [s/rad]
+  double G_ds = 0.02;                                  ///< 1/ṡ_max [s²/rad]
+  double G_e = 2.0;                                    ///< 1/e_max [1/rad]   (e-de-all)
+  double G_de = 0.5;                                   ///< 1/ė_max [s/rad]   (e-de-all)
+  Eigen::VectorXd G_u = Eigen::Vector2d(100.0, 50.0);  ///< output scale [N m]
+  double ds_cutoff_hz = 20.0;                          ///< low-pass cut-off of the ṡ estimate
+  bool warm_start = true;                              ///< anti-diagonal initial table (false: all zeros)
+  double eta = 0.01;                                   ///< learning rate (normalised units per sample)
+  double W_s = 0.7;                                    ///< weighting distribution
+  int delay = 2;                                       ///< delay in reward d [samples]
+  double dead_zone = 0.01;                             ///< no learning while |s_n| < dead_zone
+  double gamma_eta = 1e-4, gamma_W = 1e-3;             ///< adaptive variant
+  double eta_min = 0.0, eta_max = 0.02;
+};
+
+class FuzzySlidingModeController final : public Controller {
+ public:
+  explicit FuzzySlidingModeController(const FsmcConfig& c);  ///< validates, allocates; throws
+  [[nodiscard]] std::string_view name() const noexcept override;
+  void reset(const Measurement& m, const ReferenceSample& r) override;
+  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  void internals(double* out) const noexcept override;
+  [[nodiscard]] std::size_t rule_count() const noexcept override { return basis_.rule_count(); }
+  [[nodiscard]] std::size_t rules_total() const noexcept { return basis_.rule_count() * dof(); }
+  /// Rule table of joint j (consequents in [−1, 1]).
+  [[nodiscard]] const Eigen::VectorXd& table(std::size_t j) const noexcept { return U_[j]; }
+  [[nodiscard]] double eta(std::size_t j) const noexcept { return eta_[static_cast<Eigen::Index>(j)]; }
+  [[nodiscard]] double weight_s(std::size_t j) const noexcept { return Ws_[static_cast<Eigen::Index>(j)]; }
+  [[nodiscard]] const FsmcConfig& config() const noexcept { return c_; }
+
+ private:
+  void inputs_of(std::size_t j, double* x) const noexcept;
+  void init_tables();
+
+  FsmcConfig c_;
+  fuzzy::GridBasis basis_;
+  fuzzy::GridWorkspace ws_;
+  std::vector<Eigen::VectorXd> U_;                       ///< per joint: R consequents
+  std::vector<std::vector<Eigen::VectorXd>> hist_;       ///< per joint: ring of d+1 firing vectors
+  std::vector<std::vector<double>> sn_hist_, dsn_hist_;  ///< per joint: ring of s_n, ṡ_n
+  Eigen::VectorXd e_, de_, s_prev_, ds_, sn_, dsn_, eta_, Ws_, uf_, tau_, p_;
+  std::vector<double> x_;  ///< one joint's fuzzy inputs
+  std::size_t head_ = 0, filled_ = 0;
+  double t_prev_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace pamctl

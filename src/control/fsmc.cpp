@@ -1,0 +1,187 @@
+#include "pamctl/control/fsmc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace pamctl {
+
+namespace {
+fuzzy::InputPartition triangular_partition(int k) {
+  static const char* names7[] = {"NB", "NM", "NS", "ZE", "PS", "PM", "PB"};
+  const double half = 0.5 * (k - 1);
+  std::vector<fuzzy::MembershipFunction> mfs;
+  for (int a = 0; a < k; ++a) {
+    const double c = (a - half) / half, w = 1.0 / half;
+    fuzzy::MembershipFunction mf;
+    mf.name = k == 7 ? names7[a] : "A" + std::to_string(a);
+    mf.shape = fuzzy::MfShape::Triangular;
+    mf.p = {a == 0 ? -1.0 : c - w, c, a == k - 1 ? 1.0 : c + w};
+    mfs.push_back(mf);
+  }
+  return fuzzy::InputPartition(std::move(mfs));
+}
+
+std::size_t input_count(const FsmcConfig& c) {
+  return c.inputs == FsmcInputs::SurfacePair ? 2u : 2u * static_cast<std::size_t>(c.lambda.size());
+}
+
+double sat1(double x) noexcept { return x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x); }
+}  // namespace
+
+FuzzySlidingModeController::FuzzySlidingModeController(const FsmcConfig& c)
+    : Controller(c.lambda), c_(c), basis_([&] {
+        if (c.mfs < 3 || c.mfs % 2 == 0 || c.mfs > 15)
+          throw std::invalid_argument("fsmc: mfs must be odd and in [3, 15]");
+        return fuzzy::GridBasis(std::vector<fuzzy::InputPartition>(input_count(c), triangular_partition(c.mfs)));
+      }()) {
+  const Eigen::Index n = c_.lambda.size();
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("fsmc: ") + what);
+  };
+  need(n >= 1 && (c_.lambda.array() > 0).all(), "lambda must be > 0, one per joint");
+  need(c_.G_u.size() == n && (c_.G_u.array() > 0).all(), "G_u must be > 0, one per joint");
+  need(c_.G_s > 0 && c_.G_ds > 0 && c_.G_e > 0 && c_.G_de > 0, "input gains must be > 0");
+  need(c_.ds_cutoff_hz > 0, "ds_cutoff must be > 0");
+  need(c_.eta >= 0 && c_.W_s >= 0 && c_.W_s <= 1, "eta >= 0 and W_s in [0, 1]");
+  need(c_.delay >= 0 && c_.delay <= 1000, "delay must be in [0, 1000] samples");
+  need(c_.dead_zone >= 0 && c_.gamma_eta >= 0 && c_.gamma_W >= 0, "dead_zone and adaptation gains must be >= 0");
+  need(c_.eta_min >= 0 && c_.eta_max >= c_.eta_min, "0 <= eta_min <= eta_max");
+  ws_ = basis_.make_workspace();
+  const auto R = static_cast<Eigen::Index>(basis_.rule_count());
+  const std::size_t slots = static_cast<std::size_t>(c_.delay) + 1;
+  // With e-de-all every joint sees the same inputs: one firing vector serves all joints.
+  const std::size_t hist_sets = c_.inputs == FsmcInputs::AllJointErrors ? 1 : static_cast<std::size_t>(n);
+  U_.assign(static_cast<std::size_t>(n), Eigen::VectorXd::Zero(R));
+  hist_.assign(hist_sets, std::vector<Eigen::VectorXd>(slots, Eigen::VectorXd::Zero(R)));
+  sn_hist_.assign(static_cast<std::size_t>(n), std::vector<double>(slots, 0.0));
+  dsn_hist_.assign(static_cast<std::size_t>(n), std::vector<double>(slots, 0.0));
+  for (auto* v : {&e_, &de_, &s_prev_, &ds_, &sn_, &dsn_, &eta_, &Ws_, &uf_, &tau_, &p_}) *v = Eigen::VectorXd::Zero(n);
+  x_.assign(basis_.inputs(), 0.0);
+  init_tables();
+  for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("uf" + std::to_string(j + 1));
+  for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("ds" + std::to_string(j + 1));
+  for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("eta" + std::to_string(j + 1));
+  for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("Ws" + std::to_string(j + 1));
+}
+
+std::string_view FuzzySlidingModeController::name() const noexcept {
+  switch (c_.mode) {
+    case FsmcMode::Static:
+      return "fsmc";
+    case FsmcMode::SelfOrganizing:
+      return "sofsmc";
+    case FsmcMode::Adaptive:
+      return "asofsmc";
+  }
+  return "fsmc";
+}
+
+void FuzzySlidingModeController::init_tables() {
+  const double half = 0.5 * (c_.mfs - 1);
+  for (std::size_t j = 0; j < U_.size(); ++j) {
+    auto& U = U_[j];
+    if (!c_.warm_start) {
+      U.setZero();
+      continue;
+    }
+    const std::size_t is = c_.inputs == FsmcInputs::SurfacePair ? 0 : 2 * j;
+    for (Eigen::Index l = 0; l < U.size(); ++l) {
+      const auto a = static_cast<double>(basis_.mf_index(static_cast<std::size_t>(l), is));
+      const auto b = static_cast<double>(basis_.mf_index(static_cast<std::size_t>(l), is + 1));
+      U[l] = -sat1((a + b - 2.0 * half) / half);
+    }
+  }
+}
+
+void FuzzySlidingModeController::reset(const Measurement& m, const ReferenceSample& r) {
+  compute_surface(m, r, e_, de_);
+  init_tables();
+  s_prev_ = s_;
+  ds_.setZero();
+  eta_.setConstant(c_.eta);
+  Ws_.setConstant(c_.W_s);
+  head_ = 0;
+  filled_ = 0;
+  started_ = false;
+}
+
+void FuzzySlidingModeController::inputs_of(std::size_t j, double* x) const noexcept {
+  if (c_.inputs == FsmcInputs::SurfacePair) {
+    x[0] = sn_[static_cast<Eigen::Index>(j)];
+    x[1] = dsn_[static_cast<Eigen::Index>(j)];
+    return;
+  }
+  for (Eigen::Index i = 0; i < e_.size(); ++i) {
+    x[2 * i] = sat1(c_.G_e * e_[i]);
+    x[2 * i + 1] = sat1(c_.G_de * de_[i]);
+  }
+}
+
+ControlStatus FuzzySlidingModeController::update(double t, const Measurement& m, const ReferenceSample& r,
+                                                 VecRef u) noexcept {
+  compute_surface(m, r, e_, de_);
+  const Eigen::Index n = s_.size();
+  const double dt = started_ ? t - t_prev_ : 0.0;
+  if (dt > 0) {  // ṡ: backward difference through a first-order low-pass (exact for a ZOH input)
+    const double tau = 1.0 / (2.0 * std::numbers::pi * c_.ds_cutoff_hz);
+    const double a = dt / (tau + dt);
+    for (Eigen::Index j = 0; j < n; ++j) ds_[j] += a * ((s_[j] - s_prev_[j]) / dt - ds_[j]);
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    sn_[j] = sat1(c_.G_s * s_[j]);
+    dsn_[j] = sat1(c_.G_ds * ds_[j]);
+  }
+  const std::size_t slots = static_cast<std::size_t>(c_.delay) + 1;
+  const std::size_t slot = head_;               // sample k
+  const std::size_t old = (head_ + 1) % slots;  // sample k − d (same slot when d = 0)
+  const bool have_old = filled_ >= static_cast<std::size_t>(c_.delay);
+  const std::size_t old_slot = c_.delay == 0 ? slot : old;
+
+  for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+    const auto J = static_cast<Eigen::Index>(j);
+    auto& xi = hist_[c_.inputs == FsmcInputs::AllJointErrors ? 0 : j][slot];
+    if (j == 0 || c_.inputs == FsmcInputs::SurfacePair) {
+      inputs_of(j, x_.data());
+      const double fired = basis_.eval(x_, std::span<double>(xi.data(), static_cast<std::size_t>(xi.size())), ws_);
+      if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
+    }
+    sn_hist_[j][slot] = sn_[J];
+    dsn_hist_[j][slot] = dsn_[J];
+    // Self-organising correction of the rules that fired d samples ago.
+    if (c_.mode != FsmcMode::Static && have_old && std::abs(sn_[J]) >= c_.dead_zone) {
+      const auto& xi_old = hist_[c_.inputs == FsmcInputs::AllJointErrors ? 0 : j][old_slot];
+      p_[J] = Ws_[J] * sn_[J] + (1.0 - Ws_[J]) * dsn_[J];
+      U_[j] = (U_[j] - (eta_[J] * p_[J]) * xi_old).cwiseMax(-1.0).cwiseMin(1.0);
+      if (c_.mode == FsmcMode::Adaptive) {
+        const double sn_old = sn_hist_[j][old_slot], dsn_old = dsn_hist_[j][old_slot];
+        const double p_old = Ws_[J] * sn_old + (1.0 - Ws_[J]) * dsn_old;
+        eta_[J] = std::clamp(eta_[J] + c_.gamma_eta * sn_[J] * p_old, c_.eta_min, c_.eta_max);
+        Ws_[J] = std::clamp(Ws_[J] + c_.gamma_W * sn_[J] * eta_[J] * (sn_old - dsn_old), 0.0, 1.0);
+      }
+    }
+    uf_[J] = U_[j].dot(xi);
+    tau_[J] = c_.G_u[J] * uf_[J];
+  }
+  if (!tau_.allFinite()) return ControlStatus::NonFinite;
+  u = tau_;
+  head_ = (head_ + 1) % slots;
+  ++filled_;
+  s_prev_ = s_;
+  t_prev_ = t;
+  started_ = true;
+  return ControlStatus::Ok;
+}
+
+void FuzzySlidingModeController::internals(double* out) const noexcept {
+  const Eigen::Index n = uf_.size();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    out[j] = uf_[j];
+    out[n + j] = ds_[j];
+    out[2 * n + j] = eta_[j];
+    out[3 * n + j] = Ws_[j];
+  }
+}
+
+}  // namespace pamctl

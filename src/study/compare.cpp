@@ -1,0 +1,156 @@
+#include "pamctl/study/compare.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "pamctl/error.hpp"
+#include "pamctl/report/plot.hpp"
+
+namespace pamctl {
+
+bool CompareResult::any_aborted() const noexcept {
+  for (const auto& e : entries)
+    if (e.outcome.sim.aborted) return true;
+  return false;
+}
+
+std::vector<std::string> parse_controller_list(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  std::string item;
+  const auto& types = controller_types();
+  std::string allowed;
+  for (const auto& t : types) allowed += (allowed.empty() ? "" : ", ") + t;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    if (std::find(types.begin(), types.end(), item) == types.end())
+      throw InputError("--controllers: unknown controller '" + item + "' (allowed: " + allowed + ")");
+    if (std::find(out.begin(), out.end(), item) != out.end())
+      throw InputError("--controllers: '" + item + "' listed twice");
+    out.push_back(item);
+  }
+  if (out.empty()) throw InputError("--controllers: empty list (allowed: " + allowed + ")");
+  return out;
+}
+
+namespace {
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+void make_tables(CompareResult& res) {
+  std::ostringstream md, csv;
+  md << "| controller | joint | RMSE [rad] | max \\|e\\| [rad] | IAE [rad s] | ITAE [rad s²] | energy | TV(u) | "
+        "HFR(u) | RMS s | rules/joint | step [ns] |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  csv << "controller,joint,status,rmse_rad,max_abs_e_rad,iae,itae,energy,total_variation,hf_ratio,rms_s,rules_per_"
+         "joint,"
+         "step_median_ns\n";
+  for (const auto& e : res.entries) {
+    const auto& o = e.outcome;
+    if (o.sim.aborted) {
+      md << "| " << e.controller << " | all | **aborted**: " << o.sim.abort_reason << " |||||||||\n";
+      csv << e.controller << ",all,aborted,,,,,,,,,,"
+          << "\n";
+      continue;
+    }
+    for (std::size_t j = 0; j < o.metrics.joints.size(); ++j) {
+      const auto& m = o.metrics.joints[j];
+      md << "| " << e.controller << " | " << j + 1 << " | " << num(m.rmse) << " | " << num(m.max_abs_e) << " | "
+         << num(m.iae) << " | " << num(m.itae) << " | " << num(m.energy) << " | " << num(m.total_variation) << " | "
+         << num(m.hf_ratio) << " | " << num(m.rms_s) << " | " << o.rule_count << " | "
+         << num(o.sim.controller_median_ns) << " |\n";
+      csv << e.controller << "," << j + 1 << ",ok," << m.rmse << "," << m.max_abs_e << "," << m.iae << "," << m.itae
+          << "," << m.energy << "," << m.total_variation << "," << m.hf_ratio << "," << m.rms_s << "," << o.rule_count
+          << "," << o.sim.controller_median_ns << "\n";
+    }
+  }
+  res.table_markdown = md.str();
+  res.table_csv = csv.str();
+}
+
+void write_text(const std::filesystem::path& p, const std::string& t) {
+  std::ofstream f(p, std::ios::binary);
+  f << t;
+  if (!f) throw std::runtime_error("cannot write " + p.string());
+}
+
+std::string gp_quote(const std::filesystem::path& p) {
+  std::string out = "'";
+  for (char c : p.string()) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+void overlay_plots(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg) {
+  std::filesystem::create_directories(dir / "plots");
+  std::ostringstream g;
+  g << "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'time t [s]'\n";
+  std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 1000,440 font 'Sans,10'", ".png"}};
+  if (svg) terms.emplace_back("svg size 1000,440 font 'Sans,10' dynamic", ".svg");
+  const std::size_t n = 2;
+  for (std::size_t j = 1; j <= n; ++j) {
+    const std::string J = std::to_string(j);
+    struct Fig {
+      std::string stem, what, ylabel, col;
+    };
+    for (const Fig& f : {Fig{"tracking_" + J, "tracking", "q_" + J + " [rad]", "q" + J},
+                         Fig{"error_" + J, "tracking error", "e_" + J + " [rad]", "e" + J},
+                         Fig{"control_" + J, "control input", "{/Symbol t}_" + J + " [N m]", "tau" + J}}) {
+      for (const auto& [term, ext] : terms) {
+        g << "set terminal " << term << "\nset output " << gp_quote(dir / "plots" / (f.stem + ext)) << "\n"
+          << "set title " << gp_quote(s.name + ": " + f.what + ", joint " + J + " (all controllers)")
+          << " noenhanced\nset ylabel '" << f.ylabel << "'\nplot ";
+        bool first = true;
+        if (f.col[0] == 'q') {
+          const auto& e0 = res.entries.front();
+          g << gp_quote(dir / e0.controller / "log.csv") << " using 't':'qd" << J
+            << "' with lines dt 2 lw 2 lc rgb 'black' title 'desired'";
+          first = false;
+        }
+        for (const auto& e : res.entries) {
+          if (e.outcome.sim.aborted) continue;
+          g << (first ? "" : ", ") << gp_quote(dir / e.controller / "log.csv") << " using 't':'" << f.col
+            << "' with lines lw 1.2 title '" << e.controller << "'";
+          first = false;
+        }
+        g << "\nunset output\n";
+      }
+    }
+  }
+  run_gnuplot(g.str(), dir / "plots");
+}
+}  // namespace
+
+CompareResult compare_controllers(const Scenario& s, const std::vector<std::string>& controllers) {
+  CompareResult res;
+  for (const auto& c : controllers) res.entries.push_back({c, simulate_scenario(with_controller(s, c))});
+  make_tables(res);
+  return res;
+}
+
+CompareResult run_compare(const Scenario& s, const std::vector<std::string>& controllers,
+                          const std::filesystem::path& dir, const RunOptions& opt) {
+  StagedDirectory stage(dir);
+  CompareResult res;
+  for (const auto& c : controllers) {
+    const Scenario sc = with_controller(s, c);
+    RunOptions sub = opt;
+    sub.plots = false;  // overlays below; per-controller figures via `pamctl run`
+    res.entries.push_back({c, run_scenario(sc, stage.path() / c, sub)});
+  }
+  make_tables(res);
+  write_text(stage.path() / "comparison.md",
+             "# " + s.name + ": controller comparison\n\nMetrics window [" + num(s.metrics.t_from) + ", " +
+                 num(std::min(s.metrics.t_to, s.simulation.duration)) +
+                 "] s; step = median wall time of one controller update.\n\n" + res.table_markdown);
+  write_text(stage.path() / "comparison.csv", res.table_csv);
+  if (opt.plots) overlay_plots(res, s, stage.path(), opt.svg);
+  stage.commit();
+  for (auto& e : res.entries) e.outcome.dir = dir / e.controller;
+  return res;
+}
+
+}  // namespace pamctl
