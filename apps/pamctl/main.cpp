@@ -2,6 +2,7 @@
 //   pamctl run [SCENARIO.yaml] [-o DIR]     one scenario (default: built-in paper-steps)
 //   pamctl select-k [SCENARIO.yaml]         the paper's K-selection procedure (SPEC §4, eq 12)
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
+#include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/run.hpp"
 
 using namespace pamctl;
@@ -93,6 +95,25 @@ int cmd_compare(const std::string& file, const std::string& list, const std::str
   return 0;
 }
 
+int cmd_reproduce(const std::string& out, bool figures) {
+  const std::filesystem::path dir =
+      out.empty() ? std::filesystem::path("results/reproduce") : std::filesystem::path(out);
+  ReproduceOptions opt;
+  opt.figures = figures;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const ReproduceResult r = reproduce(dir, opt);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::printf("Table 2 (paper-steps), measured:\n%s\n", table2_markdown(r.steps).c_str());
+  std::printf("Claims:\n");
+  for (const auto& c : r.claims)
+    std::printf("  [%s] %s\n      %s\n", c.verdict.c_str(), c.claim.c_str(), c.evidence.c_str());
+  std::printf("\nreproduction: %.3f s without figures (simulations, metrics, data), %.3f s figures, %.3f s total\n",
+              r.compute_s, r.figures_s, wall);
+  std::printf("report: %s and %s (%zu files)\n", (dir / "report.md").c_str(), (dir / "report.html").c_str(),
+              r.files.size());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -120,6 +141,11 @@ int main(int argc, char** argv) {
   cmp->add_flag("--no-plots", no_plots, "skip figures");
   cmp->add_flag("--svg", svg, "also write SVG figures");
 
+  bool no_figures = false;
+  auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
+  rep->add_option("-o,--output", out, "output folder (default results/reproduce)");
+  rep->add_flag("--no-figures", no_figures, "skip figure rendering");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -129,6 +155,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(file, out, !no_plots, svg);
     if (*sk) return cmd_select_k(file, k0);
     if (*cmp) return cmd_compare(file, list, out, !no_plots, svg);
+    if (*rep) return cmd_reproduce(out, !no_figures);
   } catch (const InputError& e) {
     std::fprintf(stderr, "pamctl: error: %s\n", e.what());
     return 2;

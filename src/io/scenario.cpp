@@ -28,6 +28,7 @@ void read_plant(ConfigSection sec, PlantConfig& p) {
   read_two_link(sec, p.arm);
   p.q0 = sec.vector("initial_q", p.q0, 2);
   p.dq0 = sec.vector("initial_dq", p.dq0, 2);
+  p.start_on_reference = sec.boolean("start_on_reference", p.start_on_reference);
   sec.finish();
 }
 
@@ -317,12 +318,20 @@ Scenario load_scenario(const std::filesystem::path& file) {
   return parse_scenario(text, file.string(), file.parent_path().empty() ? "." : file.parent_path());
 }
 
-std::vector<std::string> builtin_scenario_names() { return {"paper-steps"}; }
+std::vector<std::string> builtin_scenario_names() { return {"paper-steps", "paper-ellipse"}; }
 
 Scenario builtin_scenario(const std::string& name) {
   if (name == "paper-steps")
     return parse_scenario("name: paper-steps\ndescription: SMC on the paper's filtered step sequence (SPEC 3-4)\n",
                           "<built-in paper-steps>");
+  if (name == "paper-ellipse")
+    return parse_scenario(
+        "name: paper-ellipse\n"
+        "description: end-effector ellipse of Figure 13 (SPEC 3), two laps, starting on the path\n"
+        "plant: {start_on_reference: true}\n"
+        "reference: {type: ellipse, link_length: 1, centre: [1, 1], semi_axes: [0.4, 0.2], period: 10, "
+        "elbow: down}\n",
+        "<built-in paper-ellipse>");
   std::string list;
   for (const auto& n : builtin_scenario_names()) list += (list.empty() ? "" : ", ") + n;
   throw InputError("unknown built-in scenario '" + name + "' (available: " + list + ")");
@@ -331,6 +340,12 @@ Scenario builtin_scenario(const std::string& name) {
 std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p) { return std::make_unique<TwoLinkArm>(p); }
 
 std::unique_ptr<Plant> make_plant(const Scenario& s) {
+  if (s.plant.start_on_reference) {
+    const auto ref = make_reference(s);
+    ReferenceSample r(ref->dof());
+    ref->sample(0.0, r);
+    return std::make_unique<RigidArmPlant>(make_arm(s.plant.arm), r.q, r.dq);
+  }
   return std::make_unique<RigidArmPlant>(make_arm(s.plant.arm), to_eigen(s.plant.q0), to_eigen(s.plant.dq0));
 }
 

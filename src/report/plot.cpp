@@ -1,9 +1,14 @@
 #include "pamctl/report/plot.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+
+#include "pamctl/sim/simulator.hpp"
 
 namespace pamctl {
 
@@ -31,6 +36,52 @@ std::string shell_quote(const std::filesystem::path& p) {
 }  // namespace
 
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+std::string numeric_log_columns(const std::string& script, std::size_t dof) {
+  static const std::regex ref(R"((using |:|column\()'(t|q\d+|dq\d+|qd\d+|dqd\d+|ddqd\d+|e\d+|s\d+|tau\d+|u\d+)')");
+  std::string out;
+  auto begin = std::sregex_iterator(script.begin(), script.end(), ref);
+  std::size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    out.append(script, last, static_cast<std::size_t>(m.position(0)) - last);
+    const std::string name = m[2].str();
+    std::string col;
+    try {
+      col = std::to_string(standard_column(name, dof, name[0] == 'u' ? "u" : "tau"));
+    } catch (const std::out_of_range&) {
+      col = "'" + name + "'";
+    }
+    out += m[1].str() + col;
+    last = static_cast<std::size_t>(m.position(0) + m.length(0));
+  }
+  out.append(script, last, std::string::npos);
+  return out;
+}
+
+void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir,
+                          unsigned jobs) {
+  std::atomic<std::size_t> next{0};
+  std::vector<std::string> errors(scripts.size());
+  auto worker = [&](unsigned id) {
+    for (std::size_t i = next++; i < scripts.size(); i = next++) {
+      try {
+        const auto sub = work_dir / (".gp" + std::to_string(id));
+        std::filesystem::create_directories(sub);
+        run_gnuplot(scripts[i], sub);
+        std::filesystem::remove_all(sub);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < std::max(1u, jobs); ++k) pool.emplace_back(worker, k);
+  worker(0);
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::runtime_error(e);
+}
 
 void run_gnuplot(const std::string& script, const std::filesystem::path& work_dir) {
   const auto gp = work_dir / ".plot.gp";
@@ -94,7 +145,7 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
       }
     }
   }
-  run_gnuplot(g.str(), s.out_dir);
+  run_gnuplot(numeric_log_columns(g.str(), s.dof), s.out_dir);
   return written;
 }
 

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -39,24 +40,28 @@ std::vector<double> SignalLog::column(const std::string& name) const {
 }
 
 void SignalLog::write_csv(const std::filesystem::path& file) const {
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write " + file.string());
-  for (std::size_t c = 0; c < names_.size(); ++c) out << (c ? "," : "") << names_[c];
-  out << '\n';
+  // One buffer, one write: shortest round-trip text for every value (std::to_chars).
+  std::string out;
+  out.reserve(rows() * names_.size() * 12 + 256);
+  for (std::size_t c = 0; c < names_.size(); ++c) {
+    if (c) out.push_back(',');
+    out += names_[c];
+  }
+  out.push_back('\n');
   char buf[32];
   const std::size_t n = names_.size();
-  std::string line;
   for (std::size_t r = 0; r < rows(); ++r) {
-    line.clear();
     for (std::size_t c = 0; c < n; ++c) {
-      if (c) line.push_back(',');
+      if (c) out.push_back(',');
       const auto res = std::to_chars(buf, buf + sizeof buf, data_[r * n + c]);
-      line.append(buf, res.ptr);
+      out.append(buf, res.ptr);
     }
-    line.push_back('\n');
-    out << line;
+    out.push_back('\n');
   }
-  if (!out) throw std::runtime_error("error writing " + file.string());
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + file.string());
+  const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("error writing " + file.string());
 }
 
 SignalLog SignalLog::read_csv(const std::filesystem::path& file) {

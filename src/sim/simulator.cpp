@@ -11,8 +11,7 @@ namespace pamctl {
 namespace odeint = boost::numeric::odeint;
 using State = std::vector<double>;
 
-std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl) {
-  const std::size_t n = plant.dof();
+std::vector<std::string> standard_signal_names(std::size_t n, const std::string& input) {
   std::vector<std::string> names{"t"};
   auto add = [&](const std::string& p, std::size_t count) {
     for (std::size_t i = 0; i < count; ++i) names.push_back(p + std::to_string(i + 1));
@@ -24,7 +23,19 @@ std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl
   add("ddqd", n);
   add("e", n);
   add("s", n);
-  add(plant.input_name(), plant.input_size());
+  add(input, n);
+  return names;
+}
+
+std::size_t standard_column(const std::string& name, std::size_t dof, const std::string& input) {
+  const auto names = standard_signal_names(dof, input);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return i + 1;
+  throw std::out_of_range("standard_column: '" + name + "' is not a standard signal");
+}
+
+std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl) {
+  std::vector<std::string> names = standard_signal_names(plant.dof(), plant.input_name());
   for (const auto& s : ctrl.internal_names()) names.push_back("ctrl." + s);
   return names;
 }

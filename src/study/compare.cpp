@@ -120,7 +120,7 @@ void overlay_plots(const CompareResult& res, const Scenario& s, const std::files
       }
     }
   }
-  run_gnuplot(g.str(), dir / "plots");
+  run_gnuplot(numeric_log_columns(g.str(), n), dir / "plots");
 }
 }  // namespace
 

@@ -148,6 +148,7 @@ void write_text(const std::filesystem::path& p, const std::string& text) {
 
 void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, const std::string& title, bool svg) {
   const auto plots = dir / "plots";
+  std::filesystem::create_directories(plots);
   // Figure 8: membership functions of the grid system and of the single-input systems.
   auto mf_csv = [&](const fuzzy::InputPartition& p, const std::string& file) {
     std::ofstream f(dir / file);

@@ -62,8 +62,12 @@ class Controller {
   /// Writes internal_names().size() values of the last update into out.
   virtual void internals(double* out) const noexcept { (void)out; }
 
-  /// Number of fuzzy rules (or memory cells) the controller holds; 0 for crisp laws.
+  /// Fuzzy rules (or CMAC memory cells) per joint, as Table 2 counts them; 0 for crisp laws.
   [[nodiscard]] virtual std::size_t rule_count() const noexcept { return 0; }
+  /// All rules (or cells) the controller holds, over every joint.
+  [[nodiscard]] virtual std::size_t rules_total() const noexcept { return rule_count() * dof(); }
+  /// What the controller tunes online (Table 2's "availability of tuning method").
+  [[nodiscard]] virtual std::string_view adapts() const noexcept { return "nothing (fixed gains)"; }
 
  protected:
   explicit Controller(Eigen::VectorXd lambda) : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}

@@ -77,6 +77,9 @@ class Eafsmc final : public Controller {
   void internals(double* out) const noexcept override;
   /// Rules per joint, counted from the fuzzy systems: F̂_j + b̂_j1..b̂_jm (grid) + ĥ_j (single).
   [[nodiscard]] std::size_t rule_count() const noexcept override;
+  [[nodiscard]] std::string_view adapts() const noexcept override {
+    return "consequents of F, B, H (no premise law: gap G2)";
+  }
   [[nodiscard]] std::size_t grid_rules() const noexcept { return grid_.rule_count(); }
   [[nodiscard]] std::size_t single_rules() const noexcept { return single_.rule_count(); }
 

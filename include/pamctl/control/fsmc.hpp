@@ -64,7 +64,11 @@ class FuzzySlidingModeController final : public Controller {
   ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
   [[nodiscard]] std::size_t rule_count() const noexcept override { return basis_.rule_count(); }
-  [[nodiscard]] std::size_t rules_total() const noexcept { return basis_.rule_count() * dof(); }
+  [[nodiscard]] std::string_view adapts() const noexcept override {
+    return c_.mode == FsmcMode::Static           ? "nothing (fixed rule table)"
+           : c_.mode == FsmcMode::SelfOrganizing ? "consequents (self-organising table)"
+                                                 : "consequents + learning rate and weighting";
+  }
   /// Rule table of joint j (consequents in [−1, 1]).
   [[nodiscard]] const Eigen::VectorXd& table(std::size_t j) const noexcept { return U_[j]; }
   [[nodiscard]] double eta(std::size_t j) const noexcept { return eta_[static_cast<Eigen::Index>(j)]; }

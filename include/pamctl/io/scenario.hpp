@@ -30,6 +30,7 @@ struct PlantConfig {
   TwoLinkParams arm;                  ///< true P1 = 1, P2 = 2 (SPEC §2)
   std::vector<double> q0{0.5, 0.5};   ///< [rad]
   std::vector<double> dq0{0.0, 0.0};  ///< [rad/s]
+  bool start_on_reference = false;    ///< true: q(0) = q_d(0), q̇(0) = q̇_d(0) (q0, dq0 ignored)
 };
 
 struct ReferenceConfig {

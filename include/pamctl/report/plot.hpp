@@ -38,6 +38,15 @@ std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& cs
 /// Runs gnuplot on a script; throws std::runtime_error with gnuplot's stderr on failure.
 void run_gnuplot(const std::string& script, const std::filesystem::path& work_dir);
 
+/// Rewrites named references to the standard log signals of a dof-joint log (`using 't':'q1'`,
+/// `column('q1')`) into column numbers, which gnuplot reads about twice as fast. Only for
+/// scripts whose data files are logs written by the simulator.
+std::string numeric_log_columns(const std::string& script, std::size_t dof);
+
+/// Runs several independent gnuplot scripts concurrently (one process each, up to `jobs`).
+void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir,
+                          unsigned jobs = 2);
+
 /// True when a gnuplot executable is on PATH.
 bool gnuplot_available();
 

@@ -51,4 +51,12 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
 /// Names of the logged signals for a plant/controller pair (the CSV header).
 std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl);
 
+/// The plant/reference part of the header (t, q, dq, qd, dqd, ddqd, e, s, <input>), which is
+/// the same for every controller; controller internals follow it.
+std::vector<std::string> standard_signal_names(std::size_t dof, const std::string& input = "tau");
+
+/// 1-based column of a standard signal in every log of a dof-joint plant (for gnuplot's fast
+/// numeric column access). Throws std::out_of_range for names outside the standard part.
+std::size_t standard_column(const std::string& name, std::size_t dof, const std::string& input = "tau");
+
 }  // namespace pamctl

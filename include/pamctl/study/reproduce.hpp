@@ -1,0 +1,65 @@
+#pragma once
+/// @file reproduce.hpp
+/// `pamctl reproduce`: the paper's whole simulation study (SPEC §8) in one call — every figure
+/// (4–13), Table 2 with measured numbers, the paper's claims checked against the measurements,
+/// and a self-contained report (report.md, report.html).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pamctl/study/run.hpp"
+
+namespace pamctl {
+
+struct ReproduceOptions {
+  bool figures = true;  ///< render PNG + SVG figures (gnuplot)
+};
+
+/// One controller configuration of the study (a type plus optional settings).
+struct StudyController {
+  std::string label;  ///< row name in Table 2 (e.g. "asofsmc (e,ė all joints)")
+  ControllerConfig config;
+  std::string source;  ///< "paper", "reconstruction of Chang [27]", "baseline", ...
+};
+
+/// The controllers of the study: SMC, EAFSMC, FSMC, SOFSMC, ASOFSMC (both input sets),
+/// hybrid fuzzy-CMAC + SMC, PID, computed torque.
+std::vector<StudyController> study_controllers();
+
+struct Table2Row {
+  std::string label, source, reference, status, adapts;
+  std::size_t rules_per_joint = 0, rules_total = 0;
+  double step_ns = 0;
+  std::vector<double> rmse, max_e, max_e_after5, tv, hfr;
+  std::string abort_reason;
+};
+
+struct Claim {
+  std::string claim;     ///< what the paper says (with figure/table)
+  std::string evidence;  ///< what we measured (numbers)
+  std::string verdict;   ///< confirmed | partly | not confirmed
+};
+
+/// The claims of the paper, judged from measured Table 2 rows (pure function: the claims
+/// section is generated from these values, never written by hand). `literal` is the
+/// paper-literal EAFSMC run (expected to abort).
+std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse,
+                                   const RunOutcome& literal, const RunOutcome& eafsmc_steps);
+
+struct ReproduceResult {
+  std::vector<Table2Row> steps, ellipse;
+  std::vector<Claim> claims;
+  double compute_s = 0;                      ///< simulations + metrics + data files, no figures
+  double figures_s = 0;                      ///< figure rendering
+  std::vector<std::filesystem::path> files;  ///< every file written (relative to the folder)
+};
+
+/// Runs the study and writes DIR (staged; replaced when complete).
+ReproduceResult reproduce(const std::filesystem::path& dir, const ReproduceOptions& opt);
+
+/// Table 2 as markdown / CSV.
+std::string table2_markdown(const std::vector<Table2Row>& rows);
+std::string table2_csv(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse);
+
+}  // namespace pamctl

@@ -1,0 +1,172 @@
+// `pamctl reproduce` (issue 5): every promised file, numbers in the report equal the metrics
+// files, the claims are computed from measured values, the HTML is self-contained.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "pamctl/study/reproduce.hpp"
+
+using namespace pamctl;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    if (line[i] == '\\' && i + 1 < line.size() && line[i + 1] == '|') {
+      cur += '|';
+      ++i;
+    } else if (line[i] == '|') {
+      out.push_back(cur.substr(cur.find_first_not_of(' '), cur.find_last_not_of(' ') - cur.find_first_not_of(' ') + 1));
+      cur.clear();
+    } else {
+      cur += line[i];
+    }
+  }
+  return out;
+}
+
+// The study runs once (CTest starts every TEST in its own process); the checks below share it.
+fs::path dir_;
+const ReproduceResult* result_ = nullptr;
+}  // namespace
+
+static void EveryPromisedFileExistsAndIsNonEmpty() {
+  std::vector<std::string> files{"report.md", "report.html", "table2.md", "table2.csv", "table2-ellipse.md"};
+  for (const char* stem :
+       {"fig04_smc_tracking_joint1", "fig05_smc_control_joint1", "fig06_smc_tracking_joint2",
+        "fig07_smc_control_joint2", "fig08_membership", "fig09_eafsmc_tracking_joint1", "fig10_eafsmc_control_joint1",
+        "fig11_eafsmc_tracking_joint2", "fig12_eafsmc_control_joint2", "fig13_ellipse", "fig13b_ellipse_error",
+        "adapted_F1", "adapted_B22", "compare_paper-steps_error_1", "compare_paper-ellipse_error_2"})
+    for (const char* ext : {".png", ".svg"}) files.push_back(std::string("figures/") + stem + ext);
+  for (const auto& sc : study_controllers())
+    for (const char* ref : {"paper-steps", "paper-ellipse"})
+      for (const char* f : {"log.csv", "metrics.json", "config.yaml"})
+        files.push_back(std::string("runs/") + ref + "/" + sc.label + "/" + f);
+  files.push_back("runs/paper-steps/eafsmc-paper-literal/aborted.json");
+  for (const auto& f : files) {
+    ASSERT_TRUE(fs::exists(dir_ / f)) << f;
+    EXPECT_GT(fs::file_size(dir_ / f), 50u) << f;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "runs/paper-steps/eafsmc-paper-literal/metrics.json"));  // aborted: no result
+  EXPECT_GT(result_->compute_s, 0.0);
+  EXPECT_GT(result_->figures_s, 0.0);
+}
+
+static void ReportNumbersEqualTheMetricsFiles() {
+  const std::string report = slurp(dir_ / "report.md");
+  std::istringstream in(report);
+  std::string line;
+  std::size_t checked = 0;
+  bool in_steps = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("## Table 2, regenerated: paper-steps", 0) == 0) in_steps = true;
+    if (line.rfind("## Table 2 on the ellipse", 0) == 0) in_steps = false;
+    if (!in_steps || line.rfind("| ", 0) != 0 || line.rfind("| controller", 0) == 0) continue;
+    const auto c = cells(line);
+    const fs::path mj = dir_ / "runs/paper-steps" / c[0] / "metrics.json";
+    ASSERT_TRUE(fs::exists(mj)) << c[0];
+    std::ifstream f(mj);
+    const auto j = nlohmann::json::parse(f);
+    if (j["status"] != "ok") continue;
+    const auto& J = j["joints"];
+    EXPECT_EQ(c[3], std::to_string(j["rule_count"].get<std::size_t>())) << c[0];
+    EXPECT_EQ(c[5], g3(J[0]["total_variation"].get<double>()) + " / " + g3(J[1]["total_variation"].get<double>()))
+        << c[0];
+    EXPECT_EQ(c[6], g3(J[0]["hf_ratio"].get<double>()) + " / " + g3(J[1]["hf_ratio"].get<double>())) << c[0];
+    EXPECT_EQ(c[7], g3(j["controller_median_ns"].get<double>())) << c[0];
+    EXPECT_EQ(c[8], g3(J[0]["rmse_rad"].get<double>()) + " / " + g3(J[1]["rmse_rad"].get<double>())) << c[0];
+    EXPECT_EQ(c[9], g3(J[0]["max_abs_e_rad"].get<double>()) + " / " + g3(J[1]["max_abs_e_rad"].get<double>())) << c[0];
+    ++checked;
+  }
+  EXPECT_EQ(checked, study_controllers().size());
+}
+
+static void HtmlIsSelfContained() {
+  const std::string html = slurp(dir_ / "report.html");
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_EQ(html.find("src='figures/"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"figures/"), std::string::npos);
+  EXPECT_NE(html.find("<table>"), std::string::npos);
+  EXPECT_NE(html.find("Claims checked"), std::string::npos);
+}
+
+static void ClaimsAreComputedFromTheMeasuredValues() {
+  ASSERT_GE(result_->claims.size(), 6u);
+  const auto& first = result_->claims[0];
+  EXPECT_NE(first.claim.find("0.005"), std::string::npos);
+  // Re-evaluate with a doctored EAFSMC row: the verdict follows the numbers.
+  auto steps = result_->steps;
+  for (auto& r : steps)
+    if (r.label == "eafsmc") r.max_e_after5 = {0.02, 0.03};
+  RunOutcome literal;
+  literal.sim.aborted = true;
+  literal.sim.abort_reason = "test";
+  const auto doctored = evaluate_claims(steps, result_->ellipse, literal, RunOutcome{});
+  EXPECT_EQ(doctored[0].verdict, "not confirmed");
+  EXPECT_NE(doctored[0].evidence.find("0.02 / 0.03"), std::string::npos) << doctored[0].evidence;
+  for (auto& r : steps)
+    if (r.label == "eafsmc") r.max_e_after5 = {0.001, 0.002};
+  for (auto& r : steps)
+    if (r.label == "eafsmc-printed-gains") r.max_e_after5 = {0.001, 0.001};
+  EXPECT_EQ(evaluate_claims(steps, result_->ellipse, literal, RunOutcome{})[0].verdict, "confirmed");
+  // The report lists the claims with the verdicts computed here.
+  const std::string report = slurp(dir_ / "report.md");
+  for (const auto& c : result_->claims)
+    EXPECT_NE(report.find("| " + c.claim + " | " + c.evidence + " | " + c.verdict), std::string::npos);
+}
+
+TEST(Reproduce, WholeStudy) {
+  dir_ = fs::temp_directory_path() / "pamctl_reproduce_test";
+  fs::remove_all(dir_);
+  const ReproduceResult r = reproduce(dir_, ReproduceOptions{});
+  result_ = &r;
+  {
+    SCOPED_TRACE("EveryPromisedFileExistsAndIsNonEmpty");
+    EveryPromisedFileExistsAndIsNonEmpty();
+  }
+  {
+    SCOPED_TRACE("ReportNumbersEqualTheMetricsFiles");
+    ReportNumbersEqualTheMetricsFiles();
+  }
+  {
+    SCOPED_TRACE("HtmlIsSelfContained");
+    HtmlIsSelfContained();
+  }
+  {
+    SCOPED_TRACE("ClaimsAreComputedFromTheMeasuredValues");
+    ClaimsAreComputedFromTheMeasuredValues();
+  }
+  result_ = nullptr;
+}
+
+TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
+  const auto dir = fs::temp_directory_path() / "pamctl_reproduce_cli";
+  fs::remove_all(dir);
+  const std::string cmd = std::string(PAMCTL_CLI) + " reproduce --no-figures -o " + dir.string() + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = pclose(p);
+  ASSERT_EQ(WEXITSTATUS(st), 0) << out;
+  EXPECT_NE(out.find("s without figures"), std::string::npos) << out;
+  EXPECT_NE(out.find((dir / "report.md").string()), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir / "report.html"));
+}
