@@ -27,9 +27,9 @@ double max_error_after(const SignalLog& log, double t0) {
 // margin of about 1.5x, so a regression shows but round-off does not.
 TEST(Comparators, EachTracksPaperStepsWithinItsBound) {
   const Scenario base = builtin_scenario("paper-steps");
-  const std::vector<std::pair<std::string, double>> bounds{{"smc", 0.025},     {"fsmc", 0.04}, {"sofsmc", 0.025},
-                                                           {"asofsmc", 0.025}, {"pid", 0.08},  {"ctc", 0.07},
-                                                           {"eafsmc", 0.015}};
+  const std::vector<std::pair<std::string, double>> bounds{{"smc", 0.025},     {"fsmc", 0.04},        {"sofsmc", 0.025},
+                                                           {"asofsmc", 0.025}, {"fcmac-smc", 0.0155}, {"pid", 0.08},
+                                                           {"ctc", 0.07},      {"eafsmc", 0.015}};
   for (const auto& [type, bound] : bounds) {
     const RunOutcome r = simulate_scenario(with_controller(base, type));
     ASSERT_FALSE(r.sim.aborted) << type << ": " << r.sim.abort_reason;
@@ -153,4 +153,21 @@ TEST(Comparators, CompareWritesTheTableAndOverlays) {
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 1u + 3u * 2u);  // header + controllers × joints
   EXPECT_NE(r.table_markdown.find("| eafsmc | 1 |"), std::string::npos);
+}
+
+TEST(Comparators, FcmacSmcParametersComeFromTheScenario) {
+  const Scenario s = parse_scenario(
+      "controller: {type: fcmac-smc, law: lyapunov, layers: 3, fields: 5, K_s: [30, 15], sigma_modification: false}\n",
+      "f.yaml");
+  EXPECT_EQ(s.controller.fcmac.law, FcmacLaw::Lyapunov);
+  auto c = make_controller(s);
+  EXPECT_EQ(c->name(), "fcmac-smc");
+  EXPECT_EQ(c->rule_count(), 3u * 5u * 5u);  // n_l · n_e² cells per joint
+  EXPECT_EQ(c->rules_total(), 2u * 75u);
+  try {
+    (void)parse_scenario("controller: {type: fcmac-smc, law: hebbian}\n", "f.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("feedback-error, lyapunov"), std::string::npos) << e.what();
+  }
 }

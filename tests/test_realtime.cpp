@@ -93,7 +93,7 @@ TEST(RealTime, EafsmcUpdateAllocatesNothing) {
 }
 
 TEST(RealTime, ComparatorUpdatesAllocateNothing) {
-  for (const std::string type : {"fsmc", "sofsmc", "asofsmc", "pid", "ctc"}) {
+  for (const std::string type : {"fsmc", "sofsmc", "asofsmc", "fcmac-smc", "pid", "ctc"}) {
     const Scenario s = with_controller(builtin_scenario("paper-steps"), type);
     EXPECT_EQ(allocations_in_update(s, 3000), 0u) << type;
   }

@@ -228,6 +228,36 @@ void read_fsmc(ConfigSection& sec, FsmcConfig& f, const std::string& type, std::
   }
 }
 
+void read_fcmac(ConfigSection& sec, FcmacSmcConfig& f, std::size_t n) {
+  f.lambda = to_eigen(sec.vector("lambda", to_std(f.lambda), n, Range::positive()));
+  f.G_s = to_eigen(sec.vector("G_s", to_std(f.G_s), n, Range::positive()));
+  f.G_ds = to_eigen(sec.vector("G_ds", to_std(f.G_ds), n, Range::non_negative()));
+  f.ds_cutoff_hz = sec.number("ds_cutoff", f.ds_cutoff_hz, Range::positive());
+  f.n_layers = static_cast<int>(sec.integer("layers", f.n_layers, 1, 64));
+  f.n_fields = static_cast<int>(sec.integer("fields", f.n_fields, 2, 256));
+  f.width = sec.number("width", f.width, Range::non_negative());
+  f.support_widths = sec.number("support_widths", f.support_widths, Range::positive());
+  f.K_s = to_eigen(sec.vector("K_s", to_std(f.K_s), n, Range::non_negative()));
+  f.phi = to_eigen(sec.vector("boundary_layer", to_std(f.phi), n, Range::positive()));
+  f.A = to_eigen(sec.vector("A", to_std(f.A), n, Range::non_negative()));
+  f.learning = sec.boolean("learning", f.learning);
+  f.law = sec.choice("law", f.law == FcmacLaw::FeedbackError ? "feedback-error" : "lyapunov",
+                     {"feedback-error", "lyapunov"}) == "feedback-error"
+              ? FcmacLaw::FeedbackError
+              : FcmacLaw::Lyapunov;
+  f.eta = sec.number("eta", f.eta, Range::non_negative());
+  f.gamma = sec.number("gamma", f.gamma, Range::non_negative());
+  f.sigma = sec.number("sigma", f.sigma, Range::non_negative());
+  f.sigma_modification = sec.boolean("sigma_modification", f.sigma_modification);
+  f.w_max = sec.number("w_max", f.w_max, Range::positive());
+  f.w0 = sec.number("w0", f.w0);
+  try {
+    FcmacSmc probe(f);
+  } catch (const std::invalid_argument& e) {
+    sec.fail("layers", e.what());
+  }
+}
+
 void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n, const std::string& forced = "") {
   c.type = forced.empty() ? sec.choice("type", c.type, controller_types()) : forced;
   if (!forced.empty() && sec.has("type") && sec.choice("type", forced, controller_types()) != forced)
@@ -241,6 +271,8 @@ void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n, cons
     read_pid(sec, c.pid, n);
   } else if (c.type == "ctc") {
     read_ctc(sec, c, n);
+  } else if (c.type == "fcmac-smc") {
+    read_fcmac(sec, c.fcmac, n);
   } else {
     read_fsmc(sec, c.fsmc, c.type, n);
   }
@@ -358,7 +390,7 @@ std::unique_ptr<Reference> make_reference(const Scenario& s) {
 }
 
 const std::vector<std::string>& controller_types() {
-  static const std::vector<std::string> types{"smc", "eafsmc", "fsmc", "sofsmc", "asofsmc", "pid", "ctc"};
+  static const std::vector<std::string> types{"smc", "eafsmc", "fsmc", "sofsmc", "asofsmc", "fcmac-smc", "pid", "ctc"};
   return types;
 }
 
@@ -366,6 +398,7 @@ std::unique_ptr<Controller> make_controller(const ControllerConfig& c) {
   if (c.type == "eafsmc") return std::make_unique<Eafsmc>(c.eafsmc);
   if (c.type == "smc") return std::make_unique<SlidingModeController>(c.smc, make_arm(c.estimate));
   if (c.type == "pid") return std::make_unique<PidController>(c.pid);
+  if (c.type == "fcmac-smc") return std::make_unique<FcmacSmc>(c.fcmac);
   if (c.type == "ctc") return std::make_unique<ComputedTorqueController>(c.ctc, make_arm(c.estimate));
   if (c.type == "fsmc" || c.type == "sofsmc" || c.type == "asofsmc") {
     FsmcConfig f = c.fsmc;

@@ -37,6 +37,7 @@ std::vector<StudyController> study_controllers() {
     c.fsmc.inputs = FsmcInputs::AllJointErrors;
     out.push_back({"asofsmc-all", c, "reconstruction of Chang [27] (e, ė of all joints: Table 2's m k^(2m))"});
   }
+  out.push_back({"fcmac-smc", cfg("fcmac-smc"), "reconstruction of Shi & Shen [28] (fuzzy CMAC + SMC)"});
   out.push_back({"pid", cfg("pid"), "baseline"});
   out.push_back({"ctc", cfg("ctc"), "baseline (computed torque, p̂1 = 1.5, p̂2 = 3)"});
   return out;

@@ -16,6 +16,7 @@
 #include "pamctl/control/baselines.hpp"
 #include "pamctl/control/controller.hpp"
 #include "pamctl/control/eafsmc.hpp"
+#include "pamctl/control/fcmac_smc.hpp"
 #include "pamctl/control/fsmc.hpp"
 #include "pamctl/control/smc.hpp"
 #include "pamctl/model/plant.hpp"
@@ -49,6 +50,7 @@ struct ControllerConfig {
   SmcConfig smc;
   EafsmcConfig eafsmc;
   FsmcConfig fsmc;
+  FcmacSmcConfig fcmac;
   PidConfig pid;
   CtcConfig ctc;
   TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};  ///< p̂1, p̂2 (SPEC §2)
