@@ -40,8 +40,8 @@ namespace pamctl {
 struct EafsmcConfig {
   std::string parameter_set = "tuned";  ///< tuned | paper-corrected | paper-literal (labels the preset)
   Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);
-  fuzzy::InputPartition mf_grid = fuzzy::paper_eq46_partition();              ///< MFs of each s_i in ξ(s)
-  fuzzy::InputPartition mf_single = fuzzy::paper_eq46_partition();            ///< MFs of s_j in ξ_j(s_j)
+  fuzzy::InputPartition mf_grid = fuzzy::paper_eq46_partition();    ///< MFs of each s_i in ξ(s)
+  fuzzy::InputPartition mf_single = fuzzy::paper_eq46_partition();  ///< MFs of s_j in ξ_j(s_j)
   // Defaults = the "tuned" preset (docs/paper.md); the paper prints χ_f = χ_b = 4.5e3.
   Eigen::VectorXd chi_f = Eigen::Vector2d(2.0e4, 2.0e4);                      ///< χ_fj
   Eigen::MatrixXd chi_b = Eigen::Matrix2d::Constant(5.0);                     ///< χ_bjk
