@@ -512,7 +512,9 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
         try {
           Scenario s = *jobs[i].base;
           s.controller = jobs[i].sc->config;
-          jobs[i].out = run_scenario(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
+          RunOptions o = no_plots;  // the Lyapunov check is reported for the paper-steps EAFSMC run only
+          o.lyapunov = jobs[i].ref == "paper-steps" && jobs[i].sc->label == "eafsmc";
+          jobs[i].out = run_scenario(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, o);
         } catch (...) {
           jobs[i].error = std::current_exception();
         }

@@ -64,13 +64,13 @@ LyapunovCheck check_lyapunov(const SignalLog& log, const EafsmcConfig& c) {
 }
 }  // namespace
 
-RunOutcome simulate_scenario(const Scenario& s) {
+RunOutcome simulate_scenario(const Scenario& s, bool lyapunov) {
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   std::shared_ptr<Controller> ctrl = make_controller(s);
   RunOutcome r;
   r.sim = simulate(*plant, *ref, *ctrl, s.simulation);
-  if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get()); ea && !r.sim.aborted) {
+  if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get()); ea && lyapunov && !r.sim.aborted) {
     // Lyapunov monitor (eq 38) a posteriori: θ* is the final θ, so the run is repeated with
     // θ* known. The loop is deterministic: the second run is the same trajectory.
     const EafsmcState theta_star = ea->state();
@@ -197,7 +197,7 @@ void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, co
 }
 
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
-  RunOutcome r = simulate_scenario(s);
+  RunOutcome r = simulate_scenario(s, opt.lyapunov);
   StagedDirectory stage(dir);
   write_text(stage.path() / "config.yaml", s.effective_yaml);
   if (r.sim.aborted) {

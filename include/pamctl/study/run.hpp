@@ -15,8 +15,9 @@
 namespace pamctl {
 
 struct RunOptions {
-  bool plots = true;  ///< PNG figures by gnuplot
-  bool svg = false;   ///< SVG copies of the figures
+  bool plots = true;     ///< PNG figures by gnuplot
+  bool svg = false;      ///< SVG copies of the figures
+  bool lyapunov = true;  ///< EAFSMC: a-posteriori Lyapunov check (costs a second run)
 };
 
 /// Lyapunov check of eq 38 along a run (EAFSMC only), a posteriori: θ* = the final θ.
@@ -39,7 +40,9 @@ struct RunOutcome {
 };
 
 /// Simulates a scenario without writing anything.
-RunOutcome simulate_scenario(const Scenario& s);
+/// With `lyapunov` (default) an EAFSMC run is repeated once with θ* = the final θ to log V_j
+/// of eq 38 (the loop is deterministic, so both runs are the same trajectory).
+RunOutcome simulate_scenario(const Scenario& s, bool lyapunov = true);
 
 /// Metrics as JSON text (the metrics.json written by run_scenario).
 std::string metrics_json(const Scenario& s, const RunOutcome& r);
