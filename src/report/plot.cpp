@@ -3,7 +3,6 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -38,24 +37,36 @@ std::string shell_quote(const std::filesystem::path& p) {
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
 std::string numeric_log_columns(const std::string& script, std::size_t dof) {
-  static const std::regex ref(R"((using |:|column\()'(t|q\d+|dq\d+|qd\d+|dqd\d+|ddqd\d+|e\d+|s\d+|tau\d+|u\d+)')");
+  // Replace 'name' by its column number where it follows "using ", ":" or "column(" and names
+  // a standard log signal; everything else (titles, labels, other files' columns) is kept.
+  const auto standard = standard_signal_names(dof, "tau");
+  const auto standard_u = standard_signal_names(dof, "u");
+  auto column_of = [&](const std::string& name) -> std::string {
+    for (const auto* list : {&standard, &standard_u})
+      for (std::size_t i = 0; i < list->size(); ++i)
+        if ((*list)[i] == name) return std::to_string(i + 1);
+    return "";
+  };
+  auto follows = [&](std::size_t pos, const char* what) {
+    const std::size_t n = std::char_traits<char>::length(what);
+    return pos >= n && script.compare(pos - n, n, what) == 0;
+  };
   std::string out;
-  auto begin = std::sregex_iterator(script.begin(), script.end(), ref);
-  std::size_t last = 0;
-  for (auto it = begin; it != std::sregex_iterator(); ++it) {
-    const auto& m = *it;
-    out.append(script, last, static_cast<std::size_t>(m.position(0)) - last);
-    const std::string name = m[2].str();
-    std::string col;
-    try {
-      col = std::to_string(standard_column(name, dof, name[0] == 'u' ? "u" : "tau"));
-    } catch (const std::out_of_range&) {
-      col = "'" + name + "'";
+  out.reserve(script.size());
+  for (std::size_t i = 0; i < script.size(); ++i) {
+    if (script[i] == '\'' && (follows(i, "using ") || follows(i, ":") || follows(i, "column("))) {
+      const std::size_t end = script.find('\'', i + 1);
+      if (end != std::string::npos) {
+        const std::string col = column_of(script.substr(i + 1, end - i - 1));
+        if (!col.empty()) {
+          out += col;
+          i = end;
+          continue;
+        }
+      }
     }
-    out += m[1].str() + col;
-    last = static_cast<std::size_t>(m.position(0) + m.length(0));
+    out += script[i];
   }
-  out.append(script, last, std::string::npos);
   return out;
 }
 
