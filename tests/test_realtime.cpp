@@ -13,9 +13,45 @@ std::atomic<std::size_t> g_allocations{0};
 std::atomic<bool> g_counting{false};
 }  // namespace pamctl::testing
 
+// Counting happens at the malloc level, so Eigen's heap temporaries (std::malloc) are seen as
+// well as operator new (which is replaced below to go through std::malloc). Under
+// AddressSanitizer malloc belongs to the sanitizer runtime, which offers allocation hooks.
+namespace {
+void count_one() noexcept {
+  if (pamctl::testing::g_counting.load(std::memory_order_relaxed)) ++pamctl::testing::g_allocations;
+}
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace {
+void on_malloc(const volatile void*, std::size_t) { count_one(); }
+void on_free(const volatile void*) {}
+const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t n) {
+  count_one();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t k) {
+  count_one();
+  return __libc_calloc(n, k);
+}
+void* realloc(void* p, std::size_t n) {
+  count_one();
+  return __libc_realloc(p, n);
+}
+}
+#endif
+
 namespace {
 void* counted_alloc(std::size_t n) {
-  if (pamctl::testing::g_counting.load(std::memory_order_relaxed)) ++pamctl::testing::g_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -31,10 +67,19 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 using namespace pamctl;
 
 TEST(RealTime, AllocationCounterSeesAllocations) {
-  pamctl::testing::AllocationCounter c;
-  auto* v = new std::vector<double>(100);
-  delete v;
-  EXPECT_GE(c.count(), 2u);  // the counter itself works
+  {
+    pamctl::testing::AllocationCounter c;
+    auto* v = new std::vector<double>(100);
+    delete v;
+    EXPECT_GE(c.count(), 2u);  // operator new is seen
+  }
+  {
+    Eigen::VectorXd a = Eigen::VectorXd::Ones(50);
+    pamctl::testing::AllocationCounter c;
+    const Eigen::VectorXd b = a * 2.0;  // an Eigen heap allocation (std::malloc, not operator new)
+    EXPECT_GE(c.count(), 1u);
+    EXPECT_EQ(b[0], 2.0);
+  }
 }
 
 // The contract itself: update is declared noexcept (a throw would terminate, never propagate).

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pamctl/fuzzy/sparse.hpp"
+
 namespace pamctl {
 
 namespace {
@@ -57,8 +59,17 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   xi_ = Eigen::VectorXd::Zero(R);
   B_ = Eigen::MatrixXd::Zero(m, m);
   xis_ = Eigen::MatrixXd::Zero(k, m);
-  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(m);
   share_single_ = c_.mf_single == c_.mf_grid;
+  need(c_.sparse_threshold >= 0.0 && c_.sparse_threshold < 1.0, "sparse_threshold must be in [0, 1)");
+  sparse_ = c_.sparse_threshold > 0.0;
+  if (sparse_) sxi_ = fuzzy::make_sparse_basis(grid_);
+  pB_ = Eigen::MatrixXd::Zero(m, m);
+  pS_ = pB_;
+  pA_ = pB_;
+  pmu_ = Eigen::VectorXd::Zero(m);
+  pV_ = pB_;
+  pT_ = pB_;
+  pLU_ = pB_;
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("F" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("H" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j)
@@ -158,22 +169,89 @@ void Eafsmc::project_rule(Eigen::Index l) noexcept {
     G(l, 5) = nd;
     return;
   }
-  // General m: eigen-decompose the symmetric part (only when it violates the bounds).
-  Eigen::MatrixXd Bl(m, m);  // TODO(n-DOF issue): preallocate for allocation-free m > 2
+  // General m: eigen-decompose the symmetric part (cyclic Jacobi on preallocated matrices).
   for (Eigen::Index j = 0; j < m; ++j)
-    for (Eigen::Index q = 0; q < m; ++q) Bl(j, q) = G(l, m + j * m + q);
-  const Eigen::MatrixXd S = 0.5 * (Bl + Bl.transpose());
-  Eigen::MatrixXd A = 0.5 * (Bl - Bl.transpose());
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
-  const Eigen::VectorXd mu = es.eigenvalues();
-  const Eigen::VectorXd muc = mu.cwiseMax(c_.sigma_min).cwiseMin(c_.sigma_max);
-  const double an = A.norm();
-  if ((mu - muc).cwiseAbs().maxCoeff() == 0.0 && an <= c_.skew_max) return;
+    for (Eigen::Index q = 0; q < m; ++q) pB_(j, q) = G(l, m + j * m + q);
+  pS_ = 0.5 * (pB_ + pB_.transpose());
+  pA_ = 0.5 * (pB_ - pB_.transpose());
+  symmetric_eigen(pS_, pmu_, pV_);
+  pT_.col(0) = pmu_;  // eigenvalues before clipping
+  pmu_ = pmu_.cwiseMax(c_.sigma_min).cwiseMin(c_.sigma_max);
+  const double an = pA_.norm();
+  if ((pT_.col(0) - pmu_).cwiseAbs().maxCoeff() == 0.0 && an <= c_.skew_max) return;
   ++projections_;
-  const Eigen::MatrixXd Sn = es.eigenvectors() * muc.asDiagonal() * es.eigenvectors().transpose();
-  if (an > c_.skew_max) A *= c_.skew_max / an;
+  pT_.noalias() = pV_ * pmu_.asDiagonal();
+  pS_.noalias() = pT_.lazyProduct(pV_.transpose());
+  if (an > c_.skew_max) pA_ *= c_.skew_max / an;
   for (Eigen::Index j = 0; j < m; ++j)
-    for (Eigen::Index q = 0; q < m; ++q) G(l, m + j * m + q) = Sn(j, q) + A(j, q);
+    for (Eigen::Index q = 0; q < m; ++q) G(l, m + j * m + q) = pS_(j, q) + pA_(j, q);
+}
+
+void Eafsmc::symmetric_eigen(Eigen::MatrixXd& A, Eigen::VectorXd& w, Eigen::MatrixXd& V) noexcept {
+  // Cyclic Jacobi rotations (A is destroyed): allocation-free and accurate for small m.
+  const Eigen::Index m = A.rows();
+  V.setIdentity();
+  for (int sweep = 0; sweep < 60; ++sweep) {
+    double off = 0.0;
+    for (Eigen::Index p = 0; p < m; ++p)
+      for (Eigen::Index q = p + 1; q < m; ++q) off += A(p, q) * A(p, q);
+    if (off <= 1e-30 * (A.squaredNorm() + 1e-300)) break;
+    for (Eigen::Index p = 0; p < m; ++p) {
+      for (Eigen::Index q = p + 1; q < m; ++q) {
+        if (A(p, q) == 0.0) continue;
+        const double theta = (A(q, q) - A(p, p)) / (2.0 * A(p, q));
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        for (Eigen::Index k = 0; k < m; ++k) {  // A ← Jᵀ A J
+          const double akp = A(k, p), akq = A(k, q);
+          A(k, p) = c * akp - s * akq;
+          A(k, q) = s * akp + c * akq;
+        }
+        for (Eigen::Index k = 0; k < m; ++k) {
+          const double apk = A(p, k), aqk = A(q, k);
+          A(p, k) = c * apk - s * aqk;
+          A(q, k) = s * apk + c * aqk;
+        }
+        for (Eigen::Index k = 0; k < m; ++k) {
+          const double vkp = V(k, p), vkq = V(k, q);
+          V(k, p) = c * vkp - s * vkq;
+          V(k, q) = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  w = A.diagonal();
+}
+
+double Eafsmc::solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& rhs, Eigen::VectorXd& x) noexcept {
+  // Gaussian elimination with partial pivoting on preallocated copies; returns det(B).
+  const Eigen::Index m = B.rows();
+  pLU_ = B;
+  x = rhs;
+  double det = 1.0;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    Eigen::Index piv = k;
+    for (Eigen::Index i = k + 1; i < m; ++i)
+      if (std::abs(pLU_(i, k)) > std::abs(pLU_(piv, k))) piv = i;
+    if (pLU_(piv, k) == 0.0) return 0.0;
+    if (piv != k) {
+      pLU_.row(k).swap(pLU_.row(piv));
+      std::swap(x[k], x[piv]);
+      det = -det;
+    }
+    det *= pLU_(k, k);
+    for (Eigen::Index i = k + 1; i < m; ++i) {
+      const double f = pLU_(i, k) / pLU_(k, k);
+      for (Eigen::Index c = k; c < m; ++c) pLU_(i, c) -= f * pLU_(k, c);
+      x[i] -= f * x[k];
+    }
+  }
+  for (Eigen::Index k = m - 1; k >= 0; --k) {
+    double v = x[k];
+    for (Eigen::Index c = k + 1; c < m; ++c) v -= pLU_(k, c) * x[c];
+    x[k] = v / pLU_(k, k);
+  }
+  return det;
 }
 
 ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
@@ -191,14 +269,22 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
       st_.theta_h.col(j) += (g * c_.chi_h[j] * sj) * xis_.col(j);
     }
     if (!gain_.allFinite() || !st_.theta_h.allFinite()) return ControlStatus::NonFinite;
-    st_.grid.noalias() += xi_ * gain_.transpose();  // θ_l += ξ_l · [χ s (τ)] for every rule l
-    if (c_.projection) project_all();
+    if (sparse_) {
+      fuzzy::sparse_rank1(st_.grid, sxi_, gain_);  // only the rules listed at t_{k−1} change
+      if (c_.projection)
+        for (std::size_t t = 0; t < sxi_.count; ++t) project_rule(static_cast<Eigen::Index>(sxi_.index[t]));
+    } else {
+      st_.grid.noalias() += xi_ * gain_.transpose();  // θ_l += ξ_l · [χ s (τ)] for every rule l
+      if (c_.projection) project_all();
+    }
   }
 
   // 2. Surface and fuzzy bases at t_k.
   compute_surface(m, r, e_, de_);
-  const double fired = grid_.eval(std::span<const double>(s_.data(), static_cast<std::size_t>(n)),
-                                  std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
+  const std::span<const double> sspan(s_.data(), static_cast<std::size_t>(n));
+  const double fired =
+      sparse_ ? fuzzy::eval_sparse(grid_, sspan, c_.sparse_threshold, sxi_, ws_grid_)
+              : grid_.eval(sspan, std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
   if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
   if (share_single_) {
     // Same partition for ĥ_j as for the grid: ξ_j(s_j) is input j's normalised membership
@@ -218,7 +304,11 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
   }
 
   // 3. Estimates (eq 27–30) and the control law (eq 26).
-  est_.noalias() = st_.grid.transpose() * xi_;
+  if (sparse_) {
+    fuzzy::sparse_gemv_t(st_.grid, sxi_, est_);
+  } else {
+    est_.noalias() = st_.grid.transpose() * xi_;
+  }
   for (Eigen::Index j = 0; j < n; ++j) {
     F_[j] = est_[j];
     H_[j] = st_.theta_h.col(j).dot(xis_.col(j));
@@ -232,11 +322,9 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
     tau_[0] = (B_(1, 1) * rhs_[0] - B_(0, 1) * rhs_[1]) / det_;
     tau_[1] = (-B_(1, 0) * rhs_[0] + B_(0, 0) * rhs_[1]) / det_;
   } else {
-    lu_.compute(B_);
-    det_ = lu_.determinant();
     const double scale = B_.cwiseAbs().maxCoeff();
+    det_ = solve_in_place(B_, rhs_, tau_);
     if (!(std::abs(det_) > 1e-12 * std::pow(scale, static_cast<double>(n)))) return ControlStatus::EstimateSingular;
-    tau_ = lu_.solve(rhs_);
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     if (c_.robust_K[j] > 0.0) {

@@ -28,12 +28,14 @@
 /// `paper-literal` keeps the printed law: θ̇ = −χ s ξ (eq 31), no τ_k in the b law, no
 /// projection. It diverges; the simulator detects and reports it.
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/fuzzy/membership.hpp"
+#include "pamctl/fuzzy/sparse.hpp"
 
 namespace pamctl {
 
@@ -56,6 +58,10 @@ struct EafsmcConfig {
   Eigen::VectorXd robust_phi = Eigen::Vector2d(0.1, 0.1);
   /// Surface of ±|s| outside which the Lyapunov monitor counts V̇_j > 0 as a violation [rad/s].
   double lyapunov_s_bound = 0.01;
+  /// > 0: sparse evaluation of the grid (fuzzy/sparse.hpp): per input only the MFs whose
+  /// normalised membership is ≥ this threshold; only those rules are evaluated, adapted and
+  /// projected. ‖ξ_sparse − ξ‖₁ = 2D with D < threshold · Σ_i (k_i − 1). 0 = dense (the paper).
+  double sparse_threshold = 0.0;
 };
 
 /// The adaptive state θ (explicit, resettable, serialisable). Column j of `grid` is θ_fj for
@@ -110,11 +116,18 @@ class Eafsmc final : public Controller {
   Eigen::VectorXd est_, gain_;  ///< Θᵀ ξ = [F̂; vec B̂] and the rank-1 update gains (m + m²)
   Eigen::VectorXd chi_grid_;    ///< [χ_f; vec χ_b] (m + m²)
   Eigen::MatrixXd B_, xis_;     ///< B̂(s), ξ_j(s_j) per joint (k × m)
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
   std::size_t projections_ = 0;
   double t_prev_ = 0, det_ = 0;
   bool started_ = false;
-  bool share_single_ = false;  ///< ĥ uses the grid's partition: reuse its memberships
+  bool share_single_ = false;
+  bool sparse_ = false;
+  fuzzy::SparseBasis sxi_;  ///< sparse ξ of the last update (sparse_threshold > 0)
+  // projection workspace for m > 2 (preallocated: no allocation in update)
+  Eigen::MatrixXd pB_, pS_, pA_, pV_, pT_, pLU_;
+  Eigen::VectorXd pmu_;
+  void symmetric_eigen(Eigen::MatrixXd& A, Eigen::VectorXd& w, Eigen::MatrixXd& V) noexcept;
+  double solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& rhs,
+                        Eigen::VectorXd& x) noexcept;  ///< ĥ uses the grid's partition: reuse its memberships
 };
 
 }  // namespace pamctl

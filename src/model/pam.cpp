@@ -1,0 +1,450 @@
+#include "pamctl/model/pam.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace pamctl {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+[[noreturn]] void bad(const std::string& field, const std::string& why) {
+  throw std::invalid_argument("PamRigConfig." + field + ": " + why);
+}
+
+void require(bool ok, const std::string& field, const std::string& why) {
+  if (!ok) bad(field, why);
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+}  // namespace
+
+// ---- schedule -----------------------------------------------------------------
+
+double PiecewiseLinear::operator()(double time) const noexcept {
+  if (t.empty()) return 0.0;
+  if (time <= t.front()) return v.front();
+  if (time >= t.back()) return v.back();
+  const auto it = std::upper_bound(t.begin(), t.end(), time);
+  const auto i = static_cast<std::size_t>(it - t.begin());  // t[i-1] <= time < t[i]
+  const double w = (time - t[i - 1]) / (t[i] - t[i - 1]);
+  return v[i - 1] + w * (v[i] - v[i - 1]);
+}
+
+double PamRigConfig::supply_at(double t) const noexcept {
+  if (supply_hook) return supply_hook(t);
+  if (!supply_schedule.empty()) return supply_schedule(t);
+  return supply_pressure;
+}
+
+// ---- validation ---------------------------------------------------------------
+
+void PamRigConfig::validate() const {
+  require(finite(payload) && payload >= 0.0, "payload", "must be >= 0 kg");
+  require(finite(arm.P1) && arm.P1 > 0.0, "arm.P1", "must be > 0");
+  require(finite(arm.P2) && arm.P2 > 0.0, "arm.P2", "must be > 0");
+  require(finite(arm.length) && arm.length > 0.0, "arm.length", "must be > 0");
+  require(finite(arm.g), "arm.g", "must be finite");
+  require(!joints.empty() && joints.size() <= PamArmPlant::kMaxJoints, "joints",
+          "needs 1.." + std::to_string(PamArmPlant::kMaxJoints) + " entries");
+  require(finite(supply_pressure) && supply_pressure >= 0.0, "supply_pressure", "must be >= 0 Pa (gauge)");
+  if (!supply_schedule.empty()) {
+    require(supply_schedule.t.size() == supply_schedule.v.size(), "supply_schedule", "t and v differ in size");
+    for (std::size_t i = 0; i < supply_schedule.t.size(); ++i) {
+      require(finite(supply_schedule.t[i]), "supply_schedule.t", "must be finite");
+      require(i == 0 || supply_schedule.t[i] > supply_schedule.t[i - 1], "supply_schedule.t",
+              "must be strictly increasing");
+      require(finite(supply_schedule.v[i]) && supply_schedule.v[i] >= 0.0, "supply_schedule.v",
+              "must be >= 0 Pa (gauge)");
+    }
+  } else {
+    require(supply_schedule.v.empty(), "supply_schedule", "t and v differ in size");
+  }
+  require(finite(atmospheric_pressure) && atmospheric_pressure > 0.0, "atmospheric_pressure", "must be > 0 Pa");
+  require(finite(temperature) && temperature > 0.0, "temperature", "must be > 0 K");
+  require(finite(polytropic_index) && polytropic_index >= 1.0 && polytropic_index <= 1.4, "polytropic_index",
+          "must lie in [1, 1.4]");
+  require(finite(gas_constant) && gas_constant > 0.0, "gas_constant", "must be > 0");
+  require(finite(reference_density) && reference_density > 0.0, "reference_density", "must be > 0");
+  require(finite(reference_temperature) && reference_temperature > 0.0, "reference_temperature", "must be > 0");
+  require(q0.size() == joints.size(), "q0", "needs one entry per joint");
+  require(dq0.size() == joints.size(), "dq0", "needs one entry per joint");
+  require(finite(initial_pressure) && initial_pressure >= 0.0 && initial_pressure <= supply_at(0.0), "initial_pressure",
+          "must lie in [0, supply pressure at t = 0] (gauge)");
+
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const auto& J = joints[j];
+    const std::string p = "joints[" + std::to_string(j) + "].";
+    require(finite(J.pulley_radius) && J.pulley_radius > 0.0, p + "pulley_radius", "must be > 0 m");
+    require(finite(J.neutral_angle), p + "neutral_angle", "must be finite");
+    const auto& m = J.muscle;
+    require(finite(m.l0) && m.l0 > 0.0, p + "muscle.l0", "must be > 0 m");
+    require(finite(m.r0) && m.r0 > 0.0, p + "muscle.r0", "must be > 0 m");
+    // a > b needs 3 cos²α0 > 1, i.e. α0 below the neutral braid angle 54.7356°.
+    require(finite(m.alpha0_deg) && m.alpha0_deg > 0.0 && m.alpha0_deg < 54.7356, p + "muscle.alpha0_deg",
+            "must lie in (0, 54.7356) deg");
+    const double a0 = m.alpha0_deg * kDeg;
+    const double eps_cap = 1.0 - std::sqrt(std::pow(std::tan(a0), 2) / (3.0 * std::pow(std::sin(a0), 2)));
+    require(finite(m.eps_max) && m.eps_max > 0.0 && m.eps_max <= eps_cap, p + "muscle.eps_max",
+            "must lie in (0, " + std::to_string(eps_cap) + "] (Tondu-Lopez k >= 1)");
+    require(finite(m.dead_volume) && m.dead_volume > 0.0, p + "muscle.dead_volume", "must be > 0 m^3");
+    require(finite(m.wall_stiffness) && m.wall_stiffness >= 0.0, p + "muscle.wall_stiffness", "must be >= 0");
+    require(finite(m.wall_damping) && m.wall_damping >= 0.0, p + "muscle.wall_damping", "must be >= 0");
+    require(finite(J.kappa0) && J.kappa0 >= 0.0 && J.kappa0 < m.eps_max, p + "kappa0", "must lie in [0, eps_max)");
+    const auto& v = J.valve;
+    require(finite(v.sonic_conductance) && v.sonic_conductance > 0.0, p + "valve.sonic_conductance", "must be > 0");
+    require(finite(v.critical_ratio) && v.critical_ratio >= 0.0 && v.critical_ratio < 1.0, p + "valve.critical_ratio",
+            "must lie in [0, 1)");
+    require(finite(v.laminar_ratio) && v.laminar_ratio > v.critical_ratio && v.laminar_ratio < 1.0,
+            p + "valve.laminar_ratio", "must lie in (critical_ratio, 1)");
+    require(finite(v.leakage_conductance) && v.leakage_conductance >= 0.0, p + "valve.leakage_conductance",
+            "must be >= 0");
+    require(finite(v.bandwidth_hz) && v.bandwidth_hz > 0.0, p + "valve.bandwidth_hz", "must be > 0 Hz");
+    require(finite(v.dead_band) && v.dead_band >= 0.0, p + "valve.dead_band", "must be >= 0");
+    require(finite(v.blend) && v.blend >= 0.0 && v.dead_band + v.blend < 1.0, p + "valve.blend",
+            "must be >= 0 with dead_band + blend < 1");
+    require(finite(v.u_min) && finite(v.u_centre) && finite(v.u_max) && v.u_min < v.u_centre && v.u_centre < v.u_max,
+            p + "valve.u_centre", "needs u_min < u_centre < u_max");
+    const auto& f = J.friction;
+    require(finite(f.coulomb) && f.coulomb >= 0.0, p + "friction.coulomb", "must be >= 0");
+    require(finite(f.stiction) && f.stiction >= 0.0, p + "friction.stiction", "must be >= 0");
+    require(finite(f.stribeck_velocity) && f.stribeck_velocity > 0.0, p + "friction.stribeck_velocity", "must be > 0");
+    require(finite(f.viscous) && f.viscous >= 0.0, p + "friction.viscous", "must be >= 0");
+    require(finite(f.smoothing_velocity) && f.smoothing_velocity > 0.0, p + "friction.smoothing_velocity",
+            "must be > 0");
+    const auto& h = J.hysteresis;
+    if (h.enabled) {
+      require(h.elements >= 1 && h.elements <= 64, p + "hysteresis.elements", "must lie in [1, 64]");
+      require(finite(h.width) && h.width >= 0.0, p + "hysteresis.width", "must be >= 0 N");
+      require(finite(h.p_ref) && h.p_ref > 0.0, p + "hysteresis.p_ref", "must be > 0 Pa");
+      require(finite(h.slip_range) && h.slip_range > 0.0, p + "hysteresis.slip_range", "must be > 0");
+      require(h.sharpness >= 1 && h.sharpness <= 64, p + "hysteresis.sharpness", "must lie in [1, 64]");
+    }
+    // Initial state inside the muscles' domain 0 <= eps < eps_max.
+    const double th = q0[j] - J.neutral_angle;
+    const double e_ag = J.kappa0 + J.pulley_radius * th / m.l0, e_an = J.kappa0 - J.pulley_radius * th / m.l0;
+    require(finite(q0[j]) && e_ag >= 0.0 && e_ag < m.eps_max && e_an >= 0.0 && e_an < m.eps_max,
+            "q0[" + std::to_string(j) + "]", "puts a muscle outside 0 <= eps < eps_max");
+    require(finite(dq0[j]), "dq0[" + std::to_string(j) + "]", "must be finite");
+  }
+}
+
+// ---- muscle physics -------------------------------------------------------------
+
+namespace pam {
+
+MuscleConstants muscle_constants(const MuscleParams& p) {
+  MuscleConstants c;
+  const double a0 = p.alpha0_deg * kDeg;
+  c.l0 = p.l0;
+  c.r0 = p.r0;
+  c.area = std::numbers::pi * p.r0 * p.r0;
+  c.a = 3.0 / std::pow(std::tan(a0), 2);
+  c.b = 1.0 / std::pow(std::sin(a0), 2);
+  c.k = (1.0 - std::sqrt(c.b / c.a)) / p.eps_max;  // a (1 − k ε_max)² = b
+  c.kv = p.volume_model == MuscleVolumeModel::EnergyConsistent ? c.k : 1.0;
+  c.eps_max = p.eps_max;
+  c.dead_volume = p.dead_volume;
+  c.wall_stiffness = p.wall_stiffness;
+  c.wall_damping = p.wall_damping;
+  return c;
+}
+
+double tondu_lopez_force(const MuscleConstants& c, double p_gauge, double eps) noexcept {
+  const double e = std::clamp(eps, 0.0, c.eps_max);
+  const double s = 1.0 - c.k * e;
+  return std::max(0.0, c.area * p_gauge * (c.a * s * s - c.b));
+}
+
+double muscle_volume(const MuscleConstants& c, double eps) noexcept {
+  const double e = std::clamp(eps, 0.0, c.eps_max);
+  const double s = 1.0 - c.kv * e;
+  return c.area * c.l0 * (1.0 + c.a * (1.0 - s * s * s) / (3.0 * c.kv) - c.b * e);
+}
+
+double muscle_volume_slope(const MuscleConstants& c, double eps) noexcept {
+  if (eps <= 0.0 || eps >= c.eps_max) return 0.0;
+  const double s = 1.0 - c.kv * eps;
+  return c.area * c.l0 * (c.a * s * s - c.b);
+}
+
+double wall_force(const MuscleConstants& c, double eps, double deps) noexcept {
+  if (eps >= 0.0) return 0.0;
+  const double d = -eps, dd = -deps;  // penetration and its rate
+  return std::max(0.0, c.wall_stiffness * d + c.wall_damping * d * dd);
+}
+
+double flow_function(double r, double b, double r_lam) noexcept {
+  if (r <= b) return 1.0;
+  if (r >= 1.0) return 0.0;
+  auto sub = [b](double x) {
+    const double s = (x - b) / (1.0 - b);
+    return std::sqrt(std::max(0.0, 1.0 - s * s));
+  };
+  if (r <= r_lam) return sub(r);
+  return sub(r_lam) * (1.0 - r) / (1.0 - r_lam);  // laminar end: linear to 0 (finite slope at r = 1)
+}
+
+double iso6358_mass_flow(double C, double p_a, double p_b, double b, double r_lam, const GasConstants& g) noexcept {
+  const double scale = C * g.rho0 * std::sqrt(g.T0 / g.T);
+  if (p_a >= p_b) {
+    if (p_a <= 0.0) return 0.0;
+    return scale * p_a * flow_function(p_b / p_a, b, r_lam);
+  }
+  if (p_b <= 0.0) return 0.0;
+  return -scale * p_b * flow_function(p_a / p_b, b, r_lam);
+}
+
+double valve_opening(double xi, double dead_band, double blend) noexcept {
+  auto raw = [&](double x) {
+    if (x <= dead_band) return 0.0;
+    if (x < dead_band + blend) return (x - dead_band) * (x - dead_band) / (2.0 * blend);
+    return x - dead_band - 0.5 * blend;
+  };
+  return raw(std::min(xi, 1.0)) / raw(1.0);
+}
+
+double joint_friction(const FrictionParams& f, double dq) noexcept {
+  const double w = dq / f.stribeck_velocity;
+  return (f.coulomb + (f.stiction - f.coulomb) * std::exp(-w * w)) * std::tanh(dq / f.smoothing_velocity) +
+         f.viscous * dq;
+}
+
+MaxwellSlip::MaxwellSlip(const HysteresisParams& p) : p_(p.sharpness) {
+  const auto N = static_cast<std::size_t>(p.elements);
+  delta_.resize(N);
+  k_.resize(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    delta_[i] = static_cast<double>(i + 1) / static_cast<double>(N) * p.slip_range;
+    k_[i] = p.width / (2.0 * static_cast<double>(N) * delta_[i]);
+  }
+}
+
+void MaxwellSlip::rates(const double* z, double dx, double* dz) const noexcept {
+  for (std::size_t i = 0; i < delta_.size(); ++i) {
+    if (dx * z[i] > 0.0) {  // loading towards the slip threshold: saturate smoothly
+      const double r = std::abs(z[i]) / delta_[i];
+      double rp = 1.0;
+      for (int e = 0; e < p_; ++e) rp *= r;
+      dz[i] = dx * (1.0 - rp);
+    } else {  // unloading (or at rest): the element is elastic (stuck)
+      dz[i] = dx;
+    }
+  }
+}
+
+double MaxwellSlip::force(const double* z) const noexcept {
+  double f = 0.0;
+  for (std::size_t i = 0; i < k_.size(); ++i) f += k_[i] * z[i];
+  return f;
+}
+
+}  // namespace pam
+
+// ---- the plant -------------------------------------------------------------------
+
+PamArmPlant::PamArmPlant(PamRigConfig cfg) : cfg_(std::move(cfg)) {
+  if (cfg_.joints.size() != 2) bad("joints", "the TwoLinkArm needs exactly 2 joints");
+  cfg_.validate();
+  TwoLinkParams ap = cfg_.arm;
+  ap.P2 += cfg_.payload * ap.length * ap.length;  // point mass at the tip of link 2
+  arm_ = std::make_unique<TwoLinkArm>(ap);
+  init();
+}
+
+PamArmPlant::PamArmPlant(PamRigConfig cfg, std::unique_ptr<RigidArm> arm) : cfg_(std::move(cfg)), arm_(std::move(arm)) {
+  cfg_.validate();
+  if (!arm_) throw std::invalid_argument("PamArmPlant: no arm");
+  if (arm_->dof() != cfg_.joints.size()) bad("joints", "needs one entry per arm joint");
+  init();
+}
+
+void PamArmPlant::init() {
+  n_ = cfg_.joints.size();
+  gas_ = {cfg_.reference_density, cfg_.reference_temperature, cfg_.temperature};
+  jd_.resize(n_);
+  std::size_t off = 2 * n_;
+  for (std::size_t j = 0; j < n_; ++j) {
+    const auto& J = cfg_.joints[j];
+    auto& d = jd_[j];
+    d.mc = pam::muscle_constants(J.muscle);
+    if (J.hysteresis.enabled) d.slip = pam::MaxwellSlip(J.hysteresis);
+    d.offset = off;
+    off += 3 + 2 * d.slip.size();
+  }
+  size_ = off;
+
+  // Initial pressures: at rest at q0 (hysteresis states 0, valve centred).
+  Eigen::VectorXd G = Eigen::VectorXd::Zero(idx(n_));
+  Eigen::VectorXd q0(idx(n_));
+  for (std::size_t j = 0; j < n_; ++j) q0[idx(j)] = cfg_.q0[j];
+  arm_->gravity(q0, G);
+  const double ps = cfg_.supply_at(0.0), pm = cfg_.initial_pressure, patm = cfg_.atmospheric_pressure;
+  for (std::size_t j = 0; j < n_; ++j) {
+    const auto& J = cfg_.joints[j];
+    auto& d = jd_[j];
+    if (cfg_.initial_mode == InitialPressure::Equal) {
+      d.p0_ag = d.p0_an = patm + pm;
+      continue;
+    }
+    const double th = cfg_.q0[j] - J.neutral_angle, R = J.pulley_radius;
+    const double e_ag = J.kappa0 + R * th / d.mc.l0, e_an = J.kappa0 - R * th / d.mc.l0;
+    // F = A P_g with A = π r0² [a (1 − k ε)² − b] ≥ 0; A_ag P_ag − A_an P_an = G_j / R, P_ag + P_an = 2 P_m.
+    const double A_ag = pam::tondu_lopez_force(d.mc, 1.0, e_ag), A_an = pam::tondu_lopez_force(d.mc, 1.0, e_an);
+    const std::string field = "initial_pressure (joint " + std::to_string(j) + ")";
+    if (!(A_ag + A_an > 0.0)) bad(field, "both muscles slack at q0: no balancing pressure");
+    const double pg_ag = (G[idx(j)] / R + 2.0 * pm * A_an) / (A_ag + A_an);
+    const double pg_an = 2.0 * pm - pg_ag;
+    if (pg_ag < 0.0 || pg_an < 0.0 || pg_ag > ps || pg_an > ps)
+      bad(field, "the torque balance at q0 needs gauge pressures outside [0, supply] (" + std::to_string(pg_ag) + ", " +
+                     std::to_string(pg_an) + " Pa)");
+    d.p0_ag = patm + pg_ag;
+    d.p0_an = patm + pg_an;
+  }
+}
+
+void PamArmPlant::initial_state(std::span<double> x) const {
+  std::fill(x.begin(), x.end(), 0.0);
+  for (std::size_t j = 0; j < n_; ++j) {
+    x[j] = cfg_.q0[j];
+    x[n_ + j] = cfg_.dq0[j];
+    const auto& d = jd_[j];
+    x[d.offset] = d.p0_ag;
+    x[d.offset + 1] = d.p0_an;
+    x[d.offset + 2] = 0.0;  // valve centred; hysteresis elements relaxed (z = 0)
+  }
+}
+
+double PamArmPlant::force(const JointData& d, double p_abs, double eps, double deps, const double* z,
+                          const HysteresisParams& h) const noexcept {
+  const double pg = p_abs - cfg_.atmospheric_pressure;
+  double f = pam::tondu_lopez_force(d.mc, pg, eps);
+  if (d.slip.size() > 0) f -= std::max(0.0, pg) / h.p_ref * d.slip.force(z);
+  return std::max(0.0, f) + pam::wall_force(d.mc, eps, deps);
+}
+
+void PamArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
+                             std::span<double> dx) const noexcept {
+  const std::size_t n = n_;
+  const double patm = cfg_.atmospheric_pressure;
+  const double ps = patm + cfg_.supply_at(t);
+  const double npoly = cfg_.polytropic_index;
+  std::array<double, kMaxJoints> tau{};
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto& J = cfg_.joints[j];
+    const auto& d = jd_[j];
+    const auto& V = J.valve;
+    const std::size_t o = d.offset, N = d.slip.size();
+    const double R = J.pulley_radius, l0 = d.mc.l0;
+    const double th = x[j] - J.neutral_angle, dth = x[n + j];
+    const double e_ag = J.kappa0 + R * th / l0, e_an = J.kappa0 - R * th / l0;
+    const double de_ag = R * dth / l0, de_an = -de_ag;
+    const double p_ag = std::max(x[o], 1.0), p_an = std::max(x[o + 1], 1.0), xi = x[o + 2];
+    const double* z_ag = x.data() + o + 3;
+    const double* z_an = z_ag + N;
+
+    // Spool: first order towards the normalised command.
+    const double uc = std::clamp(u[j], V.u_min, V.u_max) - V.u_centre;
+    double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
+    if (V.invert) s = -s;
+    dx[o + 2] = 2.0 * std::numbers::pi * V.bandwidth_hz * (s - xi);
+
+    // Metering edges: ξ > 0 opens supply → agonist and antagonist → exhaust, ξ < 0 the others.
+    const double op = pam::valve_opening(xi, V.dead_band, V.blend);
+    const double on = pam::valve_opening(-xi, V.dead_band, V.blend);
+    const double Cm = V.sonic_conductance, Cl = V.leakage_conductance, b = V.critical_ratio, rl = V.laminar_ratio;
+    const double md_ag = pam::iso6358_mass_flow(Cm * op + Cl, ps, p_ag, b, rl, gas_) -
+                         pam::iso6358_mass_flow(Cm * on + Cl, p_ag, patm, b, rl, gas_);
+    const double md_an = pam::iso6358_mass_flow(Cm * on + Cl, ps, p_an, b, rl, gas_) -
+                         pam::iso6358_mass_flow(Cm * op + Cl, p_an, patm, b, rl, gas_);
+
+    const double V_ag = pam::muscle_volume(d.mc, e_ag) + d.mc.dead_volume;
+    const double V_an = pam::muscle_volume(d.mc, e_an) + d.mc.dead_volume;
+    const double Vd_ag = pam::muscle_volume_slope(d.mc, e_ag) * de_ag;
+    const double Vd_an = pam::muscle_volume_slope(d.mc, e_an) * de_an;
+    dx[o] = pam::pressure_rate(npoly, cfg_.gas_constant, cfg_.temperature, p_ag, V_ag, Vd_ag, md_ag);
+    dx[o + 1] = pam::pressure_rate(npoly, cfg_.gas_constant, cfg_.temperature, p_an, V_an, Vd_an, md_an);
+
+    if (N > 0) {
+      d.slip.rates(z_ag, de_ag, dx.data() + o + 3);
+      d.slip.rates(z_an, de_an, dx.data() + o + 3 + N);
+    }
+    const double F_ag = force(d, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
+    const double F_an = force(d, p_an, e_an, de_an, z_an, J.hysteresis);
+    tau[j] = R * (F_ag - F_an) - pam::joint_friction(J.friction, dth);
+    dx[j] = dth;
+  }
+  const auto ni = idx(n);
+  const Eigen::Map<const Eigen::VectorXd> q(x.data(), ni), dq(x.data() + n, ni), tv(tau.data(), ni);
+  Eigen::Map<Eigen::VectorXd> ddq(dx.data() + n, ni);
+  arm_->forward_dynamics(q, dq, tv, ddq);
+}
+
+void PamArmPlant::joints(std::span<const double> x, Measurement& m) const noexcept {
+  for (std::size_t i = 0; i < n_; ++i) {
+    m.q[idx(i)] = x[i];
+    m.dq[idx(i)] = x[n_ + i];
+  }
+}
+
+PamArmPlant::Pair PamArmPlant::pressures(std::span<const double> x, std::size_t j) const noexcept {
+  return {x[jd_[j].offset], x[jd_[j].offset + 1]};
+}
+
+PamArmPlant::Pair PamArmPlant::contractions(std::span<const double> x, std::size_t j) const noexcept {
+  const auto& J = cfg_.joints[j];
+  const double r = J.pulley_radius * (x[j] - J.neutral_angle) / jd_[j].mc.l0;
+  return {J.kappa0 + r, J.kappa0 - r};
+}
+
+PamArmPlant::Pair PamArmPlant::volumes(std::span<const double> x, std::size_t j) const noexcept {
+  const auto e = contractions(x, j);
+  const auto& mc = jd_[j].mc;
+  return {pam::muscle_volume(mc, e.ag) + mc.dead_volume, pam::muscle_volume(mc, e.an) + mc.dead_volume};
+}
+
+PamArmPlant::Pair PamArmPlant::muscle_forces(std::span<const double> x, std::size_t j) const noexcept {
+  const auto& J = cfg_.joints[j];
+  const auto& d = jd_[j];
+  const auto e = contractions(x, j);
+  const double de = J.pulley_radius * x[n_ + j] / d.mc.l0;
+  const double* z = x.data() + d.offset + 3;
+  return {force(d, std::max(x[d.offset], 1.0), e.ag, de, z, J.hysteresis),
+          force(d, std::max(x[d.offset + 1], 1.0), e.an, -de, z + d.slip.size(), J.hysteresis)};
+}
+
+double PamArmPlant::muscle_torque(std::span<const double> x, std::size_t j) const noexcept {
+  const auto f = muscle_forces(x, j);
+  return cfg_.joints[j].pulley_radius * (f.ag - f.an);
+}
+
+std::vector<std::string> PamArmPlant::internal_names() const {
+  std::vector<std::string> names;
+  for (const char* base : {"P_ag", "P_an", "xi", "eps_ag", "eps_an", "F_ag", "F_an", "tau_m", "tau_f"})
+    for (std::size_t j = 0; j < n_; ++j) names.push_back(base + std::to_string(j + 1));
+  return names;
+}
+
+void PamArmPlant::internals(std::span<const double> x, double* out) const noexcept {
+  const std::size_t n = n_;
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto p = pressures(x, j);
+    const auto e = contractions(x, j);
+    const auto f = muscle_forces(x, j);
+    out[0 * n + j] = p.ag;
+    out[1 * n + j] = p.an;
+    out[2 * n + j] = x[jd_[j].offset + 2];
+    out[3 * n + j] = e.ag;
+    out[4 * n + j] = e.an;
+    out[5 * n + j] = f.ag;
+    out[6 * n + j] = f.an;
+    out[7 * n + j] = cfg_.joints[j].pulley_radius * (f.ag - f.an);
+    out[8 * n + j] = pam::joint_friction(cfg_.joints[j].friction, x[n + j]);
+  }
+}
+
+}  // namespace pamctl
