@@ -14,6 +14,7 @@ option(PAMCTL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PAMCTL_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(PAMCTL_WERROR "Treat warnings as errors" OFF)
 option(PAMCTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PAMCTL_BUILD_FUZZERS "Build the libFuzzer targets (clang only, see fuzz/README.md)" OFF)
 
 include(GNUInstallDirs)
 
@@ -61,6 +62,9 @@ if(PAMCTL_BUILD_TESTS)
 endif()
 if(PAMCTL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(PAMCTL_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install / export --------------------------------------------------------

@@ -89,3 +89,27 @@ TEST(Scenario, MissingAndBinaryFilesAreErrors) {
     EXPECT_NE(std::string(e.what()).find("not a text file"), std::string::npos);
   }
 }
+
+TEST(Scenario, SerialPlantScenariosLoadWithNJoints) {
+  const Scenario a3 = load_scenario(std::string(PAMCTL_SOURCE_DIR) + "/scenarios/arm3-eafsmc.yaml");
+  EXPECT_EQ(a3.plant.dof(), 3u);
+  EXPECT_EQ(a3.controller.eafsmc.lambda.size(), 3);  // two-joint defaults repeated per joint
+  EXPECT_EQ(a3.controller.eafsmc.chi_b.rows(), 3);
+  EXPECT_EQ(make_plant(a3)->dof(), 3u);
+  EXPECT_EQ(make_reference(a3)->dof(), 3u);
+  const Scenario a6 = load_scenario(std::string(PAMCTL_SOURCE_DIR) + "/scenarios/arm6-eafsmc.yaml");
+  EXPECT_EQ(a6.plant.dof(), 6u);
+  EXPECT_GT(a6.controller.eafsmc.sparse_rule_threshold, 0.0);
+  // Model-based laws carry a two-link estimate: rejected on serial plants, naming the key.
+  EXPECT_NE(error_of("plant: {type: serial, links: [{length: 1, mass: 1}, {length: 1, mass: 1}, {length: 1, mass: "
+                     "1}]}\nreference: {levels: [[1], [1], [1]]}\ncontroller: {type: smc}\n")
+                .find("key 'controller.type'"),
+            std::string::npos);
+  // A 3-joint plant needs 3 rows of step levels.
+  EXPECT_NE(error_of("plant: {type: serial, links: [{length: 1, mass: 1}, {length: 1, mass: 1}, {length: 1, mass: "
+                     "1}]}\ncontroller: {type: pid}\n")
+                .find("key 'reference.levels'"),
+            std::string::npos);
+  EXPECT_NE(error_of("plant: {type: serial, links: [{length: -1, mass: 1}]}").find("plant.links[0].length"),
+            std::string::npos);
+}

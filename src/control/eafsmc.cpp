@@ -61,6 +61,7 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   xis_ = Eigen::MatrixXd::Zero(k, m);
   share_single_ = c_.mf_single == c_.mf_grid;
   need(c_.sparse_threshold >= 0.0 && c_.sparse_threshold < 1.0, "sparse_threshold must be in [0, 1)");
+  need(c_.sparse_rule_threshold >= 0.0 && c_.sparse_rule_threshold < 1.0, "sparse_rule_threshold must be in [0, 1)");
   sparse_ = c_.sparse_threshold > 0.0;
   if (sparse_) sxi_ = fuzzy::make_sparse_basis(grid_);
   pB_ = Eigen::MatrixXd::Zero(m, m);
@@ -174,6 +175,10 @@ void Eafsmc::project_rule(Eigen::Index l) noexcept {
     for (Eigen::Index q = 0; q < m; ++q) pB_(j, q) = G(l, m + j * m + q);
   pS_ = 0.5 * (pB_ + pB_.transpose());
   pA_ = 0.5 * (pB_ - pB_.transpose());
+  // Fast test first (Cholesky of S − σ_min I and σ_max I − S): most rules are inside P.
+  if (pA_.norm() <= c_.skew_max && positive_definite_shift(pS_, c_.sigma_min, 1.0) &&
+      positive_definite_shift(pS_, c_.sigma_max, -1.0))
+    return;
   symmetric_eigen(pS_, pmu_, pV_);
   pT_.col(0) = pmu_;  // eigenvalues before clipping
   pmu_ = pmu_.cwiseMax(c_.sigma_min).cwiseMin(c_.sigma_max);
@@ -185,6 +190,27 @@ void Eafsmc::project_rule(Eigen::Index l) noexcept {
   if (an > c_.skew_max) pA_ *= c_.skew_max / an;
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index q = 0; q < m; ++q) G(l, m + j * m + q) = pS_(j, q) + pA_(j, q);
+}
+
+bool Eafsmc::positive_definite_shift(const Eigen::MatrixXd& S, double shift, double sign) noexcept {
+  // Cholesky of sign·(S − shift I) in pLU_ (semidefinite accepted: eigenvalues on the bound are
+  // inside P); no allocation.
+  const Eigen::Index m = S.rows();
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = 0; j < m; ++j) pLU_(i, j) = sign * (S(i, j) - (i == j ? shift : 0.0));
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double d = pLU_(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= pLU_(j, k) * pLU_(j, k);
+    if (!(d > 1e-14 * (1.0 + std::abs(shift)))) return false;
+    const double r = std::sqrt(d);
+    pLU_(j, j) = r;
+    for (Eigen::Index i = j + 1; i < m; ++i) {
+      double v = pLU_(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= pLU_(i, k) * pLU_(j, k);
+      pLU_(i, j) = v / r;
+    }
+  }
+  return true;
 }
 
 void Eafsmc::symmetric_eigen(Eigen::MatrixXd& A, Eigen::VectorXd& w, Eigen::MatrixXd& V) noexcept {
@@ -283,7 +309,9 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
   compute_surface(m, r, e_, de_);
   const std::span<const double> sspan(s_.data(), static_cast<std::size_t>(n));
   const double fired =
-      sparse_ ? fuzzy::eval_sparse(grid_, sspan, c_.sparse_threshold, sxi_, ws_grid_)
+      sparse_ ? (c_.sparse_rule_threshold > 0.0 ? fuzzy::eval_sparse_pruned(grid_, sspan, c_.sparse_threshold,
+                                                                            c_.sparse_rule_threshold, sxi_, ws_grid_)
+                                                : fuzzy::eval_sparse(grid_, sspan, c_.sparse_threshold, sxi_, ws_grid_))
               : grid_.eval(sspan, std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
   if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
   if (share_single_) {

@@ -250,8 +250,15 @@ std::vector<ConfigSection> ConfigSection::section_list(const std::string& key) {
 
 void ConfigSection::finish() const {
   if (!node_ || !node_.IsMap()) return;
+  std::vector<std::string> seen;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      throw InputError(where(kv.first) + "key in '" + (path_.empty() ? "<top level>" : path_) +
+                       "': expected a text key (got " + scalar_text(kv.first) + " used as a key)");
+    const std::string k = kv.first.Scalar();
+    if (std::find(seen.begin(), seen.end(), k) != seen.end())
+      throw InputError(where(kv.first) + "key '" + key_path(k) + "': duplicate key (given twice in this mapping)");
+    seen.push_back(k);
     if (std::find(read_.begin(), read_.end(), k) == read_.end()) {
       std::vector<std::string> known = read_;
       std::sort(known.begin(), known.end());

@@ -15,6 +15,16 @@ Eigen::VectorXd to_eigen(const std::vector<double>& v) {
 }
 std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
+Eigen::VectorXd repeat(const Eigen::VectorXd& v, std::size_t n) {
+  return Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), v.size() ? v[0] : 0.0);
+}
+Eigen::MatrixXd repeat_diag(const Eigen::MatrixXd& m, std::size_t n) {
+  const auto N = static_cast<Eigen::Index>(n);
+  Eigen::MatrixXd out = Eigen::MatrixXd::Constant(N, N, m.size() ? m(0, 1) : 0.0);
+  out.diagonal().setConstant(m.size() ? m(0, 0) : 0.0);
+  return out;
+}
+
 void read_two_link(ConfigSection& sec, TwoLinkParams& p) {
   p.P1 = sec.number("P1", p.P1, Range::positive());
   p.P2 = sec.number("P2", p.P2, Range::positive());
@@ -24,10 +34,36 @@ void read_two_link(ConfigSection& sec, TwoLinkParams& p) {
 }
 
 void read_plant(ConfigSection sec, PlantConfig& p) {
-  p.type = sec.choice("type", p.type, {"two-link"});
-  read_two_link(sec, p.arm);
-  p.q0 = sec.vector("initial_q", p.q0, 2);
-  p.dq0 = sec.vector("initial_dq", p.dq0, 2);
+  p.type = sec.choice("type", p.type, {"two-link", "serial"});
+  if (p.type == "two-link") {
+    read_two_link(sec, p.arm);
+  } else {
+    if (!sec.is_list("links"))
+      sec.fail("links", "required for type serial: a list of {length, mass, com, inertia} per link, base to tip");
+    p.serial.links.clear();
+    for (auto& item : sec.section_list("links")) {
+      SerialLink l;
+      l.length = item.number("length", l.length, Range::positive());
+      l.mass = item.number("mass", l.mass, Range::non_negative());
+      l.com = item.number("com", l.length, Range::closed(0.0, l.length));
+      l.inertia = item.number("inertia", l.inertia, Range::non_negative());
+      item.finish();
+      p.serial.links.push_back(l);
+    }
+    if (p.serial.links.size() > 12) sec.fail("links", "at most 12 links");
+    p.serial.gravity = sec.boolean("gravity", p.serial.gravity);
+    p.serial.g = sec.number("g", p.serial.g, Range::non_negative());
+    try {
+      p.serial.validate();
+    } catch (const std::invalid_argument& e) {
+      sec.fail("links", e.what());
+    }
+  }
+  const std::size_t n = p.dof();
+  if (p.q0.size() != n) p.q0.assign(n, 0.0);
+  if (p.dq0.size() != n) p.dq0.assign(n, 0.0);
+  p.q0 = sec.vector("initial_q", p.q0, n);
+  p.dq0 = sec.vector("initial_dq", p.dq0, n);
   p.start_on_reference = sec.boolean("start_on_reference", p.start_on_reference);
   sec.finish();
 }
@@ -126,6 +162,11 @@ fuzzy::InputPartition read_partition(ConfigSection& sec, const std::string& key,
 void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   const std::string set = sec.choice("parameter_set", "tuned", {"tuned", "paper-corrected", "paper-literal"});
   c = eafsmc_preset(set);
+  if (static_cast<std::size_t>(c.lambda.size()) != n) {  // presets are written for two joints
+    for (auto* v : {&c.lambda, &c.chi_f, &c.chi_h, &c.robust_K, &c.robust_phi}) *v = repeat(*v, n);
+    c.chi_b = repeat_diag(c.chi_b, n);
+    c.B0 = repeat_diag(c.B0, n);
+  }
   c.lambda = to_eigen(sec.vector("lambda", to_std(c.lambda), n, Range::positive()));
   c.mf_grid = read_partition(sec, "mf_grid", "paper-eq46");
   c.mf_single = read_partition(sec, "mf_single", "paper-eq46");
@@ -150,6 +191,8 @@ void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   c.robust_phi = to_eigen(rb.vector("boundary_layer", to_std(c.robust_phi), n, Range::positive()));
   rb.finish();
   c.lyapunov_s_bound = sec.number("lyapunov_s_bound", c.lyapunov_s_bound, Range::positive());
+  c.sparse_threshold = sec.number("sparse_threshold", c.sparse_threshold, {0.0, 1.0, false, true});
+  c.sparse_rule_threshold = sec.number("sparse_rule_threshold", c.sparse_rule_threshold, {0.0, 1.0, false, true});
   try {
     Eafsmc probe(c);  // validates cross-key constraints (B0 inside the projection set, ...)
   } catch (const std::invalid_argument& e) {
@@ -258,6 +301,19 @@ void read_fcmac(ConfigSection& sec, FcmacSmcConfig& f, std::size_t n) {
   }
 }
 
+void broadcast_defaults(ControllerConfig& c, std::size_t n) {
+  for (auto* v : {&c.smc.lambda,        &c.smc.A,        &c.smc.K,        &c.smc.phi,
+                  &c.eafsmc.lambda,     &c.eafsmc.chi_f, &c.eafsmc.chi_h, &c.eafsmc.robust_K,
+                  &c.eafsmc.robust_phi, &c.fsmc.lambda,  &c.fsmc.G_u,     &c.fcmac.lambda,
+                  &c.fcmac.G_s,         &c.fcmac.G_ds,   &c.fcmac.K_s,    &c.fcmac.phi,
+                  &c.fcmac.A,           &c.pid.Kp,       &c.pid.Ki,       &c.pid.Kd,
+                  &c.pid.u_max,         &c.pid.lambda,   &c.ctc.Kp,       &c.ctc.Kd,
+                  &c.ctc.lambda})
+    *v = repeat(*v, n);
+  c.eafsmc.chi_b = repeat_diag(c.eafsmc.chi_b, n);
+  c.eafsmc.B0 = repeat_diag(c.eafsmc.B0, n);
+}
+
 void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n, const std::string& forced = "") {
   c.type = forced.empty() ? sec.choice("type", c.type, controller_types()) : forced;
   if (!forced.empty() && sec.has("type") && sec.choice("type", forced, controller_types()) != forced)
@@ -309,7 +365,25 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
                         const std::filesystem::path& base_dir) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
+    if (docs.size() > 1) {
+      // Line of the separator that opens the second document: the first "---" at a line start,
+      // or the second one when the text itself opens with "---".
+      std::vector<std::size_t> marks;
+      for (std::size_t p = yaml_text.find("---"); p != std::string::npos; p = yaml_text.find("---", p + 3))
+        if (p == 0 || yaml_text[p - 1] == '\n') marks.push_back(p);
+      const std::size_t at = !marks.empty() && marks[0] == 0 && marks.size() > 1 ? marks[1]
+                             : !marks.empty() && marks[0] != 0                   ? marks[0]
+                                                                                 : std::string::npos;
+      const std::size_t line = at == std::string::npos
+                                   ? static_cast<std::size_t>(docs[1].Mark().line + 1)
+                                   : static_cast<std::size_t>(std::count(
+                                         yaml_text.begin(), yaml_text.begin() + static_cast<long>(at), '\n')) +
+                                         1;
+      throw InputError(source + ":" + std::to_string(line) +
+                       ": a second YAML document ('---') is not allowed: a scenario is one document");
+    }
+    if (!docs.empty()) root = docs[0];
   } catch (const YAML::Exception& ex) {
     throw InputError(source + ":" + std::to_string(ex.mark.line + 1) + ": YAML syntax error: " + ex.msg);
   }
@@ -320,13 +394,26 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   s.name = top.text("name", s.name);
   s.description = top.text("description", s.description);
   read_plant(top.section("plant"), s.plant);
-  const std::size_t n = 2;  // the two-link plant; n-link plants come with their own type
+  const std::size_t n = s.plant.dof();
+  if (n != 2) {  // per-joint defaults are written for two joints: repeat joint 1's value
+    broadcast_defaults(s.controller, n);
+    s.reference.steps.initial.clear();
+  }
   read_reference(top.section("reference"), s.reference, n, base_dir);
   read_controller(top.section("controller"), s.controller, n);
+  if (s.plant.type == "serial" && (s.controller.type == "smc" || s.controller.type == "ctc"))
+    throw InputError(s.source + ": key 'controller.type': " + s.controller.type +
+                     " needs an estimated model and supports plant type two-link only (for serial plants use "
+                     "eafsmc, fsmc, sofsmc, asofsmc, fcmac-smc or pid)");
+  if (n != 2 && s.reference.type == "ellipse")
+    throw InputError(s.source + ": key 'reference.type': ellipse needs the two-link plant");
+  top.allow("controllers");
   if (top.has("controllers")) {
     auto cs = top.section("controllers");
-    for (const auto& t : controller_types())
+    for (const auto& t : controller_types()) {
+      cs.allow(t);
       if (cs.has(t)) read_controller(cs.section(t), s.controllers[t], n, t);
+    }
     cs.finish();
   }
   read_simulation(top.section("simulation"), s.simulation);
@@ -347,6 +434,17 @@ Scenario load_scenario(const std::filesystem::path& file) {
   const std::string text = ss.str();
   if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
   if (text.size() > (16u << 20)) throw InputError(file.string() + ": scenario file larger than 16 MiB");
+  bool content = false;  // anything but blank lines and comments?
+  for (std::size_t p = 0; p < text.size() && !content;) {
+    const std::size_t e = std::min(text.find('\n', p), text.size());
+    const std::size_t f = text.find_first_not_of(" \t\r", p);
+    content = f < e && text[f] != '#';
+    p = e + 1;
+  }
+  if (!content)
+    throw InputError(file.string() +
+                     ": empty scenario file (only blank lines or comments; run pamctl without a file "
+                     "for the built-in default)");
   return parse_scenario(text, file.string(), file.parent_path().empty() ? "." : file.parent_path());
 }
 
@@ -372,13 +470,17 @@ Scenario builtin_scenario(const std::string& name) {
 std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p) { return std::make_unique<TwoLinkArm>(p); }
 
 std::unique_ptr<Plant> make_plant(const Scenario& s) {
+  auto arm = [&]() -> std::unique_ptr<RigidArm> {
+    if (s.plant.type == "serial") return std::make_unique<SerialArm>(s.plant.serial);
+    return make_arm(s.plant.arm);
+  };
   if (s.plant.start_on_reference) {
     const auto ref = make_reference(s);
     ReferenceSample r(ref->dof());
     ref->sample(0.0, r);
-    return std::make_unique<RigidArmPlant>(make_arm(s.plant.arm), r.q, r.dq);
+    return std::make_unique<RigidArmPlant>(arm(), r.q, r.dq);
   }
-  return std::make_unique<RigidArmPlant>(make_arm(s.plant.arm), to_eigen(s.plant.q0), to_eigen(s.plant.dq0));
+  return std::make_unique<RigidArmPlant>(arm(), to_eigen(s.plant.q0), to_eigen(s.plant.dq0));
 }
 
 std::unique_ptr<Reference> make_reference(const Scenario& s) {
@@ -386,7 +488,7 @@ std::unique_ptr<Reference> make_reference(const Scenario& s) {
   if (r.type == "steps") return std::make_unique<StepSequenceReference>(r.steps);
   if (r.type == "sinusoid") return std::make_unique<SinusoidReference>(r.sinusoid);
   if (r.type == "ellipse") return std::make_unique<EllipseReference>(r.ellipse);
-  return std::make_unique<CsvReference>(r.csv_file, 2);
+  return std::make_unique<CsvReference>(r.csv_file, s.plant.dof());
 }
 
 const std::vector<std::string>& controller_types() {

@@ -250,6 +250,8 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
     std::vector<double> v(ncols);
     for (std::size_t k = 0; k < ncols; ++k) {
       const std::string& s = cells[k];
+      if (s.find('\0') != std::string::npos)
+        csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": contains a NUL byte (not a text file?)");
       char* end = nullptr;
       v[k] = std::strtod(s.c_str(), &end);
       while (end && (*end == ' ' || *end == '\t')) ++end;

@@ -62,6 +62,9 @@ struct EafsmcConfig {
   /// normalised membership is ≥ this threshold; only those rules are evaluated, adapted and
   /// projected. ‖ξ_sparse − ξ‖₁ = 2D with D < threshold · Σ_i (k_i − 1). 0 = dense (the paper).
   double sparse_threshold = 0.0;
+  /// > 0 (with sparse_threshold > 0): also drop rules whose product firing is below this
+  /// (fuzzy::eval_sparse_pruned; the dropped mass D is exact but has no a-priori bound).
+  double sparse_rule_threshold = 0.0;
 };
 
 /// The adaptive state θ (explicit, resettable, serialisable). Column j of `grid` is θ_fj for
@@ -125,6 +128,7 @@ class Eafsmc final : public Controller {
   // projection workspace for m > 2 (preallocated: no allocation in update)
   Eigen::MatrixXd pB_, pS_, pA_, pV_, pT_, pLU_;
   Eigen::VectorXd pmu_;
+  bool positive_definite_shift(const Eigen::MatrixXd& S, double shift, double sign) noexcept;
   void symmetric_eigen(Eigen::MatrixXd& A, Eigen::VectorXd& w, Eigen::MatrixXd& V) noexcept;
   double solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& rhs,
                         Eigen::VectorXd& x) noexcept;  ///< ĥ uses the grid's partition: reuse its memberships

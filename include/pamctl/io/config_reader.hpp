@@ -54,7 +54,10 @@ class ConfigSection {
   [[nodiscard]] bool is_list(const std::string& key) const;
   /// A list of mappings, one section per entry (each must be finish()ed by the caller).
   std::vector<ConfigSection> section_list(const std::string& key);
-  /// Throws for any key that no getter read, listing the keys this section accepts.
+  /// Marks a key as accepted here without reading it (it then appears in "allowed here").
+  void allow(const std::string& key) { read_.push_back(key); }
+  /// Throws for any key that no getter read (listing the keys this section accepts), for a
+  /// key given twice, and for a key that is not plain text.
   void finish() const;
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }

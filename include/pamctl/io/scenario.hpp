@@ -21,17 +21,20 @@
 #include "pamctl/control/smc.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/model/rigid_arm.hpp"
+#include "pamctl/model/serial_arm.hpp"
 #include "pamctl/reference/reference.hpp"
 #include "pamctl/sim/simulator.hpp"
 
 namespace pamctl {
 
 struct PlantConfig {
-  std::string type = "two-link";
+  std::string type = "two-link";      ///< two-link (the paper's closed form) | serial (n links)
   TwoLinkParams arm;                  ///< true P1 = 1, P2 = 2 (SPEC §2)
+  SerialArmParams serial;             ///< type serial: the links, base to tip
   std::vector<double> q0{0.5, 0.5};   ///< [rad]
   std::vector<double> dq0{0.0, 0.0};  ///< [rad/s]
   bool start_on_reference = false;    ///< true: q(0) = q_d(0), q̇(0) = q̇_d(0) (q0, dq0 ignored)
+  [[nodiscard]] std::size_t dof() const noexcept { return type == "serial" ? serial.links.size() : 2; }
 };
 
 struct ReferenceConfig {

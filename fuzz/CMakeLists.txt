@@ -1,0 +1,53 @@
+# libFuzzer targets for the input readers (scenario YAML, reference CSV).
+#
+# Built only with clang and -DPAMCTL_BUILD_FUZZERS=ON. Normally added from the top-level
+# CMakeLists.txt (`if(PAMCTL_BUILD_FUZZERS) add_subdirectory(fuzz) endif()`); it can also be
+# configured on its own:  cmake -S fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
+# See fuzz/README.md.
+cmake_minimum_required(VERSION 3.20)
+
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  # Stand-alone configure of this folder.
+  project(pamctl_fuzz LANGUAGES CXX)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+  endif()
+  option(PAMCTL_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" ON)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  find_package(Boost 1.70 REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  get_filename_component(PAMCTL_FUZZ_ROOT ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
+else()
+  option(PAMCTL_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+  set(PAMCTL_FUZZ_ROOT ${PROJECT_SOURCE_DIR})
+endif()
+
+if(NOT PAMCTL_BUILD_FUZZERS)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "PAMCTL_BUILD_FUZZERS needs clang (libFuzzer); compiler is ${CMAKE_CXX_COMPILER_ID}: fuzzers skipped")
+  return()
+endif()
+
+set(PAMCTL_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+
+# The library sources again, instrumented for coverage and sanitizers (the regular pamctl
+# target is not: it may be built by GCC and without sanitizers).
+file(GLOB_RECURSE PAMCTL_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/*.cpp)
+add_library(pamctl_fuzz_lib STATIC ${PAMCTL_FUZZ_LIB_SOURCES})
+target_include_directories(pamctl_fuzz_lib PUBLIC ${PAMCTL_FUZZ_ROOT}/include)
+target_link_libraries(pamctl_fuzz_lib PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(pamctl_fuzz_lib PRIVATE ${PAMCTL_FUZZ_FLAGS})
+target_link_options(pamctl_fuzz_lib INTERFACE -fsanitize=address,undefined)
+
+foreach(target fuzz_scenario fuzz_csv)
+  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
+  target_compile_options(${target} PRIVATE ${PAMCTL_FUZZ_FLAGS})
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${target} PRIVATE pamctl_fuzz_lib yaml-cpp)
+endforeach()

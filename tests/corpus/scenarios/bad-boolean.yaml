@@ -1,0 +1,2 @@
+plant:
+  gravity: maybe

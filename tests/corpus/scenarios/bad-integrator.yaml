@@ -1,0 +1,2 @@
+simulation:
+  integrator: euler

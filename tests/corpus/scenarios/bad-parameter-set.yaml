@@ -1,0 +1,3 @@
+controller:
+  type: eafsmc
+  parameter_set: paper-best

@@ -1,0 +1,2 @@
+reference:
+  type: square-wave

@@ -1,0 +1,3 @@
+controller:
+  type: smc
+  switching: bang

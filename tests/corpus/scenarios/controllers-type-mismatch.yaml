@@ -1,0 +1,2 @@
+controllers:
+  smc: {type: pid}

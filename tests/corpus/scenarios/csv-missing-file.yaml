@@ -1,0 +1,3 @@
+reference:
+  type: csv
+  file: no-such-reference.csv

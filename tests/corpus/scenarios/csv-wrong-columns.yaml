@@ -1,0 +1,3 @@
+reference:
+  type: csv
+  file: ../csv/row-wrong-cells.csv

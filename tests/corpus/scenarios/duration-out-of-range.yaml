@@ -1,0 +1,2 @@
+simulation:
+  duration: 1.0e12

@@ -1,0 +1,4 @@
+reference:
+  levels:
+    - [1, 0]
+    - []

@@ -1,0 +1,4 @@
+controller:
+  type: asofsmc
+  eta_min: 5
+  eta_max: 1

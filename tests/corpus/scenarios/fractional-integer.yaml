@@ -1,0 +1,2 @@
+simulation:
+  substeps: 2.5

@@ -1,0 +1,2 @@
+controller:
+  lambda: {joint1: 2, joint2: 2}

@@ -1,0 +1,3 @@
+metrics:
+  from: 5
+  to: 3

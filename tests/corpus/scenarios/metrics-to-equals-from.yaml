@@ -1,0 +1,3 @@
+metrics:
+  from: 4
+  to: 4

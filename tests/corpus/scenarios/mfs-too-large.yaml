@@ -1,0 +1,3 @@
+controller:
+  type: fsmc
+  mfs: 17

@@ -1,0 +1,2 @@
+simulation:
+  duration: -20

@@ -1,0 +1,2 @@
+simulation:
+  period: -0.001

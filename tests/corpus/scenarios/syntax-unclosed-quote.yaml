@@ -1,0 +1,2 @@
+name: "unterminated
+description: x

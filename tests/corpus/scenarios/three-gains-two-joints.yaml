@@ -1,0 +1,3 @@
+controller:
+  type: smc
+  K: [45, 21, 10]

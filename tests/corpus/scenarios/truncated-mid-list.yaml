@@ -1,0 +1,4 @@
+name: truncated
+controller:
+  type: smc
+  K: [45, 2

@@ -1,0 +1,2 @@
+name: truncated
+simulation: {duration: 20, period: 0.0

@@ -1,0 +1,2 @@
+controllers:
+  lqr: {K: [1, 2]}

@@ -1,0 +1,3 @@
+plant:
+  P1: 1
+  mass: 3

@@ -1,0 +1,3 @@
+name: x
+simulaton:
+  duration: 5

@@ -1,0 +1,3 @@
+controller:
+  type: sofsmc
+  W_s: 2
