@@ -103,7 +103,8 @@ SerialArm::SerialArm(SerialArmParams p) : p_(std::move(p)), n_(0) {
   M_.setZero(n, n);
   C_.setZero(n, n);
   v_.setZero(n);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  // Size the factorisation (and initialise its status) once; compute() reuses the storage.
+  llt_.compute(Eigen::MatrixXd::Identity(n, n));
 }
 
 void SerialArm::kinematics(CVecRef q) const noexcept {
