@@ -35,6 +35,10 @@ if(PAMCTL_WERROR)
 endif()
 if(PAMCTL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Eigen switches to its hand-made aligned allocator under ASan (__SANITIZE_ADDRESS__), while the
+  # prebuilt liborocos-kdl uses plain malloc: memory allocated on one side and freed on the other
+  # then crashes. ASan's malloc is 16-byte aligned like glibc's, so keep Eigen on malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
