@@ -11,8 +11,7 @@
 
 namespace pamctl {
 
-namespace {
-std::string quote(const std::filesystem::path& p) {
+std::string gnuplot_quote(const std::filesystem::path& p) {
   std::string s = p.string(), out = "'";
   for (char c : s) {
     if (c == '\'')
@@ -22,6 +21,8 @@ std::string quote(const std::filesystem::path& p) {
   }
   return out + "'";
 }
+
+namespace {
 std::string shell_quote(const std::filesystem::path& p) {
   std::string s = p.string(), out = "'";
   for (char c : s) {
@@ -130,7 +131,7 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
   if (s.svg) terms.push_back("svg size 900,420 font 'Sans,10' dynamic");
   for (std::size_t j = 1; j <= s.dof; ++j) {
     const std::string J = std::to_string(j);
-    const std::string data = quote(s.csv);
+    const std::string data = gnuplot_quote(s.csv);
     const std::vector<Fig> figs{
         {"tracking_" + J, "tracking, joint " + J, "joint angle q_" + J + " [rad]",
          data + " using 't':'qd" + J + "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired q_{d" + J + "}', " +
@@ -147,9 +148,9 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
         const std::string ext = k == 0 ? ".png" : ".svg";
         const auto path = s.out_dir / (f.stem + ext);
         g << "set terminal " << terms[k] << "\n"
-          << "set output " << quote(path) << "\n"
-          << "set title " << quote(s.title + ": " + f.what) << " noenhanced\n"
-          << "set ylabel " << quote(f.ylabel) << "\n"
+          << "set output " << gnuplot_quote(path) << "\n"
+          << "set title " << gnuplot_quote(s.title + ": " + f.what) << " noenhanced\n"
+          << "set ylabel " << gnuplot_quote(f.ylabel) << "\n"
           << "plot " << f.plot << "\n"
           << "unset output\n";
         written.push_back(path);
@@ -172,11 +173,12 @@ std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& 
   if (svg) terms.emplace_back("svg size 900,420 font 'Sans,10' dynamic", ".svg");
   for (const auto& [term, ext] : terms) {
     const auto path = out_dir / (stem + ext);
-    g << "set terminal " << term << "\nset output " << quote(path) << "\nset title " << quote(title) << " noenhanced\n"
+    g << "set terminal " << term << "\nset output " << gnuplot_quote(path) << "\nset title " << gnuplot_quote(title)
+      << " noenhanced\n"
       << "plot ";
     for (std::size_t i = 0; i < names.size(); ++i)
-      g << (i ? ", " : "") << quote(csv) << " using 's':'" << names[i] << "' with lines lw 2 title '" << names[i]
-        << "'";
+      g << (i ? ", " : "") << gnuplot_quote(csv) << " using 's':'" << names[i] << "' with lines lw 2 title '"
+        << names[i] << "'";
     g << "\nunset output\n";
     written.push_back(path);
   }
@@ -196,9 +198,9 @@ std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& cs
   for (const auto& out : outputs) {
     for (const auto& [term, ext] : terms) {
       const auto path = out_dir / ("adapted_" + out + ext);
-      g << "set terminal " << term << "\nset output " << quote(path) << "\nset title "
-        << quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel '" << out << "' rotate\n"
-        << "splot " << quote(csv) << " using 's1':'s2':'" << out << "' with pm3d\nunset output\n";
+      g << "set terminal " << term << "\nset output " << gnuplot_quote(path) << "\nset title "
+        << gnuplot_quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel '" << out << "' rotate\n"
+        << "splot " << gnuplot_quote(csv) << " using 's1':'s2':'" << out << "' with pm3d\nunset output\n";
       written.push_back(path);
     }
   }

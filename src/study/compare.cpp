@@ -72,18 +72,6 @@ void make_tables(CompareResult& res) {
   res.table_csv = csv.str();
 }
 
-void write_text(const std::filesystem::path& p, const std::string& t) {
-  std::ofstream f(p, std::ios::binary);
-  f << t;
-  if (!f) throw std::runtime_error("cannot write " + p.string());
-}
-
-std::string gp_quote(const std::filesystem::path& p) {
-  std::string out = "'";
-  for (char c : p.string()) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 void overlay_plots(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg) {
   std::filesystem::create_directories(dir / "plots");
   std::ostringstream g;
@@ -100,19 +88,19 @@ void overlay_plots(const CompareResult& res, const Scenario& s, const std::files
                          Fig{"error_" + J, "tracking error", "e_" + J + " [rad]", "e" + J},
                          Fig{"control_" + J, "control input", "{/Symbol t}_" + J + " [N m]", "tau" + J}}) {
       for (const auto& [term, ext] : terms) {
-        g << "set terminal " << term << "\nset output " << gp_quote(dir / "plots" / (f.stem + ext)) << "\n"
-          << "set title " << gp_quote(s.name + ": " + f.what + ", joint " + J + " (all controllers)")
+        g << "set terminal " << term << "\nset output " << gnuplot_quote(dir / "plots" / (f.stem + ext)) << "\n"
+          << "set title " << gnuplot_quote(s.name + ": " + f.what + ", joint " + J + " (all controllers)")
           << " noenhanced\nset ylabel '" << f.ylabel << "'\nplot ";
         bool first = true;
         if (f.col[0] == 'q') {
           const auto& e0 = res.entries.front();
-          g << gp_quote(dir / e0.controller / "log.csv") << " using 't':'qd" << J
+          g << gnuplot_quote(dir / e0.controller / "log.csv") << " using 't':'qd" << J
             << "' with lines dt 2 lw 2 lc rgb 'black' title 'desired'";
           first = false;
         }
         for (const auto& e : res.entries) {
           if (e.outcome.sim.aborted) continue;
-          g << (first ? "" : ", ") << gp_quote(dir / e.controller / "log.csv") << " using 't':'" << f.col
+          g << (first ? "" : ", ") << gnuplot_quote(dir / e.controller / "log.csv") << " using 't':'" << f.col
             << "' with lines lw 1.2 title '" << e.controller << "'";
           first = false;
         }
@@ -142,11 +130,11 @@ CompareResult run_compare(const Scenario& s, const std::vector<std::string>& con
     res.entries.push_back({c, run_scenario(sc, stage.path() / c, sub)});
   }
   make_tables(res);
-  write_text(stage.path() / "comparison.md",
-             "# " + s.name + ": controller comparison\n\nMetrics window [" + num(s.metrics.t_from) + ", " +
-                 num(std::min(s.metrics.t_to, s.simulation.duration)) +
-                 "] s; step = median wall time of one controller update.\n\n" + res.table_markdown);
-  write_text(stage.path() / "comparison.csv", res.table_csv);
+  write_text_file(stage.path() / "comparison.md",
+                  "# " + s.name + ": controller comparison\n\nMetrics window [" + num(s.metrics.t_from) + ", " +
+                      num(std::min(s.metrics.t_to, s.simulation.duration)) +
+                      "] s; step = median wall time of one controller update.\n\n" + res.table_markdown);
+  write_text_file(stage.path() / "comparison.csv", res.table_csv);
   if (opt.plots) overlay_plots(res, s, stage.path(), opt.svg);
   stage.commit();
   for (auto& e : res.entries) e.outcome.dir = dir / e.controller;

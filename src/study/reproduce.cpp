@@ -56,12 +56,6 @@ std::string pct(double v) {
   return b;
 }
 
-void write_text(const fs::path& p, const std::string& t) {
-  std::ofstream f(p, std::ios::binary);
-  f << t;
-  if (!f) throw std::runtime_error("cannot write " + p.string());
-}
-
 std::string read_text(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::stringstream ss;
@@ -117,12 +111,6 @@ double worst(const std::vector<double>& v) {
 
 // ---- figures ---------------------------------------------------------------------------------
 
-std::string q(const fs::path& p) {
-  std::string out = "'";
-  for (char c : p.string()) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 struct Terms {
   std::vector<std::pair<std::string, std::string>> list;
 };
@@ -138,20 +126,21 @@ void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::st
   for (const auto& [term, ext] : terms("900,700").list) {
     const fs::path out = fs::path(out_stem.string() + ext);
     files.push_back(out);
-    g << "set terminal " << term << "\nset output " << q(out) << "\nset multiplot layout 2,1 title " << q(title)
-      << " noenhanced\nset grid\nset key top right box opaque\nset xlabel 'time t [s]'\n";
+    g << "set terminal " << term << "\nset output " << gnuplot_quote(out) << "\nset multiplot layout 2,1 title "
+      << gnuplot_quote(title) << " noenhanced\nset grid\nset key top right box opaque\nset xlabel 'time t [s]'\n";
     if (tracking) {
-      g << "set title '(a) tracking, joint " << J << "'\nset ylabel 'q_" << J << " [rad]'\nplot " << q(csv)
-        << " using 't':'qd" << J << "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)', " << q(csv)
-        << " using 't':'q" << J << "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual (solid)'\n"
+      g << "set title '(a) tracking, joint " << J << "'\nset ylabel 'q_" << J << " [rad]'\nplot " << gnuplot_quote(csv)
+        << " using 't':'qd" << J << "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)', "
+        << gnuplot_quote(csv) << " using 't':'q" << J << "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual (solid)'\n"
         << "set title '(b) tracking error, joint " << J << "'\nset ylabel 'e_" << J << " = q_" << J << " - q_{d" << J
-        << "} [rad]'\nplot " << q(csv) << " using 't':'e" << J << "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" << J
-        << "'\n";
+        << "} [rad]'\nplot " << gnuplot_quote(csv) << " using 't':'e" << J
+        << "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" << J << "'\n";
     } else {
       g << "set title '(a) control input, joint " << J << "'\nset ylabel '{/Symbol t}_" << J << " [N m]'\nplot "
-        << q(csv) << " using 't':'tau" << J << "' with lines lw 1 lc rgb '#2ca02c' title '{/Symbol t}_" << J << "'\n"
-        << "set title '(b) sliding surface, joint " << J << "'\nset ylabel 's_" << J << " [rad/s]'\nplot " << q(csv)
-        << " using 't':'s" << J << "' with lines lw 1 lc rgb '#9467bd' title 's_" << J << "'\n";
+        << gnuplot_quote(csv) << " using 't':'tau" << J << "' with lines lw 1 lc rgb '#2ca02c' title '{/Symbol t}_" << J
+        << "'\n"
+        << "set title '(b) sliding surface, joint " << J << "'\nset ylabel 's_" << J << " [rad/s]'\nplot "
+        << gnuplot_quote(csv) << " using 't':'s" << J << "' with lines lw 1 lc rgb '#9467bd' title 's_" << J << "'\n";
     }
     g << "unset multiplot\nunset output\n";
   }
@@ -169,24 +158,25 @@ void ellipse_figures(std::ostringstream& g, const fs::path& fig, const fs::path&
   for (const auto& [term, ext] : terms("760,620").list) {
     const fs::path out = fig / ("fig13_ellipse" + ext);
     files.push_back(out);
-    g << "set terminal " << term << "\nset output " << q(out)
+    g << "set terminal " << term << "\nset output " << gnuplot_quote(out)
       << "\nset title 'Figure 13: ellipse tracking in the task plane' noenhanced\nset grid\nset size ratio -1\n"
-      << "set key below\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nplot " << q(runs / who[0].first / "log.csv")
-      << " every 10 using " << xd << ":" << yd << " with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)'";
+      << "set key below\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nplot "
+      << gnuplot_quote(runs / who[0].first / "log.csv") << " every 10 using " << xd << ":" << yd
+      << " with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)'";
     for (std::size_t i = 0; i < who.size(); ++i)
-      g << ", " << q(runs / who[i].first / "log.csv") << " every 10 using " << x << ":" << y
+      g << ", " << gnuplot_quote(runs / who[i].first / "log.csv") << " every 10 using " << x << ":" << y
         << " with lines lw 1.2 lc rgb '" << colors[i % 4] << "' title '" << who[i].second << "'";
     g << "\nunset output\nset size noratio\n";
   }
   for (const auto& [term, ext] : terms("900,420").list) {
     const fs::path out = fig / ("fig13b_ellipse_error" + ext);
     files.push_back(out);
-    g << "set terminal " << term << "\nset output " << q(out)
+    g << "set terminal " << term << "\nset output " << gnuplot_quote(out)
       << "\nset title 'Figure 13 (b): end-effector position error' noenhanced\nset grid\nset key top right\n"
       << "set logscale y\nset xlabel 'time t [s]'\nset ylabel '|p - p_d| [m]'\nplot ";
     for (std::size_t i = 0; i < who.size(); ++i)
-      g << (i ? ", " : "") << q(runs / who[i].first / "log.csv") << " every 5 using 't':(sqrt((" << x << "-" << xd
-        << ")**2+(" << y << "-" << yd << ")**2)+1e-12) with lines lw 1.2 lc rgb '" << colors[i % 4] << "' title '"
+      g << (i ? ", " : "") << gnuplot_quote(runs / who[i].first / "log.csv") << " every 5 using 't':(sqrt((" << x << "-"
+        << xd << ")**2+(" << y << "-" << yd << ")**2)+1e-12) with lines lw 1.2 lc rgb '" << colors[i % 4] << "' title '"
         << who[i].second << "'";
     g << "\nunset output\nunset logscale y\n";
   }
@@ -200,14 +190,14 @@ void overlay_errors(std::ostringstream& g, const fs::path& fig, const fs::path& 
     for (const auto& [term, ext] : terms("1000,440").list) {
       const fs::path out = fig / ("compare_" + ref + "_error_" + J + ext);
       files.push_back(out);
-      g << "set terminal " << term << "\nset output " << q(out) << "\nset title "
-        << q(ref + ": tracking error, joint " + J + ", every controller")
+      g << "set terminal " << term << "\nset output " << gnuplot_quote(out) << "\nset title "
+        << gnuplot_quote(ref + ": tracking error, joint " + J + ", every controller")
         << " noenhanced\nset grid\nset key outside right noenhanced\nset xlabel 'time t [s]'\nset ylabel 'e_" << J
         << " [rad]'\nset yrange [-0.06:0.06]\nplot ";
       bool first = true;
       for (std::size_t i = 0; i < scs.size(); ++i) {
         if (rows[i].status != "ok") continue;
-        g << (first ? "" : ", ") << q(runs / scs[i].label / "log.csv") << " every 5 using 't':'e" << J
+        g << (first ? "" : ", ") << gnuplot_quote(runs / scs[i].label / "log.csv") << " every 5 using 't':'e" << J
           << "' with lines lw 1 title '" << scs[i].label << "'";
         first = false;
       }
@@ -539,9 +529,9 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   lit.controller.eafsmc = eafsmc_preset("paper-literal");
   const RunOutcome literal = run_scenario(lit, root / "runs" / "paper-steps" / "eafsmc-paper-literal", no_plots);
   res.claims = evaluate_claims(res.steps, res.ellipse, literal, steps_out["eafsmc"]);
-  write_text(root / "table2.md", table2_markdown(res.steps));
-  write_text(root / "table2-ellipse.md", table2_markdown(res.ellipse));
-  write_text(root / "table2.csv", table2_csv(res.steps, res.ellipse));
+  write_text_file(root / "table2.md", table2_markdown(res.steps));
+  write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
+  write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
 
   // ---- figures
@@ -602,7 +592,8 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
      << "Anh, Kien, Son & Nam, \"New approach of sliding mode control for nonlinear uncertain pneumatic artificial "
         "muscle manipulator enhanced with adaptive fuzzy estimator\". Every number below was measured by this run "
         "(`pamctl reproduce`); nothing is copied from the paper. Errata and reconstructions: docs/paper.md.\n\n"
-     << "Setup: two-link arm P1 = 1, P2 = 2 kg m² (SMC/CTC estimates 1.5, 3), q(0) = 0.5 rad, Ts = 1 ms, RK4 (4 "
+     << "Setup: two-link arm P1 = 1, P2 = 2 kg m² (SMC/CTC estimates 1.5, 3), gnuplot_quote(0) = 0.5 rad, Ts = 1 ms, "
+        "RK4 (4 "
         "substeps), 20 s. Metrics window t ∈ [2, 20] s unless stated; TV = total variation of τ, HFR = share of τ's "
         "power above 5 Hz; step = median wall time of one controller update, measured in-process during the run.\n\n"
      << "## Claims checked\n\n| claim | measured | verdict |\n|---|---|---|\n";
@@ -627,8 +618,8 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
      << "```\n\nEvery run's configuration is in runs/<reference>/<controller>/config.yaml.\n\n";
   md << "## Timing\n\nSimulations, metrics and data files: " << fmt(res.compute_s)
      << " s; figures: " << fmt(res.figures_s) << " s.\n";
-  write_text(root / "report.md", md.str());
-  write_text(root / "report.html", markdown_to_html(md.str(), root));
+  write_text_file(root / "report.md", md.str());
+  write_text_file(root / "report.html", markdown_to_html(md.str(), root));
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
   stage.commit();

@@ -138,13 +138,11 @@ std::string metrics_json(const Scenario& s, const RunOutcome& r) {
   return j.dump(2) + "\n";
 }
 
-namespace {
-void write_text(const std::filesystem::path& p, const std::string& text) {
+void write_text_file(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
   f << text;
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
-}  // namespace
 
 void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, const std::string& title, bool svg) {
   const auto plots = dir / "plots";
@@ -199,13 +197,13 @@ void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, co
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
   RunOutcome r = simulate_scenario(s, opt.lyapunov);
   StagedDirectory stage(dir);
-  write_text(stage.path() / "config.yaml", s.effective_yaml);
+  write_text_file(stage.path() / "config.yaml", s.effective_yaml);
   if (r.sim.aborted) {
     r.sim.log.write_csv(stage.path() / "log.aborted.csv");
-    write_text(stage.path() / "aborted.json", metrics_json(s, r));
+    write_text_file(stage.path() / "aborted.json", metrics_json(s, r));
   } else {
     r.sim.log.write_csv(stage.path() / "log.csv");
-    write_text(stage.path() / "metrics.json", metrics_json(s, r));
+    write_text_file(stage.path() / "metrics.json", metrics_json(s, r));
     if (opt.plots) {
       std::filesystem::create_directory(stage.path() / "plots");
       RunPlotSpec ps;

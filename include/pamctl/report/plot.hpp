@@ -35,6 +35,9 @@ std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& cs
                                                  const std::vector<std::string>& outputs, const std::string& title,
                                                  bool svg);
 
+/// A path as a single-quoted gnuplot string (quotes doubled).
+std::string gnuplot_quote(const std::filesystem::path& p);
+
 /// Runs gnuplot on a script; throws std::runtime_error with gnuplot's stderr on failure.
 void run_gnuplot(const std::string& script, const std::filesystem::path& work_dir);
 

@@ -58,6 +58,9 @@ RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, con
 /// controller: CSV data in dir, PNG (and SVG) in dir/plots.
 void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, const std::string& title, bool svg);
 
+/// Writes text to a file; throws std::runtime_error naming the file on failure.
+void write_text_file(const std::filesystem::path& p, const std::string& text);
+
 /// Writes files into a fresh temporary sibling of `dir`, then replaces `dir` by it.
 class StagedDirectory {
  public:
