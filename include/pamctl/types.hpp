@@ -12,6 +12,9 @@ namespace pamctl {
 struct Measurement {
   Eigen::VectorXd q;   ///< joint angles [rad]
   Eigen::VectorXd dq;  ///< joint velocities [rad/s]
+  /// Muscle pressures [Pa, absolute], 2 per joint (agonist, antagonist), when the plant has
+  /// pressure sensors (PAM rig with `sensors.pressure: true`); empty otherwise.
+  Eigen::VectorXd p;
   explicit Measurement(std::size_t n = 0)
       : q(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
         dq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))) {}

@@ -284,7 +284,7 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
   const Eigen::Index n = lambda_.size();
   // 1. Adaptation over the last period with the rates sampled at the previous step (forward
   //    Euler, dt = elapsed time): θ_k = θ_{k−1} + dt · θ̇(t_{k−1}).
-  if (started_) {
+  if (started_ && !adaptation_frozen()) {
     const double dt = t - t_prev_;
     const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
     for (Eigen::Index j = 0; j < n; ++j) {

@@ -217,7 +217,7 @@ ControlStatus FcmacSmc::update(double t, const Measurement& m, const ReferenceSa
     started_ = true;
   } else if (const double dt = t - t_prev_; dt > 0) {
     // Learning step for [t_{k−1}, t_k] from the sample k−1 values still held in the buffers.
-    if (c_.learning) {
+    if (c_.learning && !adaptation_frozen()) {
       for (Eigen::Index j = 0; j < n; ++j) {
         if (!(bsum_[j] > 0)) continue;
         if (c_.law == FcmacLaw::FeedbackError) {

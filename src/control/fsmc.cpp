@@ -150,7 +150,7 @@ ControlStatus FuzzySlidingModeController::update(double t, const Measurement& m,
     sn_hist_[j][slot] = sn_[J];
     dsn_hist_[j][slot] = dsn_[J];
     // Self-organising correction of the rules that fired d samples ago.
-    if (c_.mode != FsmcMode::Static && have_old && std::abs(sn_[J]) >= c_.dead_zone) {
+    if (c_.mode != FsmcMode::Static && !adaptation_frozen() && have_old && std::abs(sn_[J]) >= c_.dead_zone) {
       const auto& xi_old = hist_[c_.inputs == FsmcInputs::AllJointErrors ? 0 : j][old_slot];
       p_[J] = Ws_[J] * sn_[J] + (1.0 - Ws_[J]) * dsn_[J];
       U_[j] = (U_[j] - (eta_[J] * p_[J]) * xi_old).cwiseMax(-1.0).cwiseMin(1.0);

@@ -69,6 +69,13 @@ class Controller {
   /// What the controller tunes online (Table 2's "availability of tuning method").
   [[nodiscard]] virtual std::string_view adapts() const noexcept { return "nothing (fixed gains)"; }
 
+  /// Freezes (true) or releases (false) online adaptation: while frozen, an adaptive
+  /// controller still computes its command from its current parameters but does not change
+  /// them. The loop freezes adaptation while the actuator saturates or a fault is active
+  /// (conditional integration, no parameter drift). Real-time safe. Fixed-gain laws ignore it.
+  void freeze_adaptation(bool frozen) noexcept { adaptation_frozen_ = frozen; }
+  [[nodiscard]] bool adaptation_frozen() const noexcept { return adaptation_frozen_; }
+
  protected:
   explicit Controller(Eigen::VectorXd lambda) : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}
   /// e = q − q_d, ė = q̇ − q̇_d, s = ė + λ e (no allocation when e, de are preallocated).
@@ -82,6 +89,7 @@ class Controller {
   Eigen::VectorXd lambda_;
   Eigen::VectorXd s_;
   std::vector<std::string> internal_names_;
+  bool adaptation_frozen_ = false;
 };
 
 /// True when every entry of v is finite.
