@@ -138,9 +138,9 @@ const std::vector<Case>& scenario_cases() {
        ""},
       // unknown keys at several depths
       {"unknown-key-top.yaml",
-       {":2: unknown key 'simulaton' (allowed here: controller, ",
-        "description, metrics, name, plant, reference, "
-        "simulation)"},
+       {":2: unknown key 'simulaton' (allowed here: actuator, controller, ",
+        "description, faults, metrics, name, plant, reference, sensors, "
+        "simulation, supervisor)"},
        ""},
       {"unknown-key-depth2.yaml",
        {":3: unknown key 'plant.mass' (allowed here: P1, P2, g, gravity, initial_dq, initial_q, length, "
@@ -167,7 +167,7 @@ const std::vector<Case>& scenario_cases() {
        {":2: key 'reference.type': expected one of steps, sinusoid, ellipse, csv (got 'square-wave')"},
        ""},
       {"bad-parameter-set.yaml",
-       {":3: key 'controller.parameter_set': expected one of tuned, paper-corrected, paper-literal (got "
+       {":3: key 'controller.parameter_set': expected one of tuned, paper-corrected, paper-literal, rig (got "
         "'paper-best')"},
        ""},
       // out-of-range values and cross-key constraints

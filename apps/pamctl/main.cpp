@@ -25,8 +25,8 @@ Scenario scenario_from(const std::string& arg) {
   return load_scenario(arg);
 }
 
-int cmd_run(const std::string& file, const std::string& out, bool plots, bool svg) {
-  const Scenario s = scenario_from(file);
+int cmd_run(const std::string& file, const std::string& controller, const std::string& out, bool plots, bool svg) {
+  const Scenario s = controller.empty() ? scenario_from(file) : with_controller(scenario_from(file), controller);
   const std::filesystem::path dir =
       out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
   RunOptions opt;
@@ -43,6 +43,14 @@ int cmd_run(const std::string& file, const std::string& out, bool plots, bool sv
       "controller median %.0f ns/step\n",
       s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
       s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  if (r.sim.safe_state)
+    std::printf("SAFE STATE at t = %.4f s (actuators neutral, controller stopped): %s\n", r.sim.safe_state_time,
+                r.sim.fault_reason.c_str());
+  else if (!r.sim.fault_reason.empty())
+    std::printf("fault detected (safe state disabled): %s\n", r.sim.fault_reason.c_str());
+  if (r.sim.saturated_samples > 0 || r.sim.frozen_samples > 0)
+    std::printf("command saturated in %zu samples, adaptation frozen in %zu samples\n", r.sim.saturated_samples,
+                r.sim.frozen_samples);
   if (const auto* ea = dynamic_cast<const Eafsmc*>(r.final_controller.get()))
     std::printf(
         "fuzzy rules per joint: %zu = (m+1) x %zu (grid over s: F^_j, b^_j1..b^_jm) + %zu (single-input h^_j)\n",
@@ -126,6 +134,10 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out, "output folder (default results/<scenario name>)");
   run->add_flag("--no-plots", no_plots, "skip figures");
   run->add_flag("--svg", svg, "also write SVG figures");
+  std::string controller;
+  run->add_option("--controller", controller,
+                  "run with this controller type instead of the scenario's (its "
+                  "controllers.<type> entry or the plant's defaults)");
 
   std::vector<double> k0{20.0, 10.0};
   auto* sk = app.add_subcommand("select-k", "the paper's K-selection procedure: max |df| along a run, suggested K");
@@ -152,7 +164,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*run) return cmd_run(file, out, !no_plots, svg);
+    if (*run) return cmd_run(file, controller, out, !no_plots, svg);
     if (*sk) return cmd_select_k(file, k0);
     if (*cmp) return cmd_compare(file, list, out, !no_plots, svg);
     if (*rep) return cmd_reproduce(out, !no_figures);

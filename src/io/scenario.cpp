@@ -1,7 +1,11 @@
 #include "pamctl/io/scenario.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "pamctl/io/config_reader.hpp"
@@ -33,10 +37,104 @@ void read_two_link(ConfigSection& sec, TwoLinkParams& p) {
   p.g = sec.number("g", p.g, Range::non_negative());
 }
 
+void read_muscle(ConfigSection sec, MuscleParams& m) {
+  m.l0 = sec.number("l0", m.l0, Range::positive());
+  m.r0 = sec.number("r0", m.r0, Range::positive());
+  m.alpha0_deg = sec.number("alpha0_deg", m.alpha0_deg, {0.0, 54.7356, true, true});
+  m.eps_max = sec.number("eps_max", m.eps_max, {0.0, 1.0, true, true});
+  m.dead_volume = sec.number("dead_volume", m.dead_volume, Range::positive());
+  m.volume_model =
+      sec.choice("volume_model",
+                 m.volume_model == MuscleVolumeModel::EnergyConsistent ? "energy-consistent" : "braid-cylinder",
+                 {"energy-consistent", "braid-cylinder"}) == "energy-consistent"
+          ? MuscleVolumeModel::EnergyConsistent
+          : MuscleVolumeModel::BraidCylinder;
+  m.wall_stiffness = sec.number("wall_stiffness", m.wall_stiffness, Range::non_negative());
+  m.wall_damping = sec.number("wall_damping", m.wall_damping, Range::non_negative());
+  m.force_scale = sec.number("force_scale", m.force_scale, Range::positive());
+  sec.finish();
+}
+
+void read_valve(ConfigSection sec, ValveParams& v) {
+  v.sonic_conductance = sec.number("sonic_conductance", v.sonic_conductance, Range::positive());
+  v.critical_ratio = sec.number("critical_ratio", v.critical_ratio, {0.0, 1.0, false, true});
+  v.laminar_ratio = sec.number("laminar_ratio", v.laminar_ratio, {0.0, 1.0, true, true});
+  v.leakage_conductance = sec.number("leakage_conductance", v.leakage_conductance, Range::non_negative());
+  v.bandwidth_hz = sec.number("bandwidth", v.bandwidth_hz, Range::positive());
+  v.dead_band = sec.number("dead_band", v.dead_band, {0.0, 1.0, false, true});
+  v.blend = sec.number("blend", v.blend, {0.0, 1.0, true, true});
+  v.invert = sec.boolean("invert", v.invert);
+  sec.finish();
+}
+
+void read_friction(ConfigSection sec, FrictionParams& f) {
+  f.coulomb = sec.number("coulomb", f.coulomb, Range::non_negative());
+  f.stiction = sec.number("stiction", f.stiction, Range::non_negative());
+  f.stribeck_velocity = sec.number("stribeck_velocity", f.stribeck_velocity, Range::positive());
+  f.viscous = sec.number("viscous", f.viscous, Range::non_negative());
+  f.smoothing_velocity = sec.number("smoothing_velocity", f.smoothing_velocity, Range::positive());
+  sec.finish();
+}
+
+void read_hysteresis(ConfigSection sec, HysteresisParams& h) {
+  h.enabled = sec.boolean("enabled", h.enabled);
+  h.elements = static_cast<int>(sec.integer("elements", h.elements, 1, 50));
+  h.width = sec.number("width", h.width, Range::non_negative());
+  h.p_ref = sec.number("p_ref", h.p_ref, Range::positive());
+  h.slip_range = sec.number("slip_range", h.slip_range, Range::positive());
+  h.sharpness = static_cast<int>(sec.integer("sharpness", h.sharpness, 1, 64));
+  sec.finish();
+}
+
+/// The rig's own arm: the paper's arm scaled by 1/20 (P1 = 0.05, P2 = 0.1 kg m², l = 0.25 m,
+/// i.e. m1 = 0.8 kg, m2 = 1.6 kg at the link tips), horizontal like the paper's study (G = 0).
+/// The paper's P1 = 1, P2 = 2 kg m² would need ≈ 36 N m at its step accelerations; the muscle
+/// pairs give ≈ 4–9 N m at 4 bar. docs/pam-model.md "The rig scenario".
+PamRigConfig rig_defaults() {
+  PamRigConfig r;
+  r.arm = TwoLinkParams{0.05, 0.1, 0.25, false, 9.81};
+  return r;
+}
+
+void read_rig(ConfigSection& sec, PamRigConfig& r) {
+  read_two_link(sec, r.arm);
+  r.payload = sec.number("payload", r.payload, Range::non_negative());
+  r.supply_pressure = sec.number("supply_pressure", r.supply_pressure, {0.0, 1.0e6, false, false});
+  if (sec.has("supply_schedule")) {
+    auto ss = sec.section("supply_schedule");
+    r.supply_schedule.t = ss.vector("t", {}, 0);
+    r.supply_schedule.v = ss.vector("p", {}, r.supply_schedule.t.size(), {0.0, 1.0e6, false, false});
+    if (r.supply_schedule.t.empty()) ss.fail("t", "needs at least one time point");
+    for (std::size_t i = 1; i < r.supply_schedule.t.size(); ++i)
+      if (!(r.supply_schedule.t[i] > r.supply_schedule.t[i - 1])) ss.fail("t", "must be strictly increasing");
+    ss.finish();
+  }
+  r.atmospheric_pressure = sec.number("atmospheric_pressure", r.atmospheric_pressure, Range::positive());
+  r.temperature = sec.number("temperature", r.temperature, Range::positive());
+  r.polytropic_index = sec.number("polytropic_index", r.polytropic_index, Range::closed(1.0, 1.4));
+  r.initial_pressure = sec.number("initial_pressure", r.initial_pressure, Range::non_negative());
+  r.initial_mode = sec.choice("initial_mode", r.initial_mode == InitialPressure::Balanced ? "balanced" : "equal",
+                              {"balanced", "equal"}) == "balanced"
+                       ? InitialPressure::Balanced
+                       : InitialPressure::Equal;
+  // Joint-level parameters apply to every joint.
+  PamJointConfig j = r.joints[0];
+  j.pulley_radius = sec.number("pulley_radius", j.pulley_radius, Range::positive());
+  j.kappa0 = sec.number("kappa0", j.kappa0, Range::non_negative());
+  read_muscle(sec.section("muscle"), j.muscle);
+  read_valve(sec.section("valve"), j.valve);
+  read_friction(sec.section("friction"), j.friction);
+  read_hysteresis(sec.section("hysteresis"), j.hysteresis);
+  for (auto& jj : r.joints) jj = j;
+}
+
 void read_plant(ConfigSection sec, PlantConfig& p) {
-  p.type = sec.choice("type", p.type, {"two-link", "serial"});
+  p.type = sec.choice("type", p.type, {"two-link", "serial", "pam-rig"});
   if (p.type == "two-link") {
     read_two_link(sec, p.arm);
+  } else if (p.type == "pam-rig") {
+    p.rig = rig_defaults();
+    read_rig(sec, p.rig);
   } else {
     if (!sec.is_list("links"))
       sec.fail("links", "required for type serial: a list of {length, mass, com, inertia} per link, base to tip");
@@ -65,7 +163,102 @@ void read_plant(ConfigSection sec, PlantConfig& p) {
   p.q0 = sec.vector("initial_q", p.q0, n);
   p.dq0 = sec.vector("initial_dq", p.dq0, n);
   p.start_on_reference = sec.boolean("start_on_reference", p.start_on_reference);
+  p.disturbances.clear();
+  if (sec.has("disturbances")) {
+    if (!sec.is_list("disturbances")) sec.fail("disturbances", "expected a list of {joint, start, duration, torque}");
+    for (auto& item : sec.section_list("disturbances")) {
+      TorquePulse d;
+      d.joint = static_cast<std::size_t>(item.integer("joint", 1, 1, static_cast<long>(n)) - 1);
+      d.start = item.number("start", d.start, Range::non_negative());
+      d.duration = item.number("duration", d.duration, Range::positive());
+      d.torque = item.number("torque", d.torque, {-1e6, 1e6, false, false});
+      item.finish();
+      p.disturbances.push_back(d);
+    }
+  }
+  if (p.type == "pam-rig") {
+    p.rig.q0 = p.q0;
+    p.rig.dq0 = p.dq0;
+    p.rig.disturbances = p.disturbances;
+    try {
+      p.rig.validate();
+      PamArmPlant probe(p.rig);  // also checks the initial pressure balance
+    } catch (const std::invalid_argument& e) {
+      sec.fail("type", std::string("invalid PAM rig: ") + e.what());
+    }
+  }
   sec.finish();
+}
+
+void read_sensors(ConfigSection sec, SensorConfig& c, bool rig) {
+  c.encoder_counts = sec.integer("encoder_counts", c.encoder_counts, 0, 1L << 40);
+  c.noise_std = sec.number("noise_std", c.noise_std, {0.0, 1.0, false, false});
+  c.noise_seed = static_cast<std::uint64_t>(sec.integer("noise_seed", static_cast<long>(c.noise_seed), 0, 1L << 62));
+  c.delay = static_cast<int>(sec.integer("delay", c.delay, 0, 10000));
+  c.velocity = sec.choice("velocity", c.velocity == VelocitySource::True ? "true" : "difference",
+                          {"true", "difference"}) == "true"
+                   ? VelocitySource::True
+                   : VelocitySource::Difference;
+  c.velocity_cutoff_hz = sec.number("velocity_cutoff", c.velocity_cutoff_hz, Range::positive());
+  c.pressure = sec.boolean("pressure", c.pressure);
+  if (c.pressure && !rig) sec.fail("pressure", "pressure sensors need plant type pam-rig");
+  c.pressure_noise_std = sec.number("pressure_noise_std", c.pressure_noise_std, {0.0, 1e6, false, false});
+  sec.finish();
+}
+
+void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig) {
+  a.dac_bits = static_cast<int>(sec.integer("dac_bits", a.dac_bits, 0, 31));
+  a.torque_limit = sec.number("torque_limit", a.torque_limit, Range::non_negative());
+  if (a.dac_bits > 0 && !rig && !(a.torque_limit > 0.0))
+    sec.fail("dac_bits", "a D/A converter on a torque-driven plant needs a finite torque_limit");
+  sec.finish();
+}
+
+void read_supervisor(ConfigSection sec, SupervisorConfig& v) {
+  v.enabled = sec.boolean("enabled", v.enabled);
+  v.max_velocity = sec.number("max_velocity", v.max_velocity, Range::positive());
+  v.stale_time = sec.number("stale_time", v.stale_time, Range::positive());
+  v.stale_motion = sec.number("stale_motion", v.stale_motion, Range::positive());
+  v.stale_command = sec.number("stale_command", v.stale_command, Range::positive());
+  v.saturation_time = sec.number("saturation_time", v.saturation_time, Range::positive());
+  v.freeze_on_saturation = sec.boolean("freeze_on_saturation", v.freeze_on_saturation);
+  v.safe_state = sec.boolean("safe_state", v.safe_state);
+  sec.finish();
+}
+
+void read_faults(ConfigSection& top, std::vector<Fault>& faults, std::size_t n, bool rig, double duration) {
+  faults.clear();
+  top.allow("faults");
+  if (!top.has("faults")) return;
+  if (!top.is_list("faults")) top.fail("faults", "expected a list of {type, joint, start, end, value}");
+  for (auto& item : top.section_list("faults")) {
+    Fault f;
+    const std::string t = item.choice(
+        "type", "encoder-dropout",
+        {"encoder-dropout", "encoder-stuck", "actuator-stuck", "valve-stuck", "supply-loss", "command-limit"});
+    f.type = t == "encoder-dropout"                        ? FaultType::EncoderDropout
+             : t == "encoder-stuck"                        ? FaultType::EncoderStuck
+             : t == "actuator-stuck" || t == "valve-stuck" ? FaultType::ActuatorStuck
+             : t == "supply-loss"                          ? FaultType::SupplyLoss
+                                                           : FaultType::CommandLimit;
+    if (t == "valve-stuck" && !rig) item.fail("type", "valve-stuck needs plant type pam-rig (use actuator-stuck)");
+    if (f.type == FaultType::SupplyLoss && !rig) item.fail("type", "supply-loss needs plant type pam-rig");
+    f.joint = static_cast<std::size_t>(item.integer("joint", 1, 1, static_cast<long>(n)) - 1);
+    f.start = item.number("start", 0.0, Range::non_negative());
+    f.end = item.number("end", std::max(duration, f.start) + 1.0, Range::non_negative());
+    if (!(f.end > f.start)) item.fail("end", "must be greater than start (" + std::to_string(f.start) + ")");
+    const bool needs_value = f.type == FaultType::ActuatorStuck || f.type == FaultType::CommandLimit;
+    if (needs_value && !item.has("value"))
+      item.fail("value", t == "command-limit" ? "required: the largest |u - neutral| the actuator delivers"
+                                              : "required: the held input (volts for a valve, N m for torque)");
+    const double def = f.type == FaultType::SupplyLoss ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+    if (item.has("value") || f.type == FaultType::SupplyLoss)
+      f.value = item.number("value", std::isnan(def) ? 0.0 : def, {-1e7, 1e7, false, false});
+    if (f.type == FaultType::CommandLimit && !(f.value >= 0.0)) item.fail("value", "must be >= 0");
+    if (f.type == FaultType::SupplyLoss && f.value < 0.0) item.fail("value", "must be >= 0 Pa (gauge)");
+    item.finish();
+    faults.push_back(f);
+  }
 }
 
 void read_prefilter(ConfigSection sec, PrefilterConfig& f) {
@@ -160,8 +353,12 @@ fuzzy::InputPartition read_partition(ConfigSection& sec, const std::string& key,
 }
 
 void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
-  const std::string set = sec.choice("parameter_set", "tuned", {"tuned", "paper-corrected", "paper-literal"});
-  c = eafsmc_preset(set);
+  // Without parameter_set the plant's defaults stay (the tuned preset, or the rig's own set).
+  const std::string set =
+      sec.choice("parameter_set", c.parameter_set, {"tuned", "paper-corrected", "paper-literal", "rig"});
+  if (set == "rig" && c.parameter_set != "rig")
+    sec.fail("parameter_set", "'rig' is the PAM rig's own set (plant type pam-rig)");
+  if (set != c.parameter_set || sec.has("parameter_set")) c = set == "rig" ? c : eafsmc_preset(set);
   if (static_cast<std::size_t>(c.lambda.size()) != n) {  // presets are written for two joints
     for (auto* v : {&c.lambda, &c.chi_f, &c.chi_h, &c.robust_K, &c.robust_phi}) *v = repeat(*v, n);
     c.chi_b = repeat_diag(c.chi_b, n);
@@ -314,10 +511,60 @@ void broadcast_defaults(ControllerConfig& c, std::size_t n) {
   c.eafsmc.B0 = repeat_diag(c.eafsmc.B0, n);
 }
 
-void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n, const std::string& forced = "") {
+/// Default gains of every controller on the PAM rig's arm: the paper's torque gains scaled by
+/// the same 1/20 as the arm, the model estimates 1.5 × the true arm as in the paper (SPEC §2).
+void rig_controller_defaults(ControllerConfig& c) {
+  constexpr double k = 1.0 / 20.0;
+  c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};
+  c.smc.K *= k;
+  c.smc.A *= k;
+  c.pid.Kp *= k;
+  c.pid.Ki *= k;
+  c.pid.Kd *= k;
+  c.pid.u_max = Eigen::Vector2d::Constant(9.0);  // ≈ what a muscle pair delivers at 4 bar
+  c.ctc.Kp = Eigen::Vector2d::Constant(100.0);   // ω = 10 rad/s: stiff enough to beat the muscle hysteresis
+  c.ctc.Kd = Eigen::Vector2d::Constant(20.0);
+  c.fsmc.G_u *= k;
+  c.fcmac.K_s *= k;
+  c.fcmac.A *= k;
+  c.fcmac.w_max *= k;
+  // EAFSMC: B = M⁻¹ is 20 × the paper's, so B0 and the projection set scale with it; χ_f is
+  // lowered from 2e4 to 500 because the encoder-difference velocity puts noise into s (at
+  // 2e4 F̂ chatters: RMSE 0.3 rad; at 500: 0.019 / 0.027 rad on the nominal rig).
+  c.eafsmc.parameter_set = "rig";
+  c.eafsmc.chi_f = Eigen::Vector2d::Constant(500.0);
+  c.eafsmc.B0 = (Eigen::Matrix2d() << 20.0, 0.0, 0.0, 40.0).finished();
+  c.eafsmc.sigma_min = 1.0;
+  c.eafsmc.sigma_max = 1000.0;
+  c.drive_config.torque_gain = Eigen::Vector2d(1.2, 1.2);
+  c.drive_config.volt_gain = Eigen::Vector2d(1.0, 1.0);
+}
+
+void read_drive(ConfigSection& sec, ControllerConfig& c, std::size_t n, bool rig) {
+  for (const char* k : {"drive", "volt_gain", "torque_gain", "dead_band_compensation", "dead_band_torque"})
+    if (!rig && sec.has(k)) sec.fail(k, "valve drive settings need plant type pam-rig");
+  if (!rig) return;
+  c.drive = sec.choice("drive", c.drive, {"auto", "volts", "inverse"});
+  auto& d = c.drive_config;
+  d.mode = c.drive == "volts" ? DriveMode::Volts : DriveMode::Inverse;
+  d.volt_gain = to_eigen(sec.vector("volt_gain", to_std(d.volt_gain), n, Range::positive()));
+  d.torque_gain = to_eigen(sec.vector("torque_gain", to_std(d.torque_gain), n, Range::positive()));
+  d.dead_band_compensation = sec.number("dead_band_compensation", d.dead_band_compensation, Range::closed(0.0, 5.0));
+  d.dead_band_torque = sec.number("dead_band_torque", d.dead_band_torque, Range::positive());
+}
+
+void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n,
+                     const std::map<std::string, ControllerConfig>& defaults, bool rig,
+                     const std::string& forced = "") {
   c.type = forced.empty() ? sec.choice("type", c.type, controller_types()) : forced;
   if (!forced.empty() && sec.has("type") && sec.choice("type", forced, controller_types()) != forced)
     sec.fail("type", "must be " + forced + " inside controllers." + forced);
+  if (const auto it = defaults.find(c.type); it != defaults.end()) {
+    const std::string t = c.type;
+    c = it->second;
+    c.type = t;
+  }
+  read_drive(sec, c, n, rig);
   if (c.type == "eafsmc") {
     read_eafsmc(sec, c.eafsmc, n);
   } else if (c.type == "smc") {
@@ -359,13 +606,45 @@ void read_metrics(ConfigSection sec, MetricsConfig& m, double duration) {
   sec.finish();
 }
 
+// Where each YAML document of the text starts, read with yaml-cpp's event parser rather than
+// YAML::LoadAll(): yaml-cpp 0.7 (Debian 12) never returns from LoadAll() on a token no node can
+// start with (a ',' outside a flow collection; jbeder/yaml-cpp#1040, found by fuzz/fuzz_scenario):
+// every pass yields an empty document at the same place and memory grows without bound. Reads at
+// most three documents; one that starts where the previous one did is that stuck token.
+std::vector<YAML::Mark> document_starts(const std::string& text, const std::string& source) {
+  struct Starts final : YAML::EventHandler {
+    std::vector<YAML::Mark> marks;
+    void OnDocumentStart(const YAML::Mark& m) override { marks.push_back(m); }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  } h;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  while (h.marks.size() < 3 && parser.HandleNextDocument(h)) {
+    const std::size_t k = h.marks.size();
+    if (k >= 2 && h.marks[k - 1].pos == h.marks[k - 2].pos) {
+      const YAML::Mark& m = h.marks[k - 1];
+      const auto at = static_cast<std::size_t>(m.pos);
+      throw InputError(source + ":" + std::to_string(m.line + 1) + ": YAML syntax error: unexpected '" +
+                       (at < text.size() ? text.substr(at, 1) : std::string("?")) + "'");
+    }
+  }
+  return h.marks;
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
                         const std::filesystem::path& base_dir) {
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
+    const std::vector<YAML::Mark> docs = document_starts(yaml_text, source);
     if (docs.size() > 1) {
       // Line of the separator that opens the second document: the first "---" at a line start,
       // or the second one when the text itself opens with "---".
@@ -376,14 +655,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
                              : !marks.empty() && marks[0] != 0                   ? marks[0]
                                                                                  : std::string::npos;
       const std::size_t line = at == std::string::npos
-                                   ? static_cast<std::size_t>(docs[1].Mark().line + 1)
+                                   ? static_cast<std::size_t>(docs[1].line + 1)
                                    : static_cast<std::size_t>(std::count(
                                          yaml_text.begin(), yaml_text.begin() + static_cast<long>(at), '\n')) +
                                          1;
       throw InputError(source + ":" + std::to_string(line) +
                        ": a second YAML document ('---') is not allowed: a scenario is one document");
     }
-    if (!docs.empty()) root = docs[0];
+    if (!docs.empty()) root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& ex) {
     throw InputError(source + ":" + std::to_string(ex.mark.line + 1) + ": YAML syntax error: " + ex.msg);
   }
@@ -395,12 +674,31 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   s.description = top.text("description", s.description);
   read_plant(top.section("plant"), s.plant);
   const std::size_t n = s.plant.dof();
-  if (n != 2) {  // per-joint defaults are written for two joints: repeat joint 1's value
-    broadcast_defaults(s.controller, n);
-    s.reference.steps.initial.clear();
+  const bool rig = s.plant.type == "pam-rig";
+  if (n != 2) s.reference.steps.initial.clear();
+  for (const auto& t : controller_types()) {
+    ControllerConfig d;
+    d.type = t;
+    if (n != 2) broadcast_defaults(d, n);  // per-joint defaults are written for two joints: repeat joint 1's
+    if (rig) rig_controller_defaults(d);
+    d.drive_config.mode = DriveMode::Inverse;
+    if (n != 2) {
+      d.drive_config.volt_gain = repeat(d.drive_config.volt_gain, n);
+      d.drive_config.torque_gain = repeat(d.drive_config.torque_gain, n);
+    }
+    s.controller_defaults[t] = d;
+  }
+  s.controller = s.controller_defaults.at("smc");
+  if (rig) {  // the rig's sensing and actuation (SPEC §1): 14400-count encoders, 12-bit D/A
+    s.simulation.sensors.encoder_counts = 14400;
+    s.simulation.sensors.velocity = VelocitySource::Difference;
+    s.simulation.sensors.velocity_cutoff_hz = 20.0;
+    s.simulation.sensors.pressure = true;
+    s.simulation.actuator.dac_bits = 12;
+    s.simulation.substeps = 10;  // RK4 h = 100 µs: 1.3e-6 relative error for smooth commands (pam-model.md)
   }
   read_reference(top.section("reference"), s.reference, n, base_dir);
-  read_controller(top.section("controller"), s.controller, n);
+  read_controller(top.section("controller"), s.controller, n, s.controller_defaults, rig);
   if (s.plant.type == "serial" && (s.controller.type == "smc" || s.controller.type == "ctc"))
     throw InputError(s.source + ": key 'controller.type': " + s.controller.type +
                      " needs an estimated model and supports plant type two-link only (for serial plants use "
@@ -412,11 +710,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     auto cs = top.section("controllers");
     for (const auto& t : controller_types()) {
       cs.allow(t);
-      if (cs.has(t)) read_controller(cs.section(t), s.controllers[t], n, t);
+      if (cs.has(t)) read_controller(cs.section(t), s.controllers[t], n, s.controller_defaults, rig, t);
     }
     cs.finish();
   }
   read_simulation(top.section("simulation"), s.simulation);
+  read_sensors(top.section("sensors"), s.simulation.sensors, rig);
+  read_actuator(top.section("actuator"), s.simulation.actuator, rig);
+  read_supervisor(top.section("supervisor"), s.simulation.supervisor);
+  read_faults(top, s.simulation.faults, n, rig, s.simulation.duration);
   read_metrics(top.section("metrics"), s.metrics, s.simulation.duration);
   top.finish();
   YAML::Emitter out;
@@ -470,6 +772,32 @@ Scenario builtin_scenario(const std::string& name) {
 std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p) { return std::make_unique<TwoLinkArm>(p); }
 
 std::unique_ptr<Plant> make_plant(const Scenario& s) {
+  if (s.plant.type == "pam-rig") {
+    PamRigConfig cfg = s.plant.rig;
+    if (s.plant.start_on_reference) {
+      const auto ref = make_reference(s);
+      ReferenceSample r(ref->dof());
+      ref->sample(0.0, r);
+      cfg.q0 = to_std(r.q);
+      cfg.dq0 = to_std(r.dq);
+    }
+    std::vector<Fault> loss;
+    for (const auto& f : s.simulation.faults)
+      if (f.type == FaultType::SupplyLoss) loss.push_back(f);
+    if (!loss.empty()) {  // supply-loss faults override the supply (schedule) while active
+      const PamRigConfig base = cfg;
+      cfg.supply_hook = [base, loss](double t) {
+        for (const auto& f : loss)
+          if (f.active(t)) return f.value;
+        return base.supply_at(t);
+      };
+    }
+    try {
+      return std::make_unique<PamArmPlant>(std::move(cfg));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(s.source + ": key 'plant': invalid PAM rig: " + e.what());
+    }
+  }
   auto arm = [&]() -> std::unique_ptr<RigidArm> {
     if (s.plant.type == "serial") return std::make_unique<SerialArm>(s.plant.serial);
     return make_arm(s.plant.arm);
@@ -478,9 +806,9 @@ std::unique_ptr<Plant> make_plant(const Scenario& s) {
     const auto ref = make_reference(s);
     ReferenceSample r(ref->dof());
     ref->sample(0.0, r);
-    return std::make_unique<RigidArmPlant>(arm(), r.q, r.dq);
+    return std::make_unique<RigidArmPlant>(arm(), r.q, r.dq, s.plant.disturbances);
   }
-  return std::make_unique<RigidArmPlant>(arm(), to_eigen(s.plant.q0), to_eigen(s.plant.dq0));
+  return std::make_unique<RigidArmPlant>(arm(), to_eigen(s.plant.q0), to_eigen(s.plant.dq0), s.plant.disturbances);
 }
 
 std::unique_ptr<Reference> make_reference(const Scenario& s) {
@@ -510,7 +838,12 @@ std::unique_ptr<Controller> make_controller(const ControllerConfig& c) {
   throw InputError("unknown controller type '" + c.type + "'");
 }
 
-std::unique_ptr<Controller> make_controller(const Scenario& s) { return make_controller(s.controller); }
+std::unique_ptr<Controller> make_controller(const Scenario& s) {
+  if (s.plant.type != "pam-rig") return make_controller(s.controller);
+  PamDriveConfig d = s.controller.drive_config;
+  d.mode = s.controller.drive == "volts" ? DriveMode::Volts : DriveMode::Inverse;
+  return std::make_unique<PamDrive>(make_controller(s.controller), d, s.plant.rig);
+}
 
 Scenario with_controller(const Scenario& s, const std::string& type) {
   const auto& types = controller_types();
@@ -523,6 +856,8 @@ Scenario with_controller(const Scenario& s, const std::string& type) {
   if (s.controller.type == type) return out;
   if (const auto it = s.controllers.find(type); it != s.controllers.end()) {
     out.controller = it->second;
+  } else if (const auto d = s.controller_defaults.find(type); d != s.controller_defaults.end()) {
+    out.controller = d->second;
   } else {
     out.controller = ControllerConfig{};
     out.controller.type = type;

@@ -76,6 +76,13 @@ void PamRigConfig::validate() const {
   require(finite(initial_pressure) && initial_pressure >= 0.0 && initial_pressure <= supply_at(0.0), "initial_pressure",
           "must lie in [0, supply pressure at t = 0] (gauge)");
 
+  for (std::size_t i = 0; i < disturbances.size(); ++i) {
+    const auto& d = disturbances[i];
+    const std::string f = "disturbances[" + std::to_string(i) + "]";
+    require(d.joint < joints.size(), f + ".joint", "must name one of the " + std::to_string(joints.size()) + " joints");
+    require(finite(d.start) && finite(d.torque) && finite(d.duration) && d.duration >= 0.0, f,
+            "start, duration (>= 0) and torque must be finite");
+  }
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const auto& J = joints[j];
     const std::string p = "joints[" + std::to_string(j) + "].";
@@ -94,6 +101,7 @@ void PamRigConfig::validate() const {
     require(finite(m.dead_volume) && m.dead_volume > 0.0, p + "muscle.dead_volume", "must be > 0 m^3");
     require(finite(m.wall_stiffness) && m.wall_stiffness >= 0.0, p + "muscle.wall_stiffness", "must be >= 0");
     require(finite(m.wall_damping) && m.wall_damping >= 0.0, p + "muscle.wall_damping", "must be >= 0");
+    require(finite(m.force_scale) && m.force_scale > 0.0, p + "muscle.force_scale", "must be > 0");
     require(finite(J.kappa0) && J.kappa0 >= 0.0 && J.kappa0 < m.eps_max, p + "kappa0", "must lie in [0, eps_max)");
     const auto& v = J.valve;
     require(finite(v.sonic_conductance) && v.sonic_conductance > 0.0, p + "valve.sonic_conductance", "must be > 0");
@@ -149,6 +157,7 @@ MuscleConstants muscle_constants(const MuscleParams& p) {
   c.kv = p.volume_model == MuscleVolumeModel::EnergyConsistent ? c.k : 1.0;
   c.eps_max = p.eps_max;
   c.dead_volume = p.dead_volume;
+  c.force_scale = p.force_scale;
   c.wall_stiffness = p.wall_stiffness;
   c.wall_damping = p.wall_damping;
   return c;
@@ -157,7 +166,7 @@ MuscleConstants muscle_constants(const MuscleParams& p) {
 double tondu_lopez_force(const MuscleConstants& c, double p_gauge, double eps) noexcept {
   const double e = std::clamp(eps, 0.0, c.eps_max);
   const double s = 1.0 - c.k * e;
-  return std::max(0.0, c.area * p_gauge * (c.a * s * s - c.b));
+  return std::max(0.0, c.force_scale * c.area * p_gauge * (c.a * s * s - c.b));
 }
 
 double muscle_volume(const MuscleConstants& c, double eps) noexcept {
@@ -376,6 +385,7 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
     const double F_ag = force(d, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
     const double F_an = force(d, p_an, e_an, de_an, z_an, J.hysteresis);
     tau[j] = R * (F_ag - F_an) - pam::joint_friction(J.friction, dth);
+    if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
     dx[j] = dth;
   }
   const auto ni = idx(n);
@@ -388,6 +398,13 @@ void PamArmPlant::joints(std::span<const double> x, Measurement& m) const noexce
   for (std::size_t i = 0; i < n_; ++i) {
     m.q[idx(i)] = x[i];
     m.dq[idx(i)] = x[n_ + i];
+  }
+}
+
+void PamArmPlant::sense_pressures(std::span<const double> x, double* out) const noexcept {
+  for (std::size_t j = 0; j < n_; ++j) {
+    out[2 * j] = x[jd_[j].offset];
+    out[2 * j + 1] = x[jd_[j].offset + 1];
   }
 }
 

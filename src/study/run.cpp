@@ -101,6 +101,12 @@ std::string metrics_json(const Scenario& s, const RunOutcome& r) {
     j["abort_time_s"] = r.sim.abort_time;
     j["abort_reason"] = r.sim.abort_reason;
   }
+  j["supervisor"] = {{"safe_state", r.sim.safe_state},
+                     {"safe_state_time_s", r.sim.safe_state ? nlohmann::ordered_json(r.sim.safe_state_time)
+                                                            : nlohmann::ordered_json(nullptr)},
+                     {"fault", r.sim.fault_reason},
+                     {"saturated_samples", r.sim.saturated_samples},
+                     {"frozen_samples", r.sim.frozen_samples}};
   j["rule_count"] = r.rule_count;
   j["samples"] = r.sim.steps;
   j["period_s"] = s.simulation.period;

@@ -18,7 +18,9 @@
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/fcmac_smc.hpp"
 #include "pamctl/control/fsmc.hpp"
+#include "pamctl/control/pam_drive.hpp"
 #include "pamctl/control/smc.hpp"
+#include "pamctl/model/pam.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/model/rigid_arm.hpp"
 #include "pamctl/model/serial_arm.hpp"
@@ -28,12 +30,14 @@
 namespace pamctl {
 
 struct PlantConfig {
-  std::string type = "two-link";      ///< two-link (the paper's closed form) | serial (n links)
-  TwoLinkParams arm;                  ///< true P1 = 1, P2 = 2 (SPEC §2)
-  SerialArmParams serial;             ///< type serial: the links, base to tip
-  std::vector<double> q0{0.5, 0.5};   ///< [rad]
-  std::vector<double> dq0{0.0, 0.0};  ///< [rad/s]
-  bool start_on_reference = false;    ///< true: q(0) = q_d(0), q̇(0) = q̇_d(0) (q0, dq0 ignored)
+  std::string type = "two-link";          ///< two-link (the paper's closed form) | serial (n links) | pam-rig
+  PamRigConfig rig;                       ///< type pam-rig: the muscles, valves and arm (rig.arm, not `arm`)
+  TwoLinkParams arm;                      ///< true P1 = 1, P2 = 2 (SPEC §2)
+  SerialArmParams serial;                 ///< type serial: the links, base to tip
+  std::vector<double> q0{0.5, 0.5};       ///< [rad]
+  std::vector<double> dq0{0.0, 0.0};      ///< [rad/s]
+  bool start_on_reference = false;        ///< true: q(0) = q_d(0), q̇(0) = q̇_d(0) (q0, dq0 ignored)
+  std::vector<TorquePulse> disturbances;  ///< external torque pulses (every plant type)
   [[nodiscard]] std::size_t dof() const noexcept { return type == "serial" ? serial.links.size() : 2; }
 };
 
@@ -57,6 +61,11 @@ struct ControllerConfig {
   PidConfig pid;
   CtcConfig ctc;
   TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};  ///< p̂1, p̂2 (SPEC §2)
+  /// PAM rig only: how the controller's output becomes valve volts (pam_drive.hpp).
+  /// "auto" = inverse (the actuator inverse, which needs sensors.pressure); "volts" reads the
+  /// controller's output as volts around 5 V (docs/pam-model.md explains why that fails here).
+  std::string drive = "auto";
+  PamDriveConfig drive_config;
 };
 
 struct Scenario {
@@ -71,6 +80,9 @@ struct Scenario {
   std::map<std::string, ControllerConfig> controllers;
   SimulationConfig simulation;
   MetricsConfig metrics{2.0, 1e300, 5.0, 0.0};
+  /// Per-type defaults for this plant (the rig has its own gains): what `controller` and
+  /// `controllers.<type>` start from, and what with_controller() uses for unlisted types.
+  std::map<std::string, ControllerConfig> controller_defaults;
   std::string effective_yaml;  ///< every resolved value, as YAML
 };
 
@@ -87,7 +99,9 @@ Scenario builtin_scenario(const std::string& name);
 std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p);
 std::unique_ptr<Plant> make_plant(const Scenario& s);
 std::unique_ptr<Reference> make_reference(const Scenario& s);
+/// The scenario's controller; on the PAM rig wrapped in its PamDrive (volts or inverse).
 std::unique_ptr<Controller> make_controller(const Scenario& s);
+/// The bare (torque-level) controller of a config.
 std::unique_ptr<Controller> make_controller(const ControllerConfig& c);
 /// The scenario with its controller switched to `type` (its `controllers.<type>` entry, or
 /// the type's defaults). Throws InputError naming the allowed types.

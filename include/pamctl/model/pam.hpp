@@ -51,6 +51,9 @@ struct MuscleParams {
   MuscleVolumeModel volume_model = MuscleVolumeModel::EnergyConsistent;
   double wall_stiffness = 2.0e4;  ///< tension per unit strain when stretched beyond l0 (ε < 0) [N] (assumption)
   double wall_damping = 2.0e5;    ///< Hunt–Crossley damping of that wall: F += d δ δ̇ [N s] (assumption)
+  /// Multiplies the static (Tondu–Lopez) force of the *true* muscle: 1.3 / 0.7 model a ±30 %
+  /// force-parameter error against the nominal model a controller's actuator inverse uses.
+  double force_scale = 1.0;
 };
 
 /// Proportional 5/3 valve, ISO 6358 flow. Defaults: MPYE-5-1/8HF-710B as the research note gives it.
@@ -137,7 +140,8 @@ struct PamRigConfig {
   std::vector<double> q0{0.5, 0.5};           ///< initial joint angles [rad] (SPEC §2)
   std::vector<double> dq0{0.0, 0.0};          ///< initial joint velocities [rad/s]
   InitialPressure initial_mode = InitialPressure::Balanced;
-  double initial_pressure = 2.0e5;  ///< initial (mean) muscle gauge pressure [Pa]
+  double initial_pressure = 2.0e5;        ///< initial (mean) muscle gauge pressure [Pa]
+  std::vector<TorquePulse> disturbances;  ///< external torque pulses on the joints
 
   void validate() const;
   /// P_s(t), gauge [Pa].
@@ -153,6 +157,7 @@ struct MuscleConstants {
   double kv = 0;                    ///< k of the volume law (k or 1)
   double eps_max = 0;
   double dead_volume = 0;
+  double force_scale = 1;
   double wall_stiffness = 0, wall_damping = 0;
 };
 [[nodiscard]] MuscleConstants muscle_constants(const MuscleParams& p);
@@ -230,6 +235,12 @@ class PamArmPlant final : public Plant {
   void derivative(double t, std::span<const double> x, std::span<const double> u,
                   std::span<double> dx) const noexcept override;
   void joints(std::span<const double> x, Measurement& m) const noexcept override;
+  [[nodiscard]] double input_min(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_min; }
+  [[nodiscard]] double input_max(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_max; }
+  [[nodiscard]] double neutral_input(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_centre; }
+  [[nodiscard]] std::size_t pressure_count() const noexcept override { return 2 * n_; }
+  /// out[2j] = P_ag of joint j, out[2j + 1] = P_an [Pa, absolute].
+  void sense_pressures(std::span<const double> x, double* out) const noexcept override;
 
   struct Pair {
     double ag = 0.0, an = 0.0;
@@ -251,9 +262,9 @@ class PamArmPlant final : public Plant {
 
   /// Internal signals for logging, per joint j = 1..n: P_ag<j>, P_an<j> (absolute Pa), xi<j>,
   /// eps_ag<j>, eps_an<j>, F_ag<j>, F_an<j> [N], tau_m<j>, tau_f<j> [N m].
-  [[nodiscard]] std::vector<std::string> internal_names() const;
+  [[nodiscard]] std::vector<std::string> internal_names() const override;
   /// Writes internal_names().size() values for state x. No allocation.
-  void internals(std::span<const double> x, double* out) const noexcept;
+  void internals(std::span<const double> x, double* out) const noexcept override;
 
   [[nodiscard]] const PamRigConfig& config() const noexcept { return cfg_; }
   [[nodiscard]] const RigidArm& arm() const noexcept { return *arm_; }

@@ -12,8 +12,30 @@
 /// period (default), or the adaptive Dormand–Prince 5(4) stepper with abs/rel tolerances.
 /// Non-finite states, commands or a state beyond `divergence_limit` stop the run; the log up
 /// to that sample is kept and the result says when and which signal.
+///
+/// Sensing and actuation chain (SPEC §7, all optional, ideal by default):
+///
+///   y_k  = Q_enc( q(t_{k−d}) + n_k )          d = sensors.delay samples, n_k ~ N(0, σ²) seeded,
+///                                             Q_enc = rounding to 2π/encoder_counts
+///   ẏ_k  = q̇(t_{k−d})  or  LPF[(y_k − y_{k−1})/Ts]  (sensors.velocity)
+///   p_k  = P(t_{k−d}) + n_p                   pressure sensors (PAM rig, sensors.pressure)
+///   u    = Q_DA( clamp(u_ctrl, u_min, u_max) ) the plant's input range (0–10 V valves) or
+///                                             ±actuator.torque_limit, D/A of actuator.dac_bits
+///
+/// Fault injection (`faults`) and the supervisor: encoder dropout (NaN readings) or stuck
+/// readings, a stuck actuator (valve spool / torque held), command limits; supply loss is a
+/// plant fault applied by the scenario. The supervisor checks every measurement (finite,
+/// plausible jump, not stale while the reference moves) and the command (persistent
+/// saturation). While the command saturates or a fault is active, adaptation is frozen
+/// (Controller::freeze_adaptation). On a detected fault the loop enters the safe state: every
+/// actuator at its neutral input (valves centred at 5 V, torque 0) for the rest of the run,
+/// the controller no longer called, and the result reports when and why.
 
+#include <cstdint>
+#include <limits>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "pamctl/control/controller.hpp"
 #include "pamctl/model/plant.hpp"
@@ -24,6 +46,58 @@ namespace pamctl {
 
 enum class Integrator { Rk4, Dopri5 };
 
+enum class VelocitySource {
+  True,       ///< the plant's joint velocity (delayed like the angle): an ideal tachometer
+  Difference  ///< backward difference of the measured angle through a first-order low-pass
+};
+
+struct SensorConfig {
+  long encoder_counts = 0;       ///< counts per revolution (rig: 14400); 0 = no quantisation
+  double noise_std = 0.0;        ///< white Gaussian noise on the angle before the encoder [rad]
+  std::uint64_t noise_seed = 1;  ///< seed of the noise generator (same seed → same log)
+  int delay = 0;                 ///< measurement delay [samples]
+  VelocitySource velocity = VelocitySource::True;
+  double velocity_cutoff_hz = 50;  ///< low-pass cutoff of the difference velocity [Hz]
+  bool pressure = false;           ///< chamber pressure sensors (PAM rig): Measurement::p
+  double pressure_noise_std = 0;   ///< [Pa]
+  [[nodiscard]] bool ideal_joints() const noexcept {
+    return encoder_counts == 0 && noise_std == 0.0 && delay == 0 && velocity == VelocitySource::True;
+  }
+};
+
+struct ActuatorConfig {
+  int dac_bits = 0;           ///< D/A resolution over the input range (rig: 12); 0 = none
+  double torque_limit = 0.0;  ///< |τ| limit of a torque-driven plant [N m]; 0 = none
+};
+
+enum class FaultType {
+  EncoderDropout,  ///< the joint's reading is missing (the interface returns NaN)
+  EncoderStuck,    ///< the reading holds `value` (or, if value is NaN, the last good reading)
+  ActuatorStuck,   ///< the plant input of the joint is held at `value` (valve spool [V] / torque)
+  SupplyLoss,      ///< supply pressure falls to `value` [Pa gauge] (PAM rig; applied by the scenario)
+  CommandLimit     ///< the actuator can only deliver |u − neutral| ≤ value (long saturation)
+};
+[[nodiscard]] std::string_view to_string(FaultType f) noexcept;
+
+struct Fault {
+  FaultType type = FaultType::EncoderDropout;
+  std::size_t joint = 0;            ///< 0-based
+  double start = 0.0, end = 1e300;  ///< active for t in [start, end) [s]
+  double value = std::numeric_limits<double>::quiet_NaN();
+  [[nodiscard]] bool active(double t) const noexcept { return t >= start && t < end; }
+};
+
+struct SupervisorConfig {
+  bool enabled = true;               ///< run the checks below
+  double max_velocity = 50.0;        ///< reading jumps faster than this are implausible [rad/s]
+  double stale_time = 0.5;           ///< an unchanged reading for this long while the reference moves … [s]
+  double stale_motion = 0.1;         ///< … by more than this …
+  double stale_command = 0.5;        ///< … and the applied command by more than this [V or N m] is stale
+  double saturation_time = 1.0;      ///< continuous command saturation for this long is a fault [s]
+  bool freeze_on_saturation = true;  ///< freeze adaptation in every sample where a command saturates
+  bool safe_state = true;            ///< enter the safe state on a detected fault (false: report only)
+};
+
 struct SimulationConfig {
   double duration = 20.0;  ///< [s]
   double period = 1e-3;    ///< control period Ts [s]
@@ -33,6 +107,10 @@ struct SimulationConfig {
   double rel_tol = 1e-9;                   ///< Dopri5
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
   double error_limit = 3.141592653589793;  ///< |e| = |q − q_d| above this [rad] counts as divergence
+  SensorConfig sensors;
+  ActuatorConfig actuator;
+  std::vector<Fault> faults;
+  SupervisorConfig supervisor;
 };
 
 struct SimulationResult {
@@ -43,13 +121,21 @@ struct SimulationResult {
   double wall_time_s = 0.0;           ///< wall time of the whole loop
   double controller_median_ns = 0.0;  ///< median wall time of one controller update
   std::size_t steps = 0;              ///< control samples taken
+  bool safe_state = false;            ///< the supervisor put the loop in the safe state
+  double safe_state_time = 0.0;       ///< when [s]
+  std::string fault_reason;           ///< the first detected fault (what, which joint, when)
+  std::size_t saturated_samples = 0;  ///< samples in which some command saturated
+  std::size_t frozen_samples = 0;     ///< samples with adaptation frozen
 };
 
 /// Runs the loop. The controller is reset at t = 0 with the initial measurement.
 SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg);
 
-/// Names of the logged signals for a plant/controller pair (the CSV header).
-std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl);
+/// Names of the logged signals for a plant/controller pair (the CSV header): the standard
+/// part, then, when configured, meas.q/meas.dq (what the controller saw), cmd.<input> (the
+/// controller's command before saturation and D/A), loop.frozen, loop.safe, plant.<internal>
+/// and ctrl.<internal>.
+std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg = {});
 
 /// The plant/reference part of the header (t, q, dq, qd, dqd, ddqd, e, s, <input>), which is
 /// the same for every controller; controller internals follow it.

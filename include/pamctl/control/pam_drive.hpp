@@ -1,0 +1,70 @@
+#pragma once
+/// @file pam_drive.hpp
+/// How a controller drives the PAM rig in volts (SPEC §7, docs/pam-model.md "Controllers in volts").
+///
+/// `PamDrive` wraps any torque-level controller (the inner law) and turns its output into the
+/// valve voltages u_j ∈ [0, 10] V (the simulator saturates and D/A-quantises them):
+///
+/// * **volts** — u_j = u_centre + g_v,j · y_j: the inner law's output y is read directly as a
+///   voltage offset from the centred valve (g_v in V per unit of y). An adaptive law whose
+///   input gain is estimated (EAFSMC's B̂) absorbs the unknown volts→acceleration gain; this
+///   is how the paper runs EAFSMC on the rig. No model and no pressure sensors are needed.
+/// * **inverse** — an actuator inverse for model-based laws (SMC, CTC, PID, FSMC, …): the
+///   inner output is a desired joint torque τ_d,j; the nominal muscle model (Tondu–Lopez, no
+///   hysteresis, nominal force_scale 1) and the measured chamber pressures give the torque the
+///   pair delivers now, τ̂_j = R (A(ε_ag) P_g,ag − A(ε_an) P_g,an) with A(ε) = F_TL(1 Pa, ε);
+///   a proportional torque loop sets the valve:
+///       u_j = u_centre + k_τ,j (τ_d,j − τ̂_j) + u_db tanh((τ_d,j − τ̂_j)/δ_τ)
+///   (u_db compensates the spool overlap). It needs pressure sensors (`sensors.pressure`).
+///
+/// The inner controller is frozen whenever the drive is (freeze_adaptation is forwarded).
+/// update() is noexcept and allocation-free like every controller.
+
+#include <memory>
+#include <vector>
+
+#include "pamctl/control/controller.hpp"
+#include "pamctl/model/pam.hpp"
+
+namespace pamctl {
+
+enum class DriveMode { Volts, Inverse };
+
+struct PamDriveConfig {
+  DriveMode mode = DriveMode::Inverse;
+  Eigen::VectorXd volt_gain = Eigen::Vector2d(1.0, 1.0);    ///< g_v [V per unit of the inner output]
+  Eigen::VectorXd torque_gain = Eigen::Vector2d(1.0, 1.0);  ///< k_τ [V/(N m)]
+  double dead_band_compensation = 0.1;                      ///< u_db [V]
+  double dead_band_torque = 0.05;                           ///< δ_τ [N m]
+};
+
+class PamDrive final : public Controller {
+ public:
+  /// `model` is the nominal rig the inverse believes in (its muscles, pulleys, κ0, valves).
+  /// Throws std::invalid_argument on size mismatches or non-positive gains.
+  PamDrive(std::unique_ptr<Controller> inner, const PamDriveConfig& c, const PamRigConfig& model);
+
+  [[nodiscard]] std::string_view name() const noexcept override { return inner_->name(); }
+  void reset(const Measurement& m, const ReferenceSample& r) override;
+  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  void internals(double* out) const noexcept override;
+  [[nodiscard]] std::size_t rule_count() const noexcept override { return inner_->rule_count(); }
+  [[nodiscard]] std::size_t rules_total() const noexcept override { return inner_->rules_total(); }
+  [[nodiscard]] std::string_view adapts() const noexcept override { return inner_->adapts(); }
+
+  [[nodiscard]] const Controller& inner() const noexcept { return *inner_; }
+  [[nodiscard]] Controller& inner() noexcept { return *inner_; }
+  [[nodiscard]] DriveMode mode() const noexcept { return c_.mode; }
+  /// τ̂_j of the nominal model at the given pressures [Pa, absolute] and angle (inverse mode).
+  [[nodiscard]] double model_torque(std::size_t j, double q, double p_ag, double p_an) const noexcept;
+
+ private:
+  std::unique_ptr<Controller> inner_;
+  PamDriveConfig c_;
+  std::vector<pam::MuscleConstants> mc_;
+  std::vector<double> R_, kappa0_, neutral_, centre_;
+  double patm_ = 101325.0;
+  Eigen::VectorXd y_, tau_hat_;
+};
+
+}  // namespace pamctl

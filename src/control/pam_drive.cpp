@@ -1,0 +1,89 @@
+#include "pamctl/control/pam_drive.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace pamctl {
+
+PamDrive::PamDrive(std::unique_ptr<Controller> inner, const PamDriveConfig& c, const PamRigConfig& model)
+    : Controller(inner ? inner->lambda() : Eigen::VectorXd()), inner_(std::move(inner)), c_(c) {
+  if (!inner_) throw std::invalid_argument("PamDrive: no inner controller");
+  const std::size_t n = inner_->dof();
+  if (model.joints.size() != n)
+    throw std::invalid_argument("PamDrive: the rig model has " + std::to_string(model.joints.size()) +
+                                " joints, the controller " + std::to_string(n));
+  const auto N = idx(n);
+  if (c_.volt_gain.size() != N || c_.torque_gain.size() != N)
+    throw std::invalid_argument("PamDrive: volt_gain and torque_gain need " + std::to_string(n) + " entries");
+  for (Eigen::Index j = 0; j < N; ++j)
+    if (!(c_.volt_gain[j] > 0.0) || !(c_.torque_gain[j] > 0.0) || !std::isfinite(c_.volt_gain[j]) ||
+        !std::isfinite(c_.torque_gain[j]))
+      throw std::invalid_argument("PamDrive: volt_gain and torque_gain must be finite and > 0");
+  if (!(c_.dead_band_compensation >= 0.0) || !(c_.dead_band_torque > 0.0))
+    throw std::invalid_argument("PamDrive: dead_band_compensation must be >= 0, dead_band_torque > 0");
+  patm_ = model.atmospheric_pressure;
+  for (const auto& J : model.joints) {
+    MuscleParams nominal = J.muscle;
+    nominal.force_scale = 1.0;  // the inverse knows the nominal muscle only
+    mc_.push_back(pam::muscle_constants(nominal));
+    R_.push_back(J.pulley_radius);
+    kappa0_.push_back(J.kappa0);
+    neutral_.push_back(J.neutral_angle);
+    centre_.push_back(J.valve.u_centre);
+  }
+  y_ = Eigen::VectorXd::Zero(N);
+  tau_hat_ = Eigen::VectorXd::Zero(N);
+  internal_names_ = inner_->internal_names();
+  for (std::size_t j = 0; j < n; ++j) internal_names_.push_back("drive.y" + std::to_string(j + 1));
+  for (std::size_t j = 0; j < n; ++j) internal_names_.push_back("drive.tau_hat" + std::to_string(j + 1));
+}
+
+double PamDrive::model_torque(std::size_t j, double q, double p_ag, double p_an) const noexcept {
+  const double r = R_[j] * (q - neutral_[j]) / mc_[j].l0;
+  const double F_ag = pam::tondu_lopez_force(mc_[j], std::max(0.0, p_ag - patm_), kappa0_[j] + r);
+  const double F_an = pam::tondu_lopez_force(mc_[j], std::max(0.0, p_an - patm_), kappa0_[j] - r);
+  return R_[j] * (F_ag - F_an);
+}
+
+void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {
+  if (c_.mode == DriveMode::Inverse && m.p.size() != 2 * lambda_.size())
+    throw std::invalid_argument(
+        "PamDrive: drive 'inverse' needs the chamber pressures (set sensors.pressure: true), or use drive 'volts'");
+  inner_->freeze_adaptation(adaptation_frozen());
+  inner_->reset(m, r);
+  y_.setZero();
+  tau_hat_.setZero();
+  s_ = inner_->surface();
+}
+
+ControlStatus PamDrive::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+  inner_->freeze_adaptation(adaptation_frozen());
+  const ControlStatus st = inner_->update(t, m, r, y_);
+  s_ = inner_->surface();
+  if (st != ControlStatus::Ok) return st;
+  const Eigen::Index n = lambda_.size();
+  if (c_.mode == DriveMode::Volts) {
+    for (Eigen::Index j = 0; j < n; ++j) u[j] = centre_[static_cast<std::size_t>(j)] + c_.volt_gain[j] * y_[j];
+  } else {
+    if (m.p.size() != 2 * n || !m.p.allFinite()) return ControlStatus::NonFinite;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const auto J = static_cast<std::size_t>(j);
+      tau_hat_[j] = model_torque(J, m.q[j], m.p[2 * j], m.p[2 * j + 1]);
+      const double err = y_[j] - tau_hat_[j];
+      u[j] = centre_[J] + c_.torque_gain[j] * err + c_.dead_band_compensation * std::tanh(err / c_.dead_band_torque);
+    }
+  }
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (!std::isfinite(u[j])) return ControlStatus::NonFinite;
+  return ControlStatus::Ok;
+}
+
+void PamDrive::internals(double* out) const noexcept {
+  inner_->internals(out);
+  const std::size_t k = inner_->internal_names().size();
+  const Eigen::Index n = lambda_.size();
+  for (Eigen::Index j = 0; j < n; ++j) out[k + static_cast<std::size_t>(j)] = y_[j];
+  for (Eigen::Index j = 0; j < n; ++j) out[k + static_cast<std::size_t>(n + j)] = tau_hat_[j];
+}
+
+}  // namespace pamctl
