@@ -1,0 +1,9 @@
+name: fault-encoder-dropout
+description: Joint 1 encoder delivers no reading (NaN) from t = 6 s.
+plant:
+  type: pam-rig
+sensors: {noise_std: 2.0e-4, noise_seed: 3}
+controller:
+  type: eafsmc
+faults:
+  - {type: encoder-dropout, joint: 1, start: 6.0, end: 6.5}

@@ -1,0 +1,9 @@
+name: fault-encoder-stuck
+description: Joint 2 encoder freezes at its last reading from t = 6 s while the reference moves.
+plant:
+  type: pam-rig
+sensors: {noise_std: 2.0e-4, noise_seed: 3}
+controller:
+  type: eafsmc
+faults:
+  - {type: encoder-stuck, joint: 2, start: 6.0}
