@@ -236,9 +236,11 @@ MaxwellSlip::MaxwellSlip(const HysteresisParams& p) : p_(p.sharpness) {
 void MaxwellSlip::rates(const double* z, double dx, double* dz) const noexcept {
   for (std::size_t i = 0; i < delta_.size(); ++i) {
     if (dx * z[i] > 0.0) {  // loading towards the slip threshold: saturate smoothly
-      const double r = std::abs(z[i]) / delta_[i];
-      double rp = 1.0;
-      for (int e = 0; e < p_; ++e) rp *= r;
+      double base = std::abs(z[i]) / delta_[i], rp = 1.0;
+      for (int e = p_; e > 0; e >>= 1) {  // r^p by squaring (p = 8: three multiplications)
+        if (e & 1) rp *= base;
+        base *= base;
+      }
       dz[i] = dx * (1.0 - rp);
     } else {  // unloading (or at rest): the element is elastic (stuck)
       dz[i] = dx;
