@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "pamctl/control/pam_drive.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
@@ -317,4 +318,32 @@ TEST(RigFault, SupervisorCanReportWithoutStopping) {
   const auto r = simulate_scenario(s, false);
   EXPECT_FALSE(r.sim.safe_state);
   EXPECT_NE(r.sim.fault_reason.find("stale"), std::string::npos);
+}
+
+TEST(RigRealtime, PamDriveUpdateAllocatesNothingInBothModes) {
+  for (const char* drive : {"inverse", "volts"}) {
+    for (const char* type : {"eafsmc", "smc", "pid"}) {
+      const Scenario s = rig(std::string("controller: {type: ") + type + ", drive: " + drive + "}\n", 1.0);
+      auto ctrl = make_controller(s);
+      Measurement m(2);
+      m.q << 0.5, 0.4;
+      m.p = Eigen::VectorXd::Constant(4, 3e5);
+      ReferenceSample r(2);
+      r.q << 1.0, 0.0;
+      Eigen::VectorXd u(2);
+      ctrl->reset(m, r);
+      std::size_t allocations = 0;
+      {
+        pamctl::testing::AllocationCounter counter;
+        for (int k = 0; k < 200; ++k) {
+          m.q[0] += 1e-4;
+          ctrl->freeze_adaptation(k % 7 == 0);
+          (void)ctrl->update(1e-3 * k, m, r, u);
+        }
+        allocations = counter.count();
+      }
+      EXPECT_EQ(allocations, 0u) << type << " drive " << drive;
+      EXPECT_TRUE(u.allFinite());
+    }
+  }
 }
