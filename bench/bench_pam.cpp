@@ -33,3 +33,4 @@ BENCHMARK_CAPTURE(BM_SimulateRigNominal, eafsmc_rk4x10, std::string("eafsmc"), 1
 BENCHMARK_CAPTURE(BM_SimulateRigNominal, pid_rk4x10, std::string("pid"), 10)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulateRigNominal, smc_rk4x10, std::string("smc"), 10)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulateRigNominal, eafsmc_rk4x20, std::string("eafsmc"), 20)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimulateRigNominal, eafsmc_rk4x5, std::string("eafsmc"), 5)->Unit(benchmark::kMillisecond);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -352,6 +353,8 @@ fuzzy::InputPartition read_partition(ConfigSection& sec, const std::string& key,
   return fuzzy::InputPartition(std::move(mfs));
 }
 
+constexpr double kMaxGridValues = 16777216.0;  // 2^24 doubles (128 MiB) of EAFSMC grid consequents
+
 void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   // Without parameter_set the plant's defaults stay (the tuned preset, or the rig's own set).
   const std::string set =
@@ -366,6 +369,16 @@ void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   }
   c.lambda = to_eigen(sec.vector("lambda", to_std(c.lambda), n, Range::positive()));
   c.mf_grid = read_partition(sec, "mf_grid", "paper-eq46");
+  // k functions on n joints make k^n grid rules of n + n^2 consequents each; refuse what the probe
+  // below could not allocate (fuzz/fuzz_scenario: 7 functions on 8 joints asked for 3.3 GB).
+  const double grid_values =
+      std::pow(static_cast<double>(c.mf_grid.size()), static_cast<double>(n)) * static_cast<double>(n + n * n);
+  if (grid_values > kMaxGridValues) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4g", grid_values);
+    sec.fail("mf_grid", std::to_string(c.mf_grid.size()) + " membership functions on " + std::to_string(n) +
+                            " joints make " + buf + " grid consequents; at most 2^24 (use fewer functions or joints)");
+  }
   c.mf_single = read_partition(sec, "mf_single", "paper-eq46");
   c.chi_f = to_eigen(sec.vector("chi_f", to_std(c.chi_f), n, Range::non_negative()));
   c.chi_b = square(sec, "chi_b", c.chi_b, n, Range::non_negative());
@@ -695,7 +708,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     s.simulation.sensors.velocity_cutoff_hz = 20.0;
     s.simulation.sensors.pressure = true;
     s.simulation.actuator.dac_bits = 12;
-    s.simulation.substeps = 10;  // RK4 h = 100 µs: 1.3e-6 relative error for smooth commands (pam-model.md)
+    s.simulation.substeps = 5;  // RK4 h = 200 µs: stable, metrics within 0.3 % of 40 substeps (pam-model.md)
   }
   read_reference(top.section("reference"), s.reference, n, base_dir);
   read_controller(top.section("controller"), s.controller, n, s.controller_defaults, rig);
