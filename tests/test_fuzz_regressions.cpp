@@ -4,12 +4,16 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/reference/reference.hpp"
 
 using namespace pamctl;
 
@@ -98,4 +102,32 @@ TEST(FuzzRegressions, HugeEafsmcGridIsRejectedBeforeAllocating) {
   // Five functions keep 7 joints below the limit (5^7 * 56 = 4.4e6 consequents).
   EXPECT_EXIT(parse_expecting_error(serial_eafsmc(7) + "  mf_grid: paper-eq46-5\n  chi_f: x\n", "controller.chi_f"),
               testing::ExitedWithCode(0), "");
+}
+
+// CsvReference checked the values at the rows only: q = -1e308 0.1 s after q = 0 is finite, but
+// the interpolated q̇_d between them is -inf (fuzz_csv, with its dictionary, in a second).
+TEST(FuzzRegressions, CsvWhoseDerivativesOverflowIsRejected) {
+  const auto p = std::filesystem::temp_directory_path() / "pamctl_fuzz_regression.csv";
+  for (const auto& [text, needle] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"t,q1,q2\n0,0,0\n0.1,-1e308,0.2\n", ":3: joint 1: the interpolated reference or its derivatives overflow"},
+           {"t,q1,q2\n0,0,0\n1e-305,0,1\n", ":3: joint 2:"},
+           {"t,q1,q2,dq1,dq2\n0,0,0,0,1e308\n0.5,0,0,0,-1e308\n", ":3: joint 2:"},
+           {"t,q1,q2\n0,0,0\n0.1,1e299,0\n0.2,-1e299,0\n", ":3: joint 1:"},
+       }) {
+    SCOPED_TRACE(text);
+    std::ofstream(p, std::ios::binary) << text;
+    try {
+      const CsvReference ref(p, 2);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  }
+  // Large but harmless values still load and sample finitely.
+  std::ofstream(p, std::ios::binary) << "t,q1,q2\n0,0,0\n0.1,1e100,0\n0.2,-1e100,0\n";
+  const CsvReference ref(p, 2);
+  ReferenceSample r(2);
+  ref.sample(0.05, r);
+  EXPECT_TRUE(std::isfinite(r.q[0]) && std::isfinite(r.dq[0]) && std::isfinite(r.ddq[0]));
+  std::filesystem::remove(p);
 }

@@ -220,6 +220,7 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
   dq_.assign(n_, {});
   ddq_.assign(n_, {});
   bool header_seen = false;
+  std::vector<std::size_t> row_line;  // file line of every data row
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -265,6 +266,7 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
                "time " + cells[0] + " is not greater than the previous row's; time must increase strictly");
     if (t_.empty() && v[0] < 0.0) csv_fail(file, lineno, "time must be >= 0");
     t_.push_back(v[0]);
+    row_line.push_back(lineno);
     for (std::size_t j = 0; j < n_; ++j) {
       q_[j].push_back(v[1 + j]);
       if (ncols >= 1 + 2 * n_) dq_[j].push_back(v[1 + n_ + j]);
@@ -277,6 +279,30 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
   if (!has_dq_) {
     m_.resize(n_);
     for (std::size_t j = 0; j < n_; ++j) m_[j] = spline_m(t_, q_[j]);
+  }
+  // q_d, q̇_d and q̈_d must stay finite between the rows, not only at them (fuzz/fuzz_csv: q = -1e308
+  // 0.1 s after q = 0 gave q̇_d = -inf): bound every term sample() adds up, per segment.
+  constexpr double kLimit = 1e300;
+  for (std::size_t i = 0; i + 1 < t_.size(); ++i) {
+    const double h = t_[i + 1] - t_[i];
+    for (std::size_t j = 0; j < n_; ++j) {
+      const double y0 = q_[j][i], y1 = q_[j][i + 1];
+      double qb = std::abs(y0) + std::abs(y1), dqb = 0, ddqb = 0;
+      if (has_dq_) {
+        dqb = std::abs(dq_[j][i]) + std::abs(dq_[j][i + 1]);
+        ddqb = has_ddq_ ? std::abs(ddq_[j][i]) + std::abs(ddq_[j][i + 1]) : std::abs(dq_[j][i + 1] - dq_[j][i]) / h;
+      } else {
+        const double mm = std::abs(m_[j][i]) + std::abs(m_[j][i + 1]);
+        qb += mm * h * h / 6.0;
+        dqb = std::abs(y1 - y0) / h + mm * h / 3.0;
+        ddqb = mm;
+      }
+      if (!(qb < kLimit && dqb < kLimit && ddqb < kLimit))
+        csv_fail(file, row_line[i + 1],
+                 "joint " + std::to_string(j + 1) +
+                     ": the interpolated reference or its derivatives overflow between this row and the previous "
+                     "one (values too large for the time step)");
+    }
   }
 }
 
