@@ -34,15 +34,48 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   return()
 endif()
 
-set(PAMCTL_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+# Line tables only (enough for stack traces) and PAMCTL_FUZZ_OPT: compile time dominates the CI
+# fuzz job (eafsmc.cpp alone takes ~75 s at -O2 -g with ASan + UBSan, mostly UBSan's checks in
+# inlined Eigen code).
+# -fno-sanitize-recover: a UBSan report is a finding (abort), not a warning to scroll past.
+set(PAMCTL_FUZZ_OPT -O1 CACHE STRING "Optimisation flag of the instrumented fuzz builds")
+set(PAMCTL_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer ${PAMCTL_FUZZ_OPT} -gline-tables-only)
 
-# The library sources again, instrumented for coverage and sanitizers (the regular pamctl
-# target is not: it may be built by GCC and without sanitizers).
-file(GLOB_RECURSE PAMCTL_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/*.cpp)
-add_library(pamctl_fuzz_lib STATIC ${PAMCTL_FUZZ_LIB_SOURCES})
+# The library sources again, instrumented for coverage and sanitizers (the regular pamctl target
+# is not: it may be built by GCC and without sanitizers), in two parts:
+#  - what the parsers execute, instrumented: io/, reference/, and the modules whose constructors
+#    and validate() functions parse_scenario() calls to check a configuration (fuzzy/, model/,
+#    control/: "probe" objects);
+#  - sim/ and analysis/, which scenario.cpp's make_* and the simulator types reference but the
+#    fuzz targets never run: compiled at -O0 without instrumentation, for the link only.
+# study/ and report/ sit above io/ and are not needed.
+set(PAMCTL_FUZZ_RUN_DIRS io reference fuzzy model control)
+set(PAMCTL_FUZZ_LINK_DIRS sim analysis)
+set(PAMCTL_FUZZ_LIB_SOURCES)
+foreach(d ${PAMCTL_FUZZ_RUN_DIRS})
+  file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/${d}/*.cpp)
+  list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${s})
+endforeach()
+set(PAMCTL_FUZZ_LINK_SOURCES)
+foreach(d ${PAMCTL_FUZZ_LINK_DIRS})
+  file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/${d}/*.cpp)
+  list(APPEND PAMCTL_FUZZ_LINK_SOURCES ${s})
+endforeach()
+
+add_library(pamctl_fuzz_link OBJECT ${PAMCTL_FUZZ_LINK_SOURCES})
+target_include_directories(pamctl_fuzz_link PRIVATE ${PAMCTL_FUZZ_ROOT}/include)
+target_link_libraries(pamctl_fuzz_link PRIVATE Eigen3::Eigen Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(pamctl_fuzz_link PRIVATE -O0 -g0)
+# Eigen's allocator must agree on both sides (see PAMCTL_SANITIZE in the top-level file).
+target_compile_definitions(pamctl_fuzz_link PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+
+# One static library of both parts (they call each other, so two archives would need a link group).
+add_library(pamctl_fuzz_lib STATIC ${PAMCTL_FUZZ_LIB_SOURCES} $<TARGET_OBJECTS:pamctl_fuzz_link>)
 target_include_directories(pamctl_fuzz_lib PUBLIC ${PAMCTL_FUZZ_ROOT}/include)
 target_link_libraries(pamctl_fuzz_lib PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(pamctl_fuzz_lib PRIVATE ${PAMCTL_FUZZ_FLAGS})
+target_compile_definitions(pamctl_fuzz_lib PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
 target_link_options(pamctl_fuzz_lib INTERFACE -fsanitize=address,undefined)
 
 foreach(target fuzz_scenario fuzz_csv)

@@ -49,8 +49,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           std::abort();
         }
     }
-  } catch (const pamctl::InputError&) {
-    // expected rejection
+  } catch (const pamctl::InputError& e) {
+    // expected rejection; PAMCTL_FUZZ_VERBOSE=1 prints it (when replaying an input by hand)
+    if (std::getenv("PAMCTL_FUZZ_VERBOSE")) std::fprintf(stderr, "fuzz_csv: InputError: %s\n", e.what());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzz_csv: not an InputError: %s\n", e.what());
     std::abort();

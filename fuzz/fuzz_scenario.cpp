@@ -19,8 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const pamctl::Scenario s = pamctl::parse_scenario(text, "fuzz.yaml", "/nonexistent-fuzz-dir");
     // An accepted scenario must reload from its effective configuration.
     (void)pamctl::parse_scenario(s.effective_yaml, "effective.yaml", "/nonexistent-fuzz-dir");
-  } catch (const pamctl::InputError&) {
-    // expected rejection
+  } catch (const pamctl::InputError& e) {
+    // expected rejection; PAMCTL_FUZZ_VERBOSE=1 prints it (when replaying an input by hand)
+    if (std::getenv("PAMCTL_FUZZ_VERBOSE")) std::fprintf(stderr, "fuzz_scenario: InputError: %s\n", e.what());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzz_scenario: not an InputError: %s\n", e.what());
     std::abort();

@@ -18,6 +18,7 @@ PACKAGES=(
   libmatio-dev             # MAT files for MATLAB users
   libnlopt-cxx-dev         # gain tuning
   clang-format
+  clang-14 libclang-rt-14-dev   # libFuzzer targets (fuzz/, run by scripts/test.sh)
 )
 
 missing=()

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang-14) and runs them for a bounded time, side by side, seeded
+# from the malformed-input corpus (tests/corpus/), the shipped scenarios and fuzz/seeds/.
+# CI runs it from scripts/test.sh with the default 60 s per target.
+#
+#   bash fuzz/run.sh [SECONDS] [TARGET...]     e.g.  bash fuzz/run.sh 1800 fuzz_scenario
+#
+# Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_CXX (default clang++-14),
+# FUZZ_FLAGS (extra libFuzzer flags, e.g. "-fork=2" or "-runs=100000").
+# Exits 1 when a target reports a crash, a sanitizer error, an input slower than 30 s or above
+# 2 GiB; the reproducer is kept in FUZZ_BUILD/artifacts/ and printed (hex) with the log's tail.
+# New inputs accumulate in FUZZ_BUILD/corpus/<target>/, so repeated runs continue where the
+# last one stopped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds=${1:-60}
+shift $(($# > 0 ? 1 : 0))
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv)
+build=${FUZZ_BUILD:-build-fuzz}
+cxx=${FUZZ_CXX:-clang++-14}
+jobs=$(nproc)
+
+echo "fuzz: building ${targets[*]} with $cxx in $build"
+cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DPAMCTL_BUILD_FUZZERS=ON -DPAMCTL_BUILD_TESTS=OFF -DPAMCTL_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+
+# Dictionary for the scenario reader: YAML syntax (fuzz/scenario.dict) plus every short string
+# literal of the reader (keys and choice values), so new keys are picked up without editing a list.
+dict_dir="$build/fuzz/dict"
+mkdir -p "$dict_dir"
+{
+  cat fuzz/scenario.dict
+  grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/io/*.cpp | sort -u
+} >"$dict_dir/fuzz_scenario.dict"
+cp fuzz/csv.dict "$dict_dir/fuzz_csv.dict"
+
+seeds() {
+  case $1 in
+    fuzz_scenario) echo tests/corpus/scenarios scenarios fuzz/seeds/scenario ;;
+    fuzz_csv) echo tests/corpus/csv fuzz/seeds/csv ;;
+  esac
+}
+
+# No allocation stacks by default: they halve the executions per second; the report of the bad
+# access itself keeps its stack (FUZZ_ASAN_OPTIONS=detect_leaks=1 for full reports).
+export ASAN_OPTIONS=${FUZZ_ASAN_OPTIONS:-detect_leaks=1:malloc_context_size=0} UBSAN_OPTIONS=print_stacktrace=1
+mkdir -p "$build/artifacts" "$build/logs"
+pids=()
+for t in "${targets[@]}"; do
+  mkdir -p "$build/corpus/$t"
+  # shellcheck disable=SC2046,SC2086
+  "$build/fuzz/$t" "$build/corpus/$t" $(seeds "$t") \
+    -max_total_time="$seconds" -max_len=4096 -timeout=30 -rss_limit_mb=2048 \
+    -dict="$dict_dir/$t.dict" -artifact_prefix="$build/artifacts/$t-" -print_final_stats=1 \
+    ${FUZZ_FLAGS:-} >"$build/logs/$t.log" 2>&1 &
+  pids+=($!)
+done
+
+failed=0
+for i in "${!targets[@]}"; do
+  t=${targets[$i]}
+  log="$build/logs/$t.log"
+  if wait "${pids[$i]}"; then rc=0; else rc=$?; fi
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)
+  added=$(sed -n 's/^stat::new_units_added: *//p' "$log" | tail -n 1)
+  echo "fuzz: $t: ${runs:-?} inputs in ${seconds} s (${rate:-?}/s), ${added:-?} new corpus units, exit $rc"
+  if [ "$rc" -ne 0 ]; then
+    failed=1
+    echo "---- $log (last 60 lines)"
+    tail -n 60 "$log"
+    for a in "$build/artifacts/$t"-*; do
+      [ -e "$a" ] || continue
+      echo "---- reproducer $a ($(wc -c <"$a") bytes; replay: $build/fuzz/$t $a)"
+      od -A d -c "$a" | head -n 40
+    done
+  fi
+done
+exit "$failed"
