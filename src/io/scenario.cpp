@@ -221,6 +221,8 @@ void read_supervisor(ConfigSection sec, SupervisorConfig& v) {
   v.stale_time = sec.number("stale_time", v.stale_time, Range::positive());
   v.stale_motion = sec.number("stale_motion", v.stale_motion, Range::positive());
   v.stale_command = sec.number("stale_command", v.stale_command, Range::positive());
+  v.tracking_limit = sec.number("tracking_limit", v.tracking_limit, Range::non_negative());
+  v.tracking_time = sec.number("tracking_time", v.tracking_time, Range::positive());
   v.saturation_time = sec.number("saturation_time", v.saturation_time, Range::positive());
   v.freeze_on_saturation = sec.boolean("freeze_on_saturation", v.freeze_on_saturation);
   v.safe_state = sec.boolean("safe_state", v.safe_state);
@@ -707,6 +709,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     s.simulation.sensors.velocity = VelocitySource::Difference;
     s.simulation.sensors.velocity_cutoff_hz = 20.0;
     s.simulation.sensors.pressure = true;
+    s.simulation.supervisor.tracking_limit = 0.75;  // deviation watchdog [rad] (1 s)
     s.simulation.actuator.dac_bits = 12;
     s.simulation.substeps = 5;  // RK4 h = 200 µs: stable, metrics within 0.3 % of 40 substeps (pam-model.md)
   }

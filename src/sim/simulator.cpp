@@ -169,7 +169,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   std::vector<double> q_prev(n, 0.0), dq_est(n, 0.0), stuck_value(n, 0.0);
   // Supervisor state.
   std::vector<double> last_read(n, 0.0), qd_at_change(n, 0.0), u_at_change(n, 0.0);
-  std::vector<std::size_t> unchanged(n, 0), sat_run(n, 0);
+  std::vector<std::size_t> unchanged(n, 0), sat_run(n, 0), err_run(n, 0);
+  const auto err_samples = static_cast<std::size_t>(std::ceil(sv.tracking_time / cfg.period));
   const auto stale_samples = static_cast<std::size_t>(std::ceil(sv.stale_time / cfg.period));
   const auto sat_samples = static_cast<std::size_t>(std::ceil(sv.saturation_time / cfg.period));
   const double stale_motion = std::max(4.0 * lsb, sv.stale_motion);
@@ -326,6 +327,16 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
                              std::to_string(std::abs(u_act[idx(i)] - u_at_change[i])));
           fault_now = true;
         }
+        // Deviation watchdog: the measured tracking error stays beyond tracking_limit.
+        if (sv.tracking_limit > 0.0 && std::abs(q - r.q[idx(i)]) > sv.tracking_limit) {
+          if (++err_run[i] >= err_samples) {
+            enter_fault(t, "tracking watchdog: joint " + J + " |e| > " + std::to_string(sv.tracking_limit) +
+                               " rad for " + std::to_string(sv.tracking_time) + " s");
+            fault_now = true;
+          }
+        } else {
+          err_run[i] = 0;
+        }
         last_read[i] = q;
       }
     }
@@ -346,36 +357,41 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
       }
     }
 
-    // Actuation: safe state, saturation, D/A, actuator faults.
+    // Actuation: safe state, saturation, D/A, actuator faults. A persistent saturation found
+    // here enters the safe state for this very sample (second pass).
     bool saturated = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto I = idx(i);
-      double v = safe ? uneutral[i] : u[I];
-      double lo = umin[i], hi = umax[i];
-      for (const auto& f : cfg.faults)
-        if (f.joint == i && f.type == FaultType::CommandLimit && f.active(t)) {
-          lo = std::max(lo, uneutral[i] - std::abs(f.value));
-          hi = std::min(hi, uneutral[i] + std::abs(f.value));
+    for (int pass = 0; pass < 2; ++pass) {
+      const bool was_safe = safe;
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto I = idx(i);
+        double v = safe ? uneutral[i] : u[I];
+        double lo = umin[i], hi = umax[i];
+        for (const auto& f : cfg.faults)
+          if (f.joint == i && f.type == FaultType::CommandLimit && f.active(t)) {
+            lo = std::max(lo, uneutral[i] - std::abs(f.value));
+            hi = std::min(hi, uneutral[i] + std::abs(f.value));
+          }
+        if (v < lo || v > hi) {
+          if (!safe) {
+            saturated = true;
+            ++sat_run[i];
+          }
+          v = std::clamp(v, lo, hi);
+        } else if (!safe) {
+          sat_run[i] = 0;
         }
-      if (v < lo || v > hi) {
-        if (!safe) {
-          saturated = true;
-          ++sat_run[i];
+        if (dac_levels > 0.0) {
+          const double span = umax[i] - umin[i];
+          v = umin[i] + std::nearbyint((v - umin[i]) / span * dac_levels) * span / dac_levels;
         }
-        v = std::clamp(v, lo, hi);
-      } else {
-        sat_run[i] = 0;
+        for (const auto& f : cfg.faults)
+          if (f.joint == i && f.type == FaultType::ActuatorStuck && f.active(t)) v = f.value;
+        u_act[I] = v;
+        if (sv.enabled && !safe && sat_samples > 0 && sat_run[i] >= sat_samples)
+          enter_fault(t, "persistent saturation: joint " + std::to_string(i + 1) + " command saturated for " +
+                             std::to_string(sv.saturation_time) + " s");
       }
-      if (dac_levels > 0.0) {
-        const double span = umax[i] - umin[i];
-        v = umin[i] + std::nearbyint((v - umin[i]) / span * dac_levels) * span / dac_levels;
-      }
-      for (const auto& f : cfg.faults)
-        if (f.joint == i && f.type == FaultType::ActuatorStuck && f.active(t)) v = f.value;
-      u_act[I] = v;
-      if (sv.enabled && !safe && sat_samples > 0 && sat_run[i] >= sat_samples)
-        enter_fault(t, "persistent saturation: joint " + std::to_string(i + 1) + " command saturated for " +
-                           std::to_string(sv.saturation_time) + " s");
+      if (safe == was_safe) break;
     }
     if (saturated) ++res.saturated_samples;
     // Adaptation for the next update: frozen while saturated or faulted.

@@ -25,7 +25,8 @@
 /// Fault injection (`faults`) and the supervisor: encoder dropout (NaN readings) or stuck
 /// readings, a stuck actuator (valve spool / torque held), command limits; supply loss is a
 /// plant fault applied by the scenario. The supervisor checks every measurement (finite,
-/// plausible jump, not stale while the reference moves) and the command (persistent
+/// plausible jump, not stale while the reference moves, within the tracking watchdog) and the
+/// command (persistent
 /// saturation). While the command saturates or a fault is active, adaptation is frozen
 /// (Controller::freeze_adaptation). On a detected fault the loop enters the safe state: every
 /// actuator at its neutral input (valves centred at 5 V, torque 0) for the rest of the run,
@@ -94,6 +95,8 @@ struct SupervisorConfig {
   double stale_motion = 0.1;         ///< … by more than this …
   double stale_command = 0.5;        ///< … and the applied command by more than this [V or N m] is stale
   double saturation_time = 1.0;      ///< continuous command saturation for this long is a fault [s]
+  double tracking_limit = 0.0;       ///< measured |q − q_d| beyond this … (0 = off; rig scenarios: 0.75 rad)
+  double tracking_time = 1.0;        ///< … for this long without a break is a fault (watchdog) [rad, s]
   bool freeze_on_saturation = true;  ///< freeze adaptation in every sample where a command saturates
   bool safe_state = true;            ///< enter the safe state on a detected fault (false: report only)
 };
