@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <utility>
 
+#include "pamctl/control/pam_drive.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/compare.hpp"
@@ -68,6 +70,69 @@ int cmd_run(const std::string& file, const std::string& controller, const std::s
     std::printf("  %5zu  %10.3e  %11.3e  %10.3e  %9.3e  %6.4f  %9.3e\n", j + 1, m.rmse, m.max_abs_e, m.iae,
                 m.total_variation, m.hf_ratio, m.energy);
   }
+  std::printf("results in %s\n", dir.c_str());
+  return 0;
+}
+
+/// Peak and current resident memory of this process [kB] (/proc/self/status; 0 if unknown).
+std::pair<long, long> memory_kb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  long hwm = 0, rss = 0;
+  if (!f) return {0, 0};
+  char line[256];
+  while (std::fgets(line, sizeof line, f)) {
+    std::sscanf(line, "VmHWM: %ld", &hwm);
+    std::sscanf(line, "VmRSS: %ld", &rss);
+  }
+  std::fclose(f);
+  return {hwm, rss};
+}
+
+int cmd_soak(const std::string& file, double duration, const std::string& out) {
+  Scenario s = scenario_from(file.empty() ? "scenarios/soak/eafsmc-rig-1h.yaml" : file);
+  if (duration > 0) {
+    s.simulation.duration = duration;
+    s.metrics.t_to = duration;
+  }
+  const std::filesystem::path dir =
+      out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
+  const auto mem0 = memory_kb();
+  RunOptions opt;
+  opt.plots = false;
+  opt.lyapunov = false;
+  const RunOutcome r = run_scenario(s, dir, opt);
+  const auto mem1 = memory_kb();
+  std::printf("soak %s: %.0f s simulated in %.1f s wall (%.0fx real time), %zu samples, %zu log rows\n", s.name.c_str(),
+              s.simulation.duration, r.sim.wall_time_s, s.simulation.duration / r.sim.wall_time_s, r.sim.steps,
+              r.sim.log.rows());
+  std::printf("memory: peak RSS %ld kB before the run, %ld kB after (current %ld kB)\n", mem0.first, mem1.first,
+              mem1.second);
+  if (r.sim.aborted) {
+    std::fprintf(stderr, "pamctl: soak ABORTED: %s\n", r.sim.abort_reason.c_str());
+    return 3;
+  }
+  if (r.sim.safe_state)
+    std::printf("SAFE STATE at t = %.3f s: %s\n", r.sim.safe_state_time, r.sim.fault_reason.c_str());
+  // Boundedness of the adaptive parameters: every ctrl.* signal, max |.| over the first and the
+  // last tenth of the run.
+  const auto& log = r.sim.log;
+  const std::size_t rows = log.rows(), tenth = std::max<std::size_t>(1, rows / 10);
+  std::printf("adaptive signals, max |.| over the first / last tenth of the run:\n");
+  for (std::size_t c = 0; c < log.cols(); ++c) {
+    const std::string& name = log.names()[c];
+    if (name.rfind("ctrl.", 0) != 0 || name.rfind("ctrl.drive.", 0) == 0) continue;
+    double a = 0.0, b = 0.0;
+    for (std::size_t k = 0; k < tenth; ++k) a = std::max(a, std::abs(log.at(k, c)));
+    for (std::size_t k = rows - tenth; k < rows; ++k) b = std::max(b, std::abs(log.at(k, c)));
+    std::printf("  %-12s %10.4g  %10.4g\n", name.c_str(), a, b);
+  }
+  if (const auto* d = dynamic_cast<const PamDrive*>(r.final_controller.get()))
+    if (const auto* ea = dynamic_cast<const Eafsmc*>(&d->inner()))
+      std::printf("final consequents: max |theta_grid| = %.4g, max |theta_h| = %.4g\n",
+                  ea->state().grid.cwiseAbs().maxCoeff(), ea->state().theta_h.cwiseAbs().maxCoeff());
+  for (std::size_t j = 0; j < r.metrics.joints.size(); ++j)
+    std::printf("joint %zu: RMSE %.4g rad, max|e| %.4g rad over [%.3g, %.3g] s\n", j + 1, r.metrics.joints[j].rmse,
+                r.metrics.joints[j].max_abs_e, r.metrics.window_from, r.metrics.window_to);
   std::printf("results in %s\n", dir.c_str());
   return 0;
 }
@@ -153,6 +218,13 @@ int main(int argc, char** argv) {
   cmp->add_flag("--no-plots", no_plots, "skip figures");
   cmp->add_flag("--svg", svg, "also write SVG figures");
 
+  double soak_duration = 0.0;
+  auto* soak =
+      app.add_subcommand("soak", "long run (default scenarios/soak/eafsmc-rig-1h.yaml): bounded adaptation, memory");
+  soak->add_option("scenario", file, "scenario YAML file (default scenarios/soak/eafsmc-rig-1h.yaml)");
+  soak->add_option("--duration", soak_duration, "override simulation.duration [s]")->check(CLI::PositiveNumber);
+  soak->add_option("-o,--output", out, "output folder (default results/<scenario name>)");
+
   bool no_figures = false;
   auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
   rep->add_option("-o,--output", out, "output folder (default results/reproduce)");
@@ -166,6 +238,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(file, controller, out, !no_plots, svg);
     if (*sk) return cmd_select_k(file, k0);
+    if (*soak) return cmd_soak(file, soak_duration, out);
     if (*cmp) return cmd_compare(file, list, out, !no_plots, svg);
     if (*rep) return cmd_reproduce(out, !no_figures);
   } catch (const InputError& e) {

@@ -609,6 +609,7 @@ void read_simulation(ConfigSection sec, SimulationConfig& s) {
   s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::positive());
   s.divergence_limit = sec.number("divergence_limit", s.divergence_limit, Range::positive());
   s.error_limit = sec.number("error_limit", s.error_limit, Range::positive());
+  s.log_every = static_cast<int>(sec.integer("log_every", s.log_every, 1, 1000000));
   if (s.duration / s.period > 1e9) sec.fail("duration", "duration / period exceeds 1e9 samples");
   sec.finish();
 }

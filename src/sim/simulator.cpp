@@ -127,7 +127,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   const Extras ex = extras(plant, cfg);
   res.log = SignalLog(signal_names(plant, ctrl, cfg));
   const auto steps = static_cast<std::size_t>(std::llround(cfg.duration / cfg.period));
-  res.log.reserve(steps + 1);
+  const std::size_t every = static_cast<std::size_t>(std::max(1, cfg.log_every));
+  res.log.reserve(steps / every + 2);
 
   State x(plant.state_size());
   plant.initial_state(x);
@@ -141,7 +142,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   std::vector<double> row(res.log.cols());
   const std::size_t plant_internals = plant.internal_names().size();
   std::vector<double> timing;
-  timing.reserve(steps + 1);
+  constexpr std::size_t kMaxTimed = 1u << 20;  // the step-time median uses the first 2^20 updates
+  timing.reserve(std::min(steps + 1, kMaxTimed));
 
   // Input range per actuator.
   std::vector<double> umin(n), umax(n), uneutral(n);
@@ -345,7 +347,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
       const auto c0 = std::chrono::steady_clock::now();
       const ControlStatus st = ctrl.update(t, meas, r, u);
       const auto c1 = std::chrono::steady_clock::now();
-      timing.push_back(std::chrono::duration<double, std::nano>(c1 - c0).count());
+      if (timing.size() < kMaxTimed) timing.push_back(std::chrono::duration<double, std::nano>(c1 - c0).count());
       if (st != ControlStatus::Ok) {
         abort(t, std::string("controller '") + std::string(ctrl.name()) + "': " + std::string(to_string(st)) +
                      " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
@@ -430,7 +432,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
       abort(t, "non-finite controller or plant internal signal at t = " + std::to_string(t) + " s");
       break;
     }
-    res.log.append(row);
+    if (k % every == 0 || k == steps) res.log.append(row);
     res.steps = k + 1;
     if (k == steps) break;
 

@@ -110,6 +110,7 @@ struct SimulationConfig {
   double rel_tol = 1e-9;                   ///< Dopri5
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
   double error_limit = 3.141592653589793;  ///< |e| = |q − q_d| above this [rad] counts as divergence
+  int log_every = 1;                       ///< log every n-th sample (long soaks); checks still run every sample
   SensorConfig sensors;
   ActuatorConfig actuator;
   std::vector<Fault> faults;
