@@ -273,3 +273,59 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
     for (std::size_t k = 0; k < x.size(); ++k) ASSERT_EQ(x[k], y[k]) << sig << " at sample " << k;
   }
 }
+
+// The fixed-size 2-joint path of update() (scalars, p = 6 kernels) against the general m-joint
+// path on the same inputs: measurements around the paper-steps reference (bounded, so that also
+// the set that projects on most steps, which diverges in closed loop, runs the whole time), the
+// tuned set, the busy projection set (margin bookkeeping and projection on both paths) and a
+// robust term; adaptation frozen for a while in the middle.
+TEST(Eafsmc, FixedTwoJointPathEqualsGeneralPath) {
+  EafsmcConfig busy = eafsmc_preset("tuned");
+  busy.chi_b.setConstant(1e5);
+  busy.B0 << 0.05, 0.0, 0.0, 0.05;
+  busy.sigma_max = 0.5;
+  busy.skew_max = 0.01;
+  EafsmcConfig robust = eafsmc_preset("tuned");
+  robust.robust_K = Eigen::Vector2d(0.5, 0.2);
+  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, robust}) {
+    const Scenario s = eafsmc_scenario("tuned");
+    auto ref = make_reference(s);
+    Eafsmc fast(cfg), general(cfg);
+    general.allow_fixed_two_path(false);
+    ASSERT_TRUE(fast.fixed_two_path());
+    ASSERT_FALSE(general.fixed_two_path());
+    Measurement m(2);
+    ReferenceSample r(2);
+    ref->sample(0.0, r);
+    m.q = r.q + Eigen::Vector2d(0.3, -0.2);
+    fast.reset(m, r);
+    general.reset(m, r);
+    Eigen::VectorXd uf = Eigen::VectorXd::Zero(2), ug = Eigen::VectorXd::Zero(2);
+    std::vector<double> inf(fast.internal_names().size()), ing(general.internal_names().size());
+    for (int k = 0; k < 4000; ++k) {
+      const double t = 1e-3 * k;
+      ref->sample(t, r);
+      const double decay = std::exp(-t);
+      m.q = r.q + decay * Eigen::Vector2d(0.3 * std::cos(3.0 * t), -0.2 * std::cos(2.0 * t));
+      m.dq = r.dq + decay * Eigen::Vector2d(-0.9 * std::sin(3.0 * t), 0.4 * std::sin(2.0 * t));
+      const bool freeze = k >= 1500 && k < 1700;
+      fast.freeze_adaptation(freeze);
+      general.freeze_adaptation(freeze);
+      const auto sf = fast.update(t, m, r, uf);
+      const auto sg = general.update(t, m, r, ug);
+      ASSERT_EQ(sf, sg) << k;
+      ASSERT_EQ(sf, ControlStatus::Ok) << k;
+      for (int j = 0; j < 2; ++j) ASSERT_NEAR(uf[j], ug[j], 1e-12 * (1.0 + std::abs(ug[j]))) << "k = " << k;
+      fast.internals(inf.data());
+      general.internals(ing.data());
+      for (std::size_t i = 0; i < inf.size(); ++i)
+        ASSERT_NEAR(inf[i], ing[i], 1e-12 * (1.0 + std::abs(ing[i]))) << fast.internal_names()[i] << ", k = " << k;
+    }
+    EXPECT_LT((fast.state().grid - general.state().grid).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((fast.state().theta_h - general.state().theta_h).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(fast.projections(), general.projections());
+    if (cfg.sigma_max == 0.5) {
+      EXPECT_GT(fast.projections(), 100u);
+    }
+  }
+}

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iomanip>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -241,6 +242,63 @@ TEST(FuzzyMembership, PartitionEvalMatchesEachMf) {
     p.eval(x, mu);
     for (std::size_t k = 0; k < p.size(); ++k) EXPECT_EQ(mu[k], p.mfs()[k].eval(x)) << k << " at " << x;
   }
+}
+
+TEST(FuzzyMembership, FastPartitionEvalMatchesEachMf) {
+  // eval_fast (runs of equally spaced Gaussians from 2 exp) against each MF's own eval: relative
+  // difference within a few ulp (documented bound ≈ (3|k − j| + 1) ulp), the MF at the nearest
+  // centre and every non-Gaussian bit for bit; partitions without such a run are bitwise eval().
+  std::vector<InputPartition> parts = {paper_eq46_partition(), paper_eq46_partition5()};
+  std::vector<MembershipFunction> many;
+  for (int i = 0; i < 11; ++i)
+    many.push_back({"g" + std::to_string(i), MfShape::Gaussian, {-1.0 + 0.2 * i, 0.15, 0.0}});
+  parts.emplace_back(many);  // 11 Gaussians, spacing 0.2 (not exact in binary: runs split or not)
+  std::vector<MembershipFunction> spaced;
+  for (int i = 0; i < 9; ++i)
+    spaced.push_back({"h" + std::to_string(i), MfShape::Gaussian, {-2.0 + 0.5 * i, 0.25, 0.0}});
+  spaced.push_back({"PB", MfShape::SigmoidRight, {2.5, 0.1, 0.0}});
+  parts.emplace_back(spaced);  // 9 Gaussians spaced exactly 0.5 (δ = 2), then a sigmoid
+  parts.emplace_back(std::vector<MembershipFunction>{gauss("a", 0.0, 0.3), gauss("b", 0.4, 0.3),
+                                                     gauss("c", 1.0, 0.3)});  // unequal spacing: no run
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> U(-4.0, 4.0);
+  double worst = 0.0;
+  for (const auto& p : parts) {
+    std::vector<double> a(p.size()), b(p.size());
+    std::vector<double> xs = {0.0, -1.0, 1.0, 0.25, -0.75, 1e308, -1e308, 1e-310, 40.0, -40.0, 1.25, -1.25};
+    for (int n = 0; n < 20000; ++n) xs.push_back(U(rng));
+    for (const double x : xs) {
+      p.eval(x, a);
+      p.eval_fast(x, b);
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        ASSERT_GE(b[k], 0.0);
+        ASSERT_LE(b[k], 1.0);
+        if (p.mfs()[k].shape != MfShape::Gaussian) {
+          ASSERT_EQ(a[k], b[k]) << k << " at " << x;
+        }
+        if (a[k] < 1e-290) {  // near or below the subnormal range: absolute
+          ASSERT_LE(std::abs(a[k] - b[k]), 1e-300) << k << " at " << x;
+          continue;
+        }
+        // eval() itself is only as exact as z² = ((x − c)/w)² (relative error ≈ z²·ulp in μ), so
+        // the allowance grows with z²; for μ ≥ 1e-3 (z² ≤ 7) it is below 4e-15.
+        const double z = (x - p.mfs()[k].p[0]) / p.mfs()[k].p[1];
+        const double rel = std::abs(a[k] - b[k]) / a[k];
+        worst = std::max(worst, rel / (1.0 + z * z));
+        ASSERT_LE(rel, 2.2e-16 * (12.0 + 4.0 * z * z)) << k << " at " << x << ": " << a[k] << " vs " << b[k];
+        if (a[k] >= 1e-3) {
+          ASSERT_LE(rel, 4e-15) << k << " at " << x;
+        }
+      }
+    }
+  }
+  EXPECT_GT(worst, 0.0);  // the fast path was taken (it is not the same computation)
+  std::cout << "eval_fast: max relative difference / (1 + z^2) = " << worst << "\n";
+  const InputPartition p = paper_eq46_partition();
+  std::vector<double> a(7), b(7);
+  p.eval(std::numeric_limits<double>::quiet_NaN(), a);
+  p.eval_fast(std::numeric_limits<double>::quiet_NaN(), b);
+  for (std::size_t k = 0; k < 7; ++k) EXPECT_EQ(std::isnan(a[k]), std::isnan(b[k]));
 }
 
 // ---- grid basis -------------------------------------------------------------------------------

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "pamctl/control/smc.hpp"
 #include "pamctl/io/scenario.hpp"
@@ -117,6 +119,85 @@ TEST(Smc, SignSwitchingChattersMoreThanSaturation) {
                wide = tv(Switching::Saturation, 0.2);
   EXPECT_GT(sign, thin);
   EXPECT_GT(thin, 10.0 * wide);  // Φ = 0.05 chatters at 1 ms, Φ = 0.2 does not (SPEC §4)
+}
+
+namespace {
+/// A TwoLinkArm behind the plain RigidArm interface (not a TwoLinkArm itself), so that an SMC
+/// built on it takes the general, virtual, dynamic-size path.
+class OpaqueTwoLink final : public RigidArm {
+ public:
+  explicit OpaqueTwoLink(const TwoLinkParams& p) : a_(p) {}
+  [[nodiscard]] std::size_t dof() const noexcept override { return 2; }
+  void mass_matrix(CVecRef q, MatRef M) const noexcept override { a_.mass_matrix(q, M); }
+  void coriolis_matrix(CVecRef q, CVecRef dq, MatRef C) const noexcept override { a_.coriolis_matrix(q, dq, C); }
+  void gravity(CVecRef q, VecRef G) const noexcept override { a_.gravity(q, G); }
+  void forward_dynamics(CVecRef q, CVecRef dq, CVecRef tau, VecRef ddq) const noexcept override {
+    a_.forward_dynamics(q, dq, tau, ddq);
+  }
+  void inverse_dynamics(CVecRef q, CVecRef dq, CVecRef ddq, VecRef tau) const noexcept override {
+    a_.inverse_dynamics(q, dq, ddq, tau);
+  }
+  [[nodiscard]] double kinetic_energy(CVecRef q, CVecRef dq) const noexcept override {
+    return a_.kinetic_energy(q, dq);
+  }
+  [[nodiscard]] std::unique_ptr<RigidArm> clone() const override { return std::make_unique<OpaqueTwoLink>(*this); }
+
+ private:
+  TwoLinkArm a_;
+};
+}  // namespace
+
+// The fixed-size two-link path of update() against the general path on the same model, over
+// random states, references, both switching laws and with/without gravity.
+TEST(Smc, TwoLinkFastPathEqualsGeneralPath) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (const bool gravity : {false, true}) {
+    for (const Switching sw : {Switching::Saturation, Switching::Sign}) {
+      TwoLinkParams p{1.5, 3.0};
+      p.gravity = gravity;
+      p.length = 0.7;
+      SmcConfig c;
+      c.switching = sw;
+      c.lambda = Eigen::Vector2d(2.0, 3.5);
+      c.A = Eigen::Vector2d(1.0, 0.5);
+      c.phi = Eigen::Vector2d(0.05, 0.2);
+      SlidingModeController fast(c, std::make_unique<TwoLinkArm>(p));
+      SlidingModeController general(c, std::make_unique<OpaqueTwoLink>(p));
+      ASSERT_TRUE(fast.two_link_fast_path());
+      ASSERT_FALSE(general.two_link_fast_path());
+      Measurement m(2);
+      ReferenceSample r(2);
+      fast.reset(m, r);
+      general.reset(m, r);
+      Eigen::VectorXd uf(2), ug(2);
+      std::vector<double> inf(fast.internal_names().size()), ing(general.internal_names().size());
+      ASSERT_EQ(inf.size(), ing.size());
+      for (int k = 0; k < 2000; ++k) {
+        m.q << 3.0 * U(rng), 3.0 * U(rng);
+        m.dq << 5.0 * U(rng), 5.0 * U(rng);
+        r.q << 3.0 * U(rng), 3.0 * U(rng);
+        r.dq << 5.0 * U(rng), 5.0 * U(rng);
+        r.ddq << 20.0 * U(rng), 20.0 * U(rng);
+        if (k % 10 == 0) r.q = m.q;  // small s: the saturation's linear part
+        ASSERT_EQ(fast.update(1e-3 * k, m, r, uf), ControlStatus::Ok);
+        ASSERT_EQ(general.update(1e-3 * k, m, r, ug), ControlStatus::Ok);
+        for (int j = 0; j < 2; ++j) {
+          EXPECT_NEAR(uf[j], ug[j], 1e-12 * (1.0 + std::abs(ug[j]))) << k;
+          EXPECT_NEAR(fast.surface()[j], general.surface()[j], 1e-12) << k;
+        }
+        fast.internals(inf.data());
+        general.internals(ing.data());
+        for (std::size_t i = 0; i < inf.size(); ++i) EXPECT_NEAR(inf[i], ing[i], 1e-12 * (1.0 + std::abs(ing[i])));
+      }
+      // A non-finite input is reported, not passed on.
+      m.q[0] = std::numeric_limits<double>::quiet_NaN();
+      uf.setConstant(7.0);
+      EXPECT_EQ(fast.update(0.0, m, r, uf), ControlStatus::NonFinite);
+      EXPECT_EQ(general.update(0.0, m, r, ug), ControlStatus::NonFinite);
+      EXPECT_EQ(uf[0], 7.0);
+    }
+  }
 }
 
 TEST(Smc, RejectsInconsistentGains) {

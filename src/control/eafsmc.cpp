@@ -1,8 +1,10 @@
 #include "pamctl/control/eafsmc.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "pamctl/fuzzy/sparse.hpp"
 
@@ -11,6 +13,69 @@ namespace pamctl {
 namespace {
 fuzzy::GridBasis make_grid(const fuzzy::InputPartition& p, std::size_t m) {
   return fuzzy::GridBasis(std::vector<fuzzy::InputPartition>(m, p));
+}
+
+// Dense kernels on the row-major Θ (R rules × p consequents). P > 0 fixes p at compile time (the
+// 2-joint case, p = 6: the row loops unroll into three SSE2 operations), P = 0 takes p_rt.
+
+/// Θ += ξ gᵀ (θ_l += ξ_l g for every rule) and, with margin != nullptr, μ_l −= ξ_l·step + eta.
+/// Returns true when every μ_l is still > 0 (NaN counts as not).
+template <int P>
+bool dense_rank1(double* __restrict th, Eigen::Index R, Eigen::Index p_rt, const double* __restrict xi,
+                 const double* __restrict g, double* __restrict margin, double step, double eta) noexcept {
+  if constexpr (P > 0) {
+    // Fixed-size rows as Eigen vectors: packet (SSE2) loads, multiplies and stores.
+    using Row = Eigen::Matrix<double, P, 1>;
+    const Row gv = Eigen::Map<const Row>(g);
+    for (Eigen::Index l = 0; l < R; ++l) Eigen::Map<Row>(th + l * P) += xi[l] * gv;
+  } else {
+    for (Eigen::Index l = 0; l < R; ++l) {
+      const double x = xi[l];
+      double* __restrict const row = th + l * p_rt;
+      for (Eigen::Index c = 0; c < p_rt; ++c) row[c] += x * g[c];
+    }
+  }
+  if (margin == nullptr) return true;
+  bool ok = true;
+  for (Eigen::Index l = 0; l < R; ++l) {
+    margin[l] -= xi[l] * step + eta;
+    ok &= margin[l] > 0.0;
+  }
+  return ok;
+}
+
+/// out = Θᵀ ξ, summed as two chains (even and odd rules) added at the end, for every P (so the
+/// fixed and the general path round identically); odd is scratch of p_rt doubles for P = 0.
+template <int P>
+void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p_rt, const double* __restrict xi,
+                  double* __restrict out, double* __restrict odd) noexcept {
+  if constexpr (P > 0) {
+    // Two accumulator sets (even and odd rules) halve the add-latency chains.
+    using Row = Eigen::Matrix<double, P, 1>;
+    Row a = Row::Zero(), b = Row::Zero();
+    Eigen::Index l = 0;
+    for (; l + 1 < R; l += 2) {
+      a += xi[l] * Eigen::Map<const Row>(th + l * P);
+      b += xi[l + 1] * Eigen::Map<const Row>(th + (l + 1) * P);
+    }
+    if (l < R) a += xi[l] * Eigen::Map<const Row>(th + l * P);
+    Eigen::Map<Row> o(out);
+    o = a + b;
+  } else {
+    const Eigen::Index p = p_rt;
+    for (Eigen::Index c = 0; c < p; ++c) out[c] = odd[c] = 0.0;
+    Eigen::Index l = 0;
+    for (; l + 1 < R; l += 2) {
+      const double x0 = xi[l], x1 = xi[l + 1];
+      const double* const r0 = th + l * p;
+      const double* const r1 = r0 + p;
+      for (Eigen::Index c = 0; c < p; ++c) out[c] += x0 * r0[c];
+      for (Eigen::Index c = 0; c < p; ++c) odd[c] += x1 * r1[c];
+    }
+    if (l < R)
+      for (Eigen::Index c = 0; c < p; ++c) out[c] += xi[l] * th[l * p + c];
+    for (Eigen::Index c = 0; c < p; ++c) out[c] += odd[c];
+  }
 }
 }  // namespace
 
@@ -44,14 +109,30 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
     need(es.eigenvalues().minCoeff() >= c_.sigma_min - 1e-12 && es.eigenvalues().maxCoeff() <= c_.sigma_max + 1e-12,
          "B0's symmetric part must have eigenvalues in [sigma_min, sigma_max]");
   }
-  st_.grid = Eigen::MatrixXd::Zero(R, m + m * m);
+  st_.grid = ThetaMatrix::Zero(R, m + m * m);
   st_.theta_h = Eigen::MatrixXd::Zero(k, m);
+  margin_ = Eigen::VectorXd::Zero(R);
+  lyap_acc_ = Eigen::VectorXd::Zero(m + m * m);
+  // Rounding allowances of the margin bookkeeping (see the @system block): inside P every entry
+  // of B_l is at most σ_max + κ in magnitude, so one update's rounding error has Frobenius norm
+  // ≤ m · 2⁻⁵³ (σ_max + κ) (taken ×4); an exact d(B_l) is trusted to 1e-12 of the same scale.
+  const double scale = static_cast<double>(m) * (1.0 + std::abs(c_.sigma_max) + std::abs(c_.skew_max));
+  margin_eta_ = 4.0 * 1.1102230246251565e-16 * scale;
+  margin_slack_ = 1e-12 * scale;
+  pB_ = Eigen::MatrixXd::Zero(m, m);
+  pS_ = pB_;
+  pA_ = pB_;
+  pmu_ = Eigen::VectorXd::Zero(m);
+  pV_ = pB_;
+  pT_ = pB_;
+  pLU_ = pB_;
   chi_grid_ = Eigen::VectorXd::Zero(m + m * m);
   for (Eigen::Index j = 0; j < m; ++j) {
     chi_grid_[j] = c_.chi_f[j];
     for (Eigen::Index q = 0; q < m; ++q) chi_grid_[m + j * m + q] = c_.chi_b(j, q);
   }
   est_ = Eigen::VectorXd::Zero(m + m * m);
+  est_odd_ = est_;
   gain_ = Eigen::VectorXd::Zero(m + m * m);
   reset_state();
   ref_ = st_;
@@ -63,14 +144,11 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   need(c_.sparse_threshold >= 0.0 && c_.sparse_threshold < 1.0, "sparse_threshold must be in [0, 1)");
   need(c_.sparse_rule_threshold >= 0.0 && c_.sparse_rule_threshold < 1.0, "sparse_rule_threshold must be in [0, 1)");
   sparse_ = c_.sparse_threshold > 0.0;
-  if (sparse_) sxi_ = fuzzy::make_sparse_basis(grid_);
-  pB_ = Eigen::MatrixXd::Zero(m, m);
-  pS_ = pB_;
-  pA_ = pB_;
-  pmu_ = Eigen::VectorXd::Zero(m);
-  pV_ = pB_;
-  pT_ = pB_;
-  pLU_ = pB_;
+  if (sparse_) {
+    sxi_ = fuzzy::make_sparse_basis(grid_);
+    sxi_next_ = fuzzy::make_sparse_basis(grid_);
+  }
+  fixed_two_ = m == 2 && !sparse_;
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("F" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("H" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j)
@@ -98,6 +176,8 @@ void Eafsmc::reset_state() {
     for (Eigen::Index q = 0; q < n; ++q) st_.grid.col(n + j * n + q).setConstant(c_.B0(j, q));
   }
   st_.theta_h.setConstant(c_.theta_h0);
+  // Every rule starts at B0: one exact margin for all.
+  if (c_.projection && st_.grid.rows() > 0) margin_.setConstant(rule_margin(0));
 }
 
 void Eafsmc::reset(const Measurement& m, const ReferenceSample& r) {
@@ -108,28 +188,35 @@ void Eafsmc::reset(const Measurement& m, const ReferenceSample& r) {
   started_ = false;
 }
 
-void Eafsmc::project_all() noexcept {
-  const Eigen::Index R = st_.grid.rows();
-  if (lambda_.size() != 2) {
-    for (Eigen::Index l = 0; l < R; ++l) project_rule(l);
-    return;
+double Eafsmc::rule_margin(Eigen::Index l) noexcept {
+  // d(B_l) = min(λ_min(S) − σ_min, σ_max − λ_max(S), κ − ‖A‖_F), S = sym(B_l), A = skew(B_l).
+  const Eigen::Index m = lambda_.size();
+  const auto& G = st_.grid;
+  const double lo = c_.sigma_min, hi = c_.sigma_max;
+  double lmin, lmax, an;
+  if (m == 2) {
+    const double a = G(l, 2), d = G(l, 5), b = 0.5 * (G(l, 3) + G(l, 4)), w = 0.5 * (G(l, 3) - G(l, 4));
+    const double mean = 0.5 * (a + d), h = 0.5 * (a - d), rad = std::sqrt(h * h + b * b);
+    lmin = mean - rad;
+    lmax = mean + rad;
+    an = std::sqrt(2.0) * std::abs(w);
+  } else {
+    for (Eigen::Index j = 0; j < m; ++j)
+      for (Eigen::Index q = 0; q < m; ++q) pB_(j, q) = G(l, m + j * m + q);
+    pS_ = 0.5 * (pB_ + pB_.transpose());
+    pA_ = 0.5 * (pB_ - pB_.transpose());
+    an = pA_.norm();
+    symmetric_eigen(pS_, pmu_, pV_);
+    lmin = pmu_.minCoeff();
+    lmax = pmu_.maxCoeff();
   }
-  // Fast membership test of P for every rule, branch-free over the contiguous columns 2..5
-  // (b11, b12, b21, b22) so that it vectorises; only the rules outside P are projected.
-  const double lo = c_.sigma_min, hi = c_.sigma_max, k2 = c_.skew_max * c_.skew_max;
-  const auto a = st_.grid.col(2).array(), d = st_.grid.col(5).array();
-  const auto b = 0.5 * (st_.grid.col(3).array() + st_.grid.col(4).array());
-  const auto w = 0.5 * (st_.grid.col(3).array() - st_.grid.col(4).array());
-  // Violation measure ≤ 0 inside P: every condition as a difference that must be ≥ 0.
-  const auto inside = (a - lo)
-                          .min(d - lo)
-                          .min(hi - a)
-                          .min(hi - d)
-                          .min((a - lo) * (d - lo) - b * b)
-                          .min((hi - a) * (hi - d) - b * b)
-                          .min(k2 - 2.0 * w * w);
-  if (inside.minCoeff() >= 0.0) return;  // the common case: every rule inside P
-  for (Eigen::Index l = 0; l < R; ++l) project_rule(l);
+  return std::min({lmin - lo, hi - lmax, c_.skew_max - an}) - margin_slack_;
+}
+
+void Eafsmc::prepare_margin_step() noexcept {
+  const Eigen::Index m = lambda_.size();
+  // ‖G_b‖_F rounded up (the relative 1e-12 covers the rounding of the norm and of ξ_l · it).
+  margin_step_ = gain_.tail(m * m).norm() * (1.0 + 1e-12);
 }
 
 void Eafsmc::project_rule(Eigen::Index l) noexcept {
@@ -144,7 +231,10 @@ void Eafsmc::project_rule(Eigen::Index l) noexcept {
     const bool sym_ok =
         a >= lo && d >= lo && (a - lo) * (d - lo) >= b * b && a <= hi && d <= hi && (hi - a) * (hi - d) >= b * b;
     const bool skew_ok = std::abs(w) <= wmax;
-    if (sym_ok && skew_ok) return;
+    if (sym_ok && skew_ok) {
+      margin_[l] = rule_margin(l);
+      return;
+    }
     ++projections_;
     double na = a, nb = b, nd = d;
     if (!sym_ok) {
@@ -168,6 +258,7 @@ void Eafsmc::project_rule(Eigen::Index l) noexcept {
     G(l, 3) = nb + w;
     G(l, 4) = nb - w;
     G(l, 5) = nd;
+    margin_[l] = -margin_slack_;  // on the boundary of P now: test exactly at its next update
     return;
   }
   // General m: eigen-decompose the symmetric part (cyclic Jacobi on preallocated matrices).
@@ -177,19 +268,26 @@ void Eafsmc::project_rule(Eigen::Index l) noexcept {
   pA_ = 0.5 * (pB_ - pB_.transpose());
   // Fast test first (Cholesky of S − σ_min I and σ_max I − S): most rules are inside P.
   if (pA_.norm() <= c_.skew_max && positive_definite_shift(pS_, c_.sigma_min, 1.0) &&
-      positive_definite_shift(pS_, c_.sigma_max, -1.0))
+      positive_definite_shift(pS_, c_.sigma_max, -1.0)) {
+    margin_[l] = rule_margin(l);
     return;
+  }
   symmetric_eigen(pS_, pmu_, pV_);
   pT_.col(0) = pmu_;  // eigenvalues before clipping
   pmu_ = pmu_.cwiseMax(c_.sigma_min).cwiseMin(c_.sigma_max);
   const double an = pA_.norm();
-  if ((pT_.col(0) - pmu_).cwiseAbs().maxCoeff() == 0.0 && an <= c_.skew_max) return;
+  if ((pT_.col(0) - pmu_).cwiseAbs().maxCoeff() == 0.0 && an <= c_.skew_max) {
+    margin_[l] =
+        std::min({pmu_.minCoeff() - c_.sigma_min, c_.sigma_max - pmu_.maxCoeff(), c_.skew_max - an}) - margin_slack_;
+    return;
+  }
   ++projections_;
   pT_.noalias() = pV_ * pmu_.asDiagonal();
   pS_.noalias() = pT_.lazyProduct(pV_.transpose());
   if (an > c_.skew_max) pA_ *= c_.skew_max / an;
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index q = 0; q < m; ++q) G(l, m + j * m + q) = pS_(j, q) + pA_(j, q);
+  margin_[l] = -margin_slack_;  // on the boundary of P now: test exactly at its next update
 }
 
 bool Eafsmc::positive_definite_shift(const Eigen::MatrixXd& S, double shift, double sign) noexcept {
@@ -280,8 +378,162 @@ double Eafsmc::solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& r
   return det;
 }
 
+ControlStatus Eafsmc::update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+  // The general update below for m = 2 joints and the dense grid, written out in scalars and
+  // fixed-size kernels (p = 6 consequents per rule); same operations, same order of the steps.
+  const Eigen::Index k = xis_.rows();
+  double* const xis = xis_.data();  // k × 2, column-major: ξ_1 then ξ_2
+  double* const th = st_.theta_h.data();
+  // 1. Adaptation over the last period.
+  if (started_ && !adaptation_frozen()) {
+    const double dt = t - t_prev_;
+    const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
+    const double s1 = s_prev_[0], s2 = s_prev_[1];
+    const double t1 = c_.tau_in_b_law ? tau_[0] : 1.0, t2 = c_.tau_in_b_law ? tau_[1] : 1.0;
+    const double* const chi = chi_grid_.data();
+    double* const gn = gain_.data();
+    gn[0] = g * chi[0] * s1;
+    gn[1] = g * chi[1] * s2;
+    gn[2] = g * chi[2] * s1 * t1;
+    gn[3] = g * chi[3] * s1 * t2;
+    gn[4] = g * chi[4] * s2 * t1;
+    gn[5] = g * chi[5] * s2 * t2;
+    const double h1 = g * c_.chi_h[0] * s1, h2 = g * c_.chi_h[1] * s2;
+    bool finite = true;
+    for (Eigen::Index a = 0; a < k; ++a) {
+      th[a] += h1 * xis[a];
+      th[k + a] += h2 * xis[k + a];
+      finite &= std::isfinite(th[a]) && std::isfinite(th[k + a]);
+    }
+    for (int c = 0; c < 6; ++c) finite &= std::isfinite(gn[c]);
+    if (!finite) return ControlStatus::NonFinite;
+    if (c_.projection) prepare_margin_step();
+    double* const mg = c_.projection ? margin_.data() : nullptr;
+    if (!dense_rank1<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), gn, mg, margin_step_, margin_eta_))
+      for (Eigen::Index l = 0; l < margin_.size(); ++l)
+        if (!(margin_[l] > 0.0)) project_rule(l);
+  }
+
+  // 2. Surface and fuzzy bases at t_k.
+  const double l1 = lambda_[0], l2 = lambda_[1];
+  const double e1 = m.q[0] - r.q[0], e2 = m.q[1] - r.q[1];
+  const double de1 = m.dq[0] - r.dq[0], de2 = m.dq[1] - r.dq[1];
+  const double s1 = de1 + l1 * e1, s2 = de2 + l2 * e2;
+  s_[0] = s1;
+  s_[1] = s2;
+  const double sv[2] = {s1, s2};
+  const double fired = grid_.eval(std::span<const double>(sv, 2),
+                                  std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
+  if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
+  if (share_single_) {
+    const double* const mu1 = grid_.normalized_memberships(ws_grid_, 0).data();
+    const double* const mu2 = grid_.normalized_memberships(ws_grid_, 1).data();
+    for (Eigen::Index a = 0; a < k; ++a) {
+      xis[a] = mu1[a];
+      xis[k + a] = mu2[a];
+    }
+  } else {
+    for (Eigen::Index j = 0; j < 2; ++j) {
+      const double f1 = single_.eval(std::span<const double>(sv + j, 1),
+                                     std::span<double>(xis + j * k, static_cast<std::size_t>(k)), ws_single_);
+      if (!(f1 > 0.0)) return ControlStatus::InputOutOfRange;
+    }
+  }
+
+  // 3. Estimates and the control law.
+  double* const est = est_.data();
+  dense_gemv_t<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), est, nullptr);
+  double H1 = 0.0, H2 = 0.0;
+  for (Eigen::Index a = 0; a < k; ++a) {
+    H1 += th[a] * xis[a];
+    H2 += th[k + a] * xis[k + a];
+  }
+  F_[0] = est[0];
+  F_[1] = est[1];
+  H_[0] = H1;
+  H_[1] = H2;
+  const double b11 = est[2], b12 = est[3], b21 = est[4], b22 = est[5];
+  B_(0, 0) = b11;
+  B_(0, 1) = b12;
+  B_(1, 0) = b21;
+  B_(1, 1) = b22;
+  const double r1 = r.ddq[0] - est[0] - l1 * de1 - H1, r2 = r.ddq[1] - est[1] - l2 * de2 - H2;
+  rhs_[0] = r1;
+  rhs_[1] = r2;
+  det_ = b11 * b22 - b12 * b21;
+  const double scale = std::max(std::max(std::abs(b11), std::abs(b12)), std::max(std::abs(b21), std::abs(b22)));
+  if (!(std::abs(det_) > 1e-12 * scale * scale)) return ControlStatus::EstimateSingular;
+  double u1 = (b22 * r1 - b12 * r2) / det_;
+  double u2 = (-b21 * r1 + b11 * r2) / det_;
+  if (c_.robust_K[0] > 0.0) {
+    const double x = s1 / c_.robust_phi[0];
+    u1 -= c_.robust_K[0] * (x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x));
+  }
+  if (c_.robust_K[1] > 0.0) {
+    const double x = s2 / c_.robust_phi[1];
+    u2 -= c_.robust_K[1] * (x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x));
+  }
+  tau_[0] = u1;
+  tau_[1] = u2;
+  bool finite = std::isfinite(u1) && std::isfinite(u2);
+  for (int c = 0; c < 6; ++c) finite &= std::isfinite(est[c]);
+  if (!finite) return ControlStatus::NonFinite;
+  u[0] = u1;
+  u[1] = u2;
+  s_prev_[0] = s1;
+  s_prev_[1] = s2;
+  t_prev_ = t;
+  started_ = true;
+  return ControlStatus::Ok;
+}
+
+void Eafsmc::sparse_adapt(const fuzzy::SparseBasis& prev) noexcept {
+  fuzzy::sparse_rank1(st_.grid, prev, gain_);
+  if (!c_.projection) return;
+  for (std::size_t t = 0; t < prev.count; ++t) {
+    const auto l = static_cast<Eigen::Index>(prev.index[t]);
+    margin_[l] -= prev.value[t] * margin_step_ + margin_eta_;
+    if (!(margin_[l] > 0.0)) project_rule(l);
+  }
+}
+
+void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adapt,
+                                       const fuzzy::SparseBasis& next) noexcept {
+  // One pass over the union of the two (increasing) rule lists: a rule listed at t_{k−1} is
+  // adapted (θ_l += ξ'_l(t_{k−1}) g, margin, projection if needed) before a rule listed at t_k
+  // adds ξ'_l(t_k) θ_l to the estimates, exactly the order of adapting everything first. Each
+  // row is touched once although the two lists mostly coincide.
+  const std::size_t p = static_cast<std::size_t>(st_.grid.cols());
+  double* const th = st_.grid.data();
+  double* __restrict const est = est_.data();
+  const double* __restrict const g = gain_.data();
+  for (std::size_t c = 0; c < p; ++c) est[c] = 0.0;
+  const std::size_t np = adapt ? prev.count : 0, nn = next.count;
+  constexpr std::uint32_t kEnd = 0xffffffffu;
+  std::size_t i = 0, j = 0;
+  while (i < np || j < nn) {
+    const std::uint32_t li = i < np ? prev.index[i] : kEnd, lj = j < nn ? next.index[j] : kEnd;
+    const std::uint32_t l = std::min(li, lj);
+    double* __restrict const row = th + static_cast<std::size_t>(l) * p;
+    if (li == l) {
+      const double v = prev.value[i++];
+      for (std::size_t c = 0; c < p; ++c) row[c] += v * g[c];
+      if (c_.projection) {
+        margin_[l] -= v * margin_step_ + margin_eta_;
+        if (!(margin_[l] > 0.0)) project_rule(static_cast<Eigen::Index>(l));
+      }
+    }
+    if (lj == l) {
+      const double w = next.value[j++];
+      for (std::size_t c = 0; c < p; ++c) est[c] += w * row[c];
+    }
+  }
+}
+
 ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+  if (fixed_two_) return update_two(t, m, r, u);
   const Eigen::Index n = lambda_.size();
+  bool sparse_pending = false;  // sparse: the grid update of this step is still to be applied
   // 1. Adaptation over the last period with the rates sampled at the previous step (forward
   //    Euler, dt = elapsed time): θ_k = θ_{k−1} + dt · θ̇(t_{k−1}).
   if (started_ && !adaptation_frozen()) {
@@ -296,24 +548,41 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
     }
     if (!gain_.allFinite() || !st_.theta_h.allFinite()) return ControlStatus::NonFinite;
     if (sparse_) {
-      fuzzy::sparse_rank1(st_.grid, sxi_, gain_);  // only the rules listed at t_{k−1} change
-      if (c_.projection)
-        for (std::size_t t = 0; t < sxi_.count; ++t) project_rule(static_cast<Eigen::Index>(sxi_.index[t]));
+      // Only the rules listed at t_{k−1} change; done below in one pass with the estimates.
+      if (c_.projection) prepare_margin_step();
+      sparse_pending = true;
     } else {
-      st_.grid.noalias() += xi_ * gain_.transpose();  // θ_l += ξ_l · [χ s (τ)] for every rule l
-      if (c_.projection) project_all();
+      // θ_l += ξ_l · [χ s (τ)] for every rule l, and the margins of the projection test.
+      if (c_.projection) prepare_margin_step();
+      double* const mg = c_.projection ? margin_.data() : nullptr;
+      const bool inside = dense_rank1<0>(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), gain_.data(),
+                                         mg, margin_step_, margin_eta_);
+      if (!inside)
+        for (Eigen::Index l = 0; l < margin_.size(); ++l)
+          if (!(margin_[l] > 0.0)) project_rule(l);
     }
   }
 
   // 2. Surface and fuzzy bases at t_k.
   compute_surface(m, r, e_, de_);
   const std::span<const double> sspan(s_.data(), static_cast<std::size_t>(n));
+  // Sparse: ξ'(t_k) goes to sxi_next_ while sxi_ still holds ξ'(t_{k−1}) for the pending update.
   const double fired =
-      sparse_ ? (c_.sparse_rule_threshold > 0.0 ? fuzzy::eval_sparse_pruned(grid_, sspan, c_.sparse_threshold,
-                                                                            c_.sparse_rule_threshold, sxi_, ws_grid_)
-                                                : fuzzy::eval_sparse(grid_, sspan, c_.sparse_threshold, sxi_, ws_grid_))
+      sparse_ ? (c_.sparse_rule_threshold > 0.0
+                     ? fuzzy::eval_sparse_pruned(grid_, sspan, c_.sparse_threshold, c_.sparse_rule_threshold, sxi_next_,
+                                                 ws_grid_)
+                     : fuzzy::eval_sparse(grid_, sspan, c_.sparse_threshold, sxi_next_, ws_grid_))
               : grid_.eval(sspan, std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
-  if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
+  // On an early return the pending sparse update is applied alone and ξ'(t_k) becomes the basis
+  // of the next step's update, as without the merged pass.
+  auto finish_sparse = [&] {
+    if (sparse_pending) sparse_adapt(sxi_);
+    std::swap(sxi_, sxi_next_);
+  };
+  if (!(fired > 0.0)) {
+    if (sparse_) finish_sparse();
+    return ControlStatus::InputOutOfRange;
+  }
   if (share_single_) {
     // Same partition for ĥ_j as for the grid: ξ_j(s_j) is input j's normalised membership
     // vector, already computed by the grid evaluation.
@@ -327,19 +596,25 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
       const double f1 =
           single_.eval(std::span<const double>(&sj, 1),
                        std::span<double>(xis_.col(j).data(), static_cast<std::size_t>(xis_.rows())), ws_single_);
-      if (!(f1 > 0.0)) return ControlStatus::InputOutOfRange;
+      if (!(f1 > 0.0)) {
+        if (sparse_) finish_sparse();
+        return ControlStatus::InputOutOfRange;
+      }
     }
   }
 
   // 3. Estimates (eq 27–30) and the control law (eq 26).
   if (sparse_) {
-    fuzzy::sparse_gemv_t(st_.grid, sxi_, est_);
+    sparse_adapt_and_estimate(sxi_, sparse_pending, sxi_next_);
+    std::swap(sxi_, sxi_next_);
   } else {
-    est_.noalias() = st_.grid.transpose() * xi_;
+    dense_gemv_t<0>(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), est_.data(), est_odd_.data());
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     F_[j] = est_[j];
-    H_[j] = st_.theta_h.col(j).dot(xis_.col(j));
+    double h = 0.0;  // in index order, as update_two
+    for (Eigen::Index a = 0; a < xis_.rows(); ++a) h += st_.theta_h(a, j) * xis_(a, j);
+    H_[j] = h;
     for (Eigen::Index q = 0; q < n; ++q) B_(j, q) = est_[n + j * n + q];
   }
   rhs_ = r.ddq - F_ - lambda_.cwiseProduct(de_) - H_;
@@ -368,17 +643,31 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
   return ControlStatus::Ok;
 }
 
-double Eafsmc::lyapunov(Eigen::Index j) const noexcept {
+void Eafsmc::lyapunov_all(double* out) const noexcept {
+  // V_j = ½ (s_j² + Σ_{c of joint j} ‖θ*_c − θ_c‖² / χ_c + ‖θ*_hj − θ_hj‖² / χ_hj): the squared
+  // distances of all m + m² grid columns in one pass over the (row-major) rules.
   const Eigen::Index n = lambda_.size();
-  double v = s_[j] * s_[j];
+  const Eigen::Index p = st_.grid.cols(), R = st_.grid.rows();
+  double* const acc = lyap_acc_.data();
+  for (Eigen::Index c = 0; c < p; ++c) acc[c] = 0.0;
+  const double* a = ref_.grid.data();
+  const double* b = st_.grid.data();
+  for (Eigen::Index l = 0; l < R; ++l, a += p, b += p)
+    for (Eigen::Index c = 0; c < p; ++c) {
+      const double d = a[c] - b[c];
+      acc[c] += d * d;
+    }
   auto term = [&](Eigen::Index col) {
     const double chi = chi_grid_[col];
-    return chi > 0 ? (ref_.grid.col(col) - st_.grid.col(col)).squaredNorm() / chi : 0.0;
+    return chi > 0 ? acc[col] / chi : 0.0;
   };
-  v += term(j);
-  for (Eigen::Index q = 0; q < n; ++q) v += term(n + j * n + q);
-  if (c_.chi_h[j] > 0) v += (ref_.theta_h.col(j) - st_.theta_h.col(j)).squaredNorm() / c_.chi_h[j];
-  return 0.5 * v;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double v = s_[j] * s_[j];
+    v += term(j);
+    for (Eigen::Index q = 0; q < n; ++q) v += term(n + j * n + q);
+    if (c_.chi_h[j] > 0) v += (ref_.theta_h.col(j) - st_.theta_h.col(j)).squaredNorm() / c_.chi_h[j];
+    out[j] = 0.5 * v;
+  }
 }
 
 void Eafsmc::internals(double* out) const noexcept {
@@ -389,7 +678,7 @@ void Eafsmc::internals(double* out) const noexcept {
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index q = 0; q < n; ++q) out[c++] = B_(j, q);
   out[c++] = det_;
-  for (Eigen::Index j = 0; j < n; ++j) out[c++] = lyapunov(j);
+  lyapunov_all(out + c);
 }
 
 void Eafsmc::evaluate(const Eigen::VectorXd& s, Eigen::VectorXd& F, Eigen::MatrixXd& B, Eigen::VectorXd& H) const {

@@ -1,5 +1,6 @@
 #include "pamctl/control/smc.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace pamctl {
@@ -18,6 +19,7 @@ SlidingModeController::SlidingModeController(const SmcConfig& c, std::unique_ptr
   for (auto* v : {&e_, &de_, &qr_dot_, &qr_ddot_, &sw_, &g_, &tmp_}) *v = Eigen::VectorXd::Zero(n);
   M_ = Eigen::MatrixXd::Zero(n, n);
   C_ = Eigen::MatrixXd::Zero(n, n);
+  two_link_ = dynamic_cast<const TwoLinkArm*>(est_.get());
   for (Eigen::Index i = 0; i < n; ++i) internal_names_.push_back("qr_dot" + std::to_string(i + 1));
   for (Eigen::Index i = 0; i < n; ++i) internal_names_.push_back("qr_ddot" + std::to_string(i + 1));
   for (Eigen::Index i = 0; i < n; ++i) internal_names_.push_back("switch" + std::to_string(i + 1));
@@ -30,8 +32,43 @@ void SlidingModeController::reset(const Measurement& m, const ReferenceSample& r
   sw_.setZero();
 }
 
+ControlStatus SlidingModeController::update_two_link(const Measurement& m, const ReferenceSample& r,
+                                                     VecRef u) noexcept {
+  // The general path below written out for 2 joints in scalars, same operations.
+  const double l1 = lambda_[0], l2 = lambda_[1];
+  const double e1 = m.q[0] - r.q[0], e2 = m.q[1] - r.q[1];
+  const double de1 = m.dq[0] - r.dq[0], de2 = m.dq[1] - r.dq[1];
+  const double s1 = de1 + l1 * e1, s2 = de2 + l2 * e2;
+  const double v1 = r.dq[0] - l1 * e1, v2 = r.dq[1] - l2 * e2;      // q̇_r
+  const double a1 = r.ddq[0] - l1 * de1, a2 = r.ddq[1] - l2 * de2;  // q̈_r
+  const Eigen::Vector2d t = two_link_->mass_coriolis_product(m.q[0], m.q[1], m.dq[0], m.dq[1], a1, a2, v1, v2);
+  double w1, w2;  // K sat(s/Φ) or K sgn(s)
+  if (c_.switching == Switching::Sign) {
+    w1 = c_.K[0] * (s1 > 0.0 ? 1.0 : (s1 < 0.0 ? -1.0 : 0.0));
+    w2 = c_.K[1] * (s2 > 0.0 ? 1.0 : (s2 < 0.0 ? -1.0 : 0.0));
+  } else {
+    const double x1 = s1 / c_.phi[0], x2 = s2 / c_.phi[1];
+    w1 = c_.K[0] * (x1 > 1.0 ? 1.0 : (x1 < -1.0 ? -1.0 : x1));
+    w2 = c_.K[1] * (x2 > 1.0 ? 1.0 : (x2 < -1.0 ? -1.0 : x2));
+  }
+  const double u1 = t[0] - c_.A[0] * s1 - w1, u2 = t[1] - c_.A[1] * s2 - w2;
+  s_[0] = s1;
+  s_[1] = s2;
+  qr_dot_[0] = v1;
+  qr_dot_[1] = v2;
+  qr_ddot_[0] = a1;
+  qr_ddot_[1] = a2;
+  sw_[0] = w1;
+  sw_[1] = w2;
+  if (!std::isfinite(u1) || !std::isfinite(u2)) return ControlStatus::NonFinite;
+  u[0] = u1;
+  u[1] = u2;
+  return ControlStatus::Ok;
+}
+
 ControlStatus SlidingModeController::update(double /*t*/, const Measurement& m, const ReferenceSample& r,
                                             VecRef u) noexcept {
+  if (two_link_ != nullptr) return update_two_link(m, r, u);
   compute_surface(m, r, e_, de_);
   qr_dot_ = r.dq - lambda_.cwiseProduct(e_);
   qr_ddot_ = r.ddq - lambda_.cwiseProduct(de_);

@@ -102,12 +102,82 @@ void MembershipFunction::validate() const {
 InputPartition::InputPartition(std::vector<MembershipFunction> mfs) : mfs_(std::move(mfs)) {
   if (mfs_.empty()) throw std::invalid_argument("input partition: needs at least one membership function");
   for (const auto& mf : mfs_) mf.validate();
+  // Runs of ≥ 3 consecutive Gaussians with the same width and the same centre spacing d > 0
+  // (compared exactly, as stored), δ = d/w ≤ 8 so that every ratio E± q^i stays far from underflow.
+  const std::size_t k = mfs_.size();
+  for (std::size_t i = 0; i < k;) {
+    const auto gauss = [&](std::size_t a) { return mfs_[a].shape == MfShape::Gaussian; };
+    if (!gauss(i) || i + 1 >= k || !gauss(i + 1) || mfs_[i + 1].p[1] != mfs_[i].p[1]) {
+      ++i;
+      continue;
+    }
+    const double w = mfs_[i].p[1], d = mfs_[i + 1].p[0] - mfs_[i].p[0];
+    std::size_t n = 2;
+    while (i + n < k && gauss(i + n) && mfs_[i + n].p[1] == w && mfs_[i + n].p[0] - mfs_[i + n - 1].p[0] == d) ++n;
+    const double delta = d / w;
+    if (n >= 3 && d > 0.0 && std::isfinite(delta) && delta <= 8.0) {
+      GaussianRun r;
+      r.first = i;
+      r.count = n;
+      r.c0 = mfs_[i].p[0];
+      r.d = d;
+      r.w = w;
+      r.two_delta = 2.0 * delta;
+      r.delta_sq = delta * delta;
+      r.q = std::exp(-2.0 * r.delta_sq);
+      for (std::size_t a = 0; a + 1 < n; ++a) r.qpow.push_back(std::exp(-2.0 * r.delta_sq * static_cast<double>(a)));
+      runs_.push_back(std::move(r));
+      i += n;
+    } else {
+      ++i;
+    }
+  }
 }
 
 void InputPartition::eval(double x, std::span<double> mu) const noexcept {
   assert(mu.size() == mfs_.size());
   const std::size_t k = mfs_.size();
   for (std::size_t i = 0; i < k; ++i) mu[i] = mfs_[i].eval(x);
+}
+
+void InputPartition::eval_fast(double x, std::span<double> mu) const noexcept {
+  assert(mu.size() == mfs_.size());
+  if (runs_.empty() || !std::isfinite(x)) {
+    eval(x, mu);
+    return;
+  }
+  const std::size_t k = mfs_.size();
+  std::size_t i = 0;
+  for (const GaussianRun& r : runs_) {
+    for (; i < r.first; ++i) mu[i] = mfs_[i].eval(x);
+    // Nearest centre j (clamped to the run).
+    const double u = (x - r.c0) / r.d;
+    const std::size_t last = r.count - 1;
+    const std::size_t j = !(u > 0.0) ? 0 : (u >= static_cast<double>(last) ? last : static_cast<std::size_t>(u + 0.5));
+    double* const m = mu.data() + r.first;
+    const double mj = mfs_[r.first + j].eval(x);  // exp(−z_j²), exactly as eval()
+    m[j] = mj;
+    const double z = (x - mfs_[r.first + j].p[0]) / r.w;
+    double up = 0.0;
+    if (j < last) {
+      up = std::exp(r.two_delta * z - r.delta_sq);  // E₊ ≤ 1 here (z ≤ δ/2 unless j = last)
+      double v = mj;
+      for (std::size_t a = j + 1; a <= last; ++a) {
+        v *= up * r.qpow[a - j - 1];
+        m[a] = v;
+      }
+    }
+    if (j > 0) {
+      const double down = j < last ? r.q / up : std::exp(-r.two_delta * z - r.delta_sq);
+      double v = mj;
+      for (std::size_t a = j; a-- > 0;) {
+        v *= down * r.qpow[j - 1 - a];
+        m[a] = v;
+      }
+    }
+    i = r.first + r.count;
+  }
+  for (; i < k; ++i) mu[i] = mfs_[i].eval(x);
 }
 
 namespace {

@@ -99,7 +99,7 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t k = g.partition(i).size();
     double* const mi = ws.mu.data() + out.offset[i];
-    g.partition(i).eval(x[i], std::span<double>(mi, k));
+    g.partition(i).eval_fast(x[i], std::span<double>(mi, k));
     double s = 0.0;
     for (std::size_t a = 0; a < k; ++a) s += mi[a];
     out.dropped_input[i] = s;  // S_i, parked here until step 4 replaces it by δ_i
@@ -367,6 +367,37 @@ void sparse_rank1(Eigen::MatrixXd& Theta, const SparseBasis& xi, const Eigen::Ve
     double* const c = th + j * R;
     const double gj = gg[j];
     for (std::size_t t = 0; t < n; ++t) c[idx[t]] += val[t] * gj;
+  }
+}
+
+void sparse_gemv_t(const RowMatrixXd& Theta, const SparseBasis& xi, Eigen::VectorXd& out) noexcept {
+  assert(out.size() == Theta.cols());
+  const std::size_t p = static_cast<std::size_t>(Theta.cols());
+  const std::size_t n = xi.count;
+  const std::uint32_t* const idx = xi.index.data();
+  const double* const val = xi.value.data();
+  const double* const th = Theta.data();
+  double* __restrict const o = out.data();
+  for (std::size_t j = 0; j < p; ++j) o[j] = 0.0;
+  for (std::size_t t = 0; t < n; ++t) {
+    const double* __restrict const row = th + static_cast<std::size_t>(idx[t]) * p;
+    const double v = val[t];
+    for (std::size_t j = 0; j < p; ++j) o[j] += v * row[j];
+  }
+}
+
+void sparse_rank1(RowMatrixXd& Theta, const SparseBasis& xi, const Eigen::VectorXd& g) noexcept {
+  assert(g.size() == Theta.cols());
+  const std::size_t p = static_cast<std::size_t>(Theta.cols());
+  const std::size_t n = xi.count;
+  const std::uint32_t* const idx = xi.index.data();
+  const double* const val = xi.value.data();
+  const double* __restrict const gg = g.data();
+  double* const th = Theta.data();
+  for (std::size_t t = 0; t < n; ++t) {
+    double* __restrict const row = th + static_cast<std::size_t>(idx[t]) * p;
+    const double v = val[t];
+    for (std::size_t j = 0; j < p; ++j) row[j] += v * gg[j];
   }
 }
 

@@ -23,6 +23,13 @@
 ///   B̂(s) = Σ_l ξ_l B_l ∈ P for every s: xᵀB̂x ≥ σ_min |x|², hence B̂(s) is invertible with
 ///   ‖B̂(s)⁻¹‖₂ ≤ 1/σ_min. The true B = M⁻¹ is symmetric positive definite, so θ_b* ∈ P for
 ///   suitable bounds and the projection does not break eq 39 (standard projection argument).
+///   Membership test without work (implementation): every rule keeps a lower bound μ_l on its
+///   distance to the boundary of P, d(B) = min(λ_min(sym B) − σ_min, σ_max − λ_max(sym B),
+///   κ − ‖skew B‖_F): B + Δ ∈ P whenever ‖Δ‖_F ≤ d(B) (Weyl: |Δλ_i(sym)| ≤ ‖sym Δ‖₂ ≤ ‖Δ‖_F;
+///   ‖skew Δ‖_F ≤ ‖Δ‖_F). An update moves rule l by ξ_l·G_b (G_b the m×m block of the gains), so
+///   μ_l −= ξ_l ‖G_b‖_F (plus a rounding allowance); only a rule whose bound runs out is tested
+///   exactly (and projected if outside), which also recomputes μ_l. Same decisions as testing
+///   every rule every step, except within rounding of the boundary, where both test exactly.
 /// @endsystem
 ///
 /// `paper-literal` keeps the printed law: θ̇ = −χ s ξ (eq 31), no τ_k in the b law, no
@@ -67,11 +74,15 @@ struct EafsmcConfig {
   double sparse_rule_threshold = 0.0;
 };
 
+/// Θ storage: row-major, so that a rule's m + m² consequents are contiguous (one or a few cache
+/// lines per rule instead of m + m² strided ones; this is what makes the sparse m = 6 step cheap).
+using ThetaMatrix = fuzzy::RowMatrixXd;
+
 /// The adaptive state θ (explicit, resettable, serialisable). Column j of `grid` is θ_fj for
 /// j < m and θ_bjk for column m + j·m + k: every grid-rule consequent of F̂ and B̂ in one R × (m + m²)
 /// matrix, so the estimates are one product Θᵀ ξ and the adaptation one rank-1 update.
 struct EafsmcState {
-  Eigen::MatrixXd grid;     ///< R × (m + m²): [θ_f1 .. θ_fm | θ_b11 θ_b12 .. θ_bmm]
+  ThetaMatrix grid;         ///< R × (m + m²): [θ_f1 .. θ_fm | θ_b11 θ_b12 .. θ_bmm], row l = rule l
   Eigen::MatrixXd theta_h;  ///< k × m: column j is θ_hj
   [[nodiscard]] auto theta_f(Eigen::Index j) const { return grid.col(j); }
   [[nodiscard]] auto theta_b(Eigen::Index j, Eigen::Index k, Eigen::Index m) const { return grid.col(m + j * m + k); }
@@ -103,12 +114,22 @@ class Eafsmc final : public Controller {
   [[nodiscard]] double min_rule_sym_eigenvalue() const;
   /// Number of projections applied since reset.
   [[nodiscard]] std::size_t projections() const noexcept { return projections_; }
+  /// True when update() takes the fixed-size 2-joint dense path (m = 2, sparse_threshold = 0).
+  [[nodiscard]] bool fixed_two_path() const noexcept { return fixed_two_; }
+  /// For tests and benchmarks: false forces the general m-joint path (dynamic sizes) even where
+  /// the fixed-size 2-joint path applies; true restores the default choice. Real-time safe.
+  void allow_fixed_two_path(bool allow) noexcept { fixed_two_ = allow && lambda_.size() == 2 && !sparse_; }
 
  private:
+  ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
   void project_rule(Eigen::Index l) noexcept;
-  void project_all() noexcept;
+  void sparse_adapt(const fuzzy::SparseBasis& prev) noexcept;
+  void sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adapt, const fuzzy::SparseBasis& next) noexcept;
+  /// d(B_l) minus the rounding allowance (≤ 0: test exactly at the next update that moves it).
+  [[nodiscard]] double rule_margin(Eigen::Index l) noexcept;
+  void prepare_margin_step() noexcept;  ///< ‖G_b‖_F of the current gains into margin_step_
   void reset_state();
-  double lyapunov(Eigen::Index j) const noexcept;
+  void lyapunov_all(double* out) const noexcept;
 
   EafsmcConfig c_;
   fuzzy::GridBasis grid_, single_;
@@ -116,15 +137,23 @@ class Eafsmc final : public Controller {
   EafsmcState st_, ref_;
   // workspace
   Eigen::VectorXd e_, de_, xi_, F_, H_, rhs_, tau_, s_prev_;
-  Eigen::VectorXd est_, gain_;  ///< Θᵀ ξ = [F̂; vec B̂] and the rank-1 update gains (m + m²)
-  Eigen::VectorXd chi_grid_;    ///< [χ_f; vec χ_b] (m + m²)
-  Eigen::MatrixXd B_, xis_;     ///< B̂(s), ξ_j(s_j) per joint (k × m)
+  Eigen::VectorXd est_odd_;           ///< dense Θᵀ ξ: the odd-rule partial sums (m + m²)
+  Eigen::VectorXd est_, gain_;        ///< Θᵀ ξ = [F̂; vec B̂] and the rank-1 update gains (m + m²)
+  Eigen::VectorXd chi_grid_;          ///< [χ_f; vec χ_b] (m + m²)
+  Eigen::MatrixXd B_, xis_;           ///< B̂(s), ξ_j(s_j) per joint (k × m)
+  Eigen::VectorXd margin_;            ///< μ_l per rule (see @system)
+  double margin_step_ = 0.0;          ///< ‖G_b‖_F of this step's gains, rounded up
+  double margin_eta_ = 0.0;           ///< rounding allowance per update of a rule
+  double margin_slack_ = 0.0;         ///< rounding allowance of an exact d(B_l)
+  mutable Eigen::VectorXd lyap_acc_;  ///< Lyapunov monitor scratch (m + m²)
   std::size_t projections_ = 0;
   double t_prev_ = 0, det_ = 0;
   bool started_ = false;
   bool share_single_ = false;
   bool sparse_ = false;
-  fuzzy::SparseBasis sxi_;  ///< sparse ξ of the last update (sparse_threshold > 0)
+  bool fixed_two_ = false;       ///< update() takes update_two()
+  fuzzy::SparseBasis sxi_;       ///< sparse ξ of the last update (sparse_threshold > 0)
+  fuzzy::SparseBasis sxi_next_;  ///< sparse ξ being computed (swapped with sxi_ each step)
   // projection workspace for m > 2 (preallocated: no allocation in update)
   Eigen::MatrixXd pB_, pS_, pA_, pV_, pT_, pLU_;
   Eigen::VectorXd pmu_;

@@ -11,6 +11,9 @@
 ///            τ = M̂ q̈_r + Ĉ1 q̇_r − A s − K sat(s/Φ)          (eq 19, switching = saturation)
 ///            (+ Ĝ(q) when the estimated model has gravity)
 ///   The estimated model M̂, Ĉ1 is any RigidArm (the paper's: TwoLinkArm with p̂1 = 1.5, p̂2 = 3).
+///   When it is a TwoLinkArm, update() takes a fixed-size scalar path (closed-form M̂ q̈_r + Ĉ1 q̇_r,
+///   one sin/cos pair, no virtual calls, no dynamic-size temporaries); any other RigidArm goes
+///   through the virtual interface. Both give the same τ to rounding (tests/test_smc.cpp).
 /// @endsystem
 
 #include <memory>
@@ -39,10 +42,15 @@ class SlidingModeController final : public Controller {
   void internals(double* out) const noexcept override;
   [[nodiscard]] const SmcConfig& config() const noexcept { return c_; }
   [[nodiscard]] const RigidArm& estimate() const noexcept { return *est_; }
+  /// True when update() uses the fixed-size two-link path (the estimate is a TwoLinkArm).
+  [[nodiscard]] bool two_link_fast_path() const noexcept { return two_link_ != nullptr; }
 
  private:
+  ControlStatus update_two_link(const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
+
   SmcConfig c_;
   std::unique_ptr<RigidArm> est_;
+  const TwoLinkArm* two_link_ = nullptr;  ///< est_ as a TwoLinkArm, or null (general path)
   Eigen::VectorXd e_, de_, qr_dot_, qr_ddot_, sw_, g_, tmp_;
   Eigen::MatrixXd M_, C_;
 };

@@ -39,12 +39,33 @@ class InputPartition {
   explicit InputPartition(std::vector<MembershipFunction> mfs);  ///< validates; throws
   [[nodiscard]] std::size_t size() const noexcept { return mfs_.size(); }
   [[nodiscard]] const std::vector<MembershipFunction>& mfs() const noexcept { return mfs_; }
-  /// μ_k(x) for every MF k into mu (mu.size() == size()).
+  /// μ_k(x) for every MF k into mu (mu.size() == size()): each MF's eval(), bit for bit.
   void eval(double x, std::span<double> mu) const noexcept;
+  /// The same memberships with fewer exp calls (what GridBasis and the sparse basis use). A run
+  /// of ≥ 3 consecutive Gaussians with one width w and equally spaced centres c_k = c_0 + k d (the
+  /// paper's NM..PM) is evaluated from the centre c_j nearest to x: μ_j = exp(−z_j²), z_j =
+  /// (x − c_j)/w, as eval(); then outwards with exact ratios,
+  ///   μ_{k+1} = μ_k · E₊ q^{k−j},  μ_{k−1} = μ_k · E₋ q^{j−k},
+  ///   E± = exp(±2δ z_j − δ²), E₋ = q / E₊,  q = exp(−2δ²),  δ = d/w (q^i tabulated),
+  /// i.e. 2 exp per run instead of one per MF. μ_j is bitwise eval()'s; the others differ from
+  /// eval() by a few ulp relative plus the conditioning of exp(−z_k²) that eval() itself has (an
+  /// error of z_k² ulp: eval() is no more exact than that): tests/test_fuzzy.cpp checks
+  /// ≤ (12 + 4 z_k²) ulp, and < 4e-15 relative wherever μ_k ≥ 1e-3 (measured: relative difference
+  /// ≤ 7.7e-16 (1 + z_k²)). Other MFs, non-finite x and runs with δ > 8 (ratios near underflow)
+  /// use eval().
+  void eval_fast(double x, std::span<double> mu) const noexcept;
   bool operator==(const InputPartition& o) const { return mfs_ == o.mfs_; }
 
  private:
+  /// A run of equally spaced, equal-width Gaussians (see eval_fast).
+  struct GaussianRun {
+    std::size_t first = 0, count = 0;
+    double c0 = 0, d = 1, w = 1;
+    double two_delta = 0, delta_sq = 0, q = 0;
+    std::vector<double> qpow;  ///< q^i, i < count − 1 (exp(−2δ² i), correctly rounded)
+  };
   std::vector<MembershipFunction> mfs_;
+  std::vector<GaussianRun> runs_;  ///< sorted by first, disjoint
 };
 
 /// The paper's 7-MF set of eq 46 (NB, NM, NS, ZO, PS, PM, PB; Gaussian width 0.3, centres

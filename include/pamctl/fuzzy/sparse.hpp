@@ -141,6 +141,9 @@ double eval_sparse(const GridBasis& g, std::span<const double> x, double thresho
 double eval_sparse_pruned(const GridBasis& g, std::span<const double> x, double threshold, double rule_threshold,
                           SparseBasis& out, GridWorkspace& ws) noexcept;
 
+/// Row-major Θ (R × p, a rule's p consequents contiguous), the layout EAFSMC keeps its state in.
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 /// out = Θᵀ ξ over the listed rows only: out_j = Σ_t value[t]·Θ(index[t], j). out.size() must be
 /// Θ.cols() (not resized; no allocation). With count = 0, out = 0.
 void sparse_gemv_t(const Eigen::MatrixXd& Theta, const SparseBasis& xi, Eigen::VectorXd& out) noexcept;
@@ -148,5 +151,11 @@ void sparse_gemv_t(const Eigen::MatrixXd& Theta, const SparseBasis& xi, Eigen::V
 /// Θ(index[t], :) += value[t]·gᵀ for the listed rows only (Θ + ξ gᵀ restricted to them; the other
 /// rows have ξ' = 0 and are untouched). g.size() must be Θ.cols(). No allocation.
 void sparse_rank1(Eigen::MatrixXd& Theta, const SparseBasis& xi, const Eigen::VectorXd& g) noexcept;
+
+/// The same two helpers for a row-major Θ: a listed rule is one contiguous row of p doubles, so
+/// both are a sequential pass over count·p doubles (no loop-order switch needed). Rounding as
+/// the column-major versions' row-by-row order (summation over the listed rules in list order).
+void sparse_gemv_t(const RowMatrixXd& Theta, const SparseBasis& xi, Eigen::VectorXd& out) noexcept;
+void sparse_rank1(RowMatrixXd& Theta, const SparseBasis& xi, const Eigen::VectorXd& g) noexcept;
 
 }  // namespace pamctl::fuzzy

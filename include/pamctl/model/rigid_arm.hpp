@@ -78,6 +78,19 @@ class TwoLinkArm final : public RigidArm {
     return c;
   }
   [[nodiscard]] Eigen::Vector2d G(double q1, double q2) const noexcept;
+  /// τ = M(q) a + C1(q, q̇) v (+ G(q) when the arm has gravity) in closed form: one sin/cos pair,
+  /// no virtual dispatch, no temporaries (the model part of SMC eq 10 with a = q̈_r, v = q̇_r;
+  /// inverse dynamics with a = q̈, v = q̇). Same operations as M(q2) * a + C1(q2, dq1, dq2) * v.
+  [[nodiscard]] Eigen::Vector2d mass_coriolis_product(double q1, double q2, double dq1, double dq2, double a1,
+                                                      double a2, double v1, double v2) const noexcept {
+    const double c2 = std::cos(q2), s2 = std::sin(q2);
+    const double P1 = p_.P1, P2 = p_.P2, h = P2 * s2;
+    const double m11 = P1 + 2.0 * P2 + 2.0 * P2 * c2, m12 = P2 * (1.0 + c2), m22 = P2;
+    const double c11 = -h * dq2, c12 = -h * (dq1 + dq2), c21 = h * dq1;
+    Eigen::Vector2d t(m11 * a1 + m12 * a2 + (c11 * v1 + c12 * v2), m12 * a1 + m22 * a2 + c21 * v1);
+    if (p_.gravity) t += G(q1, q2);
+    return t;
+  }
 
  private:
   TwoLinkParams p_;
