@@ -255,15 +255,20 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+/// The first 8 s of a fault scenario with the supervisor reporting only (no safe state).
+RunOutcome report_only(const std::string& file) {
+  Scenario s = load_scenario(kScenarios / "faults" / file);
+  s.simulation.supervisor.safe_state = false;
+  s.simulation.duration = 8.0;
+  s.metrics.t_to = 8.0;
+  return simulate_scenario(s, false);
+}
+
 TEST(RigFault, AdaptationIsFrozenWhileTheCommandSaturates) {
   // command-limit without the safe state: every sample whose command saturates freezes the
   // adaptation of the next update (conditional integration); FrozenEafsmcKeepsItsParameters-
   // Exactly shows that a frozen update leaves θ unchanged.
-  Scenario s = load_scenario(kScenarios / "faults" / "command-limit.yaml");
-  s.simulation.supervisor.safe_state = false;
-  s.simulation.duration = 8.0;
-  s.metrics.t_to = 8.0;
-  const auto r = simulate_scenario(s, false);
+  const auto r = report_only("command-limit.yaml");
   ASSERT_FALSE(r.sim.aborted);
   EXPECT_FALSE(r.sim.safe_state);
   const std::size_t cz = col(r.sim.log, "loop.frozen"), cc = col(r.sim.log, "cmd.u1");
@@ -311,11 +316,7 @@ TEST(RigFault, FrozenEafsmcKeepsItsParametersExactly) {
 }
 
 TEST(RigFault, SupervisorCanReportWithoutStopping) {
-  Scenario s = load_scenario(kScenarios / "faults" / "encoder-stuck.yaml");
-  s.simulation.supervisor.safe_state = false;
-  s.simulation.duration = 8.0;
-  s.metrics.t_to = 8.0;
-  const auto r = simulate_scenario(s, false);
+  const auto r = report_only("encoder-stuck.yaml");
   EXPECT_FALSE(r.sim.safe_state);
   EXPECT_NE(r.sim.fault_reason.find("stale"), std::string::npos);
 }
