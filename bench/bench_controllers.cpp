@@ -2,6 +2,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "pamctl/io/scenario.hpp"
 
@@ -76,3 +78,49 @@ static void BM_EafsmcStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EafsmcStep);
+
+// Every controller type's step on the paper-steps states (recorded once from the SMC run and
+// replayed, as BM_EafsmcStep), each with its scenario defaults (with_controller). Names:
+// BM_ControllerStep/<type>.
+namespace {
+void controller_step(benchmark::State& state, const std::string& type) {
+  static const auto rec = [] {
+    const Scenario s = builtin_scenario("paper-steps");
+    return simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
+  }();
+  const auto& log = rec.log;
+  const std::size_t rows = log.rows();
+  std::vector<Measurement> ms(rows, Measurement(2));
+  std::vector<ReferenceSample> rs(rows, ReferenceSample(2));
+  for (std::size_t k = 0; k < rows; ++k) {
+    for (int j = 0; j < 2; ++j) {
+      const std::string J = std::to_string(j + 1);
+      ms[k].q[j] = log.at(k, log.index("q" + J));
+      ms[k].dq[j] = log.at(k, log.index("dq" + J));
+      rs[k].q[j] = log.at(k, log.index("qd" + J));
+      rs[k].dq[j] = log.at(k, log.index("dqd" + J));
+      rs[k].ddq[j] = log.at(k, log.index("ddqd" + J));
+    }
+  }
+  auto ctrl = make_controller(with_controller(builtin_scenario("paper-steps"), type));
+  Eigen::VectorXd u(2);
+  ctrl->reset(ms[0], rs[0]);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ctrl->update(1e-3 * static_cast<double>(k), ms[k], rs[k], u));
+    benchmark::DoNotOptimize(u.data());
+    if (++k == rows) {
+      state.PauseTiming();
+      k = 0;
+      ctrl->reset(ms[0], rs[0]);
+      state.ResumeTiming();
+    }
+  }
+}
+const bool registered = [] {
+  for (const auto& type : controller_types())
+    benchmark::RegisterBenchmark(("BM_ControllerStep/" + type).c_str(),
+                                 [type](benchmark::State& st) { controller_step(st, type); });
+  return true;
+}();
+}  // namespace

@@ -29,5 +29,6 @@ controller:
   sparse_threshold: 1.0e-6
   sparse_rule_threshold: 1.0e-6
 metrics: {from: 2}
-# TODO(issue 7): the step is ~0.2 ms here (target 20 us): the per-rule projection check over
-# the listed rules dominates; see docs/performance.md.
+# Step time: see docs/performance.md (BM_EafsmcStepNdof/m:6/mode:2). Logging the Lyapunov
+# monitor (ctrl.V*) costs a pass over all 117 649 x 42 consequents per sample, so a simulated
+# second of this scenario takes seconds of wall time even though the controller step is ~20 us.
