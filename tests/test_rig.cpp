@@ -348,3 +348,39 @@ TEST(RigRealtime, PamDriveUpdateAllocatesNothingInBothModes) {
     }
   }
 }
+
+// Box projection of θ_f, θ_h (the soak's remedy for parameter drift under noise): every path
+// (fixed two-joint dense on the rig, sparse on the 3-link arm) keeps the consequents inside.
+TEST(EafsmcBox, ConsequentsStayInsideTheBoxOnEveryPath) {
+  auto check = [](const Eafsmc& ea, double fmax, double hmax) {
+    const Eigen::Index m = ea.dof();
+    double worst = 0.0;
+    for (Eigen::Index l = 0; l < ea.state().grid.rows(); ++l)
+      for (Eigen::Index j = 0; j < m; ++j) worst = std::max(worst, std::abs(ea.state().grid(l, j)));
+    EXPECT_LE(worst, fmax);
+    EXPECT_GT(worst, 0.5 * fmax);  // the box was reached: the test exercises the clamp
+    EXPECT_LE(ea.state().theta_h.cwiseAbs().maxCoeff(), hmax);
+  };
+  {
+    Scenario s = load_scenario(kScenarios / "soak" / "eafsmc-rig-1h.yaml");
+    s.simulation.duration = 30.0;
+    s.metrics.t_to = 30.0;
+    s.controller.eafsmc.theta_f_max = 100.0;
+    s.controller.eafsmc.theta_h_max = 0.01;
+    const auto r = simulate_scenario(s, false);
+    ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
+    const auto& d = dynamic_cast<const PamDrive&>(*r.final_controller);
+    check(dynamic_cast<const Eafsmc&>(d.inner()), 100.0, 0.01);
+  }
+  {
+    Scenario s = load_scenario(kScenarios / "arm3-eafsmc.yaml");
+    s.simulation.duration = 3.0;
+    s.metrics.t_from = 0.0;
+    s.metrics.t_to = 3.0;
+    s.controller.eafsmc.theta_f_max = 2.0;
+    s.controller.eafsmc.theta_h_max = 1e-3;
+    const auto r = simulate_scenario(s, false);
+    ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
+    check(dynamic_cast<const Eafsmc&>(*r.final_controller), 2.0, 1e-3);
+  }
+}

@@ -2,7 +2,7 @@ name: soak-eafsmc-rig-1h
 description: >
   One simulated hour of EAFSMC on the PAM rig with sensor noise (issue 8 soak): a slow
   sinusoid on both joints, seeded noise on the angles and pressures, the log decimated to one
-  row per 0.1 s so memory stays flat. Run with `pamctl soak scenarios/soak/eafsmc-rig-1h.yaml`.
+  row per second so memory stays flat. Run with `pamctl soak scenarios/soak/eafsmc-rig-1h.yaml`.
 plant:
   type: pam-rig
 reference:
@@ -14,7 +14,10 @@ reference:
 sensors: {noise_std: 5.0e-4, pressure_noise_std: 1000, noise_seed: 2026}
 controller:
   type: eafsmc
+  # box projection of the F-hat / H-hat consequents: without it theta_f drifts under the noise
+  # (314 -> 376 -> 450 at 60 s / 600 s / 1 h); B-hat is bounded by its own projection.
+  projection: {theta_f_max: 400, theta_h_max: 0.1}
 simulation:
   duration: 3600
-  log_every: 100
+  log_every: 1000
 metrics: {from: 10}

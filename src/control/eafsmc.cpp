@@ -101,6 +101,13 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
        "adaptation gains must be >= 0");
   need(c_.robust_K.size() == m && c_.robust_phi.size() == m, "robust K and boundary layer need one entry per joint");
   need((c_.robust_K.array() >= 0).all() && (c_.robust_phi.array() > 0).all(), "robust K >= 0, boundary layer > 0");
+  need(std::isfinite(c_.theta_f_max) && std::isfinite(c_.theta_h_max) && c_.theta_f_max >= 0 && c_.theta_h_max >= 0,
+       "theta_f_max and theta_h_max must be >= 0 (0 = no box)");
+  need(c_.theta_f_max == 0 || std::abs(c_.theta_f0) <= c_.theta_f_max,
+       "theta_f0 must lie inside [-theta_f_max, theta_f_max]");
+  need(c_.theta_h_max == 0 || std::abs(c_.theta_h0) <= c_.theta_h_max,
+       "theta_h0 must lie inside [-theta_h_max, theta_h_max]");
+  box_ = c_.theta_f_max > 0 || c_.theta_h_max > 0;
   if (c_.projection) {
     need(c_.sigma_min > 0 && c_.sigma_max > c_.sigma_min && c_.skew_max >= 0,
          "projection needs 0 < sigma_min < sigma_max and skew_max >= 0");
@@ -217,6 +224,16 @@ void Eafsmc::prepare_margin_step() noexcept {
   const Eigen::Index m = lambda_.size();
   // ‖G_b‖_F rounded up (the relative 1e-12 covers the rounding of the norm and of ξ_l · it).
   margin_step_ = gain_.tail(m * m).norm() * (1.0 + 1e-12);
+}
+
+void Eafsmc::clamp_box() noexcept {
+  const Eigen::Index m = lambda_.size();
+  if (c_.theta_f_max > 0.0) {
+    const double b = c_.theta_f_max;
+    for (Eigen::Index l = 0; l < st_.grid.rows(); ++l)
+      for (Eigen::Index j = 0; j < m; ++j) st_.grid(l, j) = std::clamp(st_.grid(l, j), -b, b);
+  }
+  if (c_.theta_h_max > 0.0) st_.theta_h = st_.theta_h.cwiseMax(-c_.theta_h_max).cwiseMin(c_.theta_h_max);
 }
 
 void Eafsmc::project_rule(Eigen::Index l) noexcept {
@@ -412,6 +429,7 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     if (!dense_rank1<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), gn, mg, margin_step_, margin_eta_))
       for (Eigen::Index l = 0; l < margin_.size(); ++l)
         if (!(margin_[l] > 0.0)) project_rule(l);
+    if (box_) clamp_box();
   }
 
   // 2. Surface and fuzzy bases at t_k.
@@ -489,6 +507,12 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
 
 void Eafsmc::sparse_adapt(const fuzzy::SparseBasis& prev) noexcept {
   fuzzy::sparse_rank1(st_.grid, prev, gain_);
+  if (c_.theta_f_max > 0.0)
+    for (std::size_t t = 0; t < prev.count; ++t)
+      for (Eigen::Index j = 0; j < lambda_.size(); ++j) {
+        double& v = st_.grid(static_cast<Eigen::Index>(prev.index[t]), j);
+        v = std::clamp(v, -c_.theta_f_max, c_.theta_f_max);
+      }
   if (!c_.projection) return;
   for (std::size_t t = 0; t < prev.count; ++t) {
     const auto l = static_cast<Eigen::Index>(prev.index[t]);
@@ -522,6 +546,9 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
         margin_[l] -= v * margin_step_ + margin_eta_;
         if (!(margin_[l] > 0.0)) project_rule(static_cast<Eigen::Index>(l));
       }
+      if (c_.theta_f_max > 0.0)
+        for (std::size_t c = 0; c < static_cast<std::size_t>(lambda_.size()); ++c)
+          row[c] = std::clamp(row[c], -c_.theta_f_max, c_.theta_f_max);
     }
     if (lj == l) {
       const double w = next.value[j++];
@@ -546,6 +573,7 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
         gain_[n + j * n + q] = g * chi_grid_[n + j * n + q] * sj * (c_.tau_in_b_law ? tau_[q] : 1.0);
       st_.theta_h.col(j) += (g * c_.chi_h[j] * sj) * xis_.col(j);
     }
+    if (c_.theta_h_max > 0.0) st_.theta_h = st_.theta_h.cwiseMax(-c_.theta_h_max).cwiseMin(c_.theta_h_max);
     if (!gain_.allFinite() || !st_.theta_h.allFinite()) return ControlStatus::NonFinite;
     if (sparse_) {
       // Only the rules listed at t_{k−1} change; done below in one pass with the estimates.
@@ -560,6 +588,7 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
       if (!inside)
         for (Eigen::Index l = 0; l < margin_.size(); ++l)
           if (!(margin_[l] > 0.0)) project_rule(l);
+      if (box_) clamp_box();
     }
   }
 

@@ -395,6 +395,8 @@ void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   c.projection = pr.boolean("enabled", c.projection);
   c.sigma_min = pr.number("sigma_min", c.sigma_min, Range::positive());
   c.sigma_max = pr.number("sigma_max", c.sigma_max, Range::positive());
+  c.theta_f_max = pr.number("theta_f_max", c.theta_f_max, Range::non_negative());
+  c.theta_h_max = pr.number("theta_h_max", c.theta_h_max, Range::non_negative());
   c.skew_max = pr.number("skew_max", c.skew_max, Range::non_negative());
   if (c.projection && c.sigma_max <= c.sigma_min) pr.fail("sigma_max", "must be greater than sigma_min");
   pr.finish();

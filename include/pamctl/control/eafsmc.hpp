@@ -61,7 +61,12 @@ struct EafsmcConfig {
   bool tau_in_b_law = true;                                    ///< E4: false = printed law without τ_k
   bool projection = true;                                      ///< G1
   double sigma_min = 0.05, sigma_max = 50.0, skew_max = 50.0;  ///< projection set P
-  Eigen::VectorXd robust_K = Eigen::Vector2d::Zero();          ///< optional K_r (extension, 0 = paper)
+  /// Box projection of the F̂ and Ĥ consequents: after every adaptation step each θ_f entry
+  /// is clamped to [−theta_f_max, theta_f_max] and each θ_h entry to ±theta_h_max (0 = off,
+  /// the paper). Keeps θ bounded under noise (parameter drift; `pamctl soak`) as long as the
+  /// ideal consequents lie inside the box.
+  double theta_f_max = 0.0, theta_h_max = 0.0;
+  Eigen::VectorXd robust_K = Eigen::Vector2d::Zero();  ///< optional K_r (extension, 0 = paper)
   Eigen::VectorXd robust_phi = Eigen::Vector2d(0.1, 0.1);
   /// Surface of ±|s| outside which the Lyapunov monitor counts V̇_j > 0 as a violation [rad/s].
   double lyapunov_s_bound = 0.01;
@@ -123,6 +128,8 @@ class Eafsmc final : public Controller {
  private:
   ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
   void project_rule(Eigen::Index l) noexcept;
+  void clamp_box() noexcept;
+  bool box_ = false;  ///< theta_f_max or theta_h_max set
   void sparse_adapt(const fuzzy::SparseBasis& prev) noexcept;
   void sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adapt, const fuzzy::SparseBasis& next) noexcept;
   /// d(B_l) minus the rounding allowance (≤ 0: test exactly at the next update that moves it).
