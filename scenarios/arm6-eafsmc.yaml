@@ -28,7 +28,9 @@ controller:
   B0: [[5, 0, 0, 0, 0, 0], [0, 5, 0, 0, 0, 0], [0, 0, 5, 0, 0, 0], [0, 0, 0, 5, 0, 0], [0, 0, 0, 0, 5, 0], [0, 0, 0, 0, 0, 5]]
   sparse_threshold: 1.0e-6
   sparse_rule_threshold: 1.0e-6
+  log_lyapunov: false   # the V_j monitor reads all 4.9 M consequents per sample (see below)
 metrics: {from: 2}
 # Step time: see docs/performance.md (BM_EafsmcStepNdof/m:6/mode:2). Logging the Lyapunov
-# monitor (ctrl.V*) costs a pass over all 117 649 x 42 consequents per sample, so a simulated
-# second of this scenario takes seconds of wall time even though the controller step is ~20 us.
+# monitor (ctrl.V*) costs a pass over all 117 649 x 42 consequents per sample, so with
+# log_lyapunov: true a simulated second of this scenario takes seconds of wall time even though
+# the controller step is ~30 us; it is off here.

@@ -384,3 +384,18 @@ TEST(EafsmcBox, ConsequentsStayInsideTheBoxOnEveryPath) {
     check(dynamic_cast<const Eafsmc&>(*r.final_controller), 2.0, 1e-3);
   }
 }
+
+TEST(EafsmcLogging, LyapunovColumnsCanBeSwitchedOff) {
+  Scenario on = parse_scenario("controller: {type: eafsmc}\nsimulation: {duration: 3}\n", "<v>");
+  Scenario off = parse_scenario("controller: {type: eafsmc, log_lyapunov: false}\nsimulation: {duration: 3}\n", "<v>");
+  const auto a = simulate_scenario(on, true), b = simulate_scenario(off, true);
+  ASSERT_FALSE(a.sim.aborted);
+  ASSERT_FALSE(b.sim.aborted);
+  EXPECT_NO_THROW((void)a.sim.log.index("ctrl.V1"));
+  EXPECT_THROW((void)b.sim.log.index("ctrl.V1"), std::exception);
+  EXPECT_TRUE(a.lyapunov.available);
+  EXPECT_FALSE(b.lyapunov.available);
+  // the control itself is the same
+  const std::size_t ca = a.sim.log.index("tau1"), cb = b.sim.log.index("tau1");
+  for (std::size_t k = 0; k < a.sim.log.rows(); ++k) ASSERT_EQ(a.sim.log.at(k, ca), b.sim.log.at(k, cb));
+}

@@ -161,7 +161,8 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index q = 0; q < m; ++q) internal_names_.push_back("B" + std::to_string(j + 1) + std::to_string(q + 1));
   internal_names_.push_back("detB");
-  for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("V" + std::to_string(j + 1));
+  if (c_.log_lyapunov)
+    for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("V" + std::to_string(j + 1));
 }
 
 std::size_t Eafsmc::rule_count() const noexcept {
@@ -707,7 +708,7 @@ void Eafsmc::internals(double* out) const noexcept {
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index q = 0; q < n; ++q) out[c++] = B_(j, q);
   out[c++] = det_;
-  lyapunov_all(out + c);
+  if (c_.log_lyapunov) lyapunov_all(out + c);
 }
 
 void Eafsmc::evaluate(const Eigen::VectorXd& s, Eigen::VectorXd& F, Eigen::MatrixXd& B, Eigen::VectorXd& H) const {

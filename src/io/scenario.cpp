@@ -405,6 +405,7 @@ void read_eafsmc(ConfigSection& sec, EafsmcConfig& c, std::size_t n) {
   c.robust_phi = to_eigen(rb.vector("boundary_layer", to_std(c.robust_phi), n, Range::positive()));
   rb.finish();
   c.lyapunov_s_bound = sec.number("lyapunov_s_bound", c.lyapunov_s_bound, Range::positive());
+  c.log_lyapunov = sec.boolean("log_lyapunov", c.log_lyapunov);
   c.sparse_threshold = sec.number("sparse_threshold", c.sparse_threshold, {0.0, 1.0, false, true});
   c.sparse_rule_threshold = sec.number("sparse_rule_threshold", c.sparse_rule_threshold, {0.0, 1.0, false, true});
   try {

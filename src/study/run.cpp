@@ -70,7 +70,8 @@ RunOutcome simulate_scenario(const Scenario& s, bool lyapunov) {
   std::shared_ptr<Controller> ctrl = make_controller(s);
   RunOutcome r;
   r.sim = simulate(*plant, *ref, *ctrl, s.simulation);
-  if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get()); ea && lyapunov && !r.sim.aborted) {
+  if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get());
+      ea && lyapunov && !r.sim.aborted && s.controller.eafsmc.log_lyapunov) {
     // Lyapunov monitor (eq 38) a posteriori: θ* is the final θ, so the run is repeated with
     // θ* known. The loop is deterministic: the second run is the same trajectory.
     const EafsmcState theta_star = ea->state();

@@ -70,6 +70,9 @@ struct EafsmcConfig {
   Eigen::VectorXd robust_phi = Eigen::Vector2d(0.1, 0.1);
   /// Surface of ±|s| outside which the Lyapunov monitor counts V̇_j > 0 as a violation [rad/s].
   double lyapunov_s_bound = 0.01;
+  /// Log V_j of eq 38 (ctrl.V*) every sample: a pass over every consequent, which dominates a
+  /// logged run at 6 joints (4.9 M consequents). false drops the columns and the check.
+  bool log_lyapunov = true;
   /// > 0: sparse evaluation of the grid (fuzzy/sparse.hpp): per input only the MFs whose
   /// normalised membership is ≥ this threshold; only those rules are evaluated, adapted and
   /// projected. ‖ξ_sparse − ξ‖₁ = 2D with D < threshold · Σ_i (k_i − 1). 0 = dense (the paper).
