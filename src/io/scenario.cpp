@@ -555,7 +555,6 @@ void rig_controller_defaults(ControllerConfig& c) {
   c.eafsmc.sigma_min = 1.0;
   c.eafsmc.sigma_max = 1000.0;
   c.drive_config.torque_gain = Eigen::Vector2d(1.2, 1.2);
-  c.drive_config.volt_gain = Eigen::Vector2d(1.0, 1.0);
 }
 
 void read_drive(ConfigSection& sec, ControllerConfig& c, std::size_t n, bool rig) {
@@ -564,7 +563,6 @@ void read_drive(ConfigSection& sec, ControllerConfig& c, std::size_t n, bool rig
   if (!rig) return;
   c.drive = sec.choice("drive", c.drive, {"auto", "volts", "inverse"});
   auto& d = c.drive_config;
-  d.mode = c.drive == "volts" ? DriveMode::Volts : DriveMode::Inverse;
   d.volt_gain = to_eigen(sec.vector("volt_gain", to_std(d.volt_gain), n, Range::positive()));
   d.torque_gain = to_eigen(sec.vector("torque_gain", to_std(d.torque_gain), n, Range::positive()));
   d.dead_band_compensation = sec.number("dead_band_compensation", d.dead_band_compensation, Range::closed(0.0, 5.0));
@@ -700,7 +698,6 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     d.type = t;
     if (n != 2) broadcast_defaults(d, n);  // per-joint defaults are written for two joints: repeat joint 1's
     if (rig) rig_controller_defaults(d);
-    d.drive_config.mode = DriveMode::Inverse;
     if (n != 2) {
       d.drive_config.volt_gain = repeat(d.drive_config.volt_gain, n);
       d.drive_config.torque_gain = repeat(d.drive_config.torque_gain, n);
@@ -792,15 +789,19 @@ Scenario builtin_scenario(const std::string& name) {
 std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p) { return std::make_unique<TwoLinkArm>(p); }
 
 std::unique_ptr<Plant> make_plant(const Scenario& s) {
+  // Initial joint state: plant.initial_q/dq, or the reference at t = 0 (start_on_reference).
+  Eigen::VectorXd q0 = to_eigen(s.plant.q0), dq0 = to_eigen(s.plant.dq0);
+  if (s.plant.start_on_reference) {
+    const auto ref = make_reference(s);
+    ReferenceSample r(ref->dof());
+    ref->sample(0.0, r);
+    q0 = r.q;
+    dq0 = r.dq;
+  }
   if (s.plant.type == "pam-rig") {
     PamRigConfig cfg = s.plant.rig;
-    if (s.plant.start_on_reference) {
-      const auto ref = make_reference(s);
-      ReferenceSample r(ref->dof());
-      ref->sample(0.0, r);
-      cfg.q0 = to_std(r.q);
-      cfg.dq0 = to_std(r.dq);
-    }
+    cfg.q0 = to_std(q0);
+    cfg.dq0 = to_std(dq0);
     std::vector<Fault> loss;
     for (const auto& f : s.simulation.faults)
       if (f.type == FaultType::SupplyLoss) loss.push_back(f);
@@ -822,13 +823,7 @@ std::unique_ptr<Plant> make_plant(const Scenario& s) {
     if (s.plant.type == "serial") return std::make_unique<SerialArm>(s.plant.serial);
     return make_arm(s.plant.arm);
   };
-  if (s.plant.start_on_reference) {
-    const auto ref = make_reference(s);
-    ReferenceSample r(ref->dof());
-    ref->sample(0.0, r);
-    return std::make_unique<RigidArmPlant>(arm(), r.q, r.dq, s.plant.disturbances);
-  }
-  return std::make_unique<RigidArmPlant>(arm(), to_eigen(s.plant.q0), to_eigen(s.plant.dq0), s.plant.disturbances);
+  return std::make_unique<RigidArmPlant>(arm(), q0, dq0, s.plant.disturbances);
 }
 
 std::unique_ptr<Reference> make_reference(const Scenario& s) {
@@ -861,7 +856,11 @@ std::unique_ptr<Controller> make_controller(const ControllerConfig& c) {
 std::unique_ptr<Controller> make_controller(const Scenario& s) {
   if (s.plant.type != "pam-rig") return make_controller(s.controller);
   PamDriveConfig d = s.controller.drive_config;
-  d.mode = s.controller.drive == "volts" ? DriveMode::Volts : DriveMode::Inverse;
+  d.mode = s.controller.drive == "volts" ? DriveMode::Volts : DriveMode::Inverse;  // "auto" = inverse
+  if (d.mode == DriveMode::Inverse && !s.simulation.sensors.pressure)
+    throw InputError(s.source + ": key 'sensors.pressure': controller " + s.controller.type +
+                     " drives the rig through the actuator inverse, which needs the chamber pressures (set "
+                     "sensors.pressure: true, or controller.drive: volts)");
   return std::make_unique<PamDrive>(make_controller(s.controller), d, s.plant.rig);
 }
 

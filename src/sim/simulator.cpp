@@ -200,8 +200,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
         std::copy_n(dqh.begin(), n, dqh.begin() + static_cast<std::ptrdiff_t>(h * n));
         std::copy_n(ph.begin(), ptrue.size(), ph.begin() + static_cast<std::ptrdiff_t>(h * ptrue.size()));
       }
-    const std::size_t old = (head + 1) % hist;  // sample k − delay (head itself when delay = 0)
-    const std::size_t src = hist == 1 ? head : old;
+    const std::size_t src = (head + 1) % hist;  // sample k − delay (head itself when delay = 0)
     for (std::size_t i = 0; i < n; ++i) {
       double q = qh[src * n + i];
       if (sc.noise_std > 0.0) q += sc.noise_std * gauss(rng);
@@ -266,12 +265,9 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     if (np) m0.p = meas.p;
     ctrl.reset(m0, r);
   }
-  bool first = true;
-
   for (std::size_t k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * cfg.period;
-    if (!first) sense(k, t);
-    first = false;
+    if (k > 0) sense(k, t);  // sample 0 was sensed for reset()
     ref.sample(t, r);
     // Plant-state checks: non-finite or divergent joint states end the run.
     for (std::size_t i = 0; i < n; ++i) {
@@ -302,14 +298,14 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     if (sv.enabled && !safe) {
       for (std::size_t i = 0; i < n && !safe; ++i) {
         const double q = meas.q[idx(i)], dq = meas.dq[idx(i)];
-        const std::string J = std::to_string(i + 1);
+        auto J = [i] { return std::to_string(i + 1); };  // built only for a message
         if (!std::isfinite(q) || !std::isfinite(dq)) {
-          enter_fault(t, "implausible measurement: joint " + J + " reading is not finite (sensor dropout)");
+          enter_fault(t, "implausible measurement: joint " + J() + " reading is not finite (sensor dropout)");
           fault_now = true;
           continue;
         }
         if (k > 0 && std::abs(q - last_read[i]) > sv.max_velocity * cfg.period + 2.0 * lsb + 6.0 * sc.noise_std) {
-          enter_fault(t, "implausible measurement: joint " + J + " reading jumped by " +
+          enter_fault(t, "implausible measurement: joint " + J() + " reading jumped by " +
                              std::to_string(std::abs(q - last_read[i])) + " rad in one period (limit " +
                              std::to_string(sv.max_velocity) + " rad/s)");
           fault_now = true;
@@ -323,7 +319,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
           u_at_change[i] = u_act[idx(i)];
         } else if (++unchanged[i] >= stale_samples && std::abs(r.q[idx(i)] - qd_at_change[i]) > stale_motion &&
                    std::abs(u_act[idx(i)] - u_at_change[i]) > sv.stale_command) {
-          enter_fault(t, "stale measurement: joint " + J + " reading unchanged for " + std::to_string(sv.stale_time) +
+          enter_fault(t, "stale measurement: joint " + J() + " reading unchanged for " + std::to_string(sv.stale_time) +
                              " s while the reference moved " + std::to_string(std::abs(r.q[idx(i)] - qd_at_change[i])) +
                              " rad and the command changed by " +
                              std::to_string(std::abs(u_act[idx(i)] - u_at_change[i])));
@@ -332,7 +328,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
         // Deviation watchdog: the measured tracking error stays beyond tracking_limit.
         if (sv.tracking_limit > 0.0 && std::abs(q - r.q[idx(i)]) > sv.tracking_limit) {
           if (++err_run[i] >= err_samples) {
-            enter_fault(t, "tracking watchdog: joint " + J + " |e| > " + std::to_string(sv.tracking_limit) +
+            enter_fault(t, "tracking watchdog: joint " + J() + " |e| > " + std::to_string(sv.tracking_limit) +
                                " rad for " + std::to_string(sv.tracking_time) + " s");
             fault_now = true;
           }

@@ -31,8 +31,8 @@ namespace pamctl {
 enum class DriveMode { Volts, Inverse };
 
 struct PamDriveConfig {
-  DriveMode mode = DriveMode::Inverse;
-  Eigen::VectorXd volt_gain = Eigen::Vector2d(1.0, 1.0);    ///< g_v [V per unit of the inner output]
+  DriveMode mode = DriveMode::Inverse;                    ///< scenarios set it from controller.drive (make_controller)
+  Eigen::VectorXd volt_gain = Eigen::Vector2d(1.0, 1.0);  ///< g_v [V per unit of the inner output]
   Eigen::VectorXd torque_gain = Eigen::Vector2d(1.0, 1.0);  ///< k_τ [V/(N m)]
   double dead_band_compensation = 0.1;                      ///< u_db [V]
   double dead_band_torque = 0.05;                           ///< δ_τ [N m]
