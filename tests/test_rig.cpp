@@ -37,6 +37,21 @@ double max_error(const SimulationResult& r, std::size_t j, double t0) {
   return m;
 }
 
+/// A rig measurement at (q1, q2), at rest, every chamber at 3 bar absolute.
+Measurement rig_measurement(double q1, double q2) {
+  Measurement m(2);
+  m.q << q1, q2;
+  m.p = Eigen::VectorXd::Constant(4, 3e5);
+  return m;
+}
+
+/// The reference (1, 0) rad at rest.
+ReferenceSample step_target() {
+  ReferenceSample r(2);
+  r.q << 1.0, 0.0;
+  return r;
+}
+
 }  // namespace
 
 TEST(RigSensing, EncoderQuantisationStepIs2PiOver14400) {
@@ -111,7 +126,17 @@ TEST(RigActuation, DacQuantisesTheValveCommandTo12Bits) {
 
 TEST(RigActuation, ActuatorInverseNeedsPressureSensors) {
   Scenario s = rig("sensors: {pressure: false}\n", 1.0);
-  EXPECT_THROW(simulate_scenario(s, false), std::invalid_argument);
+  try {
+    (void)simulate_scenario(s, false);
+    ADD_FAILURE() << "inverse drive without pressure sensors accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'sensors.pressure'"), std::string::npos) << e.what();
+  }
+  // the library-level guard: PamDrive itself refuses a measurement without pressures
+  PamDrive bare(make_controller(s.controller), PamDriveConfig{}, s.plant.rig);
+  Measurement m(2);
+  ReferenceSample r(2);
+  EXPECT_THROW(bare.reset(m, r), std::invalid_argument);
   // volts mode needs none
   Scenario v = rig("sensors: {pressure: false}\ncontroller: {type: pid, drive: volts, volt_gain: [1, 1]}\n", 1.0);
   EXPECT_NO_THROW(simulate_scenario(v, false));
@@ -292,11 +317,8 @@ TEST(RigFault, FrozenEafsmcKeepsItsParametersExactly) {
   auto ctrl = make_controller(s);
   auto& drive = dynamic_cast<PamDrive&>(*ctrl);
   auto& ea = dynamic_cast<Eafsmc&>(drive.inner());
-  Measurement m(2);
-  m.q << 0.5, 0.5;
-  m.p = Eigen::VectorXd::Constant(4, 3e5);
-  ReferenceSample r(2);
-  r.q << 1.0, 0.0;
+  Measurement m = rig_measurement(0.5, 0.5);
+  const ReferenceSample r = step_target();
   Eigen::VectorXd u(2);
   ctrl->reset(m, r);
   ASSERT_EQ(ctrl->update(0.0, m, r, u), ControlStatus::Ok);
@@ -326,11 +348,8 @@ TEST(RigRealtime, PamDriveUpdateAllocatesNothingInBothModes) {
     for (const char* type : {"eafsmc", "smc", "pid"}) {
       const Scenario s = rig(std::string("controller: {type: ") + type + ", drive: " + drive + "}\n", 1.0);
       auto ctrl = make_controller(s);
-      Measurement m(2);
-      m.q << 0.5, 0.4;
-      m.p = Eigen::VectorXd::Constant(4, 3e5);
-      ReferenceSample r(2);
-      r.q << 1.0, 0.0;
+      Measurement m = rig_measurement(0.5, 0.4);
+      const ReferenceSample r = step_target();
       Eigen::VectorXd u(2);
       ctrl->reset(m, r);
       std::size_t allocations = 0;
