@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pamctl/io/scenario.hpp"
@@ -40,15 +41,10 @@ static void BM_SimulatePaperSteps(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulatePaperSteps)->Unit(benchmark::kMillisecond);
 
-// EAFSMC step (fuzzy evaluation + 2×2 solve + adaptation + projection check) on the states of
-// a real closed-loop run: the paper-steps run is recorded once, then its measurements and
-// references are replayed through a fresh controller, so θ evolves as in the run.
-static void BM_EafsmcStep(benchmark::State& state) {
-  Scenario s = builtin_scenario("paper-steps");
-  s.controller.type = "eafsmc";
-  s.controller.eafsmc = eafsmc_preset("tuned");
-  const auto rec = simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
-  const auto& log = rec.log;
+namespace {
+/// The measurements and references of every sample of a 2-joint run's log, for replaying the
+/// run's inputs through a fresh controller.
+std::pair<std::vector<Measurement>, std::vector<ReferenceSample>> replay_inputs(const SignalLog& log) {
   const std::size_t rows = log.rows();
   std::vector<Measurement> ms(rows, Measurement(2));
   std::vector<ReferenceSample> rs(rows, ReferenceSample(2));
@@ -62,6 +58,20 @@ static void BM_EafsmcStep(benchmark::State& state) {
       rs[k].ddq[j] = log.at(k, log.index("ddqd" + J));
     }
   }
+  return {std::move(ms), std::move(rs)};
+}
+}  // namespace
+
+// EAFSMC step (fuzzy evaluation + 2×2 solve + adaptation + projection check) on the states of
+// a real closed-loop run: the paper-steps run is recorded once, then its measurements and
+// references are replayed through a fresh controller, so θ evolves as in the run.
+static void BM_EafsmcStep(benchmark::State& state) {
+  Scenario s = builtin_scenario("paper-steps");
+  s.controller.type = "eafsmc";
+  s.controller.eafsmc = eafsmc_preset("tuned");
+  const auto rec = simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
+  const auto [ms, rs] = replay_inputs(rec.log);
+  const std::size_t rows = ms.size();
   auto ctrl = make_controller(s);
   Eigen::VectorXd u(2);
   ctrl->reset(ms[0], rs[0]);
@@ -88,20 +98,8 @@ void controller_step(benchmark::State& state, const std::string& type) {
     const Scenario s = builtin_scenario("paper-steps");
     return simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
   }();
-  const auto& log = rec.log;
-  const std::size_t rows = log.rows();
-  std::vector<Measurement> ms(rows, Measurement(2));
-  std::vector<ReferenceSample> rs(rows, ReferenceSample(2));
-  for (std::size_t k = 0; k < rows; ++k) {
-    for (int j = 0; j < 2; ++j) {
-      const std::string J = std::to_string(j + 1);
-      ms[k].q[j] = log.at(k, log.index("q" + J));
-      ms[k].dq[j] = log.at(k, log.index("dq" + J));
-      rs[k].q[j] = log.at(k, log.index("qd" + J));
-      rs[k].dq[j] = log.at(k, log.index("dqd" + J));
-      rs[k].ddq[j] = log.at(k, log.index("ddqd" + J));
-    }
-  }
+  const auto [ms, rs] = replay_inputs(rec.log);
+  const std::size_t rows = ms.size();
   auto ctrl = make_controller(with_controller(builtin_scenario("paper-steps"), type));
   Eigen::VectorXd u(2);
   ctrl->reset(ms[0], rs[0]);
