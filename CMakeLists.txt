@@ -51,6 +51,10 @@ target_include_directories(pamctl PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pamctl PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(pamctl PRIVATE ${PAMCTL_WARNINGS})
+# No contraction of a·b + c into FMA (GCC's default for C++ is -ffp-contract=fast): the results
+# then do not depend on -march or on which SIMD kernel runs (AVX-512F has FMA instructions), and
+# the fixed-size kernels stay bitwise equal to the general paths (tests/test_eafsmc.cpp).
+target_compile_options(pamctl PRIVATE -ffp-contract=off)
 set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- command-line tool -----------------------------------------------------

@@ -73,6 +73,13 @@ static void BM_EafsmcStep(benchmark::State& state) {
   const auto [ms, rs] = replay_inputs(rec.log);
   const std::size_t rows = ms.size();
   auto ctrl = make_controller(s);
+  auto* eaf = dynamic_cast<Eafsmc*>(ctrl.get());
+  if (eaf == nullptr) {
+    state.SkipWithError("not an Eafsmc");
+    return;
+  }
+  if (state.range(0) >= 0) eaf->limit_simd(static_cast<int>(state.range(0)));
+  state.counters["simd"] = eaf->simd_level();
   Eigen::VectorXd u(2);
   ctrl->reset(ms[0], rs[0]);
   std::size_t k = 0;
@@ -87,7 +94,9 @@ static void BM_EafsmcStep(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_EafsmcStep);
+// Argument: the SIMD level limit of the fixed 2-joint kernel (-1 = the CPU's widest; the
+// counter "simd" shows the level used).
+BENCHMARK(BM_EafsmcStep)->ArgName("simd")->Arg(-1)->Arg(0)->Arg(1)->Arg(2);
 
 // Every controller type's step on the paper-steps states (recorded once from the SMC run and
 // replayed, as BM_EafsmcStep), each with its scenario defaults (with_controller). Names:

@@ -5,6 +5,8 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
+#include <memory>
 
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/error.hpp"
@@ -176,13 +178,29 @@ TEST(Eafsmc, BHatNeverSingularOverA200sRunAndStaysInTheProjectionSet) {
   }
 }
 
-TEST(Eafsmc, ProjectionIsForcedAndHolds) {
-  // A B0 on the edge of the set and a large χ_b force the projection on every step.
+namespace {
+/// A B0 on the edge of the projection set and a large χ_b: the projection acts on most steps.
+EafsmcConfig busy_projection_config() {
   EafsmcConfig cfg = eafsmc_preset("tuned");
   cfg.chi_b.setConstant(1e5);
   cfg.B0 << 0.05, 0.0, 0.0, 0.05;
   cfg.sigma_max = 0.5;
   cfg.skew_max = 0.01;
+  return cfg;
+}
+
+/// Open-loop measurements around the reference (decaying, bounded) for the path-equality tests.
+void open_loop_sample(Reference& ref, double t, Measurement& m, ReferenceSample& r) {
+  ref.sample(t, r);
+  const double decay = std::exp(-t);
+  m.q = r.q + decay * Eigen::Vector2d(0.3 * std::cos(3.0 * t), -0.2 * std::cos(2.0 * t));
+  m.dq = r.dq + decay * Eigen::Vector2d(-0.9 * std::sin(3.0 * t), 0.4 * std::sin(2.0 * t));
+}
+}  // namespace
+
+TEST(Eafsmc, ProjectionIsForcedAndHolds) {
+  // A B0 on the edge of the set and a large χ_b force the projection on every step.
+  const EafsmcConfig cfg = busy_projection_config();
   Scenario s = eafsmc_scenario("tuned");
   s.simulation.duration = 5.0;
   auto plant = make_plant(s);
@@ -274,17 +292,56 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
   }
 }
 
+// The fixed 2-joint path's pass over Θ at every SIMD width the CPU offers (128-bit, AVX,
+// AVX-512F) against the general path: no FMA and one summation order, so bitwise equal, in a
+// run that projects on most steps (the kernels' fix-up branch) and one that does not.
+TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
+  const EafsmcConfig busy = busy_projection_config();
+  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy}) {
+    const Scenario s = eafsmc_scenario("tuned");
+    auto ref = make_reference(s);
+    std::vector<std::unique_ptr<Eafsmc>> c;
+    for (int level = 0; level <= 2; ++level) {
+      c.push_back(std::make_unique<Eafsmc>(cfg));
+      c.back()->limit_simd(level);
+      EXPECT_LE(c.back()->simd_level(), level);
+    }
+    c.push_back(std::make_unique<Eafsmc>(cfg));
+    c.back()->allow_fixed_two_path(false);
+    std::cout << "SIMD level of this CPU: " << Eafsmc(cfg).simd_level() << "\n";
+    Measurement m(2);
+    ReferenceSample r(2);
+    ref->sample(0.0, r);
+    m.q = r.q + Eigen::Vector2d(0.3, -0.2);
+    for (auto& x : c) x->reset(m, r);
+    std::vector<Eigen::VectorXd> u(c.size(), Eigen::VectorXd::Zero(2));
+    for (int k = 0; k < 3000; ++k) {
+      const double t = 1e-3 * k;
+      open_loop_sample(*ref, t, m, r);
+      for (std::size_t i = 0; i < c.size(); ++i) ASSERT_EQ(c[i]->update(t, m, r, u[i]), ControlStatus::Ok) << k;
+      for (std::size_t i = 1; i < c.size(); ++i) {
+        ASSERT_EQ(u[i][0], u[0][0]) << "variant " << i << ", k = " << k;
+        ASSERT_EQ(u[i][1], u[0][1]) << "variant " << i << ", k = " << k;
+      }
+    }
+    for (std::size_t i = 1; i < c.size(); ++i) {
+      EXPECT_EQ(c[i]->state().grid, c[0]->state().grid) << i;
+      EXPECT_EQ(c[i]->state().theta_h, c[0]->state().theta_h) << i;
+      EXPECT_EQ(c[i]->projections(), c[0]->projections()) << i;
+    }
+    if (cfg.sigma_max == 0.5) {
+      EXPECT_GT(c[0]->projections(), 100u);
+    }
+  }
+}
+
 // The fixed-size 2-joint path of update() (scalars, p = 6 kernels) against the general m-joint
 // path on the same inputs: measurements around the paper-steps reference (bounded, so that also
 // the set that projects on most steps, which diverges in closed loop, runs the whole time), the
 // tuned set, the busy projection set (margin bookkeeping and projection on both paths) and a
 // robust term; adaptation frozen for a while in the middle.
 TEST(Eafsmc, FixedTwoJointPathEqualsGeneralPath) {
-  EafsmcConfig busy = eafsmc_preset("tuned");
-  busy.chi_b.setConstant(1e5);
-  busy.B0 << 0.05, 0.0, 0.0, 0.05;
-  busy.sigma_max = 0.5;
-  busy.skew_max = 0.01;
+  const EafsmcConfig busy = busy_projection_config();
   EafsmcConfig robust = eafsmc_preset("tuned");
   robust.robust_K = Eigen::Vector2d(0.5, 0.2);
   for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, robust}) {
@@ -304,10 +361,7 @@ TEST(Eafsmc, FixedTwoJointPathEqualsGeneralPath) {
     std::vector<double> inf(fast.internal_names().size()), ing(general.internal_names().size());
     for (int k = 0; k < 4000; ++k) {
       const double t = 1e-3 * k;
-      ref->sample(t, r);
-      const double decay = std::exp(-t);
-      m.q = r.q + decay * Eigen::Vector2d(0.3 * std::cos(3.0 * t), -0.2 * std::cos(2.0 * t));
-      m.dq = r.dq + decay * Eigen::Vector2d(-0.9 * std::sin(3.0 * t), 0.4 * std::sin(2.0 * t));
+      open_loop_sample(*ref, t, m, r);
       const bool freeze = k >= 1500 && k < 1700;
       fast.freeze_adaptation(freeze);
       general.freeze_adaptation(freeze);

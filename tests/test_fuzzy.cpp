@@ -245,9 +245,9 @@ TEST(FuzzyMembership, PartitionEvalMatchesEachMf) {
 }
 
 TEST(FuzzyMembership, FastPartitionEvalMatchesEachMf) {
-  // eval_fast (runs of equally spaced Gaussians from 2 exp) against each MF's own eval: relative
-  // difference within a few ulp (documented bound ≈ (3|k − j| + 1) ulp), the MF at the nearest
-  // centre and every non-Gaussian bit for bit; partitions without such a run are bitwise eval().
+  // eval_fast (runs of equally spaced Gaussians from 2 exp, reciprocal widths) against each MF's
+  // own eval: relative difference within a few ulp plus the conditioning in z, for every shape
+  // (sigmoids: |2z| ulp from the rounding of the scaled distance, inside the same allowance).
   std::vector<InputPartition> parts = {paper_eq46_partition(), paper_eq46_partition5()};
   std::vector<MembershipFunction> many;
   for (int i = 0; i < 11; ++i)
@@ -273,9 +273,6 @@ TEST(FuzzyMembership, FastPartitionEvalMatchesEachMf) {
       for (std::size_t k = 0; k < p.size(); ++k) {
         ASSERT_GE(b[k], 0.0);
         ASSERT_LE(b[k], 1.0);
-        if (p.mfs()[k].shape != MfShape::Gaussian) {
-          ASSERT_EQ(a[k], b[k]) << k << " at " << x;
-        }
         if (a[k] < 1e-290) {  // near or below the subnormal range: absolute
           ASSERT_LE(std::abs(a[k] - b[k]), 1e-300) << k << " at " << x;
           continue;

@@ -8,6 +8,13 @@
 
 #include "pamctl/fuzzy/sparse.hpp"
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define PAMCTL_EAFSMC_AVX 1
+#else
+#define PAMCTL_EAFSMC_AVX 0
+#endif
+
 namespace pamctl {
 
 namespace {
@@ -44,39 +51,257 @@ bool dense_rank1(double* __restrict th, Eigen::Index R, Eigen::Index p_rt, const
   return ok;
 }
 
-/// out = Θᵀ ξ, summed as two chains (even and odd rules) added at the end, for every P (so the
-/// fixed and the general path round identically); odd is scratch of p_rt doubles for P = 0.
-template <int P>
-void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p_rt, const double* __restrict xi,
-                  double* __restrict out, double* __restrict odd) noexcept {
-  if constexpr (P > 0) {
-    // Two accumulator sets (even and odd rules) halve the add-latency chains.
-    using Row = Eigen::Matrix<double, P, 1>;
-    Row a = Row::Zero(), b = Row::Zero();
-    Eigen::Index l = 0;
-    for (; l + 1 < R; l += 2) {
-      a += xi[l] * Eigen::Map<const Row>(th + l * P);
-      b += xi[l + 1] * Eigen::Map<const Row>(th + (l + 1) * P);
-    }
-    if (l < R) a += xi[l] * Eigen::Map<const Row>(th + l * P);
-    Eigen::Map<Row> o(out);
-    o = a + b;
-  } else {
-    const Eigen::Index p = p_rt;
-    for (Eigen::Index c = 0; c < p; ++c) out[c] = odd[c] = 0.0;
-    Eigen::Index l = 0;
-    for (; l + 1 < R; l += 2) {
-      const double x0 = xi[l], x1 = xi[l + 1];
-      const double* const r0 = th + l * p;
-      const double* const r1 = r0 + p;
-      for (Eigen::Index c = 0; c < p; ++c) out[c] += x0 * r0[c];
-      for (Eigen::Index c = 0; c < p; ++c) odd[c] += x1 * r1[c];
-    }
-    if (l < R)
-      for (Eigen::Index c = 0; c < p; ++c) out[c] += xi[l] * th[l * p + c];
-    for (Eigen::Index c = 0; c < p; ++c) out[c] += odd[c];
+// Summation order of every dense Θᵀ ξ (general p, and the p = 6 kernels at every SIMD width):
+// four chains, rule l into chain l mod 4, combined as (c0 + c1) + (c2 + c3). The fixed and the
+// general path, and the 128-, 256- and 512-bit kernels, therefore round identically.
+
+/// out = Θᵀ ξ (general p); ch is scratch of 3p doubles (chains 1..3; chain 0 is out).
+void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, const double* __restrict xi,
+                  double* __restrict out, double* __restrict ch) noexcept {
+  double* const c1 = ch;
+  double* const c2 = ch + p;
+  double* const c3 = ch + 2 * p;
+  for (Eigen::Index c = 0; c < p; ++c) out[c] = c1[c] = c2[c] = c3[c] = 0.0;
+  double* const chains[4] = {out, c1, c2, c3};
+  for (Eigen::Index l = 0; l < R; ++l) {
+    const double x = xi[l];
+    const double* const row = th + l * p;
+    double* const acc = chains[l & 3];
+    for (Eigen::Index c = 0; c < p; ++c) acc[c] += x * row[c];
   }
+  for (Eigen::Index c = 0; c < p; ++c) out[c] = (out[c] + c1[c]) + (c2[c] + c3[c]);
 }
+
+/// The fixed 2-joint step's pass over Θ (p = 6): with Adapt, rule l first moves by ξ_l(t_{k−1}) g
+/// and its margin drops by ξ_l·step + eta; a rule whose margin runs out is handed to fix(l) (the
+/// projection test), which may rewrite its row; then the row enters est = Θᵀ ξ(t_k). Every
+/// element gets exactly the operations of dense_rank1<6> followed by dense_gemv_t (the same
+/// chains), so the results are bitwise those of the two passes: a rule's projection depends on
+/// its own row only. One pass touches each row once instead of twice.
+template <bool Adapt, class Fix>
+void fused6(double* __restrict th, Eigen::Index R, const double* __restrict xo, const double* __restrict g,
+            double* __restrict margin, double step, double eta, const double* __restrict xn, double* __restrict est,
+            Fix&& fix) noexcept {
+  using Row = Eigen::Matrix<double, 6, 1>;
+  Row gv = Row::Zero();
+  if constexpr (Adapt) gv = Eigen::Map<const Row>(g);
+  Row ch[4] = {Row::Zero(), Row::Zero(), Row::Zero(), Row::Zero()};
+  for (Eigen::Index l = 0; l < R; ++l) {
+    Eigen::Map<Row> row(th + l * 6);
+    if constexpr (Adapt) {
+      row += xo[l] * gv;
+      if (margin != nullptr) {
+        margin[l] -= xo[l] * step + eta;
+        if (!(margin[l] > 0.0)) fix(l);
+      }
+    }
+    ch[l & 3] += xn[l] * row;
+  }
+  Eigen::Map<Row> out(est);
+  out = (ch[0] + ch[1]) + (ch[2] + ch[3]);
+}
+
+/// The leftover rules (l ≥ first) of the SIMD kernels and the final combination, in scalars.
+template <bool Adapt, class Fix>
+inline __attribute__((always_inline)) void fused6_tail(double* th, Eigen::Index first, Eigen::Index R, const double* xo,
+                                                       const double* g, const double* margin, bool exhausted,
+                                                       const double* xn, double (&ch)[4][6], double* est,
+                                                       Fix&& fix) noexcept {
+  for (Eigen::Index l = first; l < R; ++l) {
+    double* const row = th + l * 6;
+    if constexpr (Adapt) {
+      for (int c = 0; c < 6; ++c) row[c] += xo[l] * g[c];
+      if (exhausted && !(margin[l] > 0.0)) fix(l);
+    }
+    for (int c = 0; c < 6; ++c) ch[l & 3][c] += xn[l] * row[c];
+  }
+  for (int c = 0; c < 6; ++c) est[c] = (ch[0][c] + ch[1][c]) + (ch[2][c] + ch[3][c]);
+}
+
+#if PAMCTL_EAFSMC_AVX
+/// Margins of every rule, μ_l −= ξ_l·step + eta, 4 at a time; true when one ran out (or is NaN).
+__attribute__((target("avx"))) bool margins_avx(double* margin, Eigen::Index R, const double* xo, double step,
+                                                double eta) noexcept {
+  const __m256d st = _mm256_set1_pd(step), et = _mm256_set1_pd(eta), zero = _mm256_setzero_pd();
+  __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  Eigen::Index q = 0;
+  for (; q + 3 < R; q += 4) {
+    const __m256d mq =
+        _mm256_sub_pd(_mm256_loadu_pd(margin + q), _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(xo + q), st), et));
+    _mm256_storeu_pd(margin + q, mq);
+    ok = _mm256_and_pd(ok, _mm256_cmp_pd(mq, zero, _CMP_GT_OQ));
+  }
+  bool exhausted = _mm256_movemask_pd(ok) != 0xf;
+  for (; q < R; ++q) {
+    margin[q] -= xo[q] * step + eta;
+    exhausted |= !(margin[q] > 0.0);
+  }
+  return exhausted;
+}
+
+/// fused6 with 256-bit AVX registers (no FMA: every product and sum is rounded as in fused6, so
+/// the result is bitwise the same). Two rules are 12 doubles = 3 registers, lanes
+/// [c0 c1 c2 c3 | c4 c5 c0' c1' | c2' c3' c4' c5'] (primes: the second rule); rules l..l+3 per
+/// iteration, pairs (l, l+1) and (l+2, l+3) in two accumulator sets: the four chains of fused6.
+template <bool Adapt, class Fix>
+__attribute__((target("avx"))) void fused6_avx(double* __restrict th, Eigen::Index R, const double* __restrict xo,
+                                               const double* __restrict g, double* __restrict margin, double step,
+                                               double eta, const double* __restrict xn, double* __restrict est,
+                                               Fix&& fix) noexcept {
+  __m256d g0 = _mm256_setzero_pd(), g1 = g0, g2 = g0;
+  bool exhausted = false;
+  if constexpr (Adapt) {
+    g0 = _mm256_loadu_pd(g);                      // g0 g1 g2 g3
+    g1 = _mm256_setr_pd(g[4], g[5], g[0], g[1]);  // g4 g5 g0 g1
+    g2 = _mm256_loadu_pd(g + 2);                  // g2 g3 g4 g5
+    if (margin != nullptr) exhausted = margins_avx(margin, R, xo, step, eta);
+  }
+  __m256d acc[2][3] = {{_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()},
+                       {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()}};
+  Eigen::Index l = 0;
+  for (; l + 3 < R; l += 4) {
+    for (int h = 0; h < 2; ++h) {  // pairs (l, l+1) and (l+2, l+3)
+      const Eigen::Index q = l + 2 * h;
+      __m256d(&a)[3] = acc[h];
+      double* const row = th + q * 6;
+      __m256d r0 = _mm256_loadu_pd(row), r1 = _mm256_loadu_pd(row + 4), r2 = _mm256_loadu_pd(row + 8);
+      if constexpr (Adapt) {
+        const __m256d x0 = _mm256_broadcast_sd(xo + q), x1 = _mm256_broadcast_sd(xo + q + 1);
+        const __m256d xm = _mm256_blend_pd(x0, x1, 0b1100);
+        r0 = _mm256_add_pd(r0, _mm256_mul_pd(x0, g0));
+        r1 = _mm256_add_pd(r1, _mm256_mul_pd(xm, g1));
+        r2 = _mm256_add_pd(r2, _mm256_mul_pd(x1, g2));
+        _mm256_storeu_pd(row, r0);
+        _mm256_storeu_pd(row + 4, r1);
+        _mm256_storeu_pd(row + 8, r2);
+        if (exhausted) {
+          const bool ok0 = margin[q] > 0.0, ok1 = margin[q + 1] > 0.0;
+          if (!(ok0 && ok1)) {
+            if (!ok0) fix(q);
+            if (!ok1) fix(q + 1);
+            r0 = _mm256_loadu_pd(row);
+            r1 = _mm256_loadu_pd(row + 4);
+            r2 = _mm256_loadu_pd(row + 8);
+          }
+        }
+      }
+      const __m256d y0 = _mm256_broadcast_sd(xn + q), y1 = _mm256_broadcast_sd(xn + q + 1);
+      const __m256d ym = _mm256_blend_pd(y0, y1, 0b1100);
+      a[0] = _mm256_add_pd(a[0], _mm256_mul_pd(y0, r0));
+      a[1] = _mm256_add_pd(a[1], _mm256_mul_pd(ym, r1));
+      a[2] = _mm256_add_pd(a[2], _mm256_mul_pd(y1, r2));
+    }
+  }
+  alignas(32) double v[2][3][4];
+  for (int h = 0; h < 2; ++h)
+    for (int i = 0; i < 3; ++i) _mm256_store_pd(v[h][i], acc[h][i]);
+  double ch[4][6];
+  for (int h = 0; h < 2; ++h) {
+    double* const e = ch[2 * h];
+    double* const o = ch[2 * h + 1];
+    for (int c = 0; c < 4; ++c) e[c] = v[h][0][c];
+    e[4] = v[h][1][0];
+    e[5] = v[h][1][1];
+    o[0] = v[h][1][2];
+    o[1] = v[h][1][3];
+    for (int c = 0; c < 4; ++c) o[2 + c] = v[h][2][c];
+  }
+  fused6_tail<Adapt>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
+}
+
+/// The margins with 512-bit registers, 8 at a time.
+__attribute__((target("avx512f"))) bool margins_avx512(double* margin, Eigen::Index R, const double* xo, double step,
+                                                       double eta) noexcept {
+  const __m512d st = _mm512_set1_pd(step), et = _mm512_set1_pd(eta), zero = _mm512_setzero_pd();
+  __mmask8 ok = 0xff;
+  Eigen::Index q = 0;
+  for (; q + 7 < R; q += 8) {
+    const __m512d mq =
+        _mm512_sub_pd(_mm512_loadu_pd(margin + q), _mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(xo + q), st), et));
+    _mm512_storeu_pd(margin + q, mq);
+    ok &= _mm512_cmp_pd_mask(mq, zero, _CMP_GT_OQ);
+  }
+  bool exhausted = ok != 0xff;
+  for (; q < R; ++q) {
+    margin[q] -= xo[q] * step + eta;
+    exhausted |= !(margin[q] > 0.0);
+  }
+  return exhausted;
+}
+
+/// fused6 with 512-bit AVX-512F registers (no FMA; bitwise fused6). Four rules are 24 doubles =
+/// 3 registers, lanes [r0: c0..c5, r1: c0 c1 | r1: c2..c5, r2: c0..c3 | r2: c4 c5, r3: c0..c5]:
+/// the four chains of fused6 are lane ranges of three accumulators; ξ_l and g are spread over
+/// the lanes by permutes.
+template <bool Adapt, class Fix>
+__attribute__((target("avx512f"))) void fused6_avx512(double* __restrict th, Eigen::Index R,
+                                                      const double* __restrict xo, const double* __restrict g,
+                                                      double* __restrict margin, double step, double eta,
+                                                      const double* __restrict xn, double* __restrict est,
+                                                      Fix&& fix) noexcept {
+  const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 1, 1);
+  const __m512i i1 = _mm512_setr_epi64(1, 1, 1, 1, 2, 2, 2, 2);
+  const __m512i i2 = _mm512_setr_epi64(2, 2, 3, 3, 3, 3, 3, 3);
+  __m512d g0 = _mm512_setzero_pd(), g1 = g0, g2 = g0;
+  bool exhausted = false;
+  if constexpr (Adapt) {
+    g0 = _mm512_setr_pd(g[0], g[1], g[2], g[3], g[4], g[5], g[0], g[1]);
+    g1 = _mm512_setr_pd(g[2], g[3], g[4], g[5], g[0], g[1], g[2], g[3]);
+    g2 = _mm512_setr_pd(g[4], g[5], g[0], g[1], g[2], g[3], g[4], g[5]);
+    if (margin != nullptr) exhausted = margins_avx512(margin, R, xo, step, eta);
+  }
+  __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0;
+  Eigen::Index l = 0;
+  for (; l + 3 < R; l += 4) {
+    double* const row = th + l * 6;
+    __m512d r0 = _mm512_loadu_pd(row), r1 = _mm512_loadu_pd(row + 8), r2 = _mm512_loadu_pd(row + 16);
+    if constexpr (Adapt) {
+      const __m512d x = _mm512_maskz_loadu_pd(0x0f, xo + l);
+      r0 = _mm512_add_pd(r0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, x), g0));
+      r1 = _mm512_add_pd(r1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, x), g1));
+      r2 = _mm512_add_pd(r2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, x), g2));
+      _mm512_storeu_pd(row, r0);
+      _mm512_storeu_pd(row + 8, r1);
+      _mm512_storeu_pd(row + 16, r2);
+      if (exhausted) {
+        bool any = false;
+        for (Eigen::Index q = l; q < l + 4; ++q)
+          if (!(margin[q] > 0.0)) {
+            fix(q);
+            any = true;
+          }
+        if (any) {
+          r0 = _mm512_loadu_pd(row);
+          r1 = _mm512_loadu_pd(row + 8);
+          r2 = _mm512_loadu_pd(row + 16);
+        }
+      }
+    }
+    const __m512d y = _mm512_maskz_loadu_pd(0x0f, xn + l);
+    a0 = _mm512_add_pd(a0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, y), r0));
+    a1 = _mm512_add_pd(a1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, y), r1));
+    a2 = _mm512_add_pd(a2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, y), r2));
+  }
+  alignas(64) double v[24];
+  _mm512_store_pd(v, a0);
+  _mm512_store_pd(v + 8, a1);
+  _mm512_store_pd(v + 16, a2);
+  double ch[4][6];
+  for (int q = 0; q < 4; ++q)
+    for (int c = 0; c < 6; ++c) ch[q][c] = v[6 * q + c];
+  fused6_tail<Adapt>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
+}
+
+/// The widest kernel this CPU runs: 2 = AVX-512F, 1 = AVX, 0 = 128-bit (SSE2).
+int cpu_simd_level() noexcept {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return 2;
+  if (__builtin_cpu_supports("avx")) return 1;
+  return 0;
+}
+#else
+int cpu_simd_level() noexcept { return 0; }
+#endif
 }  // namespace
 
 Eafsmc::Eafsmc(const EafsmcConfig& c)
@@ -139,12 +364,14 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
     for (Eigen::Index q = 0; q < m; ++q) chi_grid_[m + j * m + q] = c_.chi_b(j, q);
   }
   est_ = Eigen::VectorXd::Zero(m + m * m);
-  est_odd_ = est_;
+  est_chains_ = Eigen::VectorXd::Zero(3 * (m + m * m));
   gain_ = Eigen::VectorXd::Zero(m + m * m);
   reset_state();
   ref_ = st_;
   for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_}) *v = Eigen::VectorXd::Zero(m);
   xi_ = Eigen::VectorXd::Zero(R);
+  xi_next_ = xi_;
+  simd_ = cpu_simd_level();
   B_ = Eigen::MatrixXd::Zero(m, m);
   xis_ = Eigen::MatrixXd::Zero(k, m);
   share_single_ = c_.mf_single == c_.mf_grid;
@@ -164,6 +391,8 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   if (c_.log_lyapunov)
     for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("V" + std::to_string(j + 1));
 }
+
+void Eafsmc::limit_simd(int level) noexcept { simd_ = std::clamp(std::min(level, cpu_simd_level()), 0, 2); }
 
 std::size_t Eafsmc::rule_count() const noexcept {
   const std::size_t m = static_cast<std::size_t>(lambda_.size());
@@ -224,7 +453,10 @@ double Eafsmc::rule_margin(Eigen::Index l) noexcept {
 void Eafsmc::prepare_margin_step() noexcept {
   const Eigen::Index m = lambda_.size();
   // ‖G_b‖_F rounded up (the relative 1e-12 covers the rounding of the norm and of ξ_l · it).
-  margin_step_ = gain_.tail(m * m).norm() * (1.0 + 1e-12);
+  // A plain loop in index order: update_two computes the same sum for m = 2.
+  double ss = 0.0;
+  for (Eigen::Index c = m; c < m + m * m; ++c) ss += gain_[c] * gain_[c];
+  margin_step_ = std::sqrt(ss) * (1.0 + 1e-12);
 }
 
 void Eafsmc::clamp_box() noexcept {
@@ -399,10 +631,13 @@ double Eafsmc::solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& r
 ControlStatus Eafsmc::update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
   // The general update below for m = 2 joints and the dense grid, written out in scalars and
   // fixed-size kernels (p = 6 consequents per rule); same operations, same order of the steps.
+  // The grid adaptation (step 1) is deferred into the estimate pass of step 3 (fused6: one pass
+  // over Θ, bitwise the same result); on an early return after step 1 it is applied alone.
   const Eigen::Index k = xis_.rows();
   double* const xis = xis_.data();  // k × 2, column-major: ξ_1 then ξ_2
   double* const th = st_.theta_h.data();
-  // 1. Adaptation over the last period.
+  // 1. Adaptation over the last period (θ_h now, the grid below).
+  bool adapt = false;
   if (started_ && !adaptation_frozen()) {
     const double dt = t - t_prev_;
     const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
@@ -425,15 +660,24 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     }
     for (int c = 0; c < 6; ++c) finite &= std::isfinite(gn[c]);
     if (!finite) return ControlStatus::NonFinite;
-    if (c_.projection) prepare_margin_step();
+    if (c_.projection)
+      margin_step_ = std::sqrt(((gn[2] * gn[2] + gn[3] * gn[3]) + gn[4] * gn[4]) + gn[5] * gn[5]) * (1.0 + 1e-12);
+    adapt = true;
+  }
+  // The grid update with ξ(t_{k−1}) (xi_) alone: the box clamp, or an early return.
+  auto adapt_grid = [&] {
     double* const mg = c_.projection ? margin_.data() : nullptr;
-    if (!dense_rank1<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), gn, mg, margin_step_, margin_eta_))
+    if (!dense_rank1<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), gain_.data(), mg, margin_step_, margin_eta_))
       for (Eigen::Index l = 0; l < margin_.size(); ++l)
         if (!(margin_[l] > 0.0)) project_rule(l);
     if (box_) clamp_box();
+  };
+  if (adapt && box_) {
+    adapt_grid();
+    adapt = false;
   }
 
-  // 2. Surface and fuzzy bases at t_k.
+  // 2. Surface and fuzzy bases at t_k (ξ(t_k) into xi_next_: xi_ still holds ξ(t_{k−1})).
   const double l1 = lambda_[0], l2 = lambda_[1];
   const double e1 = m.q[0] - r.q[0], e2 = m.q[1] - r.q[1];
   const double de1 = m.dq[0] - r.dq[0], de2 = m.dq[1] - r.dq[1];
@@ -441,9 +685,15 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
   s_[0] = s1;
   s_[1] = s2;
   const double sv[2] = {s1, s2};
-  const double fired = grid_.eval(std::span<const double>(sv, 2),
-                                  std::span<double>(xi_.data(), static_cast<std::size_t>(xi_.size())), ws_grid_);
-  if (!(fired > 0.0)) return ControlStatus::InputOutOfRange;
+  const double fired =
+      grid_.eval(std::span<const double>(sv, 2),
+                 std::span<double>(xi_next_.data(), static_cast<std::size_t>(xi_next_.size())), ws_grid_);
+  auto out_of_range = [&] {
+    if (adapt) adapt_grid();
+    xi_.swap(xi_next_);
+    return ControlStatus::InputOutOfRange;
+  };
+  if (!(fired > 0.0)) return out_of_range();
   if (share_single_) {
     const double* const mu1 = grid_.normalized_memberships(ws_grid_, 0).data();
     const double* const mu2 = grid_.normalized_memberships(ws_grid_, 1).data();
@@ -455,13 +705,39 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     for (Eigen::Index j = 0; j < 2; ++j) {
       const double f1 = single_.eval(std::span<const double>(sv + j, 1),
                                      std::span<double>(xis + j * k, static_cast<std::size_t>(k)), ws_single_);
-      if (!(f1 > 0.0)) return ControlStatus::InputOutOfRange;
+      if (!(f1 > 0.0)) return out_of_range();
     }
   }
 
   // 3. Estimates and the control law.
   double* const est = est_.data();
-  dense_gemv_t<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), est, nullptr);
+  {
+    double* const mg = c_.projection ? margin_.data() : nullptr;
+    auto fix = [this](Eigen::Index l) { project_rule(l); };
+    const Eigen::Index R = st_.grid.rows();
+    const double* const xo = xi_.data();
+    const double* const xn = xi_next_.data();
+    double* const G = st_.grid.data();
+#if PAMCTL_EAFSMC_AVX
+    if (simd_ == 2) {
+      if (adapt)
+        fused6_avx512<true>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+      else
+        fused6_avx512<false>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+    } else if (simd_ == 1) {
+      if (adapt)
+        fused6_avx<true>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+      else
+        fused6_avx<false>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+    } else
+#endif
+        if (adapt)
+      fused6<true>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+    else
+      fused6<false>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+    xi_.swap(xi_next_);
+  }
+  // 3. Estimates and the control law.
   double H1 = 0.0, H2 = 0.0;
   for (Eigen::Index a = 0; a < k; ++a) {
     H1 += th[a] * xis[a];
@@ -482,8 +758,9 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
   det_ = b11 * b22 - b12 * b21;
   const double scale = std::max(std::max(std::abs(b11), std::abs(b12)), std::max(std::abs(b21), std::abs(b22)));
   if (!(std::abs(det_) > 1e-12 * scale * scale)) return ControlStatus::EstimateSingular;
-  double u1 = (b22 * r1 - b12 * r2) / det_;
-  double u2 = (-b21 * r1 + b11 * r2) / det_;
+  const double inv_det = 1.0 / det_;  // as the general path: one division
+  double u1 = (b22 * r1 - b12 * r2) * inv_det;
+  double u2 = (-b21 * r1 + b11 * r2) * inv_det;
   if (c_.robust_K[0] > 0.0) {
     const double x = s1 / c_.robust_phi[0];
     u1 -= c_.robust_K[0] * (x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x));
@@ -638,7 +915,7 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
     sparse_adapt_and_estimate(sxi_, sparse_pending, sxi_next_);
     std::swap(sxi_, sxi_next_);
   } else {
-    dense_gemv_t<0>(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), est_.data(), est_odd_.data());
+    dense_gemv_t(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), est_.data(), est_chains_.data());
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     F_[j] = est_[j];
@@ -652,8 +929,9 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
     det_ = B_(0, 0) * B_(1, 1) - B_(0, 1) * B_(1, 0);
     const double scale = B_.cwiseAbs().maxCoeff();
     if (!(std::abs(det_) > 1e-12 * scale * scale)) return ControlStatus::EstimateSingular;
-    tau_[0] = (B_(1, 1) * rhs_[0] - B_(0, 1) * rhs_[1]) / det_;
-    tau_[1] = (-B_(1, 0) * rhs_[0] + B_(0, 0) * rhs_[1]) / det_;
+    const double inv_det = 1.0 / det_;
+    tau_[0] = (B_(1, 1) * rhs_[0] - B_(0, 1) * rhs_[1]) * inv_det;
+    tau_[1] = (-B_(1, 0) * rhs_[0] + B_(0, 0) * rhs_[1]) * inv_det;
   } else {
     const double scale = B_.cwiseAbs().maxCoeff();
     det_ = solve_in_place(B_, rhs_, tau_);

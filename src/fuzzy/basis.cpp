@@ -73,9 +73,7 @@ double GridBasis::eval(std::span<const double> x, std::span<double> xi, GridWork
   assert(ws.mu.size() == mu_total_ && ws.scratch.size() == rules_);
   double* const mu = ws.mu.data();
 
-  // Per-input memberships, normalised by their sum S_i; the total firing is Π_i S_i. Dividing
-  // (rather than multiplying by 1/S_i) is safe for any S_i > 0, subnormal included, since
-  // μ_i(a) ≤ S_i keeps every quotient in [0, 1].
+  // Per-input memberships, normalised by their sum S_i (Normaliser); the total firing is Π_i S_i.
   double total = 1.0;
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t k = inputs_[i].size();
@@ -83,8 +81,10 @@ double GridBasis::eval(std::span<const double> x, std::span<double> xi, GridWork
     inputs_[i].eval_fast(x[i], std::span<double>(mi, k));
     double s = 0.0;
     for (std::size_t a = 0; a < k; ++a) s += mi[a];
-    if (s > 0.0)
-      for (std::size_t a = 0; a < k; ++a) mi[a] /= s;
+    if (s > 0.0) {
+      const Normaliser norm(s);
+      for (std::size_t a = 0; a < k; ++a) mi[a] = norm(mi[a]);
+    }
     total *= s;
   }
   // No rule fires (also catches a NaN input: the comparison is then false).

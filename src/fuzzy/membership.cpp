@@ -115,13 +115,15 @@ InputPartition::InputPartition(std::vector<MembershipFunction> mfs) : mfs_(std::
     std::size_t n = 2;
     while (i + n < k && gauss(i + n) && mfs_[i + n].p[1] == w && mfs_[i + n].p[0] - mfs_[i + n - 1].p[0] == d) ++n;
     const double delta = d / w;
-    if (n >= 3 && d > 0.0 && std::isfinite(delta) && delta <= 8.0) {
+    if (n >= 3 && d > 0.0 && std::isfinite(delta) && delta <= 8.0 && std::isnormal(1.0 / w) && std::isnormal(1.0 / d)) {
       GaussianRun r;
       r.first = i;
       r.count = n;
       r.c0 = mfs_[i].p[0];
       r.d = d;
       r.w = w;
+      r.inv_w = 1.0 / w;
+      r.inv_d = 1.0 / d;
       r.two_delta = 2.0 * delta;
       r.delta_sq = delta * delta;
       r.q = std::exp(-2.0 * r.delta_sq);
@@ -132,6 +134,29 @@ InputPartition::InputPartition(std::vector<MembershipFunction> mfs) : mfs_(std::
       ++i;
     }
   }
+  // Per-MF reciprocal scales for eval_fast (a multiplication instead of a division); an MF whose
+  // scale is not a finite normal number (subnormal width) keeps eval().
+  scale_.assign(k, 0.0);
+  for (std::size_t a = 0; a < k; ++a) {
+    const MembershipFunction& mf = mfs_[a];
+    double sc = 0.0;
+    if (mf.shape == MfShape::Gaussian) sc = 1.0 / mf.p[1];
+    if (mf.shape == MfShape::SigmoidLeft) sc = 2.0 / mf.p[1];
+    if (mf.shape == MfShape::SigmoidRight) sc = -2.0 / mf.p[1];
+    scale_[a] = std::isnormal(sc) ? sc : 0.0;
+  }
+}
+
+double InputPartition::eval_one_fast(std::size_t a, double x) const noexcept {
+  const MembershipFunction& mf = mfs_[a];
+  const double sc = scale_[a];
+  if (sc == 0.0) return mf.eval(x);
+  const double t = (x - mf.p[0]) * sc;
+  if (mf.shape == MfShape::Gaussian) {
+    const double e = t * t;
+    return e > kExpZeroBeyond ? 0.0 : std::exp(-e);
+  }
+  return logistic_falling(t);
 }
 
 void InputPartition::eval(double x, std::span<double> mu) const noexcept {
@@ -142,22 +167,23 @@ void InputPartition::eval(double x, std::span<double> mu) const noexcept {
 
 void InputPartition::eval_fast(double x, std::span<double> mu) const noexcept {
   assert(mu.size() == mfs_.size());
-  if (runs_.empty() || !std::isfinite(x)) {
+  if (!std::isfinite(x)) {
     eval(x, mu);
     return;
   }
   const std::size_t k = mfs_.size();
   std::size_t i = 0;
   for (const GaussianRun& r : runs_) {
-    for (; i < r.first; ++i) mu[i] = mfs_[i].eval(x);
+    for (; i < r.first; ++i) mu[i] = eval_one_fast(i, x);
     // Nearest centre j (clamped to the run).
-    const double u = (x - r.c0) / r.d;
+    const double u = (x - r.c0) * r.inv_d;
     const std::size_t last = r.count - 1;
     const std::size_t j = !(u > 0.0) ? 0 : (u >= static_cast<double>(last) ? last : static_cast<std::size_t>(u + 0.5));
     double* const m = mu.data() + r.first;
-    const double mj = mfs_[r.first + j].eval(x);  // exp(−z_j²), exactly as eval()
+    const double z = (x - mfs_[r.first + j].p[0]) * r.inv_w;
+    const double zz = z * z;
+    const double mj = zz > kExpZeroBeyond ? 0.0 : std::exp(-zz);
     m[j] = mj;
-    const double z = (x - mfs_[r.first + j].p[0]) / r.w;
     double up = 0.0;
     if (j < last) {
       up = std::exp(r.two_delta * z - r.delta_sq);  // E₊ ≤ 1 here (z ≤ δ/2 unless j = last)
@@ -177,7 +203,7 @@ void InputPartition::eval_fast(double x, std::span<double> mu) const noexcept {
     }
     i = r.first + r.count;
   }
-  for (; i < k; ++i) mu[i] = mfs_[i].eval(x);
+  for (; i < k; ++i) mu[i] = eval_one_fast(i, x);
 }
 
 namespace {

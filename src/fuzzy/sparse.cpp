@@ -111,8 +111,10 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
     for (std::size_t i = 0; i < m; ++i) {
       const double s = out.dropped_input[i];
       double* const mi = ws.mu.data() + out.offset[i];
-      if (s > 0.0)
-        for (std::size_t a = 0; a < g.partition(i).size(); ++a) mi[a] /= s;
+      if (s > 0.0) {
+        const Normaliser norm(s);
+        for (std::size_t a = 0; a < g.partition(i).size(); ++a) mi[a] = norm(mi[a]);
+      }
       out.dropped_input[i] = 0.0;
       out.kept_count[i] = 0;
     }
@@ -183,11 +185,12 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
         sd += mi[a];
       }
     }
+    const Normaliser norm(s);
     for (std::uint32_t t = 0; t < n; ++t) {
-      nu[t] = mi[kept[t]] / sk;
+      nu[t] = mi[kept[t]] / sk;  // a quotient: a single kept MF gets exactly 1
       vmax = std::max(vmax, nu[t]);
     }
-    for (std::size_t a = 0; a < k; ++a) mi[a] /= s;
+    for (std::size_t a = 0; a < k; ++a) mi[a] = norm(mi[a]);
     const double delta = sd / s;
     out.dropped_input[i] = delta;
     D += delta * (1.0 - D);

@@ -127,6 +127,12 @@ class Eafsmc final : public Controller {
   /// For tests and benchmarks: false forces the general m-joint path (dynamic sizes) even where
   /// the fixed-size 2-joint path applies; true restores the default choice. Real-time safe.
   void allow_fixed_two_path(bool allow) noexcept { fixed_two_ = allow && lambda_.size() == 2 && !sparse_; }
+  /// Register width of the fixed 2-joint path's pass over Θ, detected at construction: 2 =
+  /// 512-bit AVX-512F, 1 = 256-bit AVX (x86-64), 0 = 128-bit. No FMA at any width and one
+  /// summation order (four chains), so every level gives bitwise the same result.
+  [[nodiscard]] int simd_level() const noexcept { return simd_; }
+  /// For tests and benchmarks: use at most this level (never more than the CPU has).
+  void limit_simd(int level) noexcept;
 
  private:
   ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
@@ -147,7 +153,7 @@ class Eafsmc final : public Controller {
   EafsmcState st_, ref_;
   // workspace
   Eigen::VectorXd e_, de_, xi_, F_, H_, rhs_, tau_, s_prev_;
-  Eigen::VectorXd est_odd_;           ///< dense Θᵀ ξ: the odd-rule partial sums (m + m²)
+  Eigen::VectorXd est_chains_;        ///< dense Θᵀ ξ: chains 1..3 of the partial sums (3 (m + m²))
   Eigen::VectorXd est_, gain_;        ///< Θᵀ ξ = [F̂; vec B̂] and the rank-1 update gains (m + m²)
   Eigen::VectorXd chi_grid_;          ///< [χ_f; vec χ_b] (m + m²)
   Eigen::MatrixXd B_, xis_;           ///< B̂(s), ξ_j(s_j) per joint (k × m)
@@ -162,6 +168,8 @@ class Eafsmc final : public Controller {
   bool share_single_ = false;
   bool sparse_ = false;
   bool fixed_two_ = false;       ///< update() takes update_two()
+  int simd_ = 0;                 ///< update_two()'s kernel width (simd_level())
+  Eigen::VectorXd xi_next_;      ///< ξ(t_k) while xi_ still holds ξ(t_{k−1}) (update_two)
   fuzzy::SparseBasis sxi_;       ///< sparse ξ of the last update (sparse_threshold > 0)
   fuzzy::SparseBasis sxi_next_;  ///< sparse ξ being computed (swapped with sxi_ each step)
   // projection workspace for m > 2 (preallocated: no allocation in update)

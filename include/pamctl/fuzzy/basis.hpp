@@ -20,6 +20,18 @@ namespace pamctl::fuzzy {
 
 class GridBasis;
 
+/// x / S the way every basis here normalises memberships: x · (1/S) (one division per input
+/// instead of one per MF; within 1 ulp of the quotient) when S ≥ 1e-300, so that 1/S is finite,
+/// else the quotient itself (safe for any S > 0, subnormal included). Never above 1 for x ≤ S:
+/// rounding is monotonic and S·RN(1/S) = 1 + δ, |δ| ≤ 2⁻⁵³, rounds to at most 1.
+struct Normaliser {
+  explicit Normaliser(double s) noexcept : s_(s), inv_(s >= 1e-300 ? 1.0 / s : 0.0) {}
+  [[nodiscard]] double operator()(double x) const noexcept { return inv_ != 0.0 ? x * inv_ : x / s_; }
+
+ private:
+  double s_, inv_;
+};
+
 /// Scratch for GridBasis::eval; make one per basis with GridBasis::make_workspace().
 struct GridWorkspace {
   std::vector<double> mu;       ///< concatenated per-input memberships

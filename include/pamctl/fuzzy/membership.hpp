@@ -41,18 +41,19 @@ class InputPartition {
   [[nodiscard]] const std::vector<MembershipFunction>& mfs() const noexcept { return mfs_; }
   /// μ_k(x) for every MF k into mu (mu.size() == size()): each MF's eval(), bit for bit.
   void eval(double x, std::span<double> mu) const noexcept;
-  /// The same memberships with fewer exp calls (what GridBasis and the sparse basis use). A run
-  /// of ≥ 3 consecutive Gaussians with one width w and equally spaced centres c_k = c_0 + k d (the
-  /// paper's NM..PM) is evaluated from the centre c_j nearest to x: μ_j = exp(−z_j²), z_j =
-  /// (x − c_j)/w, as eval(); then outwards with exact ratios,
+  /// The same memberships with fewer exp calls and no divisions but the logistic's (what
+  /// GridBasis and the sparse basis use). Every scaled distance is (x − c)·(1/w) with the
+  /// reciprocal stored (eval() divides). A run of ≥ 3 consecutive Gaussians with one width w and
+  /// equally spaced centres c_k = c_0 + k d (the paper's NM..PM) is evaluated from the centre c_j
+  /// nearest to x: μ_j = exp(−z_j²), z_j = (x − c_j)/w; then outwards with exact ratios,
   ///   μ_{k+1} = μ_k · E₊ q^{k−j},  μ_{k−1} = μ_k · E₋ q^{j−k},
   ///   E± = exp(±2δ z_j − δ²), E₋ = q / E₊,  q = exp(−2δ²),  δ = d/w (q^i tabulated),
-  /// i.e. 2 exp per run instead of one per MF. μ_j is bitwise eval()'s; the others differ from
-  /// eval() by a few ulp relative plus the conditioning of exp(−z_k²) that eval() itself has (an
-  /// error of z_k² ulp: eval() is no more exact than that): tests/test_fuzzy.cpp checks
-  /// ≤ (12 + 4 z_k²) ulp, and < 4e-15 relative wherever μ_k ≥ 1e-3 (measured: relative difference
-  /// ≤ 7.7e-16 (1 + z_k²)). Other MFs, non-finite x and runs with δ > 8 (ratios near underflow)
-  /// use eval().
+  /// i.e. 2 exp per run instead of one per MF. Every μ_k differs from eval() by a few ulp relative
+  /// plus the conditioning that eval() itself has (μ = exp(−z²) or 1/(1 + e^{2z}) carries an
+  /// error of ≈ z² or |z| ulp from z's rounding: eval() is no more exact than that):
+  /// tests/test_fuzzy.cpp checks ≤ (12 + 4 z_k²) ulp for every shape, and < 4e-15 relative
+  /// wherever μ_k ≥ 1e-3. Triangles, MFs with a subnormal width, non-finite x and runs with
+  /// δ > 8 (ratios near underflow) use eval().
   void eval_fast(double x, std::span<double> mu) const noexcept;
   bool operator==(const InputPartition& o) const { return mfs_ == o.mfs_; }
 
@@ -60,12 +61,14 @@ class InputPartition {
   /// A run of equally spaced, equal-width Gaussians (see eval_fast).
   struct GaussianRun {
     std::size_t first = 0, count = 0;
-    double c0 = 0, d = 1, w = 1;
+    double c0 = 0, d = 1, w = 1, inv_d = 1, inv_w = 1;
     double two_delta = 0, delta_sq = 0, q = 0;
     std::vector<double> qpow;  ///< q^i, i < count − 1 (exp(−2δ² i), correctly rounded)
   };
   std::vector<MembershipFunction> mfs_;
   std::vector<GaussianRun> runs_;  ///< sorted by first, disjoint
+  std::vector<double> scale_;      ///< per MF: 1/w (Gaussian), ±2/w (sigmoids), 0 = use eval()
+  [[nodiscard]] double eval_one_fast(std::size_t a, double x) const noexcept;
 };
 
 /// The paper's 7-MF set of eq 46 (NB, NM, NS, ZO, PS, PM, PB; Gaussian width 0.3, centres
