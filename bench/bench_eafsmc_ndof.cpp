@@ -38,7 +38,8 @@ std::string arm_yaml(int m) {
     for (int q = 0; q < m; ++q) y << (q ? ", " : "") << (q == j ? 5 : 0);
     y << "]";
   }
-  y << "]\n  sparse_threshold: 1.0e-6\n  sparse_rule_threshold: 1.0e-6\nsimulation: {duration: 3}\n";
+  y << "]\n  sparse_threshold: 1.0e-6\n  sparse_rule_threshold: 1.0e-6\n  log_lyapunov: false\nsimulation: {duration: "
+       "3}\n";
   return y.str();
 }
 

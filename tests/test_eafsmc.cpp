@@ -335,6 +335,65 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
   }
 }
 
+// The sparse pass (m = 2..4 here; the same template serves m = 5, 6) with 512-bit registers
+// against the scalar pass: bitwise equal, with and without rule pruning, with a busy projection
+// and with the θ_f box (the kernel's reload-after-fix branch). Skipped below AVX-512F.
+TEST(Eafsmc, SparseSimdPassIsBitwiseTheScalarPass) {
+  for (int m = 2; m <= 4; ++m) {
+    for (int variant = 0; variant < 3; ++variant) {
+      EafsmcConfig cfg;
+      cfg.lambda = Eigen::VectorXd::Constant(m, 2.0);
+      cfg.chi_f = Eigen::VectorXd::Constant(m, 2e4);
+      cfg.chi_h = Eigen::VectorXd::Constant(m, 0.02);
+      cfg.chi_b = Eigen::MatrixXd::Constant(m, m, 5.0);
+      cfg.B0 = Eigen::MatrixXd::Identity(m, m);
+      cfg.robust_K = Eigen::VectorXd::Zero(m);
+      cfg.robust_phi = Eigen::VectorXd::Constant(m, 0.1);
+      cfg.sparse_threshold = 1e-6;
+      if (variant == 1) {  // pruned, projection on most steps
+        cfg.sparse_rule_threshold = 1e-6;
+        cfg.chi_b.setConstant(1e5);
+        cfg.B0 *= 0.05;
+        cfg.sigma_max = 0.5;
+        cfg.skew_max = 0.01;
+      }
+      if (variant == 2) cfg.theta_f_max = 0.5;
+      Eafsmc wide(cfg), narrow(cfg);
+      narrow.limit_simd(0);
+      if (wide.simd_level() < 2) GTEST_SKIP() << "no AVX-512F on this CPU";
+      Measurement meas(static_cast<std::size_t>(m));
+      ReferenceSample r(static_cast<std::size_t>(m));
+      auto sample = [&](double t) {
+        for (int j = 0; j < m; ++j) {
+          const double w = 1.0 + 0.3 * j, decay = std::exp(-t);
+          r.q[j] = 0.2 * std::sin(w * t);
+          r.dq[j] = 0.2 * w * std::cos(w * t);
+          r.ddq[j] = -0.2 * w * w * std::sin(w * t);
+          meas.q[j] = r.q[j] + decay * 0.3 * std::cos((2.0 + j) * t);
+          meas.dq[j] = r.dq[j] - decay * 0.6 * std::sin((2.0 + j) * t);
+        }
+      };
+      sample(0.0);
+      wide.reset(meas, r);
+      narrow.reset(meas, r);
+      Eigen::VectorXd uw = Eigen::VectorXd::Zero(m), un = Eigen::VectorXd::Zero(m);
+      for (int k = 0; k < 1500; ++k) {
+        const double t = 1e-3 * k;
+        sample(t);
+        const auto sw = wide.update(t, meas, r, uw), sn = narrow.update(t, meas, r, un);
+        ASSERT_EQ(sw, sn) << "m = " << m << ", k = " << k;
+        ASSERT_EQ(sw, ControlStatus::Ok) << "m = " << m << ", k = " << k;
+        for (int j = 0; j < m; ++j) ASSERT_EQ(uw[j], un[j]) << "m = " << m << " variant " << variant << ", k = " << k;
+      }
+      EXPECT_EQ(wide.state().grid, narrow.state().grid);
+      EXPECT_EQ(wide.projections(), narrow.projections());
+      if (variant == 1) {
+        EXPECT_GT(wide.projections(), 10u) << "m = " << m;
+      }
+    }
+  }
+}
+
 // The fixed-size 2-joint path of update() (scalars, p = 6 kernels) against the general m-joint
 // path on the same inputs: measurements around the paper-steps reference (bounded, so that also
 // the set that projects on most steps, which diverges in closed loop, runs the whole time), the

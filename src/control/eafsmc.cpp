@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "pamctl/fuzzy/sparse.hpp"
@@ -290,6 +291,56 @@ __attribute__((target("avx512f"))) void fused6_avx512(double* __restrict th, Eig
   for (int q = 0; q < 4; ++q)
     for (int c = 0; c < 6; ++c) ch[q][c] = v[6 * q + c];
   fused6_tail<Adapt>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
+}
+
+/// The sparse merged pass (Eafsmc::sparse_adapt_and_estimate) for P = m + m² consequents known
+/// at compile time, with 512-bit registers: a row is ⌈P/8⌉ registers (the last one masked) and
+/// the P estimate sums stay in registers for the whole pass (the 128-bit loop keeps them in
+/// memory). adapted(l, v) does the scalar rest of a rule's update (margin, projection, box) and
+/// returns true when it may have rewritten the row. Same operations per element, same order of
+/// the rules: bitwise the scalar pass.
+template <int P, class Adapted>
+__attribute__((target("avx512f"))) void sparse_pass_avx512(double* __restrict th, const std::uint32_t* pi,
+                                                           const double* pv, std::size_t np, const std::uint32_t* ni,
+                                                           const double* nv, std::size_t nn, const double* __restrict g,
+                                                           double* __restrict est, Adapted&& adapted) noexcept {
+  constexpr int V = (P + 7) / 8;
+  constexpr auto kTail = static_cast<__mmask8>(P % 8 == 0 ? 0xffu : (1u << (P % 8)) - 1u);
+  __m512d gv[V], acc[V], r[V];
+  for (int v = 0; v < V; ++v) {
+    const __mmask8 mk = v == V - 1 ? kTail : static_cast<__mmask8>(0xff);
+    gv[v] = _mm512_maskz_loadu_pd(mk, g + 8 * v);
+    acc[v] = _mm512_setzero_pd();
+    r[v] = acc[v];
+  }
+  constexpr std::uint32_t kEnd = 0xffffffffu;
+  std::size_t i = 0, j = 0;
+  while (i < np || j < nn) {
+    const std::uint32_t li = i < np ? pi[i] : kEnd, lj = j < nn ? ni[j] : kEnd;
+    const std::uint32_t l = std::min(li, lj);
+    double* const row = th + static_cast<std::size_t>(l) * P;
+    bool loaded = false;
+    if (li == l) {
+      const double x = pv[i++];
+      const __m512d xv = _mm512_set1_pd(x);
+      for (int v = 0; v < V; ++v) {
+        const __mmask8 mk = v == V - 1 ? kTail : static_cast<__mmask8>(0xff);
+        r[v] = _mm512_add_pd(_mm512_maskz_loadu_pd(mk, row + 8 * v), _mm512_mul_pd(xv, gv[v]));
+        _mm512_mask_storeu_pd(row + 8 * v, mk, r[v]);
+      }
+      loaded = !adapted(l, x);
+    }
+    if (lj == l) {
+      const __m512d wv = _mm512_set1_pd(nv[j++]);
+      for (int v = 0; v < V; ++v) {
+        const __mmask8 mk = v == V - 1 ? kTail : static_cast<__mmask8>(0xff);
+        if (!loaded) r[v] = _mm512_maskz_loadu_pd(mk, row + 8 * v);
+        acc[v] = _mm512_add_pd(acc[v], _mm512_mul_pd(wv, r[v]));
+      }
+    }
+  }
+  for (int v = 0; v < V; ++v)
+    _mm512_mask_storeu_pd(est + 8 * v, v == V - 1 ? kTail : static_cast<__mmask8>(0xff), acc[v]);
 }
 
 /// The widest kernel this CPU runs: 2 = AVX-512F, 1 = AVX, 0 = 128-bit (SSE2).
@@ -809,8 +860,49 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
   double* const th = st_.grid.data();
   double* __restrict const est = est_.data();
   const double* __restrict const g = gain_.data();
-  for (std::size_t c = 0; c < p; ++c) est[c] = 0.0;
   const std::size_t np = adapt ? prev.count : 0, nn = next.count;
+  // The scalar rest of rule l's update after θ_l += v g: margin, projection, box clamp; true
+  // when the row may have changed.
+  auto adapted = [&](std::uint32_t l, double v) {
+    bool changed = false;
+    if (c_.projection) {
+      margin_[l] -= v * margin_step_ + margin_eta_;
+      if (!(margin_[l] > 0.0)) {
+        project_rule(static_cast<Eigen::Index>(l));
+        changed = true;
+      }
+    }
+    if (c_.theta_f_max > 0.0) {
+      double* const row = th + static_cast<std::size_t>(l) * p;
+      for (std::size_t c = 0; c < static_cast<std::size_t>(lambda_.size()); ++c)
+        row[c] = std::clamp(row[c], -c_.theta_f_max, c_.theta_f_max);
+      changed = true;
+    }
+    return changed;
+  };
+#if PAMCTL_EAFSMC_AVX
+  if (simd_ == 2) {
+    const auto run = [&](auto P) {
+      sparse_pass_avx512<decltype(P)::value>(th, prev.index.data(), prev.value.data(), np, next.index.data(),
+                                             next.value.data(), nn, g, est, adapted);
+    };
+    switch (p) {
+      case 6:
+        return run(std::integral_constant<int, 6>{});
+      case 12:
+        return run(std::integral_constant<int, 12>{});
+      case 20:
+        return run(std::integral_constant<int, 20>{});
+      case 30:
+        return run(std::integral_constant<int, 30>{});
+      case 42:
+        return run(std::integral_constant<int, 42>{});
+      default:
+        break;
+    }
+  }
+#endif
+  for (std::size_t c = 0; c < p; ++c) est[c] = 0.0;
   constexpr std::uint32_t kEnd = 0xffffffffu;
   std::size_t i = 0, j = 0;
   while (i < np || j < nn) {
@@ -820,13 +912,7 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
     if (li == l) {
       const double v = prev.value[i++];
       for (std::size_t c = 0; c < p; ++c) row[c] += v * g[c];
-      if (c_.projection) {
-        margin_[l] -= v * margin_step_ + margin_eta_;
-        if (!(margin_[l] > 0.0)) project_rule(static_cast<Eigen::Index>(l));
-      }
-      if (c_.theta_f_max > 0.0)
-        for (std::size_t c = 0; c < static_cast<std::size_t>(lambda_.size()); ++c)
-          row[c] = std::clamp(row[c], -c_.theta_f_max, c_.theta_f_max);
+      (void)adapted(l, v);
     }
     if (lj == l) {
       const double w = next.value[j++];

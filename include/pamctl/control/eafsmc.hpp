@@ -127,9 +127,10 @@ class Eafsmc final : public Controller {
   /// For tests and benchmarks: false forces the general m-joint path (dynamic sizes) even where
   /// the fixed-size 2-joint path applies; true restores the default choice. Real-time safe.
   void allow_fixed_two_path(bool allow) noexcept { fixed_two_ = allow && lambda_.size() == 2 && !sparse_; }
-  /// Register width of the fixed 2-joint path's pass over Θ, detected at construction: 2 =
-  /// 512-bit AVX-512F, 1 = 256-bit AVX (x86-64), 0 = 128-bit. No FMA at any width and one
-  /// summation order (four chains), so every level gives bitwise the same result.
+  /// Register width of the passes over Θ, detected at construction: 2 = 512-bit AVX-512F (the
+  /// dense 2-joint pass and the sparse pass for m ≤ 6), 1 = 256-bit AVX (the dense 2-joint pass),
+  /// 0 = 128-bit. No FMA at any width and one summation order, so every level gives bitwise the
+  /// same result (tests: Eafsmc.SimdKernelsAreBitwiseEqual, SparseSimdPassIsBitwiseTheScalarPass).
   [[nodiscard]] int simd_level() const noexcept { return simd_; }
   /// For tests and benchmarks: use at most this level (never more than the CPU has).
   void limit_simd(int level) noexcept;
@@ -168,7 +169,7 @@ class Eafsmc final : public Controller {
   bool share_single_ = false;
   bool sparse_ = false;
   bool fixed_two_ = false;       ///< update() takes update_two()
-  int simd_ = 0;                 ///< update_two()'s kernel width (simd_level())
+  int simd_ = 0;                 ///< kernel width (simd_level())
   Eigen::VectorXd xi_next_;      ///< ξ(t_k) while xi_ still holds ξ(t_{k−1}) (update_two)
   fuzzy::SparseBasis sxi_;       ///< sparse ξ of the last update (sparse_threshold > 0)
   fuzzy::SparseBasis sxi_next_;  ///< sparse ξ being computed (swapped with sxi_ each step)
