@@ -40,15 +40,26 @@ std::vector<double> SignalLog::column(const std::string& name) const {
 }
 
 void SignalLog::write_csv(const std::filesystem::path& file) const {
-  // One buffer, one write: shortest round-trip text for every value (std::to_chars).
+  // Shortest round-trip text for every value (std::to_chars), formatted into a 256 KiB buffer
+  // that stays in cache and is written whenever it fills (no buffer of the whole file).
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + file.string());
+  constexpr std::size_t kChunk = std::size_t{1} << 18;
+  constexpr std::size_t kMaxValue = 32;  // to_chars of a double needs at most 24 characters
   std::string out;
-  out.reserve(rows() * names_.size() * 12 + 256);
+  out.reserve(kChunk + 4096);
+  bool ok = true;
+  auto flush = [&] {
+    ok = ok && std::fwrite(out.data(), 1, out.size(), f) == out.size();
+    out.clear();
+  };
   for (std::size_t c = 0; c < names_.size(); ++c) {
     if (c) out.push_back(',');
     out += names_[c];
+    if (out.size() >= kChunk) flush();
   }
   out.push_back('\n');
-  char buf[32];
+  char buf[kMaxValue];
   const std::size_t n = names_.size();
   for (std::size_t r = 0; r < rows(); ++r) {
     for (std::size_t c = 0; c < n; ++c) {
@@ -57,10 +68,9 @@ void SignalLog::write_csv(const std::filesystem::path& file) const {
       out.append(buf, res.ptr);
     }
     out.push_back('\n');
+    if (out.size() >= kChunk) flush();
   }
-  std::FILE* f = std::fopen(file.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot write " + file.string());
-  const bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  flush();
   if (std::fclose(f) != 0 || !ok) throw std::runtime_error("error writing " + file.string());
 }
 
