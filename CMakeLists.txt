@@ -55,6 +55,13 @@ target_compile_options(pamctl PRIVATE ${PAMCTL_WARNINGS})
 # then do not depend on -march or on which SIMD kernel runs (AVX-512F has FMA instructions), and
 # the fixed-size kernels stay bitwise equal to the general paths (tests/test_eafsmc.cpp).
 target_compile_options(pamctl PRIVATE -ffp-contract=off)
+# glibc's vector math library (libmvec, in libc6-dev): the fuzzy memberships' batched exp.
+include(CheckLibraryExists)
+check_library_exists(mvec _ZGVdN4v_exp "" PAMCTL_HAVE_MVEC)
+if(PAMCTL_HAVE_MVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_definitions(pamctl PRIVATE PAMCTL_HAVE_MVEC=1)
+  target_link_libraries(pamctl PUBLIC mvec)
+endif()
 set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- command-line tool -----------------------------------------------------

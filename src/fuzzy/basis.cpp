@@ -78,13 +78,7 @@ double GridBasis::eval(std::span<const double> x, std::span<double> xi, GridWork
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t k = inputs_[i].size();
     double* const mi = mu + offset_[i];
-    inputs_[i].eval_fast(x[i], std::span<double>(mi, k));
-    double s = 0.0;
-    for (std::size_t a = 0; a < k; ++a) s += mi[a];
-    if (s > 0.0) {
-      const Normaliser norm(s);
-      for (std::size_t a = 0; a < k; ++a) mi[a] = norm(mi[a]);
-    }
+    const double s = inputs_[i].eval_normalized(x[i], std::span<double>(mi, k));
     total *= s;
   }
   // No rule fires (also catches a NaN input: the comparison is then false).

@@ -6,6 +6,18 @@
 #include <stdexcept>
 #include <utility>
 
+#include "pamctl/fuzzy/basis.hpp"
+
+#if defined(PAMCTL_HAVE_MVEC) && defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define PAMCTL_VECTOR_EXP 1
+// glibc's vector exp (libmvec, part of libc6-dev): 8 lanes with AVX-512F, 4 with AVX2.
+extern "C" __attribute__((target("avx512f"))) __m512d _ZGVeN8v_exp(__m512d);
+extern "C" __attribute__((target("avx2"))) __m256d _ZGVdN4v_exp(__m256d);
+#else
+#define PAMCTL_VECTOR_EXP 0
+#endif
+
 namespace pamctl::fuzzy {
 
 namespace {
@@ -99,6 +111,121 @@ void MembershipFunction::validate() const {
   fail(*this, "unknown shape");
 }
 
+#if PAMCTL_VECTOR_EXP
+// Memberships of k Gaussians/sigmoids from one vector exp per 8 (or 4) MFs, without branches:
+// t = (x − c)·sc; Gaussian μ = exp(−t²); sigmoid (sc = ±2/w) μ = 1/(1 + e^t), as
+// e = exp(−|t|), μ = (t > 0 ? e : 1)/(1 + e) — logistic_falling's two branches as a select.
+// c, sc and gauss (1 = Gaussian, 0 = sigmoid) are padded to a multiple of 8 lanes (padding
+// lanes are zeroed). With normalise, S = membership_sum over a full-width copy on the stack and
+// μ/S is computed in registers with Normaliser's operations and stored once: bitwise eval_fast +
+// membership_sum + Normaliser, without reading μ back from a masked store (which does not
+// forward to later loads: the stall that dominated the first version).
+
+__attribute__((target("avx512f"))) inline __m512d memberships8(__m512d xv, const double* c, const double* sc,
+                                                               const double* gauss, __mmask8 mk) noexcept {
+  const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+  const __m512d t = _mm512_mul_pd(_mm512_sub_pd(xv, _mm512_loadu_pd(c)), _mm512_loadu_pd(sc));
+  const __mmask8 g = _mm512_cmp_pd_mask(_mm512_loadu_pd(gauss), zero, _CMP_NEQ_OQ);
+  const __m512d abs_t =
+      _mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t), _mm512_set1_epi64(0x7fffffffffffffffLL)));
+  const __m512d arg = _mm512_mask_blend_pd(g, _mm512_sub_pd(zero, abs_t), _mm512_sub_pd(zero, _mm512_mul_pd(t, t)));
+  const __m512d e = _ZGVeN8v_exp(arg);
+  const __m512d num = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(t, zero, _CMP_GT_OQ), one, e);
+  const __m512d sig = _mm512_div_pd(num, _mm512_add_pd(one, e));
+  return _mm512_maskz_mov_pd(mk, _mm512_mask_blend_pd(g, sig, e));
+}
+
+__attribute__((target("avx512f"))) double batch_memberships_avx512(double x, const double* c, const double* sc,
+                                                                   const double* gauss, std::size_t k, double* mu,
+                                                                   bool normalise) noexcept {
+  const __m512d xv = _mm512_set1_pd(x);
+  constexpr std::size_t kMaxChunks = 4;  // k ≤ 32 (InputPartition: batch_c_ only then)
+  __m512d v[kMaxChunks];
+  __mmask8 mks[kMaxChunks];
+  const std::size_t n = (k + 7) / 8;
+  alignas(64) double raw[8 * kMaxChunks];  // full-width stores: these loads are forwarded
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = 8 * i;
+    mks[i] = static_cast<__mmask8>(k - a >= 8 ? 0xffu : (1u << (k - a)) - 1u);
+    v[i] = memberships8(xv, c + a, sc + a, gauss + a, mks[i]);
+    _mm512_store_pd(raw + a, v[i]);
+  }
+  const double s = membership_sum(raw, k);
+  if (normalise && s > 0.0) {
+    if (s >= 1e-300) {
+      const __m512d inv = _mm512_set1_pd(1.0 / s);
+      for (std::size_t i = 0; i < n; ++i) v[i] = _mm512_mul_pd(v[i], inv);
+    } else {
+      const __m512d sv = _mm512_set1_pd(s);
+      for (std::size_t i = 0; i < n; ++i) v[i] = _mm512_div_pd(v[i], sv);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) _mm512_mask_storeu_pd(mu + 8 * i, mks[i], v[i]);
+  return s;
+}
+
+__attribute__((target("avx2"))) inline __m256d memberships4(__m256d xv, const double* c, const double* sc,
+                                                            const double* gauss, std::size_t valid) noexcept {
+  const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+  const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d t = _mm256_mul_pd(_mm256_sub_pd(xv, _mm256_loadu_pd(c)), _mm256_loadu_pd(sc));
+  const __m256d g = _mm256_cmp_pd(_mm256_loadu_pd(gauss), zero, _CMP_NEQ_OQ);
+  const __m256d arg =
+      _mm256_blendv_pd(_mm256_sub_pd(zero, _mm256_and_pd(t, abs_mask)), _mm256_sub_pd(zero, _mm256_mul_pd(t, t)), g);
+  const __m256d e = _ZGVdN4v_exp(arg);
+  const __m256d num = _mm256_blendv_pd(one, e, _mm256_cmp_pd(t, zero, _CMP_GT_OQ));
+  const __m256d mu = _mm256_blendv_pd(_mm256_div_pd(num, _mm256_add_pd(one, e)), e, g);
+  const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
+  const __m256d keep = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(static_cast<long long>(valid)), lane));
+  return _mm256_and_pd(mu, keep);
+}
+
+__attribute__((target("avx2"))) double batch_memberships_avx2(double x, const double* c, const double* sc,
+                                                              const double* gauss, std::size_t k, double* mu,
+                                                              bool normalise) noexcept {
+  const __m256d xv = _mm256_set1_pd(x);
+  constexpr std::size_t kMaxChunks = 8;
+  __m256d v[kMaxChunks];
+  const std::size_t n = (k + 3) / 4;
+  alignas(32) double raw[4 * kMaxChunks];
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] = memberships4(xv, c + 4 * i, sc + 4 * i, gauss + 4 * i, k - 4 * i);
+    _mm256_store_pd(raw + 4 * i, v[i]);
+  }
+  const double s = membership_sum(raw, k);
+  if (normalise && s > 0.0) {
+    if (s >= 1e-300) {
+      const __m256d inv = _mm256_set1_pd(1.0 / s);
+      for (std::size_t i = 0; i < n; ++i) v[i] = _mm256_mul_pd(v[i], inv);
+    } else {
+      const __m256d sv = _mm256_set1_pd(s);
+      for (std::size_t i = 0; i < n; ++i) v[i] = _mm256_div_pd(v[i], sv);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (k - 4 * i >= 4) {
+      _mm256_storeu_pd(mu + 4 * i, v[i]);
+    } else {
+      alignas(32) double out[4];
+      _mm256_store_pd(out, v[i]);
+      for (std::size_t q = 0; q < k - 4 * i; ++q) mu[4 * i + q] = out[q];
+    }
+  }
+  return s;
+}
+
+/// 2 = AVX-512F, 1 = AVX2, 0 = neither (the scalar path).
+int vector_exp_level() noexcept {
+  static const int level = [] {
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx512f")) return 2;
+    if (__builtin_cpu_supports("avx2")) return 1;
+    return 0;
+  }();
+  return level;
+}
+#endif
+
 InputPartition::InputPartition(std::vector<MembershipFunction> mfs) : mfs_(std::move(mfs)) {
   if (mfs_.empty()) throw std::invalid_argument("input partition: needs at least one membership function");
   for (const auto& mf : mfs_) mf.validate();
@@ -145,6 +272,22 @@ InputPartition::InputPartition(std::vector<MembershipFunction> mfs) : mfs_(std::
     if (mf.shape == MfShape::SigmoidRight) sc = -2.0 / mf.p[1];
     scale_[a] = std::isnormal(sc) ? sc : 0.0;
   }
+#if PAMCTL_VECTOR_EXP
+  // The vector path takes partitions of Gaussians and sigmoids only, every scale normal.
+  bool batch = vector_exp_level() > 0 && k <= 32;
+  for (std::size_t a = 0; a < k; ++a) batch = batch && mfs_[a].shape != MfShape::Triangular && scale_[a] != 0.0;
+  if (batch) {
+    const std::size_t padded = (k + 7) / 8 * 8;
+    batch_c_.assign(padded, 0.0);
+    batch_sc_.assign(padded, 0.0);
+    batch_gauss_.assign(padded, 1.0);
+    for (std::size_t a = 0; a < k; ++a) {
+      batch_c_[a] = mfs_[a].p[0];
+      batch_sc_[a] = scale_[a];
+      batch_gauss_[a] = mfs_[a].shape == MfShape::Gaussian ? 1.0 : 0.0;
+    }
+  }
+#endif
 }
 
 double InputPartition::eval_one_fast(std::size_t a, double x) const noexcept {
@@ -159,6 +302,33 @@ double InputPartition::eval_one_fast(std::size_t a, double x) const noexcept {
   return logistic_falling(t);
 }
 
+double InputPartition::batch_eval(double x, std::span<double> mu, bool normalise) const noexcept {
+#if PAMCTL_VECTOR_EXP
+  if (vector_exp_level() == 2)
+    return batch_memberships_avx512(x, batch_c_.data(), batch_sc_.data(), batch_gauss_.data(), mu.size(), mu.data(),
+                                    normalise);
+  return batch_memberships_avx2(x, batch_c_.data(), batch_sc_.data(), batch_gauss_.data(), mu.size(), mu.data(),
+                                normalise);
+#else
+  (void)x;
+  (void)mu;
+  (void)normalise;
+  return 0.0;
+#endif
+}
+
+double InputPartition::eval_normalized(double x, std::span<double> nu) const noexcept {
+  assert(nu.size() == mfs_.size());
+  if (!batch_c_.empty() && std::isfinite(x)) return batch_eval(x, nu, true);
+  eval_fast(x, nu);
+  const double s = membership_sum(nu.data(), nu.size());
+  if (s > 0.0) {
+    const Normaliser norm(s);
+    for (double& v : nu) v = norm(v);
+  }
+  return s;
+}
+
 void InputPartition::eval(double x, std::span<double> mu) const noexcept {
   assert(mu.size() == mfs_.size());
   const std::size_t k = mfs_.size();
@@ -171,6 +341,12 @@ void InputPartition::eval_fast(double x, std::span<double> mu) const noexcept {
     eval(x, mu);
     return;
   }
+#if PAMCTL_VECTOR_EXP
+  if (!batch_c_.empty()) {
+    (void)batch_eval(x, mu, false);
+    return;
+  }
+#endif
   const std::size_t k = mfs_.size();
   std::size_t i = 0;
   for (const GaussianRun& r : runs_) {

@@ -100,8 +100,7 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
     const std::size_t k = g.partition(i).size();
     double* const mi = ws.mu.data() + out.offset[i];
     g.partition(i).eval_fast(x[i], std::span<double>(mi, k));
-    double s = 0.0;
-    for (std::size_t a = 0; a < k; ++a) s += mi[a];
+    const double s = membership_sum(mi, k);
     out.dropped_input[i] = s;  // S_i, parked here until step 4 replaces it by δ_i
     total *= s;
   }

@@ -20,6 +20,24 @@ namespace pamctl::fuzzy {
 
 class GridBasis;
 
+/// S = Σ_a μ(a) the way every basis here sums an input's memberships: four interleaved partial
+/// sums (a mod 4) added as (s0 + s1) + (s2 + s3), so the add latency chain is ⌈k/4⌉ + 2 long
+/// instead of k.
+inline double membership_sum(const double* mu, std::size_t k) noexcept {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  std::size_t a = 0;
+  for (; a + 3 < k; a += 4) {
+    s0 += mu[a];
+    s1 += mu[a + 1];
+    s2 += mu[a + 2];
+    s3 += mu[a + 3];
+  }
+  if (a < k) s0 += mu[a];
+  if (a + 1 < k) s1 += mu[a + 1];
+  if (a + 2 < k) s2 += mu[a + 2];
+  return (s0 + s1) + (s2 + s3);
+}
+
 /// x / S the way every basis here normalises memberships: x · (1/S) (one division per input
 /// instead of one per MF; within 1 ulp of the quotient) when S ≥ 1e-300, so that 1/S is finite,
 /// else the quotient itself (safe for any S > 0, subnormal included). Never above 1 for x ≤ S:

@@ -55,6 +55,9 @@ class InputPartition {
   /// wherever μ_k ≥ 1e-3. Triangles, MFs with a subnormal width, non-finite x and runs with
   /// δ > 8 (ratios near underflow) use eval().
   void eval_fast(double x, std::span<double> mu) const noexcept;
+  /// eval_fast, then S = membership_sum(μ) and ν = Normaliser(S)(μ) into nu (μ itself where
+  /// S = 0); returns S. Bitwise those three steps; the vector path keeps μ in registers.
+  double eval_normalized(double x, std::span<double> nu) const noexcept;
   bool operator==(const InputPartition& o) const { return mfs_ == o.mfs_; }
 
  private:
@@ -68,7 +71,11 @@ class InputPartition {
   std::vector<MembershipFunction> mfs_;
   std::vector<GaussianRun> runs_;  ///< sorted by first, disjoint
   std::vector<double> scale_;      ///< per MF: 1/w (Gaussian), ±2/w (sigmoids), 0 = use eval()
+  /// Vector-exp path (x86-64 with AVX2 or AVX-512F and glibc's libmvec): centres, scales and
+  /// 1 = Gaussian / 0 = sigmoid per MF, padded to 8 lanes; empty = the scalar path.
+  std::vector<double> batch_c_, batch_sc_, batch_gauss_;
   [[nodiscard]] double eval_one_fast(std::size_t a, double x) const noexcept;
+  double batch_eval(double x, std::span<double> mu, bool normalise) const noexcept;
 };
 
 /// The paper's 7-MF set of eq 46 (NB, NM, NS, ZO, PS, PM, PB; Gaussian width 0.3, centres
