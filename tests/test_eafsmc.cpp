@@ -335,12 +335,13 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
   }
 }
 
-// The sparse pass (m = 2..4 here; the same template serves m = 5, 6) with 512-bit registers
+// The sparse pass (m = 2..6: every m + m² the kernel is instantiated for) with 512-bit registers
 // against the scalar pass: bitwise equal, with and without rule pruning, with a busy projection
 // and with the θ_f box (the kernel's reload-after-fix branch). Skipped below AVX-512F.
 TEST(Eafsmc, SparseSimdPassIsBitwiseTheScalarPass) {
-  for (int m = 2; m <= 4; ++m) {
+  for (int m = 2; m <= 6; ++m) {
     for (int variant = 0; variant < 3; ++variant) {
+      if (m >= 5 && variant != 1) continue;  // 7^m rules: the busy variant only
       EafsmcConfig cfg;
       cfg.lambda = Eigen::VectorXd::Constant(m, 2.0);
       cfg.chi_f = Eigen::VectorXd::Constant(m, 2e4);
@@ -377,7 +378,8 @@ TEST(Eafsmc, SparseSimdPassIsBitwiseTheScalarPass) {
       wide.reset(meas, r);
       narrow.reset(meas, r);
       Eigen::VectorXd uw = Eigen::VectorXd::Zero(m), un = Eigen::VectorXd::Zero(m);
-      for (int k = 0; k < 1500; ++k) {
+      const int steps = m >= 5 ? 300 : 1500;
+      for (int k = 0; k < steps; ++k) {
         const double t = 1e-3 * k;
         sample(t);
         const auto sw = wide.update(t, meas, r, uw), sn = narrow.update(t, meas, r, un);
