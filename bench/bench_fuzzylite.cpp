@@ -32,6 +32,7 @@
 
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/fuzzy/membership.hpp"
+#include "support/fuzzylite_bridge.hpp"
 
 using namespace pamctl::fuzzy;
 
@@ -100,33 +101,8 @@ struct PamctlFuzzy {
   [[nodiscard]] double output(int o) const { return o < kP ? est[o] : h[static_cast<std::size_t>(o - kP)]; }
 };
 
-/// fuzzylite's Rule::trigger skips activation degrees not > 0 within fl::fuzzylite::macheps()
-/// (1e-6 by default); as in tests/test_fuzzy.cpp the comparison runs with macheps = 0 so that the
-/// small but nonzero firings GridBasis keeps are kept by fuzzylite as well.
-class MachEpsGuard {
- public:
-  explicit MachEpsGuard(fl::scalar eps) : old_(fl::fuzzylite::macheps()) { fl::fuzzylite::setMachEps(eps); }
-  ~MachEpsGuard() { fl::fuzzylite::setMachEps(old_); }
-  MachEpsGuard(const MachEpsGuard&) = delete;
-  MachEpsGuard& operator=(const MachEpsGuard&) = delete;
-
- private:
-  fl::scalar old_;
-};
-
-fl::Term* to_fuzzylite(const MembershipFunction& mf) {
-  switch (mf.shape) {
-    case MfShape::Gaussian:
-      return new fl::Gaussian(mf.name, mf.p[0], mf.p[1] / std::sqrt(2.0));
-    case MfShape::SigmoidLeft:
-      return new fl::Sigmoid(mf.name, mf.p[0], -2.0 / mf.p[1]);
-    case MfShape::SigmoidRight:
-      return new fl::Sigmoid(mf.name, mf.p[0], 2.0 / mf.p[1]);
-    case MfShape::Triangular:
-      break;  // not in eq 46
-  }
-  return nullptr;
-}
+using pamctl::test_support::MachEpsGuard;
+using pamctl::test_support::to_fuzzylite;
 
 /// The same system as one fuzzylite Takagi–Sugeno engine.
 struct FuzzyliteFuzzy {

@@ -20,6 +20,7 @@
 
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/fuzzy/membership.hpp"
+#include "support/fuzzylite_bridge.hpp"
 
 using namespace pamctl::fuzzy;
 
@@ -498,33 +499,8 @@ TEST(FuzzyGridBasis, WorkspaceReuseIsDeterministic) {
 
 namespace {
 
-/// fuzzylite's Rule::trigger skips rules whose activation degree is not greater than 0 within
-/// fl::fuzzylite::macheps() (1e-6 by default), which would drop the small but nonzero firings that
-/// GridBasis keeps. The cross-check therefore runs with macheps = 0 and restores it afterwards.
-class MachEpsGuard {
- public:
-  explicit MachEpsGuard(fl::scalar eps) : old_(fl::fuzzylite::macheps()) { fl::fuzzylite::setMachEps(eps); }
-  ~MachEpsGuard() { fl::fuzzylite::setMachEps(old_); }
-  MachEpsGuard(const MachEpsGuard&) = delete;
-  MachEpsGuard& operator=(const MachEpsGuard&) = delete;
-
- private:
-  fl::scalar old_;
-};
-
-fl::Term* to_fuzzylite(const MembershipFunction& mf) {
-  switch (mf.shape) {
-    case MfShape::Gaussian:
-      return new fl::Gaussian(mf.name, mf.p[0], mf.p[1] / std::sqrt(2.0));
-    case MfShape::SigmoidLeft:
-      return new fl::Sigmoid(mf.name, mf.p[0], -2.0 / mf.p[1]);
-    case MfShape::SigmoidRight:
-      return new fl::Sigmoid(mf.name, mf.p[0], 2.0 / mf.p[1]);
-    case MfShape::Triangular:
-      break;  // fuzzylite's Triangle has no shoulder convention matching ours; not used here
-  }
-  throw std::logic_error("no fuzzylite term for " + mf.name);
-}
+using pamctl::test_support::MachEpsGuard;
+using pamctl::test_support::to_fuzzylite;
 
 /// A Takagi–Sugeno engine with one rule per grid cell, "if s0 is A and s1 is B … then y is C_l",
 /// C_l = fl::Constant(θ_l), product conjunction and weighted-average defuzzification.
