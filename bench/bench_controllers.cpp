@@ -60,6 +60,31 @@ std::pair<std::vector<Measurement>, std::vector<ReferenceSample>> replay_inputs(
   }
   return {std::move(ms), std::move(rs)};
 }
+
+/// Steps ctrl through the recorded states (reset, untimed, at the end of the record). For an
+/// EAFSMC the counter "proj_per_step" is the mean number of rule projections per step.
+void replay(benchmark::State& state, Controller& ctrl, const std::vector<Measurement>& ms,
+            const std::vector<ReferenceSample>& rs) {
+  auto* const eaf = dynamic_cast<Eafsmc*>(&ctrl);
+  std::size_t projections = 0;
+  Eigen::VectorXd u(2);
+  ctrl.reset(ms[0], rs[0]);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ctrl.update(1e-3 * static_cast<double>(k), ms[k], rs[k], u));
+    benchmark::DoNotOptimize(u.data());
+    if (++k == ms.size()) {
+      state.PauseTiming();
+      k = 0;
+      if (eaf != nullptr) projections += eaf->projections();
+      ctrl.reset(ms[0], rs[0]);
+      state.ResumeTiming();
+    }
+  }
+  if (eaf != nullptr)
+    state.counters["proj_per_step"] =
+        static_cast<double>(projections + eaf->projections()) / static_cast<double>(state.iterations());
+}
 }  // namespace
 
 // EAFSMC step (fuzzy evaluation + 2×2 solve + adaptation + projection check) on the states of
@@ -71,7 +96,6 @@ static void BM_EafsmcStep(benchmark::State& state) {
   s.controller.eafsmc = eafsmc_preset("tuned");
   const auto rec = simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
   const auto [ms, rs] = replay_inputs(rec.log);
-  const std::size_t rows = ms.size();
   auto ctrl = make_controller(s);
   auto* eaf = dynamic_cast<Eafsmc*>(ctrl.get());
   if (eaf == nullptr) {
@@ -80,19 +104,7 @@ static void BM_EafsmcStep(benchmark::State& state) {
   }
   if (state.range(0) >= 0) eaf->limit_simd(static_cast<int>(state.range(0)));
   state.counters["simd"] = eaf->simd_level();
-  Eigen::VectorXd u(2);
-  ctrl->reset(ms[0], rs[0]);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(ctrl->update(1e-3 * static_cast<double>(k), ms[k], rs[k], u));
-    benchmark::DoNotOptimize(u.data());
-    if (++k == rows) {
-      state.PauseTiming();
-      k = 0;
-      ctrl->reset(ms[0], rs[0]);
-      state.ResumeTiming();
-    }
-  }
+  replay(state, *ctrl, ms, rs);
 }
 // Argument: the SIMD level limit of the fixed 2-joint kernel (-1 = the CPU's widest; the
 // counter "simd" shows the level used).
@@ -108,21 +120,8 @@ void controller_step(benchmark::State& state, const std::string& type) {
     return simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
   }();
   const auto [ms, rs] = replay_inputs(rec.log);
-  const std::size_t rows = ms.size();
   auto ctrl = make_controller(with_controller(builtin_scenario("paper-steps"), type));
-  Eigen::VectorXd u(2);
-  ctrl->reset(ms[0], rs[0]);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(ctrl->update(1e-3 * static_cast<double>(k), ms[k], rs[k], u));
-    benchmark::DoNotOptimize(u.data());
-    if (++k == rows) {
-      state.PauseTiming();
-      k = 0;
-      ctrl->reset(ms[0], rs[0]);
-      state.ResumeTiming();
-    }
-  }
+  replay(state, *ctrl, ms, rs);
 }
 const bool registered = [] {
   for (const auto& type : controller_types())
