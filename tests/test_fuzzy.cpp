@@ -261,6 +261,13 @@ TEST(FuzzyMembership, FastPartitionEvalMatchesEachMf) {
   parts.emplace_back(spaced);  // 9 Gaussians spaced exactly 0.5 (δ = 2), then a sigmoid
   parts.emplace_back(std::vector<MembershipFunction>{gauss("a", 0.0, 0.3), gauss("b", 0.4, 0.3),
                                                      gauss("c", 1.0, 0.3)});  // unequal spacing: no run
+  // A triangle keeps a partition off the vector path (x86-64 AVX2/AVX-512F): each partition again
+  // with one appended, so the scalar path (reciprocal widths, Gaussian runs) is checked on every CPU.
+  for (std::size_t i = 0, n = parts.size(); i < n; ++i) {
+    auto mfs = parts[i].mfs();
+    mfs.push_back(tri("T", 3.0, 3.5, 4.0));
+    parts.emplace_back(mfs);
+  }
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> U(-4.0, 4.0);
   double worst = 0.0;
