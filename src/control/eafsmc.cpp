@@ -73,6 +73,9 @@ void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, c
   for (Eigen::Index c = 0; c < p; ++c) out[c] = (out[c] + c1[c]) + (c2[c] + c3[c]);
 }
 
+/// (The Θ and margin pointers of the kernels below are not __restrict: fix() and adapted()
+/// rewrite a row and its margin through the controller.)
+///
 /// The fixed 2-joint step's pass over Θ (p = 6): with Adapt, rule l first moves by ξ_l(t_{k−1}) g
 /// and its margin drops by ξ_l·step + eta; a rule whose margin runs out is handed to fix(l) (the
 /// projection test), which may rewrite its row; then the row enters est = Θᵀ ξ(t_k). Every
@@ -80,9 +83,8 @@ void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, c
 /// chains), so the results are bitwise those of the two passes: a rule's projection depends on
 /// its own row only. One pass touches each row once instead of twice.
 template <bool Adapt, class Fix>
-void fused6(double* __restrict th, Eigen::Index R, const double* __restrict xo, const double* __restrict g,
-            double* __restrict margin, double step, double eta, const double* __restrict xn, double* __restrict est,
-            Fix&& fix) noexcept {
+void fused6(double* th, Eigen::Index R, const double* __restrict xo, const double* __restrict g, double* margin,
+            double step, double eta, const double* __restrict xn, double* __restrict est, Fix&& fix) noexcept {
   using Row = Eigen::Matrix<double, 6, 1>;
   Row gv = Row::Zero();
   if constexpr (Adapt) gv = Eigen::Map<const Row>(g);
@@ -145,9 +147,9 @@ __attribute__((target("avx"))) bool margins_avx(double* margin, Eigen::Index R, 
 /// [c0 c1 c2 c3 | c4 c5 c0' c1' | c2' c3' c4' c5'] (primes: the second rule); rules l..l+3 per
 /// iteration, pairs (l, l+1) and (l+2, l+3) in two accumulator sets: the four chains of fused6.
 template <bool Adapt, class Fix>
-__attribute__((target("avx"))) void fused6_avx(double* __restrict th, Eigen::Index R, const double* __restrict xo,
-                                               const double* __restrict g, double* __restrict margin, double step,
-                                               double eta, const double* __restrict xn, double* __restrict est,
+__attribute__((target("avx"))) void fused6_avx(double* th, Eigen::Index R, const double* __restrict xo,
+                                               const double* __restrict g, double* margin, double step, double eta,
+                                               const double* __restrict xn, double* __restrict est,
                                                Fix&& fix) noexcept {
   __m256d g0 = _mm256_setzero_pd(), g1 = g0, g2 = g0;
   bool exhausted = false;
@@ -235,10 +237,9 @@ __attribute__((target("avx512f"))) bool margins_avx512(double* margin, Eigen::In
 /// the four chains of fused6 are lane ranges of three accumulators; ξ_l and g are spread over
 /// the lanes by permutes.
 template <bool Adapt, class Fix>
-__attribute__((target("avx512f"))) void fused6_avx512(double* __restrict th, Eigen::Index R,
-                                                      const double* __restrict xo, const double* __restrict g,
-                                                      double* __restrict margin, double step, double eta,
-                                                      const double* __restrict xn, double* __restrict est,
+__attribute__((target("avx512f"))) void fused6_avx512(double* th, Eigen::Index R, const double* __restrict xo,
+                                                      const double* __restrict g, double* margin, double step,
+                                                      double eta, const double* __restrict xn, double* __restrict est,
                                                       Fix&& fix) noexcept {
   const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 1, 1);
   const __m512i i1 = _mm512_setr_epi64(1, 1, 1, 1, 2, 2, 2, 2);
@@ -300,9 +301,9 @@ __attribute__((target("avx512f"))) void fused6_avx512(double* __restrict th, Eig
 /// returns true when it may have rewritten the row. Same operations per element, same order of
 /// the rules: bitwise the scalar pass.
 template <int P, class Adapted>
-__attribute__((target("avx512f"))) void sparse_pass_avx512(double* __restrict th, const std::uint32_t* pi,
-                                                           const double* pv, std::size_t np, const std::uint32_t* ni,
-                                                           const double* nv, std::size_t nn, const double* __restrict g,
+__attribute__((target("avx512f"))) void sparse_pass_avx512(double* th, const std::uint32_t* pi, const double* pv,
+                                                           std::size_t np, const std::uint32_t* ni, const double* nv,
+                                                           std::size_t nn, const double* __restrict g,
                                                            double* __restrict est, Adapted&& adapted) noexcept {
   constexpr int V = (P + 7) / 8;
   constexpr auto kTail = static_cast<__mmask8>(P % 8 == 0 ? 0xffu : (1u << (P % 8)) - 1u);
@@ -908,7 +909,7 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
   while (i < np || j < nn) {
     const std::uint32_t li = i < np ? prev.index[i] : kEnd, lj = j < nn ? next.index[j] : kEnd;
     const std::uint32_t l = std::min(li, lj);
-    double* __restrict const row = th + static_cast<std::size_t>(l) * p;
+    double* const row = th + static_cast<std::size_t>(l) * p;  // not restrict: adapted() may rewrite it
     if (li == l) {
       const double v = prev.value[i++];
       for (std::size_t c = 0; c < p; ++c) row[c] += v * g[c];
