@@ -163,9 +163,13 @@ TEST(RigScenario, DefaultsAreTheRigsAndAreRecorded) {
   EXPECT_DOUBLE_EQ(s.plant.rig.arm.P2, 0.1);
   EXPECT_NE(s.effective_yaml.find("encoder_counts: 14400"), std::string::npos);
   EXPECT_NE(s.effective_yaml.find("dac_bits: 12"), std::string::npos);
-  // switching the controller keeps the rig's gains, not the paper's
+  // switching the controller keeps the rig's gains (scenario.cpp rig_controller_defaults), not
+  // the paper's: SMC's rig tuning, PID's paper gains scaled by 1/20
   const Scenario p = with_controller(s, "smc");
-  EXPECT_NEAR(p.controller.smc.K[0], 45.0 / 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p.controller.smc.K[0], 2.0);
+  EXPECT_DOUBLE_EQ(p.controller.smc.lambda[1], 20.0);
+  EXPECT_DOUBLE_EQ(p.controller.smc.phi[0], 2.0);
+  EXPECT_NEAR(with_controller(s, "pid").controller.pid.Kp[0], ControllerConfig{}.pid.Kp[0] / 20.0, 1e-12);
 }
 
 TEST(RigScenario, BadRigInputNamesTheKey) {

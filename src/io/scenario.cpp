@@ -534,8 +534,14 @@ void broadcast_defaults(ControllerConfig& c, std::size_t n) {
 void rig_controller_defaults(ControllerConfig& c) {
   constexpr double k = 1.0 / 20.0;
   c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};
-  c.smc.K *= k;
-  c.smc.A *= k;
+  // SMC: the paper's λ = 2 is too slow against the rig's hysteresis, and its Φ = 0.05 rad/s
+  // chatters on the encoder-difference velocity. From a 96-point sweep on the nominal rig
+  // (λ ∈ {2, 5, 10, 20}, K ∈ {2, 4}, A ∈ {0.05, 0.5}, Φ ∈ {0.05, 0.5, 2}; docs/pam-model.md):
+  // λ = 20, K = 2, A = 0.5, Φ = 2 gives 0.018 / 0.017 rad RMSE (scaled paper gains: 0.095 / 0.17).
+  c.smc.lambda = Eigen::Vector2d::Constant(20.0);
+  c.smc.K = Eigen::Vector2d::Constant(2.0);
+  c.smc.A = Eigen::Vector2d::Constant(0.5);
+  c.smc.phi = Eigen::Vector2d::Constant(2.0);
   c.pid.Kp *= k;
   c.pid.Ki *= k;
   c.pid.Kd *= k;
