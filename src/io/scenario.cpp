@@ -546,8 +546,12 @@ void rig_controller_defaults(ControllerConfig& c) {
   c.pid.Ki *= k;
   c.pid.Kd *= k;
   c.pid.u_max = Eigen::Vector2d::Constant(9.0);  // ≈ what a muscle pair delivers at 4 bar
-  c.ctc.Kp = Eigen::Vector2d::Constant(100.0);   // ω = 10 rad/s: stiff enough to beat the muscle hysteresis
-  c.ctc.Kd = Eigen::Vector2d::Constant(20.0);
+  // CTC: ω = 30 rad/s, ζ = 1. A 16-point sweep on the nominal rig (Kp ∈ {100, 400, 900, 1600},
+  // Kd ∈ {20, 40, 60, 80}): 900 / 60 gives 0.0098 / 0.021 rad RMSE and its Kd neighbours 40 and 80
+  // stay below 0.021 / 0.041, while Kp = 1600 needs Kd = 80 not to ring; ω = 10 (100 / 20) gave
+  // 0.082 / 0.18.
+  c.ctc.Kp = Eigen::Vector2d::Constant(900.0);
+  c.ctc.Kd = Eigen::Vector2d::Constant(60.0);
   c.fsmc.G_u *= k;
   c.fcmac.K_s *= k;
   c.fcmac.A *= k;
