@@ -552,7 +552,12 @@ void rig_controller_defaults(ControllerConfig& c) {
   // 0.082 / 0.18.
   c.ctc.Kp = Eigen::Vector2d::Constant(900.0);
   c.ctc.Kd = Eigen::Vector2d::Constant(60.0);
-  c.fsmc.G_u *= k;
+  // FSMC family: λ = 20 (the paper's 2 is as slow as SMC's) and the output scale at 1/40 of the
+  // paper's; from 24 runs on the nominal rig (λ ∈ {2, 10, 20, 30}, G_u ∈ paper × {1/40, 1/20,
+  // 1/10}, G_s ∈ {2, 10}): 0.012–0.020 rad RMSE for fsmc, sofsmc and asofsmc (scaled paper
+  // gains: 0.18–0.25). λ = 30 is no better on asofsmc's max |e|.
+  c.fsmc.lambda = Eigen::Vector2d::Constant(20.0);
+  c.fsmc.G_u *= k / 2.0;
   c.fcmac.K_s *= k;
   c.fcmac.A *= k;
   c.fcmac.w_max *= k;
