@@ -558,6 +558,11 @@ void rig_controller_defaults(ControllerConfig& c) {
   // gains: 0.18–0.25). λ = 30 is no better on asofsmc's max |e|.
   c.fsmc.lambda = Eigen::Vector2d::Constant(20.0);
   c.fsmc.G_u *= k / 2.0;
+  // Fuzzy-CMAC + SMC: λ = 10 and Φ = 2 rad/s (12 runs on the nominal rig, λ ∈ {2, 10, 20},
+  // Φ ∈ {0.1, 2}, K_s ∈ {1, 2.25} N m on joint 1): 0.015 / 0.017 rad RMSE (λ = 2, Φ = 0.1:
+  // 0.14 / 0.18).
+  c.fcmac.lambda = Eigen::Vector2d::Constant(10.0);
+  c.fcmac.phi = Eigen::Vector2d::Constant(2.0);
   c.fcmac.K_s *= k;
   c.fcmac.A *= k;
   c.fcmac.w_max *= k;
