@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "../cpu_features.hpp"
 #include "pamctl/fuzzy/sparse.hpp"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -23,25 +24,15 @@ fuzzy::GridBasis make_grid(const fuzzy::InputPartition& p, std::size_t m) {
   return fuzzy::GridBasis(std::vector<fuzzy::InputPartition>(m, p));
 }
 
-// Dense kernels on the row-major Θ (R rules × p consequents). P > 0 fixes p at compile time (the
-// 2-joint case, p = 6: the row loops unroll into three SSE2 operations), P = 0 takes p_rt.
-
-/// Θ += ξ gᵀ (θ_l += ξ_l g for every rule) and, with margin != nullptr, μ_l −= ξ_l·step + eta.
-/// Returns true when every μ_l is still > 0 (NaN counts as not).
-template <int P>
-bool dense_rank1(double* __restrict th, Eigen::Index R, Eigen::Index p_rt, const double* __restrict xi,
+/// Θ += ξ gᵀ on the row-major Θ (R rules × p consequents; θ_l += ξ_l g for every rule) and, with
+/// margin != nullptr, μ_l −= ξ_l·step + eta. Returns true when every μ_l is still > 0 (NaN counts
+/// as not).
+bool dense_rank1(double* __restrict th, Eigen::Index R, Eigen::Index p, const double* __restrict xi,
                  const double* __restrict g, double* __restrict margin, double step, double eta) noexcept {
-  if constexpr (P > 0) {
-    // Fixed-size rows as Eigen vectors: packet (SSE2) loads, multiplies and stores.
-    using Row = Eigen::Matrix<double, P, 1>;
-    const Row gv = Eigen::Map<const Row>(g);
-    for (Eigen::Index l = 0; l < R; ++l) Eigen::Map<Row>(th + l * P) += xi[l] * gv;
-  } else {
-    for (Eigen::Index l = 0; l < R; ++l) {
-      const double x = xi[l];
-      double* __restrict const row = th + l * p_rt;
-      for (Eigen::Index c = 0; c < p_rt; ++c) row[c] += x * g[c];
-    }
+  for (Eigen::Index l = 0; l < R; ++l) {
+    const double x = xi[l];
+    double* __restrict const row = th + l * p;
+    for (Eigen::Index c = 0; c < p; ++c) row[c] += x * g[c];
   }
   if (margin == nullptr) return true;
   bool ok = true;
@@ -79,7 +70,7 @@ void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, c
 /// The fixed 2-joint step's pass over Θ (p = 6): with Adapt, rule l first moves by ξ_l(t_{k−1}) g
 /// and its margin drops by ξ_l·step + eta; a rule whose margin runs out is handed to fix(l) (the
 /// projection test), which may rewrite its row; then the row enters est = Θᵀ ξ(t_k). Every
-/// element gets exactly the operations of dense_rank1<6> followed by dense_gemv_t (the same
+/// element gets exactly the operations of dense_rank1 followed by dense_gemv_t (the same
 /// chains), so the results are bitwise those of the two passes: a rule's projection depends on
 /// its own row only. One pass touches each row once instead of twice.
 template <bool Adapt, class Fix>
@@ -344,16 +335,13 @@ __attribute__((target("avx512f"))) void sparse_pass_avx512(double* th, const std
     _mm512_mask_storeu_pd(est + 8 * v, v == V - 1 ? kTail : static_cast<__mmask8>(0xff), acc[v]);
 }
 
+#endif
+
 /// The widest kernel this CPU runs: 2 = AVX-512F, 1 = AVX, 0 = 128-bit (SSE2).
 int cpu_simd_level() noexcept {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return 2;
-  if (__builtin_cpu_supports("avx")) return 1;
-  return 0;
+  const detail::CpuFeatures& f = detail::cpu_features();
+  return PAMCTL_EAFSMC_AVX && f.avx512f ? 2 : (PAMCTL_EAFSMC_AVX && f.avx ? 1 : 0);
 }
-#else
-int cpu_simd_level() noexcept { return 0; }
-#endif
 }  // namespace
 
 Eafsmc::Eafsmc(const EafsmcConfig& c)
@@ -509,6 +497,17 @@ void Eafsmc::prepare_margin_step() noexcept {
   double ss = 0.0;
   for (Eigen::Index c = m; c < m + m * m; ++c) ss += gain_[c] * gain_[c];
   margin_step_ = std::sqrt(ss) * (1.0 + 1e-12);
+}
+
+void Eafsmc::dense_adapt() noexcept {
+  // θ_l += ξ_l(t_{k−1}) · [χ s (τ)] for every rule l (ξ in xi_), the margins of the projection
+  // test, the projection of the rules whose margin ran out, the box clamp.
+  double* const mg = c_.projection ? margin_.data() : nullptr;
+  if (!dense_rank1(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), gain_.data(), mg, margin_step_,
+                   margin_eta_))
+    for (Eigen::Index l = 0; l < margin_.size(); ++l)
+      if (!(margin_[l] > 0.0)) project_rule(l);
+  if (box_) clamp_box();
 }
 
 void Eafsmc::clamp_box() noexcept {
@@ -712,20 +711,12 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     }
     for (int c = 0; c < 6; ++c) finite &= std::isfinite(gn[c]);
     if (!finite) return ControlStatus::NonFinite;
-    if (c_.projection)
-      margin_step_ = std::sqrt(((gn[2] * gn[2] + gn[3] * gn[3]) + gn[4] * gn[4]) + gn[5] * gn[5]) * (1.0 + 1e-12);
+    if (c_.projection) prepare_margin_step();
     adapt = true;
   }
-  // The grid update with ξ(t_{k−1}) (xi_) alone: the box clamp, or an early return.
-  auto adapt_grid = [&] {
-    double* const mg = c_.projection ? margin_.data() : nullptr;
-    if (!dense_rank1<6>(st_.grid.data(), st_.grid.rows(), 6, xi_.data(), gain_.data(), mg, margin_step_, margin_eta_))
-      for (Eigen::Index l = 0; l < margin_.size(); ++l)
-        if (!(margin_[l] > 0.0)) project_rule(l);
-    if (box_) clamp_box();
-  };
+  // The grid update alone (dense_adapt) with the box clamp, or on an early return below.
   if (adapt && box_) {
-    adapt_grid();
+    dense_adapt();
     adapt = false;
   }
 
@@ -741,7 +732,7 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
       grid_.eval(std::span<const double>(sv, 2),
                  std::span<double>(xi_next_.data(), static_cast<std::size_t>(xi_next_.size())), ws_grid_);
   auto out_of_range = [&] {
-    if (adapt) adapt_grid();
+    if (adapt) dense_adapt();
     xi_.swap(xi_next_);
     return ControlStatus::InputOutOfRange;
   };
@@ -835,20 +826,27 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
   return ControlStatus::Ok;
 }
 
+// Inlined into the passes (it runs once per listed rule; the sparse SIMD kernel calls it too).
+[[gnu::always_inline]] inline bool Eafsmc::settle_rule(std::uint32_t l, double v) noexcept {
+  bool changed = false;
+  if (c_.projection) {
+    margin_[l] -= v * margin_step_ + margin_eta_;
+    if (!(margin_[l] > 0.0)) {
+      project_rule(static_cast<Eigen::Index>(l));
+      changed = true;
+    }
+  }
+  if (c_.theta_f_max > 0.0) {
+    for (Eigen::Index c = 0; c < lambda_.size(); ++c)
+      st_.grid(l, c) = std::clamp(st_.grid(l, c), -c_.theta_f_max, c_.theta_f_max);
+    changed = true;
+  }
+  return changed;
+}
+
 void Eafsmc::sparse_adapt(const fuzzy::SparseBasis& prev) noexcept {
   fuzzy::sparse_rank1(st_.grid, prev, gain_);
-  if (c_.theta_f_max > 0.0)
-    for (std::size_t t = 0; t < prev.count; ++t)
-      for (Eigen::Index j = 0; j < lambda_.size(); ++j) {
-        double& v = st_.grid(static_cast<Eigen::Index>(prev.index[t]), j);
-        v = std::clamp(v, -c_.theta_f_max, c_.theta_f_max);
-      }
-  if (!c_.projection) return;
-  for (std::size_t t = 0; t < prev.count; ++t) {
-    const auto l = static_cast<Eigen::Index>(prev.index[t]);
-    margin_[l] -= prev.value[t] * margin_step_ + margin_eta_;
-    if (!(margin_[l] > 0.0)) project_rule(l);
-  }
+  for (std::size_t t = 0; t < prev.count; ++t) (void)settle_rule(prev.index[t], prev.value[t]);
 }
 
 void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adapt,
@@ -862,25 +860,7 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
   double* __restrict const est = est_.data();
   const double* __restrict const g = gain_.data();
   const std::size_t np = adapt ? prev.count : 0, nn = next.count;
-  // The scalar rest of rule l's update after θ_l += v g: margin, projection, box clamp; true
-  // when the row may have changed.
-  auto adapted = [&](std::uint32_t l, double v) {
-    bool changed = false;
-    if (c_.projection) {
-      margin_[l] -= v * margin_step_ + margin_eta_;
-      if (!(margin_[l] > 0.0)) {
-        project_rule(static_cast<Eigen::Index>(l));
-        changed = true;
-      }
-    }
-    if (c_.theta_f_max > 0.0) {
-      double* const row = th + static_cast<std::size_t>(l) * p;
-      for (std::size_t c = 0; c < static_cast<std::size_t>(lambda_.size()); ++c)
-        row[c] = std::clamp(row[c], -c_.theta_f_max, c_.theta_f_max);
-      changed = true;
-    }
-    return changed;
-  };
+  auto adapted = [this](std::uint32_t l, double v) { return settle_rule(l, v); };
 #if PAMCTL_EAFSMC_AVX
   if (simd_ == 2) {
     const auto run = [&](auto P) {
@@ -945,15 +925,8 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
       if (c_.projection) prepare_margin_step();
       sparse_pending = true;
     } else {
-      // θ_l += ξ_l · [χ s (τ)] for every rule l, and the margins of the projection test.
       if (c_.projection) prepare_margin_step();
-      double* const mg = c_.projection ? margin_.data() : nullptr;
-      const bool inside = dense_rank1<0>(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), gain_.data(),
-                                         mg, margin_step_, margin_eta_);
-      if (!inside)
-        for (Eigen::Index l = 0; l < margin_.size(); ++l)
-          if (!(margin_[l] > 0.0)) project_rule(l);
-      if (box_) clamp_box();
+      dense_adapt();
     }
   }
 

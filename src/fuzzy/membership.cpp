@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "../cpu_features.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 
 #if defined(PAMCTL_HAVE_MVEC) && defined(__x86_64__) && defined(__GNUC__)
@@ -216,13 +217,8 @@ __attribute__((target("avx2"))) double batch_memberships_avx2(double x, const do
 
 /// 2 = AVX-512F, 1 = AVX2, 0 = neither (the scalar path).
 int vector_exp_level() noexcept {
-  static const int level = [] {
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx512f")) return 2;
-    if (__builtin_cpu_supports("avx2")) return 1;
-    return 0;
-  }();
-  return level;
+  const detail::CpuFeatures& f = detail::cpu_features();
+  return f.avx512f ? 2 : (f.avx2 ? 1 : 0);
 }
 #endif
 

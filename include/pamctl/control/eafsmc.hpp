@@ -139,7 +139,11 @@ class Eafsmc final : public Controller {
   ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
   void project_rule(Eigen::Index l) noexcept;
   void clamp_box() noexcept;
-  bool box_ = false;  ///< theta_f_max or theta_h_max set
+  bool box_ = false;            ///< theta_f_max or theta_h_max set
+  void dense_adapt() noexcept;  ///< the dense grid update with ξ(t_{k−1}), projection and box
+  /// The rest of rule l's update after θ_l += v g (sparse paths): margin, projection if it ran
+  /// out, box clamp; true when the row may have changed.
+  bool settle_rule(std::uint32_t l, double v) noexcept;
   void sparse_adapt(const fuzzy::SparseBasis& prev) noexcept;
   void sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adapt, const fuzzy::SparseBasis& next) noexcept;
   /// d(B_l) minus the rounding allowance (≤ 0: test exactly at the next update that moves it).

@@ -41,21 +41,23 @@ class InputPartition {
   [[nodiscard]] const std::vector<MembershipFunction>& mfs() const noexcept { return mfs_; }
   /// μ_k(x) for every MF k into mu (mu.size() == size()): each MF's eval(), bit for bit.
   void eval(double x, std::span<double> mu) const noexcept;
-  /// The same memberships, faster (what GridBasis and the sparse basis use). Vector path (x86-64
-  /// with AVX-512F or AVX2 and glibc's libmvec; partitions of Gaussians and sigmoids only, ≤ 32
-  /// MFs): t = (x − c)·(1/w) for every MF in one register, one vector exp per 8 (4) MFs, the
-  /// logistic's two branches as a select. Scalar path otherwise: every scaled distance is
-  /// (x − c)·(1/w) with the reciprocal stored (eval() divides), and a run of ≥ 3 consecutive Gaussians with one width w
-  /// and equally spaced centres c_k = c_0 + k d (the paper's NM..PM) is evaluated from the centre c_j nearest to x: μ_j
-  /// = exp(−z_j²), z_j = (x − c_j)/w; then outwards with exact ratios,
+  /// The same memberships, faster (what GridBasis and the sparse basis use).
+  /// Vector path (x86-64 with AVX-512F or AVX2 and glibc's libmvec; partitions of Gaussians and
+  /// sigmoids only, ≤ 32 MFs): t = (x − c)·(1/w) for every MF in one register, one vector exp per
+  /// 8 (4) MFs, the logistic's two branches as a select.
+  /// Scalar path otherwise: every scaled distance is (x − c)·(1/w) with the reciprocal stored
+  /// (eval() divides), and a run of ≥ 3 consecutive Gaussians with one width w and equally spaced
+  /// centres c_k = c_0 + k d (the paper's NM..PM) is evaluated from the centre c_j nearest to x:
+  /// μ_j = exp(−z_j²), z_j = (x − c_j)/w; then outwards with exact ratios,
   ///   μ_{k+1} = μ_k · E₊ q^{k−j},  μ_{k−1} = μ_k · E₋ q^{j−k},
   ///   E± = exp(±2δ z_j − δ²), E₋ = q / E₊,  q = exp(−2δ²),  δ = d/w (q^i tabulated),
-  /// i.e. 2 exp per run instead of one per MF. Every μ_k differs from eval() by a few ulp relative
-  /// plus the conditioning that eval() itself has (μ = exp(−z²) or 1/(1 + e^{2z}) carries an
-  /// error of ≈ z² or |z| ulp from z's rounding: eval() is no more exact than that):
-  /// tests/test_fuzzy.cpp checks ≤ (12 + 4 z_k²) ulp for every shape on both paths (a
-  /// partition with a triangle takes the scalar one), and < 4e-15 relative wherever μ_k ≥ 1e-3. Triangles, MFs with a
-  /// subnormal width, non-finite x and runs with δ > 8 (ratios near underflow) use eval().
+  /// i.e. 2 exp per run instead of one per MF.
+  /// Every μ_k differs from eval() by a few ulp relative plus the conditioning that eval() itself
+  /// has (μ = exp(−z²) or 1/(1 + e^{2z}) carries an error of ≈ z² or |z| ulp from z's rounding:
+  /// eval() is no more exact than that): tests/test_fuzzy.cpp checks ≤ (12 + 4 z_k²) ulp for every
+  /// shape on both paths (a partition with a triangle takes the scalar one), and < 4e-15 relative
+  /// wherever μ_k ≥ 1e-3. Triangles, MFs with a subnormal width, non-finite x and runs with δ > 8
+  /// (ratios near underflow) use eval().
   void eval_fast(double x, std::span<double> mu) const noexcept;
   /// eval_fast, then S = membership_sum(μ) and ν = Normaliser(S)(μ) into nu (μ itself where
   /// S = 0); returns S. Bitwise those three steps; the vector path keeps μ in registers.
