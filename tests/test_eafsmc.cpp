@@ -297,7 +297,13 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
 // run that projects on most steps (the kernels' fix-up branch) and one that does not.
 TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
   const EafsmcConfig busy = busy_projection_config();
-  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy}) {
+  // Grids of 5² and 8² rules besides 7²: the kernels' last group has 1 or 0 rules.
+  EafsmcConfig five = eafsmc_preset("tuned"), eight = busy;
+  five.mf_grid = five.mf_single = fuzzy::paper_eq46_partition5();
+  std::vector<fuzzy::MembershipFunction> mfs = fuzzy::paper_eq46_partition().mfs();
+  mfs.insert(mfs.begin() + 3, {"ZZ", fuzzy::MfShape::Gaussian, {-0.2, 0.2, 0.0}});
+  eight.mf_grid = eight.mf_single = fuzzy::InputPartition(mfs);
+  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, five, eight}) {
     const Scenario s = eafsmc_scenario("tuned");
     auto ref = make_reference(s);
     std::vector<std::unique_ptr<Eafsmc>> c;

@@ -502,6 +502,68 @@ TEST(FuzzyGridBasis, WorkspaceReuseIsDeterministic) {
   EXPECT_EQ(xa, xb);
 }
 
+// Two inputs of ≤ 8 vector-path MFs take GridBasis's two-input kernel (src/fuzzy/pair_kernel.hpp)
+// on CPUs with AVX-512F; on others the general loop. Either way ξ, ν and the firing must be
+// bitwise the definition through the public per-input API: ν_i = eval_normalized(x_i),
+// ξ_{p k_1 + q} = ν_0(p) ν_1(q), firing S_0 S_1 (0 and ξ = 0 below 1e-300). Sizes cover
+// k_0 + k_1 < 8 (masked stores), a last register of 1..7 rules and exactly 64 rules.
+TEST(FuzzyGridBasis, TwoInputPathIsBitwiseThePerInputDefinition) {
+  const auto gaussians = [](std::size_t k, double w) {
+    std::vector<MembershipFunction> mfs;
+    for (std::size_t a = 0; a < k; ++a)
+      mfs.push_back(gauss("G", -1.2 + 2.4 * static_cast<double>(a) / static_cast<double>(k > 1 ? k - 1 : 1), w));
+    return InputPartition(mfs);
+  };
+  std::vector<MembershipFunction> eight = paper_eq46_partition().mfs();
+  eight.insert(eight.begin() + 3, gauss("ZZ", -0.2, 0.2));
+  const std::vector<std::pair<InputPartition, InputPartition>> pairs = {
+      {paper_eq46_partition(), paper_eq46_partition()},   // 49
+      {paper_eq46_partition(), paper_eq46_partition5()},  // 35
+      {paper_eq46_partition5(), gaussians(3, 0.4)},       // 15
+      {gaussians(2, 0.5), gaussians(3, 0.3)},             // 6, k0 + k1 < 8
+      {gaussians(1, 0.7), gaussians(1, 0.2)},             // 1
+      {InputPartition(eight), InputPartition(eight)},     // 64
+      {InputPartition(eight), gaussians(6, 0.25)},        // 48
+  };
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::vector<double> xs = {0.0,
+                            1.25,
+                            -1.25,
+                            40.0,
+                            -40.0,
+                            1e300,
+                            std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::quiet_NaN()};
+  for (int i = 0; i < 300; ++i) xs.push_back(u(rng));
+  for (const auto& [p0, p1] : pairs) {
+    const GridBasis b({p0, p1});
+    auto ws = b.make_workspace();
+    const std::size_t k0 = p0.size(), k1 = p1.size();
+    std::vector<double> xi(b.rule_count()), n0(k0), n1(k1);
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const double x0 = xs[i], x1 = xs[(7 * i + 3) % xs.size()];
+      const double x[] = {x0, x1};
+      std::fill(xi.begin(), xi.end(), -1.0);
+      const double fired = b.eval(x, xi, ws);
+      const double s0 = p0.eval_normalized(x0, n0), s1 = p1.eval_normalized(x1, n1);
+      const double total = s0 * s1;
+      const std::string at = "k = " + std::to_string(k0) + "x" + std::to_string(k1) + ", x = (" + std::to_string(x0) +
+                             ", " + std::to_string(x1) + ")";
+      if (!(total >= 1e-300)) {
+        EXPECT_EQ(fired, 0.0) << at;
+        for (const double v : xi) ASSERT_EQ(v, 0.0) << at;
+        continue;
+      }
+      ASSERT_EQ(fired, total) << at;
+      const auto v0 = b.normalized_memberships(ws, 0), v1 = b.normalized_memberships(ws, 1);
+      for (std::size_t a = 0; a < k0; ++a) ASSERT_EQ(v0[a], n0[a]) << at << ", nu_0(" << a << ")";
+      for (std::size_t a = 0; a < k1; ++a) ASSERT_EQ(v1[a], n1[a]) << at << ", nu_1(" << a << ")";
+      for (std::size_t l = 0; l < xi.size(); ++l) ASSERT_EQ(xi[l], n0[l / k1] * n1[l % k1]) << at << ", rule " << l;
+    }
+  }
+}
+
 // ---- cross-check against fuzzylite 6.0 --------------------------------------------------------
 
 namespace {

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -223,18 +224,99 @@ __attribute__((target("avx512f"))) bool margins_avx512(double* margin, Eigen::In
   return exhausted;
 }
 
+/// update_two's single-input part (ĥ_1, ĥ_2, k ≤ 8 rules each, θ_h column-major k × 2) with
+/// 512-bit registers, lane-wise the scalar loops' operations: θ_h,j += h_j ξ_j(t_{k−1}); true when
+/// every θ_h entry is finite.
+__attribute__((target("avx512f"))) bool theta_h_step_avx512(double* th, const double* xis, Eigen::Index k, double h1,
+                                                            double h2) noexcept {
+  const auto mk = static_cast<__mmask8>((1u << k) - 1u);
+  const __m512d t1 =
+      _mm512_add_pd(_mm512_maskz_loadu_pd(mk, th), _mm512_mul_pd(_mm512_set1_pd(h1), _mm512_maskz_loadu_pd(mk, xis)));
+  const __m512d t2 = _mm512_add_pd(_mm512_maskz_loadu_pd(mk, th + k),
+                                   _mm512_mul_pd(_mm512_set1_pd(h2), _mm512_maskz_loadu_pd(mk, xis + k)));
+  _mm512_mask_storeu_pd(th, mk, t1);
+  _mm512_mask_storeu_pd(th + k, mk, t2);
+  // |t| ≤ DBL_MAX is false for ±inf and NaN (and true for the zero lanes).
+  const __m512i abs = _mm512_set1_epi64(0x7fffffffffffffffLL);
+  const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max());
+  const __mmask8 ok1 =
+      _mm512_cmp_pd_mask(_mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t1), abs)), big, _CMP_LE_OQ);
+  const __mmask8 ok2 =
+      _mm512_cmp_pd_mask(_mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t2), abs)), big, _CMP_LE_OQ);
+  return (ok1 & ok2) == 0xff;
+}
+
+/// ξ_j(t_k) = ν_j (the grid's normalised memberships, shared) into xis, and ĥ_j = Σ_a θ_h(a, j)
+/// ξ_j(a) in index order (the products lane-wise, the sum sequential as in the scalar loop).
+__attribute__((target("avx512f"))) void single_estimates_avx512(const double* nu1, const double* nu2, double* xis,
+                                                                const double* th, Eigen::Index k, double& H1,
+                                                                double& H2) noexcept {
+  const auto mk = static_cast<__mmask8>((1u << k) - 1u);
+  const __m512d x1 = _mm512_maskz_loadu_pd(mk, nu1), x2 = _mm512_maskz_loadu_pd(mk, nu2);
+  _mm512_mask_storeu_pd(xis, mk, x1);
+  _mm512_mask_storeu_pd(xis + k, mk, x2);
+  alignas(64) double p1[8], p2[8];
+  _mm512_store_pd(p1, _mm512_mul_pd(_mm512_maskz_loadu_pd(mk, th), x1));
+  _mm512_store_pd(p2, _mm512_mul_pd(_mm512_maskz_loadu_pd(mk, th + k), x2));
+  double a1 = 0.0, a2 = 0.0;
+  for (Eigen::Index a = 0; a < k; ++a) {
+    a1 += p1[a];
+    a2 += p2[a];
+  }
+  H1 = a1;
+  H2 = a2;
+}
+
+/// One group of fused6_avx512: rules l..l+n−1 (n ≤ 4; n < 4 only for the last group, whose lanes
+/// past 6n are masked off by k0..k2), ξ(t_{k−1}) in x and ξ(t_k) in y (lanes 0..n−1), into the
+/// accumulators a0..a2 (masked adds: the lanes of absent rules keep their bits).
+template <bool Adapt, class Fix>
+__attribute__((target("avx512f"), always_inline)) inline void fused6_group512(
+    double* th, Eigen::Index l, Eigen::Index n, __mmask8 k0, __mmask8 k1, __mmask8 k2, __m512d x, __m512d y, __m512d g0,
+    __m512d g1, __m512d g2, const double* margin, bool exhausted, Fix& fix, __m512d& a0, __m512d& a1,
+    __m512d& a2) noexcept {
+  const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 1, 1);
+  const __m512i i1 = _mm512_setr_epi64(1, 1, 1, 1, 2, 2, 2, 2);
+  const __m512i i2 = _mm512_setr_epi64(2, 2, 3, 3, 3, 3, 3, 3);
+  double* const row = th + l * 6;
+  __m512d r0 = _mm512_maskz_loadu_pd(k0, row), r1 = _mm512_maskz_loadu_pd(k1, row + 8),
+          r2 = _mm512_maskz_loadu_pd(k2, row + 16);
+  if constexpr (Adapt) {
+    r0 = _mm512_add_pd(r0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, x), g0));
+    r1 = _mm512_add_pd(r1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, x), g1));
+    r2 = _mm512_add_pd(r2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, x), g2));
+    _mm512_mask_storeu_pd(row, k0, r0);
+    _mm512_mask_storeu_pd(row + 8, k1, r1);
+    _mm512_mask_storeu_pd(row + 16, k2, r2);
+    if (exhausted) {
+      bool any = false;
+      for (Eigen::Index q = l; q < l + n; ++q)
+        if (!(margin[q] > 0.0)) {
+          fix(q);
+          any = true;
+        }
+      if (any) {
+        r0 = _mm512_maskz_loadu_pd(k0, row);
+        r1 = _mm512_maskz_loadu_pd(k1, row + 8);
+        r2 = _mm512_maskz_loadu_pd(k2, row + 16);
+      }
+    }
+  }
+  a0 = _mm512_mask_add_pd(a0, k0, a0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, y), r0));
+  a1 = _mm512_mask_add_pd(a1, k1, a1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, y), r1));
+  a2 = _mm512_mask_add_pd(a2, k2, a2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, y), r2));
+}
+
 /// fused6 with 512-bit AVX-512F registers (no FMA; bitwise fused6). Four rules are 24 doubles =
 /// 3 registers, lanes [r0: c0..c5, r1: c0 c1 | r1: c2..c5, r2: c0..c3 | r2: c4 c5, r3: c0..c5]:
 /// the four chains of fused6 are lane ranges of three accumulators; ξ_l and g are spread over
-/// the lanes by permutes.
+/// the lanes by permutes. The last 1–3 rules are a masked group, and the chains are combined in
+/// registers: est gets 8 doubles (the 6 estimates, then 2 unspecified).
 template <bool Adapt, class Fix>
 __attribute__((target("avx512f"))) void fused6_avx512(double* th, Eigen::Index R, const double* __restrict xo,
                                                       const double* __restrict g, double* margin, double step,
                                                       double eta, const double* __restrict xn, double* __restrict est,
                                                       Fix&& fix) noexcept {
-  const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 1, 1);
-  const __m512i i1 = _mm512_setr_epi64(1, 1, 1, 1, 2, 2, 2, 2);
-  const __m512i i2 = _mm512_setr_epi64(2, 2, 3, 3, 3, 3, 3, 3);
   __m512d g0 = _mm512_setzero_pd(), g1 = g0, g2 = g0;
   bool exhausted = false;
   if constexpr (Adapt) {
@@ -246,43 +328,27 @@ __attribute__((target("avx512f"))) void fused6_avx512(double* th, Eigen::Index R
   __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0;
   Eigen::Index l = 0;
   for (; l + 3 < R; l += 4) {
-    double* const row = th + l * 6;
-    __m512d r0 = _mm512_loadu_pd(row), r1 = _mm512_loadu_pd(row + 8), r2 = _mm512_loadu_pd(row + 16);
-    if constexpr (Adapt) {
-      const __m512d x = _mm512_maskz_loadu_pd(0x0f, xo + l);
-      r0 = _mm512_add_pd(r0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, x), g0));
-      r1 = _mm512_add_pd(r1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, x), g1));
-      r2 = _mm512_add_pd(r2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, x), g2));
-      _mm512_storeu_pd(row, r0);
-      _mm512_storeu_pd(row + 8, r1);
-      _mm512_storeu_pd(row + 16, r2);
-      if (exhausted) {
-        bool any = false;
-        for (Eigen::Index q = l; q < l + 4; ++q)
-          if (!(margin[q] > 0.0)) {
-            fix(q);
-            any = true;
-          }
-        if (any) {
-          r0 = _mm512_loadu_pd(row);
-          r1 = _mm512_loadu_pd(row + 8);
-          r2 = _mm512_loadu_pd(row + 16);
-        }
-      }
-    }
-    const __m512d y = _mm512_maskz_loadu_pd(0x0f, xn + l);
-    a0 = _mm512_add_pd(a0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, y), r0));
-    a1 = _mm512_add_pd(a1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, y), r1));
-    a2 = _mm512_add_pd(a2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, y), r2));
+    // ξ_l..ξ_{l+3} in lanes 0–3 (a broadcast load: no ALU operation, forwarded from a wider store).
+    const __m512d x = _mm512_maskz_broadcast_f64x4(0xff, _mm256_loadu_pd(xo + l));
+    const __m512d y = _mm512_maskz_broadcast_f64x4(0xff, _mm256_loadu_pd(xn + l));
+    fused6_group512<Adapt>(th, l, 4, 0xff, 0xff, 0xff, x, y, g0, g1, g2, margin, exhausted, fix, a0, a1, a2);
   }
-  alignas(64) double v[24];
-  _mm512_store_pd(v, a0);
-  _mm512_store_pd(v + 8, a1);
-  _mm512_store_pd(v + 16, a2);
-  double ch[4][6];
-  for (int q = 0; q < 4; ++q)
-    for (int c = 0; c < 6; ++c) ch[q][c] = v[6 * q + c];
-  fused6_tail<Adapt>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
+  if (l < R) {
+    const Eigen::Index n = R - l;  // 1..3
+    const auto lanes = [](Eigen::Index c) {
+      return static_cast<__mmask8>(c <= 0 ? 0u : (c >= 8 ? 0xffu : (1u << c) - 1u));
+    };
+    const auto kn = static_cast<__mmask8>((1u << n) - 1u);
+    fused6_group512<Adapt>(th, l, n, lanes(6 * n), lanes(6 * n - 8), lanes(6 * n - 16),
+                           _mm512_maskz_loadu_pd(kn, xo + l), _mm512_maskz_loadu_pd(kn, xn + l), g0, g1, g2, margin,
+                           exhausted, fix, a0, a1, a2);
+  }
+  // Chain q = lanes 6q..6q+5 of [a0 a1 a2]; est = (ch0 + ch1) + (ch2 + ch3) lane-wise.
+  const __m512d c0 = a0;
+  const __m512d c1 = _mm512_maskz_permutex2var_pd(0xff, a0, _mm512_setr_epi64(6, 7, 8, 9, 10, 11, 0, 0), a1);
+  const __m512d c2 = _mm512_maskz_permutex2var_pd(0xff, a1, _mm512_setr_epi64(4, 5, 6, 7, 8, 9, 0, 0), a2);
+  const __m512d c3 = _mm512_maskz_permutexvar_pd(0xff, _mm512_setr_epi64(2, 3, 4, 5, 6, 7, 0, 0), a2);
+  _mm512_storeu_pd(est, _mm512_add_pd(_mm512_add_pd(c0, c1), _mm512_add_pd(c2, c3)));
 }
 
 /// The sparse merged pass (Eafsmc::sparse_adapt_and_estimate) for P = m + m² consequents known
@@ -490,7 +556,8 @@ double Eafsmc::rule_margin(Eigen::Index l) noexcept {
   return std::min({lmin - lo, hi - lmax, c_.skew_max - an}) - margin_slack_;
 }
 
-void Eafsmc::prepare_margin_step() noexcept {
+// Inlined into update() and update_two() (a call per step costs more than the loop).
+[[gnu::always_inline]] inline void Eafsmc::prepare_margin_step() noexcept {
   const Eigen::Index m = lambda_.size();
   // ‖G_b‖_F rounded up (the relative 1e-12 covers the rounding of the norm and of ξ_l · it).
   // A plain loop in index order: update_two computes the same sum for m = 2.
@@ -704,10 +771,17 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     gn[5] = g * chi[5] * s2 * t2;
     const double h1 = g * c_.chi_h[0] * s1, h2 = g * c_.chi_h[1] * s2;
     bool finite = true;
-    for (Eigen::Index a = 0; a < k; ++a) {
-      th[a] += h1 * xis[a];
-      th[k + a] += h2 * xis[k + a];
-      finite &= std::isfinite(th[a]) && std::isfinite(th[k + a]);
+#if PAMCTL_EAFSMC_AVX
+    if (simd_ == 2 && k <= 8) {
+      finite = theta_h_step_avx512(th, xis, k, h1, h2);
+    } else
+#endif
+    {
+      for (Eigen::Index a = 0; a < k; ++a) {
+        th[a] += h1 * xis[a];
+        th[k + a] += h2 * xis[k + a];
+        finite &= std::isfinite(th[a]) && std::isfinite(th[k + a]);
+      }
     }
     for (int c = 0; c < 6; ++c) finite &= std::isfinite(gn[c]);
     if (!finite) return ControlStatus::NonFinite;
@@ -737,12 +811,22 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     return ControlStatus::InputOutOfRange;
   };
   if (!(fired > 0.0)) return out_of_range();
+  double H1 = 0.0, H2 = 0.0;
+  bool have_h = false;
   if (share_single_) {
     const double* const mu1 = grid_.normalized_memberships(ws_grid_, 0).data();
     const double* const mu2 = grid_.normalized_memberships(ws_grid_, 1).data();
-    for (Eigen::Index a = 0; a < k; ++a) {
-      xis[a] = mu1[a];
-      xis[k + a] = mu2[a];
+#if PAMCTL_EAFSMC_AVX
+    if (simd_ == 2 && k <= 8) {
+      single_estimates_avx512(mu1, mu2, xis, th, k, H1, H2);
+      have_h = true;
+    } else
+#endif
+    {
+      for (Eigen::Index a = 0; a < k; ++a) {
+        xis[a] = mu1[a];
+        xis[k + a] = mu2[a];
+      }
     }
   } else {
     for (Eigen::Index j = 0; j < 2; ++j) {
@@ -753,7 +837,7 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
   }
 
   // 3. Estimates and the control law.
-  double* const est = est_.data();
+  alignas(64) double est[8];  // the SIMD kernels store 8
   {
     double* const mg = c_.projection ? margin_.data() : nullptr;
     auto fix = [this](Eigen::Index l) { project_rule(l); };
@@ -781,11 +865,12 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     xi_.swap(xi_next_);
   }
   // 3. Estimates and the control law.
-  double H1 = 0.0, H2 = 0.0;
-  for (Eigen::Index a = 0; a < k; ++a) {
-    H1 += th[a] * xis[a];
-    H2 += th[k + a] * xis[k + a];
-  }
+  if (!have_h)
+    for (Eigen::Index a = 0; a < k; ++a) {
+      H1 += th[a] * xis[a];
+      H2 += th[k + a] * xis[k + a];
+    }
+  for (int c = 0; c < 6; ++c) est_[c] = est[c];
   F_[0] = est[0];
   F_[1] = est[1];
   H_[0] = H1;

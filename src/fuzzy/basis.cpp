@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "pair_kernel.hpp"
 
 namespace pamctl::fuzzy {
 
@@ -46,6 +49,8 @@ GridBasis::GridBasis(std::vector<InputPartition> inputs) : inputs_(std::move(inp
     offset_[i] = mu_total_;
     mu_total_ += inputs_[i].size();
   }
+  if (m == 2 && detail::PairKernel::usable(inputs_[0], inputs_[1]))
+    pair_idx_ = detail::PairKernel::tables(inputs_[0].size(), inputs_[1].size());
 }
 
 GridWorkspace GridBasis::make_workspace() const {
@@ -72,6 +77,8 @@ double GridBasis::eval(std::span<const double> x, std::span<double> xi, GridWork
   assert(x.size() == m && xi.size() == rules_);
   assert(ws.mu.size() == mu_total_ && ws.scratch.size() == rules_);
   double* const mu = ws.mu.data();
+  if (!pair_idx_.empty() && std::isfinite(x[0]) && std::isfinite(x[1]))
+    return detail::PairKernel::eval(inputs_[0], inputs_[1], x[0], x[1], mu, xi.data(), pair_idx_.data(), kNoFiring);
 
   // Per-input memberships, normalised by their sum S_i (Normaliser); the total firing is Π_i S_i.
   double total = 1.0;

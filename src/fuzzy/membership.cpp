@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "../cpu_features.hpp"
+#include "pair_kernel.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 
 #if defined(PAMCTL_HAVE_MVEC) && defined(__x86_64__) && defined(__GNUC__)
@@ -217,8 +218,57 @@ __attribute__((target("avx2"))) double batch_memberships_avx2(double x, const do
 
 /// 2 = AVX-512F, 1 = AVX2, 0 = neither (the scalar path).
 int vector_exp_level() noexcept {
-  const detail::CpuFeatures& f = detail::cpu_features();
+  const ::pamctl::detail::CpuFeatures& f = ::pamctl::detail::cpu_features();
   return f.avx512f ? 2 : (f.avx2 ? 1 : 0);
+}
+
+/// S = membership_sum(μ) for k ≤ 8 lanes (lanes ≥ k zero) in registers, with the same roundings:
+/// s_j = μ_j + μ_{j+4} (adding +0 for an absent lane is exact, μ ≥ +0), then (s0 + s1) + (s2 + s3).
+__attribute__((target("avx512f"))) inline double lane_sum8(__m512d v) noexcept {
+  const __m256d c = _mm256_add_pd(_mm512_maskz_extractf64x4_pd(0xf, v, 0), _mm512_maskz_extractf64x4_pd(0xf, v, 1));
+  const __m256d d = _mm256_add_pd(c, _mm256_permute_pd(c, 0b0101));  // s0+s1, ·, s2+s3, ·
+  return _mm_cvtsd_f64(_mm_add_sd(_mm256_castpd256_pd128(d), _mm256_extractf128_pd(d, 1)));
+}
+
+/// ν = Normaliser(S)(μ) lane-wise (μ itself when S = 0).
+__attribute__((target("avx512f"))) inline __m512d normalise8(__m512d v, double s) noexcept {
+  if (!(s > 0.0)) return v;
+  if (s >= 1e-300) return _mm512_mul_pd(v, _mm512_set1_pd(1.0 / s));
+  return _mm512_div_pd(v, _mm512_set1_pd(s));
+}
+
+__attribute__((target("avx512f"))) double pair_eval_avx512(const double* c0, const double* sc0, const double* g0,
+                                                           std::size_t k0, const double* c1, const double* sc1,
+                                                           const double* g1, std::size_t k1, double x0, double x1,
+                                                           double* mu, double* xi, const std::int64_t* idx,
+                                                           double no_firing) noexcept {
+  const auto mask = [](std::size_t k) { return static_cast<__mmask8>(k >= 8 ? 0xffu : (1u << k) - 1u); };
+  const __mmask8 m0 = mask(k0), m1 = mask(k1);
+  // The two inputs' chains are independent: written side by side so that they overlap.
+  __m512d v0 = memberships8(_mm512_set1_pd(x0), c0, sc0, g0, m0);
+  __m512d v1 = memberships8(_mm512_set1_pd(x1), c1, sc1, g1, m1);
+  const double s0 = lane_sum8(v0), s1 = lane_sum8(v1);
+  v0 = normalise8(v0, s0);
+  v1 = normalise8(v1, s1);
+  _mm512_mask_storeu_pd(mu, m0, v0);
+  _mm512_mask_storeu_pd(mu + k0, m1, v1);
+  const std::size_t rules = k0 * k1;
+  const double total = s0 * s1;  // GridBasis::eval: 1 · S_0 · S_1
+  if (!(total >= no_firing)) {
+    for (std::size_t l = 0; l < rules; ++l) xi[l] = 0.0;
+    return 0.0;
+  }
+  // ξ_l = ν_0(p) ν_1(q), l = p k_1 + q: expand()'s product, eight rules per register.
+  for (std::size_t a = 0; a < rules; a += 8) {
+    const __m512i ip = _mm512_loadu_si512(idx + 2 * a), iq = _mm512_loadu_si512(idx + 2 * a + 8);
+    const __m512d x =
+        _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, ip, v0), _mm512_maskz_permutexvar_pd(0xff, iq, v1));
+    if (rules - a >= 8)
+      _mm512_storeu_pd(xi + a, x);
+    else
+      _mm512_mask_storeu_pd(xi + a, mask(rules - a), x);
+  }
+  return total;
 }
 #endif
 
@@ -405,5 +455,41 @@ InputPartition paper_eq46_partition5() {
       gaussian("PM", 1.0),
   });
 }
+
+namespace detail {
+
+bool PairKernel::usable(const InputPartition& a, const InputPartition& b) noexcept {
+#if PAMCTL_VECTOR_EXP
+  return vector_exp_level() == 2 && !a.batch_c_.empty() && !b.batch_c_.empty() && a.size() <= 8 && b.size() <= 8;
+#else
+  (void)a;
+  (void)b;
+  return false;
+#endif
+}
+
+std::vector<std::int64_t> PairKernel::tables(std::size_t k0, std::size_t k1) {
+  const std::size_t rules = k0 * k1, chunks = (rules + 7) / 8;
+  std::vector<std::int64_t> idx(16 * chunks, 0);
+  for (std::size_t l = 0; l < rules; ++l) {
+    const std::size_t r = l / 8, j = l % 8;
+    idx[16 * r + j] = static_cast<std::int64_t>(l / k1);
+    idx[16 * r + 8 + j] = static_cast<std::int64_t>(l % k1);
+  }
+  return idx;
+}
+
+double PairKernel::eval(const InputPartition& a, const InputPartition& b, double x0, double x1, double* mu, double* xi,
+                        const std::int64_t* idx, double no_firing) noexcept {
+#if PAMCTL_VECTOR_EXP
+  return pair_eval_avx512(a.batch_c_.data(), a.batch_sc_.data(), a.batch_gauss_.data(), a.size(), b.batch_c_.data(),
+                          b.batch_sc_.data(), b.batch_gauss_.data(), b.size(), x0, x1, mu, xi, idx, no_firing);
+#else
+  (void)a, (void)b, (void)x0, (void)x1, (void)mu, (void)xi, (void)idx, (void)no_firing;
+  return 0.0;
+#endif
+}
+
+}  // namespace detail
 
 }  // namespace pamctl::fuzzy

@@ -11,6 +11,7 @@
 /// (input 0 most significant, the last input varies fastest).
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -88,6 +89,9 @@ class GridBasis {
   std::vector<std::size_t> offset_;  ///< start of input i in GridWorkspace::mu
   std::size_t rules_ = 1;
   std::size_t mu_total_ = 0;
+  /// Two inputs on the vector path (src/fuzzy/pair_kernel.hpp): its lane tables; empty = the
+  /// general loop.
+  std::vector<std::int64_t> pair_idx_;
 };
 
 }  // namespace pamctl::fuzzy

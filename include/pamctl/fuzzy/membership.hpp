@@ -19,6 +19,10 @@
 
 namespace pamctl::fuzzy {
 
+namespace detail {
+struct PairKernel;  // GridBasis's two-input vector path (src/fuzzy/pair_kernel.hpp)
+}
+
 enum class MfShape { Gaussian, Triangular, SigmoidLeft, SigmoidRight };
 
 struct MembershipFunction {
@@ -65,6 +69,7 @@ class InputPartition {
   bool operator==(const InputPartition& o) const { return mfs_ == o.mfs_; }
 
  private:
+  friend struct detail::PairKernel;
   /// A run of equally spaced, equal-width Gaussians (see eval_fast).
   struct GaussianRun {
     std::size_t first = 0, count = 0;
