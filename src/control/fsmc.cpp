@@ -124,7 +124,10 @@ ControlStatus FuzzySlidingModeController::update(double t, const Measurement& m,
   compute_surface(m, r, e_, de_);
   const Eigen::Index n = s_.size();
   const double dt = started_ ? t - t_prev_ : 0.0;
-  if (dt > 0) {  // ṡ: backward difference through a first-order low-pass (exact for a ZOH input)
+  // ṡ: backward difference through a first-order low-pass, discretised by backward Euler:
+  // a = dt/(τ + dt) (fuzzy-CMAC uses the exact ZOH factor 1 − e^{−dt/τ}; at 1 kHz and 20 Hz they
+  // are 0.112 and 0.118). Kept: the FSMC family's documented results (Table 2, pam-model.md) use it.
+  if (dt > 0) {
     const double tau = 1.0 / (2.0 * std::numbers::pi * c_.ds_cutoff_hz);
     const double a = dt / (tau + dt);
     for (Eigen::Index j = 0; j < n; ++j) ds_[j] += a * ((s_[j] - s_prev_[j]) / dt - ds_[j]);
