@@ -6,7 +6,7 @@
 namespace pamctl::detail {
 
 struct CpuFeatures {
-  bool avx = false, avx2 = false, avx512f = false;
+  bool avx = false, avx2 = false, fma = false, avx512f = false;
 };
 
 inline const CpuFeatures& cpu_features() noexcept {
@@ -16,6 +16,7 @@ inline const CpuFeatures& cpu_features() noexcept {
     CpuFeatures c;
     c.avx = __builtin_cpu_supports("avx") != 0;
     c.avx2 = __builtin_cpu_supports("avx2") != 0;
+    c.fma = __builtin_cpu_supports("fma") != 0;
     c.avx512f = __builtin_cpu_supports("avx512f") != 0;
     return c;
   }();

@@ -292,9 +292,10 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
   }
 }
 
-// The fixed 2-joint path's pass over Θ at every SIMD width the CPU offers (128-bit, AVX,
-// AVX-512F) against the general path: no FMA and one summation order, so bitwise equal, in a
-// run that projects on most steps (the kernels' fix-up branch) and one that does not.
+// The fixed 2-joint path's pass over Θ at every SIMD width the CPU offers (128-bit, AVX2,
+// AVX-512F) against the general path: the same multiply-add (fused where the CPU has FMA) and one
+// summation order, so bitwise equal, in a run that projects on most steps (the kernels' fix-up
+// branch) and one that does not; and the same for the separate multiply and add (use_fma(false)).
 TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
   const EafsmcConfig busy = busy_projection_config();
   // Grids of 5² and 8² rules besides 7²: the kernels' last group has 1 or 0 rules.
@@ -314,13 +315,25 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
     }
     c.push_back(std::make_unique<Eafsmc>(cfg));
     c.back()->allow_fixed_two_path(false);
-    std::cout << "SIMD level of this CPU: " << Eafsmc(cfg).simd_level() << "\n";
+    std::cout << "SIMD level of this CPU: " << Eafsmc(cfg).simd_level() << ", FMA " << Eafsmc(cfg).fma_enabled()
+              << "\n";
+    // Without FMA (the arithmetic of CPUs that lack it): the fixed path against the general one,
+    // compared with each other below (they differ from the fused results in the last bits).
+    std::vector<std::unique_ptr<Eafsmc>> plain;
+    for (int general = 0; general < 2; ++general) {
+      plain.push_back(std::make_unique<Eafsmc>(cfg));
+      plain.back()->use_fma(false);
+      EXPECT_FALSE(plain.back()->fma_enabled());
+      EXPECT_EQ(plain.back()->simd_level(), 0);
+      if (general == 1) plain.back()->allow_fixed_two_path(false);
+    }
     Measurement m(2);
     ReferenceSample r(2);
     ref->sample(0.0, r);
     m.q = r.q + Eigen::Vector2d(0.3, -0.2);
     for (auto& x : c) x->reset(m, r);
-    std::vector<Eigen::VectorXd> u(c.size(), Eigen::VectorXd::Zero(2));
+    for (auto& x : plain) x->reset(m, r);
+    std::vector<Eigen::VectorXd> u(c.size(), Eigen::VectorXd::Zero(2)), w(2, Eigen::VectorXd::Zero(2));
     for (int k = 0; k < 3000; ++k) {
       const double t = 1e-3 * k;
       open_loop_sample(*ref, t, m, r);
@@ -329,12 +342,17 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
         ASSERT_EQ(u[i][0], u[0][0]) << "variant " << i << ", k = " << k;
         ASSERT_EQ(u[i][1], u[0][1]) << "variant " << i << ", k = " << k;
       }
+      for (std::size_t i = 0; i < 2; ++i) ASSERT_EQ(plain[i]->update(t, m, r, w[i]), ControlStatus::Ok) << k;
+      ASSERT_EQ(w[1][0], w[0][0]) << "plain, k = " << k;
+      ASSERT_EQ(w[1][1], w[0][1]) << "plain, k = " << k;
     }
     for (std::size_t i = 1; i < c.size(); ++i) {
       EXPECT_EQ(c[i]->state().grid, c[0]->state().grid) << i;
       EXPECT_EQ(c[i]->state().theta_h, c[0]->state().theta_h) << i;
       EXPECT_EQ(c[i]->projections(), c[0]->projections()) << i;
     }
+    EXPECT_EQ(plain[1]->state().grid, plain[0]->state().grid);
+    EXPECT_EQ(plain[1]->projections(), plain[0]->projections());
     if (cfg.sigma_max == 0.5) {
       EXPECT_GT(c[0]->projections(), 100u);
     }

@@ -25,15 +25,28 @@ fuzzy::GridBasis make_grid(const fuzzy::InputPartition& p, std::size_t m) {
   return fuzzy::GridBasis(std::vector<fuzzy::InputPartition>(m, p));
 }
 
+/// a·b + c: one rounding (fused multiply-add) when Fma, else two. The dense grid's update and
+/// estimate use it, with Fma = Eafsmc::fma_enabled() on every path (the library is compiled with
+/// -ffp-contract=off, so nothing else is fused behind our back).
+template <bool Fma>
+[[gnu::always_inline]] inline double madd(double a, double b, double c) noexcept {
+  if constexpr (Fma)
+    return __builtin_fma(a, b, c);
+  else
+    return a * b + c;
+}
+
 /// Θ += ξ gᵀ on the row-major Θ (R rules × p consequents; θ_l += ξ_l g for every rule) and, with
 /// margin != nullptr, μ_l −= ξ_l·step + eta. Returns true when every μ_l is still > 0 (NaN counts
 /// as not).
-bool dense_rank1(double* __restrict th, Eigen::Index R, Eigen::Index p, const double* __restrict xi,
-                 const double* __restrict g, double* __restrict margin, double step, double eta) noexcept {
+template <bool Fma>
+[[gnu::always_inline]] inline bool dense_rank1_impl(double* __restrict th, Eigen::Index R, Eigen::Index p,
+                                                    const double* __restrict xi, const double* __restrict g,
+                                                    double* __restrict margin, double step, double eta) noexcept {
   for (Eigen::Index l = 0; l < R; ++l) {
     const double x = xi[l];
     double* __restrict const row = th + l * p;
-    for (Eigen::Index c = 0; c < p; ++c) row[c] += x * g[c];
+    for (Eigen::Index c = 0; c < p; ++c) row[c] = madd<Fma>(x, g[c], row[c]);
   }
   if (margin == nullptr) return true;
   bool ok = true;
@@ -49,8 +62,10 @@ bool dense_rank1(double* __restrict th, Eigen::Index R, Eigen::Index p, const do
 // general path, and the 128-, 256- and 512-bit kernels, therefore round identically.
 
 /// out = Θᵀ ξ (general p); ch is scratch of 3p doubles (chains 1..3; chain 0 is out).
-void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, const double* __restrict xi,
-                  double* __restrict out, double* __restrict ch) noexcept {
+template <bool Fma>
+[[gnu::always_inline]] inline void dense_gemv_t_impl(const double* __restrict th, Eigen::Index R, Eigen::Index p,
+                                                     const double* __restrict xi, double* __restrict out,
+                                                     double* __restrict ch) noexcept {
   double* const c1 = ch;
   double* const c2 = ch + p;
   double* const c3 = ch + 2 * p;
@@ -60,9 +75,39 @@ void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, c
     const double x = xi[l];
     const double* const row = th + l * p;
     double* const acc = chains[l & 3];
-    for (Eigen::Index c = 0; c < p; ++c) acc[c] += x * row[c];
+    for (Eigen::Index c = 0; c < p; ++c) acc[c] = madd<Fma>(x, row[c], acc[c]);
   }
   for (Eigen::Index c = 0; c < p; ++c) out[c] = (out[c] + c1[c]) + (c2[c] + c3[c]);
+}
+
+bool dense_rank1_plain(double* th, Eigen::Index R, Eigen::Index p, const double* xi, const double* g, double* margin,
+                       double step, double eta) noexcept {
+  return dense_rank1_impl<false>(th, R, p, xi, g, margin, step, eta);
+}
+__attribute__((target("fma"))) bool dense_rank1_fma(double* th, Eigen::Index R, Eigen::Index p, const double* xi,
+                                                    const double* g, double* margin, double step, double eta) noexcept {
+  return dense_rank1_impl<true>(th, R, p, xi, g, margin, step, eta);
+}
+bool dense_rank1(bool fma, double* th, Eigen::Index R, Eigen::Index p, const double* xi, const double* g,
+                 double* margin, double step, double eta) noexcept {
+  return fma ? dense_rank1_fma(th, R, p, xi, g, margin, step, eta)
+             : dense_rank1_plain(th, R, p, xi, g, margin, step, eta);
+}
+
+void dense_gemv_t_plain(const double* th, Eigen::Index R, Eigen::Index p, const double* xi, double* out,
+                        double* ch) noexcept {
+  dense_gemv_t_impl<false>(th, R, p, xi, out, ch);
+}
+__attribute__((target("fma"))) void dense_gemv_t_fma(const double* th, Eigen::Index R, Eigen::Index p, const double* xi,
+                                                     double* out, double* ch) noexcept {
+  dense_gemv_t_impl<true>(th, R, p, xi, out, ch);
+}
+void dense_gemv_t(bool fma, const double* th, Eigen::Index R, Eigen::Index p, const double* xi, double* out,
+                  double* ch) noexcept {
+  if (fma)
+    dense_gemv_t_fma(th, R, p, xi, out, ch);
+  else
+    dense_gemv_t_plain(th, R, p, xi, out, ch);
 }
 
 /// (The Θ and margin pointers of the kernels below are not __restrict: fix() and adapted()
@@ -74,30 +119,41 @@ void dense_gemv_t(const double* __restrict th, Eigen::Index R, Eigen::Index p, c
 /// element gets exactly the operations of dense_rank1 followed by dense_gemv_t (the same
 /// chains), so the results are bitwise those of the two passes: a rule's projection depends on
 /// its own row only. One pass touches each row once instead of twice.
-template <bool Adapt, class Fix>
-void fused6(double* th, Eigen::Index R, const double* __restrict xo, const double* __restrict g, double* margin,
-            double step, double eta, const double* __restrict xn, double* __restrict est, Fix&& fix) noexcept {
-  using Row = Eigen::Matrix<double, 6, 1>;
-  Row gv = Row::Zero();
-  if constexpr (Adapt) gv = Eigen::Map<const Row>(g);
-  Row ch[4] = {Row::Zero(), Row::Zero(), Row::Zero(), Row::Zero()};
+template <bool Adapt, bool Fma, class Fix>
+[[gnu::always_inline]] inline void fused6_impl(double* th, Eigen::Index R, const double* __restrict xo,
+                                               const double* __restrict g, double* margin, double step, double eta,
+                                               const double* __restrict xn, double* __restrict est,
+                                               Fix&& fix) noexcept {
+  double ch[4][6] = {};
   for (Eigen::Index l = 0; l < R; ++l) {
-    Eigen::Map<Row> row(th + l * 6);
+    double* const row = th + l * 6;
     if constexpr (Adapt) {
-      row += xo[l] * gv;
+      for (int c = 0; c < 6; ++c) row[c] = madd<Fma>(xo[l], g[c], row[c]);
       if (margin != nullptr) {
         margin[l] -= xo[l] * step + eta;
         if (!(margin[l] > 0.0)) fix(l);
       }
     }
-    ch[l & 3] += xn[l] * row;
+    for (int c = 0; c < 6; ++c) ch[l & 3][c] = madd<Fma>(xn[l], row[c], ch[l & 3][c]);
   }
-  Eigen::Map<Row> out(est);
-  out = (ch[0] + ch[1]) + (ch[2] + ch[3]);
+  for (int c = 0; c < 6; ++c) est[c] = (ch[0][c] + ch[1][c]) + (ch[2][c] + ch[3][c]);
+}
+
+/// fused6_impl without FMA (the level-0 kernel of CPUs without FMA) and with it.
+template <bool Adapt, class Fix>
+void fused6(double* th, Eigen::Index R, const double* xo, const double* g, double* margin, double step, double eta,
+            const double* xn, double* est, Fix&& fix) noexcept {
+  fused6_impl<Adapt, false>(th, R, xo, g, margin, step, eta, xn, est, fix);
+}
+template <bool Adapt, class Fix>
+__attribute__((target("fma"))) void fused6_fma(double* th, Eigen::Index R, const double* xo, const double* g,
+                                               double* margin, double step, double eta, const double* xn, double* est,
+                                               Fix&& fix) noexcept {
+  fused6_impl<Adapt, true>(th, R, xo, g, margin, step, eta, xn, est, fix);
 }
 
 /// The leftover rules (l ≥ first) of the SIMD kernels and the final combination, in scalars.
-template <bool Adapt, class Fix>
+template <bool Adapt, bool Fma, class Fix>
 inline __attribute__((always_inline)) void fused6_tail(double* th, Eigen::Index first, Eigen::Index R, const double* xo,
                                                        const double* g, const double* margin, bool exhausted,
                                                        const double* xn, double (&ch)[4][6], double* est,
@@ -105,10 +161,10 @@ inline __attribute__((always_inline)) void fused6_tail(double* th, Eigen::Index 
   for (Eigen::Index l = first; l < R; ++l) {
     double* const row = th + l * 6;
     if constexpr (Adapt) {
-      for (int c = 0; c < 6; ++c) row[c] += xo[l] * g[c];
+      for (int c = 0; c < 6; ++c) row[c] = madd<Fma>(xo[l], g[c], row[c]);
       if (exhausted && !(margin[l] > 0.0)) fix(l);
     }
-    for (int c = 0; c < 6; ++c) ch[l & 3][c] += xn[l] * row[c];
+    for (int c = 0; c < 6; ++c) ch[l & 3][c] = madd<Fma>(xn[l], row[c], ch[l & 3][c]);
   }
   for (int c = 0; c < 6; ++c) est[c] = (ch[0][c] + ch[1][c]) + (ch[2][c] + ch[3][c]);
 }
@@ -134,15 +190,15 @@ __attribute__((target("avx"))) bool margins_avx(double* margin, Eigen::Index R, 
   return exhausted;
 }
 
-/// fused6 with 256-bit AVX registers (no FMA: every product and sum is rounded as in fused6, so
-/// the result is bitwise the same). Two rules are 12 doubles = 3 registers, lanes
+/// fused6 with 256-bit AVX2 registers and FMA (bitwise fused6_fma: the same fused operations).
+/// Two rules are 12 doubles = 3 registers, lanes
 /// [c0 c1 c2 c3 | c4 c5 c0' c1' | c2' c3' c4' c5'] (primes: the second rule); rules l..l+3 per
 /// iteration, pairs (l, l+1) and (l+2, l+3) in two accumulator sets: the four chains of fused6.
 template <bool Adapt, class Fix>
-__attribute__((target("avx"))) void fused6_avx(double* th, Eigen::Index R, const double* __restrict xo,
-                                               const double* __restrict g, double* margin, double step, double eta,
-                                               const double* __restrict xn, double* __restrict est,
-                                               Fix&& fix) noexcept {
+__attribute__((target("avx2,fma"))) void fused6_avx(double* th, Eigen::Index R, const double* __restrict xo,
+                                                    const double* __restrict g, double* margin, double step, double eta,
+                                                    const double* __restrict xn, double* __restrict est,
+                                                    Fix&& fix) noexcept {
   __m256d g0 = _mm256_setzero_pd(), g1 = g0, g2 = g0;
   bool exhausted = false;
   if constexpr (Adapt) {
@@ -163,9 +219,9 @@ __attribute__((target("avx"))) void fused6_avx(double* th, Eigen::Index R, const
       if constexpr (Adapt) {
         const __m256d x0 = _mm256_broadcast_sd(xo + q), x1 = _mm256_broadcast_sd(xo + q + 1);
         const __m256d xm = _mm256_blend_pd(x0, x1, 0b1100);
-        r0 = _mm256_add_pd(r0, _mm256_mul_pd(x0, g0));
-        r1 = _mm256_add_pd(r1, _mm256_mul_pd(xm, g1));
-        r2 = _mm256_add_pd(r2, _mm256_mul_pd(x1, g2));
+        r0 = _mm256_fmadd_pd(x0, g0, r0);
+        r1 = _mm256_fmadd_pd(xm, g1, r1);
+        r2 = _mm256_fmadd_pd(x1, g2, r2);
         _mm256_storeu_pd(row, r0);
         _mm256_storeu_pd(row + 4, r1);
         _mm256_storeu_pd(row + 8, r2);
@@ -182,9 +238,9 @@ __attribute__((target("avx"))) void fused6_avx(double* th, Eigen::Index R, const
       }
       const __m256d y0 = _mm256_broadcast_sd(xn + q), y1 = _mm256_broadcast_sd(xn + q + 1);
       const __m256d ym = _mm256_blend_pd(y0, y1, 0b1100);
-      a[0] = _mm256_add_pd(a[0], _mm256_mul_pd(y0, r0));
-      a[1] = _mm256_add_pd(a[1], _mm256_mul_pd(ym, r1));
-      a[2] = _mm256_add_pd(a[2], _mm256_mul_pd(y1, r2));
+      a[0] = _mm256_fmadd_pd(y0, r0, a[0]);
+      a[1] = _mm256_fmadd_pd(ym, r1, a[1]);
+      a[2] = _mm256_fmadd_pd(y1, r2, a[2]);
     }
   }
   alignas(32) double v[2][3][4];
@@ -201,7 +257,7 @@ __attribute__((target("avx"))) void fused6_avx(double* th, Eigen::Index R, const
     o[1] = v[h][1][3];
     for (int c = 0; c < 4; ++c) o[2 + c] = v[h][2][c];
   }
-  fused6_tail<Adapt>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
+  fused6_tail<Adapt, true>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
 }
 
 /// The margins with 512-bit registers, 8 at a time.
@@ -282,9 +338,9 @@ __attribute__((target("avx512f"), always_inline)) inline void fused6_group512(
   __m512d r0 = _mm512_maskz_loadu_pd(k0, row), r1 = _mm512_maskz_loadu_pd(k1, row + 8),
           r2 = _mm512_maskz_loadu_pd(k2, row + 16);
   if constexpr (Adapt) {
-    r0 = _mm512_add_pd(r0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, x), g0));
-    r1 = _mm512_add_pd(r1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, x), g1));
-    r2 = _mm512_add_pd(r2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, x), g2));
+    r0 = _mm512_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i0, x), g0, r0);
+    r1 = _mm512_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i1, x), g1, r1);
+    r2 = _mm512_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i2, x), g2, r2);
     _mm512_mask_storeu_pd(row, k0, r0);
     _mm512_mask_storeu_pd(row + 8, k1, r1);
     _mm512_mask_storeu_pd(row + 16, k2, r2);
@@ -302,12 +358,12 @@ __attribute__((target("avx512f"), always_inline)) inline void fused6_group512(
       }
     }
   }
-  a0 = _mm512_mask_add_pd(a0, k0, a0, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i0, y), r0));
-  a1 = _mm512_mask_add_pd(a1, k1, a1, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i1, y), r1));
-  a2 = _mm512_mask_add_pd(a2, k2, a2, _mm512_mul_pd(_mm512_maskz_permutexvar_pd(0xff, i2, y), r2));
+  a0 = _mm512_mask3_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i0, y), r0, a0, k0);
+  a1 = _mm512_mask3_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i1, y), r1, a1, k1);
+  a2 = _mm512_mask3_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i2, y), r2, a2, k2);
 }
 
-/// fused6 with 512-bit AVX-512F registers (no FMA; bitwise fused6). Four rules are 24 doubles =
+/// fused6 with 512-bit AVX-512F registers and FMA (bitwise fused6_fma). Four rules are 24 doubles =
 /// 3 registers, lanes [r0: c0..c5, r1: c0 c1 | r1: c2..c5, r2: c0..c3 | r2: c4 c5, r3: c0..c5]:
 /// the four chains of fused6 are lane ranges of three accumulators; ξ_l and g are spread over
 /// the lanes by permutes. The last 1–3 rules are a masked group, and the chains are combined in
@@ -403,10 +459,17 @@ __attribute__((target("avx512f"))) void sparse_pass_avx512(double* th, const std
 
 #endif
 
-/// The widest kernel this CPU runs: 2 = AVX-512F, 1 = AVX, 0 = 128-bit (SSE2).
+/// True when this CPU has fused multiply-add (FMA3).
+bool cpu_fma() noexcept {
+  const detail::CpuFeatures& f = detail::cpu_features();
+  return PAMCTL_EAFSMC_AVX && f.fma;
+}
+
+/// The widest kernel this CPU runs: 2 = AVX-512F, 1 = AVX2 (both with FMA), 0 = scalar/128-bit.
 int cpu_simd_level() noexcept {
   const detail::CpuFeatures& f = detail::cpu_features();
-  return PAMCTL_EAFSMC_AVX && f.avx512f ? 2 : (PAMCTL_EAFSMC_AVX && f.avx ? 1 : 0);
+  if (!cpu_fma()) return 0;
+  return f.avx512f ? 2 : (f.avx2 ? 1 : 0);
 }
 }  // namespace
 
@@ -477,6 +540,7 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_}) *v = Eigen::VectorXd::Zero(m);
   xi_ = Eigen::VectorXd::Zero(R);
   xi_next_ = xi_;
+  fma_ = cpu_fma();
   simd_ = cpu_simd_level();
   B_ = Eigen::MatrixXd::Zero(m, m);
   xis_ = Eigen::MatrixXd::Zero(k, m);
@@ -498,7 +562,12 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
     for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("V" + std::to_string(j + 1));
 }
 
-void Eafsmc::limit_simd(int level) noexcept { simd_ = std::clamp(std::min(level, cpu_simd_level()), 0, 2); }
+void Eafsmc::limit_simd(int level) noexcept { simd_ = fma_ ? std::clamp(std::min(level, cpu_simd_level()), 0, 2) : 0; }
+
+void Eafsmc::use_fma(bool on) noexcept {
+  fma_ = on && cpu_fma();
+  if (!fma_) simd_ = 0;
+}
 
 std::size_t Eafsmc::rule_count() const noexcept {
   const std::size_t m = static_cast<std::size_t>(lambda_.size());
@@ -570,7 +639,7 @@ void Eafsmc::dense_adapt() noexcept {
   // θ_l += ξ_l(t_{k−1}) · [χ s (τ)] for every rule l (ξ in xi_), the margins of the projection
   // test, the projection of the rules whose margin ran out, the box clamp.
   double* const mg = c_.projection ? margin_.data() : nullptr;
-  if (!dense_rank1(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), gain_.data(), mg, margin_step_,
+  if (!dense_rank1(fma_, st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), gain_.data(), mg, margin_step_,
                    margin_eta_))
     for (Eigen::Index l = 0; l < margin_.size(); ++l)
       if (!(margin_[l] > 0.0)) project_rule(l);
@@ -858,10 +927,16 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
         fused6_avx<false>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
     } else
 #endif
-        if (adapt)
+        if (fma_) {
+      if (adapt)
+        fused6_fma<true>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+      else
+        fused6_fma<false>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+    } else if (adapt) {
       fused6<true>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
-    else
+    } else {
       fused6<false>(G, R, xo, gain_.data(), mg, margin_step_, margin_eta_, xn, est, fix);
+    }
     xi_.swap(xi_next_);
   }
   // 3. Estimates and the control law.
@@ -1060,7 +1135,7 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
     sparse_adapt_and_estimate(sxi_, sparse_pending, sxi_next_);
     std::swap(sxi_, sxi_next_);
   } else {
-    dense_gemv_t(st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), est_.data(), est_chains_.data());
+    dense_gemv_t(fma_, st_.grid.data(), st_.grid.rows(), st_.grid.cols(), xi_.data(), est_.data(), est_chains_.data());
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     F_[j] = est_[j];

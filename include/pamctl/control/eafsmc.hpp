@@ -128,12 +128,21 @@ class Eafsmc final : public Controller {
   /// the fixed-size 2-joint path applies; true restores the default choice. Real-time safe.
   void allow_fixed_two_path(bool allow) noexcept { fixed_two_ = allow && lambda_.size() == 2 && !sparse_; }
   /// Register width of the passes over Θ, detected at construction: 2 = 512-bit AVX-512F (the
-  /// dense 2-joint pass and the sparse pass for m ≤ 6), 1 = 256-bit AVX (the dense 2-joint pass),
-  /// 0 = 128-bit. No FMA at any width and one summation order, so every level gives bitwise the
-  /// same result (tests: Eafsmc.SimdKernelsAreBitwiseEqual, SparseSimdPassIsBitwiseTheScalarPass).
+  /// dense 2-joint pass and the sparse pass for m ≤ 6), 1 = 256-bit AVX2 (the dense 2-joint pass),
+  /// 0 = scalar/128-bit; levels 1 and 2 need FMA. One summation order, and for the dense grid's
+  /// update and estimate the same multiply-add (fused when fma_enabled()) at every width and on
+  /// the general path, so every level gives bitwise the same result on a given CPU (tests:
+  /// Eafsmc.SimdKernelsAreBitwiseEqual, SparseSimdPassIsBitwiseTheScalarPass).
   [[nodiscard]] int simd_level() const noexcept { return simd_; }
-  /// For tests and benchmarks: use at most this level (never more than the CPU has).
+  /// For tests and benchmarks: use at most this level (never more than the CPU has; 0 while FMA
+  /// is off).
   void limit_simd(int level) noexcept;
+  /// True when the dense grid's θ_l += ξ_l g and Θᵀξ use fused multiply-add (one rounding per
+  /// term): the default on CPUs with FMA3.
+  [[nodiscard]] bool fma_enabled() const noexcept { return fma_; }
+  /// For tests: false switches to separate multiply and add (the arithmetic of CPUs without
+  /// FMA), which also limits the SIMD level to 0; true restores FMA where the CPU has it.
+  void use_fma(bool on) noexcept;
 
  private:
   ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
@@ -174,6 +183,7 @@ class Eafsmc final : public Controller {
   bool sparse_ = false;
   bool fixed_two_ = false;       ///< update() takes update_two()
   int simd_ = 0;                 ///< kernel width (simd_level())
+  bool fma_ = false;             ///< fused multiply-add in the dense grid passes (fma_enabled())
   Eigen::VectorXd xi_next_;      ///< ξ(t_k) while xi_ still holds ξ(t_{k−1}) (update_two)
   fuzzy::SparseBasis sxi_;       ///< sparse ξ of the last update (sparse_threshold > 0)
   fuzzy::SparseBasis sxi_next_;  ///< sparse ξ being computed (swapped with sxi_ each step)
