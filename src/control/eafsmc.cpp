@@ -119,24 +119,39 @@ void dense_gemv_t(bool fma, const double* th, Eigen::Index R, Eigen::Index p, co
 /// element gets exactly the operations of dense_rank1 followed by dense_gemv_t (the same
 /// chains), so the results are bitwise those of the two passes: a rule's projection depends on
 /// its own row only. One pass touches each row once instead of twice.
+/// One rule of fused6_impl into the chain acc.
+template <bool Adapt, bool Fma, class Fix>
+[[gnu::always_inline]] inline void fused6_rule(double* th, Eigen::Index l, const double* __restrict xo,
+                                               const double* __restrict g, double* margin, double step, double eta,
+                                               const double* __restrict xn, double* __restrict acc, Fix& fix) noexcept {
+  double* const row = th + l * 6;
+  if constexpr (Adapt) {
+    for (int c = 0; c < 6; ++c) row[c] = madd<Fma>(xo[l], g[c], row[c]);
+    if (margin != nullptr) {
+      margin[l] -= xo[l] * step + eta;
+      if (!(margin[l] > 0.0)) fix(l);
+    }
+  }
+  for (int c = 0; c < 6; ++c) acc[c] = madd<Fma>(xn[l], row[c], acc[c]);
+}
+
 template <bool Adapt, bool Fma, class Fix>
 [[gnu::always_inline]] inline void fused6_impl(double* th, Eigen::Index R, const double* __restrict xo,
                                                const double* __restrict g, double* margin, double step, double eta,
                                                const double* __restrict xn, double* __restrict est,
                                                Fix&& fix) noexcept {
-  double ch[4][6] = {};
-  for (Eigen::Index l = 0; l < R; ++l) {
-    double* const row = th + l * 6;
-    if constexpr (Adapt) {
-      for (int c = 0; c < 6; ++c) row[c] = madd<Fma>(xo[l], g[c], row[c]);
-      if (margin != nullptr) {
-        margin[l] -= xo[l] * step + eta;
-        if (!(margin[l] > 0.0)) fix(l);
-      }
-    }
-    for (int c = 0; c < 6; ++c) ch[l & 3][c] = madd<Fma>(xn[l], row[c], ch[l & 3][c]);
+  // Four rules per iteration, one named chain each (kept in registers), then the leftovers.
+  double c0[6] = {}, c1[6] = {}, c2[6] = {}, c3[6] = {};
+  Eigen::Index l = 0;
+  for (; l + 3 < R; l += 4) {
+    fused6_rule<Adapt, Fma>(th, l, xo, g, margin, step, eta, xn, c0, fix);
+    fused6_rule<Adapt, Fma>(th, l + 1, xo, g, margin, step, eta, xn, c1, fix);
+    fused6_rule<Adapt, Fma>(th, l + 2, xo, g, margin, step, eta, xn, c2, fix);
+    fused6_rule<Adapt, Fma>(th, l + 3, xo, g, margin, step, eta, xn, c3, fix);
   }
-  for (int c = 0; c < 6; ++c) est[c] = (ch[0][c] + ch[1][c]) + (ch[2][c] + ch[3][c]);
+  double* const ch[4] = {c0, c1, c2, c3};
+  for (; l < R; ++l) fused6_rule<Adapt, Fma>(th, l, xo, g, margin, step, eta, xn, ch[l & 3], fix);
+  for (int c = 0; c < 6; ++c) est[c] = (c0[c] + c1[c]) + (c2[c] + c3[c]);
 }
 
 /// fused6_impl without FMA (the level-0 kernel of CPUs without FMA) and with it.
