@@ -137,6 +137,16 @@ __attribute__((target("avx512f"))) inline __m512d memberships8(__m512d xv, const
   return _mm512_maskz_mov_pd(mk, _mm512_mask_blend_pd(g, sig, e));
 }
 
+/// The mask of the first min(k, 8) lanes.
+inline __mmask8 lanes8(std::size_t k) noexcept { return static_cast<__mmask8>(k >= 8 ? 0xffu : (1u << k) - 1u); }
+
+/// ν = Normaliser(S)(μ) lane-wise (μ itself when S = 0).
+__attribute__((target("avx512f"))) inline __m512d normalise8(__m512d v, double s) noexcept {
+  if (!(s > 0.0)) return v;
+  if (s >= 1e-300) return _mm512_mul_pd(v, _mm512_set1_pd(1.0 / s));
+  return _mm512_div_pd(v, _mm512_set1_pd(s));
+}
+
 __attribute__((target("avx512f"))) double batch_memberships_avx512(double x, const double* c, const double* sc,
                                                                    const double* gauss, std::size_t k, double* mu,
                                                                    bool normalise) noexcept {
@@ -148,20 +158,13 @@ __attribute__((target("avx512f"))) double batch_memberships_avx512(double x, con
   alignas(64) double raw[8 * kMaxChunks];  // full-width stores: these loads are forwarded
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t a = 8 * i;
-    mks[i] = static_cast<__mmask8>(k - a >= 8 ? 0xffu : (1u << (k - a)) - 1u);
+    mks[i] = lanes8(k - a);
     v[i] = memberships8(xv, c + a, sc + a, gauss + a, mks[i]);
     _mm512_store_pd(raw + a, v[i]);
   }
   const double s = membership_sum(raw, k);
-  if (normalise && s > 0.0) {
-    if (s >= 1e-300) {
-      const __m512d inv = _mm512_set1_pd(1.0 / s);
-      for (std::size_t i = 0; i < n; ++i) v[i] = _mm512_mul_pd(v[i], inv);
-    } else {
-      const __m512d sv = _mm512_set1_pd(s);
-      for (std::size_t i = 0; i < n; ++i) v[i] = _mm512_div_pd(v[i], sv);
-    }
-  }
+  if (normalise)
+    for (std::size_t i = 0; i < n; ++i) v[i] = normalise8(v[i], s);
   for (std::size_t i = 0; i < n; ++i) _mm512_mask_storeu_pd(mu + 8 * i, mks[i], v[i]);
   return s;
 }
@@ -230,20 +233,12 @@ __attribute__((target("avx512f"))) inline double lane_sum8(__m512d v) noexcept {
   return _mm_cvtsd_f64(_mm_add_sd(_mm256_castpd256_pd128(d), _mm256_extractf128_pd(d, 1)));
 }
 
-/// ν = Normaliser(S)(μ) lane-wise (μ itself when S = 0).
-__attribute__((target("avx512f"))) inline __m512d normalise8(__m512d v, double s) noexcept {
-  if (!(s > 0.0)) return v;
-  if (s >= 1e-300) return _mm512_mul_pd(v, _mm512_set1_pd(1.0 / s));
-  return _mm512_div_pd(v, _mm512_set1_pd(s));
-}
-
 __attribute__((target("avx512f"))) double pair_eval_avx512(const double* c0, const double* sc0, const double* g0,
                                                            std::size_t k0, const double* c1, const double* sc1,
                                                            const double* g1, std::size_t k1, double x0, double x1,
                                                            double* mu, double* xi, const std::int64_t* idx,
                                                            double no_firing) noexcept {
-  const auto mask = [](std::size_t k) { return static_cast<__mmask8>(k >= 8 ? 0xffu : (1u << k) - 1u); };
-  const __mmask8 m0 = mask(k0), m1 = mask(k1);
+  const __mmask8 m0 = lanes8(k0), m1 = lanes8(k1);
   // The two inputs' chains are independent: written side by side so that they overlap.
   __m512d v0 = memberships8(_mm512_set1_pd(x0), c0, sc0, g0, m0);
   __m512d v1 = memberships8(_mm512_set1_pd(x1), c1, sc1, g1, m1);
@@ -266,7 +261,7 @@ __attribute__((target("avx512f"))) double pair_eval_avx512(const double* c0, con
     if (rules - a >= 8)
       _mm512_storeu_pd(xi + a, x);
     else
-      _mm512_mask_storeu_pd(xi + a, mask(rules - a), x);
+      _mm512_mask_storeu_pd(xi + a, lanes8(rules - a), x);
   }
   return total;
 }
