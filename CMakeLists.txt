@@ -63,6 +63,8 @@ if(PAMCTL_HAVE_MVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_link_libraries(pamctl PUBLIC mvec)
 endif()
 set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PAMCTL_VERSION=\"${PROJECT_VERSION}\";PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 
 # ---- command-line tool -----------------------------------------------------
 add_executable(pamctl_cli apps/pamctl/main.cpp)

@@ -173,11 +173,7 @@ TEST_F(Determinism, ReproduceParallelRunsMatchSequentialRuns) {
     const auto sc = std::find_if(controllers.begin(), controllers.end(),
                                  [&, &label = label](const StudyController& c) { return c.label == label; });
     ASSERT_NE(sc, controllers.end());
-    Scenario s = builtin_scenario(ref);
-    s.controller = sc->config;
-    RunOptions o = no_plots();
-    o.lyapunov = ref == "paper-steps" && label == "eafsmc";  // as in reproduce()
-    (void)run_scenario(s, dir_ / "alone" / ref / label, o);
+    (void)run_scenario(study_scenario(ref, *sc), dir_ / "alone" / ref / label, no_plots());  // as in reproduce()
     EXPECT_EQ(expect_identical_trees(dir_ / "study" / "runs" / ref / label, dir_ / "alone" / ref / label), 2u);
   }
 }

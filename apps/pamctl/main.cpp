@@ -1,24 +1,78 @@
-// pamctl — command-line tool. Subcommands:
-//   pamctl run [SCENARIO.yaml] [-o DIR]     one scenario (default: built-in paper-steps)
-//   pamctl select-k [SCENARIO.yaml]         the paper's K-selection procedure (SPEC §4, eq 12)
+// pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k.
+//
+// Exit status (one table, applied to every subcommand and to command-line parse errors):
+//   0 ok; 1 internal error; 2 bad input or usage (scenario, CSV, command-line value, refused
+//   output folder); 3 a run diverged or aborted; 130 interrupted (SIGINT / SIGTERM).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <utility>
 
 #include "pamctl/control/pam_drive.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
+#include "pamctl/study/progress.hpp"
 #include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/run.hpp"
+#include "pamctl/version.hpp"
 
 using namespace pamctl;
 
 namespace {
+
+constexpr int kExitOk = 0, kExitInternal = 1, kExitInput = 2, kExitAborted = 3, kExitInterrupted = 130;
+constexpr const char* kExitTable =
+    "Exit status: 0 ok, 2 bad input or usage (the message names the file, key or option), 3 a run diverged "
+    "or aborted, 130 interrupted (SIGINT/SIGTERM: nothing is left behind), 1 internal error.\n";
+
+/// First SIGINT/SIGTERM: ask the work to stop (it unwinds, removes its staging folder, exits
+/// 130). A second one: exit at once.
+extern "C" void on_signal(int) {
+  if (pamctl::interrupt_requested()) {
+    constexpr char msg[] = "pamctl: interrupted again, exiting now\n";
+    (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+    ::_exit(kExitInterrupted);
+  }
+  pamctl::request_interrupt();
+}
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+/// A command-line number checked like a file value: finite, in range, named in the message.
+CLI::Validator finite_in(double lo, double hi, bool lo_open) {
+  return CLI::Validator(
+      [lo, hi, lo_open](std::string& in) -> std::string {
+        double v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(in, &used);
+          if (used != in.size()) throw std::invalid_argument(in);
+        } catch (const std::exception&) {
+          return "expected a number (got '" + in + "')";
+        }
+        const std::string range =
+            std::string(lo_open ? "(" : "[") + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]";
+        if (!std::isfinite(v)) return "expected a finite number in " + range + " (got '" + in + "')";
+        if ((lo_open ? v <= lo : v < lo) || v > hi) return "expected a number in " + range + " (got '" + in + "')";
+        return "";
+      },
+      "NUMBER", "finite number");
+}
 
 Scenario scenario_from(const std::string& arg) {
   if (arg.empty()) return builtin_scenario("paper-steps");
@@ -27,18 +81,24 @@ Scenario scenario_from(const std::string& arg) {
   return load_scenario(arg);
 }
 
-int cmd_run(const std::string& file, const std::string& controller, const std::string& out, bool plots, bool svg) {
+struct Common {
+  std::string out;
+  bool force = false, quiet = false;
+};
+
+int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg) {
   const Scenario s = controller.empty() ? scenario_from(file) : with_controller(scenario_from(file), controller);
   const std::filesystem::path dir =
-      out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
+      c.out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(c.out);
   RunOptions opt;
   opt.plots = plots;
   opt.svg = svg;
+  opt.force = c.force;
   const RunOutcome r = run_scenario(s, dir, opt);
   if (r.sim.aborted) {
     std::fprintf(stderr, "pamctl: run '%s' ABORTED: %s\n", s.name.c_str(), r.sim.abort_reason.c_str());
     std::fprintf(stderr, "pamctl: partial log kept as %s (not a result)\n", (dir / "log.aborted.csv").c_str());
-    return 3;
+    return kExitAborted;
   }
   std::printf(
       "scenario %s, controller %s: %zu samples, %.3f s simulated in %.3f s wall (%.0fx real time), "
@@ -88,19 +148,26 @@ std::pair<long, long> memory_kb() {
   return {hwm, rss};
 }
 
-int cmd_soak(const std::string& file, double duration, const std::string& out) {
+int cmd_soak(const std::string& file, double duration, const Common& c) {
   Scenario s = scenario_from(file.empty() ? "scenarios/soak/eafsmc-rig-1h.yaml" : file);
   if (duration > 0) {
-    s.simulation.duration = duration;
-    s.metrics.t_to = duration;
+    char v[32];
+    std::snprintf(v, sizeof v, "%.17g", duration);
+    s = with_setting(with_setting(s, "simulation.duration", v, "--duration"), "metrics.to", v, "--duration");
   }
   const std::filesystem::path dir =
-      out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(out);
+      c.out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(c.out);
   const auto mem0 = memory_kb();
+  Progress progress = Progress::for_stderr(c.quiet);
   RunOptions opt;
   opt.plots = false;
   opt.lyapunov = false;
+  opt.force = c.force;
+  opt.command = "soak";
+  opt.progress = &progress;
+  progress.begin("soak " + s.name, s.simulation.duration, "s simulated");
   const RunOutcome r = run_scenario(s, dir, opt);
+  progress.end();
   const auto mem1 = memory_kb();
   std::printf("soak %s: %.0f s simulated in %.1f s wall (%.0fx real time), %zu samples, %zu log rows\n", s.name.c_str(),
               s.simulation.duration, r.sim.wall_time_s, s.simulation.duration / r.sim.wall_time_s, r.sim.steps,
@@ -109,7 +176,7 @@ int cmd_soak(const std::string& file, double duration, const std::string& out) {
               mem1.second);
   if (r.sim.aborted) {
     std::fprintf(stderr, "pamctl: soak ABORTED: %s\n", r.sim.abort_reason.c_str());
-    return 3;
+    return kExitAborted;
   }
   if (r.sim.safe_state)
     std::printf("SAFE STATE at t = %.3f s: %s\n", r.sim.safe_state_time, r.sim.fault_reason.c_str());
@@ -140,7 +207,7 @@ int cmd_soak(const std::string& file, double duration, const std::string& out) {
 int cmd_select_k(const std::string& file, const std::vector<double>& k0) {
   Scenario s = scenario_from(file);
   const KSelection ks = select_k(s, k0);
-  std::printf("K-selection (SPEC 4, eq 12): run with K = [");
+  std::printf("K-selection (the paper's procedure, eq 12): run with K = [");
   for (std::size_t i = 0; i < ks.k_trial.size(); ++i) std::printf("%s%g", i ? ", " : "", ks.k_trial[i]);
   std::printf("], record df = (M^ - M) qr_ddot + (C1^ - C1) qr_dot along the run\n");
   for (std::size_t i = 0; i < ks.max_abs_df.size(); ++i)
@@ -149,30 +216,36 @@ int cmd_select_k(const std::string& file, const std::vector<double>& k0) {
   return 0;
 }
 
-int cmd_compare(const std::string& file, const std::string& list, const std::string& out, bool plots, bool svg) {
+int cmd_compare(const std::string& file, const std::string& list, const Common& c, bool plots, bool svg) {
   const auto controllers = parse_controller_list(list);
   const Scenario s = scenario_from(file);
   const std::filesystem::path dir =
-      out.empty() ? std::filesystem::path("results") / (s.name + "-compare") : std::filesystem::path(out);
+      c.out.empty() ? std::filesystem::path("results") / (s.name + "-compare") : std::filesystem::path(c.out);
+  Progress progress = Progress::for_stderr(c.quiet);
   RunOptions opt;
   opt.plots = plots;
   opt.svg = svg;
+  opt.force = c.force;
+  opt.progress = &progress;
   const CompareResult r = run_compare(s, controllers, dir, opt);
   std::printf("%s", r.table_markdown.c_str());
   std::printf("results in %s (comparison.md, comparison.csv, one folder per controller%s)\n", dir.c_str(),
               plots ? ", plots/" : "");
   if (r.any_aborted()) {
     std::fprintf(stderr, "pamctl: at least one controller ABORTED (see the table); its folder holds no result\n");
-    return 3;
+    return kExitAborted;
   }
   return 0;
 }
 
-int cmd_reproduce(const std::string& out, bool figures) {
+int cmd_reproduce(const Common& c, bool figures) {
   const std::filesystem::path dir =
-      out.empty() ? std::filesystem::path("results/reproduce") : std::filesystem::path(out);
+      c.out.empty() ? std::filesystem::path("results/reproduce") : std::filesystem::path(c.out);
+  Progress progress = Progress::for_stderr(c.quiet);
   ReproduceOptions opt;
   opt.figures = figures;
+  opt.force = c.force;
+  opt.progress = &progress;
   const auto wall0 = std::chrono::steady_clock::now();
   const ReproduceResult r = reproduce(dir, opt);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -192,11 +265,27 @@ int cmd_reproduce(const std::string& out, bool figures) {
 int main(int argc, char** argv) {
   CLI::App app{"pamctl: sliding-mode and adaptive fuzzy control of pneumatic-muscle manipulators"};
   app.require_subcommand(1);
-  std::string file, out;
+  app.footer(kExitTable);
+  app.set_version_flag(
+      "--version",
+      [] {
+        std::string b = build_info();
+        return b.substr(0, b.find_last_not_of('\n') + 1);
+      },
+      "print the version and the build's facts");
+  std::string file;
+  Common common;
   bool no_plots = false, svg = false;
+  auto output_options = [&](CLI::App* sub, const std::string& default_dir) {
+    sub->add_option("-o,--output", common.out, "output folder (default " + default_dir + ")");
+    sub->add_flag("--force", common.force,
+                  "replace a previous pamctl result in the output folder (never other files, '.', '/', the home "
+                  "folder or a parent of the working folder)");
+    sub->add_flag("-q,--quiet", common.quiet, "no progress lines");
+  };
   auto* run = app.add_subcommand("run", "run one scenario (default: built-in paper-steps)");
   run->add_option("scenario", file, "scenario YAML file or built-in name (paper-steps)");
-  run->add_option("-o,--output", out, "output folder (default results/<scenario name>)");
+  output_options(run, "results/<scenario name>");
   run->add_flag("--no-plots", no_plots, "skip figures");
   run->add_flag("--svg", svg, "also write SVG figures");
   std::string controller;
@@ -208,13 +297,13 @@ int main(int argc, char** argv) {
   auto* sk = app.add_subcommand("select-k", "the paper's K-selection procedure: max |df| along a run, suggested K");
   sk->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
   sk->add_option("--k-trial", k0, "trial switching gains K for the recording run (default 20 10)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_in(0.0, 1e6, true));
 
   std::string list = "smc,eafsmc";
   auto* cmp = app.add_subcommand("compare", "one scenario, several controllers: one table of every metric, overlays");
   cmp->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
   cmp->add_option("--controllers", list, "comma-separated controller types (default smc,eafsmc)");
-  cmp->add_option("-o,--output", out, "output folder (default results/<scenario>-compare)");
+  output_options(cmp, "results/<scenario>-compare");
   cmp->add_flag("--no-plots", no_plots, "skip figures");
   cmp->add_flag("--svg", svg, "also write SVG figures");
 
@@ -222,31 +311,55 @@ int main(int argc, char** argv) {
   auto* soak =
       app.add_subcommand("soak", "long run (default scenarios/soak/eafsmc-rig-1h.yaml): bounded adaptation, memory");
   soak->add_option("scenario", file, "scenario YAML file (default scenarios/soak/eafsmc-rig-1h.yaml)");
-  soak->add_option("--duration", soak_duration, "override simulation.duration [s]")->check(CLI::PositiveNumber);
-  soak->add_option("-o,--output", out, "output folder (default results/<scenario name>)");
+  soak->add_option("--duration", soak_duration, "override simulation.duration [s], in (0, 1e7]")
+      ->check(finite_in(0.0, 1e7, true));
+  output_options(soak, "results/<scenario name>");
 
   bool no_figures = false;
   auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
-  rep->add_option("-o,--output", out, "output folder (default results/reproduce)");
+  output_options(rep, "results/reproduce");
   rep->add_flag("--no-figures", no_figures, "skip figure rendering");
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    const auto subs = app.get_subcommands([](const CLI::App*) { return true; });
+    if (argc > 1 && argv[1][0] != '-' &&
+        std::none_of(subs.begin(), subs.end(), [&](const CLI::App* a) { return a->get_name() == argv[1]; })) {
+      what = "unknown subcommand '" + std::string(argv[1]) + "' (allowed:";
+      for (const auto* sub : subs) what += " " + sub->get_name();
+      what += ")";
+    }
+    std::fprintf(stderr, "pamctl: error: %s\nRun 'pamctl --help' for the subcommands and options.\n", what.c_str());
+    return kExitInput;
   }
+  install_signal_handlers();
   try {
-    if (*run) return cmd_run(file, controller, out, !no_plots, svg);
+    if (*run) return cmd_run(file, controller, common, !no_plots, svg);
     if (*sk) return cmd_select_k(file, k0);
-    if (*soak) return cmd_soak(file, soak_duration, out);
-    if (*cmp) return cmd_compare(file, list, out, !no_plots, svg);
-    if (*rep) return cmd_reproduce(out, !no_figures);
+    if (*soak) return cmd_soak(file, soak_duration, common);
+    if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
+    if (*rep) return cmd_reproduce(common, !no_figures);
+  } catch (const Interrupted&) {
+    std::fprintf(stderr, "\npamctl: interrupted; nothing was written (the staging folder was removed)\n");
+    return kExitInterrupted;
   } catch (const InputError& e) {
     std::fprintf(stderr, "pamctl: error: %s\n", e.what());
-    return 2;
+    return kExitInput;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "pamctl: error: %s\n", e.what());
-    return 1;
+    if (interrupt_requested()) {
+      std::fprintf(stderr, "\npamctl: interrupted (%s)\n", e.what());
+      return kExitInterrupted;
+    }
+    std::fprintf(stderr, "pamctl: internal error: %s\n", e.what());
+    return kExitInternal;
   }
-  return 0;
+  return kExitOk;
 }

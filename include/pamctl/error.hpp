@@ -20,4 +20,10 @@ class NumericalError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The work was interrupted (SIGINT / SIGTERM, interrupt.hpp): the tool exits 130.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace pamctl

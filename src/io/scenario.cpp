@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "pamctl/io/config_reader.hpp"
+#include "pamctl/io/result_name.hpp"
 
 namespace pamctl {
 
@@ -678,7 +679,7 @@ std::vector<YAML::Mark> document_starts(const std::string& text, const std::stri
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
-                        const std::filesystem::path& base_dir) {
+                        const std::filesystem::path& base_dir, const std::string& default_name) {
   YAML::Node root;
   try {
     const std::vector<YAML::Mark> docs = document_starts(yaml_text, source);
@@ -705,9 +706,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   }
   Scenario s;
   s.source = source;
+  s.base_dir = base_dir;
   YAML::Node eff(YAML::NodeType::Map);
   ConfigSection top(root, "", source, eff);
-  s.name = top.text("name", s.name);
+  s.name = top.text("name", default_name);
+  if (const std::string bad = result_name_problem(s.name); !bad.empty())
+    top.fail("name", bad + " (allowed: " + kResultNameRule + "; the default output folder is results/<name>/)");
   s.description = top.text("description", s.description);
   read_plant(top.section("plant"), s.plant);
   const std::size_t n = s.plant.dof();
@@ -784,7 +788,9 @@ Scenario load_scenario(const std::filesystem::path& file) {
     throw InputError(file.string() +
                      ": empty scenario file (only blank lines or comments; run pamctl without a file "
                      "for the built-in default)");
-  return parse_scenario(text, file.string(), file.parent_path().empty() ? "." : file.parent_path());
+  std::string stem = file.stem().string();
+  if (!result_name_problem(stem).empty()) stem = "scenario";
+  return parse_scenario(text, file.string(), file.parent_path().empty() ? "." : file.parent_path(), stem);
 }
 
 std::vector<std::string> builtin_scenario_names() { return {"paper-steps", "paper-ellipse"}; }
@@ -891,17 +897,52 @@ Scenario with_controller(const Scenario& s, const std::string& type) {
     for (const auto& t : types) list += (list.empty() ? "" : ", ") + t;
     throw InputError("unknown controller '" + type + "' (available: " + list + ")");
   }
-  Scenario out = s;
-  if (s.controller.type == type) return out;
-  if (const auto it = s.controllers.find(type); it != s.controllers.end()) {
-    out.controller = it->second;
-  } else if (const auto d = s.controller_defaults.find(type); d != s.controller_defaults.end()) {
-    out.controller = d->second;
-  } else {
-    out.controller = ControllerConfig{};
-    out.controller.type = type;
+  if (s.controller.type == type) return s;
+  // The controllers.<type> entry as it was resolved (effective), else the type's defaults.
+  const YAML::Node eff = YAML::Load(s.effective_yaml);
+  YAML::Node section(YAML::NodeType::Map);
+  section["type"] = type;
+  if (const YAML::Node entry = eff["controllers"] ? eff["controllers"][type] : YAML::Node(); entry && entry.IsMap())
+    for (const auto& kv : entry)
+      if (kv.first.as<std::string>() != "type") section[kv.first.as<std::string>()] = kv.second;
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::Flow << section;
+  return with_controller_section(s, e.c_str());
+}
+
+Scenario with_setting(const Scenario& s, const std::string& key, const std::string& yaml_value,
+                      const std::string& origin) {
+  YAML::Node root = YAML::Load(s.effective_yaml);
+  std::vector<std::string> parts;
+  for (std::size_t a = 0; a <= key.size();) {
+    const std::size_t b = std::min(key.find('.', a), key.size());
+    parts.push_back(key.substr(a, b - a));
+    a = b + 1;
   }
-  return out;
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) chain.push_back(chain.back()[parts[i]]);
+  try {
+    chain.back()[parts.back()] = YAML::Load(yaml_value);
+  } catch (const YAML::Exception& ex) {
+    throw InputError(origin + ": not a YAML value ('" + yaml_value + "'): " + ex.msg);
+  }
+  YAML::Emitter e;
+  e << root;
+  return parse_scenario(e.c_str(), s.source + " with " + origin + " " + yaml_value, s.base_dir, s.name);
+}
+
+Scenario with_controller_section(const Scenario& s, const std::string& controller_yaml) {
+  YAML::Node root = YAML::Load(s.effective_yaml);
+  try {
+    root["controller"] = YAML::Load(controller_yaml);
+  } catch (const YAML::Exception& ex) {
+    throw InputError("controller section '" + controller_yaml + "': YAML syntax error: " + ex.msg);
+  }
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  return parse_scenario(e.c_str(), s.source, s.base_dir, s.name);
 }
 
 EafsmcConfig eafsmc_preset(const std::string& name) {

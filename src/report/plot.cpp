@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "child_process.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/sim/simulator.hpp"
 
 namespace pamctl {
@@ -22,20 +24,7 @@ std::string gnuplot_quote(const std::filesystem::path& p) {
   return out + "'";
 }
 
-namespace {
-std::string shell_quote(const std::filesystem::path& p) {
-  std::string s = p.string(), out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-}  // namespace
-
-bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+bool gnuplot_available() { return detail::in_path("gnuplot"); }
 
 std::string numeric_log_columns(const std::string& script, std::size_t dof) {
   // Replace 'name' by its column number where it follows "using ", ":" or "column(" and names
@@ -72,9 +61,10 @@ std::string numeric_log_columns(const std::string& script, std::size_t dof) {
 }
 
 void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir,
-                          unsigned jobs) {
+                          unsigned jobs, const std::function<void()>& done) {
   std::atomic<std::size_t> next{0};
   std::vector<std::string> errors(scripts.size());
+  std::atomic<bool> interrupted{false};
   auto worker = [&](unsigned id) {
     for (std::size_t i = next++; i < scripts.size(); i = next++) {
       try {
@@ -82,6 +72,9 @@ void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::fi
         std::filesystem::create_directories(sub);
         run_gnuplot(scripts[i], sub);
         std::filesystem::remove_all(sub);
+        if (done) done();
+      } catch (const Interrupted&) {
+        interrupted = true;
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -91,6 +84,7 @@ void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::fi
   for (unsigned k = 1; k < std::max(1u, jobs); ++k) pool.emplace_back(worker, k);
   worker(0);
   for (auto& t : pool) t.join();
+  if (interrupted) throw Interrupted("interrupted");
   for (const auto& e : errors)
     if (!e.empty()) throw std::runtime_error(e);
 }
@@ -103,8 +97,15 @@ void run_gnuplot(const std::string& script, const std::filesystem::path& work_di
     f << script;
     if (!f) throw std::runtime_error("cannot write " + gp.string());
   }
-  const std::string cmd = "gnuplot " + shell_quote(gp) + " 2>" + shell_quote(err);
-  const int rc = std::system(cmd.c_str());
+  int rc = 0;
+  try {
+    rc = detail::run_child({"gnuplot", gp.string()}, err);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(gp, ec);
+    std::filesystem::remove(err, ec);
+    throw;
+  }
   std::string msg;
   {
     std::ifstream e(err);

@@ -1,5 +1,7 @@
 #include "pamctl/sim/simulator.hpp"
 
+#include "pamctl/interrupt.hpp"
+
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <chrono>
@@ -101,7 +103,8 @@ std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl
   return names;
 }
 
-SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg) {
+SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg,
+                          SimObserver* observer) {
   if (!(cfg.period > 0.0) || !(cfg.duration > 0.0) || cfg.substeps < 1)
     throw std::invalid_argument("simulate: period, duration and substeps must be > 0");
   const std::size_t n = plant.dof();
@@ -267,6 +270,10 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   }
   for (std::size_t k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * cfg.period;
+    if ((k & 1023u) == 0) {  // long runs: interruptible, observable
+      throw_if_interrupted();
+      if (observer) observer->on_progress(t, cfg.duration);
+    }
     if (k > 0) sense(k, t);  // sample 0 was sensed for reset()
     ref.sample(t, r);
     // Plant-state checks: non-finite or divergent joint states end the run.

@@ -6,6 +6,8 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/report/plot.hpp"
+#include "pamctl/study/output.hpp"
+#include "pamctl/study/progress.hpp"
 
 namespace pamctl {
 
@@ -121,14 +123,18 @@ CompareResult compare_controllers(const Scenario& s, const std::vector<std::stri
 
 CompareResult run_compare(const Scenario& s, const std::vector<std::string>& controllers,
                           const std::filesystem::path& dir, const RunOptions& opt) {
-  StagedDirectory stage(dir);
+  OutputDir stage(dir, opt.force, "compare", s.name);
   CompareResult res;
+  if (opt.progress) opt.progress->begin("compare " + s.name, static_cast<double>(controllers.size()), "runs");
   for (const auto& c : controllers) {
     const Scenario sc = with_controller(s, c);
     RunOptions sub = opt;
     sub.plots = false;  // overlays below; per-controller figures via `pamctl run`
-    res.entries.push_back({c, run_scenario(sc, stage.path() / c, sub)});
+    sub.progress = nullptr;
+    res.entries.push_back({c, run_scenario_in(sc, stage.path() / c, sub)});
+    if (opt.progress) opt.progress->advance(c);
   }
+  if (opt.progress) opt.progress->end();
   make_tables(res);
   write_text_file(stage.path() / "comparison.md",
                   "# " + s.name + ": controller comparison\n\nMetrics window [" + num(s.metrics.t_from) + ", " +

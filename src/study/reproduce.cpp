@@ -10,37 +10,32 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/report/plot.hpp"
+#include "pamctl/study/output.hpp"
+#include "pamctl/study/progress.hpp"
 
 namespace pamctl {
 
 namespace fs = std::filesystem;
 
 std::vector<StudyController> study_controllers() {
-  auto cfg = [](const std::string& type) {
-    ControllerConfig c;
-    c.type = type;
-    return c;
+  return {
+      {"smc", "{type: smc}", "paper eq 19 (Φ = 0.05)"},
+      {"eafsmc", "{type: eafsmc}", "paper eq 26-31, errata E3/E4, G1, tuned"},
+      {"eafsmc-printed-gains", "{type: eafsmc, parameter_set: paper-corrected}",
+       "paper eq 26-31 with printed gains, errata E3/E4, G1"},
+      {"fsmc", "{type: fsmc}", "reconstruction (static FSMC, s-ṡ inputs)"},
+      {"sofsmc", "{type: sofsmc}", "reconstruction (self-organising FSMC)"},
+      {"asofsmc", "{type: asofsmc}", "reconstruction of Chang [27] (s-ṡ inputs)"},
+      {"asofsmc-all", "{type: asofsmc, input_set: e-de-all}",
+       "reconstruction of Chang [27] (e, ė of all joints: Table 2's m k^(2m))"},
+      {"fcmac-smc", "{type: fcmac-smc}", "reconstruction of Shi & Shen [28] (fuzzy CMAC + SMC)"},
+      {"pid", "{type: pid}", "baseline"},
+      {"ctc", "{type: ctc}", "baseline (computed torque, p̂1 = 1.5, p̂2 = 3)"},
   };
-  std::vector<StudyController> out;
-  out.push_back({"smc", cfg("smc"), "paper eq 19 (Φ = 0.05)"});
-  out.push_back({"eafsmc", cfg("eafsmc"), "paper eq 26-31, errata E3/E4, G1, tuned"});
-  {
-    ControllerConfig c = cfg("eafsmc");
-    c.eafsmc = eafsmc_preset("paper-corrected");
-    out.push_back({"eafsmc-printed-gains", c, "paper eq 26-31 with printed gains, errata E3/E4, G1"});
-  }
-  out.push_back({"fsmc", cfg("fsmc"), "reconstruction (static FSMC, s-ṡ inputs)"});
-  out.push_back({"sofsmc", cfg("sofsmc"), "reconstruction (self-organising FSMC)"});
-  out.push_back({"asofsmc", cfg("asofsmc"), "reconstruction of Chang [27] (s-ṡ inputs)"});
-  {
-    ControllerConfig c = cfg("asofsmc");
-    c.fsmc.inputs = FsmcInputs::AllJointErrors;
-    out.push_back({"asofsmc-all", c, "reconstruction of Chang [27] (e, ė of all joints: Table 2's m k^(2m))"});
-  }
-  out.push_back({"fcmac-smc", cfg("fcmac-smc"), "reconstruction of Shi & Shen [28] (fuzzy CMAC + SMC)"});
-  out.push_back({"pid", cfg("pid"), "baseline"});
-  out.push_back({"ctc", cfg("ctc"), "baseline (computed torque, p̂1 = 1.5, p̂2 = 3)"});
-  return out;
+}
+
+Scenario study_scenario(const std::string& reference, const StudyController& sc) {
+  return with_controller_section(builtin_scenario(reference), sc.controller);
 }
 
 namespace {
@@ -474,7 +469,7 @@ std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const st
 ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   using clock = std::chrono::steady_clock;
   ReproduceResult res;
-  StagedDirectory stage(dir);
+  OutputDir stage(dir, opt.force, "reproduce", "paper study");
   const fs::path root = stage.path();
   const auto t0 = clock::now();
   const auto scs = study_controllers();
@@ -486,27 +481,30 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   // Every (reference, controller) run is independent and deterministic: run them on all cores.
   struct Job {
     std::string ref;
-    const Scenario* base;
     const StudyController* sc;
     RunOutcome out;
     std::exception_ptr error;
   };
   std::vector<Job> jobs;
-  for (const auto& [ref, base] :
-       {std::pair{std::string("paper-steps"), &steps}, std::pair{std::string("paper-ellipse"), &ellipse}})
-    for (const auto& sc : scs) jobs.push_back({ref, base, &sc, {}, nullptr});
+  for (const std::string ref : {"paper-steps", "paper-ellipse"})
+    for (const auto& sc : scs) jobs.push_back({ref, &sc, {}, nullptr});
+  Scenario lit = steps;  // the printed law, expected to diverge (one more run)
+  lit.name = "paper-eafsmc-literal";
+  lit = with_controller_section(lit, "{type: eafsmc, parameter_set: paper-literal}");
+  if (opt.progress) opt.progress->begin("reproduce: simulations", static_cast<double>(jobs.size() + 1), "runs");
   {
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
       for (std::size_t i = next++; i < jobs.size(); i = next++) {
         try {
-          Scenario s = *jobs[i].base;
-          s.controller = jobs[i].sc->config;
-          RunOptions o = no_plots;  // the Lyapunov check is reported for the paper-steps EAFSMC run only
-          o.lyapunov = jobs[i].ref == "paper-steps" && jobs[i].sc->label == "eafsmc";
-          jobs[i].out = run_scenario(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, o);
+          const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
+          // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
+          // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
+          jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
+          if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
         } catch (...) {
           jobs[i].error = std::current_exception();
+          next = jobs.size();  // stop the other workers too
         }
       }
     };
@@ -523,11 +521,11 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
     rows.push_back(make_row(*j.sc, j.ref, j.out));
     outs[j.sc->label] = std::move(j.out);
   }
-  Scenario lit = steps;
-  lit.name = "paper-eafsmc-literal";
-  lit.controller.type = "eafsmc";
-  lit.controller.eafsmc = eafsmc_preset("paper-literal");
-  const RunOutcome literal = run_scenario(lit, root / "runs" / "paper-steps" / "eafsmc-paper-literal", no_plots);
+  const RunOutcome literal = run_scenario_in(lit, root / "runs" / "paper-steps" / "eafsmc-paper-literal", no_plots);
+  if (opt.progress) {
+    opt.progress->advance("paper-literal EAFSMC");
+    opt.progress->end();
+  }
   res.claims = evaluate_claims(res.steps, res.ellipse, literal, steps_out["eafsmc"]);
   write_text_file(root / "table2.md", table2_markdown(res.steps));
   write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
@@ -569,7 +567,11 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
     flush();
     overlay_errors(g, F, root / "runs/paper-ellipse", "paper-ellipse", scs, res.ellipse, figs);
     flush();
-    run_gnuplot_parallel(scripts, F, std::max(2u, std::thread::hardware_concurrency()));
+    if (opt.progress) opt.progress->begin("reproduce: figures", static_cast<double>(scripts.size()), "scripts");
+    run_gnuplot_parallel(scripts, F, std::max(2u, std::thread::hardware_concurrency()), [&] {
+      if (opt.progress) opt.progress->advance();
+    });
+    if (opt.progress) opt.progress->end();
     // Figure 8 and the adapted surfaces, from the adapted EAFSMC object.
     const auto* ea = dynamic_cast<const Eafsmc*>(steps_out["eafsmc"].final_controller.get());
     if (!ea) throw std::runtime_error("reproduce: EAFSMC run did not produce a controller");

@@ -7,37 +7,10 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/report/plot.hpp"
+#include "pamctl/study/output.hpp"
+#include "pamctl/study/progress.hpp"
 
 namespace pamctl {
-
-StagedDirectory::StagedDirectory(std::filesystem::path target) : target_(std::move(target)) {
-  const auto parent = target_.parent_path().empty() ? std::filesystem::path(".") : target_.parent_path();
-  std::filesystem::create_directories(parent);
-  std::random_device rd;
-  for (int i = 0; i < 100; ++i) {
-    auto cand = parent / ("." + target_.filename().string() + ".tmp-" + std::to_string(rd() % 1000000));
-    if (std::filesystem::create_directory(cand)) {
-      tmp_ = cand;
-      return;
-    }
-  }
-  throw std::runtime_error("cannot create a staging folder beside " + target_.string());
-}
-
-StagedDirectory::~StagedDirectory() {
-  if (!committed_) {
-    std::error_code ec;
-    std::filesystem::remove_all(tmp_, ec);
-  }
-}
-
-void StagedDirectory::commit() {
-  std::error_code ec;
-  if (std::filesystem::exists(target_)) std::filesystem::remove_all(target_);
-  std::filesystem::rename(tmp_, target_, ec);
-  if (ec) throw std::runtime_error("cannot move results into " + target_.string() + ": " + ec.message());
-  committed_ = true;
-}
 
 namespace {
 LyapunovCheck check_lyapunov(const SignalLog& log, const EafsmcConfig& c) {
@@ -64,12 +37,12 @@ LyapunovCheck check_lyapunov(const SignalLog& log, const EafsmcConfig& c) {
 }
 }  // namespace
 
-RunOutcome simulate_scenario(const Scenario& s, bool lyapunov) {
+RunOutcome simulate_scenario(const Scenario& s, bool lyapunov, SimObserver* observer) {
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   std::shared_ptr<Controller> ctrl = make_controller(s);
   RunOutcome r;
-  r.sim = simulate(*plant, *ref, *ctrl, s.simulation);
+  r.sim = simulate(*plant, *ref, *ctrl, s.simulation, observer);
   if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get());
       ea && lyapunov && !r.sim.aborted && s.controller.eafsmc.log_lyapunov) {
     // Lyapunov monitor (eq 38) a posteriori: θ* is the final θ, so the run is repeated with
@@ -77,7 +50,7 @@ RunOutcome simulate_scenario(const Scenario& s, bool lyapunov) {
     const EafsmcState theta_star = ea->state();
     auto again = std::make_shared<Eafsmc>(s.controller.eafsmc);
     again->set_lyapunov_reference(theta_star);
-    r.sim = simulate(*plant, *ref, *again, s.simulation);
+    r.sim = simulate(*plant, *ref, *again, s.simulation, observer);
     if ((again->state().grid - theta_star.grid).cwiseAbs().maxCoeff() != 0.0)
       throw NumericalError("Lyapunov monitor: the repeated run is not identical (non-deterministic loop)");
     r.lyapunov = check_lyapunov(r.sim.log, s.controller.eafsmc);
@@ -202,29 +175,38 @@ void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, co
 }
 
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
-  RunOutcome r = simulate_scenario(s, opt.lyapunov);
-  StagedDirectory stage(dir);
-  write_text_file(stage.path() / "config.yaml", s.effective_yaml);
+  OutputDir out(dir, opt.force, opt.command, s.name);
+  RunOutcome r = run_scenario_in(s, out.path(), opt);
+  out.commit();
+  r.dir = dir;
+  return r;
+}
+
+RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
+  std::unique_ptr<SimProgress> observer;
+  if (opt.progress) observer = std::make_unique<SimProgress>(*opt.progress);
+  RunOutcome r = simulate_scenario(s, opt.lyapunov, observer.get());
+  std::filesystem::create_directories(dir);
+  write_text_file(dir / "config.yaml", s.effective_yaml);
   if (r.sim.aborted) {
-    r.sim.log.write_csv(stage.path() / "log.aborted.csv");
-    write_text_file(stage.path() / "aborted.json", metrics_json(s, r));
+    r.sim.log.write_csv(dir / "log.aborted.csv");
+    write_text_file(dir / "aborted.json", metrics_json(s, r));
   } else {
-    r.sim.log.write_csv(stage.path() / "log.csv");
-    write_text_file(stage.path() / "metrics.json", metrics_json(s, r));
+    r.sim.log.write_csv(dir / "log.csv");
+    write_text_file(dir / "metrics.json", metrics_json(s, r));
     if (opt.plots) {
-      std::filesystem::create_directory(stage.path() / "plots");
+      std::filesystem::create_directory(dir / "plots");
       RunPlotSpec ps;
-      ps.csv = stage.path() / "log.csv";
-      ps.out_dir = stage.path() / "plots";
+      ps.csv = dir / "log.csv";
+      ps.out_dir = dir / "plots";
       ps.title = r.controller + ", " + s.name;
       ps.dof = r.metrics.joints.size();
       ps.svg = opt.svg;
       plot_run(ps);
       if (const auto* ea = dynamic_cast<const Eafsmc*>(r.final_controller.get()))
-        write_eafsmc_figures(*ea, stage.path(), ps.title, opt.svg);
+        write_eafsmc_figures(*ea, dir, ps.title, opt.svg);
     }
   }
-  stage.commit();
   r.dir = dir;
   return r;
 }

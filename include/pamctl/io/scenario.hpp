@@ -72,6 +72,7 @@ struct Scenario {
   std::string name = "paper-steps";
   std::string description;
   std::string source = "<built-in>";  ///< file it came from
+  std::filesystem::path base_dir = ".";  ///< relative paths in the file (reference.file) resolve here
   PlantConfig plant;
   ReferenceConfig reference;
   ControllerConfig controller;
@@ -87,10 +88,12 @@ struct Scenario {
 };
 
 /// Parses YAML text; `source` names it in error messages and relative paths are resolved
-/// against `base_dir`. Throws InputError.
+/// against `base_dir`; without a `name:` key the scenario is called `default_name`. The name
+/// must be a plain folder name (result_name.hpp). Throws InputError.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
-                        const std::filesystem::path& base_dir = ".");
-/// Loads a scenario file. Throws InputError naming the file.
+                        const std::filesystem::path& base_dir = ".", const std::string& default_name = "paper-steps");
+/// Loads a scenario file; without a `name:` key it is named after the file (my-run.yaml →
+/// my-run). Throws InputError naming the file.
 Scenario load_scenario(const std::filesystem::path& file);
 /// The built-in scenarios by name ("paper-steps"). Throws InputError for unknown names.
 Scenario builtin_scenario(const std::string& name);
@@ -104,12 +107,24 @@ std::unique_ptr<Controller> make_controller(const Scenario& s);
 /// The bare (torque-level) controller of a config.
 std::unique_ptr<Controller> make_controller(const ControllerConfig& c);
 /// The scenario with its controller switched to `type` (its `controllers.<type>` entry, or
-/// the type's defaults). Throws InputError naming the allowed types.
+/// the type's defaults). The scenario is parsed again from its effective YAML with that
+/// controller section, so its effective_yaml (config.yaml) names the controller that runs and
+/// every parameter it runs with. Throws InputError naming the allowed types.
 Scenario with_controller(const Scenario& s, const std::string& type);
 
 /// EAFSMC parameter presets (SPEC §5): "paper-literal" (printed signs and gains, no τ_k, no
 /// projection: diverges), "paper-corrected" (printed gains, corrected laws, projection),
 /// "tuned" (the project default). Throws InputError for unknown names.
 EafsmcConfig eafsmc_preset(const std::string& name);
+
+/// The scenario parsed again from its effective YAML with the `controller` section replaced by
+/// `controller_yaml` (a YAML mapping, e.g. "{type: asofsmc, input_set: e-de-all}"); the result's
+/// effective_yaml says what runs. Throws InputError for a bad section.
+Scenario with_controller_section(const Scenario& s, const std::string& controller_yaml);
+
+/// The scenario parsed again with the effective value at `key` ("simulation.duration") set to
+/// `yaml_value` (command-line overrides); `origin` ("--duration") names it in errors.
+Scenario with_setting(const Scenario& s, const std::string& key, const std::string& yaml_value,
+                      const std::string& origin);
 
 }  // namespace pamctl

@@ -3,6 +3,7 @@
 /// Figures by gnuplot (computing and plotting apart: these functions read written logs).
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,9 +47,11 @@ void run_gnuplot(const std::string& script, const std::filesystem::path& work_di
 /// scripts whose data files are logs written by the simulator.
 std::string numeric_log_columns(const std::string& script, std::size_t dof);
 
-/// Runs several independent gnuplot scripts concurrently (one process each, up to `jobs`).
+/// Runs several independent gnuplot scripts concurrently (one process each, up to `jobs`);
+/// `done` (if set) is called after each script, from the worker threads. An interrupt stops
+/// the running gnuplot processes and throws Interrupted.
 void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir,
-                          unsigned jobs = 2);
+                          unsigned jobs = 2, const std::function<void()>& done = {});
 
 /// True when a gnuplot executable is on PATH.
 bool gnuplot_available();

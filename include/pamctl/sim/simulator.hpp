@@ -133,7 +133,15 @@ struct SimulationResult {
 };
 
 /// Runs the loop. The controller is reset at t = 0 with the initial measurement.
-SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg);
+/// Observes a long simulation: called every 1024 control samples with the simulated time.
+struct SimObserver {
+  virtual ~SimObserver() = default;
+  virtual void on_progress(double t, double duration) = 0;
+};
+
+/// Throws Interrupted (interrupt.hpp) when an interrupt is requested; polls every 1024 samples.
+SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg,
+                          SimObserver* observer = nullptr);
 
 /// Names of the logged signals for a plant/controller pair (the CSV header): the standard
 /// part, then, when configured, meas.q/meas.dq (what the controller saw), cmd.<input> (the

@@ -12,16 +12,24 @@
 
 namespace pamctl {
 
+class Progress;
+
 struct ReproduceOptions {
-  bool figures = true;  ///< render PNG + SVG figures (gnuplot)
+  bool figures = true;           ///< render PNG + SVG figures (gnuplot)
+  bool force = false;            ///< replace a previous pamctl result at the target
+  Progress* progress = nullptr;  ///< runs and figures done / total
 };
 
 /// One controller configuration of the study (a type plus optional settings).
 struct StudyController {
-  std::string label;  ///< row name in Table 2 (e.g. "asofsmc (e,ė all joints)")
-  ControllerConfig config;
-  std::string source;  ///< "paper", "reconstruction of Chang [27]", "baseline", ...
+  std::string label;       ///< row name in Table 2 (e.g. "asofsmc (e,ė all joints)")
+  std::string controller;  ///< the scenario's controller section, YAML ("{type: asofsmc, input_set: e-de-all}")
+  std::string source;      ///< "paper", "reconstruction of Chang [27]", "baseline", ...
 };
+
+/// A study scenario (paper-steps, paper-ellipse) with the study controller's section: its
+/// effective_yaml (the run's config.yaml) says exactly what ran.
+Scenario study_scenario(const std::string& reference, const StudyController& sc);
 
 /// The controllers of the study: SMC, EAFSMC, FSMC, SOFSMC, ASOFSMC (both input sets),
 /// hybrid fuzzy-CMAC + SMC, PID, computed torque.

@@ -1,8 +1,9 @@
 #pragma once
 /// @file run.hpp
-/// One scenario run end to end: build → simulate → metrics → files. Output is written into a
-/// temporary folder beside the target and moved into place only when complete, so a failed
-/// run never leaves a partial result behind.
+/// One scenario run end to end: build → simulate → metrics → files. Output goes through an
+/// OutputDir (output.hpp): the target is checked and locked before any work, the files are
+/// staged beside it and put in place only when complete, and only pamctl's own previous
+/// results are ever replaced (with `force`).
 
 #include <filesystem>
 #include <memory>
@@ -14,10 +15,15 @@
 
 namespace pamctl {
 
+class Progress;
+
 struct RunOptions {
   bool plots = true;     ///< PNG figures by gnuplot
   bool svg = false;      ///< SVG copies of the figures
   bool lyapunov = true;  ///< EAFSMC: a-posteriori Lyapunov check (costs a second run)
+  bool force = false;    ///< replace a previous pamctl result at the target (never anything else)
+  std::string command = "run";    ///< recorded in the result's marker
+  Progress* progress = nullptr;   ///< simulated time as progress (long runs: soak); per run in compare
 };
 
 /// Lyapunov check of eq 38 along a run (EAFSMC only), a posteriori: θ* = the final θ.
@@ -42,7 +48,8 @@ struct RunOutcome {
 /// Simulates a scenario without writing anything.
 /// With `lyapunov` (default) an EAFSMC run is repeated once with θ* = the final θ to log V_j
 /// of eq 38 (the loop is deterministic, so both runs are the same trajectory).
-RunOutcome simulate_scenario(const Scenario& s, bool lyapunov = true);
+/// `observer` sees the simulated time (progress); an interrupt throws Interrupted.
+RunOutcome simulate_scenario(const Scenario& s, bool lyapunov = true, SimObserver* observer = nullptr);
 
 /// Metrics as JSON text (the metrics.json written by run_scenario).
 std::string metrics_json(const Scenario& s, const RunOutcome& r);
@@ -52,7 +59,12 @@ std::string metrics_json(const Scenario& s, const RunOutcome& r);
 /// config.yaml} instead, so nothing aborted can be mistaken for a result, and returns with
 /// outcome.sim.aborted set. Throws InputError / std::runtime_error on I/O trouble (nothing left
 /// behind).
+/// The target is checked and locked before the simulation starts (InputError when refused).
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt = {});
+
+/// The same files written straight into `dir` (created; no staging, no marker, no lock): for
+/// studies (compare, reproduce) that stage their own output folder and write runs inside it.
+RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt = {});
 
 /// Figure 8 (membership functions) and the adapted surfaces F̂_j(s), b̂_jk(s) of an EAFSMC
 /// controller: CSV data in dir, PNG (and SVG) in dir/plots.
@@ -60,20 +72,5 @@ void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, co
 
 /// Writes text to a file; throws std::runtime_error naming the file on failure.
 void write_text_file(const std::filesystem::path& p, const std::string& text);
-
-/// Writes files into a fresh temporary sibling of `dir`, then replaces `dir` by it.
-class StagedDirectory {
- public:
-  explicit StagedDirectory(std::filesystem::path target);
-  ~StagedDirectory();  ///< removes the staging folder unless committed
-  StagedDirectory(const StagedDirectory&) = delete;
-  StagedDirectory& operator=(const StagedDirectory&) = delete;
-  [[nodiscard]] const std::filesystem::path& path() const noexcept { return tmp_; }
-  void commit();
-
- private:
-  std::filesystem::path target_, tmp_;
-  bool committed_ = false;
-};
 
 }  // namespace pamctl

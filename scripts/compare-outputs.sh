@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Proves that a change keeps results byte-identical: builds pamctl at REV (default HEAD~1) in a
+# temporary worktree, runs the same scenarios with that build and with ./build/pamctl (build it
+# first), and compares every log.csv, log.aborted.csv and config.yaml byte for byte, and
+# metrics.json without its timing keys (wall_time_s, controller_median_ns); comparison.csv, which
+# repeats the metrics with the step timing, is left out.
+#
+#   bash scripts/compare-outputs.sh [REV] [--allow-config]
+#
+# --allow-config reports config.yaml differences without failing (for a commit that renames or
+# adds config keys: list them in the commit message). Exit 0 when everything matches.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+rev=HEAD~1
+allow_config=0
+for a in "$@"; do
+  case "$a" in
+    --allow-config) allow_config=1 ;;
+    *) rev="$a" ;;
+  esac
+done
+root=$(pwd)
+new="$root/build/pamctl"
+[ -x "$new" ] || { echo "compare-outputs: build ./build/pamctl first" >&2; exit 2; }
+work=$(mktemp -d /tmp/pamctl-compare.XXXXXX)
+trap 'git -C "$root" worktree remove --force "$work/src" >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
+git worktree add --detach "$work/src" "$rev" >/dev/null 2>&1
+cmake -S "$work/src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPAMCTL_BUILD_TESTS=OFF \
+  -DPAMCTL_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$work/build" --target pamctl_cli >/dev/null
+old="$work/build/pamctl"
+
+# name | arguments (run from the repository root)
+cases=(
+  "steps-smc|run paper-steps --no-plots"
+  "steps-eafsmc|run paper-steps --controller eafsmc --no-plots"
+  "eafsmc-tuned|run scenarios/paper-eafsmc.yaml --no-plots"
+  "eafsmc-corrected|run scenarios/paper-eafsmc-corrected.yaml --no-plots"
+  "eafsmc-literal|run scenarios/paper-eafsmc-literal.yaml --no-plots"
+  "ellipse|run paper-ellipse --no-plots"
+  "arm3|run scenarios/arm3-eafsmc.yaml --no-plots"
+  "fault-stuck|run scenarios/faults/encoder-stuck.yaml --no-plots"
+  "rig-nominal|compare scenarios/robustness/nominal.yaml --controllers smc,eafsmc,fsmc,sofsmc,asofsmc,fcmac-smc,pid,ctc --no-plots"
+  "steps-compare|compare paper-steps --controllers smc,fsmc,asofsmc,pid,ctc,eafsmc --no-plots"
+)
+status=0
+strip_timing() { python3 -c 'import json,sys
+d=json.load(open(sys.argv[1]))
+for k in ("wall_time_s","controller_median_ns"): d.pop(k,None)
+print(json.dumps(d,indent=1,sort_keys=True))' "$1"; }
+for c in "${cases[@]}"; do
+  name=${c%%|*}
+  args=${c#*|}
+  for side in old new; do
+    bin=$old; [ $side = new ] && bin=$new
+    # shellcheck disable=SC2086
+    "$bin" $args -o "$work/out/$side/$name" >/dev/null 2>&1 || true
+  done
+  n=0
+  while IFS= read -r f; do
+    rel=${f#"$work/out/old/$name/"}
+    other="$work/out/new/$name/$rel"
+    n=$((n + 1))
+    if [ ! -f "$other" ]; then echo "MISSING  $name/$rel"; status=1; continue; fi
+    case "$rel" in
+      *metrics.json | *aborted.json)
+        if ! cmp -s <(strip_timing "$f") <(strip_timing "$other"); then echo "DIFFERS  $name/$rel"; status=1; fi ;;
+      *config.yaml)
+        if ! cmp -s "$f" "$other"; then
+          echo "CONFIG   $name/$rel"; diff "$f" "$other" | head -20 || true
+          [ $allow_config = 1 ] || status=1
+        fi ;;
+      *)
+        if ! cmp -s "$f" "$other"; then echo "DIFFERS  $name/$rel"; status=1; fi ;;
+    esac
+  done < <(find "$work/out/old/$name" -type f \( -name '*.csv' -o -name '*.json' -o -name 'config.yaml' \) \
+             ! -name '.pamctl-result.json' ! -name 'comparison.csv' | sort)
+  echo "checked  $name: $n files"
+  [ "$n" -gt 0 ] || { echo "NO OUTPUT $name"; status=1; }
+done
+[ $status = 0 ] && echo "compare-outputs: identical to $rev" || echo "compare-outputs: differences against $rev"
+exit $status
