@@ -16,6 +16,7 @@
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/run.hpp"
+#include "support/files.hpp"
 
 namespace fs = std::filesystem;
 using namespace pamctl;
@@ -63,12 +64,7 @@ Scenario make(const Case& c) {
   return shortened(s, c.duration);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using pamctl::test::slurp;
 
 // The files whose bytes must repeat: logs and effective configurations (not metrics.json and
 // tables, which carry wall and step times).

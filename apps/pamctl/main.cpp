@@ -153,7 +153,10 @@ int cmd_soak(const std::string& file, double duration, const Common& c) {
   if (duration > 0) {
     char v[32];
     std::snprintf(v, sizeof v, "%.17g", duration);
-    s = with_setting(with_setting(s, "simulation.duration", v, "--duration"), "metrics.to", v, "--duration");
+    if (!(duration > s.metrics.t_from))
+      throw InputError("--duration " + std::string(v) + ": must be longer than the scenario's metrics.from (" +
+                       std::to_string(s.metrics.t_from) + " s, " + s.source + ")");
+    s = with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + std::string(v));
   }
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(c.out);

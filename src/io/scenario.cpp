@@ -678,8 +678,8 @@ std::vector<YAML::Mark> document_starts(const std::string& text, const std::stri
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
-                        const std::filesystem::path& base_dir, const std::string& default_name) {
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::filesystem::path& base_dir,
+                        const std::string& default_name) {
   YAML::Node root;
   try {
     const std::vector<YAML::Mark> docs = document_starts(yaml_text, source);
@@ -911,25 +911,23 @@ Scenario with_controller(const Scenario& s, const std::string& type) {
   return with_controller_section(s, e.c_str());
 }
 
-Scenario with_setting(const Scenario& s, const std::string& key, const std::string& yaml_value,
-                      const std::string& origin) {
+Scenario with_settings(const Scenario& s, const std::vector<std::pair<std::string, std::string>>& settings,
+                       const std::string& origin) {
   YAML::Node root = YAML::Load(s.effective_yaml);
-  std::vector<std::string> parts;
-  for (std::size_t a = 0; a <= key.size();) {
-    const std::size_t b = std::min(key.find('.', a), key.size());
-    parts.push_back(key.substr(a, b - a));
-    a = b + 1;
-  }
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) chain.push_back(chain.back()[parts[i]]);
-  try {
-    chain.back()[parts.back()] = YAML::Load(yaml_value);
-  } catch (const YAML::Exception& ex) {
-    throw InputError(origin + ": not a YAML value ('" + yaml_value + "'): " + ex.msg);
+  for (const auto& [key, value] : settings) {
+    std::vector<YAML::Node> chain{root};
+    std::size_t a = 0;
+    for (std::size_t b; (b = key.find('.', a)) != std::string::npos; a = b + 1)
+      chain.push_back(chain.back()[key.substr(a, b - a)]);
+    try {
+      chain.back()[key.substr(a)] = YAML::Load(value);
+    } catch (const YAML::Exception& ex) {
+      throw InputError(origin + ": not a YAML value ('" + value + "'): " + ex.msg);
+    }
   }
   YAML::Emitter e;
   e << root;
-  return parse_scenario(e.c_str(), s.source + " with " + origin + " " + yaml_value, s.base_dir, s.name);
+  return parse_scenario(e.c_str(), s.source + " (effective configuration, with " + origin + ")", s.base_dir, s.name);
 }
 
 Scenario with_controller_section(const Scenario& s, const std::string& controller_yaml) {

@@ -71,7 +71,7 @@ struct ControllerConfig {
 struct Scenario {
   std::string name = "paper-steps";
   std::string description;
-  std::string source = "<built-in>";  ///< file it came from
+  std::string source = "<built-in>";     ///< file it came from
   std::filesystem::path base_dir = ".";  ///< relative paths in the file (reference.file) resolve here
   PlantConfig plant;
   ReferenceConfig reference;
@@ -122,9 +122,10 @@ EafsmcConfig eafsmc_preset(const std::string& name);
 /// effective_yaml says what runs. Throws InputError for a bad section.
 Scenario with_controller_section(const Scenario& s, const std::string& controller_yaml);
 
-/// The scenario parsed again with the effective value at `key` ("simulation.duration") set to
-/// `yaml_value` (command-line overrides); `origin` ("--duration") names it in errors.
-Scenario with_setting(const Scenario& s, const std::string& key, const std::string& yaml_value,
-                      const std::string& origin);
+/// The scenario parsed again with the effective values at `settings` keys
+/// ("simulation.duration") set to YAML values (command-line overrides); `origin`
+/// ("--duration 60") names them in errors.
+Scenario with_settings(const Scenario& s, const std::vector<std::pair<std::string, std::string>>& settings,
+                       const std::string& origin);
 
 }  // namespace pamctl

@@ -1,0 +1,262 @@
+// The command-line tool against hostile output targets, interrupts and bad command lines: the
+// documented exit codes (0 ok, 2 bad input or usage, 3 aborted, 130 interrupted), nothing of the
+// user's destroyed, nothing left behind.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "support/files.hpp"
+
+namespace fs = std::filesystem;
+
+extern char** environ;
+
+namespace {
+
+using pamctl::test::slurp;
+
+struct Proc {
+  int rc = -1;
+  std::string out;
+};
+
+/// Starts pamctl with `args` in `cwd`, output (stdout + stderr) into `log`.
+pid_t start(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& log) {
+  std::vector<std::string> all{PAMCTL_CLI};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int wait_rc(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+Proc run_in(const fs::path& cwd, const std::vector<std::string>& args) {
+  const fs::path log = cwd / ".cli.log";
+  const pid_t pid = start(args, cwd, log);
+  Proc p;
+  p.rc = wait_rc(pid);
+  p.out = slurp(log);
+  fs::remove(log);
+  return p;
+}
+
+/// Processes (other than the test) whose command line mentions `needle`.
+std::vector<std::string> processes_mentioning(const std::string& needle) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = slurp(e.path() / "cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find(needle) != std::string::npos) out.push_back(pid + ": " + cmd);
+  }
+  return out;
+}
+
+class CliSafety : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pamctl_safety_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    fs::copy(fs::path(PAMCTL_SOURCE_DIR) / "scenarios", dir_ / "scenarios", fs::copy_options::recursive);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  /// Every entry of dir_ (hidden ones too), for "nothing left behind".
+  std::set<std::string> entries(const fs::path& d) {
+    std::set<std::string> out;
+    for (const auto& e : fs::directory_iterator(d)) out.insert(e.path().filename().string());
+    return out;
+  }
+  fs::path dir_;
+};
+
+TEST_F(CliSafety, HostileOutputTargetsAreRefusedAndTouchNothing) {
+  std::ofstream(dir_ / "precious.txt") << "do not delete";
+  fs::create_directory(dir_ / "foreign");
+  std::ofstream(dir_ / "foreign" / "thesis.tex") << "years of work";
+  std::ofstream(dir_ / "dotdot.yaml") << "name: ..\nsimulation: {duration: 2}\n";
+  std::ofstream(dir_ / "abs.yaml") << "name: " << (dir_ / "foreign").string() << "\nsimulation: {duration: 2}\n";
+  std::ofstream(dir_ / "ctrl.yaml") << "name: \"a\\x01b\"\n";
+  const std::set<std::string> before = entries(dir_);
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {{"run", "-o", ".", "--no-plots"}, "is the working folder"},
+      {{"run", "-o", ".", "--no-plots", "--force"}, "is the working folder"},
+      {{"run", "-o", "..", "--no-plots", "--force"}, "is a parent of the working folder"},
+      {{"run", "-o", "/", "--no-plots", "--force"}, "is the root folder"},
+      {{"run", "-o", "precious.txt", "--no-plots", "--force"}, "is not a folder"},
+      {{"run", "-o", "foreign", "--no-plots"}, "did not write (e.g. 'thesis.tex')"},
+      {{"run", "-o", "foreign", "--no-plots", "--force"}, "did not write (e.g. 'thesis.tex')"},
+      {{"compare", "-o", "foreign", "--no-plots", "--force"}, "did not write"},
+      {{"reproduce", "-o", "foreign", "--no-figures", "--force"}, "did not write"},
+      {{"soak", "-o", "foreign", "--duration", "20", "--force"}, "did not write"},
+      {{"soak", "-o", "short", "--duration", "5"}, "--duration 5: must be longer than the scenario's metrics.from"},
+      {{"run", "dotdot.yaml", "--no-plots"}, "dotdot.yaml:1: key 'name': '..' is not a folder name"},
+      {{"run", "abs.yaml", "--no-plots"}, "abs.yaml:1: key 'name'"},
+      {{"run", "ctrl.yaml", "--no-plots"}, "control character 0x01"},
+  };
+  for (const auto& c : cases) {
+    const Proc p = run_in(dir_, c.args);
+    EXPECT_EQ(p.rc, 2) << c.args[0] << " " << c.args[2] << ": " << p.out;
+    EXPECT_NE(p.out.find(c.message), std::string::npos) << p.out;
+  }
+  EXPECT_EQ(entries(dir_), before);
+  EXPECT_EQ(slurp(dir_ / "precious.txt"), "do not delete");
+  EXPECT_EQ(slurp(dir_ / "foreign" / "thesis.tex"), "years of work");
+  EXPECT_EQ(entries(dir_ / "foreign"), std::set<std::string>{"thesis.tex"});
+}
+
+TEST_F(CliSafety, APreviousResultIsReplacedOnlyWithForce) {
+  std::ofstream(dir_ / "short.yaml") << "simulation: {duration: 2}\nmetrics: {from: 0.5}\n";
+  Proc p = run_in(dir_, {"run", "short.yaml", "--no-plots"});
+  ASSERT_EQ(p.rc, 0) << p.out;
+  ASSERT_TRUE(fs::exists(dir_ / "results" / "short" / "log.csv")) << "a scenario without name: is named after its file";
+  const std::string log = slurp(dir_ / "results" / "short" / "log.csv");
+  p = run_in(dir_, {"run", "short.yaml", "--no-plots", "--controller", "pid"});
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("pass --force to replace it"), std::string::npos) << p.out;
+  EXPECT_EQ(slurp(dir_ / "results" / "short" / "log.csv"), log);
+  p = run_in(dir_, {"run", "short.yaml", "--no-plots", "--controller", "pid", "--force"});
+  EXPECT_EQ(p.rc, 0) << p.out;
+  EXPECT_NE(slurp(dir_ / "results" / "short" / "log.csv"), log);
+  EXPECT_NE(slurp(dir_ / "results" / "short" / "config.yaml").find("type: pid"), std::string::npos);
+  EXPECT_EQ(entries(dir_ / "results"), std::set<std::string>{"short"});
+}
+
+TEST_F(CliSafety, TwoWritersOfOneFolderTheSecondIsRefused) {
+  // A long soak holds the folder; a run into the same folder meanwhile is refused at once.
+  const pid_t first = start({"soak", "--duration", "3600", "-o", "shared", "-q"}, dir_, dir_ / "first.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(dir_ / ".shared.lock") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(fs::exists(dir_ / ".shared.lock"));
+  const Proc second = run_in(dir_, {"run", "-o", "shared", "--no-plots", "--force"});
+  EXPECT_EQ(second.rc, 2) << second.out;
+  EXPECT_NE(second.out.find("another pamctl process (pid " + std::to_string(first) + ")"), std::string::npos)
+      << second.out;
+  ::kill(first, SIGTERM);
+  EXPECT_EQ(wait_rc(first), 130) << slurp(dir_ / "first.log");
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"first.log", "scenarios"}));
+}
+
+// SIGINT / SIGTERM at several moments of every long command: exit 130, "interrupted", no result,
+// no staging folder, no lock file, no gnuplot left running; a previous result survives intact.
+TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
+  struct Case {
+    std::vector<std::string> args;
+    double after_s;
+    int signal;
+  };
+  const std::vector<Case> cases{
+      {{"reproduce", "-o", "out"}, 0.05, SIGINT},  // parsing / first runs
+      {{"reproduce", "-o", "out"}, 1.0, SIGTERM},  // simulations
+      {{"reproduce", "-o", "out"}, 2.5, SIGINT},   // figures (gnuplot children) on a fast machine
+      {{"compare", "scenarios/soak/eafsmc-rig-1h.yaml", "--controllers", "smc,pid", "-o", "out"}, 0.5, SIGINT},
+      {{"soak", "-o", "out"}, 0.5, SIGTERM},
+      {{"run", "scenarios/soak/eafsmc-rig-1h.yaml", "-o", "out"}, 0.3, SIGINT},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args[0] + " interrupted after " + std::to_string(c.after_s) + " s");
+    const pid_t pid = start(c.args, dir_, dir_ / "run.log");
+    std::this_thread::sleep_for(std::chrono::duration<double>(c.after_s));
+    ::kill(pid, c.signal);
+    EXPECT_EQ(wait_rc(pid), 130) << slurp(dir_ / "run.log");
+    EXPECT_NE(slurp(dir_ / "run.log").find("interrupted"), std::string::npos) << slurp(dir_ / "run.log");
+    EXPECT_EQ(entries(dir_), (std::set<std::string>{"run.log", "scenarios"}));
+    EXPECT_EQ(processes_mentioning(dir_.string() + "/.out.tmp"), std::vector<std::string>{});
+  }
+  // An interrupted --force replacement keeps the previous result as it was.
+  ASSERT_EQ(run_in(dir_, {"run", "-o", "out", "--no-plots"}).rc, 0);
+  const std::string log = slurp(dir_ / "out" / "log.csv");
+  const pid_t pid = start({"reproduce", "-o", "out", "--force"}, dir_, dir_ / "run.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(wait_rc(pid), 130);
+  EXPECT_EQ(slurp(dir_ / "out" / "log.csv"), log);
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"run.log", "scenarios", "out"}));
+}
+
+TEST_F(CliSafety, ExitCodesFollowTheTable) {
+  std::ofstream(dir_ / "bad.yaml") << "simulation:\n  period: -1\n";
+  const fs::path literal = fs::path(PAMCTL_SOURCE_DIR) / "scenarios" / "paper-eafsmc-literal.yaml";
+  struct Case {
+    std::vector<std::string> args;
+    int rc;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {{"run", "-o", "ok", "--no-plots"}, 0, "results in ok"},
+      {{"--version"}, 0, "pamctl 0.1.0"},
+      {{"--help"}, 0, "Exit status: 0 ok, 2 bad input"},
+      {{"run", "bad.yaml", "-o", "bad"}, 2, "bad.yaml:2: key 'simulation.period'"},
+      {{}, 2, "A subcommand is required"},
+      {{"frobnicate"}, 2, "unknown subcommand 'frobnicate' (allowed: run select-k compare soak reproduce)"},
+      {{"run", "--bogus"}, 2, "--bogus"},
+      {{"soak", "--duration", "nan"}, 2, "--duration: expected a finite number in (0, 1e+07] (got 'nan')"},
+      {{"soak", "--duration", "-5"}, 2, "--duration"},
+      {{"soak", "--duration", "abc"}, 2, "expected a number (got 'abc')"},
+      {{"select-k", "--k-trial", "inf", "1"}, 2, "--k-trial"},
+      {{"compare", "--controllers", "smc,lqr"}, 2, "unknown controller 'lqr'"},
+      {{"run", "--controller", "lqr"}, 2, "unknown controller 'lqr'"},
+      {{"run", literal.string(), "-o", "lit", "--no-plots"}, 3, "ABORTED"},
+  };
+  for (const auto& c : cases) {
+    const Proc p = run_in(dir_, c.args);
+    EXPECT_EQ(p.rc, c.rc) << (c.args.empty() ? "(none)" : c.args[0]) << ": " << p.out;
+    EXPECT_NE(p.out.find(c.message), std::string::npos) << p.out;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+  EXPECT_TRUE(fs::exists(dir_ / "lit" / "log.aborted.csv"));
+}
+
+TEST_F(CliSafety, VersionNamesTheBuild) {
+  const Proc p = run_in(dir_, {"--version"});
+  ASSERT_EQ(p.rc, 0);
+  for (const char* s : {"pamctl 0.1.0", "compiler: ", "build type", "SIMD kernels", "EAFSMC dense kernel", "gnuplot"})
+    EXPECT_NE(p.out.find(s), std::string::npos) << s << "\n" << p.out;
+}
+
+TEST_F(CliSafety, LongCommandsShowProgressUnlessQuiet) {
+  Proc p = run_in(dir_, {"soak", "--duration", "30", "-o", "a"});
+  ASSERT_EQ(p.rc, 0) << p.out;
+  EXPECT_NE(p.out.find("soak soak-eafsmc-rig-1h: 30 / 30 s simulated"), std::string::npos) << p.out;
+  p = run_in(dir_, {"soak", "--duration", "30", "-o", "b", "--quiet"});
+  ASSERT_EQ(p.rc, 0) << p.out;
+  EXPECT_EQ(p.out.find("s simulated,"), std::string::npos) << p.out;
+  p = run_in(dir_, {"compare", "--controllers", "smc,pid", "-o", "c", "--no-plots"});
+  ASSERT_EQ(p.rc, 0) << p.out;
+  EXPECT_NE(p.out.find("compare paper-steps: 2 / 2 runs"), std::string::npos) << p.out;
+}
+
+}  // namespace

@@ -1,0 +1,234 @@
+// Output safety (study/output.hpp): pamctl deletes only what it created, replaces a previous
+// result only when asked and only after the new one is complete, one writer per folder; the
+// progress lines (study/progress.hpp).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "pamctl/error.hpp"
+#include "pamctl/io/result_name.hpp"
+#include "pamctl/study/output.hpp"
+#include "pamctl/study/progress.hpp"
+#include "support/files.hpp"
+
+namespace fs = std::filesystem;
+using namespace pamctl;
+
+namespace {
+
+using pamctl::test::slurp;
+
+class OutputSafety : public testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            ("pamctl_output_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  /// A finished pamctl result at `dir` holding result.txt = text.
+  void make_result(const fs::path& dir, const std::string& text) {
+    OutputDir o(dir, true, "test", "unit");
+    std::ofstream(o.path() / "result.txt") << text;
+    o.commit();
+  }
+  /// Entries of root_ other than `keep` (staging folders, lock files left behind).
+  std::vector<std::string> litter(const std::set<std::string>& keep) {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(root_))
+      if (!keep.count(e.path().filename().string())) out.push_back(e.path().filename().string());
+    return out;
+  }
+  fs::path root_;
+};
+
+TEST_F(OutputSafety, AbsentAndEmptyTargetsAreWritten) {
+  EXPECT_EQ(classify_output_target(root_ / "new", false).kind, TargetKind::Absent);
+  fs::create_directory(root_ / "empty");
+  EXPECT_EQ(classify_output_target(root_ / "empty", false).kind, TargetKind::EmptyFolder);
+  make_result(root_ / "empty", "x");
+  EXPECT_EQ(slurp(root_ / "empty" / "result.txt"), "x");
+  EXPECT_TRUE(fs::exists(root_ / "empty" / kResultMarker));
+  EXPECT_EQ(litter({"empty"}), std::vector<std::string>{});
+}
+
+TEST_F(OutputSafety, AFileASymlinkAndAForeignFolderAreRefusedEvenWithForce) {
+  std::ofstream(root_ / "file.txt") << "precious";
+  fs::create_directory(root_ / "foreign");
+  std::ofstream(root_ / "foreign" / "notes.txt") << "mine";
+  fs::create_directory_symlink(root_ / "foreign", root_ / "link");
+  for (bool force : {false, true}) {
+    const auto f = classify_output_target(root_ / "file.txt", force);
+    EXPECT_EQ(f.kind, TargetKind::Refused);
+    EXPECT_NE(f.why.find("not a folder"), std::string::npos) << f.why;
+    const auto d = classify_output_target(root_ / "foreign", force);
+    EXPECT_EQ(d.kind, TargetKind::Refused);
+    EXPECT_NE(d.why.find("notes.txt"), std::string::npos) << d.why;
+    EXPECT_NE(d.why.find("did not write"), std::string::npos) << d.why;
+    EXPECT_EQ(classify_output_target(root_ / "link", force).kind, TargetKind::Refused);
+    EXPECT_THROW(OutputDir(root_ / "foreign", force, "test", "unit"), InputError);
+    EXPECT_THROW(OutputDir(root_ / "file.txt", force, "test", "unit"), InputError);
+  }
+  EXPECT_EQ(slurp(root_ / "file.txt"), "precious");
+  EXPECT_EQ(slurp(root_ / "foreign" / "notes.txt"), "mine");
+  EXPECT_EQ(litter({"file.txt", "foreign", "link"}), std::vector<std::string>{});
+}
+
+TEST_F(OutputSafety, RootHomeWorkingFolderAndTheirParentsAreRefused) {
+  const fs::path cwd = fs::current_path();
+  const char* old_home = std::getenv("HOME");
+  const std::string saved = old_home ? old_home : "";
+  fs::create_directories(root_ / "home" / "user");
+  setenv("HOME", (root_ / "home" / "user").c_str(), 1);
+  fs::create_directories(root_ / "work" / "sub");
+  fs::current_path(root_ / "work" / "sub");
+  for (bool force : {false, true}) {
+    for (const fs::path p : {fs::path("/"), fs::path("."), fs::path(".."), fs::path("../.."), root_ / "work",
+                             root_ / "home" / "user", root_ / "home", fs::path("./")}) {
+      const auto c = classify_output_target(p, force);
+      EXPECT_EQ(c.kind, TargetKind::Refused) << p;
+      EXPECT_NE(c.why.find("never"), std::string::npos) << c.why;
+    }
+  }
+  EXPECT_EQ(classify_output_target("out", false).kind, TargetKind::Absent);  // below the working folder: fine
+  fs::current_path(cwd);
+  if (old_home)
+    setenv("HOME", saved.c_str(), 1);
+  else
+    unsetenv("HOME");
+}
+
+TEST_F(OutputSafety, APreviousResultNeedsForceAndIsReplacedWhole) {
+  make_result(root_ / "r", "old");
+  fs::create_directories(root_ / "r" / "sub");
+  const auto c = classify_output_target(root_ / "r", false);
+  EXPECT_EQ(c.kind, TargetKind::PamctlResult);
+  EXPECT_NE(c.why.find("--force"), std::string::npos) << c.why;
+  EXPECT_THROW(OutputDir(root_ / "r", false, "test", "unit"), InputError);
+  EXPECT_EQ(slurp(root_ / "r" / "result.txt"), "old");
+  {
+    OutputDir o(root_ / "r", true, "test", "unit");
+    std::ofstream(o.path() / "other.txt") << "new";
+    // Until commit the old result is untouched.
+    EXPECT_EQ(slurp(root_ / "r" / "result.txt"), "old");
+    o.commit();
+  }
+  EXPECT_FALSE(fs::exists(root_ / "r" / "result.txt"));
+  EXPECT_EQ(slurp(root_ / "r" / "other.txt"), "new");
+  EXPECT_NE(slurp(root_ / "r" / kResultMarker).find("other.txt"), std::string::npos);
+  EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
+}
+
+TEST_F(OutputSafety, AResultWithAFileAddedLaterIsNotReplaced) {
+  make_result(root_ / "r", "old");
+  std::ofstream(root_ / "r" / "my-notes.md") << "keep me";
+  const auto c = classify_output_target(root_ / "r", true);
+  EXPECT_EQ(c.kind, TargetKind::Refused);
+  EXPECT_NE(c.why.find("my-notes.md"), std::string::npos) << c.why;
+  EXPECT_THROW(OutputDir(root_ / "r", true, "test", "unit"), InputError);
+  EXPECT_EQ(slurp(root_ / "r" / "my-notes.md"), "keep me");
+}
+
+TEST_F(OutputSafety, AFileAddedDuringTheRunStopsTheReplacement) {
+  make_result(root_ / "r", "old");
+  OutputDir o(root_ / "r", true, "test", "unit");
+  std::ofstream(o.path() / "result.txt") << "new";
+  std::ofstream(root_ / "r" / "late.txt") << "written meanwhile";
+  EXPECT_THROW(o.commit(), InputError);
+  EXPECT_EQ(slurp(root_ / "r" / "late.txt"), "written meanwhile");
+  EXPECT_EQ(slurp(root_ / "r" / "result.txt"), "old");
+}
+
+TEST_F(OutputSafety, AnUncommittedOutputLeavesNothingAndKeepsTheOldResult) {
+  make_result(root_ / "r", "old");
+  {
+    OutputDir o(root_ / "r", true, "test", "unit");
+    std::ofstream(o.path() / "result.txt") << "half";
+    EXPECT_TRUE(fs::exists(o.path()));
+  }  // an error or an interrupt unwinds here
+  EXPECT_EQ(slurp(root_ / "r" / "result.txt"), "old");
+  {
+    OutputDir o(root_ / "fresh", false, "test", "unit");
+    std::ofstream(o.path() / "result.txt") << "half";
+  }
+  EXPECT_FALSE(fs::exists(root_ / "fresh"));
+  EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
+}
+
+TEST_F(OutputSafety, ASecondWriterOfTheSameFolderIsRefused) {
+  auto first = std::make_unique<OutputDir>(root_ / "r", false, "test", "unit");
+  try {
+    OutputDir second(root_ / "r", false, "test", "unit");
+    ADD_FAILURE() << "the second writer was not refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another pamctl process (pid " + std::to_string(::getpid())),
+              std::string::npos)
+        << e.what();
+  }
+  first->commit();
+  first.reset();
+  // Released: the next writer (with force, the folder is a result now) gets it.
+  OutputDir third(root_ / "r", true, "test", "unit");
+  third.commit();
+  EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
+}
+
+TEST(ResultName, PlainFolderNamesOnly) {
+  for (const char* ok : {"paper-steps", "run_1", "a", "ümlaut-run", "x.y"})
+    EXPECT_EQ(result_name_problem(ok), "") << ok;
+  for (const std::string bad : {std::string(""), std::string("."), std::string(".."), std::string("a/b"),
+                                std::string("/abs"), std::string("..\\x"), std::string(".hidden"), std::string("-rf"),
+                                std::string("tab\tname"), std::string("nl\n"), std::string(101, 'a')})
+    EXPECT_NE(result_name_problem(bad), "") << bad;
+}
+
+TEST(ProgressLines, PlainLinesCountDoneAndTotalAndEnd) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    Progress p(f, false, false);
+    p.begin("study", 3, "runs");
+    p.advance("a");
+    p.advance("b");
+    p.advance("c");
+    p.end();
+  }
+  std::rewind(f);
+  std::string text;
+  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
+  std::fclose(f);
+  EXPECT_NE(text.find("study: 1 / 3 runs"), std::string::npos) << text;
+  EXPECT_NE(text.find("ETA"), std::string::npos) << text;
+  EXPECT_NE(text.find("study: 3 / 3 runs"), std::string::npos) << text;
+  EXPECT_EQ(text.find('\r'), std::string::npos) << "plain lines only when not on a terminal";
+}
+
+TEST(ProgressLines, QuietWritesNothingAndATerminalRewritesOneLine) {
+  std::FILE* q = std::tmpfile();
+  std::FILE* t = std::tmpfile();
+  {
+    Progress quiet(q, true, true), term(t, true, false);
+    for (Progress* p : {&quiet, &term}) {
+      p->begin("soak", 100, "s simulated");
+      p->set(50);
+      p->end();
+    }
+  }
+  EXPECT_EQ(std::ftell(q), 0L);
+  std::rewind(t);
+  std::string text;
+  for (int c; (c = std::fgetc(t)) != EOF;) text += static_cast<char>(c);
+  EXPECT_NE(text.find("\r\033[Ksoak: 100 / 100 s simulated"), std::string::npos) << text;
+  std::fclose(q);
+  std::fclose(t);
+}
+
+}  // namespace
