@@ -23,6 +23,8 @@ find_package(Boost 1.70 REQUIRED)            # Odeint is header-only
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MD4C_HTML REQUIRED IMPORTED_TARGET md4c-html)   # report.html (src/report/html.cpp)
 
 set(PAMCTL_WARNINGS -Wall -Wextra -Wpedantic)
 # GCC 12's -Wrestrict misfires inside libstdc++'s std::string operator+ at -O2/-O3
@@ -49,7 +51,8 @@ add_library(pamctl::pamctl ALIAS pamctl)
 target_include_directories(pamctl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(pamctl PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(pamctl PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json
+  PkgConfig::MD4C_HTML)
 target_compile_options(pamctl PRIVATE ${PAMCTL_WARNINGS})
 # No contraction of a·b + c into FMA (GCC's default for C++ is -ffp-contract=fast): the results
 # then do not depend on -march or on which SIMD kernel runs (AVX-512F has FMA instructions), and

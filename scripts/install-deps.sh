@@ -10,6 +10,7 @@ PACKAGES=(
   libyaml-cpp-dev          # scenario files
   libcli11-dev             # command line
   nlohmann-json3-dev       # metrics / report JSON
+  libmd4c-html0-dev libmd4c-dev   # report.html: markdown renderer (md4c.h is in libmd4c-dev)
   libgtest-dev libgmock-dev googletest   # tests
   libbenchmark-dev         # benchmarks
   gnuplot-nox              # figures (PNG via pngcairo, SVG)

@@ -2,12 +2,15 @@
 // files, the claims are computed from measured values, the HTML is self-contained.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "pamctl/report/markdown.hpp"
 #include "pamctl/study/reproduce.hpp"
 
 using namespace pamctl;
@@ -20,17 +23,13 @@ std::string slurp(const fs::path& p) {
   ss << f.rdbuf();
   return ss.str();
 }
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
+std::string g3(double v) { return format_number(v); }
 std::vector<std::string> cells(const std::string& line) {
   std::vector<std::string> out;
   std::string cur;
   for (std::size_t i = 1; i < line.size(); ++i) {
-    if (line[i] == '\\' && i + 1 < line.size() && line[i + 1] == '|') {
-      cur += '|';
+    if (line[i] == '\\' && i + 1 < line.size() && std::ispunct(static_cast<unsigned char>(line[i + 1]))) {
+      cur += line[i + 1];
       ++i;
     } else if (line[i] == '|') {
       out.push_back(cur.substr(cur.find_first_not_of(' '), cur.find_last_not_of(' ') - cur.find_first_not_of(' ') + 1));
@@ -89,7 +88,8 @@ static void ReportNumbersEqualTheMetricsFiles() {
     EXPECT_EQ(c[3], std::to_string(j["rule_count"].get<std::size_t>())) << c[0];
     EXPECT_EQ(c[5], g3(J[0]["total_variation"].get<double>()) + " / " + g3(J[1]["total_variation"].get<double>()))
         << c[0];
-    EXPECT_EQ(c[6], g3(J[0]["hf_ratio"].get<double>()) + " / " + g3(J[1]["hf_ratio"].get<double>())) << c[0];
+    EXPECT_EQ(c[6], format_share(J[0]["hf_ratio"].get<double>()) + " / " + format_share(J[1]["hf_ratio"].get<double>()))
+        << c[0];
     EXPECT_EQ(c[7], g3(j["controller_median_ns"].get<double>())) << c[0];
     EXPECT_EQ(c[8], g3(J[0]["rmse_rad"].get<double>()) + " / " + g3(J[1]["rmse_rad"].get<double>())) << c[0];
     EXPECT_EQ(c[9], g3(J[0]["max_abs_e_rad"].get<double>()) + " / " + g3(J[1]["max_abs_e_rad"].get<double>())) << c[0];
@@ -129,7 +129,99 @@ static void ClaimsAreComputedFromTheMeasuredValues() {
   // The report lists the claims with the verdicts computed here.
   const std::string report = slurp(dir_ / "report.md");
   for (const auto& c : result_->claims)
-    EXPECT_NE(report.find("| " + c.claim + " | " + c.evidence + " | " + c.verdict), std::string::npos);
+    EXPECT_NE(report.find(markdown_row({c.claim, c.evidence, c.verdict})), std::string::npos) << c.claim;
+}
+
+namespace {
+/// The text between every `open` and the next `close` removed (both included).
+std::string without(std::string s, const std::string& open, const std::string& close) {
+  for (auto a = s.find(open); a != std::string::npos; a = s.find(open, a)) {
+    const auto b = s.find(close, a);
+    s.erase(a, b == std::string::npos ? std::string::npos : b + close.size() - a);
+  }
+  return s;
+}
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+}  // namespace
+
+/// report.md's tables have the header's number of cells on every row, so do report.html's, and
+/// nothing but the rendered text is left: no markdown, no template words, no placeholders.
+static void ReportRendersRight(const fs::path& dir, bool figures) {
+  const std::string md = slurp(dir / "report.md"), html = slurp(dir / "report.html");
+  {  // markdown: count the unescaped pipes of each table line (outside code blocks)
+    std::istringstream in(md);
+    std::string line;
+    bool code = false;
+    long header = -1;
+    std::size_t tables = 0;
+    while (std::getline(in, line)) {
+      if (line.rfind("```", 0) == 0) code = !code;
+      if (code || line.empty() || line[0] != '|') {
+        header = -1;
+        continue;
+      }
+      long pipes = 0;
+      for (std::size_t i = 0; i < line.size(); ++i) {
+        if (line[i] == '\\')
+          ++i;
+        else if (line[i] == '|')
+          ++pipes;
+      }
+      if (header < 0) {
+        header = pipes;
+        ++tables;
+      }
+      EXPECT_EQ(pipes, header) << line;
+    }
+    EXPECT_EQ(tables, 3u);  // claims, Table 2 on both references
+  }
+  std::size_t tables = 0;
+  for (auto a = html.find("<table>"); a != std::string::npos; a = html.find("<table>", a + 1)) {
+    const std::string table = html.substr(a, html.find("</table>", a) - a);
+    std::size_t header = 0, rows = 0;
+    for (auto r = table.find("<tr>"); r != std::string::npos; r = table.find("<tr>", r + 1)) {
+      const std::string row = table.substr(r, table.find("</tr>", r) - r);
+      const std::size_t n = count(row, "<th") + count(row, "<td");
+      if (rows++ == 0) header = n;
+      EXPECT_EQ(n, header) << row;
+    }
+    EXPECT_GE(header, 3u);
+    EXPECT_GE(rows, 8u);  // header + 7 claims, header + 10 controllers
+    ++tables;
+  }
+  EXPECT_EQ(tables, 3u);
+  // The visible text: no style sheet, no configuration listings (they are the files as written),
+  // no image data.
+  const std::string text = without(without(without(html, "<style>", "</style>"), "<pre>", "</pre>"), "data:", "\"");
+  for (const char* left : {"**", "__", "gnuplot_quote", "SPEC", "{", "}", "\\|", "||", "e+0", "e-0"})
+    EXPECT_EQ(text.find(left), std::string::npos)
+        << "'" << left << "' at: " << text.substr(std::max<std::size_t>(text.find(left), 80) - 80, 160);
+  EXPECT_NE(text.find("q(0) = (0.5, 0.5) rad"), std::string::npos);
+  EXPECT_NE(text.find("<td>eafsmc</td>"), std::string::npos);
+  EXPECT_NE(text.find("<strong>aborted</strong>"), std::string::npos);  // the paper-literal run
+  if (!figures) {
+    EXPECT_EQ(html.find("<img"), std::string::npos);
+    return;
+  }
+  // Every figure embedded with its caption, in the paper's order (Figure 8 between 7 and 9).
+  EXPECT_EQ(count(html, "<img src=\"data:image/png;base64,"), 21u);
+  EXPECT_EQ(count(html, "<img"), 21u);
+  std::size_t last = 0;
+  for (int n = 4; n <= 13; ++n) {
+    const std::string fig = "<img src=\"data:image/png;base64,", cap = "<em>Figure " + std::to_string(n) + ": ";
+    const auto at = html.find(cap);
+    ASSERT_NE(at, std::string::npos) << cap;
+    EXPECT_GT(at, last) << "Figure " << n << " out of order";
+    EXPECT_NE(html.rfind(fig, at), std::string::npos);
+    EXPECT_NE(html.find("alt=\"Figure " + std::to_string(n) + "\""), std::string::npos);
+    last = at;
+  }
+  EXPECT_NE(html.find("Figure 10: EAFSMC (tuned gains, errata E3/E4, G1), joint 1 on paper-steps. (a) control torque"),
+            std::string::npos);
 }
 
 TEST(Reproduce, WholeStudy) {
@@ -153,7 +245,20 @@ TEST(Reproduce, WholeStudy) {
     SCOPED_TRACE("ClaimsAreComputedFromTheMeasuredValues");
     ClaimsAreComputedFromTheMeasuredValues();
   }
+  {
+    SCOPED_TRACE("ReportRendersRight");
+    ReportRendersRight(dir_, true);
+  }
   result_ = nullptr;
+}
+
+TEST(Reproduce, ReportRendersRightWithoutFigures) {
+  const auto dir = fs::temp_directory_path() / "pamctl_reproduce_nofig";
+  fs::remove_all(dir);
+  ReproduceOptions opt;
+  opt.figures = false;
+  (void)reproduce(dir, opt);
+  ReportRendersRight(dir, false);
 }
 
 TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {

@@ -1,5 +1,6 @@
 #include "pamctl/report/plot.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -117,13 +118,98 @@ void run_gnuplot(const std::string& script, const std::filesystem::path& work_di
   if (rc != 0) throw std::runtime_error("gnuplot failed (exit " + std::to_string(rc) + "): " + msg);
 }
 
-std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
-  std::vector<std::filesystem::path> written;
+std::string log_input_name(const std::vector<std::string>& names) {
+  const auto has = [&](const char* n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+  return has("u1") && !has("tau1") ? "u" : "tau";
+}
+
+std::string input_axis_label(const std::string& input, const std::string& joint) {
+  if (input == "u") return "valve voltage u_" + joint + " [V]";
+  if (input == "tau") return "torque {/Symbol t}_" + joint + " [N m]";
+  return input + "_" + joint;
+}
+
+namespace {
+struct Style {
+  const char* colour;
+  const char* dash;
+};
+// Twelve colours and twelve dash patterns, each used once.
+constexpr Style kStyles[overlay_styles] = {
+    {"#1f77b4", "solid"},       {"#ff7f0e", "(8,4)"},      {"#2ca02c", "(16,4,4,4)"},    {"#d62728", "(4,3)"},
+    {"#9467bd", "(16,6)"},      {"#8c564b", "(12,3,3,3)"}, {"#e377c2", "(6,3,2,3,2,3)"}, {"#7f7f7f", "(2,3)"},
+    {"#bcbd22", "(10,3,10,8)"}, {"#17becf", "(20,4,4,4)"}, {"#000080", "(24,6,2,6)"},    {"#e6ab02", "(3,6)"},
+};
+}  // namespace
+
+std::string overlay_style(std::size_t i) {
+  const Style& st = kStyles[i % overlay_styles];
+  return std::string("lc rgb '") + st.colour + "' dt " + st.dash + " lw 1.4";
+}
+
+std::string safe_state_marker(double t, const std::string& label, const std::string& colour, double y) {
+  std::ostringstream g;
+  g.precision(10);
+  g << "set arrow from " << t << ", graph 0 to " << t << ", graph 1 nohead dt 3 lw 2 lc rgb '" << colour
+    << "' front\nset label " << gnuplot_quote(label) << " at " << t << ", graph " << y
+    << " offset -0.6,0 right front tc rgb '" << colour << "' noenhanced\n";
+  return g.str();
+}
+
+std::string overlay_plot(const std::vector<OverlaySeries>& series, const std::string& column, const std::string& prefix,
+                         unsigned every) {
+  std::ostringstream g, marks;
+  std::size_t marked = 0;
+  g << "plot " << prefix;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const auto& se = series[i];
+    g << (i || !prefix.empty() ? ", " : "") << gnuplot_quote(se.csv);
+    if (every > 1) g << " every " << every;
+    g << " using 't':'" << column << "' with lines " << overlay_style(i) << " title " << gnuplot_quote(se.title);
+    if (se.safe_state_time)  // several markers: labels stacked, not printed over each other
+      marks << safe_state_marker(*se.safe_state_time, "safe state (" + se.title + ")",
+                                 kStyles[i % overlay_styles].colour, 0.04 + 0.06 * static_cast<double>(marked++ % 8));
+  }
+  g << "\n";
+  return marks.str() + g.str() + (marked ? "unset arrow\nunset label\n" : "");
+}
+
+namespace {
+/// The plant input and the safe-state time recorded in a simulator log (header, loop.safe).
+std::pair<std::string, std::optional<double>> log_facts(const std::filesystem::path& csv, bool want_safe) {
+  std::ifstream f(csv);
+  std::string line;
+  if (!std::getline(f, line)) throw std::runtime_error("plot: cannot read " + csv.string());
+  std::vector<std::string> names;
+  for (std::size_t a = 0, b = 0; b != std::string::npos; a = b + 1) {
+    b = line.find(',', a);
+    names.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+  }
+  std::optional<double> safe;
+  const auto it = std::find(names.begin(), names.end(), "loop.safe");
+  if (want_safe && it != names.end()) {
+    const auto col = static_cast<std::size_t>(it - names.begin());
+    while (!safe && std::getline(f, line)) {
+      std::size_t a = 0;
+      for (std::size_t k = 0; k < col && a < line.size(); ++k) a = std::min(line.find(',', a), line.size()) + 1;
+      if (a < line.size() && std::strtod(line.c_str() + a, nullptr) != 0.0) safe = std::strtod(line.c_str(), nullptr);
+    }
+  }
+  return {log_input_name(names), safe};
+}
+}  // namespace
+
+PlotScript run_plot_script(const RunPlotSpec& s) {
+  PlotScript out;
+  const auto [logged_input, logged_safe] = log_facts(s.csv, !s.safe_state_time);
+  const std::string input = s.input.empty() ? logged_input : s.input;
+  const std::optional<double> safe = s.safe_state_time ? s.safe_state_time : logged_safe;
   std::ostringstream g;
   g << "set datafile separator ','\n"
     << "set key top right box opaque\n"
     << "set grid\n"
     << "set xlabel 'time t [s]'\n";
+  if (safe) g << safe_state_marker(*safe, "safe state");
   struct Fig {
     std::string stem, what, ylabel, plot;
   };
@@ -138,8 +224,10 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
              data + " using 't':'q" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual q_" + J + "'"},
         {"error_" + J, "tracking error, joint " + J, "error e_" + J + " = q_" + J + " - q_{d" + J + "} [rad]",
          data + " using 't':'e" + J + "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" + J + "'"},
-        {"control_" + J, "control input, joint " + J, s.input_label,
-         data + " using 't':'" + s.input + J + "' with lines lw 1 lc rgb '#2ca02c' title '" + s.input + "_" + J + "'"},
+        {"control_" + J, (input == "u" ? "valve voltage, joint " : "control input, joint ") + J,
+         s.input_label.empty() ? input_axis_label(input, J) : s.input_label,
+         data + " using 't':'" + input + J + "' with lines lw 1 lc rgb '#2ca02c' title '" +
+             (input == "tau" ? "{/Symbol t}" : input) + "_" + J + "'"},
         {"surface_" + J, "sliding surface, joint " + J, "s_" + J + " [rad/s]",
          data + " using 't':'s" + J + "' with lines lw 1 lc rgb '#9467bd' title 's_" + J + "'"},
     };
@@ -153,12 +241,18 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
           << "set ylabel " << gnuplot_quote(f.ylabel) << "\n"
           << "plot " << f.plot << "\n"
           << "unset output\n";
-        written.push_back(path);
+        out.outputs.push_back(path);
       }
     }
   }
-  run_gnuplot(numeric_log_columns(g.str(), s.dof), s.out_dir);
-  return written;
+  out.text = numeric_log_columns(g.str(), s.dof);
+  return out;
+}
+
+std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
+  const PlotScript p = run_plot_script(s);
+  run_gnuplot(p.text, s.out_dir);
+  return p.outputs;
 }
 
 std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& csv,

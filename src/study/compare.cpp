@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pamctl/error.hpp"
+#include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
 
 namespace pamctl {
@@ -35,34 +36,34 @@ std::vector<std::string> parse_controller_list(const std::string& list) {
 }
 
 namespace {
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
+std::string num(double v) { return format_number(v, 4); }
 
 void make_tables(CompareResult& res) {
   std::ostringstream md, csv;
-  md << "| controller | joint | RMSE [rad] | max \\|e\\| [rad] | IAE [rad s] | ITAE [rad s²] | energy | TV(u) | "
-        "HFR(u) | RMS s | rules/joint | step [ns] |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const std::vector<std::string> header{"controller",  "joint",         "RMSE [rad]",  "max |e| [rad]",
+                                        "IAE [rad s]", "ITAE [rad s²]", "energy",      "TV(u)",
+                                        "HFR(u)",      "RMS s",         "rules/joint", "step [ns]"};
+  md << markdown_header(header);
   csv << "controller,joint,status,rmse_rad,max_abs_e_rad,iae,itae,energy,total_variation,hf_ratio,rms_s,rules_per_"
          "joint,"
          "step_median_ns\n";
   for (const auto& e : res.entries) {
     const auto& o = e.outcome;
     if (o.sim.aborted) {
-      md << "| " << e.controller << " | all | **aborted**: " << o.sim.abort_reason << " |||||||||\n";
+      std::vector<std::string> row(header.size(), "–");
+      row[0] = e.controller;
+      row[1] = "all";
+      row[2] = "aborted: " + o.sim.abort_reason;
+      md << markdown_row(row);
       csv << e.controller << ",all,aborted,,,,,,,,,,"
           << "\n";
       continue;
     }
     for (std::size_t j = 0; j < o.metrics.joints.size(); ++j) {
       const auto& m = o.metrics.joints[j];
-      md << "| " << e.controller << " | " << j + 1 << " | " << num(m.rmse) << " | " << num(m.max_abs_e) << " | "
-         << num(m.iae) << " | " << num(m.itae) << " | " << num(m.energy) << " | " << num(m.total_variation) << " | "
-         << num(m.hf_ratio) << " | " << num(m.rms_s) << " | " << o.rule_count << " | "
-         << num(o.sim.controller_median_ns) << " |\n";
+      md << markdown_row({e.controller, std::to_string(j + 1), num(m.rmse), num(m.max_abs_e), num(m.iae), num(m.itae),
+                          num(m.energy), num(m.total_variation), format_share(m.hf_ratio), num(m.rms_s),
+                          std::to_string(o.rule_count), num(o.sim.controller_median_ns)});
       csv << e.controller << "," << j + 1 << ",ok," << m.rmse << "," << m.max_abs_e << "," << m.iae << "," << m.itae
           << "," << m.energy << "," << m.total_variation << "," << m.hf_ratio << "," << m.rms_s << "," << o.rule_count
           << "," << o.sim.controller_median_ns << "\n";
@@ -72,13 +73,27 @@ void make_tables(CompareResult& res) {
   res.table_csv = csv.str();
 }
 
-void overlay_plots(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg) {
-  std::filesystem::create_directories(dir / "plots");
+}  // namespace
+
+PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir,
+                               bool svg) {
+  PlotScript out;
+  std::vector<OverlaySeries> series;
+  const SignalLog* log = nullptr;  // of a run that completed: the joints and the plant input
+  for (const auto& e : res.entries) {
+    if (e.outcome.sim.aborted) continue;
+    if (!log) log = &e.outcome.sim.log;
+    series.push_back({dir / e.controller / "log.csv", e.controller,
+                      e.outcome.sim.safe_state ? std::optional(e.outcome.sim.safe_state_time) : std::nullopt});
+  }
+  if (!log) return out;  // every run aborted: nothing to draw
+  std::size_t n = 0;
+  while (log->has("q" + std::to_string(n + 1))) ++n;
+  const std::string input = log_input_name(log->names());
   std::ostringstream g;
-  g << "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'time t [s]'\n";
+  g << "set datafile separator ','\nset grid\nset key outside right noenhanced\nset xlabel 'time t [s]'\n";
   std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 1000,440 font 'Sans,10'", ".png"}};
   if (svg) terms.emplace_back("svg size 1000,440 font 'Sans,10' dynamic", ".svg");
-  const std::size_t n = 2;
   for (std::size_t j = 1; j <= n; ++j) {
     const std::string J = std::to_string(j);
     struct Fig {
@@ -86,29 +101,29 @@ void overlay_plots(const CompareResult& res, const Scenario& s, const std::files
     };
     for (const Fig& f : {Fig{"tracking_" + J, "tracking", "q_" + J + " [rad]", "q" + J},
                          Fig{"error_" + J, "tracking error", "e_" + J + " [rad]", "e" + J},
-                         Fig{"control_" + J, "control input", "{/Symbol t}_" + J + " [N m]", "tau" + J}}) {
+                         Fig{"control_" + J, input == "u" ? "valve voltage" : "control input",
+                             input_axis_label(input, J), input + J}}) {
+      const std::string desired = f.col[0] == 'q' ? gnuplot_quote(series.front().csv) + " using 't':'qd" + J +
+                                                        "' with lines dt 2 lw 2.5 lc rgb 'black' title 'desired'"
+                                                  : "";
       for (const auto& [term, ext] : terms) {
-        g << "set terminal " << term << "\nset output " << gnuplot_quote(dir / "plots" / (f.stem + ext)) << "\n"
+        out.outputs.push_back(dir / "plots" / (f.stem + ext));
+        g << "set terminal " << term << "\nset output " << gnuplot_quote(out.outputs.back()) << "\n"
           << "set title " << gnuplot_quote(s.name + ": " + f.what + ", joint " + J + " (all controllers)")
-          << " noenhanced\nset ylabel '" << f.ylabel << "'\nplot ";
-        bool first = true;
-        if (f.col[0] == 'q') {
-          const auto& e0 = res.entries.front();
-          g << gnuplot_quote(dir / e0.controller / "log.csv") << " using 't':'qd" << J
-            << "' with lines dt 2 lw 2 lc rgb 'black' title 'desired'";
-          first = false;
-        }
-        for (const auto& e : res.entries) {
-          if (e.outcome.sim.aborted) continue;
-          g << (first ? "" : ", ") << gnuplot_quote(dir / e.controller / "log.csv") << " using 't':'" << f.col
-            << "' with lines lw 1.2 title '" << e.controller << "'";
-          first = false;
-        }
-        g << "\nunset output\n";
+          << " noenhanced\nset ylabel " << gnuplot_quote(f.ylabel) << "\n"
+          << overlay_plot(series, f.col, desired) << "unset output\n";
       }
     }
   }
-  run_gnuplot(numeric_log_columns(g.str(), n), dir / "plots");
+  out.text = numeric_log_columns(g.str(), n);
+  return out;
+}
+
+namespace {
+void overlay_plots(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg) {
+  std::filesystem::create_directories(dir / "plots");
+  const PlotScript p = overlay_plot_script(res, s, dir, svg);
+  if (!p.text.empty()) run_gnuplot(p.text, dir / "plots");
 }
 }  // namespace
 

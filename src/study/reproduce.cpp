@@ -1,14 +1,20 @@
 #include "pamctl/study/reproduce.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "pamctl/error.hpp"
+#include "pamctl/report/html.hpp"
+#include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
 
 namespace pamctl {
@@ -45,11 +51,7 @@ std::vector<StudyController> study_controllers() {
 
 namespace {
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
+std::string fmt(double v) { return format_number(v); }
 std::string pct(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f %%", 100.0 * v);
@@ -120,14 +122,40 @@ Terms terms(const std::string& size) {
            {"svg size " + size + " font 'Sans,10' dynamic", ".svg"}}};
 }
 
-/// Paper-style two-panel figure: (a) above (b), from one log.
+/// The zoom of a control-input figure: the signal from t_from on, with the y-range it spans
+/// there (the initial transient of an adaptive controller, ~480 N m, flattens the rest).
+struct Zoom {
+  double t_from = 0.5, lo = 0, hi = 0;
+};
+
+Zoom zoom_after(const SignalLog& log, const std::string& sig, double t_from) {
+  Zoom z{t_from, 0, 0};
+  const std::size_t c = log.index(sig);
+  bool first = true;
+  for (std::size_t r = 0; r < log.rows(); ++r)
+    if (log.at(r, 0) >= t_from) {
+      const double v = log.at(r, c);
+      z.lo = first ? v : std::min(z.lo, v);
+      z.hi = first ? v : std::max(z.hi, v);
+      first = false;
+    }
+  const double pad = 0.05 * std::max(z.hi - z.lo, 1e-9);
+  z.lo -= pad;
+  z.hi += pad;
+  return z;
+}
+
+/// Paper-style figure from one log: (a) above (b), and for a control input with a zoom, the
+/// zoomed (a) between them.
 void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::string& title, const fs::path& csv,
-                  const std::string& J, bool tracking, std::vector<fs::path>& files) {
-  for (const auto& [term, ext] : terms("900,700").list) {
+                  const std::string& J, bool tracking, const std::optional<Zoom>& zoom, std::vector<fs::path>& files) {
+  const std::string in = "{/Symbol t}_" + J;  // the paper's plants are torque-driven (input "tau")
+  for (const auto& [term, ext] : terms(zoom ? "900,980" : "900,700").list) {
     const fs::path out = fs::path(out_stem.string() + ext);
     files.push_back(out);
-    g << "set terminal " << term << "\nset output " << gnuplot_quote(out) << "\nset multiplot layout 2,1 title "
-      << gnuplot_quote(title) << " noenhanced\nset grid\nset key top right box opaque\nset xlabel 'time t [s]'\n";
+    g << "set terminal " << term << "\nset output " << gnuplot_quote(out) << "\nset multiplot layout " << (zoom ? 3 : 2)
+      << ",1 title " << gnuplot_quote(title)
+      << " noenhanced\nset grid\nset key top right box opaque\nset xlabel 'time t [s]'\n";
     if (tracking) {
       g << "set title '(a) tracking, joint " << J << "'\nset ylabel 'q_" << J << " [rad]'\nplot " << gnuplot_quote(csv)
         << " using 't':'qd" << J << "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)', "
@@ -136,37 +164,68 @@ void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::st
         << "} [rad]'\nplot " << gnuplot_quote(csv) << " using 't':'e" << J
         << "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" << J << "'\n";
     } else {
-      g << "set title '(a) control input, joint " << J << "'\nset ylabel '{/Symbol t}_" << J << " [N m]'\nplot "
-        << gnuplot_quote(csv) << " using 't':'tau" << J << "' with lines lw 1 lc rgb '#2ca02c' title '{/Symbol t}_" << J
-        << "'\n"
-        << "set title '(b) sliding surface, joint " << J << "'\nset ylabel 's_" << J << " [rad/s]'\nplot "
+      const std::string plot_in =
+          gnuplot_quote(csv) + " using 't':'tau" + J + "' with lines lw 1 lc rgb '#2ca02c' title '" + in + "'\n";
+      g << "set title '(a) control input, joint " << J << "'\nset ylabel " << gnuplot_quote(input_axis_label("tau", J))
+        << "\nplot " << plot_in;
+      if (zoom)
+        g << "set title '(a, zoom) control input, joint " << J << ", t {/Symbol \263} " << fmt(zoom->t_from)
+          << " s (after the initial transient)'\nset xrange [" << zoom->t_from << ":*]\nset yrange [" << zoom->lo << ":"
+          << zoom->hi << "]\nplot " << plot_in << "set autoscale xy\n";
+      g << "set title '(b) sliding surface, joint " << J << "'\nset ylabel 's_" << J << " [rad/s]'\nplot "
         << gnuplot_quote(csv) << " using 't':'s" << J << "' with lines lw 1 lc rgb '#9467bd' title 's_" << J << "'\n";
     }
     g << "unset multiplot\nunset output\n";
   }
 }
 
+/// End-effector position of a two-link arm with equal links, from the log's angle columns.
+std::pair<double, double> tip(const SignalLog& log, std::size_t r, const char* q, double l) {
+  const double a = log.at(r, log.index(std::string(q) + "1")), b = log.at(r, log.index(std::string(q) + "2"));
+  return {l * std::cos(a) + l * std::cos(a + b), l * std::sin(a) + l * std::sin(a + b)};
+}
+
 void ellipse_figures(std::ostringstream& g, const fs::path& fig, const fs::path& runs,
-                     const std::vector<std::pair<std::string, std::string>>& who, double l,
-                     std::vector<fs::path>& files) {
+                     const std::vector<std::pair<std::string, std::string>>& who,
+                     const std::map<std::string, RunOutcome>& outs, double l, std::vector<fs::path>& files) {
   const std::string L = fmt(l);
   const std::string xd = "(" + L + "*cos(column('qd1'))+" + L + "*cos(column('qd1')+column('qd2')))";
   const std::string yd = "(" + L + "*sin(column('qd1'))+" + L + "*sin(column('qd1')+column('qd2')))";
   const std::string x = "(" + L + "*cos(column('q1'))+" + L + "*cos(column('q1')+column('q2')))";
   const std::string y = "(" + L + "*sin(column('q1'))+" + L + "*sin(column('q1')+column('q2')))";
-  const std::string colors[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"};
-  for (const auto& [term, ext] : terms("760,620").list) {
+  // The zoom: around the desired point where a plotted path is farthest from it, 2.5 times that far.
+  double worst_d = 0, zx = 0, zy = 0;
+  for (const auto& [label, title] : who) {
+    const SignalLog& log = outs.at(label).sim.log;
+    for (std::size_t r = 0; r < log.rows(); r += 10) {
+      const auto [px, py] = tip(log, r, "q", l);
+      const auto [dx, dy] = tip(log, r, "qd", l);
+      if (std::hypot(px - dx, py - dy) > worst_d)
+        std::tie(worst_d, zx, zy) = std::tuple(std::hypot(px - dx, py - dy), dx, dy);
+    }
+  }
+  const double w = std::max(2.5 * worst_d, 1e-3);
+  auto curves = [&](unsigned every) {  // the desired path first, below the others
+    std::ostringstream c;
+    c << gnuplot_quote(runs / who[0].first / "log.csv") << " every " << every << " using " << xd << ":" << yd
+      << " with lines dt 2 lw 2 lc rgb 'black' title 'desired (black, dashed)'";
+    for (std::size_t i = 0; i < who.size(); ++i)
+      c << ", " << gnuplot_quote(runs / who[i].first / "log.csv") << " every " << every << " using " << x << ":" << y
+        << " with lines " << overlay_style(i) << " title '" << who[i].second << "'";
+    return c.str();
+  };
+  for (const auto& [term, ext] : terms("1300,620").list) {
     const fs::path out = fig / ("fig13_ellipse" + ext);
     files.push_back(out);
     g << "set terminal " << term << "\nset output " << gnuplot_quote(out)
-      << "\nset title 'Figure 13: ellipse tracking in the task plane' noenhanced\nset grid\nset size ratio -1\n"
-      << "set key below\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nplot "
-      << gnuplot_quote(runs / who[0].first / "log.csv") << " every 10 using " << xd << ":" << yd
-      << " with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)'";
-    for (std::size_t i = 0; i < who.size(); ++i)
-      g << ", " << gnuplot_quote(runs / who[i].first / "log.csv") << " every 10 using " << x << ":" << y
-        << " with lines lw 1.2 lc rgb '" << colors[i % 4] << "' title '" << who[i].second << "'";
-    g << "\nunset output\nset size noratio\n";
+      << "\nset multiplot layout 1,2 title 'Figure 13: ellipse tracking in the task plane' noenhanced\nset grid\n"
+      << "set size ratio -1\nset key below\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+      << "set title '(a) the whole path; the box is the zoom (b)'\nset object 1 rect from " << zx - w << "," << zy - w
+      << " to " << zx + w << "," << zy + w << " fs empty border lc rgb 'black' lw 1.5 front\nplot " << curves(10)
+      << "\nunset object 1\nunset key\nset title '(b) zoom where the paths differ most (" << fmt(2 * w * 1e3)
+      << " mm square, every sample)'\nset xrange [" << zx - w << ":" << zx + w << "]\nset yrange [" << zy - w << ":"
+      << zy + w << "]\nplot " << curves(1)
+      << "\nunset multiplot\nunset output\nset autoscale xy\nset size noratio\nset key default\n";
   }
   for (const auto& [term, ext] : terms("900,420").list) {
     const fs::path out = fig / ("fig13b_ellipse_error" + ext);
@@ -176,7 +235,7 @@ void ellipse_figures(std::ostringstream& g, const fs::path& fig, const fs::path&
       << "set logscale y\nset xlabel 'time t [s]'\nset ylabel '|p - p_d| [m]'\nplot ";
     for (std::size_t i = 0; i < who.size(); ++i)
       g << (i ? ", " : "") << gnuplot_quote(runs / who[i].first / "log.csv") << " every 5 using 't':(sqrt((" << x << "-"
-        << xd << ")**2+(" << y << "-" << yd << ")**2)+1e-12) with lines lw 1.2 lc rgb '" << colors[i % 4] << "' title '"
+        << xd << ")**2+(" << y << "-" << yd << ")**2)+1e-12) with lines " << overlay_style(i) << " title '"
         << who[i].second << "'";
     g << "\nunset output\nunset logscale y\n";
   }
@@ -185,6 +244,9 @@ void ellipse_figures(std::ostringstream& g, const fs::path& fig, const fs::path&
 void overlay_errors(std::ostringstream& g, const fs::path& fig, const fs::path& runs, const std::string& ref,
                     const std::vector<StudyController>& scs, const std::vector<Table2Row>& rows,
                     std::vector<fs::path>& files) {
+  std::vector<OverlaySeries> series;
+  for (std::size_t i = 0; i < scs.size(); ++i)
+    if (rows[i].status == "ok") series.push_back({runs / scs[i].label / "log.csv", scs[i].label, std::nullopt});
   for (int j = 1; j <= 2; ++j) {
     const std::string J = std::to_string(j);
     for (const auto& [term, ext] : terms("1000,440").list) {
@@ -193,153 +255,100 @@ void overlay_errors(std::ostringstream& g, const fs::path& fig, const fs::path& 
       g << "set terminal " << term << "\nset output " << gnuplot_quote(out) << "\nset title "
         << gnuplot_quote(ref + ": tracking error, joint " + J + ", every controller")
         << " noenhanced\nset grid\nset key outside right noenhanced\nset xlabel 'time t [s]'\nset ylabel 'e_" << J
-        << " [rad]'\nset yrange [-0.06:0.06]\nplot ";
-      bool first = true;
-      for (std::size_t i = 0; i < scs.size(); ++i) {
-        if (rows[i].status != "ok") continue;
-        g << (first ? "" : ", ") << gnuplot_quote(runs / scs[i].label / "log.csv") << " every 5 using 't':'e" << J
-          << "' with lines lw 1 title '" << scs[i].label << "'";
-        first = false;
-      }
-      g << "\nunset output\nset autoscale y\n";
+        << " [rad]'\nset yrange [-0.06:0.06]\n"
+        << overlay_plot(series, "e" + J, "", 5) << "unset output\nset autoscale y\n";
     }
   }
 }
 
-std::string base64(const std::string& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
-                       static_cast<unsigned char>(in[i + 2]);
-    out += t[(v >> 18) & 63];
-    out += t[(v >> 12) & 63];
-    out += t[(v >> 6) & 63];
-    out += t[v & 63];
-  }
-  if (i < in.size()) {
-    unsigned v = static_cast<unsigned char>(in[i]) << 16;
-    if (i + 1 < in.size()) v |= static_cast<unsigned char>(in[i + 1]) << 8;
-    out += t[(v >> 18) & 63];
-    out += t[(v >> 12) & 63];
-    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
+/// The report's figures in the paper's order (Figure 8 after 7), then the ones the paper does
+/// not have: file stem, name, and what the figure shows.
+struct ReportFigure {
+  std::string stem, name, text;
+};
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else
-      o += c;
-  }
-  return o;
-}
-
-/// Minimal markdown → HTML for the report's own markdown (headings, tables, paragraphs, images,
-/// code blocks). Images are embedded as data URIs so the HTML is self-contained.
-std::string markdown_to_html(const std::string& md, const fs::path& base) {
-  std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>pamctl reproduction</title><style>"
-       "body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}table{border-collapse:collapse;"
-       "font-size:0.85em}td,th{border:1px solid #bbb;padding:2px 6px}th{background:#eee}img{max-width:100%}"
-       "pre{background:#f6f6f6;padding:8px;overflow-x:auto;font-size:0.8em}</style></head><body>\n";
-  std::istringstream in(md);
-  std::string line;
-  bool in_table = false, in_code = false, header_row = false;
-  auto cells = [](const std::string& l) {
-    std::vector<std::string> out;
-    std::string cur;
-    for (std::size_t i = 1; i < l.size(); ++i) {
-      if (l[i] == '\\' && i + 1 < l.size() && l[i + 1] == '|') {
-        cur += '|';
-        ++i;
-      } else if (l[i] == '|') {
-        out.push_back(cur);
-        cur.clear();
-      } else {
-        cur += l[i];
-      }
+std::vector<ReportFigure> report_figures() {
+  std::vector<ReportFigure> out;
+  const std::string steps = " on paper-steps. ";
+  // Figures n..n+3: tracking and control input of joint 1, then of joint 2.
+  auto four = [&](int n, const std::string& key, const std::string& who, bool zoom) {
+    for (int j = 1; j <= 2; ++j, n += 2) {
+      const std::string J = std::to_string(j), tail = "_joint" + J;
+      char num[8];
+      std::snprintf(num, sizeof num, "%02d", n);
+      out.push_back({"fig" + std::string(num) + "_" + key + "_tracking" + tail, "Figure " + std::to_string(n),
+                     who + ", joint " + J + steps + "(a) desired angle q_d" + J + " (red, dashed) and actual angle q" +
+                         J + " (blue, solid) [rad]; (b) tracking error e" + J + " = q" + J + " − q_d" + J + " [rad]."});
+      std::snprintf(num, sizeof num, "%02d", n + 1);
+      out.push_back({"fig" + std::string(num) + "_" + key + "_control" + tail, "Figure " + std::to_string(n + 1),
+                     who + ", joint " + J + steps + "(a) control torque τ" + J + " [N m] over the whole run" +
+                         (zoom ? "; (a, zoom) the same torque from t = 0.5 s on, scaled to its range there, so the "
+                                 "initial transient does not flatten the rest"
+                               : "") +
+                         "; (b) sliding surface s" + J + " [rad/s]."});
     }
-    return out;
   };
-  while (std::getline(in, line)) {
-    if (line.rfind("```", 0) == 0) {
-      h << (in_code ? "</pre>\n" : "<pre>");
-      in_code = !in_code;
-      continue;
-    }
-    if (in_code) {
-      h << html_escape(line) << "\n";
-      continue;
-    }
-    if (!line.empty() && line[0] == '|') {
-      if (!in_table) {
-        h << "<table>\n";
-        in_table = true;
-        header_row = true;
-      }
-      if (line.find("|---") == 0) continue;
-      h << "<tr>";
-      for (const auto& c : cells(line))
-        h << (header_row ? "<th>" : "<td>") << html_escape(c) << (header_row ? "</th>" : "</td>");
-      h << "</tr>\n";
-      header_row = false;
-      continue;
-    }
-    if (in_table) {
-      h << "</table>\n";
-      in_table = false;
-    }
-    if (line.rfind("![", 0) == 0) {
-      const auto a = line.find("](");
-      const auto b = line.rfind(')');
-      const std::string alt = line.substr(2, a - 2), src = line.substr(a + 2, b - a - 2);
-      const std::string data = read_text(base / src);
-      h << "<p><img alt='" << html_escape(alt) << "' src='data:image/png;base64," << base64(data) << "'></p>\n";
-    } else if (line.rfind("### ", 0) == 0) {
-      h << "<h3>" << html_escape(line.substr(4)) << "</h3>\n";
-    } else if (line.rfind("## ", 0) == 0) {
-      h << "<h2>" << html_escape(line.substr(3)) << "</h2>\n";
-    } else if (line.rfind("# ", 0) == 0) {
-      h << "<h1>" << html_escape(line.substr(2)) << "</h1>\n";
-    } else if (!line.empty()) {
-      h << "<p>" << html_escape(line) << "</p>\n";
-    }
+  four(4, "smc", "SMC (eq 19, Φ = 0.05)", false);
+  out.push_back({"fig08_membership", "Figure 8",
+                 "membership functions of the sliding surface s_j of the EAFSMC's grid systems F̂ and B̂ (eq 46), one "
+                 "curve per fuzzy set."});
+  four(9, "eafsmc", "EAFSMC (tuned gains, errata E3/E4, G1)", true);
+  out.push_back({"fig13_ellipse", "Figure 13",
+                 "paper-ellipse, end-effector path in the task plane: desired path (black, dashed) and the paths under "
+                 "EAFSMC, ASOFSMC (Chang, reconstruction) and SMC (colours and dash patterns in the key); (a) the "
+                 "whole path, (b) a zoom on the box drawn in (a), around the point where a path is farthest from the "
+                 "desired one."});
+  out.push_back({"fig13b_ellipse_error", "Figure 13 (b)",
+                 "not in the paper: end-effector position error |p − p_d| [m] over time on paper-ellipse, log scale, "
+                 "same controllers and line styles as Figure 13."});
+  for (const char* est : {"F1", "F2", "B11", "B12", "B21", "B22"}) {
+    const std::string e = est, hat = e.substr(0, 1) + "̂" + e.substr(1);
+    out.push_back({"adapted_" + e, "Adapted " + hat,
+                   "not in the paper: the tuned EAFSMC's estimate " + hat +
+                       "(s1, s2) at the end of the paper-steps run, over the plane of the sliding surfaces [rad/s]."});
   }
-  if (in_table) h << "</table>\n";
-  h << "</body></html>\n";
-  return h.str();
+  for (const char* ref : {"paper-steps", "paper-ellipse"})
+    for (const char* J : {"1", "2"})
+      out.push_back({std::string("compare_") + ref + "_error_" + J,
+                     std::string("Every controller, ") + ref + ", joint " + J,
+                     std::string("not in the paper: tracking error e") + J +
+                         " [rad] of every controller that completed "
+                         "the " +
+                         ref + " run (y-range ±0.06 rad; colours and dash patterns in the key)."});
+  return out;
 }
 
 }  // namespace
 
 std::string table2_markdown(const std::vector<Table2Row>& rows) {
-  std::ostringstream md;
-  md << "| controller | source | tuning (what adapts) | rules per joint | rules total | TV(τ) j1 / j2 [N m] | "
-        "HFR(τ) j1 / j2 | step [ns] | RMSE j1 / j2 [rad] | max \\|e\\| j1 / j2 [rad] | max \\|e\\|, t ≥ 5 s [rad] |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const std::vector<std::string> header{"controller",
+                                        "source",
+                                        "tuning (what adapts)",
+                                        "rules per joint",
+                                        "rules total",
+                                        "TV(τ) j1 / j2 [N m]",
+                                        "HFR(τ) j1 / j2",
+                                        "step [ns]",
+                                        "RMSE j1 / j2 [rad]",
+                                        "max |e| j1 / j2 [rad]",
+                                        "max |e|, t ≥ 5 s [rad]"};
+  std::string md = markdown_header(header);
   for (const auto& r : rows) {
+    std::vector<std::string> cells{r.label, r.source, r.adapts, std::to_string(r.rules_per_joint),
+                                   std::to_string(r.rules_total)};
     if (r.status != "ok") {
-      md << "| " << r.label << " | " << r.source << " | " << r.adapts << " | " << r.rules_per_joint << " | "
-         << r.rules_total << " | **aborted**: " << r.abort_reason << " ||||||\n";
-      continue;
+      cells.push_back("aborted: " + r.abort_reason);
+      cells.resize(header.size(), "–");
+    } else {
+      auto pair = [](const std::vector<double>& v, std::string (*f)(double)) { return f(v[0]) + " / " + f(v[1]); };
+      const auto share = [](double v) { return format_share(v); };
+      for (std::string c : {pair(r.tv, fmt), pair(r.hfr, share), fmt(r.step_ns), pair(r.rmse, fmt), pair(r.max_e, fmt),
+                            pair(r.max_e_after5, fmt)})
+        cells.push_back(std::move(c));
     }
-    auto pair = [](const std::vector<double>& v) { return fmt(v[0]) + " / " + fmt(v[1]); };
-    md << "| " << r.label << " | " << r.source << " | " << r.adapts << " | " << r.rules_per_joint << " | "
-       << r.rules_total << " | " << pair(r.tv) << " | " << pair(r.hfr) << " | " << fmt(r.step_ns) << " | "
-       << pair(r.rmse) << " | " << pair(r.max_e) << " | " << pair(r.max_e_after5) << " |\n";
+    md += markdown_row(cells);
   }
-  return md.str();
+  return md;
 }
 
 std::string table2_csv(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse) {
@@ -393,7 +402,7 @@ std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const st
       const double ratio = worst(ea->tv) / std::max(1e-300, worst(smc->tv));
       c.evidence = "TV(τ) EAFSMC " + fmt(ea->tv[0]) + " / " + fmt(ea->tv[1]) + " N m vs SMC (Φ = 0.05) " +
                    fmt(smc->tv[0]) + " / " + fmt(smc->tv[1]) + " (ratio " + fmt(ratio) + "); HFR " +
-                   fmt(worst(ea->hfr)) + " vs " + fmt(worst(smc->hfr));
+                   format_share(worst(ea->hfr)) + " vs " + format_share(worst(smc->hfr));
       c.verdict = ratio < 0.01 && worst(ea->hfr) < 0.5 * worst(smc->hfr) ? "confirmed" : "not confirmed";
     }
     out.push_back(c);
@@ -558,11 +567,14 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
         {"fig11_eafsmc_tracking_joint2", "Figure 11: EAFSMC, joint 2", &ea_csv, "2", true},
         {"fig12_eafsmc_control_joint2", "Figure 12: EAFSMC, joint 2", &ea_csv, "2", false}};
     for (const auto& [stem, title, csv, J, tracking] : paper_figs) {
-      paper_figure(g, F / stem, title, *csv, J, tracking, figs);
+      // Figures 10 and 12: the EAFSMC's initial transient (~480 N m) gets a zoomed panel.
+      std::optional<Zoom> zoom;
+      if (!tracking && csv == &ea_csv) zoom = zoom_after(steps_out["eafsmc"].sim.log, std::string("tau") + J, 0.5);
+      paper_figure(g, F / stem, title, *csv, J, tracking, zoom, figs);
       flush();
     }
     ellipse_figures(g, F, root / "runs/paper-ellipse",
-                    {{"eafsmc", "EAFSMC"}, {"asofsmc", "ASOFSMC (Chang, reconstruction)"}, {"smc", "SMC"}},
+                    {{"eafsmc", "EAFSMC"}, {"asofsmc", "ASOFSMC (Chang, reconstruction)"}, {"smc", "SMC"}}, ellipse_out,
                     ellipse.reference.ellipse.link_length, figs);
     flush();
     overlay_errors(g, F, root / "runs/paper-steps", "paper-steps", scs, res.steps, figs);
@@ -587,28 +599,47 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
 
   // ---- report
+  auto joint_values = [](const std::vector<double>& v, const char* unit) {
+    std::string o;
+    for (std::size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + fmt(v[i]);
+    return (v.size() > 1 ? "(" + o + ")" : o) + " " + unit;
+  };
   std::ostringstream md;
   md << "# pamctl: reproduction of the EAFSMC paper's simulation study\n\n"
      << "Anh, Kien, Son & Nam, \"New approach of sliding mode control for nonlinear uncertain pneumatic artificial "
         "muscle manipulator enhanced with adaptive fuzzy estimator\". Every number below was measured by this run "
         "(`pamctl reproduce`); nothing is copied from the paper. Errata and reconstructions: docs/paper.md.\n\n"
-     << "Setup: two-link arm P1 = 1, P2 = 2 kg m² (SMC/CTC estimates 1.5, 3), gnuplot_quote(0) = 0.5 rad, Ts = 1 ms, "
-        "RK4 (4 "
-        "substeps), 20 s. Metrics window t ∈ [2, 20] s unless stated; TV = total variation of τ, HFR = share of τ's "
-        "power above 5 Hz; step = median wall time of one controller update, measured in-process during the run.\n\n"
-     << "## Claims checked\n\n| claim | measured | verdict |\n|---|---|---|\n";
-  for (const auto& c : res.claims) md << "| " << c.claim << " | " << c.evidence << " | " << c.verdict << " |\n";
+     << "Setup: two-link arm P1 = 1, P2 = 2 kg m² (SMC/CTC estimates 1.5, 3), q(0) = "
+     << joint_values(steps.plant.q0, "rad") << ", Ts = " << fmt(1e3 * steps.simulation.period) << " ms, RK4 ("
+     << steps.simulation.substeps << " substeps), " << fmt(steps.simulation.duration) << " s. Metrics window t ∈ ["
+     << fmt(steps.metrics.t_from) << ", " << fmt(std::min(steps.metrics.t_to, steps.simulation.duration))
+     << "] s unless stated; TV = total variation of τ, HFR = share of τ's "
+        "power above 5 Hz (below 1e-6 shown as < 1e-6); step = median wall time of one controller update, measured "
+        "in-process during the run.\n\n"
+     << "## Claims checked\n\n"
+     << markdown_header({"claim", "measured", "verdict"});
+  for (const auto& c : res.claims) md << markdown_row({c.claim, c.evidence, c.verdict});
   md << "\nErrata applied (docs/paper.md): E1 (M12 = P2(1 + cos q2)), E2 (prefilter K = 4), E3 (adaptation sign "
         "+χ s ξ), E4 (τ_k in the B̂ law), G1 (projection keeps B̂ invertible), G2 (no premise law exists in the "
         "paper; none is adapted).\n\n";
   md << "## Table 2, regenerated: paper-steps\n\n" << table2_markdown(res.steps) << "\n";
   md << "## Table 2 on the ellipse (Figure 13)\n\n" << table2_markdown(res.ellipse) << "\n";
   md << "The paper-literal EAFSMC (printed eq 31, printed gains, no projection): "
-     << (literal.sim.aborted ? "**aborted** — " + literal.sim.abort_reason : "completed") << ".\n\n";
+     << (literal.sim.aborted ? "**aborted**: " + markdown_text(literal.sim.abort_reason) : std::string("completed"))
+     << ".\n\n";
   if (opt.figures) {
-    md << "## Figures\n\n";
-    for (const auto& f : figs)
-      if (f.extension() == ".png") md << "![" << f.stem().string() << "](figures/" << f.filename().string() << ")\n\n";
+    md << "## Figures\n\nPaper figures 4 to 13 in the paper's order, then figures the paper does not have.\n\n";
+    const auto shown = report_figures();
+    for (const auto& f : figs)  // every figure drawn is shown, with its caption
+      if (f.extension() == ".png" &&
+          std::none_of(shown.begin(), shown.end(), [&](const ReportFigure& r) { return r.stem == f.stem().string(); }))
+        throw std::logic_error("reproduce: no caption for the figure " + f.stem().string());
+    for (const auto& f : shown) {
+      if (std::find(figs.begin(), figs.end(), F / (f.stem + ".png")) == figs.end())
+        throw std::logic_error("reproduce: the report names a figure that was not drawn: " + f.stem);
+      md << "![" << markdown_text(f.name) << "](figures/" << f.stem << ".png)\n\n*"
+         << markdown_text(f.name + ": " + f.text) << "*\n\n";
+    }
   }
   md << "## Effective configurations\n\n";
   md << "### paper-steps (SMC)\n\n```yaml\n" << read_text(root / "runs/paper-steps/smc/config.yaml") << "```\n\n";
@@ -619,7 +650,7 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   md << "## Timing\n\nSimulations, metrics and data files: " << fmt(res.compute_s)
      << " s; figures: " << fmt(res.figures_s) << " s.\n";
   write_text_file(root / "report.md", md.str());
-  write_text_file(root / "report.html", markdown_to_html(md.str(), root));
+  write_text_file(root / "report.html", markdown_to_html(md.str(), root, "pamctl reproduction"));
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
   stage.commit();

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "pamctl/report/plot.hpp"
 #include "pamctl/study/run.hpp"
 
 namespace pamctl {
@@ -30,6 +31,12 @@ CompareResult compare_controllers(const Scenario& s, const std::vector<std::stri
 /// (staged, moved into place when complete).
 CompareResult run_compare(const Scenario& s, const std::vector<std::string>& controllers,
                           const std::filesystem::path& dir, const RunOptions& opt);
+
+/// The overlay figures of run_compare as a gnuplot script: for every joint of the arm, tracking
+/// (desired dashed black), error and the plant's input (torque [N m] or valve voltage [V]), one
+/// curve per controller that completed, in overlay_style order, fault runs' safe-state times
+/// marked. Empty when every run aborted. Reads the logs of `res`, writes nothing.
+PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg);
 
 /// Splits "a,b,c" and checks every name against controller_types() (InputError otherwise).
 std::vector<std::string> parse_controller_list(const std::string& list);
