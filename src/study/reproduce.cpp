@@ -148,8 +148,9 @@ Zoom zoom_after(const SignalLog& log, const std::string& sig, double t_from) {
 /// Paper-style figure from one log: (a) above (b), and for a control input with a zoom, the
 /// zoomed (a) between them.
 void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::string& title, const fs::path& csv,
-                  const std::string& J, bool tracking, const std::optional<Zoom>& zoom, std::vector<fs::path>& files) {
-  const std::string in = "{/Symbol t}_" + J;  // the paper's plants are torque-driven (input "tau")
+                  const std::string& input, const std::string& J, bool tracking, const std::optional<Zoom>& zoom,
+                  std::vector<fs::path>& files) {
+  const std::string in = (input == "tau" ? "{/Symbol t}" : input) + "_" + J;
   for (const auto& [term, ext] : terms(zoom ? "900,980" : "900,700").list) {
     const fs::path out = fs::path(out_stem.string() + ext);
     files.push_back(out);
@@ -165,8 +166,8 @@ void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::st
         << "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" << J << "'\n";
     } else {
       const std::string plot_in =
-          gnuplot_quote(csv) + " using 't':'tau" + J + "' with lines lw 1 lc rgb '#2ca02c' title '" + in + "'\n";
-      g << "set title '(a) control input, joint " << J << "'\nset ylabel " << gnuplot_quote(input_axis_label("tau", J))
+          gnuplot_quote(csv) + " using 't':'" + input + J + "' with lines lw 1 lc rgb '#2ca02c' title '" + in + "'\n";
+      g << "set title '(a) control input, joint " << J << "'\nset ylabel " << gnuplot_quote(input_axis_label(input, J))
         << "\nplot " << plot_in;
       if (zoom)
         g << "set title '(a, zoom) control input, joint " << J << ", t {/Symbol \263} " << fmt(zoom->t_from)
@@ -566,11 +567,12 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
         {"fig10_eafsmc_control_joint1", "Figure 10: EAFSMC, joint 1", &ea_csv, "1", false},
         {"fig11_eafsmc_tracking_joint2", "Figure 11: EAFSMC, joint 2", &ea_csv, "2", true},
         {"fig12_eafsmc_control_joint2", "Figure 12: EAFSMC, joint 2", &ea_csv, "2", false}};
+    const std::string input = log_input_name(steps_out["smc"].sim.log.names());  // "tau": torque plants
     for (const auto& [stem, title, csv, J, tracking] : paper_figs) {
       // Figures 10 and 12: the EAFSMC's initial transient (~480 N m) gets a zoomed panel.
       std::optional<Zoom> zoom;
-      if (!tracking && csv == &ea_csv) zoom = zoom_after(steps_out["eafsmc"].sim.log, std::string("tau") + J, 0.5);
-      paper_figure(g, F / stem, title, *csv, J, tracking, zoom, figs);
+      if (!tracking && csv == &ea_csv) zoom = zoom_after(steps_out["eafsmc"].sim.log, input + J, 0.5);
+      paper_figure(g, F / stem, title, *csv, input, J, tracking, zoom, figs);
       flush();
     }
     ellipse_figures(g, F, root / "runs/paper-ellipse",
