@@ -166,10 +166,18 @@ TEST(Plot, FaultRunsMarkTheSafeStateTime) {
   const PlotScript cp = overlay_plot_script(c, s, dir / "cmp", false);
   EXPECT_NE(cp.text.find("valve voltage u_2 [V]"), std::string::npos);
   EXPECT_EQ(cp.text.find("N m"), std::string::npos);
-  for (const auto& e : c.entries) {
-    if (e.outcome.sim.safe_state) {
-      EXPECT_NE(cp.text.find("set label 'safe state (" + e.controller + ")'"), std::string::npos) << e.controller;
-    }
-  }
-  EXPECT_TRUE(c.entries[0].outcome.sim.safe_state);
+  ASSERT_TRUE(c.entries[0].outcome.sim.safe_state);
+  ASSERT_TRUE(c.entries[1].outcome.sim.safe_state);  // the dropout is seen by any law at the same sample
+  EXPECT_EQ(c.entries[0].outcome.sim.safe_state_time, c.entries[1].outcome.sim.safe_state_time);
+  EXPECT_EQ(count(cp.text, "set label 'safe state (eafsmc, pid)' at " + t.str()), 3u * 2u);  // one per figure
+  EXPECT_EQ(count(cp.text, "set arrow from"), 3u * 2u);
+  // Different times: one marker each, in the curve's colour, the labels at different heights.
+  const std::string two = overlay_plot({{"a.csv", "a", 2.0}, {"b.csv", "b", 3.0}, {"c.csv", "c", std::nullopt}}, "e1");
+  EXPECT_NE(two.find("set label 'safe state (a)' at 2, graph 0.04 offset -0.6,0 right front tc rgb '" +
+                     overlay_style(0).substr(8, 7) + "'"),
+            std::string::npos)
+      << two;
+  EXPECT_NE(two.find("set label 'safe state (b)' at 3, graph 0.1 "), std::string::npos) << two;
+  EXPECT_EQ(count(two, "set arrow from"), 2u);
+  EXPECT_NE(two.find("unset arrow\nunset label\n"), std::string::npos);
 }

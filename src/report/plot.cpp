@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -159,19 +160,27 @@ std::string safe_state_marker(double t, const std::string& label, const std::str
 std::string overlay_plot(const std::vector<OverlaySeries>& series, const std::string& column, const std::string& prefix,
                          unsigned every) {
   std::ostringstream g, marks;
-  std::size_t marked = 0;
+  std::map<double, std::vector<std::size_t>> safe;  // safe-state time -> the series that entered it then
   g << "plot " << prefix;
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto& se = series[i];
     g << (i || !prefix.empty() ? ", " : "") << gnuplot_quote(se.csv);
     if (every > 1) g << " every " << every;
     g << " using 't':'" << column << "' with lines " << overlay_style(i) << " title " << gnuplot_quote(se.title);
-    if (se.safe_state_time)  // several markers: labels stacked, not printed over each other
-      marks << safe_state_marker(*se.safe_state_time, "safe state (" + se.title + ")",
-                                 kStyles[i % overlay_styles].colour, 0.04 + 0.06 * static_cast<double>(marked++ % 8));
+    if (se.safe_state_time) safe[*se.safe_state_time].push_back(i);
   }
   g << "\n";
-  return marks.str() + g.str() + (marked ? "unset arrow\nunset label\n" : "");
+  // One marker per time, in the curve's colour (grey and every name when several share it);
+  // the labels of different times stacked, not printed over each other.
+  double y = 0.04;
+  for (const auto& [t, who] : safe) {
+    std::string names;
+    for (std::size_t i : who) names += (names.empty() ? "" : ", ") + series[i].title;
+    marks << safe_state_marker(t, "safe state (" + names + ")",
+                               who.size() == 1 ? kStyles[who[0] % overlay_styles].colour : "#444444", y);
+    y = y < 0.4 ? y + 0.06 : 0.04;
+  }
+  return marks.str() + g.str() + (safe.empty() ? "" : "unset arrow\nunset label\n");
 }
 
 namespace {
