@@ -141,6 +141,17 @@ std::string without(std::string s, const std::string& open, const std::string& c
   }
   return s;
 }
+bool valid_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return false;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return false;
+    i += n;
+  }
+  return true;
+}
 std::size_t count(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
@@ -207,6 +218,14 @@ static void ReportRendersRight(const fs::path& dir, bool figures) {
     EXPECT_EQ(html.find("<img"), std::string::npos);
     return;
   }
+  // The SVG copies are text: valid UTF-8 (a Latin-1 byte in a gnuplot title once broke them).
+  std::size_t svgs = 0;
+  for (const auto& e : fs::directory_iterator(dir / "figures"))
+    if (e.path().extension() == ".svg") {
+      EXPECT_TRUE(valid_utf8(slurp(e.path()))) << e.path();
+      ++svgs;
+    }
+  EXPECT_EQ(svgs, 21u);
   // Every figure embedded with its caption, in the paper's order (Figure 8 between 7 and 9).
   EXPECT_EQ(count(html, "<img src=\"data:image/png;base64,"), 21u);
   EXPECT_EQ(count(html, "<img"), 21u);

@@ -1,6 +1,5 @@
 #include "pamctl/study/compare.hpp"
 
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 

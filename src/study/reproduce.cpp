@@ -170,7 +170,7 @@ void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::st
       g << "set title '(a) control input, joint " << J << "'\nset ylabel " << gnuplot_quote(input_axis_label(input, J))
         << "\nplot " << plot_in;
       if (zoom)
-        g << "set title '(a, zoom) control input, joint " << J << ", t {/Symbol \263} " << fmt(zoom->t_from)
+        g << "set title '(a, zoom) control input, joint " << J << ", t ≥ " << fmt(zoom->t_from)
           << " s (after the initial transient)'\nset xrange [" << zoom->t_from << ":*]\nset yrange [" << zoom->lo << ":"
           << zoom->hi << "]\nplot " << plot_in << "set autoscale xy\n";
       g << "set title '(b) sliding surface, joint " << J << "'\nset ylabel 's_" << J << " [rad/s]'\nplot "
