@@ -217,6 +217,7 @@ PlotScript run_plot_script(const RunPlotSpec& s) {
   g << "set datafile separator ','\n"
     << "set key top right box opaque\n"
     << "set grid\n"
+    << "set offsets 0, 0, graph 0.05, graph 0.05\n"  // a signal held at its limit stays visible
     << "set xlabel 'time t [s]'\n";
   if (safe) g << safe_state_marker(*safe, "safe state");
   struct Fig {
