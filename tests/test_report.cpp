@@ -34,7 +34,8 @@ TEST(Report, NumbersForPeople) {
 TEST(Report, MarkdownCellsAreLiteral) {
   EXPECT_EQ(markdown_text("max |e| for t ≥ 5 s"), "max \\|e\\| for t ≥ 5 s");
   EXPECT_EQ(markdown_text("**aborted** a_b <b> [x](y) `c` & \\"),
-            "\\*\\*aborted\\*\\* a\\_b \\<b> \\[x\\](y) \\`c\\` \\& \\\\");
+            "\\*\\*aborted\\*\\* a\\_b \\<b> [x\\](y) \\`c\\` & \\\\");
+  EXPECT_EQ(markdown_text("[N m] &amp; [a][b]"), "[N m] \\&amp; [a\\][b]");
   EXPECT_EQ(markdown_text("two\nlines"), "two lines");
   EXPECT_EQ(markdown_row({"a|b", "c"}), "| a\\|b | c |\n");
   EXPECT_EQ(markdown_header({"x", "y"}), "| x | y |\n|---|---|\n");

@@ -1,6 +1,7 @@
 #include "pamctl/report/markdown.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,7 +16,10 @@ std::string markdown_text(const std::string& text) {
     const char c = text[i];
     if (c == '\r' || c == '\n') {
       if (!out.empty() && out.back() != ' ') out += ' ';
-    } else if (std::strchr("\\|*_`[]<&~", c) != nullptr) {
+    } else if (std::strchr("\\|*_`<", c) != nullptr ||
+               (c == ']' && i + 1 < text.size() && (text[i + 1] == '(' || text[i + 1] == '[')) ||
+               (c == '&' && i + 1 < text.size() &&
+                (std::isalnum(static_cast<unsigned char>(text[i + 1])) || text[i + 1] == '#'))) {
       out += '\\';
       out += c;
     } else {

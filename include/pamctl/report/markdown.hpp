@@ -7,9 +7,11 @@
 
 namespace pamctl {
 
-/// `text` as literal markdown, safe as a table cell: markdown punctuation (`|`, `*`, `_`,
-/// backquote, brackets, `<`, `&`, backslash) is backslash-escaped and line breaks become spaces,
-/// so it renders as written and never splits a table row.
+/// `text` as literal markdown, safe as a table cell: the punctuation that splits a row or starts
+/// markup (`|`, `*`, `_`, backquote, `<`, backslash) is backslash-escaped and line breaks become
+/// spaces, so it renders as written; `]` is escaped only before `(` or `[` (a link) and `&`
+/// only before a letter, digit or `#` (an entity), so "[N m]" and "R & D" stay readable in a
+/// terminal.
 std::string markdown_text(const std::string& text);
 
 /// One table row, `| a | b |`, every cell through markdown_text.
