@@ -1,19 +1,23 @@
 #include "pamctl/io/config_reader.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace pamctl {
 
-namespace {
-// Shortest text that reads back as the same double (0.05, not 0.050000000000000003).
-YAML::Node num(double v) {
+std::string number_text(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return YAML::Node(std::string(buf, r.ptr));
+  return {buf, r.ptr};
 }
+
+namespace {
+// Shortest text that reads back as the same double (0.05, not 0.050000000000000003).
+YAML::Node num(double v) { return YAML::Node(number_text(v)); }
 std::string fmt(double v) {
   std::ostringstream o;
   o << v;
@@ -44,7 +48,250 @@ bool parse_number(const YAML::Node& n, double& v) {
   v = std::strtod(s.c_str(), &end);
   return !s.empty() && end == s.c_str() + s.size();
 }
+
+// ---- unknown keys: look-alike characters, near misses, keys given in the wrong section ----------
+
+// Non-ASCII characters that pass for ASCII in a key: Cyrillic and Greek look-alikes of Latin
+// letters, invisible characters and typographic dashes. `ascii` is what a reader sees.
+struct Confusable {
+  char32_t cp;
+  const char* ascii;
+  const char* name;
+};
+constexpr Confusable kConfusables[] = {
+    {0x0410, "A", "CYRILLIC CAPITAL LETTER A"},
+    {0x0412, "B", "CYRILLIC CAPITAL LETTER VE"},
+    {0x0415, "E", "CYRILLIC CAPITAL LETTER IE"},
+    {0x041A, "K", "CYRILLIC CAPITAL LETTER KA"},
+    {0x041C, "M", "CYRILLIC CAPITAL LETTER EM"},
+    {0x041D, "H", "CYRILLIC CAPITAL LETTER EN"},
+    {0x041E, "O", "CYRILLIC CAPITAL LETTER O"},
+    {0x0420, "P", "CYRILLIC CAPITAL LETTER ER"},
+    {0x0421, "C", "CYRILLIC CAPITAL LETTER ES"},
+    {0x0422, "T", "CYRILLIC CAPITAL LETTER TE"},
+    {0x0425, "X", "CYRILLIC CAPITAL LETTER HA"},
+    {0x0430, "a", "CYRILLIC SMALL LETTER A"},
+    {0x0435, "e", "CYRILLIC SMALL LETTER IE"},
+    {0x043E, "o", "CYRILLIC SMALL LETTER O"},
+    {0x0440, "p", "CYRILLIC SMALL LETTER ER"},
+    {0x0441, "c", "CYRILLIC SMALL LETTER ES"},
+    {0x0443, "y", "CYRILLIC SMALL LETTER U"},
+    {0x0445, "x", "CYRILLIC SMALL LETTER HA"},
+    {0x0455, "s", "CYRILLIC SMALL LETTER DZE"},
+    {0x0456, "i", "CYRILLIC SMALL LETTER BYELORUSSIAN-UKRAINIAN I"},
+    {0x0458, "j", "CYRILLIC SMALL LETTER JE"},
+    {0x04BB, "h", "CYRILLIC SMALL LETTER SHHA"},
+    {0x04CF, "l", "CYRILLIC SMALL LETTER PALOCHKA"},
+    {0x0501, "d", "CYRILLIC SMALL LETTER KOMI DE"},
+    {0x051B, "q", "CYRILLIC SMALL LETTER QA"},
+    {0x051D, "w", "CYRILLIC SMALL LETTER WE"},
+    {0x0391, "A", "GREEK CAPITAL LETTER ALPHA"},
+    {0x0392, "B", "GREEK CAPITAL LETTER BETA"},
+    {0x0395, "E", "GREEK CAPITAL LETTER EPSILON"},
+    {0x0396, "Z", "GREEK CAPITAL LETTER ZETA"},
+    {0x0397, "H", "GREEK CAPITAL LETTER ETA"},
+    {0x0399, "I", "GREEK CAPITAL LETTER IOTA"},
+    {0x039A, "K", "GREEK CAPITAL LETTER KAPPA"},
+    {0x039C, "M", "GREEK CAPITAL LETTER MU"},
+    {0x039D, "N", "GREEK CAPITAL LETTER NU"},
+    {0x039F, "O", "GREEK CAPITAL LETTER OMICRON"},
+    {0x03A1, "P", "GREEK CAPITAL LETTER RHO"},
+    {0x03A4, "T", "GREEK CAPITAL LETTER TAU"},
+    {0x03A5, "Y", "GREEK CAPITAL LETTER UPSILON"},
+    {0x03A7, "X", "GREEK CAPITAL LETTER CHI"},
+    {0x03B1, "a", "GREEK SMALL LETTER ALPHA"},
+    {0x03B9, "i", "GREEK SMALL LETTER IOTA"},
+    {0x03BA, "k", "GREEK SMALL LETTER KAPPA"},
+    {0x03BD, "v", "GREEK SMALL LETTER NU"},
+    {0x03BF, "o", "GREEK SMALL LETTER OMICRON"},
+    {0x03C1, "p", "GREEK SMALL LETTER RHO"},
+    {0x03C5, "u", "GREEK SMALL LETTER UPSILON"},
+    {0x03C7, "x", "GREEK SMALL LETTER CHI"},
+    {0x0131, "i", "LATIN SMALL LETTER DOTLESS I"},
+    {0x00A0, " ", "NO-BREAK SPACE"},
+    {0x200B, "", "ZERO WIDTH SPACE"},
+    {0xFEFF, "", "ZERO WIDTH NO-BREAK SPACE (byte order mark)"},
+    {0x2010, "-", "HYPHEN"},
+    {0x2011, "-", "NON-BREAKING HYPHEN"},
+    {0x2013, "-", "EN DASH"},
+    {0x2212, "-", "MINUS SIGN"},
+};
+
+// Decodes the UTF-8 sequence at s[i]; returns its length in bytes, 0 when it is not valid UTF-8.
+std::size_t utf8_at(const std::string& s, std::size_t i, char32_t& cp) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned c = b(i);
+  const std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  if (len == 0 || i + len > s.size()) return 0;
+  cp = len == 1 ? c : c & (0x7Fu >> len);
+  for (std::size_t k = 1; k < len; ++k) {
+    if ((b(i + k) >> 6) != 0x2) return 0;
+    cp = (cp << 6) | (b(i + k) & 0x3Fu);
+  }
+  const char32_t min[] = {0, 0, 0x80, 0x800, 0x10000};
+  return cp < min[len] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) ? 0 : len;
+}
+
+std::string code_point(char32_t cp) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "U+%04X", static_cast<unsigned>(cp));
+  return buf;
+}
+
+// A text with its look-alike characters replaced by the ASCII they pass for, and a note on the
+// first non-ASCII character ("" when the text is plain ASCII).
+struct Folded {
+  std::string ascii, note;
+};
+Folded fold_look_alikes(const std::string& s) {
+  Folded f;
+  std::size_t pos = 0;  // in characters
+  for (std::size_t i = 0; i < s.size(); ++pos) {
+    char32_t cp = 0;
+    const std::size_t len = utf8_at(s, i, cp);
+    if (len == 1) {
+      f.ascii += s[i++];
+      continue;
+    }
+    const Confusable* c = nullptr;
+    for (const auto& k : kConfusables)
+      if (len && k.cp == cp) c = &k;
+    if (f.note.empty()) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(static_cast<unsigned char>(s[i])));
+      f.note = len == 0 ? std::string("contains byte ") + hex + ", which is not UTF-8 text,"
+                        : "contains non-ASCII character " + code_point(cp) +
+                              (c ? std::string(" (") + c->name +
+                                       (*c->ascii ? std::string(", looks like '") + c->ascii + "'" : "") + ")"
+                                 : "");
+      f.note += " at position " + std::to_string(pos) + " (counting from 0)";
+    }
+    if (c)
+      f.ascii += c->ascii;
+    else
+      f.ascii.append(s, i, std::max<std::size_t>(len, 1));
+    i += std::max<std::size_t>(len, 1);
+  }
+  return f;
+}
+
+// Optimal string alignment distance (edits, adjacent transpositions), ignoring letter case.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const auto lower = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const bool same = lower(a[i - 1]) == lower(b[j - 1]);
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (same ? 0 : 1)});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1]))
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+// Edits a misspelling of `known` may have: none on keys of up to 3 characters (only letter
+// case), one up to 5, two beyond; always fewer than half the shorter word.
+bool near_miss(const std::string& typed, const std::string& known, std::size_t& distance) {
+  const std::size_t len = std::min(typed.size(), known.size());
+  const std::size_t allowed = len <= 3 ? 0 : len <= 5 ? 1 : 2;
+  distance = edit_distance(typed, known);
+  return distance <= allowed && 2 * distance < len;
+}
+
+// "plant.disturbances[2].start" -> "plant.disturbances[].start" (the catalogue's form).
+std::string catalogue_form(const std::string& path) {
+  std::string out;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    out += path[i];
+    if (path[i] == '[')
+      while (i + 1 < path.size() && std::isdigit(static_cast<unsigned char>(path[i + 1]))) ++i;
+  }
+  return out;
+}
+
+// While a KeyCatalogue runs its probe on this thread: where every key read is recorded.
+thread_local std::vector<std::string>* t_record = nullptr;
 }  // namespace
+
+const std::vector<std::string>& KeyCatalogue::paths() const {
+  std::call_once(once_, [this] {
+    std::vector<std::string> rec;
+    struct Recording {
+      explicit Recording(std::vector<std::string>* r) { t_record = r; }
+      ~Recording() { t_record = nullptr; }
+    } on(&rec);
+    probe_();
+    std::sort(rec.begin(), rec.end());
+    rec.erase(std::unique(rec.begin(), rec.end()), rec.end());
+    paths_ = std::move(rec);
+  });
+  return paths_;
+}
+
+void ConfigSection::mark(const std::string& key) {
+  read_.push_back(key);
+  if (t_record) t_record->push_back(catalogue_form(key_path(key)));
+}
+
+std::string ConfigSection::unknown_key_hint(const std::string& key, const std::vector<std::string>& known) const {
+  const Folded f = fold_look_alikes(key);
+  std::string out = f.note.empty() ? "" : "; the key " + f.note;
+  // 1. a near miss among this section's keys (or the same key, once the look-alikes are read as ASCII)
+  std::vector<std::string> hints;
+  std::size_t best = std::string::npos, d = 0;
+  for (const auto& k : known)
+    if (near_miss(f.ascii, k, d) && d < best) {
+      best = d;
+      hints.assign(1, key_path(k));
+    }
+  // 2. sections where a key of this name belongs (the catalogue; not while it is being built)
+  if (catalogue_ && !t_record) {
+    std::vector<std::string> exact, close;
+    std::size_t close_d = std::string::npos;
+    try {
+      const std::string here = catalogue_form(path_);
+      const auto& all = catalogue_->paths();
+      const std::string mine = catalogue_form(key_path(f.ascii));
+      if (std::binary_search(all.begin(), all.end(), mine)) {  // read here, but with other settings
+        const bool typed = std::find(known.begin(), known.end(), "type") != known.end();
+        return out + "; '" + key_path(f.ascii) + "' is a key of this section only with " +
+               (typed ? "another '" + key_path("type") + "'" : "other settings");
+      }
+      for (const auto& p : all) {
+        const std::size_t dot = p.rfind('.');
+        const std::string parent = dot == std::string::npos ? "" : p.substr(0, dot);
+        const std::string leaf = dot == std::string::npos ? p : p.substr(dot + 1);
+        if (parent == here) continue;
+        if (leaf == f.ascii) {
+          exact.push_back(p);
+        } else if (near_miss(f.ascii, leaf, d) && d <= close_d) {
+          if (d < close_d) close.clear();
+          close_d = d;
+          close.push_back(p);
+        }
+      }
+    } catch (const std::exception&) {  // a probe bug (tested) must not hide the unknown-key error
+    }
+    auto& other = exact.empty() && hints.empty() ? close : exact;
+    // Shallow paths first, entries of lists after plain keys: 'simulation.duration' before
+    // 'plant.disturbances[].duration'.
+    const auto depth = [](const std::string& p) {
+      return std::count(p.begin(), p.end(), '.') + std::count(p.begin(), p.end(), '[');
+    };
+    std::stable_sort(other.begin(), other.end(),
+                     [&](const std::string& a, const std::string& b) { return depth(a) < depth(b); });
+    hints.insert(hints.end(), other.begin(), other.end());
+  }
+  if (hints.empty()) return out;
+  constexpr std::size_t kShown = 3;
+  out += "; did you mean";
+  for (std::size_t i = 0; i < hints.size() && i < kShown; ++i)
+    out += std::string(i == 0 ? " '" : i + 1 == std::min(hints.size(), kShown) ? " or '" : ", '") + hints[i] + "'";
+  if (hints.size() > kShown) out += " (or " + std::to_string(hints.size() - kShown) + " more places)";
+  return out + "?";
+}
 
 std::string Range::describe() const {
   const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
@@ -54,8 +301,13 @@ std::string Range::describe() const {
   return std::string("a number in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
 }
 
-ConfigSection::ConfigSection(YAML::Node node, std::string path, std::string file, YAML::Node effective)
-    : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)), eff_(std::move(effective)) {
+ConfigSection::ConfigSection(YAML::Node node, std::string path, std::string file, YAML::Node effective,
+                             const KeyCatalogue* catalogue)
+    : node_(std::move(node)),
+      path_(std::move(path)),
+      file_(std::move(file)),
+      eff_(std::move(effective)),
+      catalogue_(catalogue) {
   if (node_ && !node_.IsNull() && !node_.IsMap())
     throw InputError(where(node_) + "key '" + (path_.empty() ? "<top level>" : path_) +
                      "': expected a mapping of keys (got " + scalar_text(node_) + ")");
@@ -79,7 +331,7 @@ bool ConfigSection::has(const std::string& key) const {
 }
 
 double ConfigSection::number(const std::string& key, double def, Range r) {
-  read_.push_back(key);
+  mark(key);
   double v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -93,7 +345,7 @@ double ConfigSection::number(const std::string& key, double def, Range r) {
 }
 
 long ConfigSection::integer(const std::string& key, long def, long lo, long hi) {
-  read_.push_back(key);
+  mark(key);
   long v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -110,7 +362,7 @@ long ConfigSection::integer(const std::string& key, long def, long lo, long hi) 
 }
 
 bool ConfigSection::boolean(const std::string& key, bool def) {
-  read_.push_back(key);
+  mark(key);
   bool v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -127,7 +379,7 @@ bool ConfigSection::boolean(const std::string& key, bool def) {
 }
 
 std::string ConfigSection::text(const std::string& key, const std::string& def) {
-  read_.push_back(key);
+  mark(key);
   std::string v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -140,7 +392,7 @@ std::string ConfigSection::text(const std::string& key, const std::string& def) 
 
 std::string ConfigSection::choice(const std::string& key, const std::string& def,
                                   const std::vector<std::string>& allowed) {
-  read_.push_back(key);
+  mark(key);
   std::string v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -148,7 +400,11 @@ std::string ConfigSection::choice(const std::string& key, const std::string& def
     if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      fail(key, "expected one of " + list + " (got " + scalar_text(n) + ")");
+      const Folded f = fold_look_alikes(v);
+      const bool look_alike = std::find(allowed.begin(), allowed.end(), f.ascii) != allowed.end();
+      fail(key, "expected one of " + list + " (got " + scalar_text(n) + ")" +
+                    (f.note.empty() ? "" : "; the value " + f.note) +
+                    (look_alike ? "; did you mean '" + f.ascii + "'?" : ""));
     }
   }
   eff_[key] = v;
@@ -157,7 +413,7 @@ std::string ConfigSection::choice(const std::string& key, const std::string& def
 
 std::vector<double> ConfigSection::vector(const std::string& key, const std::vector<double>& def, std::size_t size,
                                           Range r) {
-  read_.push_back(key);
+  mark(key);
   std::vector<double> v = def;
   const std::string shape = size ? "a list of " + std::to_string(size) + " numbers" : "a non-empty list of numbers";
   if (has(key)) {
@@ -185,7 +441,7 @@ std::vector<double> ConfigSection::vector(const std::string& key, const std::vec
 std::vector<std::vector<double>> ConfigSection::matrix(const std::string& key,
                                                        const std::vector<std::vector<double>>& def, std::size_t rows,
                                                        Range r) {
-  read_.push_back(key);
+  mark(key);
   auto v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -222,17 +478,17 @@ std::vector<std::vector<double>> ConfigSection::matrix(const std::string& key,
 }
 
 ConfigSection ConfigSection::section(const std::string& key) {
-  read_.push_back(key);
+  mark(key);
   YAML::Node child = has(key) ? node_[key] : YAML::Node();
   eff_[key] = YAML::Node(YAML::NodeType::Map);
   YAML::Node eff = eff_[key];
-  return ConfigSection(child, key_path(key), file_, eff);
+  return ConfigSection(child, key_path(key), file_, eff, catalogue_);
 }
 
 bool ConfigSection::is_list(const std::string& key) const { return has(key) && node_[key].IsSequence(); }
 
 std::vector<ConfigSection> ConfigSection::section_list(const std::string& key) {
-  read_.push_back(key);
+  mark(key);
   std::vector<ConfigSection> out;
   if (!is_list(key)) fail(key, "expected a list of mappings");
   const YAML::Node n = node_[key];
@@ -243,7 +499,7 @@ std::vector<ConfigSection> ConfigSection::section_list(const std::string& key) {
     seq.push_back(YAML::Node(YAML::NodeType::Map));
     YAML::Node e = seq[i];
     e.SetStyle(YAML::EmitterStyle::Flow);
-    out.emplace_back(n[i], key_path(key) + "[" + std::to_string(i) + "]", file_, e);
+    out.emplace_back(n[i], key_path(key) + "[" + std::to_string(i) + "]", file_, e, catalogue_);
   }
   return out;
 }
@@ -265,7 +521,8 @@ void ConfigSection::finish() const {
       known.erase(std::unique(known.begin(), known.end()), known.end());
       std::string list;
       for (const auto& a : known) list += (list.empty() ? "" : ", ") + a;
-      throw InputError(where(kv.first) + "unknown key '" + key_path(k) + "' (allowed here: " + list + ")");
+      throw InputError(where(kv.first) + "unknown key '" + key_path(k) + "' (allowed here: " + list + ")" +
+                       unknown_key_hint(k, known));
     }
   }
 }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "pamctl/io/config_reader.hpp"
+#include "pamctl/io/input_file.hpp"
 
 namespace pamctl {
 
@@ -626,21 +627,52 @@ void read_simulation(ConfigSection sec, SimulationConfig& s) {
           ? Integrator::Rk4
           : Integrator::Dopri5;
   s.substeps = static_cast<int>(sec.integer("substeps", s.substeps, 1, 100000));
-  s.abs_tol = sec.number("abs_tol", s.abs_tol, Range::positive());
-  s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::positive());
+  // Below these, dopri5's error estimate is rounding noise (double precision: 2.2e-16) and no step passes.
+  s.abs_tol = sec.number("abs_tol", s.abs_tol, {1e-14, std::numeric_limits<double>::infinity(), false, false});
+  s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::closed(1e-12, 1.0));
   s.divergence_limit = sec.number("divergence_limit", s.divergence_limit, Range::positive());
   s.error_limit = sec.number("error_limit", s.error_limit, Range::positive());
   s.log_every = static_cast<int>(sec.integer("log_every", s.log_every, 1, 1000000));
+  sec.allow("max_log_mib");  // in the effective config only when given (it changes no result)
+  if (sec.has("max_log_mib")) s.max_log_mib = sec.number("max_log_mib", s.max_log_mib, Range::closed(1.0, 1048576.0));
   if (s.duration / s.period > 1e9) sec.fail("duration", "duration / period exceeds 1e9 samples");
   sec.finish();
 }
 
-void read_metrics(ConfigSection sec, MetricsConfig& m, double duration) {
+void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration) {
   m.t_from = sec.number("from", m.t_from, Range::non_negative());
+  if (m.t_from >= duration) {  // named at the duration the user wrote, else at metrics.from
+    const std::string d = number_text(duration), f = number_text(m.t_from);
+    const std::string what =
+        "the run (simulation.duration = " + d + " s" + (sim.has("duration") ? "" : ", the default") +
+        ") ends before the metrics window starts (metrics.from = " + f + " s); make simulation.duration longer than " +
+        f + " s or metrics.from smaller than " + d + " s";
+    sim.has("duration") ? sim.fail("duration", what) : sec.fail("from", what);
+  }
   m.t_to = sec.number("to", std::min(m.t_to, duration), Range::non_negative());
   if (m.t_to <= m.t_from) sec.fail("to", "must be greater than 'from' (" + std::to_string(m.t_from) + ")");
   m.hf_cutoff_hz = sec.number("hf_cutoff", m.hf_cutoff_hz, Range::positive());
   sec.finish();
+}
+
+// Every key a scenario can hold, for "did you mean" on a key in the wrong section: recorded from
+// probe documents that together reach every reader (each plant, reference and controller type).
+const KeyCatalogue& scenario_keys() {
+  static const KeyCatalogue keys([] {
+    std::string each_type;
+    for (const auto& t : controller_types()) each_type += (each_type.empty() ? "" : ", ") + t + ": {}";
+    std::vector<std::string> docs{
+        "plant: {disturbances: [{torque: 1}]}\nfaults: [{type: actuator-stuck, value: 0}]\ncontrollers: {" + each_type +
+            "}\nsimulation: {max_log_mib: 2048}\n",
+        "plant: {type: pam-rig, supply_schedule: {t: [0], p: [4.0e5]}}\nreference: {type: sinusoid}\n",
+        "plant: {type: serial, links: [{length: 1}, {length: 1}]}\ncontroller: {type: pid}\n",
+        "reference: {type: ellipse}\n",
+        "reference: {type: csv, file: probe.csv}\n",
+        "controller: {type: eafsmc, mf_grid: [{params: [-1, 1]}, {params: [1, 1]}], mf_single: [{params: [0, 1]}]}\n"};
+    for (const auto& t : controller_types()) docs.push_back("controller: {type: " + t + "}\n");
+    for (const auto& d : docs) (void)parse_scenario(d, "<key catalogue probe>");
+  });
+  return keys;
 }
 
 // Where each YAML document of the text starts, read with yaml-cpp's event parser rather than
@@ -706,7 +738,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   Scenario s;
   s.source = source;
   YAML::Node eff(YAML::NodeType::Map);
-  ConfigSection top(root, "", source, eff);
+  ConfigSection top(root, "", source, eff, &scenario_keys());
   s.name = top.text("name", s.name);
   s.description = top.text("description", s.description);
   read_plant(top.section("plant"), s.plant);
@@ -751,12 +783,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     }
     cs.finish();
   }
-  read_simulation(top.section("simulation"), s.simulation);
+  const ConfigSection sim = top.section("simulation");
+  read_simulation(sim, s.simulation);
   read_sensors(top.section("sensors"), s.simulation.sensors, rig);
   read_actuator(top.section("actuator"), s.simulation.actuator, rig);
   read_supervisor(top.section("supervisor"), s.simulation.supervisor);
   read_faults(top, s.simulation.faults, n, rig, s.simulation.duration);
-  read_metrics(top.section("metrics"), s.metrics, s.simulation.duration);
+  read_metrics(top.section("metrics"), s.metrics, sim, s.simulation.duration);
   top.finish();
   YAML::Emitter out;
   out.SetDoublePrecision(15);
@@ -766,13 +799,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  check_input_file(file, "scenario file", kMaxBytes);  // a FIFO, /dev/zero, a directory: refused unopened
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": cannot open scenario file");
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
   if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
-  if (text.size() > (16u << 20)) throw InputError(file.string() + ": scenario file larger than 16 MiB");
+  if (text.size() > kMaxBytes) throw InputError(file.string() + ": scenario file larger than 16 MiB");
   bool content = false;  // anything but blank lines and comments?
   for (std::size_t p = 0; p < text.size() && !content;) {
     const std::size_t e = std::min(text.find('\n', p), text.size());
@@ -882,6 +917,18 @@ std::unique_ptr<Controller> make_controller(const Scenario& s) {
                      " drives the rig through the actuator inverse, which needs the chamber pressures (set "
                      "sensors.pressure: true, or controller.drive: volts)");
   return std::make_unique<PamDrive>(make_controller(s.controller), d, s.plant.rig);
+}
+
+void check_log_budget(const Scenario& s) {
+  Scenario probe = s;
+  probe.plant.start_on_reference = false;  // the initial state changes no column; no reference is read
+  const auto plant = make_plant(probe);
+  const auto ctrl = make_controller(probe);
+  try {
+    check_log_budget(*plant, *ctrl, s.simulation);
+  } catch (const InputError& e) {
+    throw InputError(s.source + ": " + e.what());
+  }
 }
 
 Scenario with_controller(const Scenario& s, const std::string& type) {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "pamctl/error.hpp"
+#include "pamctl/io/input_file.hpp"
 
 namespace pamctl {
 
@@ -209,7 +210,8 @@ std::vector<double> spline_m(const std::vector<double>& t, const std::vector<dou
 }
 }  // namespace
 
-CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) : n_(dof) {
+CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof, const CsvLimits& limits) : n_(dof) {
+  check_input_file(file, "reference CSV file", limits.max_bytes);  // a FIFO, /dev/zero, a directory: refused
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot open reference CSV file");
   if (dof == 0) throw InputError(file.string() + ": reference needs at least one joint");
@@ -221,8 +223,14 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
   ddq_.assign(n_, {});
   bool header_seen = false;
   std::vector<std::size_t> row_line;  // file line of every data row
-  while (std::getline(in, line)) {
+  for (;;) {
+    const LineRead got = read_line(in, line, limits.max_line);
+    if (got == LineRead::End) break;
     ++lineno;
+    if (got == LineRead::TooLong)
+      csv_fail(
+          file, lineno,
+          "line longer than " + std::to_string(limits.max_line) + " characters (the limit of a reference CSV line)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> cells;
@@ -265,6 +273,9 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof) :
       csv_fail(file, lineno,
                "time " + cells[0] + " is not greater than the previous row's; time must increase strictly");
     if (t_.empty() && v[0] < 0.0) csv_fail(file, lineno, "time must be >= 0");
+    if (t_.size() == limits.max_rows)
+      csv_fail(file, lineno,
+               "more than " + std::to_string(limits.max_rows) + " data rows (the limit of a reference CSV file)");
     t_.push_back(v[0]);
     row_line.push_back(lineno);
     for (std::size_t j = 0; j < n_; ++j) {

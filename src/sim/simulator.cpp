@@ -9,6 +9,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "pamctl/error.hpp"
+
 namespace pamctl {
 
 namespace odeint = boost::numeric::odeint;
@@ -79,7 +81,78 @@ std::string fmt_t(double t) {
   return b;
 }
 
+std::string fmt_g(double v, int digits = 6) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*g", digits, v);
+  return b;
+}
+
+std::size_t control_steps(const SimulationConfig& cfg) {
+  return static_cast<std::size_t>(std::llround(cfg.duration / cfg.period));
+}
+
+// Rows simulate() logs in a complete run of `steps` periods: samples 0, every, 2 every, ... and the last.
+std::size_t logged_rows(std::size_t steps, std::size_t every) { return (steps + every - 1) / every + 1; }
+
+// odeint::integrate_adaptive(stepper, system, x, t0, t0 + period, dt) step for step (the same
+// steps, so the same results; the stepper is a copy, as integrate_adaptive takes it by value),
+// with its work bounded: at most kMaxAdaptiveSteps accepted steps, 500 rejected tries in a row
+// (odeint's own limit, which throws) and no step below kMinAdaptiveStep periods. Returns "" or
+// what went wrong.
+template <class Stepper, class System>
+std::string integrate_period(Stepper stepper, System& system, State& x, double t0, double period, double dt) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();  // odeint's less_with_sign()
+  constexpr std::size_t kMaxTries = 500;
+  const double t1 = t0 + period, h_min = kMinAdaptiveStep * period;
+  double t = t0;
+  const auto trouble = [&](const std::string& what) {
+    return "numerical trouble: the adaptive integrator (dopri5) " + what +
+           " in the control period from t = " + fmt_t(t0) + " (at t = " + fmt_t(t) + ", step " + fmt_g(dt) +
+           " s): simulation.abs_tol / simulation.rel_tol are too tight for this plant, or the state is "
+           "not smooth (integrator: rk4 takes fixed steps)";
+  };
+  for (std::size_t steps = 0; t1 - t > eps; ++steps) {
+    if (steps == kMaxAdaptiveSteps) return trouble("needed more than " + std::to_string(kMaxAdaptiveSteps) + " steps");
+    if (t + dt - t1 > eps) dt = t1 - t;
+    for (std::size_t tries = 1; stepper.try_step(system, x, t, dt) == odeint::fail; ++tries)
+      if (tries == kMaxTries || dt < h_min)
+        return trouble("found no acceptable step size (" + std::to_string(tries) + " tries)");
+    if (dt < h_min) return trouble("needed a step below " + fmt_g(h_min) + " s");
+  }
+  return "";
+}
+
 }  // namespace
+
+LogEstimate estimate_log(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg) {
+  LogEstimate e;
+  e.rows = logged_rows(control_steps(cfg), static_cast<std::size_t>(std::max(1, cfg.log_every)));
+  e.cols = signal_names(plant, ctrl, cfg).size();
+  e.bytes = static_cast<double>(e.rows) * static_cast<double>(e.cols) * sizeof(double);
+  return e;
+}
+
+void check_log_budget(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg) {
+  const LogEstimate e = estimate_log(plant, ctrl, cfg);
+  const double limit = cfg.max_log_mib * 1048576.0;
+  if (e.bytes <= limit) return;
+  const auto size = [](double b) {
+    return b >= 1073741824.0 ? fmt_g(b / 1073741824.0, 3) + " GiB" : fmt_g(b / 1048576.0, 3) + " MiB";
+  };
+  // The smallest log_every whose log fits: ceil(steps / every) + 1 <= max_rows.
+  const double max_rows = std::floor(limit / (static_cast<double>(e.cols) * sizeof(double)));
+  const double every = std::ceil(static_cast<double>(control_steps(cfg)) / (max_rows - 1.0));
+  std::string how = "shorten simulation.duration or lengthen simulation.period";
+  if (max_rows >= 2.0 && every <= 1e6)
+    how = "raise simulation.log_every to " + std::to_string(static_cast<long>(every)) + " or more (or " + how + ")";
+  throw InputError(
+      "keys 'simulation.duration', 'simulation.period', 'simulation.log_every': the log of this run "
+      "would take " +
+      size(e.bytes) + " (" + std::to_string(e.rows) + " rows x " + std::to_string(e.cols) +
+      " signals x 8 bytes; rows = duration / period / log_every = " + fmt_g(cfg.duration) + " / " + fmt_g(cfg.period) +
+      " / " + std::to_string(cfg.log_every) + "), more than the limit of " + size(limit) +
+      " (simulation.max_log_mib: " + fmt_g(cfg.max_log_mib) + "); " + how + ", or raise simulation.max_log_mib");
+}
 
 std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg) {
   std::vector<std::string> names = standard_signal_names(plant.dof(), plant.input_name());
@@ -123,10 +196,12 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
       throw std::invalid_argument("simulate: fault on joint " + std::to_string(f.joint + 1) + " of " +
                                   std::to_string(n));
 
+  check_log_budget(plant, ctrl, cfg);
+
   SimulationResult res;
   const Extras ex = extras(plant, cfg);
   res.log = SignalLog(signal_names(plant, ctrl, cfg));
-  const auto steps = static_cast<std::size_t>(std::llround(cfg.duration / cfg.period));
+  const auto steps = control_steps(cfg);
   const std::size_t every = static_cast<std::size_t>(std::max(1, cfg.log_every));
   res.log.reserve(steps / every + 2);
 
@@ -182,8 +257,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     plant.derivative(t, xs, std::span<const double>(u_act.data(), static_cast<std::size_t>(u_act.size())), dx);
   };
   odeint::runge_kutta4<State> rk4;
-  auto dopri = odeint::make_controlled<odeint::runge_kutta_dopri5<State>>(cfg.abs_tol, cfg.rel_tol);
-  double dt_adapt = cfg.period / static_cast<double>(cfg.substeps);
+  const auto dopri = odeint::make_controlled<odeint::runge_kutta_dopri5<State>>(cfg.abs_tol, cfg.rel_tol);
+  const double dt_adapt = cfg.period / static_cast<double>(cfg.substeps);  // first try of every period
 
   // Fills `meas` from the delayed, noisy, quantised truth at sample k (time t).
   auto sense = [&](std::size_t k, double t) {
@@ -435,9 +510,9 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     if (cfg.integrator == Integrator::Rk4) {
       const double h = cfg.period / static_cast<double>(cfg.substeps);
       for (int s = 0; s < cfg.substeps; ++s) rk4.do_step(system, x, t + s * h, h);
-    } else {
-      odeint::integrate_adaptive(dopri, system, x, t, t + cfg.period, dt_adapt);
-      dt_adapt = std::min(dt_adapt, cfg.period);
+    } else if (const std::string why = integrate_period(dopri, system, x, t, cfg.period, dt_adapt); !why.empty()) {
+      abort(t, why);
+      break;
     }
   }
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -9,7 +9,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -32,9 +34,31 @@ struct Range {
   static Range closed(double a, double b) { return {a, b, false, false}; }
 };
 
+/// The shortest text that reads back as the same double ("0.05", "1", "1e-09").
+[[nodiscard]] std::string number_text(double v);
+
+/// Every key path a family of documents can hold ("simulation.duration", list entries as
+/// "plant.disturbances[].start"), for "did you mean 'simulation.duration'?" on a key given in
+/// the wrong section. Gathered once, on first use, by running `probe` (which must read valid
+/// documents that together reach every reader) and recording each key the getters read.
+class KeyCatalogue {
+ public:
+  explicit KeyCatalogue(std::function<void()> probe) : probe_(std::move(probe)) {}
+  /// Sorted, without duplicates. Throws what the probe throws (a bug: probes are valid).
+  [[nodiscard]] const std::vector<std::string>& paths() const;
+
+ private:
+  std::function<void()> probe_;
+  mutable std::once_flag once_;
+  mutable std::vector<std::string> paths_;
+};
+
 class ConfigSection {
  public:
-  ConfigSection(YAML::Node node, std::string path, std::string file, YAML::Node effective);
+  /// `catalogue` (optional, shared by every sub-section) lets finish() suggest where an
+  /// unknown key belongs.
+  ConfigSection(YAML::Node node, std::string path, std::string file, YAML::Node effective,
+                const KeyCatalogue* catalogue = nullptr);
 
   [[nodiscard]] bool has(const std::string& key) const;
   double number(const std::string& key, double def, Range r = Range::any());
@@ -55,9 +79,11 @@ class ConfigSection {
   /// A list of mappings, one section per entry (each must be finish()ed by the caller).
   std::vector<ConfigSection> section_list(const std::string& key);
   /// Marks a key as accepted here without reading it (it then appears in "allowed here").
-  void allow(const std::string& key) { read_.push_back(key); }
-  /// Throws for any key that no getter read (listing the keys this section accepts), for a
-  /// key given twice, and for a key that is not plain text.
+  void allow(const std::string& key) { mark(key); }
+  /// Throws for any key that no getter read (listing the keys this section accepts, pointing
+  /// out non-ASCII look-alike characters, and suggesting near-miss spellings here and the
+  /// sections where a key of that name belongs), for a key given twice, and for a key that
+  /// is not plain text.
   void finish() const;
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
@@ -66,9 +92,12 @@ class ConfigSection {
 
  private:
   [[nodiscard]] std::string where(const YAML::Node& n) const;
+  void mark(const std::string& key);  ///< key read (or allowed) here
+  [[nodiscard]] std::string unknown_key_hint(const std::string& key, const std::vector<std::string>& known) const;
   YAML::Node node_;
   std::string path_, file_;
   YAML::Node eff_;
+  const KeyCatalogue* catalogue_ = nullptr;
   mutable std::vector<std::string> read_;
 };
 

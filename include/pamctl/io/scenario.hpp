@@ -107,6 +107,12 @@ std::unique_ptr<Controller> make_controller(const ControllerConfig& c);
 /// the type's defaults). Throws InputError naming the allowed types.
 Scenario with_controller(const Scenario& s, const std::string& type);
 
+/// Refuses, before any work, a run whose log would not fit simulation.max_log_mib: builds the
+/// plant and controller (not the reference) for the log's columns and throws an InputError
+/// starting with the scenario's file, naming the keys, the estimate and the log_every that fits
+/// (sim/simulator.hpp check_log_budget; simulate() repeats the check without the file name).
+void check_log_budget(const Scenario& s);
+
 /// EAFSMC parameter presets (SPEC §5): "paper-literal" (printed signs and gains, no τ_k, no
 /// projection: diverges), "paper-corrected" (printed gains, corrected laws, projection),
 /// "tuned" (the project default). Throws InputError for unknown names.

@@ -5,6 +5,7 @@
 /// Every reference computes its derivatives analytically (filter states, closed forms or
 /// spline derivatives); none differentiates numerically.
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -112,10 +113,18 @@ class EllipseReference final : public Reference {
 /// With positions only, a natural cubic spline gives q̇_d and q̈_d analytically. With
 /// velocities (and accelerations) given, they are interpolated linearly. Outside the time
 /// range the first/last row holds with zero derivatives.
+/// What a reference CSV file may hold; beyond it the reader stops with an InputError.
+struct CsvLimits {
+  std::uintmax_t max_bytes = std::uintmax_t{256} << 20;  ///< file size (checked before reading)
+  std::size_t max_rows = 10'000'000;                     ///< data rows (2.8 h at 1 kHz)
+  std::size_t max_line = 65536;                          ///< characters per line
+};
+
 class CsvReference final : public Reference {
  public:
-  /// Throws pamctl::InputError naming the file and line on malformed content.
-  CsvReference(const std::filesystem::path& file, std::size_t dof);
+  /// Reads the file line by line. Throws pamctl::InputError naming the file (and line) for a
+  /// path that is not a regular file, content beyond `limits`, or malformed content.
+  CsvReference(const std::filesystem::path& file, std::size_t dof, const CsvLimits& limits = {});
   [[nodiscard]] std::size_t dof() const noexcept override { return n_; }
   void sample(double t, ReferenceSample& out) const noexcept override;
   [[nodiscard]] double duration() const noexcept { return t_.empty() ? 0.0 : t_.back(); }

@@ -111,6 +111,7 @@ struct SimulationConfig {
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
   double error_limit = 3.141592653589793;  ///< |e| = |q − q_d| above this [rad] counts as divergence
   int log_every = 1;                       ///< log every n-th sample (long soaks); checks still run every sample
+  double max_log_mib = 2048;               ///< a run whose log would exceed this [MiB] is refused before it starts
   SensorConfig sensors;
   ActuatorConfig actuator;
   std::vector<Fault> faults;
@@ -132,8 +133,26 @@ struct SimulationResult {
   std::size_t frozen_samples = 0;     ///< samples with adaptation frozen
 };
 
-/// Runs the loop. The controller is reset at t = 0 with the initial measurement.
+/// Runs the loop. The controller is reset at t = 0 with the initial measurement. Calls
+/// check_log_budget() first (InputError). The adaptive integrator's work is bounded: more than
+/// kMaxAdaptiveSteps steps in one control period, or a step below kMinAdaptiveStep periods,
+/// aborts the run as numerical trouble (never a hang).
 SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg);
+
+inline constexpr std::size_t kMaxAdaptiveSteps = 10000;  ///< dopri5 steps per control period
+inline constexpr double kMinAdaptiveStep = 1e-12;        ///< smallest dopri5 step [control periods]
+
+/// The memory a run's log will take, known before it starts.
+struct LogEstimate {
+  std::size_t rows = 0;  ///< of a complete run: every log_every-th sample of duration/period + 1, and the last
+  std::size_t cols = 0;  ///< signal_names(plant, ctrl, cfg).size()
+  double bytes = 0;      ///< rows × cols × 8 (the log reserves at most one row more)
+};
+LogEstimate estimate_log(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg);
+
+/// Throws InputError when estimate_log() exceeds cfg.max_log_mib, naming simulation.duration,
+/// simulation.period and simulation.log_every, the estimate, and the smallest log_every that fits.
+void check_log_budget(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg);
 
 /// Names of the logged signals for a plant/controller pair (the CSV header): the standard
 /// part, then, when configured, meas.q/meas.dq (what the controller saw), cmd.<input> (the
