@@ -1,8 +1,9 @@
 // A corpus of malformed inputs (tests/corpus/): every file must be rejected with a
 // pamctl::InputError whose message names the file (and line) plus the key and what is allowed.
-// Binary and huge inputs are generated into a temporary folder at test time. The CLI tests check
-// exit code 2, the message on stderr and that no output folder is left behind.
+// Binary, huge and non-regular inputs (FIFOs, folders, devices) are generated into a temporary folder at test time. The
+// CLI tests check exit code 2, the message on stderr and that no output folder is left behind.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <array>
 #include <cstdio>
@@ -45,6 +46,7 @@ Outcome load_scenario_and_reference(const fs::path& p) {
   try {
     const Scenario s = load_scenario(p);
     (void)make_reference(s);  // a csv reference is only read here
+    check_log_budget(s);      // what a run checks before it starts
     return {false, "<accepted without error>"};
   } catch (const InputError& e) {
     return {true, e.what()};
@@ -181,6 +183,48 @@ const std::vector<Case>& scenario_cases() {
       {"triangular-two-params.yaml", {":4: key 'controller.mf_single[0].params': expected a list of 3 numbers"}, ""},
       {"metrics-to-before-from.yaml", {":3: key 'metrics.to': must be greater than 'from' (5.0"}, ""},
       {"metrics-to-equals-from.yaml", {":3: key 'metrics.to': must be greater than 'from' (4.0"}, ""},
+      // limits before work: the log's memory, the adaptive integrator, a duration too short for the metrics
+      {"log-too-large.yaml",
+       {": keys 'simulation.duration', 'simulation.period', 'simulation.log_every': the log of this run would take "
+        "17.1 GiB (100000001 rows x 23 signals x 8 bytes",
+        "more than the limit of 2 GiB (simulation.max_log_mib: 2048); raise simulation.log_every to 9 or more"},
+       ""},
+      {"log-over-own-limit.yaml", {"3.51 MiB", "limit of 1 MiB (simulation.max_log_mib: 1)"}, ""},
+      {"abs-tol-too-small.yaml", {":3: key 'simulation.abs_tol': expected a number >= 1e-14 (got 1e-300)"}, ""},
+      {"rel-tol-too-small.yaml", {":3: key 'simulation.rel_tol': expected a number in [1e-12, 1] (got 1e-300)"}, ""},
+      {"duration-before-metrics-from.yaml",
+       {":3: key 'simulation.duration': the run (simulation.duration = 1 s) ends before the metrics window starts "
+        "(metrics.from = 2 s); make simulation.duration longer than 2 s or metrics.from smaller than 1 s"},
+       ""},
+      {"metrics-from-after-default-duration.yaml",
+       {":2: key 'metrics.from': the run (simulation.duration = 20 s, the default) ends before the metrics window "
+        "starts (metrics.from = 30 s)"},
+       ""},
+      // unknown keys explained: look-alike characters, near misses, keys in the wrong section
+      {"cyrillic-key.yaml",
+       {":2: unknown key 'simul\u0430tion' (allowed here: ",
+        "; the key contains non-ASCII character U+0430 (CYRILLIC SMALL LETTER A, looks like 'a') at position 5 "
+        "(counting from 0); did you mean 'simulation'?"},
+       ""},
+      {"greek-key-nested.yaml",
+       {":2: unknown key 'simulation.durati\u03bfn'",
+        "U+03BF (GREEK SMALL LETTER OMICRON, looks like 'o') at position 6", "did you mean 'simulation.duration'?"},
+       ""},
+      {"cyrillic-choice-value.yaml",
+       {":2: key 'controller.type': expected one of smc, ",
+        "the value contains non-ASCII character U+0455 (CYRILLIC SMALL LETTER DZE, looks like 's')",
+        "did you mean 'smc'?"},
+       ""},
+      {"misplaced-duration.yaml",
+       {":2: unknown key 'duration' (allowed here: ",
+        "did you mean 'simulation.duration' or 'plant.disturbances[].duration'?"},
+       ""},
+      {"misplaced-noise-std.yaml", {":2: unknown key 'simulation.noise_std'", "did you mean 'sensors.noise_std'?"}, ""},
+      {"near-miss-key.yaml", {":2: unknown key 'simulation.duraton'", "did you mean 'simulation.duration'?"}, ""},
+      {"key-of-another-type.yaml",
+       {":3: unknown key 'controller.chi_f'",
+        "'controller.chi_f' is a key of this section only with another 'controller.type'"},
+       ""},
       // csv references
       {"csv-without-file.yaml", {":2: key 'reference.file': required for type csv"}, ""},
       {"csv-missing-file.yaml", {"no-such-reference.csv: cannot open reference CSV file"}, "no-such-reference.csv"},
@@ -337,6 +381,45 @@ TEST_F(CorpusGenerated, TwentyMegabyteCsvWithABadLastRow) {
   expect_rejected(load_csv(p), p.string(), {":" + std::to_string(rows + 2) + ": has 2 cells, header has 3"});
 }
 
+// Not regular files: refused from their status, without opening (a FIFO would block).
+TEST_F(CorpusGenerated, ScenarioThatIsAFifoADirectoryOrADevice) {
+  const auto fifo = dir_ / "pipe.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_rejected(load_scenario_and_reference(fifo), fifo.string(),
+                  {": scenario file must be a regular file, but this is a FIFO (named pipe)"});
+  const auto folder = dir_ / "folder.yaml";
+  fs::create_directory(folder);
+  expect_rejected(load_scenario_and_reference(folder), folder.string(),
+                  {": scenario file must be a regular file, but this is a directory"});
+  if (fs::exists("/dev/zero"))
+    expect_rejected(load_scenario_and_reference("/dev/zero"), "/dev/zero", {": scenario file must be a regular file"});
+}
+
+TEST_F(CorpusGenerated, CsvReferenceThatIsAFifoADirectoryOrADevice) {
+  const auto fifo = dir_ / "pipe.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_rejected(load_csv(fifo), fifo.string(),
+                  {": reference CSV file must be a regular file, but this is a FIFO (named pipe)"});
+  fs::create_directory(dir_ / "folder.csv");
+  expect_rejected(load_csv(dir_ / "folder.csv"), (dir_ / "folder.csv").string(),
+                  {": reference CSV file must be a regular file, but this is a directory"});
+  const auto yaml = write("zero.yaml", "reference: {type: csv, file: /dev/zero}\n");
+  if (fs::exists("/dev/zero"))
+    expect_rejected(load_scenario_and_reference(yaml), "/dev/zero",
+                    {": reference CSV file must be a regular file, but this is a character device"});
+}
+
+TEST_F(CorpusGenerated, CsvWithALineLongerThan64KiB) {
+  const auto p = write("long-line.csv", "t,q1,q2\n0,0,0\n1," + std::string(1u << 20, '1') + ",0\n");
+  expect_rejected(load_csv(p), p.string(), {":3: line longer than 65536 characters"});
+}
+
+TEST_F(CorpusGenerated, CsvLargerThan256MiB) {
+  const auto p = write("big.csv", "t,q1,q2\n");
+  fs::resize_file(p, (std::uintmax_t{256} << 20) + 1);  // sparse
+  expect_rejected(load_csv(p), p.string(), {": reference CSV file larger than 256 MiB (268435457 bytes)"});
+}
+
 TEST_F(CorpusGenerated, NonexistentCsv) {
   const auto p = dir_ / "absent.csv";
   expect_rejected(load_csv(p), p.string(), {": cannot open reference CSV file"});
@@ -415,6 +498,12 @@ TEST(CorpusCli, RunRejectsBadScenariosWithExitCode2AndNoOutput) {
       {"ws-out-of-range.yaml", {scenario("ws-out-of-range.yaml") + ":3:", "controller.W_s", "[0, 1]"}},
       {"csv-non-monotonic.yaml", {"non-monotonic.csv:4:", "time must increase strictly"}},
       {"csv-missing-file.yaml", {"no-such-reference.csv", "cannot open reference CSV file"}},
+      {"cyrillic-key.yaml", {scenario("cyrillic-key.yaml") + ":2:", "U+0430", "did you mean 'simulation'?"}},
+      {"misplaced-duration.yaml", {"did you mean 'simulation.duration'"}},
+      {"duration-before-metrics-from.yaml", {":3: key 'simulation.duration'", "metrics.from = 2 s"}},
+      {"abs-tol-too-small.yaml", {":3: key 'simulation.abs_tol'"}},
+      // refused before the run starts (the message names the keys, not yet the file: simulate()'s own check)
+      {"log-too-large.yaml", {"'simulation.log_every'", "17.1 GiB", "raise simulation.log_every to 9 or more"}},
   };
   for (const auto& [file, needles] : cases) {
     SCOPED_TRACE(file);
@@ -442,11 +531,37 @@ TEST(CorpusCli, RunRejectsBinaryScenario) {
   fs::remove_all(dir);
 }
 
+TEST(CorpusCli, RunRejectsNonRegularScenarioAndReferenceFilesAtOnce) {
+  const auto dir = fresh_out("nonregular");
+  fs::create_directories(dir);
+  const auto fifo = dir / "pipe.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((dir / "pipe.csv").c_str(), 0600), 0);
+  fs::create_directory(dir / "folder.yaml");
+  std::ofstream(dir / "ref.yaml") << "reference: {type: csv, file: pipe.csv}\n";
+  const auto out = dir / "out";
+  for (const auto& [arg, needle] : std::vector<std::pair<std::string, std::string>>{
+           {fifo.string(), fifo.string() + ": scenario file must be a regular file, but this is a FIFO (named pipe)"},
+           {(dir / "folder.yaml").string(),
+            "folder.yaml: scenario file must be a regular file, but this is a directory"},
+           {"/dev/zero", "/dev/zero: scenario file must be a regular file, but this is a character device"},
+           {(dir / "ref.yaml").string(), "pipe.csv: reference CSV file must be a regular file, but this is a FIFO"}}) {
+    SCOPED_TRACE(arg);
+    if (arg == "/dev/zero" && !fs::exists(arg)) continue;
+    const Proc p = cli("run " + arg + " -o " + out.string());
+    EXPECT_EQ(p.rc, 2) << p.err;
+    EXPECT_NE(p.err.find(needle), std::string::npos) << p.err;
+    expect_no_output(out);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(CorpusCli, CompareRejectsBadScenariosWithExitCode2AndNoOutput) {
   for (const auto& [file, needle] :
        std::vector<std::pair<std::string, std::string>>{{"three-gains-two-joints.yaml", "controller.K"},
                                                         {"unknown-key-top.yaml", "simulaton"},
-                                                        {"csv-wrong-columns.yaml", "row-wrong-cells.csv:3:"}}) {
+                                                        {"csv-wrong-columns.yaml", "row-wrong-cells.csv:3:"},
+                                                        {"log-too-large.yaml", "raise simulation.log_every to 9"}}) {
     SCOPED_TRACE(file);
     const auto out = fresh_out("compare");
     const Proc p = cli("compare " + scenario(file) + " --controllers smc --no-plots -o " + out.string());

@@ -246,8 +246,9 @@ std::string ConfigSection::unknown_key_hint(const std::string& key, const std::v
       best = d;
       hints.assign(1, key_path(k));
     }
-  // 2. sections where a key of this name belongs (the catalogue; not while it is being built)
-  if (catalogue_ && !t_record) {
+  // 2. sections where a key of this name belongs (the catalogue; not while it is being built, and
+  // not when the key is one of this section's but for letter case or look-alike characters)
+  if (catalogue_ && !t_record && best != 0) {
     std::vector<std::string> exact, close;
     std::size_t close_d = std::string::npos;
     try {

@@ -107,7 +107,7 @@ std::string integrate_period(Stepper stepper, System& system, State& x, double t
   double t = t0;
   const auto trouble = [&](const std::string& what) {
     return "numerical trouble: the adaptive integrator (dopri5) " + what +
-           " in the control period from t = " + fmt_t(t0) + " (at t = " + fmt_t(t) + ", step " + fmt_g(dt) +
+           " in the control period from t = " + fmt_t(t0) + " (at t = " + fmt_g(t, 10) + " s, step " + fmt_g(dt) +
            " s): simulation.abs_tol / simulation.rel_tol are too tight for this plant, or the state is "
            "not smooth (integrator: rk4 takes fixed steps)";
   };

@@ -1,0 +1,3 @@
+simulation:
+  integrator: dopri5
+  abs_tol: 1.0e-300

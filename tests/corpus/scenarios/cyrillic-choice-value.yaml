@@ -1,0 +1,2 @@
+controller:
+  type: ѕmc

@@ -1,0 +1,2 @@
+name: cyrillic
+simulаtion: {duration: 5}

@@ -1,0 +1,3 @@
+name: short
+simulation:
+  duration: 1

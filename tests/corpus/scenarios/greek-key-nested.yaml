@@ -1,0 +1,2 @@
+simulation:
+  duratiοn: 5

@@ -1,0 +1,3 @@
+controller:
+  type: smc
+  chi_f: [1, 2]

@@ -1,0 +1,2 @@
+metrics:
+  from: 30

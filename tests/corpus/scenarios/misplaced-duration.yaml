@@ -1,0 +1,2 @@
+name: misplaced
+duration: 5

@@ -1,0 +1,2 @@
+simulation:
+  noise_std: 0.01

@@ -1,0 +1,2 @@
+simulation:
+  duraton: 5
