@@ -18,6 +18,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/reference/reference.hpp"
+#include "support/input_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace pamctl;
@@ -304,20 +305,8 @@ TEST(CorpusFiles, EveryFileHasAnExpectedError) {
 
 // ---- inputs generated at test time (binary, huge) ---------------------------------------------------
 
-class CorpusGenerated : public testing::Test {
+class CorpusGenerated : public pamctl::test::InputFilesTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pamctl_corpus_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path write(const std::string& name, const std::string& bytes) const {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << bytes;
-    return p;
-  }
   static std::string random_bytes(std::size_t n, unsigned seed, bool allow_nul) {
     std::mt19937 rng(seed);
     std::string s(n, '\0');
@@ -327,7 +316,6 @@ class CorpusGenerated : public testing::Test {
     }
     return s;
   }
-  fs::path dir_;
 };
 
 TEST_F(CorpusGenerated, BinaryScenarioWithNulBytes) {
@@ -383,8 +371,7 @@ TEST_F(CorpusGenerated, TwentyMegabyteCsvWithABadLastRow) {
 
 // Not regular files: refused from their status, without opening (a FIFO would block).
 TEST_F(CorpusGenerated, ScenarioThatIsAFifoADirectoryOrADevice) {
-  const auto fifo = dir_ / "pipe.yaml";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto fifo = this->fifo("pipe.yaml");
   expect_rejected(load_scenario_and_reference(fifo), fifo.string(),
                   {": scenario file must be a regular file, but this is a FIFO (named pipe)"});
   const auto folder = dir_ / "folder.yaml";
@@ -396,8 +383,7 @@ TEST_F(CorpusGenerated, ScenarioThatIsAFifoADirectoryOrADevice) {
 }
 
 TEST_F(CorpusGenerated, CsvReferenceThatIsAFifoADirectoryOrADevice) {
-  const auto fifo = dir_ / "pipe.csv";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto fifo = this->fifo("pipe.csv");
   expect_rejected(load_csv(fifo), fifo.string(),
                   {": reference CSV file must be a regular file, but this is a FIFO (named pipe)"});
   fs::create_directory(dir_ / "folder.csv");

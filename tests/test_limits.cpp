@@ -3,7 +3,6 @@
 // adaptive integrator's bounded work, and unknown keys explained (look-alike characters, near
 // misses, keys given in the wrong section).
 #include <gtest/gtest.h>
-#include <sys/stat.h>
 
 #include <chrono>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/reference/reference.hpp"
 #include "pamctl/sim/simulator.hpp"
+#include "support/input_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace pamctl;
@@ -22,38 +22,15 @@ using namespace pamctl;
 namespace {
 
 std::string parse_error(const std::string& yaml) {
-  try {
-    (void)parse_scenario(yaml, "bad.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<accepted>";
+  const std::string msg = pamctl::test::scenario_error(yaml);
+  return msg.empty() ? "<accepted>" : msg;
 }
 
 void expect_all(const std::string& msg, const std::vector<std::string>& needles) {
   for (const auto& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "missing '" << n << "' in:\n" << msg;
 }
 
-class TempDir : public testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pamctl_limits_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-    return dir_ / name;
-  }
-  fs::path fifo(const std::string& name) const {
-    const fs::path p = dir_ / name;
-    EXPECT_EQ(::mkfifo(p.c_str(), 0600), 0) << p;
-    return p;
-  }
-  fs::path dir_;
-};
+using TempDir = pamctl::test::InputFilesTest;
 
 template <class F>
 std::string input_error(F&& f) {

@@ -5,18 +5,12 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "support/input_files.hpp"
 
 using namespace pamctl;
 
 namespace {
-std::string error_of(const std::string& yaml) {
-  try {
-    (void)parse_scenario(yaml, "bad.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::string& yaml) { return pamctl::test::scenario_error(yaml); }
 }  // namespace
 
 TEST(Scenario, ShippedPaperStepsEqualsTheBuiltIn) {
