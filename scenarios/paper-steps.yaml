@@ -32,10 +32,12 @@ simulation:
   period: 0.001       # control period Ts [s]
   integrator: rk4     # rk4 (fixed step) | dopri5 (adaptive)
   substeps: 4         # RK4 steps per control period (1..10 give the same metrics to 4 digits)
-  abs_tol: 1.0e-9     # dopri5 only
-  rel_tol: 1.0e-9
+  abs_tol: 1.0e-9     # dopri5 only, >= 1e-14
+  rel_tol: 1.0e-9     # dopri5 only, in [1e-12, 1]
   divergence_limit: 1000   # |q|, |dq| beyond this abort the run
   error_limit: 3.141592653589793   # |q - qd| [rad] beyond this aborts the run (divergence)
+  log_every: 1        # log every n-th sample (long runs)
+  # max_log_mib: 2048 # a run whose log would take more memory [MiB] is refused before it starts
 metrics:
   from: 2      # s: window after the first transient
   to: 20
