@@ -133,7 +133,7 @@ TEST(LogBudget, TheLimitIsAScenarioKeyWrittenToTheConfigOnlyWhenGiven) {
   expect_all(msg, {"small.yaml: keys", "3.51 MiB", "limit of 1 MiB (simulation.max_log_mib: 1)",
                    "raise simulation.log_every to 4 or more"});
   expect_all(parse_error("simulation: {max_log_mib: 0.5}\n"),
-             {"bad.yaml:1: key 'simulation.max_log_mib': expected a number in [1, 1.04858e+06] (got 0.5)"});
+             {"bad.yaml:1: key 'simulation.max_log_mib': expected a number >= 1 (got 0.5)"});
 }
 
 TEST(LogBudget, NineHundredNinetyNineThousandSecondsIsAnInputErrorNotBadAlloc) {
@@ -335,6 +335,15 @@ TEST(UnknownKey, NearMissSpellingInTheSameSection) {
   // nothing close: no guess
   EXPECT_EQ(parse_error("simulation: {xyzzy: 1}\n").find("did you mean"), std::string::npos);
   EXPECT_EQ(parse_error("controller: {B: 1}\n").find("did you mean"), std::string::npos);  // one letter: no guess
+}
+
+TEST(UnknownKey, LongKeysCostNoGuesswork) {
+  const std::string key(1000, 'd');
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string msg = parse_error("simulation: {" + key + ": 1}\n" + key + ": 2\n");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+  expect_all(msg, {"unknown key 'simulation." + key + "'"});
+  EXPECT_EQ(msg.find("did you mean"), std::string::npos);
 }
 
 TEST(UnknownKey, KeyOfAnotherTypeSaysSo) {

@@ -194,6 +194,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 // Edits a misspelling of `known` may have: none on keys of up to 3 characters (only letter
 // case), one up to 5, two beyond; always fewer than half the shorter word.
 bool near_miss(const std::string& typed, const std::string& known, std::size_t& distance) {
+  if (typed.size() > known.size() + 2 || known.size() > typed.size() + 2)
+    return false;  // >= 3 edits (and a long key costs nothing)
   const std::size_t len = std::min(typed.size(), known.size());
   const std::size_t allowed = len <= 3 ? 0 : len <= 5 ? 1 : 2;
   distance = edit_distance(typed, known);

@@ -634,7 +634,9 @@ void read_simulation(ConfigSection sec, SimulationConfig& s) {
   s.error_limit = sec.number("error_limit", s.error_limit, Range::positive());
   s.log_every = static_cast<int>(sec.integer("log_every", s.log_every, 1, 1000000));
   sec.allow("max_log_mib");  // in the effective config only when given (it changes no result)
-  if (sec.has("max_log_mib")) s.max_log_mib = sec.number("max_log_mib", s.max_log_mib, Range::closed(1.0, 1048576.0));
+  if (sec.has("max_log_mib"))
+    s.max_log_mib =
+        sec.number("max_log_mib", s.max_log_mib, {1.0, std::numeric_limits<double>::infinity(), false, false});
   if (s.duration / s.period > 1e9) sec.fail("duration", "duration / period exceeds 1e9 samples");
   sec.finish();
 }
