@@ -97,8 +97,9 @@ std::size_t logged_rows(std::size_t steps, std::size_t every) { return (steps + 
 // odeint::integrate_adaptive(stepper, system, x, t0, t0 + period, dt) step for step (the same
 // steps, so the same results; the stepper is a copy, as integrate_adaptive takes it by value),
 // with its work bounded: at most kMaxAdaptiveSteps accepted steps, 500 rejected tries in a row
-// (odeint's own limit, which throws) and no step below kMinAdaptiveStep periods. Returns "" or
-// what went wrong.
+// (odeint's own limit, which throws) and no retry of a rejected step below kMinAdaptiveStep
+// periods. (Accepted steps may be shorter: the last one of a period can be one rounding unit.)
+// Returns "" or what went wrong.
 template <class Stepper, class System>
 std::string integrate_period(Stepper stepper, System& system, State& x, double t0, double period, double dt) {
   constexpr double eps = std::numeric_limits<double>::epsilon();  // odeint's less_with_sign()
@@ -116,8 +117,8 @@ std::string integrate_period(Stepper stepper, System& system, State& x, double t
     if (t + dt - t1 > eps) dt = t1 - t;
     for (std::size_t tries = 1; stepper.try_step(system, x, t, dt) == odeint::fail; ++tries)
       if (tries == kMaxTries || dt < h_min)
-        return trouble("found no acceptable step size (" + std::to_string(tries) + " tries)");
-    if (dt < h_min) return trouble("needed a step below " + fmt_g(h_min) + " s");
+        return trouble(dt < h_min ? "needed a step below " + fmt_g(h_min) + " s"
+                                  : "found no acceptable step in " + std::to_string(kMaxTries) + " tries");
   }
   return "";
 }

@@ -135,8 +135,8 @@ struct SimulationResult {
 
 /// Runs the loop. The controller is reset at t = 0 with the initial measurement. Calls
 /// check_log_budget() first (InputError). The adaptive integrator's work is bounded: more than
-/// kMaxAdaptiveSteps steps in one control period, or a step below kMinAdaptiveStep periods,
-/// aborts the run as numerical trouble (never a hang).
+/// kMaxAdaptiveSteps steps in one control period, or a rejected step whose retry would be
+/// shorter than kMinAdaptiveStep periods, aborts the run as numerical trouble (never a hang).
 SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg);
 
 inline constexpr std::size_t kMaxAdaptiveSteps = 10000;  ///< dopri5 steps per control period
