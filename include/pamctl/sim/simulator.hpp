@@ -111,6 +111,7 @@ struct SimulationConfig {
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
   double error_limit = 3.141592653589793;  ///< |e| = |q − q_d| above this [rad] counts as divergence
   int log_every = 1;                       ///< log every n-th sample (long soaks); checks still run every sample
+  double max_log_mib = 2048;               ///< a run whose log would exceed this [MiB] is refused before it starts
   SensorConfig sensors;
   ActuatorConfig actuator;
   std::vector<Fault> faults;
@@ -132,16 +133,34 @@ struct SimulationResult {
   std::size_t frozen_samples = 0;     ///< samples with adaptation frozen
 };
 
-/// Runs the loop. The controller is reset at t = 0 with the initial measurement.
 /// Observes a long simulation: called every 1024 control samples with the simulated time.
 struct SimObserver {
   virtual ~SimObserver() = default;
   virtual void on_progress(double t, double duration) = 0;
 };
 
+/// Runs the loop. The controller is reset at t = 0 with the initial measurement. Calls
+/// check_log_budget() first (InputError). The adaptive integrator's work is bounded: more than
+/// kMaxAdaptiveSteps steps in one control period, or a rejected step whose retry would be
+/// shorter than kMinAdaptiveStep periods, aborts the run as numerical trouble (never a hang).
 /// Throws Interrupted (interrupt.hpp) when an interrupt is requested; polls every 1024 samples.
 SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg,
                           SimObserver* observer = nullptr);
+
+inline constexpr std::size_t kMaxAdaptiveSteps = 10000;  ///< dopri5 steps per control period
+inline constexpr double kMinAdaptiveStep = 1e-12;        ///< smallest dopri5 step [control periods]
+
+/// The memory a run's log will take, known before it starts.
+struct LogEstimate {
+  std::size_t rows = 0;  ///< of a complete run: every log_every-th sample of duration/period + 1, and the last
+  std::size_t cols = 0;  ///< signal_names(plant, ctrl, cfg).size()
+  double bytes = 0;      ///< rows × cols × 8 (the log reserves at most one row more)
+};
+LogEstimate estimate_log(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg);
+
+/// Throws InputError when estimate_log() exceeds cfg.max_log_mib, naming simulation.duration,
+/// simulation.period and simulation.log_every, the estimate, and the smallest log_every that fits.
+void check_log_budget(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg);
 
 /// Names of the logged signals for a plant/controller pair (the CSV header): the standard
 /// part, then, when configured, meas.q/meas.dq (what the controller saw), cmd.<input> (the
