@@ -137,11 +137,17 @@ CompareResult compare_controllers(const Scenario& s, const std::vector<std::stri
 
 CompareResult run_compare(const Scenario& s, const std::vector<std::string>& controllers,
                           const std::filesystem::path& dir, const RunOptions& opt) {
+  std::vector<Scenario> scenarios;
+  for (const auto& c : controllers) {
+    scenarios.push_back(with_controller(s, c));
+    check_log_budget(scenarios.back());  // limits before work
+  }
   OutputDir stage(dir, opt.force, "compare", s.name);
   CompareResult res;
   if (opt.progress) opt.progress->begin("compare " + s.name, static_cast<double>(controllers.size()), "runs");
-  for (const auto& c : controllers) {
-    const Scenario sc = with_controller(s, c);
+  for (std::size_t i = 0; i < controllers.size(); ++i) {
+    const Scenario& sc = scenarios[i];
+    const std::string& c = controllers[i];
     RunOptions sub = opt;
     sub.plots = false;  // overlays below; per-controller figures via `pamctl run`
     sub.progress = nullptr;

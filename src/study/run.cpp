@@ -175,6 +175,7 @@ void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, co
 }
 
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
+  check_log_budget(s);  // limits before work, with the file's name
   OutputDir out(dir, opt.force, opt.command, s.name);
   RunOutcome r = run_scenario_in(s, out.path(), opt);
   out.commit();
