@@ -62,8 +62,8 @@ std::string numeric_log_columns(const std::string& script, std::size_t dof) {
   return out;
 }
 
-void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir,
-                          unsigned jobs, const std::function<void()>& done) {
+void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir, unsigned jobs,
+                          const std::function<void()>& done) {
   std::atomic<std::size_t> next{0};
   std::vector<std::string> errors(scripts.size());
   std::atomic<bool> interrupted{false};

@@ -1,7 +1,5 @@
 #include "pamctl/sim/simulator.hpp"
 
-#include "pamctl/interrupt.hpp"
-
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <chrono>
@@ -12,6 +10,7 @@
 #include <stdexcept>
 
 #include "pamctl/error.hpp"
+#include "pamctl/interrupt.hpp"
 
 namespace pamctl {
 

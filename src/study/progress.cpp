@@ -75,8 +75,8 @@ void Progress::print(bool final_line) {
   last_ = now;
   printed_ = true;
   const double el = std::chrono::duration<double>(now - t0_).count();
-  std::string line = task_ + ": " + amount(done_) + " / " + amount(total_) + " " + unit_ + ", " + seconds(el) +
-                     " elapsed";
+  std::string line =
+      task_ + ": " + amount(done_) + " / " + amount(total_) + " " + unit_ + ", " + seconds(el) + " elapsed";
   if (done_ > 0 && done_ < total_) line += ", ETA " + seconds(el * (total_ - done_) / done_);
   if (!item_.empty() && !final_line) line += " (" + item_ + ")";
   if (terminal_)

@@ -25,10 +25,10 @@ inline constexpr const char* kResultMarker = ".pamctl-result.json";
 
 /// What a target folder is, as far as output safety is concerned.
 enum class TargetKind {
-  Absent,         ///< does not exist: written fresh
-  EmptyFolder,    ///< an empty folder: replaced
-  PamctlResult,   ///< a previous pamctl result holding only its listed files: replaced with force
-  Refused,        ///< anything else
+  Absent,        ///< does not exist: written fresh
+  EmptyFolder,   ///< an empty folder: replaced
+  PamctlResult,  ///< a previous pamctl result holding only its listed files: replaced with force
+  Refused,       ///< anything else
 };
 
 struct TargetCheck {
@@ -38,8 +38,7 @@ struct TargetCheck {
 
 /// Classifies `target` (no side effects). `option` names the command-line option or key that
 /// chose it, for messages ("-o" or "the scenario name").
-TargetCheck classify_output_target(const std::filesystem::path& target, bool force,
-                                   const std::string& option = "-o");
+TargetCheck classify_output_target(const std::filesystem::path& target, bool force, const std::string& option = "-o");
 
 /// A result folder being written: checked, locked and staged at construction; put in place by
 /// commit(). Destroying it uncommitted (an error, an interrupt) removes the staging folder and

@@ -18,12 +18,12 @@ namespace pamctl {
 class Progress;
 
 struct RunOptions {
-  bool plots = true;     ///< PNG figures by gnuplot
-  bool svg = false;      ///< SVG copies of the figures
-  bool lyapunov = true;  ///< EAFSMC: a-posteriori Lyapunov check (costs a second run)
-  bool force = false;    ///< replace a previous pamctl result at the target (never anything else)
-  std::string command = "run";    ///< recorded in the result's marker
-  Progress* progress = nullptr;   ///< simulated time as progress (long runs: soak); per run in compare
+  bool plots = true;             ///< PNG figures by gnuplot
+  bool svg = false;              ///< SVG copies of the figures
+  bool lyapunov = true;          ///< EAFSMC: a-posteriori Lyapunov check (costs a second run)
+  bool force = false;            ///< replace a previous pamctl result at the target (never anything else)
+  std::string command = "run";   ///< recorded in the result's marker
+  Progress* progress = nullptr;  ///< simulated time as progress (long runs: soak); per run in compare
 };
 
 /// Lyapunov check of eq 38 along a run (EAFSMC only), a posteriori: θ* = the final θ.
