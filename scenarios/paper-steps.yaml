@@ -1,7 +1,7 @@
 # The paper's simulation study, classical SMC (SPEC §2-4; paper eq 10/19, Figures 4-7).
 # Every key below is the built-in default; `pamctl run` without a file runs exactly this.
 name: paper-steps
-description: SMC on the paper's filtered step sequence (SPEC 3-4)
+description: SMC on the paper's filtered step sequence (Figures 4-7)
 plant:
   type: two-link
   P1: 1            # m1 l^2, true value

@@ -14,4 +14,8 @@ target_compile_definitions(pamctl_tests PRIVATE
   PAMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PAMCTL_CLI="$<TARGET_FILE:pamctl_cli>")
 add_dependencies(pamctl_tests pamctl_cli)
+if(PAMCTL_BUILD_BENCHMARKS)  # the README's quick tour runs the benchmark binary (test_readme.cpp)
+  target_compile_definitions(pamctl_tests PRIVATE PAMCTL_BENCH="$<TARGET_FILE:pamctl_bench>")
+  add_dependencies(pamctl_tests pamctl_bench)
+endif()
 gtest_discover_tests(pamctl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -58,6 +58,11 @@ TEST_F(OutputSafety, AbsentAndEmptyTargetsAreWritten) {
   EXPECT_EQ(slurp(root_ / "empty" / "result.txt"), "x");
   EXPECT_TRUE(fs::exists(root_ / "empty" / kResultMarker));
   EXPECT_EQ(litter({"empty"}), std::vector<std::string>{});
+  // A trailing separator names the same folder: staging and lock beside it, not inside.
+  make_result(fs::path((root_ / "slash").string() + "/"), "y");
+  EXPECT_EQ(slurp(root_ / "slash" / "result.txt"), "y");
+  EXPECT_FALSE(fs::exists(root_ / "slash" / "..lock"));
+  EXPECT_EQ(litter({"empty", "slash"}), std::vector<std::string>{});
 }
 
 TEST_F(OutputSafety, AFileASymlinkAndAForeignFolderAreRefusedEvenWithForce) {

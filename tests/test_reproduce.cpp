@@ -211,6 +211,8 @@ static void ReportRendersRight(const fs::path& dir, bool figures) {
   for (const char* left : {"**", "__", "gnuplot_quote", "SPEC", "{", "}", "\\|", "||", "e+0", "e-0"})
     EXPECT_EQ(text.find(left), std::string::npos)
         << "'" << left << "' at: " << text.substr(std::max<std::size_t>(text.find(left), 80) - 80, 160);
+  // Not even the configuration listings cite a document the user does not have.
+  EXPECT_EQ(without(html, "data:", "\"").find("SPEC"), std::string::npos);
   EXPECT_NE(text.find("q(0) = (0.5, 0.5) rad"), std::string::npos);
   EXPECT_NE(text.find("<td>eafsmc</td>"), std::string::npos);
   EXPECT_NE(text.find("<strong>aborted</strong>"), std::string::npos);  // the paper-literal run

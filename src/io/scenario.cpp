@@ -834,12 +834,12 @@ std::vector<std::string> builtin_scenario_names() { return {"paper-steps", "pape
 
 Scenario builtin_scenario(const std::string& name) {
   if (name == "paper-steps")
-    return parse_scenario("name: paper-steps\ndescription: SMC on the paper's filtered step sequence (SPEC 3-4)\n",
+    return parse_scenario("name: paper-steps\ndescription: SMC on the paper's filtered step sequence (Figures 4-7)\n",
                           "<built-in paper-steps>");
   if (name == "paper-ellipse")
     return parse_scenario(
         "name: paper-ellipse\n"
-        "description: end-effector ellipse of Figure 13 (SPEC 3), two laps, starting on the path\n"
+        "description: end-effector ellipse of Figure 13, two laps, starting on the path\n"
         "plant: {start_on_reference: true}\n"
         "reference: {type: ellipse, link_length: 1, centre: [1, 1], semi_axes: [0.4, 0.2], period: 10, "
         "elbow: down}\n",

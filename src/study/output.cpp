@@ -121,8 +121,16 @@ TargetCheck classify_output_target(const fs::path& target, bool force, const std
   return {TargetKind::PamctlResult, ""};
 }
 
+namespace {
+/// "out/" and "out//" name the folder "out".
+fs::path without_trailing_separator(fs::path p) {
+  while (!p.empty() && !p.has_filename() && p != p.root_path()) p = p.parent_path();
+  return p;
+}
+}  // namespace
+
 OutputDir::OutputDir(fs::path target, bool force, std::string command, std::string label, const std::string& option)
-    : target_(std::move(target)),
+    : target_(without_trailing_separator(std::move(target))),
       command_(std::move(command)),
       label_(std::move(label)),
       option_(option),
