@@ -222,6 +222,10 @@ const std::vector<Case>& scenario_cases() {
        ""},
       {"misplaced-noise-std.yaml", {":2: unknown key 'simulation.noise_std'", "did you mean 'sensors.noise_std'?"}, ""},
       {"near-miss-key.yaml", {":2: unknown key 'simulation.duraton'", "did you mean 'simulation.duration'?"}, ""},
+      {"name-dotdot.yaml", {":2: key 'name': '..' is not a folder name", "allowed: a plain folder name"}, ""},
+      {"name-absolute.yaml", {":2: key 'name': '/tmp/pamctl-victim' contains '/'"}, ""},
+      {"name-with-slash.yaml", {":2: key 'name': 'results/../../etc' contains '/'"}, ""},
+      {"name-hidden.yaml", {":2: key 'name': '.cache' starts with '.'"}, ""},
       {"key-of-another-type.yaml",
        {":3: unknown key 'controller.chi_f'",
         "'controller.chi_f' is a key of this section only with another 'controller.type'"},
@@ -488,8 +492,11 @@ TEST(CorpusCli, RunRejectsBadScenariosWithExitCode2AndNoOutput) {
       {"misplaced-duration.yaml", {"did you mean 'simulation.duration'"}},
       {"duration-before-metrics-from.yaml", {":3: key 'simulation.duration'", "metrics.from = 2 s"}},
       {"abs-tol-too-small.yaml", {":3: key 'simulation.abs_tol'"}},
-      // refused before the run starts (the message names the keys, not yet the file: simulate()'s own check)
-      {"log-too-large.yaml", {"'simulation.log_every'", "17.1 GiB", "raise simulation.log_every to 9 or more"}},
+      {"name-dotdot.yaml", {":2: key 'name'", "not a folder name"}},
+      // refused before the run starts, naming the file (run_scenario checks the log budget first)
+      {"log-too-large.yaml",
+       {scenario("log-too-large.yaml") + ": keys 'simulation.duration'", "'simulation.log_every'", "17.1 GiB",
+        "raise simulation.log_every to 9 or more"}},
   };
   for (const auto& [file, needles] : cases) {
     SCOPED_TRACE(file);

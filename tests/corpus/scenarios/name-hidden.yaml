@@ -1,0 +1,2 @@
+# a hidden-folder name
+name: .cache

@@ -1,0 +1,2 @@
+# a name with a path separator
+name: results/../../etc
