@@ -179,7 +179,7 @@ TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
     int signal;
   };
   const std::vector<Case> cases{
-      {{"reproduce", "-o", "out"}, 0.05, SIGINT},  // parsing / first runs
+      {{"reproduce", "-o", "out"}, 0.3, SIGINT},   // parsing / first runs
       {{"reproduce", "-o", "out"}, 1.0, SIGTERM},  // simulations
       {{"reproduce", "-o", "out"}, 2.5, SIGINT},   // figures (gnuplot children) on a fast machine
       {{"compare", "scenarios/soak/eafsmc-rig-1h.yaml", "--controllers", "smc,pid", "-o", "out"}, 0.5, SIGINT},

@@ -266,6 +266,7 @@ int cmd_reproduce(const Common& c, bool figures) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  install_signal_handlers();
   CLI::App app{"pamctl: sliding-mode and adaptive fuzzy control of pneumatic-muscle manipulators"};
   app.require_subcommand(1);
   app.footer(kExitTable);
@@ -343,7 +344,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pamctl: error: %s\nRun 'pamctl --help' for the subcommands and options.\n", what.c_str());
     return kExitInput;
   }
-  install_signal_handlers();
   try {
     if (*run) return cmd_run(file, controller, common, !no_plots, svg);
     if (*sk) return cmd_select_k(file, k0);
