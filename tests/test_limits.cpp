@@ -7,7 +7,6 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "pamctl/error.hpp"
@@ -111,9 +110,12 @@ TEST(LogBudget, SuggestedLogEveryIsTheSmallestThatFitsForManyLimits) {
       const double limit = mib * 1048576.0;
       if (estimate_log(*b.plant, *b.ctrl, c).bytes <= limit) continue;
       const std::string msg = input_error([&] { check_log_budget(*b.plant, *b.ctrl, c); });
-      std::smatch m;
-      ASSERT_TRUE(std::regex_search(msg, m, std::regex("log_every to ([0-9]+) or more"))) << msg;
-      c.log_every = std::stoi(m[1]);
+      // "... log_every to N or more" (no <regex>: GCC 12's -Wmaybe-uninitialized misfires in it under ASan)
+      const std::string lead = "log_every to ";
+      const auto at = msg.find(lead);
+      ASSERT_NE(at, std::string::npos) << msg;
+      ASSERT_NE(msg.find(" or more", at), std::string::npos) << msg;
+      c.log_every = std::stoi(msg.substr(at + lead.size()));
       EXPECT_LE(estimate_log(*b.plant, *b.ctrl, c).bytes, limit) << msg;
       c.log_every -= 1;
       EXPECT_GT(estimate_log(*b.plant, *b.ctrl, c).bytes, limit) << msg;
