@@ -96,8 +96,8 @@ TEST_F(OutputSafety, RootHomeWorkingFolderAndTheirParentsAreRefused) {
   fs::create_directories(root_ / "work" / "sub");
   fs::current_path(root_ / "work" / "sub");
   for (bool force : {false, true}) {
-    for (const fs::path p : {fs::path("/"), fs::path("."), fs::path(".."), fs::path("../.."), root_ / "work",
-                             root_ / "home" / "user", root_ / "home", fs::path("./")}) {
+    for (const fs::path& p : {fs::path("/"), fs::path("."), fs::path(".."), fs::path("../.."), root_ / "work",
+                              root_ / "home" / "user", root_ / "home", fs::path("./")}) {
       const auto c = classify_output_target(p, force);
       EXPECT_EQ(c.kind, TargetKind::Refused) << p;
       EXPECT_NE(c.why.find("never"), std::string::npos) << c.why;
@@ -189,9 +189,9 @@ TEST_F(OutputSafety, ASecondWriterOfTheSameFolderIsRefused) {
 TEST(ResultName, PlainFolderNamesOnly) {
   for (const char* ok : {"paper-steps", "run_1", "a", "ümlaut-run", "x.y"})
     EXPECT_EQ(result_name_problem(ok), "") << ok;
-  for (const std::string bad : {std::string(""), std::string("."), std::string(".."), std::string("a/b"),
-                                std::string("/abs"), std::string("..\\x"), std::string(".hidden"), std::string("-rf"),
-                                std::string("tab\tname"), std::string("nl\n"), std::string(101, 'a')})
+  for (const std::string& bad : {std::string(""), std::string("."), std::string(".."), std::string("a/b"),
+                                 std::string("/abs"), std::string("..\\x"), std::string(".hidden"), std::string("-rf"),
+                                 std::string("tab\tname"), std::string("nl\n"), std::string(101, 'a')})
     EXPECT_NE(result_name_problem(bad), "") << bad;
 }
 

@@ -86,8 +86,9 @@ TEST(Readme, QuickTourRuns) {
     const Proc p = sh("cd " + shell_quote(dir.string()) + " && " + cmd + " </dev/null");
     EXPECT_EQ(p.rc, expected) << p.out;
     if (p.rc == 0 && (line.find(" run") != std::string::npos || line.find(" compare") != std::string::npos ||
-                      line.find(" soak") != std::string::npos))
+                      line.find(" soak") != std::string::npos)) {
       EXPECT_NE(p.out.find("results in "), std::string::npos) << p.out;
+    }
     ++ran;
   }
   EXPECT_EQ(ran, 16u) << "the tour changed: update this count after checking the new lines run";
