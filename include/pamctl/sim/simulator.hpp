@@ -13,24 +13,25 @@
 /// Non-finite states, commands or a state beyond `divergence_limit` stop the run; the log up
 /// to that sample is kept and the result says when and which signal.
 ///
-/// Sensing and actuation chain (SPEC §7, all optional, ideal by default):
+/// The loop is made of parts (include/pamctl/loop/, each with its own header and tests), run
+/// in this order every sample:
 ///
-///   y_k  = Q_enc( q(t_{k−d}) + n_k )          d = sensors.delay samples, n_k ~ N(0, σ²) seeded,
-///                                             Q_enc = rounding to 2π/encoder_counts
-///   ẏ_k  = q̇(t_{k−d})  or  LPF[(y_k − y_{k−1})/Ts]  (sensors.velocity)
-///   p_k  = P(t_{k−d}) + n_p                   pressure sensors (PAM rig, sensors.pressure)
-///   u    = Q_DA( clamp(u_ctrl, u_min, u_max) ) the plant's input range (0–10 V valves) or
-///                                             ±actuator.torque_limit, D/A of actuator.dac_bits
+///   SensingChain     plant truth → delay, noise, encoder rounding, encoder faults → velocity
+///                    estimate → Measurement y_k (sensing.hpp, velocity.hpp; SensorConfig)
+///   Supervisor       checks y_k (finite, plausible jump, stale, tracking watchdog); safe state
+///                    (supervisor.hpp; SupervisorConfig)
+///   controller       u_k = update(t_k, y_k, r_k) unless in the safe state
+///   ActuationChain   saturation (plant range, torque limit, command-limit fault), D/A,
+///                    actuator-stuck fault → plant input (actuation.hpp; ActuatorConfig)
+///   Supervisor       persistent saturation (may enter the safe state in this very sample),
+///                    adaptation freeze for the next update (Controller::freeze_adaptation)
+///   LogRow           the logged sample (log_row.hpp)
 ///
-/// Fault injection (`faults`) and the supervisor: encoder dropout (NaN readings) or stuck
-/// readings, a stuck actuator (valve spool / torque held), command limits; supply loss is a
-/// plant fault applied by the scenario. The supervisor checks every measurement (finite,
-/// plausible jump, not stale while the reference moves, within the tracking watchdog) and the
-/// command (persistent
-/// saturation). While the command saturates or a fault is active, adaptation is frozen
-/// (Controller::freeze_adaptation). On a detected fault the loop enters the safe state: every
-/// actuator at its neutral input (valves centred at 5 V, torque 0) for the rest of the run,
-/// the controller no longer called, and the result reports when and why.
+/// Fault injection (`faults`, faults.hpp): encoder dropout (NaN readings) or stuck readings, a
+/// stuck actuator (valve spool / torque held), command limits; supply loss is a plant fault
+/// applied by the scenario. On a detected fault the loop enters the safe state: every actuator
+/// at its neutral input (valves centred at 5 V, torque 0) for the rest of the run, the
+/// controller no longer called, and the result reports when and why.
 
 #include <cstdint>
 #include <limits>
@@ -39,6 +40,10 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/loop/actuation.hpp"
+#include "pamctl/loop/faults.hpp"
+#include "pamctl/loop/sensing.hpp"
+#include "pamctl/loop/supervisor.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/reference/reference.hpp"
 #include "pamctl/sim/log.hpp"
@@ -46,60 +51,6 @@
 namespace pamctl {
 
 enum class Integrator { Rk4, Dopri5 };
-
-enum class VelocitySource {
-  True,       ///< the plant's joint velocity (delayed like the angle): an ideal tachometer
-  Difference  ///< backward difference of the measured angle through a first-order low-pass
-};
-
-struct SensorConfig {
-  long encoder_counts = 0;       ///< counts per revolution (rig: 14400); 0 = no quantisation
-  double noise_std = 0.0;        ///< white Gaussian noise on the angle before the encoder [rad]
-  std::uint64_t noise_seed = 1;  ///< seed of the noise generator (same seed → same log)
-  int delay = 0;                 ///< measurement delay [samples]
-  VelocitySource velocity = VelocitySource::True;
-  double velocity_cutoff_hz = 50;  ///< low-pass cutoff of the difference velocity [Hz]
-  bool pressure = false;           ///< chamber pressure sensors (PAM rig): Measurement::p
-  double pressure_noise_std = 0;   ///< [Pa]
-  [[nodiscard]] bool ideal_joints() const noexcept {
-    return encoder_counts == 0 && noise_std == 0.0 && delay == 0 && velocity == VelocitySource::True;
-  }
-};
-
-struct ActuatorConfig {
-  int dac_bits = 0;           ///< D/A resolution over the input range (rig: 12); 0 = none
-  double torque_limit = 0.0;  ///< |τ| limit of a torque-driven plant [N m]; 0 = none
-};
-
-enum class FaultType {
-  EncoderDropout,  ///< the joint's reading is missing (the interface returns NaN)
-  EncoderStuck,    ///< the reading holds `value` (or, if value is NaN, the last good reading)
-  ActuatorStuck,   ///< the plant input of the joint is held at `value` (valve spool [V] / torque)
-  SupplyLoss,      ///< supply pressure falls to `value` [Pa gauge] (PAM rig; applied by the scenario)
-  CommandLimit     ///< the actuator can only deliver |u − neutral| ≤ value (long saturation)
-};
-[[nodiscard]] std::string_view to_string(FaultType f) noexcept;
-
-struct Fault {
-  FaultType type = FaultType::EncoderDropout;
-  std::size_t joint = 0;            ///< 0-based
-  double start = 0.0, end = 1e300;  ///< active for t in [start, end) [s]
-  double value = std::numeric_limits<double>::quiet_NaN();
-  [[nodiscard]] bool active(double t) const noexcept { return t >= start && t < end; }
-};
-
-struct SupervisorConfig {
-  bool enabled = true;               ///< run the checks below
-  double max_velocity = 50.0;        ///< reading jumps faster than this are implausible [rad/s]
-  double stale_time = 0.5;           ///< an unchanged reading for this long while the reference moves … [s]
-  double stale_motion = 0.1;         ///< … by more than this …
-  double stale_command = 0.5;        ///< … and the applied command by more than this [V or N m] is stale
-  double saturation_time = 1.0;      ///< continuous command saturation for this long is a fault [s]
-  double tracking_limit = 0.0;       ///< measured |q − q_d| beyond this … (0 = off; rig scenarios: 0.75 rad)
-  double tracking_time = 1.0;        ///< … for this long without a break is a fault (watchdog) [rad, s]
-  bool freeze_on_saturation = true;  ///< freeze adaptation in every sample where a command saturates
-  bool safe_state = true;            ///< enter the safe state on a detected fault (false: report only)
-};
 
 struct SimulationConfig {
   double duration = 20.0;  ///< [s]

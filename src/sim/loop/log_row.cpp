@@ -1,0 +1,72 @@
+#include "pamctl/loop/log_row.hpp"
+
+#include <cmath>
+
+#include "pamctl/control/controller.hpp"
+#include "pamctl/model/plant.hpp"
+#include "pamctl/sim/simulator.hpp"
+
+namespace pamctl {
+
+std::vector<std::string> log_signal_names(const Plant& plant, const Controller& ctrl, LogColumns x) {
+  std::vector<std::string> names = standard_signal_names(plant.dof(), plant.input_name());
+  const std::size_t n = plant.dof();
+  if (x.meas) {
+    for (std::size_t i = 0; i < n; ++i) names.push_back("meas.q" + std::to_string(i + 1));
+    for (std::size_t i = 0; i < n; ++i) names.push_back("meas.dq" + std::to_string(i + 1));
+  }
+  if (x.cmd)
+    for (std::size_t i = 0; i < plant.input_size(); ++i)
+      names.push_back("cmd." + plant.input_name() + std::to_string(i + 1));
+  if (x.loop) {
+    names.emplace_back("loop.frozen");
+    names.emplace_back("loop.safe");
+  }
+  for (const auto& s : plant.internal_names()) names.push_back("plant." + s);
+  for (const auto& s : ctrl.internal_names()) names.push_back("ctrl." + s);
+  return names;
+}
+
+LogRow::LogRow(const Plant& plant, const Controller& ctrl, LogColumns columns)
+    : n_(plant.dof()),
+      inputs_(plant.input_size()),
+      plant_internals_(plant.internal_names().size()),
+      columns_(columns),
+      row_(log_signal_names(plant, ctrl, columns).size()) {
+  meas_begin_ = 1 + 7 * n_ + inputs_;
+  meas_end_ = meas_begin_ + (columns.meas ? 2 * n_ : 0);
+  internals_ = meas_end_ + (columns.cmd ? inputs_ : 0) + (columns.loop ? 2 : 0);
+}
+
+void LogRow::fill(double t, const Measurement& truth, const ReferenceSample& r, const Eigen::VectorXd& surface,
+                  Eigen::Ref<const Eigen::VectorXd> u_applied, const Measurement& meas,
+                  Eigen::Ref<const Eigen::VectorXd> u_cmd, bool frozen, bool safe) noexcept {
+  std::size_t c = 0;
+  row_[c++] = t;
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = truth.q[idx(i)];
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = truth.dq[idx(i)];
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = r.q[idx(i)];
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = r.dq[idx(i)];
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = r.ddq[idx(i)];
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = truth.q[idx(i)] - r.q[idx(i)];
+  for (std::size_t i = 0; i < n_; ++i) row_[c++] = surface[idx(i)];
+  for (std::size_t i = 0; i < inputs_; ++i) row_[c++] = u_applied[idx(i)];
+  if (columns_.meas) {
+    for (std::size_t i = 0; i < n_; ++i) row_[c++] = meas.q[idx(i)];
+    for (std::size_t i = 0; i < n_; ++i) row_[c++] = meas.dq[idx(i)];
+  }
+  if (columns_.cmd)
+    for (std::size_t i = 0; i < inputs_; ++i) row_[c++] = safe ? u_applied[idx(i)] : u_cmd[idx(i)];
+  if (columns_.loop) {
+    row_[c++] = frozen ? 1.0 : 0.0;
+    row_[c++] = safe ? 1.0 : 0.0;
+  }
+}
+
+bool LogRow::finite() const noexcept {
+  for (std::size_t i = 0; i < row_.size(); ++i)
+    if ((i < meas_begin_ || i >= meas_end_) && !std::isfinite(row_[i])) return false;
+  return true;
+}
+
+}  // namespace pamctl

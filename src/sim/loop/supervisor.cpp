@@ -1,0 +1,153 @@
+#include "pamctl/loop/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace pamctl {
+
+namespace {
+std::size_t samples(double time, double period) { return static_cast<std::size_t>(std::ceil(time / period)); }
+}  // namespace
+
+Supervisor::Supervisor(const SupervisorConfig& c, double period, std::vector<double> neutral, double encoder_resolution,
+                       double noise_std)
+    : c_(c),
+      neutral_(std::move(neutral)),
+      jump_limit_(c.max_velocity * period + 2.0 * encoder_resolution + 6.0 * noise_std),
+      stale_motion_(std::max(4.0 * encoder_resolution, c.stale_motion)),
+      err_samples_(0),
+      stale_samples_(0),
+      sat_samples_(0) {
+  if (!(period > 0.0)) throw std::invalid_argument("Supervisor: period must be > 0");
+  err_samples_ = samples(c.tracking_time, period);
+  stale_samples_ = samples(c.stale_time, period);
+  sat_samples_ = samples(c.saturation_time, period);
+  const std::size_t n = neutral_.size();
+  last_read_.assign(n, 0.0);
+  qd_at_change_.assign(n, 0.0);
+  u_at_change_.assign(n, 0.0);
+  unchanged_.assign(n, 0);
+  sat_run_.assign(n, 0);
+  err_run_.assign(n, 0);
+}
+
+void Supervisor::reset(const Measurement& m, const ReferenceSample& r) noexcept {
+  first_sample_ = true;
+  safe_ = fault_now_ = saturated_ = false;
+  safe_time_ = 0.0;
+  first_.reset();
+  saturated_samples_ = frozen_samples_ = 0;
+  for (std::size_t i = 0; i < neutral_.size(); ++i) {
+    last_read_[i] = m.q[idx(i)];
+    qd_at_change_[i] = r.q[idx(i)];
+    u_at_change_[i] = neutral_[i];
+  }
+  std::fill(unchanged_.begin(), unchanged_.end(), 0);
+  std::fill(sat_run_.begin(), sat_run_.end(), 0);
+  std::fill(err_run_.begin(), err_run_.end(), 0);
+}
+
+void Supervisor::enter_fault(SupervisorCheck check, std::size_t joint, double t, double value, double value2) noexcept {
+  if (!first_) first_ = SupervisorEvent{check, joint, t, value, value2};
+  if (c_.safe_state && !safe_) {
+    safe_ = true;
+    safe_time_ = t;
+  }
+}
+
+void Supervisor::check_measurement(double t, const Measurement& y, const ReferenceSample& r,
+                                   Eigen::Ref<const Eigen::VectorXd> u_applied) noexcept {
+  fault_now_ = saturated_ = false;
+  const bool first = first_sample_;
+  first_sample_ = false;
+  if (!c_.enabled || safe_) return;
+  for (std::size_t i = 0; i < neutral_.size() && !safe_; ++i) {
+    const double q = y.q[idx(i)], dq = y.dq[idx(i)], qd = r.q[idx(i)], u = u_applied[idx(i)];
+    if (!std::isfinite(q) || !std::isfinite(dq)) {  // sensor dropout
+      enter_fault(SupervisorCheck::NotFinite, i, t);
+      fault_now_ = true;
+      continue;
+    }
+    if (!first && std::abs(q - last_read_[i]) > jump_limit_) {
+      enter_fault(SupervisorCheck::Jump, i, t, std::abs(q - last_read_[i]));
+      fault_now_ = true;
+    }
+    // Stale: the reading has not changed for stale_time although the reference moved and
+    // the controller answered with a clearly different command (a blocked arm whose
+    // controller gives up looks the same and is reported by the tracking metrics instead).
+    if (q != last_read_[i]) {
+      unchanged_[i] = 0;
+      qd_at_change_[i] = qd;
+      u_at_change_[i] = u;
+    } else if (++unchanged_[i] >= stale_samples_ && std::abs(qd - qd_at_change_[i]) > stale_motion_ &&
+               std::abs(u - u_at_change_[i]) > c_.stale_command) {
+      enter_fault(SupervisorCheck::Stale, i, t, std::abs(qd - qd_at_change_[i]), std::abs(u - u_at_change_[i]));
+      fault_now_ = true;
+    }
+    // Deviation watchdog: the measured tracking error stays beyond tracking_limit.
+    if (c_.tracking_limit > 0.0 && std::abs(q - qd) > c_.tracking_limit) {
+      if (++err_run_[i] >= err_samples_) {
+        enter_fault(SupervisorCheck::Tracking, i, t);
+        fault_now_ = true;
+      }
+    } else {
+      err_run_[i] = 0;
+    }
+    last_read_[i] = q;
+  }
+}
+
+bool Supervisor::check_saturation(double t, std::span<const std::uint8_t> saturated) noexcept {
+  const bool was_safe = safe_;
+  for (std::size_t i = 0; i < saturated.size() && !safe_; ++i) {
+    if (saturated[i]) {
+      saturated_ = true;
+      ++sat_run_[i];
+    } else {
+      sat_run_[i] = 0;
+    }
+    if (c_.enabled && sat_samples_ > 0 && sat_run_[i] >= sat_samples_) enter_fault(SupervisorCheck::Saturation, i, t);
+  }
+  return safe_ != was_safe;
+}
+
+bool Supervisor::end_sample() noexcept {
+  if (saturated_) ++saturated_samples_;
+  const bool frozen = safe_ || fault_now_ || (c_.freeze_on_saturation && saturated_);
+  if (frozen) ++frozen_samples_;
+  return frozen;
+}
+
+std::string Supervisor::describe(const SupervisorEvent& e) const {
+  const std::string j = std::to_string(e.joint + 1);
+  std::string what;
+  switch (e.check) {
+    case SupervisorCheck::NotFinite:
+      what = "implausible measurement: joint " + j + " reading is not finite (sensor dropout)";
+      break;
+    case SupervisorCheck::Jump:
+      what = "implausible measurement: joint " + j + " reading jumped by " + std::to_string(e.value) +
+             " rad in one period (limit " + std::to_string(c_.max_velocity) + " rad/s)";
+      break;
+    case SupervisorCheck::Stale:
+      what = "stale measurement: joint " + j + " reading unchanged for " + std::to_string(c_.stale_time) +
+             " s while the reference moved " + std::to_string(e.value) + " rad and the command changed by " +
+             std::to_string(e.value2);
+      break;
+    case SupervisorCheck::Tracking:
+      what = "tracking watchdog: joint " + j + " |e| > " + std::to_string(c_.tracking_limit) + " rad for " +
+             std::to_string(c_.tracking_time) + " s";
+      break;
+    case SupervisorCheck::Saturation:
+      what =
+          "persistent saturation: joint " + j + " command saturated for " + std::to_string(c_.saturation_time) + " s";
+      break;
+  }
+  char at[64];
+  std::snprintf(at, sizeof at, " at t = %.4f s", e.t);
+  return what + at;
+}
+
+}  // namespace pamctl
