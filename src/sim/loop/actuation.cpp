@@ -25,6 +25,7 @@ ActuationChain::ActuationChain(std::vector<double> input_min, std::vector<double
       min_[i] = std::max(min_[i], neutral_[i] - c.torque_limit);
       max_[i] = std::min(max_[i], neutral_[i] + c.torque_limit);
     }
+    // (worded as before the split: simulate() reports it, and its messages are unchanged)
     if (c.dac_bits > 0 && !(max_[i] < 1e299 && min_[i] > -1e299))
       throw std::invalid_argument("simulate: a D/A converter needs a finite input range (set actuator.torque_limit)");
   }
