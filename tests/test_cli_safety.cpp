@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -172,23 +173,45 @@ TEST_F(CliSafety, TwoWritersOfOneFolderTheSecondIsRefused) {
 
 // SIGINT / SIGTERM at several moments of every long command: exit 130, "interrupted", no result,
 // no staging folder, no lock file, no gnuplot left running; a previous result survives intact.
+// Each moment is counted from a sign that the work is under way (the output lock, or the
+// staging folder's figures/), not from the start: a sanitizer build may take a second to reach
+// main() on a loaded machine.
 TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
+  const auto figures_started = [&] {
+    for (const auto& e : fs::directory_iterator(dir_))
+      if (e.path().filename().string().rfind(".out.tmp-", 0) == 0 && fs::exists(e.path() / "figures")) return true;
+    return false;
+  };
+  const auto locked = [&] { return fs::exists(dir_ / ".out.lock"); };
+  const auto wait_for = [](const std::function<bool()>& ready) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!ready() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return ready();
+  };
   struct Case {
     std::vector<std::string> args;
+    bool at_figures;  ///< else: once the output is locked
     double after_s;
     int signal;
+    std::string moment;
   };
   const std::vector<Case> cases{
-      {{"reproduce", "-o", "out"}, 0.3, SIGINT},   // parsing / first runs
-      {{"reproduce", "-o", "out"}, 1.0, SIGTERM},  // simulations
-      {{"reproduce", "-o", "out"}, 2.5, SIGINT},   // figures (gnuplot children) on a fast machine
-      {{"compare", "scenarios/soak/eafsmc-rig-1h.yaml", "--controllers", "smc,pid", "-o", "out"}, 0.5, SIGINT},
-      {{"soak", "-o", "out"}, 0.5, SIGTERM},
-      {{"run", "scenarios/soak/eafsmc-rig-1h.yaml", "-o", "out"}, 0.3, SIGINT},
+      {{"reproduce", "-o", "out"}, false, 0.0, SIGINT, "first runs"},
+      {{"reproduce", "-o", "out"}, false, 0.5, SIGTERM, "simulations"},
+      {{"reproduce", "-o", "out"}, true, 0.3, SIGINT, "figures (gnuplot children)"},
+      {{"compare", "scenarios/soak/eafsmc-rig-1h.yaml", "--controllers", "smc,pid", "-o", "out"},
+       false,
+       0.3,
+       SIGINT,
+       "first controller"},
+      {{"soak", "-o", "out"}, false, 0.3, SIGTERM, "simulation"},
+      {{"run", "scenarios/soak/eafsmc-rig-1h.yaml", "-o", "out"}, false, 0.2, SIGINT, "simulation"},
   };
   for (const auto& c : cases) {
-    SCOPED_TRACE(c.args[0] + " interrupted after " + std::to_string(c.after_s) + " s");
+    SCOPED_TRACE(c.args[0] + " interrupted during " + c.moment);
     const pid_t pid = start(c.args, dir_, dir_ / "run.log");
+    EXPECT_TRUE(wait_for(c.at_figures ? std::function<bool()>(figures_started) : std::function<bool()>(locked)));
     std::this_thread::sleep_for(std::chrono::duration<double>(c.after_s));
     ::kill(pid, c.signal);
     EXPECT_EQ(wait_rc(pid), 130) << slurp(dir_ / "run.log");
@@ -200,7 +223,8 @@ TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
   ASSERT_EQ(run_in(dir_, {"run", "-o", "out", "--no-plots"}).rc, 0);
   const std::string log = slurp(dir_ / "out" / "log.csv");
   const pid_t pid = start({"reproduce", "-o", "out", "--force"}, dir_, dir_ / "run.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  EXPECT_TRUE(wait_for(locked));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);
   EXPECT_EQ(wait_rc(pid), 130);
   EXPECT_EQ(slurp(dir_ / "out" / "log.csv"), log);
