@@ -46,6 +46,12 @@
 
 namespace pamctl {
 
+namespace detail::eafsmc {
+struct Kernels;
+struct RuleSettle;
+struct ProjectHook;
+}  // namespace detail::eafsmc
+
 struct EafsmcConfig {
   std::string parameter_set = "tuned";  ///< tuned | paper-corrected | paper-literal (labels the preset)
   Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);
@@ -133,38 +139,53 @@ class Eafsmc final : public Controller {
   /// update and estimate the same multiply-add (fused when fma_enabled()) at every width and on
   /// the general path, so every level gives bitwise the same result on a given CPU (tests:
   /// Eafsmc.SimdKernelsAreBitwiseEqual, SparseSimdPassIsBitwiseTheScalarPass).
-  [[nodiscard]] int simd_level() const noexcept { return simd_; }
+  [[nodiscard]] int simd_level() const noexcept;
+  /// Name of the kernel table in use (src/control/eafsmc/kernels.hpp): "scalar", "scalar-fma",
+  /// "avx2" or "avx512".
+  [[nodiscard]] std::string_view kernel_name() const noexcept;
   /// For tests and benchmarks: use at most this level (never more than the CPU has; 0 while FMA
   /// is off).
   void limit_simd(int level) noexcept;
   /// True when the dense grid's θ_l += ξ_l g and Θᵀξ use fused multiply-add (one rounding per
   /// term): the default on CPUs with FMA3.
-  [[nodiscard]] bool fma_enabled() const noexcept { return fma_; }
+  [[nodiscard]] bool fma_enabled() const noexcept;
   /// For tests: false switches to separate multiply and add (the arithmetic of CPUs without
   /// FMA), which also limits the SIMD level to 0; true restores FMA where the CPU has it.
   void use_fma(bool on) noexcept;
 
  private:
+  // ---- the law (src/control/eafsmc/eafsmc.cpp) ------------------------------------------------
   ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
-  void project_rule(Eigen::Index l) noexcept;
-  void clamp_box() noexcept;
-  bool box_ = false;            ///< theta_f_max or theta_h_max set
+  void reset_state();
   void dense_adapt() noexcept;  ///< the dense grid update with ξ(t_{k−1}), projection and box
-  /// The rest of rule l's update after θ_l += v g (sparse paths): margin, projection if it ran
-  /// out, box clamp; true when the row may have changed.
-  bool settle_rule(std::uint32_t l, double v) noexcept;
   void sparse_adapt(const fuzzy::SparseBasis& prev) noexcept;
   void sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adapt, const fuzzy::SparseBasis& next) noexcept;
+  /// What the kernels need to settle a rule after its update (margins, projection hook, box).
+  [[nodiscard]] detail::eafsmc::RuleSettle rule_settle() noexcept;
+  [[nodiscard]] detail::eafsmc::ProjectHook project_hook() noexcept;
+
+  // ---- the projection G1 (projection.cpp) -----------------------------------------------------
+  void project_rule(Eigen::Index l) noexcept;
+  void clamp_box() noexcept;
   /// d(B_l) minus the rounding allowance (≤ 0: test exactly at the next update that moves it).
   [[nodiscard]] double rule_margin(Eigen::Index l) noexcept;
   void prepare_margin_step() noexcept;  ///< ‖G_b‖_F of the current gains into margin_step_
-  void reset_state();
+
+  // ---- the Lyapunov monitor, eq 38 (lyapunov.cpp) ---------------------------------------------
   void lyapunov_all(double* out) const noexcept;
+
+  // ---- small dense linear algebra on the preallocated workspace (linalg.cpp) ------------------
+  bool positive_definite_shift(const Eigen::MatrixXd& S, double shift, double sign) noexcept;
+  void symmetric_eigen(Eigen::MatrixXd& A, Eigen::VectorXd& w, Eigen::MatrixXd& V) noexcept;
+  double solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& rhs, Eigen::VectorXd& x) noexcept;
 
   EafsmcConfig c_;
   fuzzy::GridBasis grid_, single_;
   mutable fuzzy::GridWorkspace ws_grid_, ws_single_;
   EafsmcState st_, ref_;
+  /// The passes over Θ for this CPU (kernels.hpp): chosen at construction, changed only by
+  /// limit_simd() and use_fma().
+  const detail::eafsmc::Kernels* kernels_ = nullptr;
   // workspace
   Eigen::VectorXd e_, de_, xi_, F_, H_, rhs_, tau_, s_prev_;
   Eigen::VectorXd est_chains_;        ///< dense Θᵀ ξ: chains 1..3 of the partial sums (3 (m + m²))
@@ -179,21 +200,16 @@ class Eafsmc final : public Controller {
   std::size_t projections_ = 0;
   double t_prev_ = 0, det_ = 0;
   bool started_ = false;
-  bool share_single_ = false;
+  bool box_ = false;           ///< theta_f_max or theta_h_max set
+  bool share_single_ = false;  ///< ĥ uses the grid's partition: reuse its memberships
   bool sparse_ = false;
   bool fixed_two_ = false;       ///< update() takes update_two()
-  int simd_ = 0;                 ///< kernel width (simd_level())
-  bool fma_ = false;             ///< fused multiply-add in the dense grid passes (fma_enabled())
   Eigen::VectorXd xi_next_;      ///< ξ(t_k) while xi_ still holds ξ(t_{k−1}) (update_two)
   fuzzy::SparseBasis sxi_;       ///< sparse ξ of the last update (sparse_threshold > 0)
   fuzzy::SparseBasis sxi_next_;  ///< sparse ξ being computed (swapped with sxi_ each step)
   // projection workspace for m > 2 (preallocated: no allocation in update)
   Eigen::MatrixXd pB_, pS_, pA_, pV_, pT_, pLU_;
   Eigen::VectorXd pmu_;
-  bool positive_definite_shift(const Eigen::MatrixXd& S, double shift, double sign) noexcept;
-  void symmetric_eigen(Eigen::MatrixXd& A, Eigen::VectorXd& w, Eigen::MatrixXd& V) noexcept;
-  double solve_in_place(const Eigen::MatrixXd& B, const Eigen::VectorXd& rhs,
-                        Eigen::VectorXd& x) noexcept;  ///< ĥ uses the grid's partition: reuse its memberships
 };
 
 }  // namespace pamctl

@@ -1,0 +1,47 @@
+/// @file lyapunov.cpp
+/// The Lyapunov monitor of eq 38: V_j = ½ (s_j² + Σ_c ‖θ*_c − θ_c‖² / χ_c + ‖θ*_hj − θ_hj‖² / χ_hj)
+/// per joint (c over joint j's grid columns θ_fj, θ_bj1..θ_bjm), logged as ctrl.V<j> when
+/// log_lyapunov is set. θ* defaults to θ(0); the study sets it to the final θ of a first run
+/// (set_lyapunov_reference) and counts the samples where V_j grows outside |s_j| ≤ lyapunov_s_bound.
+
+#include <stdexcept>
+
+#include "pamctl/control/eafsmc.hpp"
+
+namespace pamctl {
+
+void Eafsmc::set_lyapunov_reference(const EafsmcState& theta_star) {
+  if (theta_star.grid.rows() != st_.grid.rows() || theta_star.grid.cols() != st_.grid.cols() ||
+      theta_star.theta_h.rows() != st_.theta_h.rows() || theta_star.theta_h.cols() != st_.theta_h.cols())
+    throw std::invalid_argument("eafsmc: Lyapunov reference has the wrong shape");
+  ref_ = theta_star;
+}
+
+void Eafsmc::lyapunov_all(double* out) const noexcept {
+  // V_j = ½ (s_j² + Σ_{c of joint j} ‖θ*_c − θ_c‖² / χ_c + ‖θ*_hj − θ_hj‖² / χ_hj): the squared
+  // distances of all m + m² grid columns in one pass over the (row-major) rules.
+  const Eigen::Index n = lambda_.size();
+  const Eigen::Index p = st_.grid.cols(), R = st_.grid.rows();
+  double* const acc = lyap_acc_.data();
+  for (Eigen::Index c = 0; c < p; ++c) acc[c] = 0.0;
+  const double* a = ref_.grid.data();
+  const double* b = st_.grid.data();
+  for (Eigen::Index l = 0; l < R; ++l, a += p, b += p)
+    for (Eigen::Index c = 0; c < p; ++c) {
+      const double d = a[c] - b[c];
+      acc[c] += d * d;
+    }
+  auto term = [&](Eigen::Index col) {
+    const double chi = chi_grid_[col];
+    return chi > 0 ? acc[col] / chi : 0.0;
+  };
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double v = s_[j] * s_[j];
+    v += term(j);
+    for (Eigen::Index q = 0; q < n; ++q) v += term(n + j * n + q);
+    if (c_.chi_h[j] > 0) v += (ref_.theta_h.col(j) - st_.theta_h.col(j)).squaredNorm() / c_.chi_h[j];
+    out[j] = 0.5 * v;
+  }
+}
+
+}  // namespace pamctl

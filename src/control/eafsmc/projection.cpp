@@ -1,0 +1,139 @@
+/// @file projection.cpp
+/// Gap G1 of the paper, closed: eq 26 inverts B̂(s), and nothing in eq 31 keeps it invertible.
+/// Every rule's m×m matrix B_l is kept in the convex set
+///   P = { B : σ_min I ⪯ sym(B) ⪯ σ_max I,  ‖skew(B)‖_F ≤ κ }
+/// by the exact Euclidean projection (eigenvalue clipping of the symmetric part, radial clipping
+/// of the skew part); B̂(s) = Σ_l ξ_l B_l is then in P too, so xᵀB̂x ≥ σ_min |x|² and B̂ is
+/// invertible. Each rule keeps a margin μ_l ≤ d(B_l), its distance to the boundary of P, and is
+/// tested exactly only when the margin runs out (the @system block of eafsmc.hpp; the passes
+/// over Θ in kernels*.cpp decrease the margins and call project_rule). Also the box clamp of
+/// the θ_f and θ_h consequents (theta_f_max, theta_h_max).
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "pamctl/control/eafsmc.hpp"
+
+namespace pamctl {
+
+double Eafsmc::rule_margin(Eigen::Index l) noexcept {
+  // d(B_l) = min(λ_min(S) − σ_min, σ_max − λ_max(S), κ − ‖A‖_F), S = sym(B_l), A = skew(B_l).
+  const Eigen::Index m = lambda_.size();
+  const auto& G = st_.grid;
+  const double lo = c_.sigma_min, hi = c_.sigma_max;
+  double lmin, lmax, an;
+  if (m == 2) {
+    const double a = G(l, 2), d = G(l, 5), b = 0.5 * (G(l, 3) + G(l, 4)), w = 0.5 * (G(l, 3) - G(l, 4));
+    const double mean = 0.5 * (a + d), h = 0.5 * (a - d), rad = std::sqrt(h * h + b * b);
+    lmin = mean - rad;
+    lmax = mean + rad;
+    an = std::sqrt(2.0) * std::abs(w);
+  } else {
+    for (Eigen::Index j = 0; j < m; ++j)
+      for (Eigen::Index q = 0; q < m; ++q) pB_(j, q) = G(l, m + j * m + q);
+    pS_ = 0.5 * (pB_ + pB_.transpose());
+    pA_ = 0.5 * (pB_ - pB_.transpose());
+    an = pA_.norm();
+    symmetric_eigen(pS_, pmu_, pV_);
+    lmin = pmu_.minCoeff();
+    lmax = pmu_.maxCoeff();
+  }
+  return std::min({lmin - lo, hi - lmax, c_.skew_max - an}) - margin_slack_;
+}
+
+void Eafsmc::project_rule(Eigen::Index l) noexcept {
+  const Eigen::Index m = lambda_.size();
+  auto& G = st_.grid;
+  if (m == 2) {
+    const double b11 = G(l, 2), b12 = G(l, 3), b21 = G(l, 4), b22 = G(l, 5);
+    const double a = b11, d = b22, b = 0.5 * (b12 + b21);
+    double w = 0.5 * (b12 - b21);
+    const double lo = c_.sigma_min, hi = c_.sigma_max;
+    const double wmax = c_.skew_max / std::sqrt(2.0);  // ‖[[0, w], [−w, 0]]‖_F = √2 |w|
+    const bool sym_ok =
+        a >= lo && d >= lo && (a - lo) * (d - lo) >= b * b && a <= hi && d <= hi && (hi - a) * (hi - d) >= b * b;
+    const bool skew_ok = std::abs(w) <= wmax;
+    if (sym_ok && skew_ok) {
+      margin_[l] = rule_margin(l);
+      return;
+    }
+    ++projections_;
+    double na = a, nb = b, nd = d;
+    if (!sym_ok) {
+      const double mean = 0.5 * (a + d), rad = std::hypot(0.5 * (a - d), b);
+      const double mu1 = mean + rad, mu2 = mean - rad;
+      const double c1 = std::clamp(mu1, lo, hi), c2 = std::clamp(mu2, lo, hi);
+      if (!(rad > 0.0)) {
+        na = nd = c1;
+        nb = 0.0;
+      } else {
+        // S = μ1 P1 + μ2 P2 with the spectral projector P1 = (S − μ2 I)/(μ1 − μ2), written with
+        // μ1 − μ2 = 2 rad so that every entry stays in [−1, 1] (no cancellation when rad ≪ mean).
+        const double p11 = 0.5 + (a - d) / (4.0 * rad), p22 = 0.5 - (a - d) / (4.0 * rad), p12 = b / (2.0 * rad);
+        na = c2 + (c1 - c2) * p11;
+        nb = (c1 - c2) * p12;
+        nd = c2 + (c1 - c2) * p22;
+      }
+    }
+    if (!skew_ok) w = std::copysign(wmax, w);
+    G(l, 2) = na;
+    G(l, 3) = nb + w;
+    G(l, 4) = nb - w;
+    G(l, 5) = nd;
+    margin_[l] = -margin_slack_;  // on the boundary of P now: test exactly at its next update
+    return;
+  }
+  // General m: eigen-decompose the symmetric part (cyclic Jacobi on preallocated matrices).
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index q = 0; q < m; ++q) pB_(j, q) = G(l, m + j * m + q);
+  pS_ = 0.5 * (pB_ + pB_.transpose());
+  pA_ = 0.5 * (pB_ - pB_.transpose());
+  // Fast test first (Cholesky of S − σ_min I and σ_max I − S): most rules are inside P.
+  if (pA_.norm() <= c_.skew_max && positive_definite_shift(pS_, c_.sigma_min, 1.0) &&
+      positive_definite_shift(pS_, c_.sigma_max, -1.0)) {
+    margin_[l] = rule_margin(l);
+    return;
+  }
+  symmetric_eigen(pS_, pmu_, pV_);
+  pT_.col(0) = pmu_;  // eigenvalues before clipping
+  pmu_ = pmu_.cwiseMax(c_.sigma_min).cwiseMin(c_.sigma_max);
+  const double an = pA_.norm();
+  if ((pT_.col(0) - pmu_).cwiseAbs().maxCoeff() == 0.0 && an <= c_.skew_max) {
+    margin_[l] =
+        std::min({pmu_.minCoeff() - c_.sigma_min, c_.sigma_max - pmu_.maxCoeff(), c_.skew_max - an}) - margin_slack_;
+    return;
+  }
+  ++projections_;
+  pT_.noalias() = pV_ * pmu_.asDiagonal();
+  pS_.noalias() = pT_.lazyProduct(pV_.transpose());
+  if (an > c_.skew_max) pA_ *= c_.skew_max / an;
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index q = 0; q < m; ++q) G(l, m + j * m + q) = pS_(j, q) + pA_(j, q);
+  margin_[l] = -margin_slack_;  // on the boundary of P now: test exactly at its next update
+}
+
+void Eafsmc::clamp_box() noexcept {
+  const Eigen::Index m = lambda_.size();
+  if (c_.theta_f_max > 0.0) {
+    const double b = c_.theta_f_max;
+    for (Eigen::Index l = 0; l < st_.grid.rows(); ++l)
+      for (Eigen::Index j = 0; j < m; ++j) st_.grid(l, j) = std::clamp(st_.grid(l, j), -b, b);
+  }
+  if (c_.theta_h_max > 0.0) st_.theta_h = st_.theta_h.cwiseMax(-c_.theta_h_max).cwiseMin(c_.theta_h_max);
+}
+
+double Eafsmc::min_rule_sym_eigenvalue() const {
+  const Eigen::Index n = lambda_.size();
+  double worst = 1e300;
+  Eigen::MatrixXd Bl(n, n);
+  for (Eigen::Index l = 0; l < st_.grid.rows(); ++l) {
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index q = 0; q < n; ++q) Bl(j, q) = st_.grid(l, n + j * n + q);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Bl + Bl.transpose()));
+    worst = std::min(worst, es.eigenvalues().minCoeff());
+  }
+  return worst;
+}
+
+}  // namespace pamctl
