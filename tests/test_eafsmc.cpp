@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -357,6 +358,31 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
       EXPECT_GT(c[0]->projections(), 100u);
     }
   }
+}
+
+// The kernel table (src/control/eafsmc/kernels.hpp) follows limit_simd and use_fma: one table
+// per level, "scalar" without FMA, and the test hooks never raise the level above the CPU's.
+TEST(Eafsmc, KernelTableFollowsTheLimits) {
+  Eafsmc c(eafsmc_preset("tuned"));
+  const int widest = c.simd_level();
+  const bool fma = c.fma_enabled();
+  const char* const names[] = {"scalar-fma", "avx2", "avx512"};
+  for (int level = 0; level <= 2; ++level) {
+    c.limit_simd(level);
+    EXPECT_EQ(c.simd_level(), std::min(level, widest));
+    if (fma) {
+      EXPECT_EQ(c.kernel_name(), names[c.simd_level()]);
+    }
+  }
+  c.use_fma(false);
+  EXPECT_EQ(c.kernel_name(), "scalar");
+  EXPECT_EQ(c.simd_level(), 0);
+  EXPECT_FALSE(c.fma_enabled());
+  c.use_fma(true);  // FMA back where the CPU has it; the level stays where use_fma(false) put it
+  EXPECT_EQ(c.fma_enabled(), fma);
+  EXPECT_EQ(c.simd_level(), 0);
+  c.limit_simd(2);
+  EXPECT_EQ(c.simd_level(), widest);
 }
 
 // The sparse pass (m = 2..6: every m + m² the kernel is instantiated for) with 512-bit registers
