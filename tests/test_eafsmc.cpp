@@ -299,13 +299,17 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
 // branch) and one that does not; and the same for the separate multiply and add (use_fma(false)).
 TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
   const EafsmcConfig busy = busy_projection_config();
-  // Grids of 5² and 8² rules besides 7²: the kernels' last group has 1 or 0 rules.
+  // Grids of 5², 8² and 9² rules besides 7²: the kernels' last group has 1 or 0 rules.
   EafsmcConfig five = eafsmc_preset("tuned"), eight = busy;
   five.mf_grid = five.mf_single = fuzzy::paper_eq46_partition5();
   std::vector<fuzzy::MembershipFunction> mfs = fuzzy::paper_eq46_partition().mfs();
   mfs.insert(mfs.begin() + 3, {"ZZ", fuzzy::MfShape::Gaussian, {-0.2, 0.2, 0.0}});
   eight.mf_grid = eight.mf_single = fuzzy::InputPartition(mfs);
-  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, five, eight}) {
+  // 9 MFs per input: the 2-joint ĥ kernels take more than one 8-lane chunk (9² = 81 rules).
+  EafsmcConfig nine = eight;
+  mfs.insert(mfs.begin() + 5, {"ZY", fuzzy::MfShape::Gaussian, {0.2, 0.2, 0.0}});
+  nine.mf_grid = nine.mf_single = fuzzy::InputPartition(mfs);
+  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, five, eight, nine}) {
     const Scenario s = eafsmc_scenario("tuned");
     auto ref = make_reference(s);
     std::vector<std::unique_ptr<Eafsmc>> c;

@@ -167,6 +167,17 @@ void Eafsmc::reset(const Measurement& m, const ReferenceSample& r) {
   margin_step_ = std::sqrt(ss) * (1.0 + 1e-12);
 }
 
+// What the passes over Θ get to settle a rule: the projection test as a hook (rarely called) and
+// the margins and box (inlined into the passes).
+inline detail::eafsmc::ProjectHook Eafsmc::project_hook() noexcept {
+  return {[](void* self, Eigen::Index l) noexcept { static_cast<Eafsmc*>(self)->project_rule(l); }, this};
+}
+
+inline detail::eafsmc::RuleSettle Eafsmc::rule_settle() noexcept {
+  return {st_.grid.data(), lambda_.size(), st_.grid.cols(), c_.projection ? margin_.data() : nullptr,
+          margin_step_,    margin_eta_,    c_.theta_f_max,  project_hook()};
+}
+
 ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
   if (fixed_two_) return update_two(t, m, r, u);
   const Eigen::Index n = lambda_.size();
@@ -309,15 +320,6 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
   const detail::eafsmc::RuleList p{prev.index.data(), prev.value.data(), adapt ? prev.count : 0};
   const detail::eafsmc::RuleList n{next.index.data(), next.value.data(), next.count};
   kernels_->sparse_pass(st_.grid.cols(), p, n, gain_.data(), est_.data(), rule_settle());
-}
-
-detail::eafsmc::ProjectHook Eafsmc::project_hook() noexcept {
-  return {[](void* self, Eigen::Index l) noexcept { static_cast<Eafsmc*>(self)->project_rule(l); }, this};
-}
-
-detail::eafsmc::RuleSettle Eafsmc::rule_settle() noexcept {
-  return {st_.grid.data(), lambda_.size(), st_.grid.cols(), c_.projection ? margin_.data() : nullptr,
-          margin_step_,    margin_eta_,    c_.theta_f_max,  project_hook()};
 }
 
 // ---- the law for two joints and the dense grid ------------------------------------------------

@@ -95,8 +95,9 @@ struct Kernels {
   /// The sparse merged pass over the union of two increasing rule lists (p consequents per
   /// rule): a rule listed at t_{k−1} (prev) is adapted (θ_l += ξ'_l g, then settle_rule) before a
   /// rule listed at t_k (next) adds ξ'_l θ_l to est: the order of adapting everything first.
+  /// (settle by value: a local copy, so its fields stay in registers across the stores to Θ.)
   void (*sparse_pass)(Eigen::Index p, RuleList prev, RuleList next, const double* g, double* est,
-                      const RuleSettle& settle) noexcept;
+                      RuleSettle settle) noexcept;
 };
 
 /// The table for at most SIMD level max_level (clamped to what the CPU runs; level 0 without

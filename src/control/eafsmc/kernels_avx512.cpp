@@ -1,6 +1,6 @@
 /// @file kernels_avx512.cpp
 /// EAFSMC's "avx512" kernel table (kernels.hpp), 512-bit AVX-512F registers with FMA: the fixed
-/// 2-joint pass over Θ, the 2-joint ĥ update and estimates (k ≤ 8 rules per input), and the
+/// 2-joint pass over Θ, the 2-joint ĥ update and estimates, and the
 /// sparse merged pass for m + m² ∈ {6, 12, 20, 30, 42}; other sizes and the dense general-m
 /// passes take the "scalar-fma" entries.
 
@@ -9,6 +9,7 @@
 #if PAMCTL_EAFSMC_X86
 #include <immintrin.h>
 
+#include <algorithm>
 #include <limits>
 
 namespace pamctl::detail::eafsmc {
@@ -34,60 +35,60 @@ __attribute__((target("avx512f"))) bool margins_avx512(double* margin, Eigen::In
   return exhausted;
 }
 
-/// Kernels::theta_h_step2 (ĥ_1, ĥ_2, k ≤ 8 rules each, θ_h column-major k × 2) with 512-bit
-/// registers, lane-wise the scalar loops' operations: θ_h,j += h_j ξ_j(t_{k−1}); true when every
-/// θ_h entry is finite.
-__attribute__((target("avx512f"))) bool theta_h_step_avx512(double* th, const double* xis, Eigen::Index k, double h1,
-                                                            double h2) noexcept {
-  const auto mk = static_cast<__mmask8>((1u << k) - 1u);
-  const __m512d t1 =
-      _mm512_add_pd(_mm512_maskz_loadu_pd(mk, th), _mm512_mul_pd(_mm512_set1_pd(h1), _mm512_maskz_loadu_pd(mk, xis)));
-  const __m512d t2 = _mm512_add_pd(_mm512_maskz_loadu_pd(mk, th + k),
-                                   _mm512_mul_pd(_mm512_set1_pd(h2), _mm512_maskz_loadu_pd(mk, xis + k)));
-  _mm512_mask_storeu_pd(th, mk, t1);
-  _mm512_mask_storeu_pd(th + k, mk, t2);
+/// Lanes 0..n−1 (n ≤ 8).
+[[gnu::always_inline]] inline __mmask8 first_lanes(Eigen::Index n) noexcept {
+  return static_cast<__mmask8>((1u << n) - 1u);
+}
+
+/// Kernels::theta_h_step2 (ĥ_1, ĥ_2, k rules each, θ_h column-major k × 2) with 512-bit
+/// registers, 8 rules at a time, lane-wise the scalar loops' operations: θ_h,j += h_j ξ_j(t_{k−1});
+/// true when every θ_h entry is finite.
+__attribute__((target("avx512f"))) bool theta_h_step2(double* th, const double* xis, Eigen::Index k, double h1,
+                                                      double h2) noexcept {
   // |t| ≤ DBL_MAX is false for ±inf and NaN (and true for the zero lanes).
   const __m512i abs = _mm512_set1_epi64(0x7fffffffffffffffLL);
   const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max());
-  const __mmask8 ok1 =
-      _mm512_cmp_pd_mask(_mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t1), abs)), big, _CMP_LE_OQ);
-  const __mmask8 ok2 =
-      _mm512_cmp_pd_mask(_mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t2), abs)), big, _CMP_LE_OQ);
-  return (ok1 & ok2) == 0xff;
+  bool ok = true;
+  for (Eigen::Index a = 0; a < k; a += 8) {
+    const __mmask8 mk = first_lanes(std::min<Eigen::Index>(8, k - a));
+    const __m512d t1 = _mm512_add_pd(_mm512_maskz_loadu_pd(mk, th + a),
+                                     _mm512_mul_pd(_mm512_set1_pd(h1), _mm512_maskz_loadu_pd(mk, xis + a)));
+    const __m512d t2 = _mm512_add_pd(_mm512_maskz_loadu_pd(mk, th + k + a),
+                                     _mm512_mul_pd(_mm512_set1_pd(h2), _mm512_maskz_loadu_pd(mk, xis + k + a)));
+    _mm512_mask_storeu_pd(th + a, mk, t1);
+    _mm512_mask_storeu_pd(th + k + a, mk, t2);
+    const __mmask8 ok1 =
+        _mm512_cmp_pd_mask(_mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t1), abs)), big, _CMP_LE_OQ);
+    const __mmask8 ok2 =
+        _mm512_cmp_pd_mask(_mm512_castsi512_pd(_mm512_and_epi64(_mm512_castpd_si512(t2), abs)), big, _CMP_LE_OQ);
+    ok &= (ok1 & ok2) == 0xff;
+  }
+  return ok;
 }
 
-bool theta_h_step2(double* th, const double* xis, Eigen::Index k, double h1, double h2) noexcept {
-  return k <= 8 ? theta_h_step_avx512(th, xis, k, h1, h2) : scalar_kernels().theta_h_step2(th, xis, k, h1, h2);
-}
-
-/// Kernels::single_estimates2 with 512-bit registers (k ≤ 8): ξ_j = ν_j into xis, and ĥ_j =
-/// Σ_a θ_h(a, j) ξ_j(a) in index order (the products lane-wise, the sum sequential as in the
-/// scalar loop). ν_j may be xis' own columns: both are loaded before the stores.
-__attribute__((target("avx512f"))) void single_estimates_avx512(const double* nu1, const double* nu2, double* xis,
-                                                                const double* th, Eigen::Index k, double& H1,
-                                                                double& H2) noexcept {
-  const auto mk = static_cast<__mmask8>((1u << k) - 1u);
-  const __m512d x1 = _mm512_maskz_loadu_pd(mk, nu1), x2 = _mm512_maskz_loadu_pd(mk, nu2);
-  _mm512_mask_storeu_pd(xis, mk, x1);
-  _mm512_mask_storeu_pd(xis + k, mk, x2);
+/// Kernels::single_estimates2 with 512-bit registers, 8 rules at a time: ξ_j = ν_j into xis, and
+/// ĥ_j = Σ_a θ_h(a, j) ξ_j(a) in index order (the products lane-wise, the sum sequential as in the
+/// scalar loop). ν_j may be xis' own columns: each chunk is loaded before it is stored.
+__attribute__((target("avx512f"))) void single_estimates2(const double* nu1, const double* nu2, double* xis,
+                                                          const double* th, Eigen::Index k, double& H1,
+                                                          double& H2) noexcept {
   alignas(64) double p1[8], p2[8];
-  _mm512_store_pd(p1, _mm512_mul_pd(_mm512_maskz_loadu_pd(mk, th), x1));
-  _mm512_store_pd(p2, _mm512_mul_pd(_mm512_maskz_loadu_pd(mk, th + k), x2));
   double a1 = 0.0, a2 = 0.0;
-  for (Eigen::Index a = 0; a < k; ++a) {
-    a1 += p1[a];
-    a2 += p2[a];
+  for (Eigen::Index a = 0; a < k; a += 8) {
+    const Eigen::Index n = std::min<Eigen::Index>(8, k - a);
+    const __mmask8 mk = first_lanes(n);
+    const __m512d x1 = _mm512_maskz_loadu_pd(mk, nu1 + a), x2 = _mm512_maskz_loadu_pd(mk, nu2 + a);
+    _mm512_mask_storeu_pd(xis + a, mk, x1);
+    _mm512_mask_storeu_pd(xis + k + a, mk, x2);
+    _mm512_store_pd(p1, _mm512_mul_pd(_mm512_maskz_loadu_pd(mk, th + a), x1));
+    _mm512_store_pd(p2, _mm512_mul_pd(_mm512_maskz_loadu_pd(mk, th + k + a), x2));
+    for (Eigen::Index b = 0; b < n; ++b) {
+      a1 += p1[b];
+      a2 += p2[b];
+    }
   }
   H1 = a1;
   H2 = a2;
-}
-
-void single_estimates2(const double* nu1, const double* nu2, double* xis, const double* th, Eigen::Index k, double& H1,
-                       double& H2) noexcept {
-  if (k <= 8)
-    single_estimates_avx512(nu1, nu2, xis, th, k, H1, H2);
-  else
-    scalar_kernels().single_estimates2(nu1, nu2, xis, th, k, H1, H2);
 }
 
 /// One group of fused6_avx512: rules l..l+n−1 (n ≤ 4; n < 4 only for the last group, whose lanes
@@ -189,7 +190,7 @@ __attribute__((target("avx512f"))) void fused6_avx512(bool adapt, double* th, Ei
 /// reloaded. Same operations per element, same order of the rules: bitwise the scalar pass.
 template <int P>
 __attribute__((target("avx512f"))) void sparse_pass_avx512(RuleList prev, RuleList next, const double* __restrict g,
-                                                           double* __restrict est, const RuleSettle& settle) noexcept {
+                                                           double* __restrict est, RuleSettle settle) noexcept {
   constexpr int V = (P + 7) / 8;
   constexpr auto kTail = static_cast<__mmask8>(P % 8 == 0 ? 0xffu : (1u << (P % 8)) - 1u);
   double* const th = settle.th;
@@ -231,8 +232,8 @@ __attribute__((target("avx512f"))) void sparse_pass_avx512(RuleList prev, RuleLi
     _mm512_mask_storeu_pd(est + 8 * v, v == V - 1 ? kTail : static_cast<__mmask8>(0xff), acc[v]);
 }
 
-void sparse_pass(Eigen::Index p, RuleList prev, RuleList next, const double* g, double* est,
-                 const RuleSettle& settle) noexcept {
+__attribute__((target("avx512f"))) void sparse_pass(Eigen::Index p, RuleList prev, RuleList next, const double* g,
+                                                    double* est, RuleSettle settle) noexcept {
   switch (p) {
     case 6:
       return sparse_pass_avx512<6>(prev, next, g, est, settle);

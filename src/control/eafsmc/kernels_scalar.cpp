@@ -133,7 +133,7 @@ void single_estimates2(const double* nu1, const double* nu2, double* xis, const 
 }
 
 void sparse_pass(Eigen::Index p, RuleList prev, RuleList next, const double* __restrict g, double* __restrict est,
-                 const RuleSettle& settle) noexcept {
+                 RuleSettle settle) noexcept {
   double* const th = settle.th;
   for (Eigen::Index c = 0; c < p; ++c) est[c] = 0.0;
   constexpr std::uint32_t kEnd = 0xffffffffu;
