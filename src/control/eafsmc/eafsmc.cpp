@@ -327,7 +327,7 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
 ControlStatus Eafsmc::update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
   // The general update below for m = 2 joints and the dense grid, written out in scalars and
   // fixed-size kernels (p = 6 consequents per rule); same operations, same order of the steps.
-  // The grid adaptation (step 1) is deferred into the estimate pass of step 3 (fused6: one pass
+  // The grid adaptation (step 1) is deferred into the estimate pass of step 3 (pass2: one pass
   // over Θ, bitwise the same result); on an early return after step 1 it is applied alone.
   const Eigen::Index k = xis_.rows();
   double* const xis = xis_.data();  // k × 2, column-major: ξ_1 then ξ_2
@@ -377,27 +377,43 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
     return ControlStatus::InputOutOfRange;
   };
   if (!(fired > 0.0)) return out_of_range();
-  double H1 = 0.0, H2 = 0.0;  // ĥ_j = θ_hjᵀ ξ_j(s_j)
+  // ξ_j(s_j): input j's normalised memberships of the grid when the partitions agree, else the
+  // single-input systems' own.
+  const double* nu1 = xis;
+  const double* nu2 = xis + k;
   if (share_single_) {
-    // ξ_j(s_j) is input j's normalised membership vector, already computed by the grid.
-    const double* const mu1 = grid_.normalized_memberships(ws_grid_, 0).data();
-    const double* const mu2 = grid_.normalized_memberships(ws_grid_, 1).data();
-    kernels_->single_estimates2(mu1, mu2, xis, th, k, H1, H2);
+    nu1 = grid_.normalized_memberships(ws_grid_, 0).data();
+    nu2 = grid_.normalized_memberships(ws_grid_, 1).data();
   } else {
     for (Eigen::Index j = 0; j < 2; ++j) {
       const double f1 = single_.eval(std::span<const double>(sv + j, 1),
                                      std::span<double>(xis + j * k, static_cast<std::size_t>(k)), ws_single_);
       if (!(f1 > 0.0)) return out_of_range();
     }
-    kernels_->single_estimates2(xis, xis + k, xis, th, k, H1, H2);
   }
 
-  // 3. Estimates (eq 27–29: est = Θᵀ ξ(t_k), fused with the grid adaptation) and the law (eq 26).
+  // 3. Estimates Ĥ (eq 30) and F̂, B̂ (eq 27–29: est = Θᵀ ξ(t_k), fused with the grid
+  //    adaptation), one kernel call; then the law (eq 26).
   alignas(64) double est[8];  // the SIMD kernels store 8
-  kernels_->fused6(adapt, st_.grid.data(), st_.grid.rows(), xi_.data(), gain_.data(),
-                   c_.projection ? margin_.data() : nullptr, margin_step_, margin_eta_, xi_next_.data(), est,
-                   project_hook());
+  double Hv[2];
+  const detail::eafsmc::Pass2 pass{nu1,
+                                   nu2,
+                                   xis,
+                                   th,
+                                   k,
+                                   adapt,
+                                   st_.grid.data(),
+                                   st_.grid.rows(),
+                                   xi_.data(),
+                                   gain_.data(),
+                                   c_.projection ? margin_.data() : nullptr,
+                                   margin_step_,
+                                   margin_eta_,
+                                   xi_next_.data(),
+                                   project_hook()};
+  kernels_->pass2(pass, est, Hv);
   xi_.swap(xi_next_);
+  const double H1 = Hv[0], H2 = Hv[1];
   for (int c = 0; c < 6; ++c) est_[c] = est[c];
   F_[0] = est[0];
   F_[1] = est[1];

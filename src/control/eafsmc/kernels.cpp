@@ -4,8 +4,16 @@
 #include "kernels.hpp"
 
 #include "../../cpu_features.hpp"
+#include "kernels_common.hpp"
 
 namespace pamctl::detail::eafsmc {
+
+#if !PAMCTL_EAFSMC_X86
+// No x86-64 target attributes: the SIMD tables are absent (kernels_avx2.cpp, kernels_avx512.cpp
+// compile to nothing).
+const Kernels* avx2_kernels() noexcept { return nullptr; }
+const Kernels* avx512_kernels() noexcept { return nullptr; }
+#endif
 
 bool cpu_has_fma() noexcept { return scalar_fma_kernels() != nullptr && cpu_features().fma; }
 

@@ -2,7 +2,7 @@
 /// @file kernels.hpp
 /// EAFSMC's passes over Θ behind one table of function pointers (internal to src/control/eafsmc/).
 ///
-/// The law (eafsmc.cpp) calls `kernels_->fused6(...)` and never asks which instruction set runs:
+/// The law (eafsmc.cpp) calls `kernels_->pass2(...)` and never asks which instruction set runs:
 /// the table is chosen once, when the controller is built, from the CPU's features
 /// (src/cpu_features.hpp), and again only by the test hooks `limit_simd` / `use_fma`. Each call is
 /// a whole pass (all R rules), so the indirect call costs once per step, not per element.
@@ -11,7 +11,7 @@
 ///   scalar        kernels_scalar.cpp  separate multiply and add (CPUs without FMA3)       level 0
 ///   scalar-fma    kernels_scalar.cpp  the same loops with fused multiply-add              level 0
 ///   avx2          kernels_avx2.cpp    256-bit fused 2-joint pass, the rest as scalar-fma  level 1
-///   avx512        kernels_avx512.cpp  512-bit fused 2-joint pass, ĥ passes and sparse pass level 2
+///   avx512        kernels_avx512.cpp  512-bit 2-joint pass and ĥ update, sparse pass       level 2
 /// Every table does the same operations in the same order on every element (one summation order,
 /// the same multiply-add), so all tables give bitwise the same θ and τ on a given CPU (tests:
 /// Eafsmc.SimdKernelsAreBitwiseEqual, Eafsmc.SparseSimdPassIsBitwiseTheScalarPass).
@@ -67,6 +67,30 @@ struct RuleList {
   std::size_t count;
 };
 
+/// The arguments of Kernels::pass2, the fixed 2-joint step's work after the fuzzy bases.
+struct Pass2 {
+  /// ĥ: xis = [ν_1 ν_2] (k × 2 column-major; ν_j may be xis' own columns), then
+  /// H_j = Σ_a θ_h(a, j) ξ_j(a) in index order (theta_h k × 2 column-major).
+  const double* nu1;
+  const double* nu2;
+  double* xis;
+  const double* theta_h;
+  Eigen::Index k;
+  /// Θ (R × 6): with adapt, rule l first moves by ξ_l(t_{k−1}) g (xo) and its margin
+  /// (margin != nullptr) drops by ξ_l·step + eta; a rule whose margin runs out goes to fix(l);
+  /// then the row enters est = Θᵀ ξ(t_k) (xn). Bitwise rank1 followed by gemv_t (the same
+  /// multiply-add, the same four chains): one pass touches each row once instead of twice.
+  bool adapt;
+  double* th;
+  Eigen::Index R;
+  const double* xo;
+  const double* g;
+  double* margin;
+  double step, eta;
+  const double* xn;
+  ProjectHook fix;
+};
+
 struct Kernels {
   const char* name;  ///< "scalar", "scalar-fma", "avx2", "avx512"
   int level;         ///< Eafsmc::simd_level(): 0 = scalar/128-bit, 1 = AVX2, 2 = AVX-512F
@@ -79,19 +103,12 @@ struct Kernels {
   /// out = Θᵀ ξ (p entries); ch is scratch of 3p doubles. Four chains, rule l into chain
   /// l mod 4, combined as (c0 + c1) + (c2 + c3): the summation order of every dense Θᵀ ξ.
   void (*gemv_t)(const double* th, Eigen::Index R, Eigen::Index p, const double* xi, double* out, double* ch) noexcept;
-  /// The fixed 2-joint step's pass over Θ (p = 6): with adapt, rule l first moves by ξ_l(t_{k−1})
-  /// g (xo) and its margin (margin != nullptr) drops by ξ_l·step + eta; a rule whose margin runs
-  /// out goes to fix(l); then the row enters est = Θᵀ ξ(t_k) (xn). Bitwise rank1 followed by
-  /// gemv_t: one pass touches each row once instead of twice. est must hold 8 doubles.
-  void (*fused6)(bool adapt, double* th, Eigen::Index R, const double* xo, const double* g, double* margin, double step,
-                 double eta, const double* xn, double* est, ProjectHook fix) noexcept;
   /// The 2-joint ĥ update (θ_h column-major k × 2, ξ_j in xis likewise): θ_h,j += h_j ξ_j;
   /// true when every θ_h entry is finite.
   bool (*theta_h_step2)(double* th, const double* xis, Eigen::Index k, double h1, double h2) noexcept;
-  /// The 2-joint ĥ estimates: xis = [ν_1 ν_2] (ν_j may be xis' own columns), then
-  /// H_j = Σ_a θ_h(a, j) ξ_j(a) in index order.
-  void (*single_estimates2)(const double* nu1, const double* nu2, double* xis, const double* th, Eigen::Index k,
-                            double& H1, double& H2) noexcept;
+  /// The fixed 2-joint step after the fuzzy bases, one call per step (Pass2): the ĥ estimates
+  /// into H[0..1], then the pass over Θ into est (8 doubles: the 6 estimates, then 2 unspecified).
+  void (*pass2)(const Pass2& a, double* est, double* H) noexcept;
   /// The sparse merged pass over the union of two increasing rule lists (p consequents per
   /// rule): a rule listed at t_{k−1} (prev) is adapted (θ_l += ξ'_l g, then settle_rule) before a
   /// rule listed at t_k (next) adds ξ'_l θ_l to est: the order of adapting everything first.

@@ -1,6 +1,6 @@
 /// @file kernels_avx2.cpp
 /// EAFSMC's "avx2" kernel table (kernels.hpp): the fixed 2-joint pass over Θ with 256-bit AVX2
-/// registers and FMA; every other entry is the "scalar-fma" one.
+/// registers and FMA (Kernels::pass2); every other entry is the "scalar-fma" one.
 
 #include "kernels_common.hpp"
 
@@ -30,7 +30,7 @@ __attribute__((target("avx"))) bool margins_avx(double* margin, Eigen::Index R, 
   return exhausted;
 }
 
-/// Kernels::fused6 with 256-bit AVX2 registers and FMA (bitwise the scalar-fma pass: the same
+/// The pass over Θ of Kernels::pass2 with 256-bit AVX2 registers and FMA (bitwise the scalar-fma pass: the same
 /// fused operations). Two rules are 12 doubles = 3 registers, lanes
 /// [c0 c1 c2 c3 | c4 c5 c0' c1' | c2' c3' c4' c5'] (primes: the second rule); rules l..l+3 per
 /// iteration, pairs (l, l+1) and (l+2, l+3) in two accumulator sets: the four chains.
@@ -99,13 +99,13 @@ __attribute__((target("avx2,fma"), always_inline)) inline void fused6_avx2_impl(
   fused6_tail<Adapt, true>(th, l, R, xo, g, margin, exhausted, xn, ch, est, fix);
 }
 
-__attribute__((target("avx2,fma"))) void fused6_avx2(bool adapt, double* th, Eigen::Index R, const double* xo,
-                                                     const double* g, double* margin, double step, double eta,
-                                                     const double* xn, double* est, ProjectHook fix) noexcept {
-  if (adapt)
-    fused6_avx2_impl<true>(th, R, xo, g, margin, step, eta, xn, est, fix);
+/// Kernels::pass2: the ĥ estimates in scalars, the pass over Θ with 256-bit registers.
+__attribute__((target("avx2,fma"))) void pass2_avx2(const Pass2& a, double* est, double* H) noexcept {
+  single_estimates2(a, H);
+  if (a.adapt)
+    fused6_avx2_impl<true>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
   else
-    fused6_avx2_impl<false>(th, R, xo, g, margin, step, eta, xn, est, fix);
+    fused6_avx2_impl<false>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
 }
 
 }  // namespace
@@ -113,7 +113,7 @@ __attribute__((target("avx2,fma"))) void fused6_avx2(bool adapt, double* th, Eig
 const Kernels* avx2_kernels() noexcept {
   static const Kernels k = [] {
     Kernels t = derived_table("avx2", 1);
-    t.fused6 = fused6_avx2;
+    t.pass2 = pass2_avx2;
     return t;
   }();
   return &k;
@@ -121,8 +121,4 @@ const Kernels* avx2_kernels() noexcept {
 
 }  // namespace pamctl::detail::eafsmc
 
-#else
-
-const pamctl::detail::eafsmc::Kernels* pamctl::detail::eafsmc::avx2_kernels() noexcept { return nullptr; }
-
-#endif
+#endif  // PAMCTL_EAFSMC_X86 (elsewhere kernels.cpp defines the table as absent)

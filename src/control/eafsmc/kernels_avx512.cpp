@@ -1,8 +1,8 @@
 /// @file kernels_avx512.cpp
 /// EAFSMC's "avx512" kernel table (kernels.hpp), 512-bit AVX-512F registers with FMA: the fixed
-/// 2-joint pass over Θ, the 2-joint ĥ update and estimates, and the
-/// sparse merged pass for m + m² ∈ {6, 12, 20, 30, 42}; other sizes and the dense general-m
-/// passes take the "scalar-fma" entries.
+/// 2-joint step's ĥ update and pass (Kernels::theta_h_step2, pass2), and the sparse merged pass
+/// for m + m² ∈ {6, 12, 20, 30, 42}; other sizes and the dense general-m passes take the
+/// "scalar-fma" entries.
 
 #include "kernels_common.hpp"
 
@@ -66,12 +66,13 @@ __attribute__((target("avx512f"))) bool theta_h_step2(double* th, const double* 
   return ok;
 }
 
-/// Kernels::single_estimates2 with 512-bit registers, 8 rules at a time: ξ_j = ν_j into xis, and
+/// Pass2's ĥ estimates with 512-bit registers, 8 rules at a time: ξ_j = ν_j into xis, and
 /// ĥ_j = Σ_a θ_h(a, j) ξ_j(a) in index order (the products lane-wise, the sum sequential as in the
 /// scalar loop). ν_j may be xis' own columns: each chunk is loaded before it is stored.
-__attribute__((target("avx512f"))) void single_estimates2(const double* nu1, const double* nu2, double* xis,
-                                                          const double* th, Eigen::Index k, double& H1,
-                                                          double& H2) noexcept {
+__attribute__((target("avx512f"), always_inline)) inline void single_estimates_avx512(const double* nu1,
+                                                                                      const double* nu2, double* xis,
+                                                                                      const double* th, Eigen::Index k,
+                                                                                      double* H) noexcept {
   alignas(64) double p1[8], p2[8];
   double a1 = 0.0, a2 = 0.0;
   for (Eigen::Index a = 0; a < k; a += 8) {
@@ -87,8 +88,8 @@ __attribute__((target("avx512f"))) void single_estimates2(const double* nu1, con
       a2 += p2[b];
     }
   }
-  H1 = a1;
-  H2 = a2;
+  H[0] = a1;
+  H[1] = a2;
 }
 
 /// One group of fused6_avx512: rules l..l+n−1 (n ≤ 4; n < 4 only for the last group, whose lanes
@@ -131,7 +132,7 @@ __attribute__((target("avx512f"), always_inline)) inline void fused6_group512(
   a2 = _mm512_mask3_fmadd_pd(_mm512_maskz_permutexvar_pd(0xff, i2, y), r2, a2, k2);
 }
 
-/// Kernels::fused6 with 512-bit AVX-512F registers and FMA (bitwise the scalar-fma pass). Four
+/// The pass over Θ of Kernels::pass2 with 512-bit AVX-512F registers and FMA (bitwise the scalar-fma pass). Four
 /// rules are 24 doubles = 3 registers, lanes [r0: c0..c5, r1: c0 c1 | r1: c2..c5, r2: c0..c3 |
 /// r2: c4 c5, r3: c0..c5]: the four chains are lane ranges of three accumulators; ξ_l and g are
 /// spread over the lanes by permutes. The last 1–3 rules are a masked group, and the chains are
@@ -174,13 +175,13 @@ __attribute__((target("avx512f"), always_inline)) inline void fused6_avx512_impl
   _mm512_storeu_pd(est, _mm512_add_pd(_mm512_add_pd(c0, c1), _mm512_add_pd(c2, c3)));
 }
 
-__attribute__((target("avx512f"))) void fused6_avx512(bool adapt, double* th, Eigen::Index R, const double* xo,
-                                                      const double* g, double* margin, double step, double eta,
-                                                      const double* xn, double* est, ProjectHook fix) noexcept {
-  if (adapt)
-    fused6_avx512_impl<true>(th, R, xo, g, margin, step, eta, xn, est, fix);
+/// Kernels::pass2 with 512-bit registers.
+__attribute__((target("avx512f"))) void pass2_avx512(const Pass2& a, double* est, double* H) noexcept {
+  single_estimates_avx512(a.nu1, a.nu2, a.xis, a.theta_h, a.k, H);
+  if (a.adapt)
+    fused6_avx512_impl<true>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
   else
-    fused6_avx512_impl<false>(th, R, xo, g, margin, step, eta, xn, est, fix);
+    fused6_avx512_impl<false>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
 }
 
 /// Kernels::sparse_pass for P = m + m² consequents known at compile time, with 512-bit registers:
@@ -255,9 +256,8 @@ __attribute__((target("avx512f"))) void sparse_pass(Eigen::Index p, RuleList pre
 const Kernels* avx512_kernels() noexcept {
   static const Kernels k = [] {
     Kernels t = derived_table("avx512", 2);
-    t.fused6 = fused6_avx512;
+    t.pass2 = pass2_avx512;
     t.theta_h_step2 = theta_h_step2;
-    t.single_estimates2 = single_estimates2;
     t.sparse_pass = sparse_pass;
     return t;
   }();
@@ -266,8 +266,4 @@ const Kernels* avx512_kernels() noexcept {
 
 }  // namespace pamctl::detail::eafsmc
 
-#else
-
-const pamctl::detail::eafsmc::Kernels* pamctl::detail::eafsmc::avx512_kernels() noexcept { return nullptr; }
-
-#endif
+#endif  // PAMCTL_EAFSMC_X86 (elsewhere kernels.cpp defines the table as absent)

@@ -27,6 +27,22 @@ template <bool Fma>
     return a * b + c;
 }
 
+/// Pass2's ĥ estimates in scalars.
+[[gnu::always_inline]] inline void single_estimates2(const Pass2& a, double* H) noexcept {
+  const Eigen::Index k = a.k;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    a.xis[i] = a.nu1[i];
+    a.xis[k + i] = a.nu2[i];
+  }
+  double a1 = 0.0, a2 = 0.0;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    a1 += a.theta_h[i] * a.xis[i];
+    a2 += a.theta_h[k + i] * a.xis[k + i];
+  }
+  H[0] = a1;
+  H[1] = a2;
+}
+
 /// A SIMD table's start: the "scalar-fma" entries under its own name and level (the table then
 /// overrides the entries it has kernels for).
 inline Kernels derived_table(const char* name, int level) noexcept {

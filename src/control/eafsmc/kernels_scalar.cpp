@@ -99,12 +99,12 @@ void gemv_t_plain(const double* th, Eigen::Index R, Eigen::Index p, const double
   dense_gemv_t_impl<false>(th, R, p, xi, out, ch);
 }
 
-void fused6_plain(bool adapt, double* th, Eigen::Index R, const double* xo, const double* g, double* margin,
-                  double step, double eta, const double* xn, double* est, ProjectHook fix) noexcept {
-  if (adapt)
-    fused6_impl<true, false>(th, R, xo, g, margin, step, eta, xn, est, fix);
+void pass2_plain(const Pass2& a, double* est, double* H) noexcept {
+  single_estimates2(a, H);
+  if (a.adapt)
+    fused6_impl<true, false>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
   else
-    fused6_impl<false, false>(th, R, xo, g, margin, step, eta, xn, est, fix);
+    fused6_impl<false, false>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
 }
 
 bool theta_h_step2(double* th, const double* xis, Eigen::Index k, double h1, double h2) noexcept {
@@ -115,21 +115,6 @@ bool theta_h_step2(double* th, const double* xis, Eigen::Index k, double h1, dou
     finite &= std::isfinite(th[a]) && std::isfinite(th[k + a]);
   }
   return finite;
-}
-
-void single_estimates2(const double* nu1, const double* nu2, double* xis, const double* th, Eigen::Index k, double& H1,
-                       double& H2) noexcept {
-  for (Eigen::Index a = 0; a < k; ++a) {
-    xis[a] = nu1[a];
-    xis[k + a] = nu2[a];
-  }
-  double a1 = 0.0, a2 = 0.0;
-  for (Eigen::Index a = 0; a < k; ++a) {
-    a1 += th[a] * xis[a];
-    a2 += th[k + a] * xis[k + a];
-  }
-  H1 = a1;
-  H2 = a2;
 }
 
 void sparse_pass(Eigen::Index p, RuleList prev, RuleList next, const double* __restrict g, double* __restrict est,
@@ -167,28 +152,25 @@ __attribute__((target("fma"))) void gemv_t_fma(const double* th, Eigen::Index R,
   dense_gemv_t_impl<true>(th, R, p, xi, out, ch);
 }
 
-__attribute__((target("fma"))) void fused6_fma(bool adapt, double* th, Eigen::Index R, const double* xo,
-                                               const double* g, double* margin, double step, double eta,
-                                               const double* xn, double* est, ProjectHook fix) noexcept {
-  if (adapt)
-    fused6_impl<true, true>(th, R, xo, g, margin, step, eta, xn, est, fix);
+__attribute__((target("fma"))) void pass2_fma(const Pass2& a, double* est, double* H) noexcept {
+  single_estimates2(a, H);
+  if (a.adapt)
+    fused6_impl<true, true>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
   else
-    fused6_impl<false, true>(th, R, xo, g, margin, step, eta, xn, est, fix);
+    fused6_impl<false, true>(a.th, a.R, a.xo, a.g, a.margin, a.step, a.eta, a.xn, est, a.fix);
 }
 #endif
 
 }  // namespace
 
 const Kernels& scalar_kernels() noexcept {
-  static constexpr Kernels k{
-      "scalar", 0, false, rank1_plain, gemv_t_plain, fused6_plain, theta_h_step2, single_estimates2, sparse_pass};
+  static constexpr Kernels k{"scalar", 0, false, rank1_plain, gemv_t_plain, theta_h_step2, pass2_plain, sparse_pass};
   return k;
 }
 
 const Kernels* scalar_fma_kernels() noexcept {
 #if PAMCTL_EAFSMC_X86
-  static constexpr Kernels k{"scalar-fma",      0,          true, rank1_fma, gemv_t_fma, fused6_fma, theta_h_step2,
-                             single_estimates2, sparse_pass};
+  static constexpr Kernels k{"scalar-fma", 0, true, rank1_fma, gemv_t_fma, theta_h_step2, pass2_fma, sparse_pass};
   return &k;
 #else
   return nullptr;
