@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -298,13 +299,17 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
 // branch) and one that does not; and the same for the separate multiply and add (use_fma(false)).
 TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
   const EafsmcConfig busy = busy_projection_config();
-  // Grids of 5² and 8² rules besides 7²: the kernels' last group has 1 or 0 rules.
+  // Grids of 5², 8² and 9² rules besides 7²: the kernels' last group has 1 or 0 rules.
   EafsmcConfig five = eafsmc_preset("tuned"), eight = busy;
   five.mf_grid = five.mf_single = fuzzy::paper_eq46_partition5();
   std::vector<fuzzy::MembershipFunction> mfs = fuzzy::paper_eq46_partition().mfs();
   mfs.insert(mfs.begin() + 3, {"ZZ", fuzzy::MfShape::Gaussian, {-0.2, 0.2, 0.0}});
   eight.mf_grid = eight.mf_single = fuzzy::InputPartition(mfs);
-  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, five, eight}) {
+  // 9 MFs per input: the 2-joint ĥ kernels take more than one 8-lane chunk (9² = 81 rules).
+  EafsmcConfig nine = eight;
+  mfs.insert(mfs.begin() + 5, {"ZY", fuzzy::MfShape::Gaussian, {0.2, 0.2, 0.0}});
+  nine.mf_grid = nine.mf_single = fuzzy::InputPartition(mfs);
+  for (const EafsmcConfig& cfg : {eafsmc_preset("tuned"), busy, five, eight, nine}) {
     const Scenario s = eafsmc_scenario("tuned");
     auto ref = make_reference(s);
     std::vector<std::unique_ptr<Eafsmc>> c;
@@ -357,6 +362,31 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
       EXPECT_GT(c[0]->projections(), 100u);
     }
   }
+}
+
+// The kernel table (src/control/eafsmc/kernels.hpp) follows limit_simd and use_fma: one table
+// per level, "scalar" without FMA, and the test hooks never raise the level above the CPU's.
+TEST(Eafsmc, KernelTableFollowsTheLimits) {
+  Eafsmc c(eafsmc_preset("tuned"));
+  const int widest = c.simd_level();
+  const bool fma = c.fma_enabled();
+  const char* const names[] = {"scalar-fma", "avx2", "avx512"};
+  for (int level = 0; level <= 2; ++level) {
+    c.limit_simd(level);
+    EXPECT_EQ(c.simd_level(), std::min(level, widest));
+    if (fma) {
+      EXPECT_EQ(c.kernel_name(), names[c.simd_level()]);
+    }
+  }
+  c.use_fma(false);
+  EXPECT_EQ(c.kernel_name(), "scalar");
+  EXPECT_EQ(c.simd_level(), 0);
+  EXPECT_FALSE(c.fma_enabled());
+  c.use_fma(true);  // FMA back where the CPU has it; the level stays where use_fma(false) put it
+  EXPECT_EQ(c.fma_enabled(), fma);
+  EXPECT_EQ(c.simd_level(), 0);
+  c.limit_simd(2);
+  EXPECT_EQ(c.simd_level(), widest);
 }
 
 // The sparse pass (m = 2..6: every m + m² the kernel is instantiated for) with 512-bit registers
