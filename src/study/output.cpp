@@ -220,11 +220,12 @@ void OutputDir::commit() {
   } else {
     // Swap the complete new result and the old one in one step; the old one ends at the
     // staging name and is removed after.
+    fs::path old = tmp_;
     if (::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
       if (errno != EINVAL && errno != ENOSYS)
         throw std::runtime_error("cannot replace " + target_.string() + ": " + std::strerror(errno));
       // A file system without RENAME_EXCHANGE: move the old result aside first.
-      const fs::path old = fs::path(tmp_.string() + ".old");
+      old = fs::path(tmp_.string() + ".old");
       if (::rename(target_.c_str(), old.c_str()) != 0)
         throw std::runtime_error("cannot replace " + target_.string() + ": " + std::strerror(errno));
       if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
@@ -232,14 +233,9 @@ void OutputDir::commit() {
         (void)::rename(old.c_str(), target_.c_str());  // put the previous result back
         throw std::runtime_error("cannot replace " + target_.string() + ": " + std::strerror(err));
       }
-      std::error_code ec;
-      fs::remove_all(old, ec);
-      committed_ = true;
-      release();
-      return;
     }
     std::error_code ec;
-    fs::remove_all(tmp_, ec);  // the previous result, now at the staging name
+    fs::remove_all(old, ec);  // the previous result
   }
   committed_ = true;
   release();
