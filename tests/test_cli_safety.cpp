@@ -91,11 +91,7 @@ class CliSafety : public testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   /// Every entry of dir_ (hidden ones too), for "nothing left behind".
-  std::set<std::string> entries(const fs::path& d) {
-    std::set<std::string> out;
-    for (const auto& e : fs::directory_iterator(d)) out.insert(e.path().filename().string());
-    return out;
-  }
+  static std::set<std::string> entries(const fs::path& d) { return pamctl::test::folder_entries(d); }
   fs::path dir_;
 };
 

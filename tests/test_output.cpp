@@ -43,8 +43,8 @@ class OutputSafety : public testing::Test {
   /// Entries of root_ other than `keep` (staging folders, lock files left behind).
   std::vector<std::string> litter(const std::set<std::string>& keep) {
     std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(root_))
-      if (!keep.count(e.path().filename().string())) out.push_back(e.path().filename().string());
+    for (const auto& name : pamctl::test::folder_entries(root_))
+      if (!keep.count(name)) out.push_back(name);
     return out;
   }
   fs::path root_;
