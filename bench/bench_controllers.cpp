@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/io/scenario.hpp"
 
 using namespace pamctl;
@@ -93,7 +94,7 @@ void replay(benchmark::State& state, Controller& ctrl, const std::vector<Measure
 static void BM_EafsmcStep(benchmark::State& state) {
   Scenario s = builtin_scenario("paper-steps");
   s.controller.type = "eafsmc";
-  s.controller.eafsmc = eafsmc_preset("tuned");
+  s.controller.params = eafsmc_preset("tuned");
   const auto rec = simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
   const auto [ms, rs] = replay_inputs(rec.log);
   auto ctrl = make_controller(s);

@@ -83,7 +83,7 @@ void BM_EafsmcStepNdof(benchmark::State& state) {
     state.SkipWithError("the recorded run aborted");
     return;
   }
-  EafsmcConfig cfg = rec.scenario.controller.eafsmc;
+  EafsmcConfig cfg = rec.scenario.controller.get<EafsmcConfig>();
   cfg.sparse_threshold = mode == 0 ? 0.0 : 1e-6;
   cfg.sparse_rule_threshold = mode == 2 ? 1e-6 : 0.0;
   Eafsmc ctrl(cfg);

@@ -241,7 +241,7 @@ TEST_F(CliSafety, ExitCodesFollowTheTable) {
       {{"--help"}, 0, "Exit status: 0 ok, 2 bad input"},
       {{"run", "bad.yaml", "-o", "bad"}, 2, "bad.yaml:2: key 'simulation.period'"},
       {{}, 2, "A subcommand is required"},
-      {{"frobnicate"}, 2, "unknown subcommand 'frobnicate' (allowed: run select-k compare soak reproduce)"},
+      {{"frobnicate"}, 2, "unknown subcommand 'frobnicate' (allowed: run select-k compare soak controllers reproduce)"},
       {{"run", "--bogus"}, 2, "--bogus"},
       {{"soak", "--duration", "nan"}, 2, "--duration: expected a finite number in (0, 1e+07] (got 'nan')"},
       {{"soak", "--duration", "-5"}, 2, "--duration"},

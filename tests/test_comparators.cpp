@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "pamctl/control/baselines.hpp"
+#include "pamctl/control/fcmac_smc.hpp"
 #include "pamctl/control/fsmc.hpp"
+#include "pamctl/control/smc.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/compare.hpp"
@@ -91,7 +94,7 @@ TEST(Comparators, RuleCountsAreThoseOfTheConfiguration) {
 
 TEST(Comparators, AllJointErrorInputSetTracks) {
   Scenario s = with_controller(builtin_scenario("paper-steps"), "asofsmc");
-  s.controller.fsmc.inputs = FsmcInputs::AllJointErrors;
+  s.controller.get<FsmcConfig>().inputs = FsmcInputs::AllJointErrors;
   const RunOutcome r = simulate_scenario(s);
   ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
   EXPECT_EQ(r.rule_count, 2401u);
@@ -100,7 +103,7 @@ TEST(Comparators, AllJointErrorInputSetTracks) {
 
 TEST(Comparators, PidAntiWindupKeepsTheIntegralBounded) {
   Scenario s = with_controller(builtin_scenario("paper-steps"), "pid");
-  s.controller.pid.u_max = Eigen::Vector2d(5.0, 5.0);  // far too little torque: long saturation
+  s.controller.get<PidConfig>().u_max = Eigen::Vector2d(5.0, 5.0);  // far too little torque: long saturation
   s.simulation.duration = 6.0;
   const RunOutcome r = simulate_scenario(s);
   ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
@@ -116,8 +119,8 @@ TEST(Comparators, PidAntiWindupKeepsTheIntegralBounded) {
 TEST(Comparators, ScenarioSwitchesControllerByNameAndRejectsUnknown) {
   const Scenario s = parse_scenario(
       "controller: {type: smc}\ncontrollers:\n  pid: {Kp: [10, 5]}\n  asofsmc: {eta: 0.02, delay: 3}\n", "c.yaml");
-  EXPECT_EQ(with_controller(s, "pid").controller.pid.Kp[0], 10.0);
-  EXPECT_EQ(with_controller(s, "asofsmc").controller.fsmc.delay, 3);
+  EXPECT_EQ(with_controller(s, "pid").controller.get<PidConfig>().Kp[0], 10.0);
+  EXPECT_EQ(with_controller(s, "asofsmc").controller.get<FsmcConfig>().delay, 3);
   EXPECT_EQ(with_controller(s, "ctc").controller.type, "ctc");
   EXPECT_THROW(with_controller(s, "lqr"), InputError);
   EXPECT_THROW(parse_controller_list("smc,lqr"), InputError);
@@ -159,7 +162,7 @@ TEST(Comparators, FcmacSmcParametersComeFromTheScenario) {
   const Scenario s = parse_scenario(
       "controller: {type: fcmac-smc, law: lyapunov, layers: 3, fields: 5, K_s: [30, 15], sigma_modification: false}\n",
       "f.yaml");
-  EXPECT_EQ(s.controller.fcmac.law, FcmacLaw::Lyapunov);
+  EXPECT_EQ(s.controller.get<FcmacSmcConfig>().law, FcmacLaw::Lyapunov);
   auto c = make_controller(s);
   EXPECT_EQ(c->name(), "fcmac-smc");
   EXPECT_EQ(c->rule_count(), 3u * 5u * 5u);  // n_l · n_e² cells per joint

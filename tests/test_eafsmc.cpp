@@ -21,7 +21,7 @@ Scenario eafsmc_scenario(const std::string& set) {
   Scenario s = builtin_scenario("paper-steps");
   s.name = "eafsmc-" + set;
   s.controller.type = "eafsmc";
-  s.controller.eafsmc = eafsmc_preset(set);
+  s.controller.params = eafsmc_preset(set);
   return s;
 }
 std::string src(const std::string& rel) { return std::string(PAMCTL_SOURCE_DIR) + "/" + rel; }
@@ -150,7 +150,7 @@ TEST(Eafsmc, BHatNeverSingularOverA200sRunAndStaysInTheProjectionSet) {
     }
     auto plant = make_plant(s);
     auto ref = make_reference(s);
-    Eafsmc c(s.controller.eafsmc);
+    Eafsmc c(s.controller.get<EafsmcConfig>());
     const auto r = simulate(*plant, *ref, c, s.simulation);
     if (set == "paper-corrected") {
       // χ_b = 4.5e3 (printed) does not track over 200 s — but it must fail loudly, never with a
@@ -247,11 +247,11 @@ TEST(Eafsmc, LyapunovMonitorReportsAPosterioriV) {
 TEST(Eafsmc, ScenarioFileKeysAndErrors) {
   const Scenario s = load_scenario(src("scenarios/paper-eafsmc.yaml"));
   EXPECT_EQ(s.controller.type, "eafsmc");
-  EXPECT_EQ(s.controller.eafsmc.chi_f[0], 2e4);
-  EXPECT_EQ(s.controller.eafsmc.mf_grid.size(), 7u);
+  EXPECT_EQ(s.controller.get<EafsmcConfig>().chi_f[0], 2e4);
+  EXPECT_EQ(s.controller.get<EafsmcConfig>().mf_grid.size(), 7u);
   const Scenario lit = load_scenario(src("scenarios/paper-eafsmc-literal.yaml"));
-  EXPECT_TRUE(lit.controller.eafsmc.printed_sign);
-  EXPECT_FALSE(lit.controller.eafsmc.projection);
+  EXPECT_TRUE(lit.controller.get<EafsmcConfig>().printed_sign);
+  EXPECT_FALSE(lit.controller.get<EafsmcConfig>().projection);
   auto err = [](const std::string& y) {
     try {
       (void)parse_scenario(y, "e.yaml");
@@ -272,7 +272,7 @@ TEST(Eafsmc, ScenarioFileKeysAndErrors) {
       "controller:\n  type: eafsmc\n  mf_single:\n    - {name: N, shape: triangular, params: [-1, -1, 0]}\n"
       "    - {name: Z, shape: triangular, params: [-1, 0, 1]}\n    - {name: P, shape: triangular, params: [0, 1, 1]}\n",
       "c.yaml");
-  EXPECT_EQ(custom.controller.eafsmc.mf_single.size(), 3u);
+  EXPECT_EQ(custom.controller.get<EafsmcConfig>().mf_single.size(), 3u);
   EXPECT_NE(custom.effective_yaml.find("name: Z"), std::string::npos) << custom.effective_yaml;
 }
 
@@ -284,7 +284,7 @@ TEST(Eafsmc, SharedSingleInputBasisEqualsSeparateEvaluation) {
   Scenario separate = shared;
   auto mfs = fuzzy::paper_eq46_partition().mfs();
   for (auto& mf : mfs) mf.name += "'";
-  separate.controller.eafsmc.mf_single = fuzzy::InputPartition(mfs);
+  separate.controller.get<EafsmcConfig>().mf_single = fuzzy::InputPartition(mfs);
   const auto a = simulate_scenario(shared), b = simulate_scenario(separate);
   ASSERT_EQ(a.sim.log.rows(), b.sim.log.rows());
   for (const char* sig : {"tau1", "tau2", "ctrl.H1", "ctrl.H2"}) {

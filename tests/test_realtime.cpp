@@ -6,6 +6,7 @@
 #include <new>
 
 #include "alloc_counter.hpp"
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/io/scenario.hpp"
 
 namespace pamctl::testing {
@@ -138,7 +139,7 @@ TEST(RealTime, EafsmcUpdateAllocatesNothing) {
   for (const std::string set : {"tuned", "paper-corrected"}) {
     Scenario s = builtin_scenario("paper-steps");
     s.controller.type = "eafsmc";
-    s.controller.eafsmc = eafsmc_preset(set);
+    s.controller.params = eafsmc_preset(set);
     EXPECT_EQ(allocations_in_update(s, 3000), 0u) << set;
   }
 }

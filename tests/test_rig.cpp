@@ -9,7 +9,10 @@
 #include <string>
 
 #include "alloc_counter.hpp"
+#include "pamctl/control/baselines.hpp"
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/pam_drive.hpp"
+#include "pamctl/control/smc.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/run.hpp"
@@ -166,10 +169,10 @@ TEST(RigScenario, DefaultsAreTheRigsAndAreRecorded) {
   // switching the controller keeps the rig's gains (scenario.cpp rig_controller_defaults), not
   // the paper's: SMC's rig tuning, PID's paper gains scaled by 1/20
   const Scenario p = with_controller(s, "smc");
-  EXPECT_DOUBLE_EQ(p.controller.smc.K[0], 2.0);
-  EXPECT_DOUBLE_EQ(p.controller.smc.lambda[1], 20.0);
-  EXPECT_DOUBLE_EQ(p.controller.smc.phi[0], 2.0);
-  EXPECT_NEAR(with_controller(s, "pid").controller.pid.Kp[0], ControllerConfig{}.pid.Kp[0] / 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().K[0], 2.0);
+  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().lambda[1], 20.0);
+  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().phi[0], 2.0);
+  EXPECT_NEAR(with_controller(s, "pid").controller.get<PidConfig>().Kp[0], PidConfig{}.Kp[0] / 20.0, 1e-12);
 }
 
 TEST(RigScenario, BadRigInputNamesTheKey) {
@@ -388,8 +391,8 @@ TEST(EafsmcBox, ConsequentsStayInsideTheBoxOnEveryPath) {
     Scenario s = load_scenario(kScenarios / "soak" / "eafsmc-rig-1h.yaml");
     s.simulation.duration = 30.0;
     s.metrics.t_to = 30.0;
-    s.controller.eafsmc.theta_f_max = 100.0;
-    s.controller.eafsmc.theta_h_max = 0.01;
+    s.controller.get<EafsmcConfig>().theta_f_max = 100.0;
+    s.controller.get<EafsmcConfig>().theta_h_max = 0.01;
     const auto r = simulate_scenario(s, false);
     ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
     const auto& d = dynamic_cast<const PamDrive&>(*r.final_controller);
@@ -400,8 +403,8 @@ TEST(EafsmcBox, ConsequentsStayInsideTheBoxOnEveryPath) {
     s.simulation.duration = 3.0;
     s.metrics.t_from = 0.0;
     s.metrics.t_to = 3.0;
-    s.controller.eafsmc.theta_f_max = 2.0;
-    s.controller.eafsmc.theta_h_max = 1e-3;
+    s.controller.get<EafsmcConfig>().theta_f_max = 2.0;
+    s.controller.get<EafsmcConfig>().theta_h_max = 1e-3;
     const auto r = simulate_scenario(s, false);
     ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
     check(dynamic_cast<const Eafsmc&>(*r.final_controller), 2.0, 1e-3);

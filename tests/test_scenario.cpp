@@ -3,6 +3,8 @@
 
 #include <fstream>
 
+#include "pamctl/control/eafsmc.hpp"
+#include "pamctl/control/smc.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "support/input_files.hpp"
@@ -17,8 +19,8 @@ TEST(Scenario, ShippedPaperStepsEqualsTheBuiltIn) {
   const Scenario file = load_scenario(std::string(PAMCTL_SOURCE_DIR) + "/scenarios/paper-steps.yaml");
   const Scenario builtin = builtin_scenario("paper-steps");
   EXPECT_EQ(file.effective_yaml, builtin.effective_yaml);
-  EXPECT_EQ(builtin.controller.smc.K[0], 45.0);
-  EXPECT_EQ(builtin.controller.estimate.P1, 1.5);
+  EXPECT_EQ(builtin.controller.get<SmcConfig>().K[0], 45.0);
+  EXPECT_EQ(builtin.controller.get<SmcConfig>().estimate.P1, 1.5);
   EXPECT_EQ(builtin.plant.q0[0], 0.5);
   EXPECT_EQ(builtin.reference.steps.prefilter.gain, 4.0);
 }
@@ -28,8 +30,8 @@ TEST(Scenario, EffectiveConfigReloadsToTheSameConfig) {
       parse_scenario("controller: {K: [30, 12], switching: sign}\nsimulation: {period: 0.002}\n", "a.yaml");
   const Scenario b = parse_scenario(a.effective_yaml, "effective.yaml");
   EXPECT_EQ(a.effective_yaml, b.effective_yaml);
-  EXPECT_EQ(b.controller.smc.K[1], 12.0);
-  EXPECT_EQ(b.controller.smc.switching, Switching::Sign);
+  EXPECT_EQ(b.controller.get<SmcConfig>().K[1], 12.0);
+  EXPECT_EQ(b.controller.get<SmcConfig>().switching, Switching::Sign);
   EXPECT_EQ(b.simulation.period, 0.002);
 }
 
@@ -87,13 +89,13 @@ TEST(Scenario, MissingAndBinaryFilesAreErrors) {
 TEST(Scenario, SerialPlantScenariosLoadWithNJoints) {
   const Scenario a3 = load_scenario(std::string(PAMCTL_SOURCE_DIR) + "/scenarios/arm3-eafsmc.yaml");
   EXPECT_EQ(a3.plant.dof(), 3u);
-  EXPECT_EQ(a3.controller.eafsmc.lambda.size(), 3);  // two-joint defaults repeated per joint
-  EXPECT_EQ(a3.controller.eafsmc.chi_b.rows(), 3);
+  EXPECT_EQ(a3.controller.get<EafsmcConfig>().lambda.size(), 3);  // two-joint defaults repeated per joint
+  EXPECT_EQ(a3.controller.get<EafsmcConfig>().chi_b.rows(), 3);
   EXPECT_EQ(make_plant(a3)->dof(), 3u);
   EXPECT_EQ(make_reference(a3)->dof(), 3u);
   const Scenario a6 = load_scenario(std::string(PAMCTL_SOURCE_DIR) + "/scenarios/arm6-eafsmc.yaml");
   EXPECT_EQ(a6.plant.dof(), 6u);
-  EXPECT_GT(a6.controller.eafsmc.sparse_rule_threshold, 0.0);
+  EXPECT_GT(a6.controller.get<EafsmcConfig>().sparse_rule_threshold, 0.0);
   // Model-based laws carry a two-link estimate: rejected on serial plants, naming the key.
   EXPECT_NE(error_of("plant: {type: serial, links: [{length: 1, mass: 1}, {length: 1, mass: 1}, {length: 1, mass: "
                      "1}]}\nreference: {levels: [[1], [1], [1]]}\ncontroller: {type: smc}\n")

@@ -110,8 +110,8 @@ TEST(Smc, SignSwitchingChattersMoreThanSaturation) {
   s.simulation.duration = 6.0;
   s.metrics.t_to = 6.0;
   auto tv = [&](Switching sw, double phi) {
-    s.controller.smc.switching = sw;
-    s.controller.smc.phi = Eigen::Vector2d(phi, phi);
+    s.controller.get<SmcConfig>().switching = sw;
+    s.controller.get<SmcConfig>().phi = Eigen::Vector2d(phi, phi);
     auto r = simulate(*make_plant(s), *make_reference(s), *make_controller(s), s.simulation);
     return compute_metrics(r.log, s.metrics).joints[0].total_variation;
   };
@@ -219,7 +219,7 @@ TEST(KSelection, BoundsTheModelMismatchAlongTheTrialRun) {
   }
   // With exact estimates there is no mismatch at all.
   Scenario exact = builtin_scenario("paper-steps");
-  exact.controller.estimate = exact.plant.arm;
+  exact.controller.get<SmcConfig>().estimate = exact.plant.arm;
   const KSelection k0 = select_k(exact, {20.0, 10.0});
   EXPECT_LT(k0.max_abs_df[0], 1e-12);
   EXPECT_LT(k0.max_abs_df[1], 1e-12);

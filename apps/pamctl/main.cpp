@@ -1,4 +1,4 @@
-// pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k.
+// pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k, controllers.
 //
 // Exit status (one table, applied to every subcommand and to command-line parse errors):
 //   0 ok; 1 internal error; 2 bad input or usage (scenario, CSV, command-line value, refused
@@ -13,7 +13,9 @@
 #include <iostream>
 #include <utility>
 
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/pam_drive.hpp"
+#include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
@@ -27,6 +29,31 @@
 using namespace pamctl;
 
 namespace {
+
+/// `pamctl controllers`: one line per registered type; `pamctl controllers TYPE`: every
+/// parameter with its default on `plant`, unit, allowed values and help (control/registry.hpp).
+int cmd_controllers(const std::string& type, const std::string& plant) {
+  if (type.empty()) {
+    std::size_t w = 0;
+    for (const auto& r : controller_registry()) w = std::max(w, r.name.size());
+    for (const auto& r : controller_registry())
+      std::printf("%-*s  %s%s\n", static_cast<int>(w), r.name.c_str(), r.summary.c_str(),
+                  r.needs_two_link_model ? " [two-link and pam-rig plants]" : "");
+    std::printf("\n'pamctl controllers TYPE' lists a type's parameters (scenario keys under controller:).\n");
+    return 0;
+  }
+  const ControllerType& row = controller_type(type);
+  const auto rows = controller_parameters(type, plant);
+  std::printf("%s: %s\nparameters under 'controller:' (type: %s), defaults for plant type %s", row.name.c_str(),
+              row.summary.c_str(), row.name.c_str(), plant.c_str());
+  std::printf(" (per-joint values are for two joints; an n-joint plant repeats joint 1's)\n\n");
+  for (const auto& p : rows) {
+    std::printf("%s = %s", p.key.c_str(), p.value.c_str());
+    if (!p.unit.empty()) std::printf(" [%s]", p.unit.c_str());
+    std::printf("\n    %s\n    %s: %s\n", p.help.c_str(), p.kind.c_str(), p.allowed.c_str());
+  }
+  return 0;
+}
 
 constexpr int kExitOk = 0, kExitInternal = 1, kExitInput = 2, kExitAborted = 3, kExitInterrupted = 130;
 constexpr const char* kExitTable =
@@ -319,6 +346,12 @@ int main(int argc, char** argv) {
       ->check(finite_in(0.0, 1e7, true));
   output_options(soak, "results/<scenario name>");
 
+  std::string ctrl_type, ctrl_plant = "two-link";
+  auto* ctl = app.add_subcommand("controllers", "list the controller types, or one type's parameters");
+  ctl->add_option("type", ctrl_type, "a controller type: list its parameters, defaults, units and ranges");
+  ctl->add_option("--plant", ctrl_plant, "show the defaults for this plant type (default two-link)")
+      ->check(CLI::IsMember({"two-link", "serial", "pam-rig"}));
+
   bool no_figures = false;
   auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
   output_options(rep, "results/reproduce");
@@ -350,6 +383,7 @@ int main(int argc, char** argv) {
     if (*soak) return cmd_soak(file, soak_duration, common);
     if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
     if (*rep) return cmd_reproduce(common, !no_figures);
+    if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
   } catch (const Interrupted&) {
     std::fprintf(stderr, "\npamctl: interrupted; nothing was written (the staging folder was removed)\n");
     return kExitInterrupted;

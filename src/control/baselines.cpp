@@ -101,4 +101,56 @@ ControlStatus ComputedTorqueController::update(double, const Measurement& m, con
   return ControlStatus::Ok;
 }
 
+void visit_params(ParamVisitor& v, PidConfig& c) {
+  v.joint_vector(
+      {"lambda", "1/s", "slope of the logged surface s = de + lambda e (not used by the law)", Range::positive()},
+      c.lambda);
+  v.joint_vector({"Kp", "N m/rad", "proportional gain", Range::non_negative()}, c.Kp);
+  v.joint_vector({"Ki", "N m/(rad s)", "integral gain (conditional integration anti-windup)", Range::non_negative()},
+                 c.Ki);
+  v.joint_vector({"Kd", "N m s/rad", "derivative gain", Range::non_negative()}, c.Kd);
+  v.choice({"derivative", "", "velocity: D = de from the measured velocity; filtered-difference: filtered de/dt of e"},
+           c.derivative,
+           {{"velocity", PidDerivative::Velocity}, {"filtered-difference", PidDerivative::FilteredDifference}});
+  v.number({"Tf", "s", "time constant of the derivative filter (filtered-difference)", Range::positive()}, c.Tf);
+  v.joint_vector({"u_max", "N m", "output limit |tau| <= u_max", Range::positive()}, c.u_max);
+}
+
+PidConfig pid_defaults(std::string_view plant) {
+  PidConfig c;  // chosen by hand for paper-steps when the baseline was added (no sweep recorded)
+  if (plant == "pam-rig") {
+    // The rig's arm is the paper's scaled by 1/20: the torque gains scale with it.
+    c.Kp *= 1.0 / 20.0;
+    c.Ki *= 1.0 / 20.0;
+    c.Kd *= 1.0 / 20.0;
+    c.u_max = Eigen::Vector2d::Constant(9.0);  // about what a muscle pair delivers at 4 bar
+  }
+  return c;
+}
+
+void visit_params(ParamVisitor& v, CtcConfig& c) {
+  v.joint_vector(
+      {"lambda", "1/s", "slope of the logged surface s = de + lambda e (not used by the law)", Range::positive()},
+      c.lambda);
+  v.joint_vector({"Kp", "1/s^2", "position gain (omega^2)", Range::non_negative()}, c.Kp);
+  v.joint_vector({"Kd", "1/s", "velocity gain (2 zeta omega)", Range::non_negative()}, c.Kd);
+  v.begin_section("estimate", "the estimated two-link model M, C1, G (SPEC 2)");
+  visit_params(v, c.estimate);
+  v.end_section();
+}
+
+CtcConfig ctc_defaults(std::string_view plant) {
+  CtcConfig c;  // omega = 4 rad/s, zeta = 1
+  if (plant == "pam-rig") {
+    c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};  // 1.5 x the rig's arm, as the paper's
+    // omega = 30 rad/s, zeta = 1. A 16-point sweep on the nominal rig (Kp in {100, 400, 900, 1600},
+    // Kd in {20, 40, 60, 80}): 900 / 60 gives 0.0098 / 0.021 rad RMSE and its Kd neighbours 40 and
+    // 80 stay below 0.021 / 0.041, while Kp = 1600 needs Kd = 80 not to ring; omega = 10 (100 / 20)
+    // gave 0.082 / 0.18.
+    c.Kp = Eigen::Vector2d::Constant(900.0);
+    c.Kd = Eigen::Vector2d::Constant(60.0);
+  }
+  return c;
+}
+
 }  // namespace pamctl

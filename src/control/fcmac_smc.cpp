@@ -32,15 +32,16 @@ FcmacSmc::FcmacSmc(const FcmacSmcConfig& c) : Controller(c.lambda), c_(c) {
   need(c_.n_layers >= 1, "n_layers must be >= 1");
   need(c_.n_fields >= 2, "n_fields must be >= 2");
   const auto layers = static_cast<std::size_t>(c_.n_layers), fields = static_cast<std::size_t>(c_.n_fields);
-  need(fields <= kMaxCellsPerJoint && layers * fields * fields <= kMaxCellsPerJoint,
-       "n_layers * n_fields^2 must not exceed 2^24 cells per joint");
+  if (!(fields <= kMaxCellsPerJoint && layers * fields * fields <= kMaxCellsPerJoint))
+    throw ParamError("fields", "fcmac-smc: n_layers * n_fields^2 must not exceed 2^24 cells per joint");
   need(std::isfinite(c_.width) && c_.width >= 0, "width must be finite and >= 0 (0 = grid spacing)");
   need(c_.support_widths > 0, "support_widths must be > 0");
   need(std::isfinite(c_.eta) && c_.eta >= 0, "eta must be finite and >= 0");
   need(std::isfinite(c_.gamma) && c_.gamma >= 0, "gamma must be finite and >= 0");
   need(std::isfinite(c_.sigma) && c_.sigma >= 0, "sigma must be finite and >= 0");
   need(std::isfinite(c_.w_max) && c_.w_max > 0, "w_max must be finite and > 0");
-  need(std::isfinite(c_.w0) && std::abs(c_.w0) <= c_.w_max, "w0 must be finite and within [-w_max, w_max]");
+  if (!(std::isfinite(c_.w0) && std::abs(c_.w0) <= c_.w_max))
+    throw ParamError("w0", "fcmac-smc: w0 must be finite and within [-w_max, w_max]");
 
   nl_ = c_.n_layers;
   ne_ = c_.n_fields;
@@ -55,8 +56,10 @@ FcmacSmc::FcmacSmc(const FcmacSmcConfig& c) : Controller(c.lambda), c_(c) {
   q_ = p_ * p_;
   // Every layer must cover [−1, 1]: a shifted layer's nearest centre can be almost Δ away (at
   // x = −1), so the support radius must reach one spacing. Then Σ b > 0 for every input.
-  need(c_.support_widths * width_ >= spacing_,
-       "support_widths * width must be at least the grid spacing 2/(n_fields - 1) so every layer covers [-1, 1]");
+  if (!(c_.support_widths * width_ >= spacing_))
+    throw ParamError("support_widths",
+                     "fcmac-smc: support_widths * width must be at least the grid spacing "
+                     "2/(n_fields - 1) so every layer covers [-1, 1]");
 
   w_ = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(cells_), m, c_.w0);
   mu1_ = Eigen::MatrixXd::Zero(fine_, m);
@@ -269,6 +272,47 @@ void FcmacSmc::internals(double* out) const noexcept {
     out[4 * n + j] = dsn_[j];
     out[5 * n + j] = w_.col(j).cwiseAbs().maxCoeff();
   }
+}
+
+void visit_params(ParamVisitor& v, FcmacSmcConfig& c) {
+  v.joint_vector({"lambda", "1/s", "surface slope: s = de + lambda e", Range::positive()}, c.lambda);
+  v.joint_vector({"G_s", "s/rad", "input normalisation s_n = sat(G_s s)", Range::positive()}, c.G_s);
+  v.joint_vector({"G_ds", "s^2/rad", "input normalisation ds_n = sat(G_ds ds); 0 ignores ds", Range::non_negative()},
+                 c.G_ds);
+  v.number({"ds_cutoff", "Hz", "low-pass cut-off f_c of the ds estimate", Range::positive()}, c.ds_cutoff_hz);
+  v.integer({"layers", "", "CMAC layers n_l"}, c.n_layers, 1, 64);
+  v.integer({"fields", "", "receptive fields n_e per input per layer"}, c.n_fields, 2, 256);
+  v.number(
+      {"width", "", "Gaussian width v in normalised units; 0 = the grid spacing 2/(n_e - 1)", Range::non_negative()},
+      c.width);
+  v.number({"support_widths", "", "R: fields beyond R widths are not evaluated", Range::positive()}, c.support_widths);
+  v.joint_vector({"K_s", "N m", "switching gain of u_SMC = -K_s sat(s/Phi) - A s", Range::non_negative()}, c.K_s);
+  v.joint_vector({"boundary_layer", "rad/s", "boundary layer Phi", Range::positive()}, c.phi);
+  v.joint_vector({"A", "N m s/rad", "linear term of u_SMC", Range::non_negative()}, c.A);
+  v.boolean({"learning", "", "false: the memory keeps its initial weights"}, c.learning);
+  v.choice({"law", "", "feedback-error: w += eta/n_l u_SMC b; lyapunov: dw/dt = Gamma (-s b - sigma w)"}, c.law,
+           {{"feedback-error", FcmacLaw::FeedbackError}, {"lyapunov", FcmacLaw::Lyapunov}});
+  v.number({"eta", "", "feedback-error learning rate (per sample)", Range::non_negative()}, c.eta);
+  v.number({"gamma", "N m/rad", "Lyapunov adaptation gain Gamma", Range::non_negative()}, c.gamma);
+  v.number({"sigma", "rad/s", "sigma of the sigma-modification", Range::non_negative()}, c.sigma);
+  v.boolean({"sigma_modification", "", "Lyapunov law: include -sigma w"}, c.sigma_modification);
+  v.number({"w_max", "N m", "weights are clamped to [-w_max, w_max]", Range::positive()}, c.w_max);
+  v.number({"w0", "N m", "initial weight of every cell"}, c.w0);
+}
+
+FcmacSmcConfig fcmac_smc_defaults(std::string_view plant) {
+  FcmacSmcConfig c;  // the paper's arm (sources in fcmac_smc.hpp)
+  if (plant == "pam-rig") {
+    // lambda = 10 and Phi = 2 rad/s (12 runs on the nominal rig, lambda in {2, 10, 20},
+    // Phi in {0.1, 2}, K_s in {1, 2.25} N m on joint 1): 0.015 / 0.017 rad RMSE (lambda = 2,
+    // Phi = 0.1: 0.14 / 0.18). The torque-valued gains scale with the rig's 1/20 arm.
+    c.lambda = Eigen::Vector2d::Constant(10.0);
+    c.phi = Eigen::Vector2d::Constant(2.0);
+    c.K_s *= 1.0 / 20.0;
+    c.A *= 1.0 / 20.0;
+    c.w_max *= 1.0 / 20.0;
+  }
+  return c;
 }
 
 }  // namespace pamctl

@@ -187,4 +187,58 @@ void FuzzySlidingModeController::internals(double* out) const noexcept {
   }
 }
 
+void visit_params(ParamVisitor& v, FsmcConfig& c) {
+  v.joint_vector({"lambda", "1/s", "surface slope: s = de + lambda e", Range::positive()}, c.lambda);
+  v.choice({"input_set", "", "s-ds: (s_j, ds_j) per joint; e-de-all: (e, de) of every joint"}, c.inputs,
+           {{"s-ds", FsmcInputs::SurfacePair}, {"e-de-all", FsmcInputs::AllJointErrors}});
+  v.integer({"mfs", "", "triangular membership functions per input (odd)"}, c.mfs, 3, 15);
+  if (c.mfs % 2 == 0) v.fail("mfs", "expected an odd number of membership functions (3, 5, 7, ...)");
+  v.number({"G_s", "s/rad", "input scale of s: s_n = sat(G_s s)", Range::positive()}, c.G_s);
+  v.number({"G_ds", "s^2/rad", "input scale of ds", Range::positive()}, c.G_ds);
+  v.number({"G_e", "1/rad", "input scale of e (e-de-all)", Range::positive()}, c.G_e);
+  v.number({"G_de", "s/rad", "input scale of de (e-de-all)", Range::positive()}, c.G_de);
+  v.joint_vector({"G_u", "N m", "output scale: tau_j = G_u,j u_f", Range::positive()}, c.G_u);
+  v.number({"ds_cutoff", "Hz", "low-pass cut-off of the ds estimate", Range::positive()}, c.ds_cutoff_hz);
+  v.choice({"table_init", "", "initial rule table: anti-diagonal (a PD-like table) or all zeros"}, c.warm_start,
+           {{"anti-diagonal", true}, {"zero", false}});
+  if (c.mode != FsmcMode::Static) {
+    v.number(
+        {"eta", "", "learning rate of the self-organising law (normalised units per sample)", Range::non_negative()},
+        c.eta);
+    v.number({"W_s", "", "weighting distribution of s in the performance index p", Range::closed(0.0, 1.0)}, c.W_s);
+    v.integer({"delay", "samples", "delay in reward d"}, c.delay, 0, 1000);
+    v.number({"dead_zone", "", "no learning while |s_n| < dead_zone", Range::non_negative()}, c.dead_zone);
+  }
+  if (c.mode == FsmcMode::Adaptive) {
+    v.number({"gamma_eta", "", "adaptation gain of eta", Range::non_negative()}, c.gamma_eta);
+    v.number({"gamma_W", "", "adaptation gain of W_s", Range::non_negative()}, c.gamma_W);
+    v.number({"eta_min", "", "lower bound of eta", Range::non_negative()}, c.eta_min);
+    v.number({"eta_max", "", "upper bound of eta", Range::non_negative()}, c.eta_max);
+    if (c.eta_max < c.eta_min) v.fail("eta_max", "must be >= eta_min");
+  }
+  // k functions on i inputs make k^i rules per joint; e-de-all has 2 inputs per joint.
+  if (const std::size_t n = v.joints(); n > 0) {
+    const double inputs = c.inputs == FsmcInputs::SurfacePair ? 2.0 : 2.0 * static_cast<double>(n);
+    const double rules = std::pow(static_cast<double>(c.mfs), inputs);
+    if (rules > 1048576.0)
+      v.fail(c.inputs == FsmcInputs::SurfacePair ? "mfs" : "input_set",
+             std::to_string(c.mfs) + " membership functions on " + std::to_string(static_cast<int>(inputs)) +
+                 " inputs make more than 2^20 rules per joint (use fewer functions, or input_set s-ds)");
+  }
+}
+
+FsmcConfig fsmc_defaults(FsmcMode mode, std::string_view plant) {
+  FsmcConfig c;  // a reconstruction of Chang's settings (SPEC 6)
+  c.mode = mode;
+  if (plant == "pam-rig") {
+    // lambda = 20 (the paper's 2 is as slow as SMC's) and the output scale at 1/40 of the paper's;
+    // from 24 runs on the nominal rig (lambda in {2, 10, 20, 30}, G_u in paper x {1/40, 1/20, 1/10},
+    // G_s in {2, 10}): 0.012-0.020 rad RMSE for fsmc, sofsmc and asofsmc (scaled paper gains:
+    // 0.18-0.25). lambda = 30 is no better on asofsmc's max |e|.
+    c.lambda = Eigen::Vector2d::Constant(20.0);
+    c.G_u *= 1.0 / 40.0;
+  }
+  return c;
+}
+
 }  // namespace pamctl

@@ -86,4 +86,15 @@ void PamDrive::internals(double* out) const noexcept {
   for (Eigen::Index j = 0; j < n; ++j) out[k + static_cast<std::size_t>(n + j)] = tau_hat_[j];
 }
 
+void visit_params(ParamVisitor& v, PamDriveConfig& c) {
+  v.joint_vector({"volt_gain", "V", "drive volts: valve volts per unit of the inner output", Range::positive()},
+                 c.volt_gain);
+  v.joint_vector({"torque_gain", "V/(N m)", "drive inverse: gain of the torque loop k_tau", Range::positive()},
+                 c.torque_gain);
+  v.number({"dead_band_compensation", "V", "drive inverse: spool-overlap compensation u_db", Range::closed(0.0, 5.0)},
+           c.dead_band_compensation);
+  v.number({"dead_band_torque", "N m", "drive inverse: torque scale of the compensation", Range::positive()},
+           c.dead_band_torque);
+}
+
 }  // namespace pamctl

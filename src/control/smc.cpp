@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pamctl/model/rigid_arm.hpp"
+
 namespace pamctl {
 
 SlidingModeController::SlidingModeController(const SmcConfig& c, std::unique_ptr<RigidArm> estimate)
@@ -103,6 +105,39 @@ void SlidingModeController::internals(double* out) const noexcept {
     out[n + i] = qr_ddot_[i];
     out[2 * n + i] = sw_[i];
   }
+}
+
+void visit_params(ParamVisitor& v, SmcConfig& c) {
+  v.joint_vector({"lambda", "1/s", "surface slope: s = de + lambda e (eq 8)", Range::positive()}, c.lambda);
+  v.joint_vector({"A", "N m s/rad", "linear surface feedback -A s (eq 10)", Range::non_negative()}, c.A);
+  v.joint_vector(
+      {"K", "N m", "switching gain -K sgn(s) (eq 10; must exceed the uncertainty bound, eq 15)", Range::non_negative()},
+      c.K);
+  v.choice({"switching", "", "sign: sgn(s) (eq 10, chatters); saturation: sat(s/boundary_layer) (eq 19)"}, c.switching,
+           {{"sign", Switching::Sign}, {"saturation", Switching::Saturation}});
+  v.joint_vector({"boundary_layer", "rad/s", "boundary layer width Phi of sat(s/Phi) (eq 19)", Range::positive()},
+                 c.phi);
+  v.begin_section("estimate", "the estimated two-link model of the equivalent control (SPEC 2)");
+  visit_params(v, c.estimate);
+  v.end_section();
+}
+
+SmcConfig smc_defaults(std::string_view plant) {
+  SmcConfig c;  // the paper's gains (SPEC 4): lambda = 2, A = 1, K = (45, 21), Phi = 0.05
+  if (plant == "pam-rig") {
+    // The rig's arm is the paper's scaled by 1/20, and so is the estimate (1.5 x the true arm).
+    c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};
+    // The paper's lambda = 2 is too slow against the rig's hysteresis, and its Phi = 0.05 rad/s
+    // chatters on the encoder-difference velocity. From a 96-point sweep on the nominal rig
+    // (lambda in {2, 5, 10, 20}, K in {2, 4}, A in {0.05, 0.5}, Phi in {0.05, 0.5, 2};
+    // docs/pam-model.md): lambda = 20, K = 2, A = 0.5, Phi = 2 gives 0.018 / 0.017 rad RMSE
+    // (scaled paper gains: 0.095 / 0.17).
+    c.lambda = Eigen::Vector2d::Constant(20.0);
+    c.K = Eigen::Vector2d::Constant(2.0);
+    c.A = Eigen::Vector2d::Constant(0.5);
+    c.phi = Eigen::Vector2d::Constant(2.0);
+  }
+  return c;
 }
 
 }  // namespace pamctl

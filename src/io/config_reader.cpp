@@ -9,12 +9,6 @@
 
 namespace pamctl {
 
-std::string number_text(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return {buf, r.ptr};
-}
-
 namespace {
 // Shortest text that reads back as the same double (0.05, not 0.050000000000000003).
 YAML::Node num(double v) { return YAML::Node(number_text(v)); }
@@ -294,14 +288,6 @@ std::string ConfigSection::unknown_key_hint(const std::string& key, const std::v
     out += std::string(i == 0 ? " '" : i + 1 == std::min(hints.size(), kShown) ? " or '" : ", '") + hints[i] + "'";
   if (hints.size() > kShown) out += " (or " + std::to_string(hints.size() - kShown) + " more places)";
   return out + "?";
-}
-
-std::string Range::describe() const {
-  const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
-  if (lo_inf && hi_inf) return "a finite number";
-  if (hi_inf) return std::string(lo_open ? "a number > " : "a number >= ") + fmt(lo);
-  if (lo_inf) return std::string(hi_open ? "a number < " : "a number <= ") + fmt(hi);
-  return std::string("a number in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
 }
 
 ConfigSection::ConfigSection(YAML::Node node, std::string path, std::string file, YAML::Node effective,

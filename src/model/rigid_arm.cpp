@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "pamctl/params.hpp"
+
 namespace pamctl {
 
 void TwoLinkArm::mass_matrix(CVecRef q, MatRef M_out) const noexcept { M_out = M(q[1]); }
@@ -46,6 +48,14 @@ void TwoLinkArm::inverse_dynamics(CVecRef q, CVecRef dq, CVecRef ddq, VecRef tau
 double TwoLinkArm::kinetic_energy(CVecRef q, CVecRef dq) const noexcept {
   const Eigen::Vector2d dqv(dq[0], dq[1]);
   return 0.5 * dqv.dot(M(q[1]) * dqv);
+}
+
+void visit_params(ParamVisitor& v, TwoLinkParams& p) {
+  v.number({"P1", "kg m^2", "m1 l^2 (eq 41-44)", Range::positive()}, p.P1);
+  v.number({"P2", "kg m^2", "m2 l^2 (eq 41-44)", Range::positive()}, p.P2);
+  v.number({"length", "m", "link length l (gravity and kinematics only)", Range::positive()}, p.length);
+  v.boolean({"gravity", "", "include G(q) (the paper's arm is horizontal: false)"}, p.gravity);
+  v.number({"g", "m/s^2", "gravitational acceleration", Range::non_negative()}, p.g);
 }
 
 }  // namespace pamctl

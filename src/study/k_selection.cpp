@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "pamctl/control/smc.hpp"
 #include "pamctl/error.hpp"
 
 namespace pamctl {
@@ -14,14 +15,14 @@ KSelection select_k(Scenario s, const std::vector<double>& k_trial) {
   if (k_trial.size() != n)
     throw InputError("--k-trial: expected " + std::to_string(n) + " values (one per joint), got " +
                      std::to_string(k_trial.size()));
-  s.controller.smc.K = Eigen::Map<const Eigen::VectorXd>(k_trial.data(), static_cast<Eigen::Index>(n));
+  s.controller.get<SmcConfig>().K = Eigen::Map<const Eigen::VectorXd>(k_trial.data(), static_cast<Eigen::Index>(n));
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
   const SimulationResult sim = simulate(*plant, *ref, *ctrl, s.simulation);
   if (sim.aborted) throw NumericalError("select-k: the trial run aborted: " + sim.abort_reason);
 
-  const TwoLinkArm truth(s.plant.arm), est(s.controller.estimate);
+  const TwoLinkArm truth(s.plant.arm), est(s.controller.get<SmcConfig>().estimate);
   KSelection ks;
   ks.k_trial = k_trial;
   ks.max_abs_df.assign(n, 0.0);

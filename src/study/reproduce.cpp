@@ -12,6 +12,7 @@
 #include <thread>
 #include <tuple>
 
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/report/html.hpp"
 #include "pamctl/report/markdown.hpp"

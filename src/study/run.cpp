@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "pamctl/control/eafsmc.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
@@ -44,16 +45,16 @@ RunOutcome simulate_scenario(const Scenario& s, bool lyapunov, SimObserver* obse
   RunOutcome r;
   r.sim = simulate(*plant, *ref, *ctrl, s.simulation, observer);
   if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get());
-      ea && lyapunov && !r.sim.aborted && s.controller.eafsmc.log_lyapunov) {
+      ea && lyapunov && !r.sim.aborted && s.controller.get<EafsmcConfig>().log_lyapunov) {
     // Lyapunov monitor (eq 38) a posteriori: θ* is the final θ, so the run is repeated with
     // θ* known. The loop is deterministic: the second run is the same trajectory.
     const EafsmcState theta_star = ea->state();
-    auto again = std::make_shared<Eafsmc>(s.controller.eafsmc);
+    auto again = std::make_shared<Eafsmc>(s.controller.get<EafsmcConfig>());
     again->set_lyapunov_reference(theta_star);
     r.sim = simulate(*plant, *ref, *again, s.simulation, observer);
     if ((again->state().grid - theta_star.grid).cwiseAbs().maxCoeff() != 0.0)
       throw NumericalError("Lyapunov monitor: the repeated run is not identical (non-deterministic loop)");
-    r.lyapunov = check_lyapunov(r.sim.log, s.controller.eafsmc);
+    r.lyapunov = check_lyapunov(r.sim.log, s.controller.get<EafsmcConfig>());
     ctrl = again;
   }
   r.final_controller = ctrl;

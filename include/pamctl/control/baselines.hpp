@@ -23,6 +23,8 @@
 #include <memory>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/model/rigid_arm.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -37,6 +39,10 @@ struct PidConfig {
   Eigen::VectorXd u_max = Eigen::Vector2d(500.0, 500.0);  ///< torque limit [N m]
   Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);     ///< only for the logged surface s
 };
+
+void visit_params(ParamVisitor& v, PidConfig& c);  ///< params.hpp
+/// The defaults on a plant type ("two-link", "serial", "pam-rig"), with where they come from.
+[[nodiscard]] PidConfig pid_defaults(std::string_view plant);
 
 class PidController final : public Controller {
  public:
@@ -57,7 +63,12 @@ struct CtcConfig {
   Eigen::VectorXd Kp = Eigen::Vector2d(16.0, 16.0);    ///< [1/s²] (ω² with ω = 4 rad/s)
   Eigen::VectorXd Kd = Eigen::Vector2d(8.0, 8.0);      ///< [1/s] (2ζω, ζ = 1)
   Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);  ///< only for the logged surface s
+  /// The estimated model (as SMC's: 1.5 × the true arm), built by the registry's factory.
+  TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};
 };
+
+void visit_params(ParamVisitor& v, CtcConfig& c);  ///< params.hpp
+[[nodiscard]] CtcConfig ctc_defaults(std::string_view plant);
 
 class ComputedTorqueController final : public Controller {
  public:

@@ -43,6 +43,7 @@
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/fuzzy/membership.hpp"
 #include "pamctl/fuzzy/sparse.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -87,6 +88,16 @@ struct EafsmcConfig {
   /// (fuzzy::eval_sparse_pruned; the dropped mass D is exact but has no a-priori bound).
   double sparse_rule_threshold = 0.0;
 };
+
+/// Every parameter, declared once (params.hpp). A given `parameter_set` first replaces the
+/// values with that preset (eafsmc_preset), then the other keys apply.
+void visit_params(ParamVisitor& v, EafsmcConfig& c);
+/// EAFSMC parameter presets (SPEC §5): "paper-literal" (printed signs and gains, no τ_k, no
+/// projection: diverges), "paper-corrected" (printed gains, corrected laws, projection),
+/// "tuned" (the project default). Throws InputError for unknown names.
+[[nodiscard]] EafsmcConfig eafsmc_preset(const std::string& name);
+/// The defaults on a plant type: the tuned preset, or on "pam-rig" the rig's own set "rig".
+[[nodiscard]] EafsmcConfig eafsmc_defaults(std::string_view plant);
 
 /// Θ storage: row-major, so that a rule's m + m² consequents are contiguous (one or a few cache
 /// lines per rule instead of m + m² strided ones; this is what makes the sparse m = 6 step cheap).

@@ -55,6 +55,7 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -104,6 +105,10 @@ struct FcmacSmcConfig {
   double w_max = 20.0;             ///< weights are clamped to [−w_max, w_max] [N m]
   double w0 = 0.0;                 ///< initial weight of every cell [N m]
 };
+
+void visit_params(ParamVisitor& v, FcmacSmcConfig& c);  ///< params.hpp
+/// The defaults on a plant type ("two-link", "serial", "pam-rig"), with where they come from.
+[[nodiscard]] FcmacSmcConfig fcmac_smc_defaults(std::string_view plant);
 
 class FcmacSmc final : public Controller {
  public:

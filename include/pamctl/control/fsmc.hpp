@@ -30,6 +30,7 @@
 
 #include "pamctl/control/controller.hpp"
 #include "pamctl/fuzzy/basis.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -55,6 +56,11 @@ struct FsmcConfig {
   double gamma_eta = 1e-4, gamma_W = 1e-3;             ///< adaptive variant
   double eta_min = 0.0, eta_max = 0.02;
 };
+
+/// Every parameter, declared once (params.hpp); the learning keys only for the modes that learn.
+void visit_params(ParamVisitor& v, FsmcConfig& c);
+/// The defaults of a mode on a plant type ("two-link", "serial", "pam-rig"), with their sources.
+[[nodiscard]] FsmcConfig fsmc_defaults(FsmcMode mode, std::string_view plant);
 
 class FuzzySlidingModeController final : public Controller {
  public:

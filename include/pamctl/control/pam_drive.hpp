@@ -25,6 +25,7 @@
 
 #include "pamctl/control/controller.hpp"
 #include "pamctl/model/pam.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -37,6 +38,10 @@ struct PamDriveConfig {
   double dead_band_compensation = 0.1;                      ///< u_db [V]
   double dead_band_torque = 0.05;                           ///< δ_τ [N m]
 };
+
+/// volt_gain, torque_gain, dead_band_compensation, dead_band_torque (params.hpp; `mode` is the
+/// scenario's controller.drive).
+void visit_params(ParamVisitor& v, PamDriveConfig& c);
 
 class PamDrive final : public Controller {
  public:

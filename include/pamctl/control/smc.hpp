@@ -19,6 +19,8 @@
 #include <memory>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/model/rigid_arm.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -30,7 +32,15 @@ struct SmcConfig {
   Eigen::VectorXd K = Eigen::Vector2d(45.0, 21.0);     ///< K [N m]
   Switching switching = Switching::Saturation;
   Eigen::VectorXd phi = Eigen::Vector2d(0.05, 0.05);  ///< boundary layer Φ [rad/s]
+  /// The estimated model M̂, Ĉ1 (p̂1 = 1.5, p̂2 = 3: 1.5 × the true arm, SPEC §2), built by the
+  /// registry's factory; the constructor itself takes any RigidArm.
+  TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};
 };
+
+/// Every SMC parameter, declared once (params.hpp).
+void visit_params(ParamVisitor& v, SmcConfig& c);
+/// The defaults on a plant type ("two-link", "serial", "pam-rig"), with where they come from.
+[[nodiscard]] SmcConfig smc_defaults(std::string_view plant);
 
 class SlidingModeController final : public Controller {
  public:

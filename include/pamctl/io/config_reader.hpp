@@ -16,26 +16,9 @@
 #include <vector>
 
 #include "pamctl/error.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
-
-struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  bool lo_open = false;  ///< lo itself excluded
-  bool hi_open = false;
-  [[nodiscard]] bool contains(double v) const noexcept {
-    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
-  [[nodiscard]] std::string describe() const;
-  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
-  static Range any() { return {}; }
-  static Range closed(double a, double b) { return {a, b, false, false}; }
-};
-
-/// The shortest text that reads back as the same double ("0.05", "1", "1e-09").
-[[nodiscard]] std::string number_text(double v);
 
 /// Every key path a family of documents can hold ("simulation.duration", list entries as
 /// "plant.disturbances[].start"), for "did you mean 'simulation.duration'?" on a key given in

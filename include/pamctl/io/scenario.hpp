@@ -13,13 +13,7 @@
 #include <vector>
 
 #include "pamctl/analysis/metrics.hpp"
-#include "pamctl/control/baselines.hpp"
-#include "pamctl/control/controller.hpp"
-#include "pamctl/control/eafsmc.hpp"
-#include "pamctl/control/fcmac_smc.hpp"
-#include "pamctl/control/fsmc.hpp"
-#include "pamctl/control/pam_drive.hpp"
-#include "pamctl/control/smc.hpp"
+#include "pamctl/control/registry.hpp"
 #include "pamctl/model/pam.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/model/rigid_arm.hpp"
@@ -47,25 +41,6 @@ struct ReferenceConfig {
   SinusoidConfig sinusoid{{0.0, 0.0}, {0.5, 0.5}, {0.1, 0.1}, {0.0, 0.0}};
   EllipseConfig ellipse;
   std::filesystem::path csv_file;  ///< resolved against the scenario file's folder
-};
-
-/// Controller types a scenario can name (controller.type, compare --controllers).
-const std::vector<std::string>& controller_types();
-
-struct ControllerConfig {
-  std::string type = "smc";  ///< one of controller_types()
-  SmcConfig smc;
-  EafsmcConfig eafsmc;
-  FsmcConfig fsmc;
-  FcmacSmcConfig fcmac;
-  PidConfig pid;
-  CtcConfig ctc;
-  TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};  ///< p̂1, p̂2 (SPEC §2)
-  /// PAM rig only: how the controller's output becomes valve volts (pam_drive.hpp).
-  /// "auto" = inverse (the actuator inverse, which needs sensors.pressure); "volts" reads the
-  /// controller's output as volts around 5 V (docs/pam-model.md explains why that fails here).
-  std::string drive = "auto";
-  PamDriveConfig drive_config;
 };
 
 struct Scenario {
@@ -104,8 +79,6 @@ std::unique_ptr<Plant> make_plant(const Scenario& s);
 std::unique_ptr<Reference> make_reference(const Scenario& s);
 /// The scenario's controller; on the PAM rig wrapped in its PamDrive (volts or inverse).
 std::unique_ptr<Controller> make_controller(const Scenario& s);
-/// The bare (torque-level) controller of a config.
-std::unique_ptr<Controller> make_controller(const ControllerConfig& c);
 /// The scenario with its controller switched to `type` (its `controllers.<type>` entry, or
 /// the type's defaults). The scenario is parsed again from its effective YAML with that
 /// controller section, so its effective_yaml (config.yaml) names the controller that runs and
@@ -117,11 +90,6 @@ Scenario with_controller(const Scenario& s, const std::string& type);
 /// starting with the scenario's file, naming the keys, the estimate and the log_every that fits
 /// (sim/simulator.hpp check_log_budget; simulate() repeats the check without the file name).
 void check_log_budget(const Scenario& s);
-
-/// EAFSMC parameter presets (SPEC §5): "paper-literal" (printed signs and gains, no τ_k, no
-/// projection: diverges), "paper-corrected" (printed gains, corrected laws, projection),
-/// "tuned" (the project default). Throws InputError for unknown names.
-EafsmcConfig eafsmc_preset(const std::string& name);
 
 /// The scenario parsed again from its effective YAML with the `controller` section replaced by
 /// `controller_yaml` (a YAML mapping, e.g. "{type: asofsmc, input_set: e-de-all}"); the result's

@@ -48,6 +48,10 @@ struct TwoLinkParams {
   double g = 9.81;       ///< [m/s²], gravity acts along −y of the arm's plane
 };
 
+class ParamVisitor;
+/// P1, P2, length, gravity, g (params.hpp).
+void visit_params(ParamVisitor& v, TwoLinkParams& p);
+
 /// The paper's 2-link arm in closed form (eq 41–44), with erratum E1 applied:
 /// M12 = M21 = P2 (1 + cos q2), not the printed P1 + P2 cos q2.
 class TwoLinkArm final : public RigidArm {

@@ -14,6 +14,10 @@
 #include "pamctl/sim/simulator.hpp"
 
 namespace pamctl {
+class Eafsmc;
+}
+
+namespace pamctl {
 
 class Progress;
 

@@ -25,6 +25,7 @@
 
 #include "kernels.hpp"
 #include "pamctl/fuzzy/sparse.hpp"
+#include "pamctl/params.hpp"
 
 namespace pamctl {
 
@@ -44,32 +45,34 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   const Eigen::Index m = c_.lambda.size();
   const auto R = static_cast<Eigen::Index>(grid_.rule_count());
   const auto k = static_cast<Eigen::Index>(single_.rule_count());
-  auto need = [&](bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("eafsmc: " + what);
+  auto need = [&](bool ok, const char* key, const std::string& what) {  // key: where the reader reports it
+    if (!ok) throw ParamError(key, "eafsmc: " + what);
   };
-  need(m >= 1, "needs at least one joint");
-  need((c_.lambda.array() > 0).all(), "lambda must be > 0");
-  need(c_.chi_f.size() == m && c_.chi_h.size() == m, "chi_f and chi_h need one entry per joint");
-  need(c_.chi_b.rows() == m && c_.chi_b.cols() == m, "chi_b must be m x m");
-  need(c_.B0.rows() == m && c_.B0.cols() == m, "B0 must be m x m");
-  need((c_.chi_f.array() >= 0).all() && (c_.chi_b.array() >= 0).all() && (c_.chi_h.array() >= 0).all(),
+  need(m >= 1, "lambda", "needs at least one joint");
+  need((c_.lambda.array() > 0).all(), "lambda", "lambda must be > 0");
+  need(c_.chi_f.size() == m && c_.chi_h.size() == m, "chi_f", "chi_f and chi_h need one entry per joint");
+  need(c_.chi_b.rows() == m && c_.chi_b.cols() == m, "chi_b", "chi_b must be m x m");
+  need(c_.B0.rows() == m && c_.B0.cols() == m, "B0", "B0 must be m x m");
+  need((c_.chi_f.array() >= 0).all() && (c_.chi_b.array() >= 0).all() && (c_.chi_h.array() >= 0).all(), "chi_f",
        "adaptation gains must be >= 0");
-  need(c_.robust_K.size() == m && c_.robust_phi.size() == m, "robust K and boundary layer need one entry per joint");
-  need((c_.robust_K.array() >= 0).all() && (c_.robust_phi.array() > 0).all(), "robust K >= 0, boundary layer > 0");
+  need(c_.robust_K.size() == m && c_.robust_phi.size() == m, "robust.K",
+       "robust K and boundary layer need one entry per joint");
+  need((c_.robust_K.array() >= 0).all() && (c_.robust_phi.array() > 0).all(), "robust.K",
+       "robust K >= 0, boundary layer > 0");
   need(std::isfinite(c_.theta_f_max) && std::isfinite(c_.theta_h_max) && c_.theta_f_max >= 0 && c_.theta_h_max >= 0,
-       "theta_f_max and theta_h_max must be >= 0 (0 = no box)");
-  need(c_.theta_f_max == 0 || std::abs(c_.theta_f0) <= c_.theta_f_max,
+       "projection.theta_f_max", "theta_f_max and theta_h_max must be >= 0 (0 = no box)");
+  need(c_.theta_f_max == 0 || std::abs(c_.theta_f0) <= c_.theta_f_max, "theta_f0",
        "theta_f0 must lie inside [-theta_f_max, theta_f_max]");
-  need(c_.theta_h_max == 0 || std::abs(c_.theta_h0) <= c_.theta_h_max,
+  need(c_.theta_h_max == 0 || std::abs(c_.theta_h0) <= c_.theta_h_max, "theta_h0",
        "theta_h0 must lie inside [-theta_h_max, theta_h_max]");
   box_ = c_.theta_f_max > 0 || c_.theta_h_max > 0;
   if (c_.projection) {
-    need(c_.sigma_min > 0 && c_.sigma_max > c_.sigma_min && c_.skew_max >= 0,
+    need(c_.sigma_min > 0 && c_.sigma_max > c_.sigma_min && c_.skew_max >= 0, "projection.sigma_max",
          "projection needs 0 < sigma_min < sigma_max and skew_max >= 0");
     const Eigen::MatrixXd S0 = 0.5 * (c_.B0 + c_.B0.transpose());
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S0);
     need(es.eigenvalues().minCoeff() >= c_.sigma_min - 1e-12 && es.eigenvalues().maxCoeff() <= c_.sigma_max + 1e-12,
-         "B0's symmetric part must have eigenvalues in [sigma_min, sigma_max]");
+         "B0", "B0's symmetric part must have eigenvalues in [sigma_min, sigma_max]");
   }
   st_.grid = ThetaMatrix::Zero(R, m + m * m);
   st_.theta_h = Eigen::MatrixXd::Zero(k, m);
@@ -105,8 +108,10 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   B_ = Eigen::MatrixXd::Zero(m, m);
   xis_ = Eigen::MatrixXd::Zero(k, m);
   share_single_ = c_.mf_single == c_.mf_grid;
-  need(c_.sparse_threshold >= 0.0 && c_.sparse_threshold < 1.0, "sparse_threshold must be in [0, 1)");
-  need(c_.sparse_rule_threshold >= 0.0 && c_.sparse_rule_threshold < 1.0, "sparse_rule_threshold must be in [0, 1)");
+  need(c_.sparse_threshold >= 0.0 && c_.sparse_threshold < 1.0, "sparse_threshold",
+       "sparse_threshold must be in [0, 1)");
+  need(c_.sparse_rule_threshold >= 0.0 && c_.sparse_rule_threshold < 1.0, "sparse_rule_threshold",
+       "sparse_rule_threshold must be in [0, 1)");
   sparse_ = c_.sparse_threshold > 0.0;
   if (sparse_) {
     sxi_ = fuzzy::make_sparse_basis(grid_);

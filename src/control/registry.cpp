@@ -1,0 +1,122 @@
+/// @file registry.cpp
+/// The controller table: one row per type (registry.hpp). A new controller is one row here.
+
+#include "pamctl/control/registry.hpp"
+
+#include "pamctl/control/baselines.hpp"
+#include "pamctl/control/eafsmc.hpp"
+#include "pamctl/control/fcmac_smc.hpp"
+#include "pamctl/control/fsmc.hpp"
+#include "pamctl/control/smc.hpp"
+#include "pamctl/error.hpp"
+
+namespace pamctl {
+
+namespace {
+
+template <class Config>
+void visit_any(ParamVisitor& v, std::any& p) {
+  visit_params(v, std::any_cast<Config&>(p));
+}
+
+template <class Config>
+const Config& as(const std::any& p) {
+  return std::any_cast<const Config&>(p);
+}
+
+std::vector<ControllerType> rows() {
+  using Ptr = std::unique_ptr<Controller>;
+  return {
+      {"smc", "classical sliding mode control: model-based equivalent term + switching (paper eq 7-19)", true,
+       [](std::string_view p) -> std::any { return smc_defaults(p); }, visit_any<SmcConfig>,
+       [](const std::any& a) -> Ptr {
+         return std::make_unique<SlidingModeController>(as<SmcConfig>(a),
+                                                        std::make_unique<TwoLinkArm>(as<SmcConfig>(a).estimate));
+       }},
+      {"eafsmc", "the paper's enhanced adaptive fuzzy SMC: F, B, H learnt online (eq 22-31, errata E3/E4, G1)", false,
+       [](std::string_view p) -> std::any { return eafsmc_defaults(p); }, visit_any<EafsmcConfig>,
+       [](const std::any& a) -> Ptr { return std::make_unique<Eafsmc>(as<EafsmcConfig>(a)); }},
+      {"fsmc", "fuzzy SMC with a fixed rule table (Chang's line; a reconstruction, SPEC 6)", false,
+       [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Static, p); }, visit_any<FsmcConfig>,
+       [](const std::any& a) -> Ptr { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }},
+      {"sofsmc", "self-organising fuzzy SMC: the rule table learns (a reconstruction, SPEC 6)", false,
+       [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::SelfOrganizing, p); }, visit_any<FsmcConfig>,
+       [](const std::any& a) -> Ptr { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }},
+      {"asofsmc", "adaptive self-organising FSMC: table, learning rate and weighting adapt (a reconstruction)", false,
+       [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Adaptive, p); }, visit_any<FsmcConfig>,
+       [](const std::any& a) -> Ptr { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }},
+      {"fcmac-smc", "fuzzy-CMAC + SMC hybrid (Shi & Shen's comparator; a reconstruction, SPEC 6)", false,
+       [](std::string_view p) -> std::any { return fcmac_smc_defaults(p); }, visit_any<FcmacSmcConfig>,
+       [](const std::any& a) -> Ptr { return std::make_unique<FcmacSmc>(as<FcmacSmcConfig>(a)); }},
+      {"pid", "PID with conditional-integration anti-windup (baseline)", false,
+       [](std::string_view p) -> std::any { return pid_defaults(p); }, visit_any<PidConfig>,
+       [](const std::any& a) -> Ptr { return std::make_unique<PidController>(as<PidConfig>(a)); }},
+      {"ctc", "computed-torque control with the SMC's estimated model (baseline)", true,
+       [](std::string_view p) -> std::any { return ctc_defaults(p); }, visit_any<CtcConfig>,
+       [](const std::any& a) -> Ptr {
+         return std::make_unique<ComputedTorqueController>(as<CtcConfig>(a),
+                                                           std::make_unique<TwoLinkArm>(as<CtcConfig>(a).estimate));
+       }},
+  };
+}
+
+}  // namespace
+
+const std::vector<ControllerType>& controller_registry() {
+  static const std::vector<ControllerType> table = rows();
+  return table;
+}
+
+const std::vector<std::string>& controller_types() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& r : controller_registry()) out.push_back(r.name);
+    return out;
+  }();
+  return names;
+}
+
+std::string controller_type_list() {
+  std::string list;
+  for (const auto& t : controller_types()) list += (list.empty() ? "" : ", ") + t;
+  return list;
+}
+
+const ControllerType& controller_type(std::string_view name) {
+  for (const auto& r : controller_registry())
+    if (r.name == name) return r;
+  throw InputError("unknown controller '" + std::string(name) + "' (available: " + controller_type_list() + ")");
+}
+
+ControllerConfig default_controller_config(std::string_view type, std::string_view plant, std::size_t n) {
+  const ControllerType& row = controller_type(type);
+  ControllerConfig c;
+  c.type = row.name;
+  c.params = row.defaults(plant);
+  // On the rig: k_tau = 1.2 V/(N m), a ≈ 30 Hz torque loop (docs/pam-model.md "Controllers in volts").
+  if (plant == "pam-rig") c.drive_config.torque_gain = Eigen::Vector2d(1.2, 1.2);
+  JointBroadcast b(n);  // the defaults are written for two joints
+  row.visit(b, c.params);
+  visit_params(b, c.drive_config);
+  return c;
+}
+
+std::unique_ptr<Controller> make_controller(const ControllerConfig& c) {
+  return controller_type(c.type).make(c.params);
+}
+
+std::unique_ptr<Controller> make_rig_controller(const ControllerConfig& c, const PamRigConfig& rig) {
+  PamDriveConfig d = c.drive_config;
+  d.mode = c.drive == "volts" ? DriveMode::Volts : DriveMode::Inverse;
+  return std::make_unique<PamDrive>(make_controller(c), d, rig);
+}
+
+std::vector<ParamRow> controller_parameters(std::string_view type, std::string_view plant) {
+  const ControllerType& row = controller_type(type);
+  std::any p = row.defaults(plant);
+  ParamTable t;
+  row.visit(t, p);
+  return t.rows();
+}
+
+}  // namespace pamctl

@@ -1,0 +1,35 @@
+#pragma once
+/// @file sections.hpp
+/// The scenario file's section readers (private to src/io/): each reads one part of the
+/// document into its typed struct through ConfigSection, which records the effective values.
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "pamctl/io/config_reader.hpp"
+#include "pamctl/io/scenario.hpp"
+
+namespace pamctl::io {
+
+Eigen::VectorXd to_eigen(const std::vector<double>& v);
+std::vector<double> to_std(const Eigen::VectorXd& v);
+
+void read_plant(ConfigSection sec, PlantConfig& p);
+void read_reference(ConfigSection sec, ReferenceConfig& r, std::size_t n, const std::filesystem::path& base);
+/// controller (forced empty) or controllers.<forced>: the type, its drive settings (rig) and its
+/// declared parameters, starting from defaults.at(type); then the values are checked by building
+/// the controller once, so a constructor's complaint names its key.
+void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n,
+                     const std::map<std::string, ControllerConfig>& defaults, const std::string& plant,
+                     const std::string& forced = "");
+void read_simulation(ConfigSection sec, SimulationConfig& s);
+void read_sensors(ConfigSection sec, SensorConfig& c, bool rig);
+void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig);
+void read_supervisor(ConfigSection sec, SupervisorConfig& v);
+void read_faults(ConfigSection& top, std::vector<Fault>& faults, std::size_t n, bool rig, double duration);
+void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration);
+
+}  // namespace pamctl::io

@@ -1,0 +1,124 @@
+/// @file simulation_section.cpp
+/// simulation, sensors, actuator, supervisor, faults and metrics.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "sections.hpp"
+
+namespace pamctl::io {
+
+void read_sensors(ConfigSection sec, SensorConfig& c, bool rig) {
+  c.encoder_counts = sec.integer("encoder_counts", c.encoder_counts, 0, 1L << 40);
+  c.noise_std = sec.number("noise_std", c.noise_std, {0.0, 1.0, false, false});
+  c.noise_seed = static_cast<std::uint64_t>(sec.integer("noise_seed", static_cast<long>(c.noise_seed), 0, 1L << 62));
+  c.delay = static_cast<int>(sec.integer("delay", c.delay, 0, 10000));
+  c.velocity = sec.choice("velocity", c.velocity == VelocitySource::True ? "true" : "difference",
+                          {"true", "difference"}) == "true"
+                   ? VelocitySource::True
+                   : VelocitySource::Difference;
+  c.velocity_cutoff_hz = sec.number("velocity_cutoff", c.velocity_cutoff_hz, Range::positive());
+  c.pressure = sec.boolean("pressure", c.pressure);
+  if (c.pressure && !rig) sec.fail("pressure", "pressure sensors need plant type pam-rig");
+  c.pressure_noise_std = sec.number("pressure_noise_std", c.pressure_noise_std, {0.0, 1e6, false, false});
+  sec.finish();
+}
+
+void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig) {
+  a.dac_bits = static_cast<int>(sec.integer("dac_bits", a.dac_bits, 0, 31));
+  a.torque_limit = sec.number("torque_limit", a.torque_limit, Range::non_negative());
+  if (a.dac_bits > 0 && !rig && !(a.torque_limit > 0.0))
+    sec.fail("dac_bits", "a D/A converter on a torque-driven plant needs a finite torque_limit");
+  sec.finish();
+}
+
+void read_supervisor(ConfigSection sec, SupervisorConfig& v) {
+  v.enabled = sec.boolean("enabled", v.enabled);
+  v.max_velocity = sec.number("max_velocity", v.max_velocity, Range::positive());
+  v.stale_time = sec.number("stale_time", v.stale_time, Range::positive());
+  v.stale_motion = sec.number("stale_motion", v.stale_motion, Range::positive());
+  v.stale_command = sec.number("stale_command", v.stale_command, Range::positive());
+  v.tracking_limit = sec.number("tracking_limit", v.tracking_limit, Range::non_negative());
+  v.tracking_time = sec.number("tracking_time", v.tracking_time, Range::positive());
+  v.saturation_time = sec.number("saturation_time", v.saturation_time, Range::positive());
+  v.freeze_on_saturation = sec.boolean("freeze_on_saturation", v.freeze_on_saturation);
+  v.safe_state = sec.boolean("safe_state", v.safe_state);
+  sec.finish();
+}
+
+void read_faults(ConfigSection& top, std::vector<Fault>& faults, std::size_t n, bool rig, double duration) {
+  faults.clear();
+  top.allow("faults");
+  if (!top.has("faults")) return;
+  if (!top.is_list("faults")) top.fail("faults", "expected a list of {type, joint, start, end, value}");
+  for (auto& item : top.section_list("faults")) {
+    Fault f;
+    const std::string t = item.choice(
+        "type", "encoder-dropout",
+        {"encoder-dropout", "encoder-stuck", "actuator-stuck", "valve-stuck", "supply-loss", "command-limit"});
+    f.type = t == "encoder-dropout"                        ? FaultType::EncoderDropout
+             : t == "encoder-stuck"                        ? FaultType::EncoderStuck
+             : t == "actuator-stuck" || t == "valve-stuck" ? FaultType::ActuatorStuck
+             : t == "supply-loss"                          ? FaultType::SupplyLoss
+                                                           : FaultType::CommandLimit;
+    if (t == "valve-stuck" && !rig) item.fail("type", "valve-stuck needs plant type pam-rig (use actuator-stuck)");
+    if (f.type == FaultType::SupplyLoss && !rig) item.fail("type", "supply-loss needs plant type pam-rig");
+    f.joint = static_cast<std::size_t>(item.integer("joint", 1, 1, static_cast<long>(n)) - 1);
+    f.start = item.number("start", 0.0, Range::non_negative());
+    f.end = item.number("end", std::max(duration, f.start) + 1.0, Range::non_negative());
+    if (!(f.end > f.start)) item.fail("end", "must be greater than start (" + std::to_string(f.start) + ")");
+    const bool needs_value = f.type == FaultType::ActuatorStuck || f.type == FaultType::CommandLimit;
+    if (needs_value && !item.has("value"))
+      item.fail("value", t == "command-limit" ? "required: the largest |u - neutral| the actuator delivers"
+                                              : "required: the held input (volts for a valve, N m for torque)");
+    const double def = f.type == FaultType::SupplyLoss ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+    if (item.has("value") || f.type == FaultType::SupplyLoss)
+      f.value = item.number("value", std::isnan(def) ? 0.0 : def, {-1e7, 1e7, false, false});
+    if (f.type == FaultType::CommandLimit && !(f.value >= 0.0)) item.fail("value", "must be >= 0");
+    if (f.type == FaultType::SupplyLoss && f.value < 0.0) item.fail("value", "must be >= 0 Pa (gauge)");
+    item.finish();
+    faults.push_back(f);
+  }
+}
+
+void read_simulation(ConfigSection sec, SimulationConfig& s) {
+  s.duration = sec.number("duration", s.duration, {0.0, 1e7, true, false});
+  s.period = sec.number("period", s.period, {0.0, 1.0, true, false});
+  s.integrator =
+      sec.choice("integrator", s.integrator == Integrator::Rk4 ? "rk4" : "dopri5", {"rk4", "dopri5"}) == "rk4"
+          ? Integrator::Rk4
+          : Integrator::Dopri5;
+  s.substeps = static_cast<int>(sec.integer("substeps", s.substeps, 1, 100000));
+  // Below these, dopri5's error estimate is rounding noise (double precision: 2.2e-16) and no step passes.
+  s.abs_tol = sec.number("abs_tol", s.abs_tol, {1e-14, std::numeric_limits<double>::infinity(), false, false});
+  s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::closed(1e-12, 1.0));
+  s.divergence_limit = sec.number("divergence_limit", s.divergence_limit, Range::positive());
+  s.error_limit = sec.number("error_limit", s.error_limit, Range::positive());
+  s.log_every = static_cast<int>(sec.integer("log_every", s.log_every, 1, 1000000));
+  sec.allow("max_log_mib");  // in the effective config only when given (it changes no result)
+  if (sec.has("max_log_mib"))
+    s.max_log_mib =
+        sec.number("max_log_mib", s.max_log_mib, {1.0, std::numeric_limits<double>::infinity(), false, false});
+  if (s.duration / s.period > 1e9) sec.fail("duration", "duration / period exceeds 1e9 samples");
+  sec.finish();
+}
+
+void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration) {
+  m.t_from = sec.number("from", m.t_from, Range::non_negative());
+  if (m.t_from >= duration) {  // named at the duration the user wrote, else at metrics.from
+    const std::string d = number_text(duration), f = number_text(m.t_from);
+    const std::string what =
+        "the run (simulation.duration = " + d + " s" + (sim.has("duration") ? "" : ", the default") +
+        ") ends before the metrics window starts (metrics.from = " + f + " s); make simulation.duration longer than " +
+        f + " s or metrics.from smaller than " + d + " s";
+    sim.has("duration") ? sim.fail("duration", what) : sec.fail("from", what);
+  }
+  m.t_to = sec.number("to", std::min(m.t_to, duration), Range::non_negative());
+  if (m.t_to <= m.t_from) sec.fail("to", "must be greater than 'from' (" + std::to_string(m.t_from) + ")");
+  m.hf_cutoff_hz = sec.number("hf_cutoff", m.hf_cutoff_hz, Range::positive());
+  sec.finish();
+}
+
+}  // namespace pamctl::io
