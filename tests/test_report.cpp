@@ -6,8 +6,10 @@
 #include <fstream>
 #include <string>
 
+#include "pamctl/io/scenario.hpp"
 #include "pamctl/report/html.hpp"
 #include "pamctl/report/markdown.hpp"
+#include "pamctl/report/reproduction.hpp"
 
 using namespace pamctl;
 namespace fs = std::filesystem;
@@ -71,4 +73,43 @@ TEST(Report, HtmlRendersTablesAndEmbedsImages) {
   EXPECT_NE(html.find("<em>Figure 1: a caption</em>"), std::string::npos);
   EXPECT_NE(html.find("<pre><code class=\"language-yaml\">name: {x: 1}\n</code></pre>"), std::string::npos) << html;
   EXPECT_THROW((void)markdown_to_html("![x](missing.png)\n", dir, "t"), std::runtime_error);
+}
+
+// The reproduction's report writer (report/reproduction.hpp), from values alone: the Setup line
+// states the initial angles as q(0) from the scenario (it once read "gnuplot_quote(0) = 0.5 rad",
+// a find-and-replace accident), and a caption must match a drawn figure.
+TEST(Report, ReproductionReportSetupLineSaysQ0) {
+  ReproduceResult res;
+  res.compute_s = 1.25;
+  const Scenario steps = builtin_scenario("paper-steps");
+  RunOutcome literal;
+  literal.sim.aborted = true;
+  literal.sim.abort_reason = "|e| > 2 rad";
+  ReproductionReport rep;
+  rep.result = &res;
+  rep.setup = &steps;
+  rep.literal = &literal;
+  rep.configs.push_back({"paper-steps (SMC)", "name: x\n"});
+  const std::string md = reproduction_report_markdown(rep);
+  const auto at = md.find("\nSetup: ");
+  ASSERT_NE(at, std::string::npos) << md;
+  const std::string setup = md.substr(at + 1, md.find('\n', at + 1) - at - 1);
+  EXPECT_NE(setup.find("q(0) = (0.5, 0.5) rad"), std::string::npos) << setup;
+  EXPECT_EQ(setup.find("gnuplot_quote"), std::string::npos) << setup;
+  EXPECT_NE(setup.find("Ts = 1 ms"), std::string::npos) << setup;
+  EXPECT_NE(md.find("**aborted**: \\|e\\| > 2 rad"), std::string::npos) << md;
+  EXPECT_NE(md.find("### paper-steps (SMC)\n\n```yaml\nname: x\n```\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("Simulations, metrics and data files: 1.25 s"), std::string::npos) << md;
+  EXPECT_EQ(md.find("## Figures"), std::string::npos);
+  // With figures: a caption for a figure that was not drawn, or a drawn figure without a
+  // caption, is a logic error.
+  rep.figures = true;
+  rep.figures_dir = "figs";
+  rep.captions.push_back({"fig04", "Figure 4", "SMC, joint 1."});
+  EXPECT_THROW((void)reproduction_report_markdown(rep), std::logic_error);
+  rep.drawn = {fs::path("figs") / "fig04.png"};
+  EXPECT_NE(reproduction_report_markdown(rep).find("![Figure 4](figures/fig04.png)\n\n*Figure 4: SMC, joint 1.*"),
+            std::string::npos);
+  rep.drawn.push_back(fs::path("figs") / "fig05.png");
+  EXPECT_THROW((void)reproduction_report_markdown(rep), std::logic_error);
 }

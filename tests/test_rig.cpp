@@ -315,6 +315,73 @@ TEST(RigFault, AdaptationIsFrozenWhileTheCommandSaturates) {
   EXPECT_LT(frozen, r.sim.log.rows());  // free samples remain: the freeze is per sample
 }
 
+TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
+  // The generic layers (run, reproduce, the CLI) reach EAFSMC's extras through the Controller
+  // hooks; through a PamDrive they get the inner law's answers without unwrapping it.
+  Scenario s = rig("controller: {type: eafsmc}\n", 1.0);
+  auto ctrl = make_controller(s);
+  const auto& ea = dynamic_cast<const Eafsmc&>(dynamic_cast<const PamDrive&>(*ctrl).inner());
+  Measurement m = rig_measurement(0.5, 0.5);
+  const ReferenceSample r = step_target();
+  Eigen::VectorXd u(2);
+  ctrl->reset(m, r);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(ctrl->update(0.001 * k, m, r, u), ControlStatus::Ok);
+  EXPECT_EQ(ctrl->rule_count(), 3 * ea.grid_rules() + ea.single_rules());
+  EXPECT_EQ(ctrl->rule_breakdown(), "(m+1) x " + std::to_string(ea.grid_rules()) +
+                                        " (grid over s: F^_j, b^_j1..b^_jm) + " + std::to_string(ea.single_rules()) +
+                                        " (single-input h^_j)");
+  const auto summary = ctrl->adapted_state_summary();
+  EXPECT_EQ(summary.what, "final consequents");
+  ASSERT_EQ(summary.values.size(), 2u);
+  EXPECT_EQ(summary.values[0].first, "max |theta_grid|");
+  EXPECT_EQ(summary.values[0].second, ea.state().grid.cwiseAbs().maxCoeff());
+  EXPECT_EQ(summary.values[1].second, ea.state().theta_h.cwiseAbs().maxCoeff());
+  const auto mfs = ctrl->membership_figures();
+  ASSERT_EQ(mfs.size(), 2u);
+  EXPECT_EQ(mfs[0].stem, "membership_grid");
+  EXPECT_EQ(mfs[0].partition, &ea.config().mf_grid);
+  EXPECT_EQ(mfs[1].partition, &ea.config().mf_single);
+  const std::vector<std::string> outs{"F1", "F2", "B11", "B12", "B21", "B22"};
+  EXPECT_EQ(ctrl->adapted_surface_names(), outs);
+  Eigen::VectorXd sv(2), F, H;
+  Eigen::MatrixXd B;
+  sv << 0.3, -0.2;
+  ea.evaluate(sv, F, B, H);
+  double v[6] = {};
+  ctrl->adapted_surface(sv, v);
+  EXPECT_EQ(v[0], F[0]);
+  EXPECT_EQ(v[1], F[1]);
+  EXPECT_EQ(v[2], B(0, 0));
+  EXPECT_EQ(v[3], B(0, 1));
+  EXPECT_EQ(v[4], B(1, 0));
+  EXPECT_EQ(v[5], B(1, 1));
+  // The Lyapunov re-run is the bare law's only: the drive does not offer it (a repeat would
+  // have to rebuild the whole drive), so rig runs keep their V_j columns without the check.
+  EXPECT_EQ(ctrl->lyapunov_rerun().controller.get(), nullptr);
+  const auto again = ea.lyapunov_rerun();
+  ASSERT_NE(again.controller.get(), nullptr);
+  EXPECT_EQ(again.controller->name(), "eafsmc");
+  EXPECT_EQ(again.s_bound, ea.config().lyapunov_s_bound);
+  EXPECT_FALSE(again.controller->ended_at_lyapunov_reference());  // θ(0) ≠ θ* before its run
+  const auto run = simulate_scenario(s, true);
+  ASSERT_FALSE(run.sim.aborted) << run.sim.abort_reason;
+  EXPECT_FALSE(run.lyapunov.available);
+  EXPECT_NO_THROW((void)run.sim.log.index("ctrl.V1"));
+}
+
+TEST(StudyHooks, FixedGainLawHasNothingToReport) {
+  auto ctrl = make_controller(parse_scenario("controller: {type: smc}\n", "<smc>"));
+  EXPECT_TRUE(ctrl->rule_breakdown().empty());
+  EXPECT_TRUE(ctrl->adapted_state_summary().values.empty());
+  EXPECT_EQ(ctrl->lyapunov_rerun().controller.get(), nullptr);
+  EXPECT_TRUE(ctrl->membership_figures().empty());
+  EXPECT_TRUE(ctrl->adapted_surface_names().empty());
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl_hooks_smc_figures";
+  std::filesystem::remove_all(dir);
+  EXPECT_TRUE(write_controller_figures(*ctrl, dir, "SMC", false).empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "plots"));
+}
+
 TEST(RigFault, FrozenEafsmcKeepsItsParametersExactly) {
   // Direct check of the contract: with freeze_adaptation(true) an update leaves θ unchanged.
   Scenario s = rig("controller: {type: eafsmc}\n", 1.0);

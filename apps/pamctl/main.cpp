@@ -13,7 +13,6 @@
 #include <iostream>
 #include <utility>
 
-#include "pamctl/control/pam_drive.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
@@ -113,10 +112,8 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   if (r.sim.saturated_samples > 0 || r.sim.frozen_samples > 0)
     std::printf("command saturated in %zu samples, adaptation frozen in %zu samples\n", r.sim.saturated_samples,
                 r.sim.frozen_samples);
-  if (const auto* ea = dynamic_cast<const Eafsmc*>(r.final_controller.get()))
-    std::printf(
-        "fuzzy rules per joint: %zu = (m+1) x %zu (grid over s: F^_j, b^_j1..b^_jm) + %zu (single-input h^_j)\n",
-        ea->rule_count(), ea->grid_rules(), ea->single_rules());
+  if (const std::string rules = r.final_controller->rule_breakdown(); !rules.empty())
+    std::printf("fuzzy rules per joint: %zu = %s\n", r.final_controller->rule_count(), rules.c_str());
   if (r.lyapunov.available) {
     std::printf("Lyapunov check (eq 38, theta* = final theta): V_j increases with |s_j| > %.3g on", r.lyapunov.s_bound);
     for (std::size_t j = 0; j < r.lyapunov.violation_fraction.size(); ++j)
@@ -196,10 +193,12 @@ int cmd_soak(const std::string& file, double duration, const Common& c) {
     for (std::size_t k = rows - tenth; k < rows; ++k) b = std::max(b, std::abs(log.at(k, c)));
     std::printf("  %-12s %10.4g  %10.4g\n", name.c_str(), a, b);
   }
-  if (const auto* d = dynamic_cast<const PamDrive*>(r.final_controller.get()))
-    if (const auto* ea = dynamic_cast<const Eafsmc*>(&d->inner()))
-      std::printf("final consequents: max |theta_grid| = %.4g, max |theta_h| = %.4g\n",
-                  ea->state().grid.cwiseAbs().maxCoeff(), ea->state().theta_h.cwiseAbs().maxCoeff());
+  if (const auto summary = r.final_controller->adapted_state_summary(); !summary.values.empty()) {
+    std::printf("%s:", summary.what.c_str());
+    for (std::size_t i = 0; i < summary.values.size(); ++i)
+      std::printf("%s %s = %.4g", i ? "," : "", summary.values[i].first.c_str(), summary.values[i].second);
+    std::printf("\n");
+  }
   for (std::size_t j = 0; j < r.metrics.joints.size(); ++j)
     std::printf("joint %zu: RMSE %.4g rad, max|e| %.4g rad over [%.3g, %.3g] s\n", j + 1, r.metrics.joints[j].rmse,
                 r.metrics.joints[j].max_abs_e, r.metrics.window_from, r.metrics.window_to);

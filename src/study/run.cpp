@@ -6,36 +6,12 @@
 #include <random>
 
 #include "pamctl/error.hpp"
+#include "pamctl/fuzzy/membership.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
 
 namespace pamctl {
-
-namespace {
-LyapunovCheck check_lyapunov(const SignalLog& log, const EafsmcConfig& c) {
-  LyapunovCheck out;
-  out.available = true;
-  out.s_bound = c.lyapunov_s_bound;
-  for (std::size_t j = 1; log.has("ctrl.V" + std::to_string(j)); ++j) {
-    const auto V = log.column("ctrl.V" + std::to_string(j));
-    const auto sj = log.column("s" + std::to_string(j));
-    std::size_t inc = 0, viol = 0;
-    for (std::size_t k = 1; k < V.size(); ++k) {
-      if (V[k] > V[k - 1]) {
-        ++inc;
-        if (std::abs(sj[k - 1]) > c.lyapunov_s_bound) ++viol;
-      }
-    }
-    const double n = V.size() > 1 ? static_cast<double>(V.size() - 1) : 1.0;
-    out.increase_fraction.push_back(static_cast<double>(inc) / n);
-    out.violation_fraction.push_back(static_cast<double>(viol) / n);
-    out.V0.push_back(V.empty() ? 0.0 : V.front());
-    out.Vend.push_back(V.empty() ? 0.0 : V.back());
-  }
-  return out;
-}
-}  // namespace
 
 RunOutcome simulate_scenario(const Scenario& s, bool lyapunov, SimObserver* observer) {
   auto plant = make_plant(s);
@@ -43,18 +19,16 @@ RunOutcome simulate_scenario(const Scenario& s, bool lyapunov, SimObserver* obse
   std::shared_ptr<Controller> ctrl = make_controller(s);
   RunOutcome r;
   r.sim = simulate(*plant, *ref, *ctrl, s.simulation, observer);
-  if (auto* ea = dynamic_cast<Eafsmc*>(ctrl.get());
-      ea && lyapunov && !r.sim.aborted && s.controller.eafsmc.log_lyapunov) {
+  if (lyapunov && !r.sim.aborted) {
     // Lyapunov monitor (eq 38) a posteriori: θ* is the final θ, so the run is repeated with
     // θ* known. The loop is deterministic: the second run is the same trajectory.
-    const EafsmcState theta_star = ea->state();
-    auto again = std::make_shared<Eafsmc>(s.controller.eafsmc);
-    again->set_lyapunov_reference(theta_star);
-    r.sim = simulate(*plant, *ref, *again, s.simulation, observer);
-    if ((again->state().grid - theta_star.grid).cwiseAbs().maxCoeff() != 0.0)
-      throw NumericalError("Lyapunov monitor: the repeated run is not identical (non-deterministic loop)");
-    r.lyapunov = check_lyapunov(r.sim.log, s.controller.eafsmc);
-    ctrl = again;
+    if (Controller::LyapunovRerun again = ctrl->lyapunov_rerun(); again.controller) {
+      r.sim = simulate(*plant, *ref, *again.controller, s.simulation, observer);
+      if (!again.controller->ended_at_lyapunov_reference())
+        throw NumericalError("Lyapunov monitor: the repeated run is not identical (non-deterministic loop)");
+      r.lyapunov = check_lyapunov(r.sim.log, again.s_bound);
+      ctrl = std::move(again.controller);
+    }
   }
   r.final_controller = ctrl;
   r.controller = std::string(ctrl->name());
@@ -124,10 +98,15 @@ void write_text_file(const std::filesystem::path& p, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 
-void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, const std::string& title, bool svg) {
+std::vector<std::filesystem::path> write_controller_figures(const Controller& ctrl, const std::filesystem::path& dir,
+                                                            const std::string& title, bool svg) {
+  const auto memberships = ctrl.membership_figures();
+  const auto outs = ctrl.dof() == 2 ? ctrl.adapted_surface_names() : std::vector<std::string>{};
+  std::vector<std::filesystem::path> written;
+  if (memberships.empty() && outs.empty()) return written;
   const auto plots = dir / "plots";
   std::filesystem::create_directories(plots);
-  // Figure 8: membership functions of the grid system and of the single-input systems.
+  // Membership functions (EAFSMC: Figure 8, the grid system and the single-input systems).
   auto mf_csv = [&](const fuzzy::InputPartition& p, const std::string& file) {
     std::ofstream f(dir / file);
     std::vector<std::string> names;
@@ -146,32 +125,34 @@ void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, co
     if (!f) throw std::runtime_error("cannot write " + (dir / file).string());
     return names;
   };
-  const auto names = mf_csv(ea.config().mf_grid, "membership_grid.csv");
-  plot_membership(dir / "membership_grid.csv", plots, names, "membership functions of s_j (grid systems F, B; eq 46)",
-                  "membership_grid", svg);
-  const auto names1 = mf_csv(ea.config().mf_single, "membership_single.csv");
-  plot_membership(dir / "membership_single.csv", plots, names1, "membership functions of s_j (single-input H_j)",
-                  "membership_single", svg);
-  // Adapted F̂_j(s), b̂_jk(s) over the (s1, s2) plane (2-joint controllers).
-  if (ea.dof() != 2) return;
-  std::vector<std::string> outs{"F1", "F2", "B11", "B12", "B21", "B22"};
+  for (const auto& m : memberships) {
+    const auto names = mf_csv(*m.partition, m.stem + ".csv");
+    for (auto& p : plot_membership(dir / (m.stem + ".csv"), plots, names, m.title, m.stem, svg))
+      written.push_back(std::move(p));
+  }
+  // Adapted estimates (EAFSMC: F̂_j(s), b̂_jk(s)) over the (s1, s2) plane (2-joint controllers).
+  if (outs.empty()) return written;
   {
     std::ofstream f(dir / "surfaces.csv");
-    f << "s1,s2,F1,F2,B11,B12,B21,B22\n";
-    Eigen::VectorXd F, H, sv(2);
-    Eigen::MatrixXd B;
+    f << "s1,s2";
+    for (const auto& o : outs) f << "," << o;
+    f << "\n";
+    Eigen::VectorXd sv(2);
+    std::vector<double> v(outs.size());
     for (int i = 0; i <= 40; ++i) {
       for (int k = 0; k <= 40; ++k) {
         sv << -2.0 + 0.1 * i, -2.0 + 0.1 * k;
-        ea.evaluate(sv, F, B, H);
-        f << sv[0] << "," << sv[1] << "," << F[0] << "," << F[1] << "," << B(0, 0) << "," << B(0, 1) << "," << B(1, 0)
-          << "," << B(1, 1) << "\n";
+        ctrl.adapted_surface(sv, v.data());
+        f << sv[0] << "," << sv[1];
+        for (const double x : v) f << "," << x;
+        f << "\n";
       }
       f << "\n";
     }
     if (!f) throw std::runtime_error("cannot write surfaces.csv");
   }
-  plot_surfaces(dir / "surfaces.csv", plots, outs, title, svg);
+  for (auto& p : plot_surfaces(dir / "surfaces.csv", plots, outs, title, svg)) written.push_back(std::move(p));
+  return written;
 }
 
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
@@ -204,8 +185,7 @@ RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, 
       ps.dof = r.metrics.joints.size();
       ps.svg = opt.svg;
       plot_run(ps);
-      if (const auto* ea = dynamic_cast<const Eafsmc*>(r.final_controller.get()))
-        write_eafsmc_figures(*ea, dir, ps.title, opt.svg);
+      write_controller_figures(*r.final_controller, dir, ps.title, opt.svg);
     }
   }
   r.dir = dir;

@@ -10,14 +10,20 @@
 /// the command u keeps its last finite value when the status is not Ok.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pamctl/model/rigid_arm.hpp"
 #include "pamctl/types.hpp"
 
 namespace pamctl {
+
+namespace fuzzy {
+class InputPartition;  // study hooks: membership_figures()
+}
 
 enum class ControlStatus : std::uint8_t {
   Ok = 0,
@@ -75,6 +81,56 @@ class Controller {
   /// (conditional integration, no parameter drift). Real-time safe. Fixed-gain laws ignore it.
   void freeze_adaptation(bool frozen) noexcept { adaptation_frozen_ = frozen; }
   [[nodiscard]] bool adaptation_frozen() const noexcept { return adaptation_frozen_; }
+
+  // --- study hooks ---
+  // What the generic layers (study/run, study/reproduce, the CLI) may ask of any controller
+  // without knowing its type; none of it is on the real-time path. The defaults say "nothing to
+  // report"; PamDrive forwards every hook to its inner law except lyapunov_rerun (see there).
+
+  /// The rule count broken down by fuzzy system, for people (e.g. EAFSMC: "(m+1) x 25 (grid over
+  /// s: ...) + 5 (single-input h^_j)"); empty when there is nothing to explain.
+  [[nodiscard]] virtual std::string rule_breakdown() const { return {}; }
+
+  /// A summary of the final adapted state: what it describes and (key, value) pairs, ready for
+  /// "what: key = value, ..." lines or a JSON object. Empty `values` for fixed-gain laws.
+  struct StateSummary {
+    std::string what;                                    ///< e.g. "final consequents"
+    std::vector<std::pair<std::string, double>> values;  ///< e.g. {"max |theta_grid|", 3.2}
+  };
+  [[nodiscard]] virtual StateSummary adapted_state_summary() const { return {}; }
+
+  /// The a-posteriori Lyapunov check (analysis/lyapunov.hpp) needs θ*, known only after a run:
+  /// a fresh controller of this configuration whose monitor takes this controller's adapted
+  /// parameters as θ*, so that the (deterministic) run can be repeated with V_j logged against
+  /// them; `s_bound` is the |s_j| above which an increase of V_j counts as a violation.
+  /// `controller` is null when this controller has no such monitor (or logs no V_j).
+  struct LyapunovRerun {
+    std::unique_ptr<Controller> controller;
+    double s_bound = 0.0;  ///< [rad/s]
+  };
+  [[nodiscard]] virtual LyapunovRerun lyapunov_rerun() const { return {}; }
+  /// On the controller of lyapunov_rerun(), after the repeated run: true when it ended exactly
+  /// at its θ*, i.e. the repeat was the same trajectory.
+  [[nodiscard]] virtual bool ended_at_lyapunov_reference() const noexcept { return false; }
+
+  /// A membership-function family of the controller's fuzzy systems, for a figure (EAFSMC's
+  /// Figure 8): file stem, figure title and the partition (owned by the controller).
+  struct MembershipFigure {
+    std::string stem, title;
+    const fuzzy::InputPartition* partition = nullptr;
+  };
+  [[nodiscard]] virtual std::vector<MembershipFigure> membership_figures() const { return {}; }
+
+  /// Adapted estimates to draw over the plane of the sliding surfaces (s1, s2) (2-joint laws):
+  /// their names (e.g. F1, B11); empty when the controller has none.
+  [[nodiscard]] virtual std::vector<std::string> adapted_surface_names() const { return {}; }
+  /// The adapted estimates named by adapted_surface_names() at the surface value s (size dof()),
+  /// into out (one value per name).
+  virtual void adapted_surface(const Eigen::VectorXd& s, double* out) const {
+    (void)s;
+    (void)out;
+  }
+  // --- end of study hooks ---
 
  protected:
   explicit Controller(Eigen::VectorXd lambda) : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}

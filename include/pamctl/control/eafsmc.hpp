@@ -114,6 +114,19 @@ class Eafsmc final : public Controller {
   [[nodiscard]] std::string_view adapts() const noexcept override {
     return "consequents of F, B, H (no premise law: gap G2)";
   }
+  // Study hooks (controller.hpp; src/control/eafsmc/hooks.cpp).
+  [[nodiscard]] std::string rule_breakdown() const override;
+  [[nodiscard]] StateSummary adapted_state_summary() const override;
+  /// A fresh EAFSMC of this configuration with θ* = this θ for the monitor of eq 38 (null when
+  /// log_lyapunov is off).
+  [[nodiscard]] LyapunovRerun lyapunov_rerun() const override;
+  [[nodiscard]] bool ended_at_lyapunov_reference() const noexcept override;
+  /// Figure 8: the MFs of the grid systems F̂, B̂ (eq 46) and of the single-input systems ĥ_j.
+  [[nodiscard]] std::vector<MembershipFigure> membership_figures() const override;
+  /// F̂_j(s) and b̂_jk(s) (eq 27–29) over (s1, s2): F1, F2, B11, B12, B21, B22 (2 joints only).
+  [[nodiscard]] std::vector<std::string> adapted_surface_names() const override;
+  void adapted_surface(const Eigen::VectorXd& s, double* out) const override;
+
   [[nodiscard]] std::size_t grid_rules() const noexcept { return grid_.rule_count(); }
   [[nodiscard]] std::size_t single_rules() const noexcept { return single_.rule_count(); }
 

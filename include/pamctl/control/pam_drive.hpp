@@ -52,6 +52,20 @@ class PamDrive final : public Controller {
   [[nodiscard]] std::size_t rules_total() const noexcept override { return inner_->rules_total(); }
   [[nodiscard]] std::string_view adapts() const noexcept override { return inner_->adapts(); }
 
+  // Study hooks: the inner law's, so that no caller needs to unwrap the drive.
+  [[nodiscard]] std::string rule_breakdown() const override { return inner_->rule_breakdown(); }
+  [[nodiscard]] StateSummary adapted_state_summary() const override { return inner_->adapted_state_summary(); }
+  [[nodiscard]] std::vector<MembershipFigure> membership_figures() const override {
+    return inner_->membership_figures();
+  }
+  [[nodiscard]] std::vector<std::string> adapted_surface_names() const override {
+    return inner_->adapted_surface_names();
+  }
+  void adapted_surface(const Eigen::VectorXd& s, double* out) const override { inner_->adapted_surface(s, out); }
+  // lyapunov_rerun() is not forwarded: the repeat must run the whole drive, and a fresh inner
+  // law alone would drive the rig in the wrong units. Runs through a drive keep their V_j
+  // columns and get no a-posteriori check (as before the hooks existed).
+
   [[nodiscard]] const Controller& inner() const noexcept { return *inner_; }
   [[nodiscard]] Controller& inner() noexcept { return *inner_; }
   [[nodiscard]] DriveMode mode() const noexcept { return c_.mode; }

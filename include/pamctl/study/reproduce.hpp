@@ -32,7 +32,8 @@ struct StudyController {
 Scenario study_scenario(const std::string& reference, const StudyController& sc);
 
 /// The controllers of the study: SMC, EAFSMC, FSMC, SOFSMC, ASOFSMC (both input sets),
-/// hybrid fuzzy-CMAC + SMC, PID, computed torque.
+/// hybrid fuzzy-CMAC + SMC, PID, computed torque; one Table 2 row each, in this order
+/// (src/study/study_list.cpp: a new row is one entry there; say "not in the paper" in its source).
 std::vector<StudyController> study_controllers();
 
 struct Table2Row {
@@ -51,7 +52,7 @@ struct Claim {
 
 /// The claims of the paper, judged from measured Table 2 rows (pure function: the claims
 /// section is generated from these values, never written by hand). `literal` is the
-/// paper-literal EAFSMC run (expected to abort).
+/// paper-literal EAFSMC run (expected to abort). src/study/claims.cpp.
 std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse,
                                    const RunOutcome& literal, const RunOutcome& eafsmc_steps);
 
@@ -66,7 +67,7 @@ struct ReproduceResult {
 /// Runs the study and writes DIR (staged; replaced when complete).
 ReproduceResult reproduce(const std::filesystem::path& dir, const ReproduceOptions& opt);
 
-/// Table 2 as markdown / CSV.
+/// Table 2 as markdown / CSV (the report writer, src/report/reproduction.cpp).
 std::string table2_markdown(const std::vector<Table2Row>& rows);
 std::string table2_csv(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse);
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "pamctl/analysis/lyapunov.hpp"
 #include "pamctl/analysis/metrics.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/sim/simulator.hpp"
@@ -26,15 +27,6 @@ struct RunOptions {
   Progress* progress = nullptr;  ///< simulated time as progress (long runs: soak); per run in compare
 };
 
-/// Lyapunov check of eq 38 along a run (EAFSMC only), a posteriori: θ* = the final θ.
-struct LyapunovCheck {
-  bool available = false;
-  double s_bound = 0;                      ///< |s_j| above which ΔV_j > 0 counts as a violation [rad/s]
-  std::vector<double> violation_fraction;  ///< per joint: share of samples with ΔV_j > 0 and |s_j| > bound
-  std::vector<double> increase_fraction;   ///< per joint: share of samples with ΔV_j > 0 at all
-  std::vector<double> V0, Vend;            ///< V_j at start and end
-};
-
 struct RunOutcome {
   SimulationResult sim;
   LyapunovCheck lyapunov;
@@ -46,7 +38,8 @@ struct RunOutcome {
 };
 
 /// Simulates a scenario without writing anything.
-/// With `lyapunov` (default) an EAFSMC run is repeated once with θ* = the final θ to log V_j
+/// With `lyapunov` (default) a run of a controller with a Lyapunov monitor (EAFSMC; the hook
+/// Controller::lyapunov_rerun) is repeated once with θ* = the final θ to log V_j
 /// of eq 38 (the loop is deterministic, so both runs are the same trajectory).
 /// `observer` sees the simulated time (progress); an interrupt throws Interrupted.
 RunOutcome simulate_scenario(const Scenario& s, bool lyapunov = true, SimObserver* observer = nullptr);
@@ -66,9 +59,12 @@ RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, con
 /// studies (compare, reproduce) that stage their own output folder and write runs inside it.
 RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt = {});
 
-/// Figure 8 (membership functions) and the adapted surfaces F̂_j(s), b̂_jk(s) of an EAFSMC
-/// controller: CSV data in dir, PNG (and SVG) in dir/plots.
-void write_eafsmc_figures(const Eafsmc& ea, const std::filesystem::path& dir, const std::string& title, bool svg);
+/// The figures a controller has beyond the run plots, from its study hooks (controller.hpp):
+/// its membership functions (EAFSMC: Figure 8) and its adapted estimates over the (s1, s2) plane
+/// (EAFSMC: F̂_j(s), b̂_jk(s)), CSV data in dir, PNG (and SVG) in dir/plots. Returns the figure
+/// files written (none, and no plots folder, for a controller without such figures).
+std::vector<std::filesystem::path> write_controller_figures(const Controller& ctrl, const std::filesystem::path& dir,
+                                                            const std::string& title, bool svg);
 
 /// Writes text to a file; throws std::runtime_error naming the file on failure.
 void write_text_file(const std::filesystem::path& p, const std::string& text);

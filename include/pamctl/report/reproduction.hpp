@@ -1,0 +1,43 @@
+#pragma once
+/// @file reproduction.hpp
+/// The report of `pamctl reproduce` (report.md; report.html is markdown_to_html of it) and the
+/// regenerated Table 2 (table2_markdown and table2_csv, declared in study/reproduce.hpp, are
+/// defined in src/report/reproduction.cpp). Pure text from measured values: nothing here runs
+/// a simulation or draws a figure.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pamctl/study/reproduce.hpp"
+
+namespace pamctl {
+
+/// A figure of the report: file stem (figures/<stem>.png), name ("Figure 8") and caption.
+struct FigureCaption {
+  std::string stem, name, text;
+};
+
+/// One effective configuration listed at the end of the report.
+struct ReportConfig {
+  std::string heading;  ///< "paper-steps (SMC)"
+  std::string yaml;     ///< the run's config.yaml as written
+};
+
+/// What the report says besides the tables and claims of `result`.
+struct ReproductionReport {
+  const ReproduceResult* result = nullptr;   ///< Table 2 rows, claims, timings
+  const Scenario* setup = nullptr;           ///< paper-steps: the Setup line (q(0), Ts, RK4, window)
+  const RunOutcome* literal = nullptr;       ///< the paper-literal EAFSMC run (expected to abort)
+  bool figures = false;                      ///< list the figures (false: no Figures section)
+  std::vector<FigureCaption> captions;       ///< in the report's order
+  std::vector<std::filesystem::path> drawn;  ///< every figure file drawn (checked against captions)
+  std::filesystem::path figures_dir;         ///< where `drawn` lie (the report links figures/<stem>.png)
+  std::vector<ReportConfig> configs;
+};
+
+/// report.md. Throws std::logic_error when a PNG in `drawn` has no caption or a caption names a
+/// figure that was not drawn (figures only).
+std::string reproduction_report_markdown(const ReproductionReport& r);
+
+}  // namespace pamctl

@@ -1,0 +1,55 @@
+/// @file hooks.cpp
+/// EAFSMC's answers to the study hooks of the Controller base (controller.hpp): the rule count
+/// by fuzzy system, the final consequents, the repeat for the a-posteriori Lyapunov monitor of
+/// eq 38, and what Figure 8 and the adapted-surface figures draw.
+
+#include <cstdio>
+
+#include "pamctl/control/eafsmc.hpp"
+
+namespace pamctl {
+
+std::string Eafsmc::rule_breakdown() const {
+  char b[160];
+  std::snprintf(b, sizeof b, "(m+1) x %zu (grid over s: F^_j, b^_j1..b^_jm) + %zu (single-input h^_j)", grid_rules(),
+                single_rules());
+  return b;
+}
+
+Controller::StateSummary Eafsmc::adapted_state_summary() const {
+  return {"final consequents",
+          {{"max |theta_grid|", st_.grid.cwiseAbs().maxCoeff()}, {"max |theta_h|", st_.theta_h.cwiseAbs().maxCoeff()}}};
+}
+
+Controller::LyapunovRerun Eafsmc::lyapunov_rerun() const {
+  if (!c_.log_lyapunov) return {};
+  auto again = std::make_unique<Eafsmc>(c_);
+  again->set_lyapunov_reference(st_);  // θ* = the final θ of this run
+  return {std::move(again), c_.lyapunov_s_bound};
+}
+
+bool Eafsmc::ended_at_lyapunov_reference() const noexcept {
+  return (st_.grid - ref_.grid).cwiseAbs().maxCoeff() == 0.0;
+}
+
+std::vector<Controller::MembershipFigure> Eafsmc::membership_figures() const {
+  return {{"membership_grid", "membership functions of s_j (grid systems F, B; eq 46)", &c_.mf_grid},
+          {"membership_single", "membership functions of s_j (single-input H_j)", &c_.mf_single}};
+}
+
+std::vector<std::string> Eafsmc::adapted_surface_names() const {
+  if (dof() != 2) return {};
+  return {"F1", "F2", "B11", "B12", "B21", "B22"};
+}
+
+void Eafsmc::adapted_surface(const Eigen::VectorXd& s, double* out) const {
+  Eigen::VectorXd F, H;
+  Eigen::MatrixXd B;
+  evaluate(s, F, B, H);
+  const Eigen::Index m = lambda_.size();
+  for (Eigen::Index j = 0; j < m; ++j) *out++ = F[j];
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index k = 0; k < m; ++k) *out++ = B(j, k);
+}
+
+}  // namespace pamctl

@@ -1,0 +1,122 @@
+#include "pamctl/report/reproduction.hpp"
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+#include "pamctl/report/markdown.hpp"
+
+namespace pamctl {
+
+namespace {
+std::string fmt(double v) { return format_number(v); }
+}  // namespace
+
+std::string table2_markdown(const std::vector<Table2Row>& rows) {
+  const std::vector<std::string> header{"controller",
+                                        "source",
+                                        "tuning (what adapts)",
+                                        "rules per joint",
+                                        "rules total",
+                                        "TV(τ) j1 / j2 [N m]",
+                                        "HFR(τ) j1 / j2",
+                                        "step [ns]",
+                                        "RMSE j1 / j2 [rad]",
+                                        "max |e| j1 / j2 [rad]",
+                                        "max |e|, t ≥ 5 s [rad]"};
+  std::string md = markdown_header(header);
+  for (const auto& r : rows) {
+    std::vector<std::string> cells{r.label, r.source, r.adapts, std::to_string(r.rules_per_joint),
+                                   std::to_string(r.rules_total)};
+    if (r.status != "ok") {
+      cells.push_back("aborted: " + r.abort_reason);
+      cells.resize(header.size(), "–");
+    } else {
+      auto pair = [](const std::vector<double>& v, std::string (*f)(double)) { return f(v[0]) + " / " + f(v[1]); };
+      const auto share = [](double v) { return format_share(v); };
+      for (std::string c : {pair(r.tv, fmt), pair(r.hfr, share), fmt(r.step_ns), pair(r.rmse, fmt), pair(r.max_e, fmt),
+                            pair(r.max_e_after5, fmt)})
+        cells.push_back(std::move(c));
+    }
+    md += markdown_row(cells);
+  }
+  return md;
+}
+
+std::string table2_csv(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse) {
+  std::ostringstream c;
+  c.precision(17);
+  c << "reference,controller,status,rules_per_joint,rules_total,step_median_ns,joint,rmse_rad,max_abs_e_rad,"
+       "max_abs_e_after5_rad,total_variation,hf_ratio\n";
+  for (const auto* rows : {&steps, &ellipse}) {
+    for (const auto& r : *rows) {
+      if (r.status != "ok") {
+        c << r.reference << "," << r.label << ",aborted," << r.rules_per_joint << "," << r.rules_total << ",,,,,,,\n";
+        continue;
+      }
+      for (std::size_t j = 0; j < r.rmse.size(); ++j)
+        c << r.reference << "," << r.label << ",ok," << r.rules_per_joint << "," << r.rules_total << "," << r.step_ns
+          << "," << j + 1 << "," << r.rmse[j] << "," << r.max_e[j] << "," << r.max_e_after5[j] << "," << r.tv[j] << ","
+          << r.hfr[j] << "\n";
+    }
+  }
+  return c.str();
+}
+
+std::string reproduction_report_markdown(const ReproductionReport& r) {
+  if (!r.result || !r.setup || !r.literal)
+    throw std::logic_error("reproduction report: result, setup or literal run missing");
+  const ReproduceResult& res = *r.result;
+  const Scenario& steps = *r.setup;
+  const RunOutcome& literal = *r.literal;
+  auto joint_values = [](const std::vector<double>& v, const char* unit) {
+    std::string o;
+    for (std::size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + fmt(v[i]);
+    return (v.size() > 1 ? "(" + o + ")" : o) + " " + unit;
+  };
+  std::ostringstream md;
+  md << "# pamctl: reproduction of the EAFSMC paper's simulation study\n\n"
+     << "Anh, Kien, Son & Nam, \"New approach of sliding mode control for nonlinear uncertain pneumatic artificial "
+        "muscle manipulator enhanced with adaptive fuzzy estimator\". Every number below was measured by this run "
+        "(`pamctl reproduce`); nothing is copied from the paper. Errata and reconstructions: docs/paper.md.\n\n"
+     << "Setup: two-link arm P1 = 1, P2 = 2 kg m² (SMC/CTC estimates 1.5, 3), q(0) = "
+     << joint_values(steps.plant.q0, "rad") << ", Ts = " << fmt(1e3 * steps.simulation.period) << " ms, RK4 ("
+     << steps.simulation.substeps << " substeps), " << fmt(steps.simulation.duration) << " s. Metrics window t ∈ ["
+     << fmt(steps.metrics.t_from) << ", " << fmt(std::min(steps.metrics.t_to, steps.simulation.duration))
+     << "] s unless stated; TV = total variation of τ, HFR = share of τ's "
+        "power above 5 Hz (below 1e-6 shown as < 1e-6); step = median wall time of one controller update, measured "
+        "in-process during the run.\n\n"
+     << "## Claims checked\n\n"
+     << markdown_header({"claim", "measured", "verdict"});
+  for (const auto& c : res.claims) md << markdown_row({c.claim, c.evidence, c.verdict});
+  md << "\nErrata applied (docs/paper.md): E1 (M12 = P2(1 + cos q2)), E2 (prefilter K = 4), E3 (adaptation sign "
+        "+χ s ξ), E4 (τ_k in the B̂ law), G1 (projection keeps B̂ invertible), G2 (no premise law exists in the "
+        "paper; none is adapted).\n\n";
+  md << "## Table 2, regenerated: paper-steps\n\n" << table2_markdown(res.steps) << "\n";
+  md << "## Table 2 on the ellipse (Figure 13)\n\n" << table2_markdown(res.ellipse) << "\n";
+  md << "The paper-literal EAFSMC (printed eq 31, printed gains, no projection): "
+     << (literal.sim.aborted ? "**aborted**: " + markdown_text(literal.sim.abort_reason) : std::string("completed"))
+     << ".\n\n";
+  if (r.figures) {
+    md << "## Figures\n\nPaper figures 4 to 13 in the paper's order, then figures the paper does not have.\n\n";
+    const auto& shown = r.captions;
+    for (const auto& f : r.drawn)  // every figure drawn is shown, with its caption
+      if (f.extension() == ".png" &&
+          std::none_of(shown.begin(), shown.end(), [&](const FigureCaption& c) { return c.stem == f.stem().string(); }))
+        throw std::logic_error("reproduce: no caption for the figure " + f.stem().string());
+    for (const auto& f : shown) {
+      if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (f.stem + ".png")) == r.drawn.end())
+        throw std::logic_error("reproduce: the report names a figure that was not drawn: " + f.stem);
+      md << "![" << markdown_text(f.name) << "](figures/" << f.stem << ".png)\n\n*"
+         << markdown_text(f.name + ": " + f.text) << "*\n\n";
+    }
+  }
+  md << "## Effective configurations\n\n";
+  for (const auto& c : r.configs) md << "### " << c.heading << "\n\n```yaml\n" << c.yaml << "```\n\n";
+  md << "Every run's configuration is in runs/<reference>/<controller>/config.yaml.\n\n";
+  md << "## Timing\n\nSimulations, metrics and data files: " << fmt(res.compute_s)
+     << " s; figures: " << fmt(res.figures_s) << " s.\n";
+  return md.str();
+}
+
+}  // namespace pamctl

@@ -1,0 +1,59 @@
+#pragma once
+/// @file reproduce_parts.hpp
+/// The parts of `pamctl reproduce` that src/study/reproduce.cpp puts together (private to the
+/// library): the study list (study_list.cpp: which runs make up the reproduction), the claims
+/// (claims.cpp: evaluate_claims, declared in study/reproduce.hpp), the figures (figures.cpp);
+/// the report writer is report/reproduction.hpp.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "pamctl/report/reproduction.hpp"
+#include "pamctl/study/reproduce.hpp"
+
+namespace pamctl {
+
+class Progress;
+
+namespace reproduce_detail {
+
+// ---- the study list (study_list.cpp) ------------------------------------------------------------
+
+/// The references every study controller runs on: paper-steps (Table 2, Figures 4–12) and
+/// paper-ellipse (Figure 13), in this order.
+std::vector<std::string> study_references();
+
+/// The one run outside Table 2: the printed law (paper-literal EAFSMC) on paper-steps, expected
+/// to diverge; its run folder is runs/paper-steps/<literal_run_label()>.
+Scenario literal_scenario();
+std::string literal_run_label();
+
+/// The effective configurations the report lists: heading, reference and study label.
+struct ShownConfig {
+  std::string heading, reference, label;
+};
+std::vector<ShownConfig> report_configs();
+
+// ---- the figures (figures.cpp) ------------------------------------------------------------------
+
+/// The runs the figures are drawn from.
+struct FigureRuns {
+  std::filesystem::path root;  ///< the reproduction folder (runs/<reference>/<label>/log.csv)
+  const std::vector<StudyController>* controllers = nullptr;
+  const ReproduceResult* result = nullptr;                     ///< Table 2 rows (which runs completed)
+  const std::map<std::string, RunOutcome>* steps = nullptr;    ///< paper-steps outcomes by label
+  const std::map<std::string, RunOutcome>* ellipse = nullptr;  ///< paper-ellipse outcomes by label
+  const Scenario* ellipse_scenario = nullptr;                  ///< its link length
+};
+
+/// Draws every figure of the report into root/figures (PNG and SVG); returns the files drawn.
+std::vector<std::filesystem::path> draw_figures(const FigureRuns& runs, Progress* progress);
+
+/// The report's figures in the paper's order (Figure 8 after 7), then the ones the paper does
+/// not have; `eafsmc` is the adapted EAFSMC of paper-steps (its adapted estimates are figures).
+std::vector<FigureCaption> report_figures(const Controller& eafsmc);
+
+}  // namespace reproduce_detail
+}  // namespace pamctl
