@@ -23,7 +23,7 @@ static void BM_SmcStep(benchmark::State& state) {
   double t = 0;
   for (auto _ : state) {
     m.q[0] += 1e-9;
-    benchmark::DoNotOptimize(ctrl->update(t, m, r, u));
+    benchmark::DoNotOptimize(ctrl->update(t, 1e-3, m, r, u));
     benchmark::DoNotOptimize(u.data());
     t += 1e-3;
   }
@@ -71,7 +71,7 @@ void replay(benchmark::State& state, Controller& ctrl, const std::vector<Measure
   ctrl.reset(ms[0], rs[0]);
   std::size_t k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ctrl.update(1e-3 * static_cast<double>(k), ms[k], rs[k], u));
+    benchmark::DoNotOptimize(ctrl.update(1e-3 * static_cast<double>(k), 1e-3, ms[k], rs[k], u));
     benchmark::DoNotOptimize(u.data());
     if (++k == ms.size()) {
       state.PauseTiming();

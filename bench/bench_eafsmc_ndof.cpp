@@ -92,7 +92,7 @@ void BM_EafsmcStepNdof(benchmark::State& state) {
   ctrl.reset(rec.ms[0], rec.rs[0]);
   std::size_t k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ctrl.update(1e-3 * static_cast<double>(k), rec.ms[k], rec.rs[k], u));
+    benchmark::DoNotOptimize(ctrl.update(1e-3 * static_cast<double>(k), 1e-3, rec.ms[k], rec.rs[k], u));
     benchmark::DoNotOptimize(u.data());
     if (++k == rows) {
       state.PauseTiming();

@@ -31,7 +31,7 @@ static void BM_FcmacSmcStep(benchmark::State& state) {
   std::size_t k = 0;
   double t = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ctrl.update(t, ms[k], r, u));
+    benchmark::DoNotOptimize(ctrl.update(t, 1e-3, ms[k], r, u));
     benchmark::DoNotOptimize(u.data());
     t += dt;  // time keeps increasing across the wrap: every step has dt > 0 and learns
     if (++k == kSamples) k = 0;

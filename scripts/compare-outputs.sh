@@ -5,20 +5,29 @@
 # metrics.json without its timing keys (wall_time_s, controller_median_ns); comparison.csv, which
 # repeats the metrics with the step timing, is left out.
 #
-#   bash scripts/compare-outputs.sh [REV] [--allow-config]
+#   bash scripts/compare-outputs.sh [REV] [--allow-config] [--keep DIR]
 #
 # --allow-config reports config.yaml differences without failing (for a commit that renames or
-# adds config keys: list them in the commit message). Exit 0 when everything matches.
+# adds config keys: list them in the commit message). --keep DIR copies both output trees to
+# DIR/old and DIR/new (DIR must not exist), e.g. for `python3 scripts/numeric-diff.py DIR/old
+# DIR/new` when a change is not byte-identical. Exit 0 when everything matches.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev=HEAD~1
 allow_config=0
-for a in "$@"; do
-  case "$a" in
+keep=
+while [ $# -gt 0 ]; do
+  case "$1" in
     --allow-config) allow_config=1 ;;
-    *) rev="$a" ;;
+    --keep)
+      [ $# -ge 2 ] || { echo "compare-outputs: --keep needs a folder" >&2; exit 2; }
+      keep=$2
+      shift ;;
+    *) rev="$1" ;;
   esac
+  shift
 done
+[ -z "$keep" ] || [ ! -e "$keep" ] || { echo "compare-outputs: --keep $keep exists" >&2; exit 2; }
 root=$(pwd)
 new="$root/build/pamctl"
 [ -x "$new" ] || { echo "compare-outputs: build ./build/pamctl first" >&2; exit 2; }
@@ -78,5 +87,6 @@ for c in "${cases[@]}"; do
   echo "checked  $name: $n files"
   [ "$n" -gt 0 ] || { echo "NO OUTPUT $name"; status=1; }
 done
+[ -z "$keep" ] || { mkdir -p "$keep" && cp -r "$work/out/old" "$work/out/new" "$keep/"; }
 [ $status = 0 ] && echo "compare-outputs: identical to $rev" || echo "compare-outputs: differences against $rev"
 exit $status

@@ -50,7 +50,7 @@ TEST(Comparators, SelfOrganisingTableChangesOnlyWhereRulesFired) {
   f.reset(m, r);
   const Eigen::VectorXd U0 = f.table(0), U1 = f.table(1);
   Eigen::VectorXd u(2);
-  for (int k = 0; k < 500; ++k) ASSERT_EQ(f.update(1e-3 * k, m, r, u), ControlStatus::Ok);
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(f.update(1e-3 * k, 1e-3, m, r, u), ControlStatus::Ok);
   // Joint 1: s_n = 0.5 fires PS (centre 1/3) and PM (2/3) only; ṡ_n ≈ 0 fires ZE and at most
   // a neighbour. Rules whose s-MF is neither PS nor PM must be untouched, the others changed.
   const auto& T0 = f.table(0);

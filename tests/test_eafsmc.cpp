@@ -54,7 +54,7 @@ TEST(Eafsmc, ZeroErrorLeavesThetaUnchanged) {
     ref.sample(t, r);
     m.q = r.q;  // the plant follows the reference exactly: e = ė = s = 0
     m.dq = r.dq;
-    ASSERT_EQ(c.update(t, m, r, u), ControlStatus::Ok);
+    ASSERT_EQ(c.update(t, 1e-3, m, r, u), ControlStatus::Ok);
   }
   EXPECT_EQ((c.state().grid - before.grid).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((c.state().theta_h - before.theta_h).cwiseAbs().maxCoeff(), 0.0);
@@ -71,9 +71,9 @@ TEST(Eafsmc, AdaptationFollowsTheCorrectedLawsForOneStep) {
   m.q << 0.1, -0.05;  // e = q, ė = 0 → s = λ e = (0.2, −0.1)
   c.reset(m, r);
   Eigen::VectorXd u(2);
-  ASSERT_EQ(c.update(0.0, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(c.update(0.0, 1e-3, m, r, u), ControlStatus::Ok);
   const EafsmcState s0 = c.state();
-  ASSERT_EQ(c.update(1e-3, m, r, u), ControlStatus::Ok);  // applies the step from t = 0
+  ASSERT_EQ(c.update(1e-3, 1e-3, m, r, u), ControlStatus::Ok);  // applies the step from t = 0
   const EafsmcState s1 = c.state();
   fuzzy::GridBasis grid(std::vector<fuzzy::InputPartition>(2, fuzzy::paper_eq46_partition()));
   auto ws = grid.make_workspace();
@@ -89,7 +89,7 @@ TEST(Eafsmc, AdaptationFollowsTheCorrectedLawsForOneStep) {
   Eafsmc c2(cfg);
   c2.reset(m, r);
   Eigen::VectorXd u0(2);
-  ASSERT_EQ(c2.update(0.0, m, r, u0), ControlStatus::Ok);
+  ASSERT_EQ(c2.update(0.0, 1e-3, m, r, u0), ControlStatus::Ok);
   const Eigen::VectorXd dB12 = s1.theta_b(0, 1, 2) - s0.theta_b(0, 1, 2);
   EXPECT_LT((dB12 - 1e-3 * 4.5e3 * 0.2 * u0[1] * Xi).cwiseAbs().maxCoeff(), 1e-9);
 }
@@ -342,12 +342,12 @@ TEST(Eafsmc, SimdKernelsAreBitwiseEqual) {
     for (int k = 0; k < 3000; ++k) {
       const double t = 1e-3 * k;
       open_loop_sample(*ref, t, m, r);
-      for (std::size_t i = 0; i < c.size(); ++i) ASSERT_EQ(c[i]->update(t, m, r, u[i]), ControlStatus::Ok) << k;
+      for (std::size_t i = 0; i < c.size(); ++i) ASSERT_EQ(c[i]->update(t, 1e-3, m, r, u[i]), ControlStatus::Ok) << k;
       for (std::size_t i = 1; i < c.size(); ++i) {
         ASSERT_EQ(u[i][0], u[0][0]) << "variant " << i << ", k = " << k;
         ASSERT_EQ(u[i][1], u[0][1]) << "variant " << i << ", k = " << k;
       }
-      for (std::size_t i = 0; i < 2; ++i) ASSERT_EQ(plain[i]->update(t, m, r, w[i]), ControlStatus::Ok) << k;
+      for (std::size_t i = 0; i < 2; ++i) ASSERT_EQ(plain[i]->update(t, 1e-3, m, r, w[i]), ControlStatus::Ok) << k;
       ASSERT_EQ(w[1][0], w[0][0]) << "plain, k = " << k;
       ASSERT_EQ(w[1][1], w[0][1]) << "plain, k = " << k;
     }
@@ -436,7 +436,7 @@ TEST(Eafsmc, SparseSimdPassIsBitwiseTheScalarPass) {
       for (int k = 0; k < steps; ++k) {
         const double t = 1e-3 * k;
         sample(t);
-        const auto sw = wide.update(t, meas, r, uw), sn = narrow.update(t, meas, r, un);
+        const auto sw = wide.update(t, 1e-3, meas, r, uw), sn = narrow.update(t, 1e-3, meas, r, un);
         ASSERT_EQ(sw, sn) << "m = " << m << ", k = " << k;
         ASSERT_EQ(sw, ControlStatus::Ok) << "m = " << m << ", k = " << k;
         for (int j = 0; j < m; ++j) ASSERT_EQ(uw[j], un[j]) << "m = " << m << " variant " << variant << ", k = " << k;
@@ -480,8 +480,8 @@ TEST(Eafsmc, FixedTwoJointPathEqualsGeneralPath) {
       const bool freeze = k >= 1500 && k < 1700;
       fast.freeze_adaptation(freeze);
       general.freeze_adaptation(freeze);
-      const auto sf = fast.update(t, m, r, uf);
-      const auto sg = general.update(t, m, r, ug);
+      const auto sf = fast.update(t, 1e-3, m, r, uf);
+      const auto sg = general.update(t, 1e-3, m, r, ug);
       ASSERT_EQ(sf, sg) << k;
       ASSERT_EQ(sf, ControlStatus::Ok) << k;
       for (int j = 0; j < 2; ++j) ASSERT_NEAR(uf[j], ug[j], 1e-12 * (1.0 + std::abs(ug[j]))) << "k = " << k;

@@ -89,7 +89,7 @@ TEST(EafsmcNdof, UpdateAllocatesNothingForThreeJoints) {
       m.q[0] = 0.3 + 0.1 * std::sin(0.01 * k);
       ref.sample(1e-3 * k, r);
       pamctl::testing::AllocationCounter count;
-      (void)c.update(1e-3 * k, m, r, ur);
+      (void)c.update(1e-3 * k, 1e-3, m, r, ur);
       if (k > 10) allocs += count.count();
     }
     EXPECT_EQ(allocs, 0u) << "sparse " << sparse;

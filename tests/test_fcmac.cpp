@@ -121,7 +121,7 @@ TEST(FcmacMemory, InternalNamesAndDecomposition) {
   c.reset(m, r);
   c.set_weights(random_weights(c, 7));  // reset restored w0; put the random memory back
   Eigen::VectorXd u(2);
-  ASSERT_EQ(c.update(0.0, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(c.update(0.0, 1e-3, m, r, u), ControlStatus::Ok);
   for (int j = 1; j <= 2; ++j) {
     const std::string J = std::to_string(j);
     EXPECT_NEAR(u[j - 1], internal(c, "u_fcmac" + J) + internal(c, "u_smc" + J), 1e-12);
@@ -224,7 +224,7 @@ TEST(FcmacLearning, ZeroErrorWithZeroWeightsGivesZeroTorqueAndNoLearning) {
       ref.sample(t, r);
       m.q = r.q;  // the plant follows exactly: e = ė = s = 0
       m.dq = r.dq;
-      ASSERT_EQ(c.update(t, m, r, u), ControlStatus::Ok);
+      ASSERT_EQ(c.update(t, 1e-3, m, r, u), ControlStatus::Ok);
       ASSERT_EQ(u.cwiseAbs().maxCoeff(), 0.0) << "t = " << t;
     }
     EXPECT_EQ(c.weights().cwiseAbs().maxCoeff(), 0.0);
@@ -246,12 +246,12 @@ TEST(FcmacLearning, OneStepOfEachLawHasTheDerivedSizeAndSign) {
     FcmacSmc c(cfg);
     c.reset(m, r);
     Eigen::VectorXd u(2);
-    ASSERT_EQ(c.update(0.0, m, r, u), ControlStatus::Ok);
+    ASSERT_EQ(c.update(0.0, dt, m, r, u), ControlStatus::Ok);
     EXPECT_EQ(c.weights().cwiseAbs().maxCoeff(), 0.0);  // nothing learnt at the first update
     const Eigen::Vector2d u_smc(internal(c, "u_smc1"), internal(c, "u_smc2"));
     EXPECT_NEAR(u_smc[0], -45.0, 1e-12);  // s/Φ = 2 saturates
     EXPECT_NEAR(u_smc[1], 21.0, 1e-12);
-    ASSERT_EQ(c.update(dt, m, r, u), ControlStatus::Ok);
+    ASSERT_EQ(c.update(dt, dt, m, r, u), ControlStatus::Ok);
     const Eigen::Vector2d s(0.2, -0.1);
     for (Eigen::Index j = 0; j < 2; ++j) {
       const double expect = law == FcmacLaw::FeedbackError ? cfg.eta / cfg.n_layers * u_smc[j]
@@ -281,13 +281,13 @@ TEST(FcmacLearning, SigmaModificationLeaksOnlyWhenOn) {
     c.reset(m, r);
     Eigen::VectorXd u(2);
     const double dt = 1e-3;
-    for (int k = 0; k < 50; ++k) ASSERT_EQ(c.update(dt * k, m, r, u), ControlStatus::Ok);
-    m.q.setZero();                                             // s = 0 from now on
-    ASSERT_EQ(c.update(dt * 50, m, r, u), ControlStatus::Ok);  // learns the last s ≠ 0 sample
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(c.update(dt * k, dt, m, r, u), ControlStatus::Ok);
+    m.q.setZero();                                                 // s = 0 from now on
+    ASSERT_EQ(c.update(dt * 50, dt, m, r, u), ControlStatus::Ok);  // learns the last s ≠ 0 sample
     const Eigen::MatrixXd w0 = c.weights();
     ASSERT_GT(w0.cwiseAbs().maxCoeff(), 0.0);
     const int K = 100;
-    for (int k = 51; k <= 50 + K; ++k) ASSERT_EQ(c.update(dt * k, m, r, u), ControlStatus::Ok);
+    for (int k = 51; k <= 50 + K; ++k) ASSERT_EQ(c.update(dt * k, dt, m, r, u), ControlStatus::Ok);
     const double factor = leak ? std::pow(1.0 - dt * cfg.gamma * cfg.sigma, K) : 1.0;
     EXPECT_LT((c.weights() - factor * w0).cwiseAbs().maxCoeff(), 1e-12 * w0.cwiseAbs().maxCoeff()) << leak;
   }
@@ -305,7 +305,7 @@ TEST(FcmacLearning, WeightsAreClampedToWMax) {
   m.q << 0.2, -0.3;
   c.reset(m, r);
   Eigen::VectorXd u(2);
-  for (int k = 0; k < 20; ++k) ASSERT_EQ(c.update(1e-3 * k, m, r, u), ControlStatus::Ok);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(c.update(1e-3 * k, 1e-3, m, r, u), ControlStatus::Ok);
   EXPECT_GT(c.clamp_events(), 0u);
   EXPECT_DOUBLE_EQ(c.weights().col(0).minCoeff(), -5.0);  // s1 > 0 drives weights down
   EXPECT_DOUBLE_EQ(c.weights().col(1).maxCoeff(), 5.0);
@@ -322,12 +322,12 @@ TEST(FcmacLearning, ResetRestoresTheInitialWeights) {
   m.q << 0.2, 0.1;
   c.reset(m, r);
   Eigen::VectorXd u(2);
-  for (int k = 0; k < 200; ++k) ASSERT_EQ(c.update(1e-3 * k, m, r, u), ControlStatus::Ok);
+  for (int k = 0; k < 200; ++k) ASSERT_EQ(c.update(1e-3 * k, 1e-3, m, r, u), ControlStatus::Ok);
   ASSERT_GT((c.weights().array() - 0.75).abs().maxCoeff(), 0.1);
   c.reset(m, r);
   EXPECT_EQ((c.weights().array() - 0.75).abs().maxCoeff(), 0.0);
   EXPECT_EQ(c.clamp_events(), 0u);
-  ASSERT_EQ(c.update(5.0, m, r, u), ControlStatus::Ok);  // first update after reset: ṡ = 0, no learning
+  ASSERT_EQ(c.update(5.0, 1e-3, m, r, u), ControlStatus::Ok);  // first update after reset: ṡ = 0, no learning
   EXPECT_EQ(internal(c, "ds1"), 0.0);
   EXPECT_EQ((c.weights().array() - 0.75).abs().maxCoeff(), 0.0);
   EXPECT_NEAR(internal(c, "u_fcmac1"), 0.75, 1e-12);
@@ -342,16 +342,16 @@ TEST(FcmacEstimator, SurfaceRateIsALowPassedBackwardDifferenceAtTheMeasuredDt) {
   Measurement m(2);
   ReferenceSample r(2);
   const double a = 0.3, lam = 2.0, fc = cfg.ds_cutoff_hz;
-  const std::vector<double> times{0.0, 1e-3, 3e-3, 3.5e-3, 6e-3};  // non-uniform periods
+  // Non-uniform periods: the filter uses the dt it is given (a loop passes its fixed period).
+  const std::vector<double> times{0.0, 1e-3, 3e-3, 3.5e-3, 6e-3};
   c.reset(m, r);
   Eigen::VectorXd u(2);
-  double ds = 0, t_prev = 0;
+  double ds = 0;
   for (std::size_t k = 0; k < times.size(); ++k) {
-    const double t = times[k];
+    const double t = times[k], dt = k > 0 ? t - times[k - 1] : 1e-3;
     m.q << a * t, -a * t;
-    ASSERT_EQ(c.update(t, m, r, u), ControlStatus::Ok);
-    if (k > 0) ds += (1.0 - std::exp(-2.0 * std::numbers::pi * fc * (t - t_prev))) * (lam * a - ds);
-    t_prev = t;
+    ASSERT_EQ(c.update(t, dt, m, r, u), ControlStatus::Ok);
+    if (k > 0) ds += (1.0 - std::exp(-2.0 * std::numbers::pi * fc * dt)) * (lam * a - ds);
     EXPECT_NEAR(internal(c, "ds1"), ds, 1e-9) << "k = " << k;
     EXPECT_NEAR(internal(c, "ds2"), -ds, 1e-9) << "k = " << k;
   }
@@ -359,13 +359,13 @@ TEST(FcmacEstimator, SurfaceRateIsALowPassedBackwardDifferenceAtTheMeasuredDt) {
   for (int k = 7; k < 300; ++k) {
     const double t = 1e-3 * k;
     m.q << a * t, -a * t;
-    ASSERT_EQ(c.update(t, m, r, u), ControlStatus::Ok);
+    ASSERT_EQ(c.update(t, 1e-3, m, r, u), ControlStatus::Ok);
   }
   EXPECT_NEAR(internal(c, "ds1"), lam * a, 1e-9);
   EXPECT_NEAR(internal(c, "dsn1"), 0.1 * lam * a, 1e-10);  // G_ds = 0.1
-  // A repeated time stamp changes nothing in the estimator.
+  // dt = 0 (no period) changes nothing in the estimator.
   const double before = internal(c, "ds1");
-  ASSERT_EQ(c.update(0.299, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(c.update(0.299, 0.0, m, r, u), ControlStatus::Ok);
   EXPECT_EQ(internal(c, "ds1"), before);
 }
 
@@ -454,7 +454,7 @@ TEST(FcmacRealTime, UpdateAllocatesNothingAfterWarmUp) {
       ref.sample(t, r);
       {
         pamctl::testing::AllocationCounter count;
-        const auto st = ctrl.update(t, m, r, ur);
+        const auto st = ctrl.update(t, dt, m, r, ur);
         if (k >= 100) allocs += count.count();
         EXPECT_EQ(st, ControlStatus::Ok);
       }
@@ -475,17 +475,17 @@ TEST(FcmacRealTime, NonFiniteInputIsReportedAndChangesNothing) {
   m.q << 0.1, 0.2;
   c.reset(m, r);
   Eigen::VectorXd u(2);
-  ASSERT_EQ(c.update(0.0, m, r, u), ControlStatus::Ok);
-  ASSERT_EQ(c.update(1e-3, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(c.update(0.0, 1e-3, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(c.update(1e-3, 1e-3, m, r, u), ControlStatus::Ok);
   const Eigen::VectorXd u_ok = u;
   const Eigen::MatrixXd w = c.weights();
   Measurement bad = m;
   bad.dq[1] = std::nan("");
-  EXPECT_EQ(c.update(2e-3, bad, r, u), ControlStatus::NonFinite);
+  EXPECT_EQ(c.update(2e-3, 1e-3, bad, r, u), ControlStatus::NonFinite);
   ReferenceSample rbad = r;
   rbad.q[0] = INFINITY;
-  EXPECT_EQ(c.update(2e-3, m, rbad, u), ControlStatus::NonFinite);
-  EXPECT_EQ(c.update(std::nan(""), m, r, u), ControlStatus::NonFinite);
+  EXPECT_EQ(c.update(2e-3, 1e-3, m, rbad, u), ControlStatus::NonFinite);
+  EXPECT_EQ(c.update(std::nan(""), 1e-3, m, r, u), ControlStatus::NonFinite);
   EXPECT_EQ(u, u_ok);
   EXPECT_EQ(c.weights(), w);
 }

@@ -94,7 +94,7 @@ class ZeroController final : public Controller {
   ZeroController() : Controller(Eigen::Vector2d(2.0, 2.0)) {}
   std::string_view name() const noexcept override { return "zero"; }
   void reset(const Measurement&, const ReferenceSample&) override {}
-  ControlStatus update(double, const Measurement&, const ReferenceSample&, VecRef u) noexcept override {
+  ControlStatus update(double, double, const Measurement&, const ReferenceSample&, VecRef u) noexcept override {
     u.setZero();
     return ControlStatus::Ok;
   }

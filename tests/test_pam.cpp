@@ -38,7 +38,8 @@ class PamOpenLoopVoltage final : public Controller {
         f_(freq) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "pam-open-loop-voltage"; }
   void reset(const Measurement& /*m*/, const ReferenceSample& /*r*/) override {}
-  ControlStatus update(double t, const Measurement& /*m*/, const ReferenceSample& /*r*/, VecRef u) noexcept override {
+  ControlStatus update(double t, double /*dt*/, const Measurement& /*m*/, const ReferenceSample& /*r*/,
+                       VecRef u) noexcept override {
     for (std::size_t j = 0; j < level_.size(); ++j)
       u[idx(j)] = level_[j] + amp_ * std::sin(2.0 * std::numbers::pi * f_ * t + static_cast<double>(j));
     return ControlStatus::Ok;
@@ -480,7 +481,7 @@ TEST(PamPlant, StableAndBoundedUnderRandomValveCommands) {
     PamRandomVoltage() : Controller(Eigen::VectorXd::Ones(2)), rng_(7), U_(0.0, 10.0) {}
     [[nodiscard]] std::string_view name() const noexcept override { return "pam-random-voltage"; }
     void reset(const Measurement&, const ReferenceSample&) override {}
-    ControlStatus update(double, const Measurement&, const ReferenceSample&, VecRef u) noexcept override {
+    ControlStatus update(double, double, const Measurement&, const ReferenceSample&, VecRef u) noexcept override {
       u[0] = U_(rng_);
       u[1] = U_(rng_);
       return ControlStatus::Ok;

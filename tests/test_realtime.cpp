@@ -89,7 +89,8 @@ TEST(RealTime, AllocationCounterSeesAllocations) {
 }
 
 // The contract itself: update is declared noexcept (a throw would terminate, never propagate).
-using UpdateFn = ControlStatus (Controller::*)(double, const Measurement&, const ReferenceSample&, VecRef) noexcept;
+using UpdateFn = ControlStatus (Controller::*)(double, double, const Measurement&, const ReferenceSample&,
+                                               VecRef) noexcept;
 static_assert(std::is_same_v<decltype(&Controller::update), UpdateFn>, "Controller::update must be noexcept");
 
 namespace {
@@ -117,7 +118,7 @@ std::size_t allocations_in_update(const Scenario& s, std::size_t steps) {
     ref->sample(t, r);
     {
       pamctl::testing::AllocationCounter c;
-      const auto st = ctrl->update(t, m, r, ur);
+      const auto st = ctrl->update(t, dt, m, r, ur);
       if (k >= 100) allocs += c.count();
       EXPECT_EQ(st, ControlStatus::Ok);
     }

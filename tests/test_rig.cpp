@@ -325,19 +325,19 @@ TEST(RigFault, FrozenEafsmcKeepsItsParametersExactly) {
   const ReferenceSample r = step_target();
   Eigen::VectorXd u(2);
   ctrl->reset(m, r);
-  ASSERT_EQ(ctrl->update(0.0, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(ctrl->update(0.0, 1e-3, m, r, u), ControlStatus::Ok);
   const EafsmcState before = ea.state();
   ctrl->freeze_adaptation(true);
   for (int k = 1; k <= 50; ++k) {
     m.q[0] += 1e-3;
-    ASSERT_EQ(ctrl->update(1e-3 * k, m, r, u), ControlStatus::Ok);
+    ASSERT_EQ(ctrl->update(1e-3 * k, 1e-3, m, r, u), ControlStatus::Ok);
   }
   EXPECT_EQ((ea.state().grid - before.grid).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((ea.state().theta_h - before.theta_h).cwiseAbs().maxCoeff(), 0.0);
   ctrl->freeze_adaptation(false);
   m.q[0] += 1e-3;
-  ASSERT_EQ(ctrl->update(0.051, m, r, u), ControlStatus::Ok);
-  ASSERT_EQ(ctrl->update(0.052, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(ctrl->update(0.051, 1e-3, m, r, u), ControlStatus::Ok);
+  ASSERT_EQ(ctrl->update(0.052, 1e-3, m, r, u), ControlStatus::Ok);
   EXPECT_GT((ea.state().grid - before.grid).cwiseAbs().maxCoeff(), 0.0);
 }
 
@@ -362,7 +362,7 @@ TEST(RigRealtime, PamDriveUpdateAllocatesNothingInBothModes) {
         for (int k = 0; k < 200; ++k) {
           m.q[0] += 1e-4;
           ctrl->freeze_adaptation(k % 7 == 0);
-          (void)ctrl->update(1e-3 * k, m, r, u);
+          (void)ctrl->update(1e-3 * k, 1e-3, m, r, u);
         }
         allocations = counter.count();
       }

@@ -191,7 +191,7 @@ class FreeSwingController final : public Controller {
   explicit FreeSwingController(std::size_t n) : Controller(VectorXd::Ones(static_cast<Eigen::Index>(n))) {}
   std::string_view name() const noexcept override { return "free-swing"; }
   void reset(const Measurement&, const ReferenceSample&) override {}
-  ControlStatus update(double, const Measurement&, const ReferenceSample&, VecRef u) noexcept override {
+  ControlStatus update(double, double, const Measurement&, const ReferenceSample&, VecRef u) noexcept override {
     u.setZero();
     return ControlStatus::Ok;
   }

@@ -180,8 +180,8 @@ TEST(Smc, TwoLinkFastPathEqualsGeneralPath) {
         r.dq << 5.0 * U(rng), 5.0 * U(rng);
         r.ddq << 20.0 * U(rng), 20.0 * U(rng);
         if (k % 10 == 0) r.q = m.q;  // small s: the saturation's linear part
-        ASSERT_EQ(fast.update(1e-3 * k, m, r, uf), ControlStatus::Ok);
-        ASSERT_EQ(general.update(1e-3 * k, m, r, ug), ControlStatus::Ok);
+        ASSERT_EQ(fast.update(1e-3 * k, 1e-3, m, r, uf), ControlStatus::Ok);
+        ASSERT_EQ(general.update(1e-3 * k, 1e-3, m, r, ug), ControlStatus::Ok);
         for (int j = 0; j < 2; ++j) {
           EXPECT_NEAR(uf[j], ug[j], 1e-12 * (1.0 + std::abs(ug[j]))) << k;
           EXPECT_NEAR(fast.surface()[j], general.surface()[j], 1e-12) << k;
@@ -193,8 +193,8 @@ TEST(Smc, TwoLinkFastPathEqualsGeneralPath) {
       // A non-finite input is reported, not passed on.
       m.q[0] = std::numeric_limits<double>::quiet_NaN();
       uf.setConstant(7.0);
-      EXPECT_EQ(fast.update(0.0, m, r, uf), ControlStatus::NonFinite);
-      EXPECT_EQ(general.update(0.0, m, r, ug), ControlStatus::NonFinite);
+      EXPECT_EQ(fast.update(0.0, 1e-3, m, r, uf), ControlStatus::NonFinite);
+      EXPECT_EQ(general.update(0.0, 1e-3, m, r, ug), ControlStatus::NonFinite);
       EXPECT_EQ(uf[0], 7.0);
     }
   }

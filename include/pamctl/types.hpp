@@ -8,6 +8,12 @@
 
 namespace pamctl {
 
+/// Writable and read-only views of a vector, and a writable view of a matrix: what plants,
+/// models and controllers take for their (preallocated) inputs and outputs.
+using VecRef = Eigen::Ref<Eigen::VectorXd>;
+using CVecRef = Eigen::Ref<const Eigen::VectorXd>;
+using MatRef = Eigen::Ref<Eigen::MatrixXd>;
+
 /// What the controller sees each control period: measured joint positions and velocities.
 struct Measurement {
   Eigen::VectorXd q;   ///< joint angles [rad]

@@ -33,9 +33,10 @@ void PidController::reset(const Measurement& m, const ReferenceSample& r) {
   started_ = false;
 }
 
-ControlStatus PidController::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+ControlStatus PidController::update(double /*t*/, double dt_period, const Measurement& m, const ReferenceSample& r,
+                                    VecRef u) noexcept {
   compute_surface(m, r, e_, de_);
-  const double dt = started_ ? t - t_prev_ : 0.0;
+  const double dt = started_ ? dt_period : 0.0;  // the first sample neither integrates nor differences
   for (Eigen::Index i = 0; i < e_.size(); ++i) {
     double D = de_[i];
     if (c_.derivative == PidDerivative::FilteredDifference) {
@@ -60,7 +61,6 @@ ControlStatus PidController::update(double t, const Measurement& m, const Refere
   if (!u_.allFinite()) return ControlStatus::NonFinite;
   u = u_;
   e_prev_ = e_;
-  t_prev_ = t;
   started_ = true;
   return ControlStatus::Ok;
 }
@@ -86,7 +86,7 @@ ComputedTorqueController::ComputedTorqueController(const CtcConfig& c, std::uniq
 
 void ComputedTorqueController::reset(const Measurement& m, const ReferenceSample& r) { compute_surface(m, r, e_, de_); }
 
-ControlStatus ComputedTorqueController::update(double, const Measurement& m, const ReferenceSample& r,
+ControlStatus ComputedTorqueController::update(double, double, const Measurement& m, const ReferenceSample& r,
                                                VecRef u) noexcept {
   compute_surface(m, r, e_, de_);
   v_ = r.ddq - c_.Kd.cwiseProduct(de_) - c_.Kp.cwiseProduct(e_);

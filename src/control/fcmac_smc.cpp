@@ -73,7 +73,6 @@ void FcmacSmc::reset(const Measurement& m, const ReferenceSample& r) {
   compute_surface(m, r, e_, de_);
   s_prev_ = s_;
   for (auto* v : {&bsum_, &ds_, &sn_, &dsn_, &u_fcmac_, &u_smc_, &tau_}) v->setZero();
-  t_prev_ = 0;
   started_ = false;
   clamps_ = 0;
 }
@@ -203,8 +202,9 @@ void FcmacSmc::add_to_active(Eigen::Index j, double scale) noexcept {
   clamps_ += clamped;
 }
 
-ControlStatus FcmacSmc::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
-  if (!std::isfinite(t) || !m.q.allFinite() || !m.dq.allFinite() || !r.q.allFinite() || !r.dq.allFinite())
+ControlStatus FcmacSmc::update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+  if (!std::isfinite(t) || !std::isfinite(dt) || !m.q.allFinite() || !m.dq.allFinite() || !r.q.allFinite() ||
+      !r.dq.allFinite())
     return ControlStatus::NonFinite;
   compute_surface(m, r, e_, de_);
   if (!s_.allFinite()) return ControlStatus::NonFinite;
@@ -213,9 +213,8 @@ ControlStatus FcmacSmc::update(double t, const Measurement& m, const ReferenceSa
   if (!started_) {
     ds_.setZero();
     s_prev_ = s_;
-    t_prev_ = t;
     started_ = true;
-  } else if (const double dt = t - t_prev_; dt > 0) {
+  } else if (dt > 0) {
     // Learning step for [t_{k−1}, t_k] from the sample k−1 values still held in the buffers.
     if (c_.learning && !adaptation_frozen()) {
       for (Eigen::Index j = 0; j < n; ++j) {
@@ -231,7 +230,6 @@ ControlStatus FcmacSmc::update(double t, const Measurement& m, const ReferenceSa
     const double alpha = 1.0 - std::exp(-2.0 * std::numbers::pi * c_.ds_cutoff_hz * dt);
     for (Eigen::Index j = 0; j < n; ++j) ds_[j] += alpha * ((s_[j] - s_prev_[j]) / dt - ds_[j]);
     s_prev_ = s_;
-    t_prev_ = t;
   }
 
   for (Eigen::Index j = 0; j < n; ++j) {

@@ -119,11 +119,11 @@ void FuzzySlidingModeController::inputs_of(std::size_t j, double* x) const noexc
   }
 }
 
-ControlStatus FuzzySlidingModeController::update(double t, const Measurement& m, const ReferenceSample& r,
-                                                 VecRef u) noexcept {
+ControlStatus FuzzySlidingModeController::update(double /*t*/, double dt_period, const Measurement& m,
+                                                 const ReferenceSample& r, VecRef u) noexcept {
   compute_surface(m, r, e_, de_);
   const Eigen::Index n = s_.size();
-  const double dt = started_ ? t - t_prev_ : 0.0;
+  const double dt = started_ ? dt_period : 0.0;  // no previous s at the first sample
   // ṡ: backward difference through a first-order low-pass, discretised by backward Euler:
   // a = dt/(τ + dt) (fuzzy-CMAC uses the exact ZOH factor 1 − e^{−dt/τ}; at 1 kHz and 20 Hz they
   // are 0.112 and 0.118). Kept: the FSMC family's documented results (Table 2, pam-model.md) use it.
@@ -172,7 +172,6 @@ ControlStatus FuzzySlidingModeController::update(double t, const Measurement& m,
   head_ = (head_ + 1) % slots;
   ++filled_;
   s_prev_ = s_;
-  t_prev_ = t;
   started_ = true;
   return ControlStatus::Ok;
 }

@@ -56,9 +56,9 @@ void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {
   s_ = inner_->surface();
 }
 
-ControlStatus PamDrive::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+ControlStatus PamDrive::update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
   inner_->freeze_adaptation(adaptation_frozen());
-  const ControlStatus st = inner_->update(t, m, r, y_);
+  const ControlStatus st = inner_->update(t, dt, m, r, y_);
   s_ = inner_->surface();
   if (st != ControlStatus::Ok) return st;
   const Eigen::Index n = lambda_.size();

@@ -66,7 +66,7 @@ ControlStatus SlidingModeController::update_two_link(const Measurement& m, const
   return ControlStatus::Ok;
 }
 
-ControlStatus SlidingModeController::update(double /*t*/, const Measurement& m, const ReferenceSample& r,
+ControlStatus SlidingModeController::update(double /*t*/, double /*dt*/, const Measurement& m, const ReferenceSample& r,
                                             VecRef u) noexcept {
   if (two_link_ != nullptr) return update_two_link(m, r, u);
   compute_surface(m, r, e_, de_);

@@ -193,9 +193,10 @@ void reset_controller(Controller& ctrl, const Measurement& meas, const Measureme
 class UpdateTimer {
  public:
   explicit UpdateTimer(std::size_t updates) { ns_.reserve(std::min(updates, kMaxTimed)); }
-  ControlStatus update(Controller& ctrl, double t, const Measurement& m, const ReferenceSample& r, VecRef u) {
+  ControlStatus update(Controller& ctrl, double t, double dt, const Measurement& m, const ReferenceSample& r,
+                       VecRef u) {
     const auto c0 = std::chrono::steady_clock::now();
-    const ControlStatus st = ctrl.update(t, m, r, u);
+    const ControlStatus st = ctrl.update(t, dt, m, r, u);
     const auto c1 = std::chrono::steady_clock::now();
     if (ns_.size() < kMaxTimed) ns_.push_back(std::chrono::duration<double, std::nano>(c1 - c0).count());
     return st;
@@ -307,7 +308,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
 
     supervisor.check_measurement(t, meas, r, u_act);
     if (!supervisor.safe()) {
-      if (const ControlStatus st = timer.update(ctrl, t, meas, r, u); st != ControlStatus::Ok) {
+      if (const ControlStatus st = timer.update(ctrl, t, cfg.period, meas, r, u); st != ControlStatus::Ok) {
         abort(t, std::string("controller '") + std::string(ctrl.name()) + "': " + std::string(to_string(st)) +
                      " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
         break;

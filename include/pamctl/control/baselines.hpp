@@ -23,6 +23,7 @@
 #include <memory>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/model/rigid_arm.hpp"
 
 namespace pamctl {
 
@@ -35,7 +36,7 @@ struct PidConfig {
   PidDerivative derivative = PidDerivative::Velocity;
   double Tf = 0.01;                                       ///< derivative filter time constant [s]
   Eigen::VectorXd u_max = Eigen::Vector2d(500.0, 500.0);  ///< torque limit [N m]
-  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);     ///< only for the logged surface s
+  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);     ///< only for the logged surface s (see Controller::surface)
 };
 
 class PidController final : public Controller {
@@ -43,20 +44,19 @@ class PidController final : public Controller {
   explicit PidController(const PidConfig& c);
   [[nodiscard]] std::string_view name() const noexcept override { return "pid"; }
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
 
  private:
   PidConfig c_;
   Eigen::VectorXd e_, de_, integ_, dfilt_, e_prev_, u_;
-  double t_prev_ = 0;
-  bool started_ = false;
+  bool started_ = false;  ///< false until the first update after reset(): no integration, no difference
 };
 
 struct CtcConfig {
   Eigen::VectorXd Kp = Eigen::Vector2d(16.0, 16.0);    ///< [1/s²] (ω² with ω = 4 rad/s)
   Eigen::VectorXd Kd = Eigen::Vector2d(8.0, 8.0);      ///< [1/s] (2ζω, ζ = 1)
-  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);  ///< only for the logged surface s
+  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);  ///< only for the logged surface s (see Controller::surface)
 };
 
 class ComputedTorqueController final : public Controller {
@@ -64,7 +64,7 @@ class ComputedTorqueController final : public Controller {
   ComputedTorqueController(const CtcConfig& c, std::unique_ptr<RigidArm> estimate);
   [[nodiscard]] std::string_view name() const noexcept override { return "ctc"; }
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
 
  private:
   CtcConfig c_;

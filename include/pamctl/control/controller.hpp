@@ -1,20 +1,28 @@
 #pragma once
 /// @file controller.hpp
-/// The controller contract (DESIGN.md "Controller contract"):
+/// The controller contract (docs/architecture.md, Decisions, "Controller contract"):
 ///
 ///   construct (validate, allocate; may throw)  →  reset(measurement, reference)
-///   →  update(t, measurement, reference, u) once per control period.
+///   →  update(t, dt, measurement, reference, u) once per control period.
+///
+/// The caller owns the clock: t is the time of this sample and dt the control period the loop
+/// runs at (the simulator passes SimulationConfig::period every sample, whatever t's rounding),
+/// so no law rebuilds dt from successive t. Laws that integrate or differentiate over a period
+/// use dt from the second update after reset() on (the first has no previous sample).
 ///
 /// `update` is the real-time path: it allocates nothing, throws nothing and does no I/O
 /// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
 /// the command u keeps its last finite value when the status is not Ok.
+///
+/// This header needs no model: a law that uses an estimated arm (SMC, CTC) includes
+/// pamctl/model/rigid_arm.hpp itself.
 
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
-#include "pamctl/model/rigid_arm.hpp"
 #include "pamctl/types.hpp"
 
 namespace pamctl {
@@ -49,11 +57,17 @@ class Controller {
   /// Prepares the controller for a run starting at the given state. Resets adaptive state.
   virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
 
-  /// Computes the command u (size dof()). Real-time safe: noexcept, no allocation, no I/O.
-  virtual ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept = 0;
+  /// Computes the command u (size dof()) for the sample at time t [s]; dt [s] is the control
+  /// period (> 0, the same every call of a run), the time since the previous sample. Real-time
+  /// safe: noexcept, no allocation, no I/O.
+  virtual ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r,
+                               VecRef u) noexcept = 0;
 
   /// Sliding surface s = ė + λ e of the last update (e = q − q_d, paper eq 7–8). Controllers
-  /// that do not use s still compute it with their λ, so every log has it.
+  /// that do not use s (PID, CTC) still compute it with a λ of their config, because the log
+  /// layout is fixed: every log has the s columns (metrics rms_s, the surface plots, plot
+  /// scripts that address log columns by number across controllers). Making s optional is a
+  /// log-format change (issue 15 item 3, deferred).
   [[nodiscard]] const Eigen::VectorXd& surface() const noexcept { return s_; }
   [[nodiscard]] const Eigen::VectorXd& lambda() const noexcept { return lambda_; }
 

@@ -107,7 +107,7 @@ class Eafsmc final : public Controller {
   explicit Eafsmc(const EafsmcConfig& c);  ///< validates and allocates; throws std::invalid_argument
   [[nodiscard]] std::string_view name() const noexcept override { return "eafsmc"; }
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
   /// Rules per joint, counted from the fuzzy systems: F̂_j + b̂_j1..b̂_jm (grid) + ĥ_j (single).
   [[nodiscard]] std::size_t rule_count() const noexcept override;
@@ -155,7 +155,7 @@ class Eafsmc final : public Controller {
 
  private:
   // ---- the law (src/control/eafsmc/eafsmc.cpp) ------------------------------------------------
-  ControlStatus update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
+  ControlStatus update_two(double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
   void reset_state();
   void dense_adapt() noexcept;  ///< the dense grid update with ξ(t_{k−1}), projection and box
   void sparse_adapt(const fuzzy::SparseBasis& prev) noexcept;
@@ -198,8 +198,8 @@ class Eafsmc final : public Controller {
   double margin_slack_ = 0.0;         ///< rounding allowance of an exact d(B_l)
   mutable Eigen::VectorXd lyap_acc_;  ///< Lyapunov monitor scratch (m + m²)
   std::size_t projections_ = 0;
-  double t_prev_ = 0, det_ = 0;
-  bool started_ = false;
+  double det_ = 0;
+  bool started_ = false;       ///< false until the first update after reset(): no adaptation step yet
   bool box_ = false;           ///< theta_f_max or theta_h_max set
   bool share_single_ = false;  ///< ĥ uses the grid's partition: reuse its memberships
   bool sparse_ = false;

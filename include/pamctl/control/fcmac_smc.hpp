@@ -11,10 +11,10 @@
 ///   inputs:  q, q̇ [rad, rad/s] (Measurement); q_d, q̇_d (ReferenceSample; q̈_d is not used)
 ///   output:  τ [N m]
 ///   state:   per joint j: the FCMAC memory w_j (n_l · n_e² cells), the filtered ṡ_j estimate,
-///            the previous sample (t, s_j) and the previous sample's basis (for the learning step)
+///            the previous sample's s_j and the previous sample's basis (for the learning step)
 ///   law:     e = q − q_d, s = ė + λ e                                      (per joint)
-///            ṡ_raw,k = (s_k − s_{k−1}) / dt_k,  dt_k = t_k − t_{k−1} (measured),
-///            ṡ_k = ṡ_{k−1} + α (ṡ_raw,k − ṡ_{k−1}),  α = 1 − exp(−2π f_c dt_k)
+///            ṡ_raw,k = (s_k − s_{k−1}) / dt,  dt = the control period (update's dt),
+///            ṡ_k = ṡ_{k−1} + α (ṡ_raw,k − ṡ_{k−1}),  α = 1 − exp(−2π f_c dt)
 ///            (first-order low-pass, exact for a held input; ṡ = 0 at the first update)
 ///            x = (s_n, ṡ_n) = (sat(G_s s_j), sat(G_ds ṡ_j)) ∈ [−1, 1]²
 ///            FCMAC: layer ℓ = 0..n_l−1 has n_e fields per input with centres
@@ -25,7 +25,7 @@
 ///            u_SMC,j  = −K_s,j sat(s_j/Φ_j) − A_j s_j
 ///            τ_j      = u_FCMAC,j + u_SMC,j
 ///   learning (law, applied at update k with the sample k−1 values held over [t_{k−1}, t_k],
-///            i.e. forward Euler at the measured dt_k, the same zero-order hold as τ):
+///            i.e. forward Euler at the period dt, the same zero-order hold as τ):
 ///            FeedbackError: w_jk += (η / n_l) · u_SMC,j · b̄_k(x)            (per sample)
 ///            Lyapunov:      w_jk += dt Γ (−s_j b̄_k(x) − σ w_jk)    (−σ w only with sigma_modification)
 ///            b̄ = b / Σ b; every weight is then clamped to [−w_max, w_max].
@@ -48,7 +48,8 @@
 ///   enters V̇ as s w̃ᵀb̄, hence ẇ = −Γ s b̄ (SPEC §6 prints +Γ s b for the opposite sign of e):
 ///   with s > 0 the learned output decreases. Feedback-error learning moves w along
 ///   u_SMC = −K_s sat(s/Φ), which has the same sign as −s.
-/// * Learning is skipped when no time has elapsed (dt ≤ 0: a repeated or out-of-order call);
+/// * Learning and the ṡ filter step are skipped when update's dt ≤ 0 (no period: the contract
+///   asks for dt > 0, so only a misbehaving caller gets there);
 ///   the σ-modification factor 1 − dt Γ σ is floored at 0 (it only matters for dt Γ σ > 1).
 
 #include <cstdint>
@@ -112,7 +113,7 @@ class FcmacSmc final : public Controller {
   [[nodiscard]] std::string_view name() const noexcept override { return "fcmac-smc"; }
   /// Clears the memory to the initial weights and the ṡ estimator; the next update is the first.
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   /// Per joint: u_fcmac, u_smc, ds (filtered ṡ), sn, dsn (FCMAC inputs), wabs (max |w|).
   void internals(double* out) const noexcept override;
   /// Memory cells per joint, n_l · n_e² (the contract's per-joint count, as Table 2 counts
@@ -164,8 +165,7 @@ class FcmacSmc final : public Controller {
   Eigen::VectorXd sn_, dsn_;      ///< FCMAC inputs
   Eigen::VectorXd u_fcmac_, u_smc_;
   Eigen::VectorXd tau_;
-  double t_prev_ = 0;
-  bool started_ = false;
+  bool started_ = false;  ///< false until the first update after reset(): ṡ = 0, no learning
   std::size_t clamps_ = 0;
 };
 

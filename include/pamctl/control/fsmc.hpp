@@ -61,7 +61,7 @@ class FuzzySlidingModeController final : public Controller {
   explicit FuzzySlidingModeController(const FsmcConfig& c);  ///< validates, allocates; throws
   [[nodiscard]] std::string_view name() const noexcept override;
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
   [[nodiscard]] std::size_t rule_count() const noexcept override { return basis_.rule_count(); }
   [[nodiscard]] std::string_view adapts() const noexcept override {
@@ -88,8 +88,7 @@ class FuzzySlidingModeController final : public Controller {
   Eigen::VectorXd e_, de_, s_prev_, ds_, sn_, dsn_, eta_, Ws_, uf_, tau_, p_;
   std::vector<double> x_;  ///< one joint's fuzzy inputs
   std::size_t head_ = 0, filled_ = 0;
-  double t_prev_ = 0;
-  bool started_ = false;
+  bool started_ = false;  ///< false until the first update after reset(): no ṡ difference yet
 };
 
 }  // namespace pamctl

@@ -46,7 +46,7 @@ class PamDrive final : public Controller {
 
   [[nodiscard]] std::string_view name() const noexcept override { return inner_->name(); }
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
   [[nodiscard]] std::size_t rule_count() const noexcept override { return inner_->rule_count(); }
   [[nodiscard]] std::size_t rules_total() const noexcept override { return inner_->rules_total(); }

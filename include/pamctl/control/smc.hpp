@@ -19,6 +19,7 @@
 #include <memory>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/model/rigid_arm.hpp"
 
 namespace pamctl {
 
@@ -38,7 +39,7 @@ class SlidingModeController final : public Controller {
   SlidingModeController(const SmcConfig& c, std::unique_ptr<RigidArm> estimate);
   [[nodiscard]] std::string_view name() const noexcept override { return "smc"; }
   void reset(const Measurement& m, const ReferenceSample& r) override;
-  ControlStatus update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
+  ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
   [[nodiscard]] const SmcConfig& config() const noexcept { return c_; }
   [[nodiscard]] const RigidArm& estimate() const noexcept { return *est_; }

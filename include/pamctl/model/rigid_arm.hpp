@@ -12,11 +12,9 @@
 #include <cstddef>
 #include <memory>
 
-namespace pamctl {
+#include "pamctl/types.hpp"
 
-using VecRef = Eigen::Ref<Eigen::VectorXd>;
-using CVecRef = Eigen::Ref<const Eigen::VectorXd>;
-using MatRef = Eigen::Ref<Eigen::MatrixXd>;
+namespace pamctl {
 
 class RigidArm {
  public:

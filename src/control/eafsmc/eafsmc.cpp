@@ -178,15 +178,15 @@ inline detail::eafsmc::RuleSettle Eafsmc::rule_settle() noexcept {
           margin_step_,    margin_eta_,    c_.theta_f_max,  project_hook()};
 }
 
-ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
-  if (fixed_two_) return update_two(t, m, r, u);
+ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, const ReferenceSample& r,
+                             VecRef u) noexcept {
+  if (fixed_two_) return update_two(dt, m, r, u);
   const Eigen::Index n = lambda_.size();
   bool sparse_pending = false;  // sparse: the grid update of this step is still to be applied
   // 1. Adaptation (eq 31, corrected E3/E4) over the last period with the rates sampled at the
-  //    previous step (forward Euler, dt = elapsed time): θ_k = θ_{k−1} + dt · θ̇(t_{k−1}), i.e.
+  //    previous step (forward Euler, dt = the control period): θ_k = θ_{k−1} + dt · θ̇(t_{k−1}), i.e.
   //    θ_fj += dt χ_fj s_j ξ(s), θ_bjk += dt χ_bjk s_j τ_k ξ(s), θ_hj += dt χ_hj s_j ξ_j(s_j).
   if (started_ && !adaptation_frozen()) {
-    const double dt = t - t_prev_;
     const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
     for (Eigen::Index j = 0; j < n; ++j) {
       const double sj = s_prev_[j];
@@ -286,7 +286,6 @@ ControlStatus Eafsmc::update(double t, const Measurement& m, const ReferenceSamp
   if (!tau_.allFinite() || !est_.allFinite()) return ControlStatus::NonFinite;
   u = tau_;
   s_prev_ = s_;
-  t_prev_ = t;
   started_ = true;
   return ControlStatus::Ok;
 }
@@ -324,7 +323,7 @@ void Eafsmc::sparse_adapt_and_estimate(const fuzzy::SparseBasis& prev, bool adap
 
 // ---- the law for two joints and the dense grid ------------------------------------------------
 
-ControlStatus Eafsmc::update_two(double t, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
+ControlStatus Eafsmc::update_two(double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept {
   // The general update below for m = 2 joints and the dense grid, written out in scalars and
   // fixed-size kernels (p = 6 consequents per rule); same operations, same order of the steps.
   // The grid adaptation (step 1) is deferred into the estimate pass of step 3 (pass2: one pass
@@ -335,7 +334,6 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
   // 1. Adaptation (eq 31) over the last period (θ_h now, the grid below).
   bool adapt = false;
   if (started_ && !adaptation_frozen()) {
-    const double dt = t - t_prev_;
     const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
     const double s1 = s_prev_[0], s2 = s_prev_[1];
     const double t1 = c_.tau_in_b_law ? tau_[0] : 1.0, t2 = c_.tau_in_b_law ? tau_[1] : 1.0;
@@ -450,7 +448,6 @@ ControlStatus Eafsmc::update_two(double t, const Measurement& m, const Reference
   u[1] = u2;
   s_prev_[0] = s1;
   s_prev_[1] = s2;
-  t_prev_ = t;
   started_ = true;
   return ControlStatus::Ok;
 }
