@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "pamctl/control/baselines.hpp"
 #include "pamctl/control/fcmac_smc.hpp"
@@ -30,9 +31,11 @@ double max_error_after(const SignalLog& log, double t0) {
 // margin of about 1.5x, so a regression shows but round-off does not.
 TEST(Comparators, EachTracksPaperStepsWithinItsBound) {
   const Scenario base = builtin_scenario("paper-steps");
-  const std::vector<std::pair<std::string, double>> bounds{{"smc", 0.025},     {"fsmc", 0.04},        {"sofsmc", 0.025},
-                                                           {"asofsmc", 0.025}, {"fcmac-smc", 0.0155}, {"pid", 0.08},
-                                                           {"ctc", 0.07},      {"eafsmc", 0.015}};
+  const std::map<std::string, double> bounds{{"smc", 0.025},     {"fsmc", 0.04},        {"sofsmc", 0.025},
+                                             {"asofsmc", 0.025}, {"fcmac-smc", 0.0155}, {"pid", 0.08},
+                                             {"ctc", 0.07},      {"eafsmc", 0.015},     {"sta", 0.018}};
+  for (const auto& type : controller_types())  // a registered type needs its measured bound here
+    EXPECT_TRUE(bounds.count(type)) << type << ": add its measured max |e| (t >= 2 s) x 1.5 to this table";
   for (const auto& [type, bound] : bounds) {
     const RunOutcome r = simulate_scenario(with_controller(base, type));
     ASSERT_FALSE(r.sim.aborted) << type << ": " << r.sim.abort_reason;
@@ -53,7 +56,7 @@ TEST(Comparators, SelfOrganisingTableChangesOnlyWhereRulesFired) {
   f.reset(m, r);
   const Eigen::VectorXd U0 = f.table(0), U1 = f.table(1);
   Eigen::VectorXd u(2);
-  for (int k = 0; k < 500; ++k) ASSERT_EQ(f.update(1e-3 * k, m, r, u), ControlStatus::Ok);
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(f.update(1e-3 * k, 1e-3, m, r, u), ControlStatus::Ok);
   // Joint 1: s_n = 0.5 fires PS (centre 1/3) and PM (2/3) only; ṡ_n ≈ 0 fires ZE and at most
   // a neighbour. Rules whose s-MF is neither PS nor PM must be untouched, the others changed.
   const auto& T0 = f.table(0);

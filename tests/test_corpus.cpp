@@ -83,6 +83,15 @@ std::string case_name(const testing::TestParamInfo<Case>& info) {
 
 // ---- scenario corpus ---------------------------------------------------------------------------------
 
+// The registered controller types in alphabetical order ("allowed here" lists are sorted).
+std::string sorted_type_list() {
+  std::vector<std::string> t = controller_types();
+  std::sort(t.begin(), t.end());
+  std::string out;
+  for (const auto& s : t) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
 const std::vector<Case>& scenario_cases() {
   static const std::vector<Case> cases{
       // truncated files and YAML syntax errors
@@ -157,11 +166,10 @@ const std::vector<Case>& scenario_cases() {
        ""},
       // controller types and enum values
       {"unknown-controller-type.yaml",
-       {":2: key 'controller.type': expected one of smc, eafsmc, fsmc, sofsmc, asofsmc, fcmac-smc, pid, ctc (got "
-        "'lqr')"},
+       {":2: key 'controller.type': expected one of " + controller_type_list() + " (got 'lqr')"},
        ""},
       {"unknown-controllers-entry.yaml",
-       {":2: unknown key 'controllers.lqr' (allowed here: asofsmc, ctc, eafsmc, fcmac-smc, fsmc, pid, smc, sofsmc)"},
+       {":2: unknown key 'controllers.lqr' (allowed here: " + sorted_type_list() + ")"},
        ""},
       {"controllers-type-mismatch.yaml", {":2: key 'controllers.smc.type': must be smc inside controllers.smc"}, ""},
       {"bad-switching.yaml", {":3: key 'controller.switching': expected one of sign, saturation (got 'bang')"}, ""},

@@ -315,6 +315,18 @@ TEST(UnknownKey, LookAlikeInAChoiceValue) {
 
 // ---- 7. did you mean ---------------------------------------------------------------------------------
 
+namespace {
+// Places a key 'lambda' can go: controller.lambda and controllers.<type>.lambda for every
+// registered type that declares one.
+std::size_t lambda_places() {
+  std::size_t n = 1;
+  for (const auto& t : controller_types())
+    for (const auto& p : controller_parameters(t))
+      if (p.key == "lambda") ++n;
+  return n;
+}
+}  // namespace
+
 TEST(UnknownKey, MisplacedKeyPointsToItsSection) {
   expect_all(parse_error("duration: 5\n"),
              {"bad.yaml:1: unknown key 'duration' (allowed here: ",
@@ -322,8 +334,8 @@ TEST(UnknownKey, MisplacedKeyPointsToItsSection) {
   expect_all(parse_error("simulation: {noise_std: 0.1}\n"), {"did you mean 'sensors.noise_std'?"});
   expect_all(parse_error("plant: {hf_cutoff: 5}\n"), {"did you mean 'metrics.hf_cutoff'?"});
   expect_all(parse_error("lambda: [1, 2]\n"),
-             {"did you mean 'controller.lambda', 'controllers.asofsmc.lambda' or 'controllers.ctc.lambda' (or 6 more "
-              "places)?"});
+             {"did you mean 'controller.lambda', 'controllers.asofsmc.lambda' or 'controllers.ctc.lambda' (or " +
+              std::to_string(lambda_places() - 3) + " more places)?"});
 }
 
 TEST(UnknownKey, NearMissSpellingInTheSameSection) {

@@ -8,6 +8,7 @@
 #include "alloc_counter.hpp"
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "support/closed_loop.hpp"
 
 namespace pamctl::testing {
 std::atomic<std::size_t> g_allocations{0};
@@ -90,44 +91,20 @@ TEST(RealTime, AllocationCounterSeesAllocations) {
 }
 
 // The contract itself: update is declared noexcept (a throw would terminate, never propagate).
-using UpdateFn = ControlStatus (Controller::*)(double, const Measurement&, const ReferenceSample&, VecRef) noexcept;
+using UpdateFn = ControlStatus (Controller::*)(double, double, const Measurement&, const ReferenceSample&,
+                                               VecRef) noexcept;
 static_assert(std::is_same_v<decltype(&Controller::update), UpdateFn>, "Controller::update must be noexcept");
 
 namespace {
-// Drives a controller through a closed loop on the paper's plant and counts allocations made
-// by update() after a warm-up of 100 steps.
+// Drives a controller through a closed loop on the scenario's plant (support/closed_loop.hpp) and
+// counts allocations made by update() after a warm-up of 100 steps.
 std::size_t allocations_in_update(const Scenario& s, std::size_t steps) {
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
-  const std::size_t n = plant->dof();
-  Measurement m(n);
-  ReferenceSample r(n);
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-  std::vector<double> x(plant->state_size()), dx(plant->state_size());
-  plant->initial_state(x);
-  plant->joints(x, m);
-  ref->sample(0.0, r);
-  ctrl->reset(m, r);
-  VecRef ur(u);
-  std::size_t allocs = 0;
-  const double dt = s.simulation.period;
-  for (std::size_t k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    plant->joints(x, m);
-    ref->sample(t, r);
-    {
-      pamctl::testing::AllocationCounter c;
-      const auto st = ctrl->update(t, m, r, ur);
-      if (k >= 100) allocs += c.count();
-      EXPECT_EQ(st, ControlStatus::Ok);
-    }
-    for (int sub = 0; sub < 10; ++sub) {  // explicit Euler is enough to move the state
-      plant->derivative(t, x, std::span<const double>(u.data(), n), dx);
-      for (std::size_t i = 0; i < x.size(); ++i) x[i] += 0.1 * dt * dx[i];
-    }
-  }
-  return allocs;
+  const auto n = pamctl::testing::closed_loop(*plant, *ref, *ctrl, steps, s.simulation.period);
+  EXPECT_EQ(n.not_ok, 0u);
+  return n.allocations;
 }
 }  // namespace
 
@@ -144,9 +121,5 @@ TEST(RealTime, EafsmcUpdateAllocatesNothing) {
   }
 }
 
-TEST(RealTime, ComparatorUpdatesAllocateNothing) {
-  for (const std::string type : {"fsmc", "sofsmc", "asofsmc", "fcmac-smc", "pid", "ctc"}) {
-    const Scenario s = with_controller(builtin_scenario("paper-steps"), type);
-    EXPECT_EQ(allocations_in_update(s, 3000), 0u) << type;
-  }
-}
+// Every registered type, on the paper's arm and the PAM rig: test_registry.cpp
+// (RegistryLoop.EveryControllerUpdateAllocatesNothing).

@@ -8,6 +8,7 @@
 #include "pamctl/control/fcmac_smc.hpp"
 #include "pamctl/control/fsmc.hpp"
 #include "pamctl/control/smc.hpp"
+#include "pamctl/control/sta.hpp"
 #include "pamctl/error.hpp"
 
 namespace pamctl {
@@ -56,6 +57,12 @@ std::vector<ControllerType> rows() {
        [](const std::any& a) -> Ptr {
          return std::make_unique<ComputedTorqueController>(as<CtcConfig>(a),
                                                            std::make_unique<TwoLinkArm>(as<CtcConfig>(a).estimate));
+       }},
+      {"sta", "super-twisting (second-order) sliding mode with the SMC's model term; not in the paper", true,
+       [](std::string_view p) -> std::any { return sta_defaults(p); }, visit_any<StaConfig>,
+       [](const std::any& a) -> Ptr {
+         return std::make_unique<SuperTwistingController>(as<StaConfig>(a),
+                                                          std::make_unique<TwoLinkArm>(as<StaConfig>(a).estimate));
        }},
   };
 }

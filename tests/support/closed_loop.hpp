@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "alloc_counter.hpp"
+#include "../alloc_counter.hpp"
 #include "pamctl/control/controller.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/reference/reference.hpp"
@@ -22,15 +22,17 @@ struct ClosedLoopCount {
 };
 
 /// Runs `steps` periods of `dt`; allocations are counted from step `warmup` on.
-inline ClosedLoopCount closed_loop(Plant& plant, Reference& ref, Controller& ctrl, std::size_t steps, double dt,
-                                   std::size_t warmup = 100) {
+inline ClosedLoopCount closed_loop(const Plant& plant, const Reference& ref, Controller& ctrl, std::size_t steps,
+                                   double dt, std::size_t warmup = 100) {
   const std::size_t n = plant.dof();
   Measurement m(n);
   ReferenceSample r(n);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
   std::vector<double> x(plant.state_size()), dx(plant.state_size());
   plant.initial_state(x);
+  m.p = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(plant.pressure_count()));  // the rig's pressure sensors
   plant.joints(x, m);
+  plant.sense_pressures(x, m.p.data());
   ref.sample(0.0, r);
   ctrl.reset(m, r);
   VecRef ur(u);
@@ -38,6 +40,7 @@ inline ClosedLoopCount closed_loop(Plant& plant, Reference& ref, Controller& ctr
   for (std::size_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     plant.joints(x, m);
+    plant.sense_pressures(x, m.p.data());
     ref.sample(t, r);
     ControlStatus st;
     {
