@@ -34,8 +34,8 @@ TEST(Comparators, EachTracksPaperStepsWithinItsBound) {
   const std::map<std::string, double> bounds{{"smc", 0.025},     {"fsmc", 0.04},        {"sofsmc", 0.025},
                                              {"asofsmc", 0.025}, {"fcmac-smc", 0.0155}, {"pid", 0.08},
                                              {"ctc", 0.07},      {"eafsmc", 0.015},     {"sta", 0.018}};
-  for (const auto& type : controller_types())  // a registered type needs its measured bound here
-    EXPECT_TRUE(bounds.count(type)) << type << ": add its measured max |e| (t >= 2 s) x 1.5 to this table";
+  // A registered type without an entry here meets the common bound of test_registry.cpp
+  // (RegistryLoop.EveryControllerTracksPaperSteps); these are each law's own, tighter ones.
   for (const auto& [type, bound] : bounds) {
     const RunOutcome r = simulate_scenario(with_controller(base, type));
     ASSERT_FALSE(r.sim.aborted) << type << ": " << r.sim.abort_reason;

@@ -74,9 +74,6 @@ ControlStatus SlidingModeController::update(double /*t*/, double /*dt*/, const M
   compute_surface(m, r, e_, de_);
   qr_dot_ = r.dq - lambda_.cwiseProduct(e_);
   qr_ddot_ = r.ddq - lambda_.cwiseProduct(de_);
-  est_->mass_matrix(m.q, M_);
-  est_->coriolis_matrix(m.q, m.dq, C_);
-  est_->gravity(m.q, g_);
   for (Eigen::Index i = 0; i < s_.size(); ++i) {
     const double si = s_[i];
     double sat;
@@ -88,9 +85,7 @@ ControlStatus SlidingModeController::update(double /*t*/, double /*dt*/, const M
     }
     sw_[i] = c_.K[i] * sat;
   }
-  tmp_.noalias() = M_ * qr_ddot_;
-  tmp_.noalias() += C_ * qr_dot_;
-  tmp_ += g_;
+  reference_torque(*est_, m.q, m.dq, qr_dot_, qr_ddot_, M_, C_, g_, tmp_);
   tmp_ -= c_.A.cwiseProduct(s_);
   tmp_ -= sw_;
   if (!tmp_.allFinite()) return ControlStatus::NonFinite;

@@ -47,12 +47,7 @@ ControlStatus SuperTwistingController::update(double /*t*/, double dt, const Mea
   qr_dot_ = r.dq - lambda_.cwiseProduct(e_);
   qr_ddot_ = r.ddq - lambda_.cwiseProduct(de_);
   // Model part: the SMC's equivalent control M̂ q̈_r + Ĉ1 q̇_r + Ĝ (eq 10).
-  est_->mass_matrix(m.q, M_);
-  est_->coriolis_matrix(m.q, m.dq, C_);
-  est_->gravity(m.q, g_);
-  tau_.noalias() = M_ * qr_ddot_;
-  tau_.noalias() += C_ * qr_dot_;
-  tau_ += g_;
+  reference_torque(*est_, m.q, m.dq, qr_dot_, qr_ddot_, M_, C_, g_, tau_);
   // Super-twisting part, per joint: −k1 |s|^½ sgn(s) + v, then v̇ = −k2 sgn(s) over the period.
   for (Eigen::Index i = 0; i < s_.size(); ++i) {
     const double si = s_[i];
@@ -92,7 +87,8 @@ StaConfig sta_defaults(std::string_view plant) {
   StaConfig c;
   if (plant == "pam-rig") {
     // The rig's arm is the paper's scaled by 1/20: so are the estimate and the torque gains;
-    // lambda = 20 as the rig's SMC (smc_defaults).
+    // lambda = 20 and A = 0.5 as the rig's SMC (smc_defaults). Scaled, not swept: on the nominal
+    // rig RMSE 0.0039 / 0.0049 rad (pamctl compare scenarios/robustness/nominal.yaml).
     c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};
     c.lambda = Eigen::Vector2d::Constant(20.0);
     c.A = Eigen::Vector2d::Constant(0.5);

@@ -58,4 +58,14 @@ void visit_params(ParamVisitor& v, TwoLinkParams& p) {
   v.number({"g", "m/s^2", "gravitational acceleration", Range::non_negative()}, p.g);
 }
 
+void reference_torque(const RigidArm& arm, CVecRef q, CVecRef dq, CVecRef v, CVecRef a, MatRef M, MatRef C, VecRef g,
+                      VecRef tau) noexcept {
+  arm.mass_matrix(q, M);
+  arm.coriolis_matrix(q, dq, C);
+  arm.gravity(q, g);
+  tau.noalias() = M * a;
+  tau.noalias() += C * v;
+  tau += g;
+}
+
 }  // namespace pamctl

@@ -23,6 +23,7 @@ std::vector<StudyController> study_controllers() {
       {"fcmac-smc", "{type: fcmac-smc}", "reconstruction of Shi & Shen [28] (fuzzy CMAC + SMC)"},
       {"pid", "{type: pid}", "baseline"},
       {"ctc", "{type: ctc}", "baseline (computed torque, p̂1 = 1.5, p̂2 = 3)"},
+      {"sta", "{type: sta}", "not in the paper: Levant's super-twisting SMC (gains from a sweep on paper-steps)"},
   };
 }
 

@@ -24,8 +24,8 @@
 /// simpler choice is k1 = 1.5 √L, k2 = 1.1 L). Here the channel is M(q) ṡ = τ − τ_model + Δ
 /// (Δ: what the estimated model misses), i.e. ṡ = M⁻¹ (u_sta + Δ): the conditions hold per
 /// joint for the perturbation rate seen through the input gain M⁻¹, whose bounds the user must
-/// know (here: the paper's M̂ = 1.5 M). The defaults below come from a sweep on paper-steps
-/// (docs/architecture.md "Adding a controller"), not from the bound, which for the step
+/// know (here: the paper's M̂ = 1.5 M). The defaults below come from a 20-point sweep on
+/// paper-steps (docs/paper.md, after Table 2), not from the bound, which for the step
 /// transients of q̈_d is very conservative.
 
 #include <memory>
@@ -39,7 +39,7 @@ namespace pamctl {
 struct StaConfig {
   Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);   ///< λ [1/s], the SMC's
   Eigen::VectorXd A = Eigen::Vector2d(1.0, 1.0);        ///< linear surface feedback [N m s/rad], the SMC's
-  Eigen::VectorXd k1 = Eigen::Vector2d(20.0, 10.0);     ///< proportional twisting gain [N m/(rad/s)^½]
+  Eigen::VectorXd k1 = Eigen::Vector2d(10.0, 5.0);      ///< proportional twisting gain [N m/(rad/s)^½]
   Eigen::VectorXd k2 = Eigen::Vector2d(100.0, 50.0);    ///< integral gain [N m/s]
   Eigen::VectorXd v_max = Eigen::Vector2d(50.0, 25.0);  ///< bound of the integral term [N m]
   TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};   ///< the SMC's estimated model (SPEC §2)

@@ -50,6 +50,12 @@ class ParamVisitor;
 /// P1, P2, length, gravity, g (params.hpp).
 void visit_params(ParamVisitor& v, TwoLinkParams& p);
 
+/// The model part of the sliding-mode laws (SMC eq 10, super-twisting): τ = M(q) a + C1(q, q̇) v
+/// + G(q) with v = q̇_r, a = q̈_r (Slotine–Li form). M, C, g are the caller's preallocated
+/// workspace; nothing is allocated.
+void reference_torque(const RigidArm& arm, CVecRef q, CVecRef dq, CVecRef v, CVecRef a, MatRef M, MatRef C, VecRef g,
+                      VecRef tau) noexcept;
+
 /// The paper's 2-link arm in closed form (eq 41–44), with erratum E1 applied:
 /// M12 = M21 = P2 (1 + cos q2), not the printed P1 + P2 cos q2.
 class TwoLinkArm final : public RigidArm {

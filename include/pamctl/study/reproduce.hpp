@@ -32,7 +32,8 @@ struct StudyController {
 Scenario study_scenario(const std::string& reference, const StudyController& sc);
 
 /// The controllers of the study: SMC, EAFSMC, FSMC, SOFSMC, ASOFSMC (both input sets),
-/// hybrid fuzzy-CMAC + SMC, PID, computed torque; one Table 2 row each, in this order
+/// hybrid fuzzy-CMAC + SMC, PID, computed torque, and super-twisting (not in the paper); one
+/// Table 2 row each, in this order
 /// (src/study/study_list.cpp: a new row is one entry there; say "not in the paper" in its source).
 std::vector<StudyController> study_controllers();
 
