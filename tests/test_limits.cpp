@@ -334,7 +334,7 @@ TEST(UnknownKey, MisplacedKeyPointsToItsSection) {
   expect_all(parse_error("simulation: {noise_std: 0.1}\n"), {"did you mean 'sensors.noise_std'?"});
   expect_all(parse_error("plant: {hf_cutoff: 5}\n"), {"did you mean 'metrics.hf_cutoff'?"});
   expect_all(parse_error("lambda: [1, 2]\n"),
-             {"did you mean 'controller.lambda', 'controllers.asofsmc.lambda' or 'controllers.ctc.lambda' (or " +
+             {"did you mean 'controller.lambda', 'controllers.asofsmc.lambda' or 'controllers.eafsmc.lambda' (or " +
               std::to_string(lambda_places() - 3) + " more places)?"});
 }
 

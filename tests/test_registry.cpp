@@ -223,3 +223,33 @@ TEST(RegistryLoop, EveryControllerTracksPaperSteps) {
 }
 
 // The nominal PAM rig for every registered type: test_rig.cpp (Rig/RigEveryController).
+
+// Logging does not shape the contract: a law without a sliding surface (PID, CTC) declares no λ;
+// its log's s columns are the loop's s = ė + λ e with metrics.surface_lambda, computed with the
+// same arithmetic as the log's e and velocity columns (exactly equal).
+TEST(RegistryLoop, LawsWithoutASurfaceLogTheLoopsSurface) {
+  std::size_t without = 0;
+  for (const auto& type : controller_types()) {
+    const Scenario s = parse_scenario(
+        section_yaml(type) + "simulation: {duration: 1}\nmetrics: {from: 0, surface_lambda: [5, 3]}\n", "t.yaml");
+    const auto c = make_controller(s);
+    std::set<std::string> declared;
+    for (const auto& p : controller_parameters(type)) declared.insert(p.key);
+    EXPECT_EQ(c->has_surface(), declared.count("lambda") == 1) << type;
+    const RunOutcome r = simulate_scenario(s, false);
+    ASSERT_FALSE(r.sim.aborted) << type;
+    const auto& log = r.sim.log;
+    if (c->has_surface()) continue;
+    ++without;
+    EXPECT_EQ(c->surface().size(), 0) << type;
+    const double lambda[2] = {5.0, 3.0};
+    for (std::size_t row = 0; row < log.rows(); row += 97)
+      for (std::size_t j = 1; j <= 2; ++j) {
+        const std::string J = std::to_string(j);
+        const double expected = (log.at(row, log.index("dq" + J)) - log.at(row, log.index("dqd" + J))) +
+                                lambda[j - 1] * log.at(row, log.index("e" + J));
+        ASSERT_EQ(log.at(row, log.index("s" + J)), expected) << type << " row " << row;
+      }
+  }
+  EXPECT_GE(without, 2u);  // pid, ctc
+}

@@ -13,8 +13,9 @@ void check_sizes(Eigen::Index n, std::initializer_list<const Eigen::VectorXd*> v
 }
 }  // namespace
 
-PidController::PidController(const PidConfig& c) : Controller(c.lambda), c_(c) {
-  const Eigen::Index n = c_.lambda.size();
+PidController::PidController(const PidConfig& c) : Controller(static_cast<std::size_t>(c.Kp.size()), {}), c_(c) {
+  const Eigen::Index n = c_.Kp.size();
+  if (n < 1) throw std::invalid_argument("pid: needs at least one joint (Kp is empty)");
   check_sizes(n, {&c_.Kp, &c_.Ki, &c_.Kd, &c_.u_max}, "pid");
   if ((c_.Kp.array() < 0).any() || (c_.Ki.array() < 0).any() || (c_.Kd.array() < 0).any())
     throw std::invalid_argument("pid: gains must be >= 0");
@@ -26,7 +27,7 @@ PidController::PidController(const PidConfig& c) : Controller(c.lambda), c_(c) {
 }
 
 void PidController::reset(const Measurement& m, const ReferenceSample& r) {
-  compute_surface(m, r, e_, de_);
+  compute_errors(m, r, e_, de_);
   integ_.setZero();
   dfilt_.setZero();
   e_prev_ = e_;
@@ -35,7 +36,7 @@ void PidController::reset(const Measurement& m, const ReferenceSample& r) {
 
 ControlStatus PidController::update(double /*t*/, double dt_period, const Measurement& m, const ReferenceSample& r,
                                     VecRef u) noexcept {
-  compute_surface(m, r, e_, de_);
+  compute_errors(m, r, e_, de_);
   const double dt = started_ ? dt_period : 0.0;  // the first sample neither integrates nor differences
   for (Eigen::Index i = 0; i < e_.size(); ++i) {
     double D = de_[i];
@@ -74,21 +75,21 @@ void PidController::internals(double* out) const noexcept {
 }
 
 ComputedTorqueController::ComputedTorqueController(const CtcConfig& c, std::unique_ptr<RigidArm> estimate)
-    : Controller(c.lambda), c_(c), est_(std::move(estimate)) {
+    : Controller(estimate ? estimate->dof() : 0, {}), c_(c), est_(std::move(estimate)) {
   if (!est_) throw std::invalid_argument("ctc: no estimated model");
   const auto n = static_cast<Eigen::Index>(est_->dof());
-  check_sizes(n, {&c_.Kp, &c_.Kd, &c_.lambda}, "ctc");
+  check_sizes(n, {&c_.Kp, &c_.Kd}, "ctc");
   if ((c_.Kp.array() < 0).any() || (c_.Kd.array() < 0).any()) throw std::invalid_argument("ctc: gains must be >= 0");
   for (auto* v : {&e_, &de_, &v_, &g_, &tmp_}) *v = Eigen::VectorXd::Zero(n);
   M_ = Eigen::MatrixXd::Zero(n, n);
   C_ = Eigen::MatrixXd::Zero(n, n);
 }
 
-void ComputedTorqueController::reset(const Measurement& m, const ReferenceSample& r) { compute_surface(m, r, e_, de_); }
+void ComputedTorqueController::reset(const Measurement& m, const ReferenceSample& r) { compute_errors(m, r, e_, de_); }
 
 ControlStatus ComputedTorqueController::update(double, double, const Measurement& m, const ReferenceSample& r,
                                                VecRef u) noexcept {
-  compute_surface(m, r, e_, de_);
+  compute_errors(m, r, e_, de_);
   v_ = r.ddq - c_.Kd.cwiseProduct(de_) - c_.Kp.cwiseProduct(e_);
   est_->mass_matrix(m.q, M_);
   est_->coriolis_matrix(m.q, m.dq, C_);
@@ -102,9 +103,6 @@ ControlStatus ComputedTorqueController::update(double, double, const Measurement
 }
 
 void visit_params(ParamVisitor& v, PidConfig& c) {
-  v.joint_vector(
-      {"lambda", "1/s", "slope of the logged surface s = de + lambda e (not used by the law)", Range::positive()},
-      c.lambda);
   v.joint_vector({"Kp", "N m/rad", "proportional gain", Range::non_negative()}, c.Kp);
   v.joint_vector({"Ki", "N m/(rad s)", "integral gain (conditional integration anti-windup)", Range::non_negative()},
                  c.Ki);
@@ -129,9 +127,6 @@ PidConfig pid_defaults(std::string_view plant) {
 }
 
 void visit_params(ParamVisitor& v, CtcConfig& c) {
-  v.joint_vector(
-      {"lambda", "1/s", "slope of the logged surface s = de + lambda e (not used by the law)", Range::positive()},
-      c.lambda);
   v.joint_vector({"Kp", "1/s^2", "position gain (omega^2)", Range::non_negative()}, c.Kp);
   v.joint_vector({"Kd", "1/s", "velocity gain (2 zeta omega)", Range::non_negative()}, c.Kd);
   v.begin_section("estimate", "the estimated two-link model M, C1, G (SPEC 2)");

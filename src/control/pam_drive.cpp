@@ -6,7 +6,9 @@
 namespace pamctl {
 
 PamDrive::PamDrive(std::unique_ptr<Controller> inner, const PamDriveConfig& c, const PamRigConfig& model)
-    : Controller(inner ? inner->lambda() : Eigen::VectorXd()), inner_(std::move(inner)), c_(c) {
+    : Controller(inner ? inner->dof() : 0, inner ? inner->lambda() : Eigen::VectorXd()),
+      inner_(std::move(inner)),
+      c_(c) {
   if (!inner_) throw std::invalid_argument("PamDrive: no inner controller");
   const std::size_t n = inner_->dof();
   if (model.joints.size() != n)
@@ -46,7 +48,7 @@ double PamDrive::model_torque(std::size_t j, double q, double p_ag, double p_an)
 }
 
 void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {
-  if (c_.mode == DriveMode::Inverse && m.p.size() != 2 * lambda_.size())
+  if (c_.mode == DriveMode::Inverse && m.p.size() != 2 * static_cast<Eigen::Index>(dof()))
     throw std::invalid_argument(
         "PamDrive: drive 'inverse' needs the chamber pressures (set sensors.pressure: true), or use drive 'volts'");
   inner_->freeze_adaptation(adaptation_frozen());
@@ -61,7 +63,7 @@ ControlStatus PamDrive::update(double t, double dt, const Measurement& m, const 
   const ControlStatus st = inner_->update(t, dt, m, r, y_);
   s_ = inner_->surface();
   if (st != ControlStatus::Ok) return st;
-  const Eigen::Index n = lambda_.size();
+  const auto n = static_cast<Eigen::Index>(dof());
   if (c_.mode == DriveMode::Volts) {
     for (Eigen::Index j = 0; j < n; ++j) u[j] = centre_[static_cast<std::size_t>(j)] + c_.volt_gain[j] * y_[j];
   } else {
@@ -81,7 +83,7 @@ ControlStatus PamDrive::update(double t, double dt, const Measurement& m, const 
 void PamDrive::internals(double* out) const noexcept {
   inner_->internals(out);
   const std::size_t k = inner_->internal_names().size();
-  const Eigen::Index n = lambda_.size();
+  const auto n = static_cast<Eigen::Index>(dof());
   for (Eigen::Index j = 0; j < n; ++j) out[k + static_cast<std::size_t>(j)] = y_[j];
   for (Eigen::Index j = 0; j < n; ++j) out[k + static_cast<std::size_t>(n + j)] = tau_hat_[j];
 }

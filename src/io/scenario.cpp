@@ -141,7 +141,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   io::read_actuator(top.section("actuator"), s.simulation.actuator, rig);
   io::read_supervisor(top.section("supervisor"), s.simulation.supervisor);
   io::read_faults(top, s.simulation.faults, n, rig, s.simulation.duration);
-  io::read_metrics(top.section("metrics"), s.metrics, sim, s.simulation.duration);
+  io::read_metrics(top.section("metrics"), s.metrics, sim, s.simulation.duration, s.simulation.surface_lambda, n);
   top.finish();
   YAML::Emitter out;
   out.SetDoublePrecision(15);

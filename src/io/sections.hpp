@@ -30,6 +30,8 @@ void read_sensors(ConfigSection sec, SensorConfig& c, bool rig);
 void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig);
 void read_supervisor(ConfigSection sec, SupervisorConfig& v);
 void read_faults(ConfigSection& top, std::vector<Fault>& faults, std::size_t n, bool rig, double duration);
-void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration);
+/// metrics, and metrics.surface_lambda into SimulationConfig::surface_lambda (the log's λ).
+void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration,
+                  Eigen::VectorXd& surface_lambda, std::size_t n);
 
 }  // namespace pamctl::io

@@ -105,7 +105,8 @@ void read_simulation(ConfigSection sec, SimulationConfig& s) {
   sec.finish();
 }
 
-void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration) {
+void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim, double duration,
+                  Eigen::VectorXd& surface_lambda, std::size_t n) {
   m.t_from = sec.number("from", m.t_from, Range::non_negative());
   if (m.t_from >= duration) {  // named at the duration the user wrote, else at metrics.from
     const std::string d = number_text(duration), f = number_text(m.t_from);
@@ -118,6 +119,9 @@ void read_metrics(ConfigSection sec, MetricsConfig& m, const ConfigSection& sim,
   m.t_to = sec.number("to", std::min(m.t_to, duration), Range::non_negative());
   if (m.t_to <= m.t_from) sec.fail("to", "must be greater than 'from' (" + std::to_string(m.t_from) + ")");
   m.hf_cutoff_hz = sec.number("hf_cutoff", m.hf_cutoff_hz, Range::positive());
+  // λ of the logged s (and rms_s) for a law without its own sliding surface (pid, ctc); a law
+  // with one logs its own s. 2 per joint: the paper's λ.
+  surface_lambda = to_eigen(sec.vector("surface_lambda", std::vector<double>(n, 2.0), n, Range::positive()));
   sec.finish();
 }
 

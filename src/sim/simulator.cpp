@@ -143,6 +143,8 @@ void validate(const Plant& plant, const Reference& ref, const Controller& ctrl, 
   if (!(cfg.period > 0.0) || !(cfg.duration > 0.0) || cfg.substeps < 1)
     throw std::invalid_argument("simulate: period, duration and substeps must be > 0");
   const std::size_t n = plant.dof();
+  if (cfg.surface_lambda.size() != 0 && cfg.surface_lambda.size() != idx(n))
+    throw std::invalid_argument("simulate: surface_lambda needs one entry per joint (" + std::to_string(n) + ")");
   if (ref.dof() != n || ctrl.dof() != n)
     throw std::invalid_argument("simulate: plant has " + std::to_string(n) + " joints, reference " +
                                 std::to_string(ref.dof()) + ", controller " + std::to_string(ctrl.dof()));
@@ -280,6 +282,13 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   Supervisor supervisor(cfg.supervisor, cfg.period, actuation.neutral(), cfg.sensors.resolution(),
                         cfg.sensors.noise_std);
   LogRow row(plant, ctrl, log_columns(plant, cfg));
+  // The log's s columns: the law's own surface, or, for a law without one, the loop's
+  // s = ė + λ e of the errors the law was given (the same arithmetic as compute_surface).
+  const bool own_surface = ctrl.has_surface();
+  const Eigen::VectorXd log_lambda =
+      cfg.surface_lambda.size() == idx(n) ? cfg.surface_lambda : Eigen::VectorXd::Constant(idx(n), 2.0);
+  Eigen::VectorXd log_s = Eigen::VectorXd::Zero(idx(n));
+  auto loop_surface = [&](const Measurement& m) { log_s = (m.dq - r.dq) + log_lambda.cwiseProduct(m.q - r.q); };
   PlantIntegrator integrator(plant, cfg, u_act);
   UpdateTimer timer(steps + 1);
   auto measure = [&](double t) {  // the true state at t through the sensing chain
@@ -293,6 +302,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   ref.sample(0.0, r);
   supervisor.reset(meas, r);
   reset_controller(ctrl, meas, truth, r);
+  if (!own_surface) loop_surface(meas.q.allFinite() && meas.dq.allFinite() ? meas : truth);
   for (std::size_t k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * cfg.period;
     if ((k & 1023u) == 0) {  // long runs: interruptible, observable
@@ -317,6 +327,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
         abort(t, "non-finite command at t = " + std::to_string(t) + " s");
         break;
       }
+      if (!own_surface) loop_surface(meas);
     }
     if (supervisor.safe())
       actuation.apply_safe(t, u_act);
@@ -327,7 +338,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     const bool frozen = supervisor.end_sample();  // adaptation for the next update
     ctrl.freeze_adaptation(frozen);
 
-    row.fill(t, truth, r, ctrl.surface(), u_act, meas, u, frozen, supervisor.safe());
+    row.fill(t, truth, r, own_surface ? ctrl.surface() : log_s, u_act, meas, u, frozen, supervisor.safe());
     plant.internals(x, row.plant_internals());
     ctrl.internals(row.controller_internals());
     if (!row.finite()) {

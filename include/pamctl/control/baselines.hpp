@@ -37,7 +37,6 @@ struct PidConfig {
   PidDerivative derivative = PidDerivative::Velocity;
   double Tf = 0.01;                                       ///< derivative filter time constant [s]
   Eigen::VectorXd u_max = Eigen::Vector2d(500.0, 500.0);  ///< torque limit [N m]
-  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);     ///< only for the logged surface s (see Controller::surface)
 };
 
 void visit_params(ParamVisitor& v, PidConfig& c);  ///< params.hpp
@@ -59,9 +58,8 @@ class PidController final : public Controller {
 };
 
 struct CtcConfig {
-  Eigen::VectorXd Kp = Eigen::Vector2d(16.0, 16.0);    ///< [1/s²] (ω² with ω = 4 rad/s)
-  Eigen::VectorXd Kd = Eigen::Vector2d(8.0, 8.0);      ///< [1/s] (2ζω, ζ = 1)
-  Eigen::VectorXd lambda = Eigen::Vector2d(2.0, 2.0);  ///< only for the logged surface s (see Controller::surface)
+  Eigen::VectorXd Kp = Eigen::Vector2d(16.0, 16.0);  ///< [1/s²] (ω² with ω = 4 rad/s)
+  Eigen::VectorXd Kd = Eigen::Vector2d(8.0, 8.0);    ///< [1/s] (2ζω, ζ = 1)
   /// The estimated model (as SMC's: 1.5 × the true arm), built by the registry's factory.
   TwoLinkParams estimate{1.5, 3.0, 1.0, false, 9.81};
 };

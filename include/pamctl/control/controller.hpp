@@ -57,7 +57,7 @@ class Controller {
  public:
   virtual ~Controller() = default;
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
-  [[nodiscard]] std::size_t dof() const noexcept { return static_cast<std::size_t>(lambda_.size()); }
+  [[nodiscard]] std::size_t dof() const noexcept { return dof_; }
 
   /// Prepares the controller for a run starting at the given state. Resets adaptive state.
   virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
@@ -68,11 +68,11 @@ class Controller {
   virtual ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r,
                                VecRef u) noexcept = 0;
 
-  /// Sliding surface s = ė + λ e of the last update (e = q − q_d, paper eq 7–8). Controllers
-  /// that do not use s (PID, CTC) still compute it with a λ of their config, because the log
-  /// layout is fixed: every log has the s columns (metrics rms_s, the surface plots, plot
-  /// scripts that address log columns by number across controllers). Making s optional is a
-  /// log-format change (issue 15 item 3, deferred).
+  /// True for a law built on a sliding surface s = ė + λ e (paper eq 7–8); PID and CTC have none.
+  [[nodiscard]] bool has_surface() const noexcept { return lambda_.size() > 0; }
+  /// The surface of the last update (size dof(); empty when !has_surface()). The log's s columns
+  /// of a law without one are the loop's (SimulationConfig::surface_lambda): logging does not
+  /// shape the contract.
   [[nodiscard]] const Eigen::VectorXd& surface() const noexcept { return s_; }
   [[nodiscard]] const Eigen::VectorXd& lambda() const noexcept { return lambda_; }
 
@@ -146,7 +146,20 @@ class Controller {
   // --- end of study hooks ---
 
  protected:
-  explicit Controller(Eigen::VectorXd lambda) : lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}
+  /// A law on the sliding surface s = ė + λ e, one λ per joint.
+  explicit Controller(Eigen::VectorXd lambda)
+      : dof_(static_cast<std::size_t>(lambda.size())),
+        lambda_(std::move(lambda)),
+        s_(Eigen::VectorXd::Zero(lambda_.size())) {}
+  /// A law without a sliding surface (lambda empty), or a wrapper passing on its inner law's.
+  Controller(std::size_t dof, Eigen::VectorXd lambda)
+      : dof_(dof), lambda_(std::move(lambda)), s_(Eigen::VectorXd::Zero(lambda_.size())) {}
+  /// e = q − q_d, ė = q̇ − q̇_d (no allocation when e, de are preallocated).
+  static void compute_errors(const Measurement& m, const ReferenceSample& r, Eigen::VectorXd& e,
+                             Eigen::VectorXd& de) noexcept {
+    e = m.q - r.q;
+    de = m.dq - r.dq;
+  }
   /// e = q − q_d, ė = q̇ − q̇_d, s = ė + λ e (no allocation when e, de are preallocated).
   void compute_surface(const Measurement& m, const ReferenceSample& r, Eigen::VectorXd& e,
                        Eigen::VectorXd& de) noexcept {
@@ -155,7 +168,8 @@ class Controller {
     s_ = de + lambda_.cwiseProduct(e);
   }
 
-  Eigen::VectorXd lambda_;
+  std::size_t dof_;
+  Eigen::VectorXd lambda_;  ///< empty for a law without a sliding surface
   Eigen::VectorXd s_;
   std::vector<std::string> internal_names_;
   bool adaptation_frozen_ = false;

@@ -63,6 +63,9 @@ struct SimulationConfig {
   double error_limit = 3.141592653589793;  ///< |e| = |q − q_d| above this [rad] counts as divergence
   int log_every = 1;                       ///< log every n-th sample (long soaks); checks still run every sample
   double max_log_mib = 2048;               ///< a run whose log would exceed this [MiB] is refused before it starts
+  /// λ of the log's s = ė + λ e (measured errors) for a law without its own surface (PID, CTC;
+  /// Controller::has_surface); empty: 2 per joint, the paper's λ. Scenario key metrics.surface_lambda.
+  Eigen::VectorXd surface_lambda;
   SensorConfig sensors;
   ActuatorConfig actuator;
   std::vector<Fault> faults;
