@@ -39,7 +39,8 @@ cmake -S "$work/src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPAMC
 cmake --build "$work/build" --target pamctl_cli >/dev/null
 old="$work/build/pamctl"
 
-# name | arguments (run from the repository root)
+# name | arguments (run from the repository root). REV must know every controller named here
+# (sta exists from f95bb0b on; compare an older REV with the list of its time).
 cases=(
   "steps-smc|run paper-steps --no-plots"
   "steps-eafsmc|run paper-steps --controller eafsmc --no-plots"
@@ -49,7 +50,7 @@ cases=(
   "ellipse|run paper-ellipse --no-plots"
   "arm3|run scenarios/arm3-eafsmc.yaml --no-plots"
   "fault-stuck|run scenarios/faults/encoder-stuck.yaml --no-plots"
-  "rig-nominal|compare scenarios/robustness/nominal.yaml --controllers smc,eafsmc,fsmc,sofsmc,asofsmc,fcmac-smc,pid,ctc --no-plots"
+  "rig-nominal|compare scenarios/robustness/nominal.yaml --controllers smc,eafsmc,fsmc,sofsmc,asofsmc,fcmac-smc,pid,ctc,sta --no-plots"
   "steps-compare|compare paper-steps --controllers smc,fsmc,asofsmc,pid,ctc,eafsmc --no-plots"
 )
 status=0
