@@ -166,7 +166,7 @@ TEST(RigScenario, DefaultsAreTheRigsAndAreRecorded) {
   EXPECT_DOUBLE_EQ(s.plant.rig.arm.P2, 0.1);
   EXPECT_NE(s.effective_yaml.find("encoder_counts: 14400"), std::string::npos);
   EXPECT_NE(s.effective_yaml.find("dac_bits: 12"), std::string::npos);
-  // switching the controller keeps the rig's gains (scenario.cpp rig_controller_defaults), not
+  // switching the controller keeps the rig's gains (the "pam-rig" defaults next to each law, e.g. smc_defaults), not
   // the paper's: SMC's rig tuning, PID's paper gains scaled by 1/20
   const Scenario p = with_controller(s, "smc");
   EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().K[0], 2.0);
