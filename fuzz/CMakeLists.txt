@@ -57,6 +57,8 @@ foreach(d ${PAMCTL_FUZZ_RUN_DIRS})
   file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/${d}/*.cpp)
   list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${s})
 endforeach()
+# src/params.cpp: the parameter declarations every controller section is read through (run).
+list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${PAMCTL_FUZZ_ROOT}/src/params.cpp)
 # src/interrupt.cpp: the simulation loop polls the interrupt flag (link only).
 set(PAMCTL_FUZZ_LINK_SOURCES ${PAMCTL_FUZZ_ROOT}/src/interrupt.cpp)
 foreach(d ${PAMCTL_FUZZ_LINK_DIRS})
