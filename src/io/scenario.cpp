@@ -30,6 +30,8 @@ const KeyCatalogue& scenario_keys() {
         "plant: {type: pam-rig, supply_schedule: {t: [0], p: [4.0e5]}}\nreference: {type: sinusoid}\n",
         "plant: {type: serial, links: [{length: 1}, {length: 1}]}\ncontroller: {type: pid}\n",
         "reference: {type: ellipse}\n",
+        "sensors: {velocity: levant}\n",
+        "sensors: {velocity: kalman}\n",
         "reference: {type: csv, file: probe.csv}\n",
         "controller: {type: eafsmc, mf_grid: [{params: [-1, 1]}, {params: [1, 1]}], mf_single: [{params: [0, 1]}]}\n"};
     for (const auto& t : controller_types()) docs.push_back("controller: {type: " + t + "}\n");

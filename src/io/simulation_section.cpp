@@ -15,11 +15,25 @@ void read_sensors(ConfigSection sec, SensorConfig& c, bool rig) {
   c.noise_std = sec.number("noise_std", c.noise_std, {0.0, 1.0, false, false});
   c.noise_seed = static_cast<std::uint64_t>(sec.integer("noise_seed", static_cast<long>(c.noise_seed), 0, 1L << 62));
   c.delay = static_cast<int>(sec.integer("delay", c.delay, 0, 10000));
-  c.velocity = sec.choice("velocity", c.velocity == VelocitySource::True ? "true" : "difference",
-                          {"true", "difference"}) == "true"
-                   ? VelocitySource::True
-                   : VelocitySource::Difference;
+  const std::string v =
+      sec.choice("velocity", velocity_source_name(c.velocity), {"true", "difference", "levant", "kalman"});
+  c.velocity = v == "true"     ? VelocitySource::True
+               : v == "levant" ? VelocitySource::Levant
+               : v == "kalman" ? VelocitySource::Kalman
+                               : VelocitySource::Difference;
   c.velocity_cutoff_hz = sec.number("velocity_cutoff", c.velocity_cutoff_hz, Range::positive());
+  // Each estimator's own key is read (and written to the effective config) only when that
+  // estimator is chosen, so the config of a true/difference run holds neither.
+  const auto own_key = [&](const std::string& key, VelocitySource owner, double& value, Range r) {
+    sec.allow(key);
+    if (c.velocity == owner)
+      value = sec.number(key, value, r);
+    else if (sec.has(key))
+      sec.fail(key,
+               std::string("applies only with velocity: ") + velocity_source_name(owner) + " (velocity is " + v + ")");
+  };
+  own_key("velocity_lipschitz", VelocitySource::Levant, c.velocity_lipschitz, {0.0, 1e6, true, false});
+  own_key("velocity_process_noise", VelocitySource::Kalman, c.velocity_process_noise, {0.0, 1e12, true, false});
   c.pressure = sec.boolean("pressure", c.pressure);
   if (c.pressure && !rig) sec.fail("pressure", "pressure sensors need plant type pam-rig");
   c.pressure_noise_std = sec.number("pressure_noise_std", c.pressure_noise_std, {0.0, 1e6, false, false});

@@ -153,6 +153,8 @@ void validate(const Plant& plant, const Reference& ref, const Controller& ctrl, 
   const SensorConfig& sc = cfg.sensors;
   const ActuatorConfig& ac = cfg.actuator;
   if (sc.encoder_counts < 0 || !(sc.noise_std >= 0.0) || sc.delay < 0 || !(sc.velocity_cutoff_hz > 0.0) ||
+      (sc.velocity == VelocitySource::Levant && !(sc.velocity_lipschitz > 0.0)) ||
+      (sc.velocity == VelocitySource::Kalman && !(sc.velocity_process_noise > 0.0)) ||
       !(sc.pressure_noise_std >= 0.0) || ac.dac_bits < 0 || ac.dac_bits > 31 || !(ac.torque_limit >= 0.0))
     throw std::invalid_argument("simulate: sensor/actuator settings out of range");
   if (sc.pressure && plant.pressure_count() == 0)

@@ -6,7 +6,8 @@
 ///   y_k  = Q_enc( q(t_{k−d}) + n_k )          d = delay samples, n_k ~ N(0, σ²) seeded,
 ///                                             Q_enc = rounding to 2π/encoder_counts;
 ///                                             then the encoder faults (dropout: NaN, stuck)
-///   ẏ_k  = q̇(t_{k−d})  or  LPF[(y_k − y_{k−1})/Ts]   (VelocityEstimator, velocity.hpp)
+///   ẏ_k  = q̇(t_{k−d}), LPF[(y_k − y_{k−1})/Ts], Levant's differentiator or a Kalman filter
+///          on (q, q̇) with R = lsb²/12 + σ²   (VelocityEstimator, velocity.hpp)
 ///   p_k  = P(t_{k−d}) + n_p                   pressure sensors (PAM rig, sensors.pressure)
 ///
 /// `SimulatedSensors` is the simulation-only part (delay line, noise, encoder rounding, fault
@@ -31,14 +32,18 @@ struct SensorConfig {
   std::uint64_t noise_seed = 1;  ///< seed of the noise generator (same seed → same log)
   int delay = 0;                 ///< measurement delay [samples]
   VelocitySource velocity = VelocitySource::True;
-  double velocity_cutoff_hz = 50;  ///< low-pass cutoff of the difference velocity [Hz]
-  bool pressure = false;           ///< chamber pressure sensors (PAM rig): Measurement::p
-  double pressure_noise_std = 0;   ///< [Pa]
+  double velocity_cutoff_hz = 50;     ///< low-pass cutoff of the difference velocity [Hz]
+  double velocity_lipschitz = 10;     ///< Levant: bound L on |q̈| [rad/s²]
+  double velocity_process_noise = 1;  ///< Kalman: white-acceleration intensity [rad²/s³]
+  bool pressure = false;              ///< chamber pressure sensors (PAM rig): Measurement::p
+  double pressure_noise_std = 0;      ///< [Pa]
   [[nodiscard]] bool ideal_joints() const noexcept {
     return encoder_counts == 0 && noise_std == 0.0 && delay == 0 && velocity == VelocitySource::True;
   }
   /// The encoder's resolution 2π/encoder_counts [rad] (0 without quantisation).
   [[nodiscard]] double resolution() const noexcept;
+  /// The estimator settings these sensors imply: L, q_a and R = resolution()²/12 + noise_std².
+  [[nodiscard]] VelocityOptions velocity_options() const noexcept;
 };
 
 class SimulatedSensors {

@@ -12,6 +12,11 @@ double SensorConfig::resolution() const noexcept {
   return encoder_counts > 0 ? 2.0 * std::numbers::pi / static_cast<double>(encoder_counts) : 0.0;
 }
 
+VelocityOptions SensorConfig::velocity_options() const noexcept {
+  const double lsb = resolution();
+  return {velocity_lipschitz, velocity_process_noise, lsb * lsb / 12.0 + noise_std * noise_std};
+}
+
 SimulatedSensors::SimulatedSensors(const SensorConfig& c, const std::vector<Fault>& faults, std::size_t joints,
                                    std::size_t pressures)
     : c_(c), n_(joints), np_(pressures), lsb_(c.resolution()), stuck_value_(joints, 0.0), rng_(c.noise_seed) {
@@ -74,7 +79,8 @@ void SimulatedSensors::read(double t, const Measurement& truth, std::span<const 
 
 SensingChain::SensingChain(const SensorConfig& c, const std::vector<Fault>& faults, std::size_t joints,
                            std::size_t pressures, double period)
-    : sensors_(c, faults, joints, pressures), velocity_(joints, c.velocity, c.velocity_cutoff_hz, period) {}
+    : sensors_(c, faults, joints, pressures),
+      velocity_(joints, c.velocity, c.velocity_cutoff_hz, period, c.velocity_options()) {}
 
 void SensingChain::reset() noexcept {
   sensors_.reset();
