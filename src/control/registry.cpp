@@ -25,8 +25,12 @@ const Config& as(const std::any& p) {
   return std::any_cast<const Config&>(p);
 }
 
+using Ptr = std::unique_ptr<Controller>;
+
+// fsmc, sofsmc and asofsmc: one class, the mode set by each row's defaults.
+Ptr make_fsmc(const std::any& a) { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }
+
 std::vector<ControllerType> rows() {
-  using Ptr = std::unique_ptr<Controller>;
   return {
       {"smc", "classical sliding mode control: model-based equivalent term + switching (paper eq 7-19)", true,
        [](std::string_view p) -> std::any { return smc_defaults(p); }, visit_any<SmcConfig>,
@@ -39,13 +43,13 @@ std::vector<ControllerType> rows() {
        [](const std::any& a) -> Ptr { return std::make_unique<Eafsmc>(as<EafsmcConfig>(a)); }},
       {"fsmc", "fuzzy SMC with a fixed rule table (Chang's line; a reconstruction, SPEC 6)", false,
        [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Static, p); }, visit_any<FsmcConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }},
+       make_fsmc},
       {"sofsmc", "self-organising fuzzy SMC: the rule table learns (a reconstruction, SPEC 6)", false,
        [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::SelfOrganizing, p); }, visit_any<FsmcConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }},
+       make_fsmc},
       {"asofsmc", "adaptive self-organising FSMC: table, learning rate and weighting adapt (a reconstruction)", false,
        [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Adaptive, p); }, visit_any<FsmcConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }},
+       make_fsmc},
       {"fcmac-smc", "fuzzy-CMAC + SMC hybrid (Shi & Shen's comparator; a reconstruction, SPEC 6)", false,
        [](std::string_view p) -> std::any { return fcmac_smc_defaults(p); }, visit_any<FcmacSmcConfig>,
        [](const std::any& a) -> Ptr { return std::make_unique<FcmacSmc>(as<FcmacSmcConfig>(a)); }},

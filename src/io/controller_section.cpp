@@ -119,9 +119,16 @@ class SectionReader final : public ParamVisitor {
 };
 
 void read_drive(ConfigSection& sec, ControllerConfig& c, std::size_t n, bool rig) {
-  for (const char* k : {"drive", "volt_gain", "torque_gain", "dead_band_compensation", "dead_band_torque"})
-    if (!rig && sec.has(k)) sec.fail(k, "valve drive settings need plant type pam-rig");
-  if (!rig) return;
+  if (!rig) {  // refuse every drive key: `drive` and those PamDriveConfig declares
+    std::vector<std::string> keys{"drive"};
+    PamDriveConfig declared;
+    ParamTable t;
+    visit_params(t, declared);
+    for (const auto& row : t.rows()) keys.push_back(row.key);
+    for (const auto& k : keys)
+      if (sec.has(k)) sec.fail(k, "valve drive settings need plant type pam-rig");
+    return;
+  }
   c.drive = sec.choice("drive", c.drive, {"auto", "volts", "inverse"});
   SectionReader r(sec, n);
   visit_params(r, c.drive_config);

@@ -183,14 +183,14 @@ std::string plant_state_problem(const Measurement& truth, const ReferenceSample&
   return {};
 }
 
-// reset() at the initial measurement, or at the true state when a reading is missing at t = 0.
-void reset_controller(Controller& ctrl, const Measurement& meas, const Measurement& truth, const ReferenceSample& r) {
-  if (meas.q.allFinite() && meas.dq.allFinite()) return ctrl.reset(meas, r);
-  Measurement m0(static_cast<std::size_t>(truth.q.size()));
-  m0.q = truth.q;
-  m0.dq = truth.dq;
-  if (meas.p.size() > 0) m0.p = meas.p;
-  ctrl.reset(m0, r);
+// What reset() starts from: the initial measurement, or the true state (with the measured
+// pressures) when a reading is missing at t = 0; `scratch` holds the latter.
+const Measurement& reset_measurement(const Measurement& meas, const Measurement& truth, Measurement& scratch) {
+  if (meas.q.allFinite() && meas.dq.allFinite()) return meas;
+  scratch.q = truth.q;
+  scratch.dq = truth.dq;
+  scratch.p = meas.p;
+  return scratch;
 }
 
 // Wall time of the controller updates; the median uses the first 2^20.
@@ -303,8 +303,12 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   measure(0.0);
   ref.sample(0.0, r);
   supervisor.reset(meas, r);
-  reset_controller(ctrl, meas, truth, r);
-  if (!own_surface) loop_surface(meas.q.allFinite() && meas.dq.allFinite() ? meas : truth);
+  {
+    Measurement scratch(n);
+    const Measurement& m0 = reset_measurement(meas, truth, scratch);
+    ctrl.reset(m0, r);
+    if (!own_surface) loop_surface(m0);
+  }
   for (std::size_t k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * cfg.period;
     if ((k & 1023u) == 0) {  // long runs: interruptible, observable
