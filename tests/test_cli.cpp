@@ -7,22 +7,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/process.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-struct Proc {
-  int rc;
-  std::string out;
-};
-Proc run(const std::string& args) {
-  const std::string cmd = std::string(PAMCTL_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using pamctl::testing::Proc;
+Proc run(const std::string& args) { return pamctl::testing::shell(std::string(PAMCTL_CLI) + " " + args + " 2>&1"); }
 fs::path fresh(const std::string& name) {
   const auto d = fs::temp_directory_path() / ("pamctl_cli_" + name);
   fs::remove_all(d);

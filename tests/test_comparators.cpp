@@ -14,18 +14,10 @@
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/compare.hpp"
+#include "support/log_checks.hpp"
 
 using namespace pamctl;
-
-namespace {
-double max_error_after(const SignalLog& log, double t0) {
-  double worst = 0;
-  for (std::size_t r = 0; r < log.rows(); ++r)
-    if (log.at(r, 0) >= t0)
-      worst = std::max({worst, std::abs(log.at(r, log.index("e1"))), std::abs(log.at(r, log.index("e2")))});
-  return worst;
-}
-}  // namespace
+using pamctl::testing::max_error_after;
 
 // Bounds: measured max |e| for t ≥ 2 s on paper-steps (docs/paper.md comparator table) with a
 // margin of about 1.5x, so a regression shows but round-off does not.

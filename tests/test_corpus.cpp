@@ -19,6 +19,7 @@
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/reference/reference.hpp"
 #include "support/input_files.hpp"
+#include "support/process.hpp"
 
 namespace fs = std::filesystem;
 using namespace pamctl;
@@ -74,7 +75,7 @@ void expect_rejected(const Outcome& o, const std::string& path, const std::vecto
     EXPECT_NE(o.message.find(n), std::string::npos) << "missing '" << n << "' in:\n" << o.message;
 }
 
-std::string case_name(const testing::TestParamInfo<Case>& info) {
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   std::string n = fs::path(info.param.file).stem().string();
   for (char& c : n)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
@@ -249,7 +250,7 @@ const std::vector<Case>& scenario_cases() {
   return cases;
 }
 
-class CorpusScenario : public testing::TestWithParam<Case> {};
+class CorpusScenario : public ::testing::TestWithParam<Case> {};
 
 TEST_P(CorpusScenario, IsRejectedWithItsSpecificError) {
   const Case& c = GetParam();
@@ -261,7 +262,7 @@ TEST_P(CorpusScenario, IsRejectedWithItsSpecificError) {
   expect_rejected(load_scenario_and_reference(p), named.string(), c.needles);
 }
 
-INSTANTIATE_TEST_SUITE_P(Corpus, CorpusScenario, testing::ValuesIn(scenario_cases()), case_name);
+INSTANTIATE_TEST_SUITE_P(Corpus, CorpusScenario, ::testing::ValuesIn(scenario_cases()), case_name);
 
 // ---- CSV corpus --------------------------------------------------------------------------------------
 
@@ -292,7 +293,7 @@ const std::vector<Case>& csv_cases() {
   return cases;
 }
 
-class CorpusCsv : public testing::TestWithParam<Case> {};
+class CorpusCsv : public ::testing::TestWithParam<Case> {};
 
 TEST_P(CorpusCsv, IsRejectedWithItsSpecificError) {
   const Case& c = GetParam();
@@ -301,7 +302,7 @@ TEST_P(CorpusCsv, IsRejectedWithItsSpecificError) {
   expect_rejected(load_csv(p), p.string(), c.needles);
 }
 
-INSTANTIATE_TEST_SUITE_P(Corpus, CorpusCsv, testing::ValuesIn(csv_cases()), case_name);
+INSTANTIATE_TEST_SUITE_P(Corpus, CorpusCsv, ::testing::ValuesIn(csv_cases()), case_name);
 
 // Every corpus file has an expectation and every expectation has its file.
 TEST(CorpusFiles, EveryFileHasAnExpectedError) {
@@ -457,19 +458,11 @@ TEST_F(CorpusGenerated, CsvCellWithEmbeddedNul) {
 
 // ---- command line ------------------------------------------------------------------------------------
 
-struct Proc {
-  int rc;
-  std::string err;  ///< stderr only
-};
+using pamctl::testing::Proc;
 
+// out: stderr only.
 Proc cli(const std::string& args) {
-  const std::string cmd = std::string(PAMCTL_CLI) + " " + args + " 2>&1 1>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string err;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) err += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, err};
+  return pamctl::testing::shell(std::string(PAMCTL_CLI) + " " + args + " 2>&1 1>/dev/null");
 }
 
 fs::path fresh_out(const std::string& name) {
@@ -510,8 +503,8 @@ TEST(CorpusCli, RunRejectsBadScenariosWithExitCode2AndNoOutput) {
     SCOPED_TRACE(file);
     const auto out = fresh_out("run");
     const Proc p = cli("run " + scenario(file) + " -o " + out.string());
-    EXPECT_EQ(p.rc, 2) << p.err;
-    for (const auto& n : needles) EXPECT_NE(p.err.find(n), std::string::npos) << n << " not in:\n" << p.err;
+    EXPECT_EQ(p.rc, 2) << p.out;
+    for (const auto& n : needles) EXPECT_NE(p.out.find(n), std::string::npos) << n << " not in:\n" << p.out;
     expect_no_output(out);
   }
 }
@@ -526,8 +519,8 @@ TEST(CorpusCli, RunRejectsBinaryScenario) {
       7);
   const auto out = dir / "out";
   const Proc p = cli("run " + yaml.string() + " -o " + out.string());
-  EXPECT_EQ(p.rc, 2) << p.err;
-  EXPECT_NE(p.err.find(yaml.string() + ": not a text file"), std::string::npos) << p.err;
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find(yaml.string() + ": not a text file"), std::string::npos) << p.out;
   expect_no_output(out);
   fs::remove_all(dir);
 }
@@ -550,8 +543,8 @@ TEST(CorpusCli, RunRejectsNonRegularScenarioAndReferenceFilesAtOnce) {
     SCOPED_TRACE(arg);
     if (arg == "/dev/zero" && !fs::exists(arg)) continue;
     const Proc p = cli("run " + arg + " -o " + out.string());
-    EXPECT_EQ(p.rc, 2) << p.err;
-    EXPECT_NE(p.err.find(needle), std::string::npos) << p.err;
+    EXPECT_EQ(p.rc, 2) << p.out;
+    EXPECT_NE(p.out.find(needle), std::string::npos) << p.out;
     expect_no_output(out);
   }
   fs::remove_all(dir);
@@ -566,8 +559,8 @@ TEST(CorpusCli, CompareRejectsBadScenariosWithExitCode2AndNoOutput) {
     SCOPED_TRACE(file);
     const auto out = fresh_out("compare");
     const Proc p = cli("compare " + scenario(file) + " --controllers smc --no-plots -o " + out.string());
-    EXPECT_EQ(p.rc, 2) << p.err;
-    EXPECT_NE(p.err.find(needle), std::string::npos) << p.err;
+    EXPECT_EQ(p.rc, 2) << p.out;
+    EXPECT_NE(p.out.find(needle), std::string::npos) << p.out;
     expect_no_output(out);
   }
 }
@@ -575,16 +568,16 @@ TEST(CorpusCli, CompareRejectsBadScenariosWithExitCode2AndNoOutput) {
 TEST(CorpusCli, BadControllerListNamesTheOptionAndWritesNothing) {
   const auto out = fresh_out("controllers");
   Proc p = cli("compare --controllers smc,nope -o " + out.string());
-  EXPECT_EQ(p.rc, 2) << p.err;
-  EXPECT_NE(p.err.find("--controllers: unknown controller 'nope'"), std::string::npos) << p.err;
-  EXPECT_NE(p.err.find("smc, eafsmc"), std::string::npos) << p.err;
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("--controllers: unknown controller 'nope'"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("smc, eafsmc"), std::string::npos) << p.out;
   expect_no_output(out);
   p = cli("compare --controllers smc,smc -o " + out.string());
-  EXPECT_EQ(p.rc, 2) << p.err;
-  EXPECT_NE(p.err.find("--controllers: 'smc' listed twice"), std::string::npos) << p.err;
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("--controllers: 'smc' listed twice"), std::string::npos) << p.out;
   p = cli("compare --controllers , -o " + out.string());
-  EXPECT_EQ(p.rc, 2) << p.err;
-  EXPECT_NE(p.err.find("--controllers: empty list"), std::string::npos) << p.err;
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("--controllers: empty list"), std::string::npos) << p.out;
   expect_no_output(out);
 }
 
@@ -592,15 +585,15 @@ TEST(CorpusCli, BadKTrialValuesNameTheOption) {
   for (const char* args : {"--k-trial 1 2 3", "--k-trial -5 3", "--k-trial 0 3", "--k-trial abc 3"}) {
     SCOPED_TRACE(args);
     const Proc p = cli(std::string("select-k ") + args);
-    EXPECT_NE(p.rc, 0) << p.err;
-    EXPECT_NE(p.err.find("--k-trial"), std::string::npos) << p.err;
+    EXPECT_NE(p.rc, 0) << p.out;
+    EXPECT_NE(p.out.find("--k-trial"), std::string::npos) << p.out;
   }
 }
 
 TEST(CorpusCli, SelectKRejectsBadScenarioWithExitCode2) {
   const Proc p = cli("select-k " + scenario("negative-period.yaml"));
-  EXPECT_EQ(p.rc, 2) << p.err;
-  EXPECT_NE(p.err.find(scenario("negative-period.yaml") + ":2: key 'simulation.period'"), std::string::npos) << p.err;
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find(scenario("negative-period.yaml") + ":2: key 'simulation.period'"), std::string::npos) << p.out;
 }
 
 }  // namespace

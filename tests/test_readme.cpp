@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 namespace fs = std::filesystem;
 using pamctl::test::slurp;
@@ -35,18 +36,8 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-struct Proc {
-  int rc;
-  std::string out;
-};
-Proc sh(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using pamctl::testing::Proc;
+Proc sh(const std::string& cmd) { return pamctl::testing::shell(cmd + " 2>&1"); }
 
 TEST(Readme, QuickTourRuns) {
   const std::string readme = slurp(fs::path(PAMCTL_SOURCE_DIR) / "README.md");

@@ -3,8 +3,6 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include <array>
-#include <cstdio>
 #include <set>
 
 #include "pamctl/control/registry.hpp"
@@ -12,6 +10,8 @@
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/run.hpp"
 #include "support/closed_loop.hpp"
+#include "support/log_checks.hpp"
+#include "support/process.hpp"
 
 using namespace pamctl;
 
@@ -44,15 +44,6 @@ std::string message_of(const std::string& yaml) {
     return e.what();
   }
   return "(no error)";
-}
-
-double max_error_after(const SignalLog& log, double t0) {
-  double worst = 0;
-  for (std::size_t r = 0; r < log.rows(); ++r)
-    if (log.at(r, 0) >= t0)
-      for (std::size_t j = 1; log.has("e" + std::to_string(j)); ++j)
-        worst = std::max(worst, std::abs(log.at(r, log.index("e" + std::to_string(j)))));
-  return worst;
 }
 
 }  // namespace
@@ -159,12 +150,8 @@ TEST(Registry, ConstructorComplaintsNameTheirKey) {
 
 TEST(Registry, ControllersCommandListsEveryTypeAndEveryParameter) {
   auto run = [](const std::string& args) {
-    std::string out;
-    FILE* p = popen((std::string(PAMCTL_CLI) + " " + args + " 2>&1").c_str(), "r");
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-    const int st = pclose(p);
-    return std::make_pair(WIFEXITED(st) ? WEXITSTATUS(st) : -1, out);
+    const auto p = pamctl::testing::shell(std::string(PAMCTL_CLI) + " " + args + " 2>&1");
+    return std::make_pair(p.rc, p.out);
   };
   const auto [rc, list] = run("controllers");
   EXPECT_EQ(rc, 0);
@@ -218,7 +205,7 @@ TEST(RegistryLoop, EveryControllerTracksPaperSteps) {
   for (const auto& type : controller_types()) {
     const RunOutcome r = simulate_scenario(with_controller(base, type));
     ASSERT_FALSE(r.sim.aborted) << type << ": " << r.sim.abort_reason;
-    EXPECT_LT(max_error_after(r.sim.log, 2.0), 0.08) << type;
+    EXPECT_LT(pamctl::testing::max_error_after(r.sim.log, 2.0), 0.08) << type;
   }
 }
 
