@@ -240,3 +240,19 @@ TEST(RegistryLoop, LawsWithoutASurfaceLogTheLoopsSurface) {
   }
   EXPECT_GE(without, 2u);  // pid, ctc
 }
+
+// The rig's drive keys (controller.drive and every key PamDriveConfig declares) are refused on a
+// torque-driven plant, at the key, for every registered type.
+TEST(Registry, DriveKeysNeedThePamRig) {
+  for (const auto& type : controller_types()) {
+    for (const std::string extra : {"drive: volts", "torque_gain: [1, 1]", "dead_band_torque: 0.1"}) {
+      const std::string key = extra.substr(0, extra.find(':'));
+      const std::string msg = message_of(section_yaml(type, extra));
+      EXPECT_NE(msg.find("key 'controller." + key + "': valve drive settings need plant type pam-rig"),
+                std::string::npos)
+          << type << " " << extra << " -> " << msg;
+    }
+    EXPECT_NO_THROW((void)parse_scenario(std::string(kRig) + section_yaml(type, "torque_gain: [1, 1]"), "t.yaml"))
+        << type;
+  }
+}
