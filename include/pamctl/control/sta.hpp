@@ -25,7 +25,7 @@
 /// (Δ: what the estimated model misses), i.e. ṡ = M⁻¹ (u_sta + Δ): the conditions hold per
 /// joint for the perturbation rate seen through the input gain M⁻¹, whose bounds the user must
 /// know (here: the paper's M̂ = 1.5 M). The defaults below come from a 20-point sweep on
-/// paper-steps (docs/paper.md, after Table 2), not from the bound, which for the step
+/// paper-steps (scripts/sweep-sta.sh; docs/paper.md, after Table 2), not from the bound, which for the step
 /// transients of q̈_d is very conservative.
 
 #include <memory>
