@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 namespace pamctl {
@@ -35,6 +37,22 @@ struct ReferenceSample {
       : q(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
         dq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))),
         ddq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n))) {}
+};
+
+/// The noise the sensing chain leaves on each joint's reading, measured before a run
+/// (measure_sensing_noise, loop/sensing.hpp): the standard deviations of q̂ − q and of the
+/// velocity estimate's error, and their covariance. Empty vectors: unknown (no noise assumed).
+/// What a controller's adaptation dead zone is derived from (control/robust_adaptation.hpp).
+struct SensingNoise {
+  Eigen::VectorXd q_std;     ///< std of the angle error per joint [rad]
+  Eigen::VectorXd dq_std;    ///< std of the velocity error per joint [rad/s]
+  Eigen::VectorXd q_dq_cov;  ///< covariance of the two [rad²/s]
+  /// std of the error of s_j = ė_j + λ e_j that the sensing puts in: √(σ_v² + λ² σ_q² + 2λ c).
+  [[nodiscard]] double surface_std(Eigen::Index j, double lambda) const noexcept {
+    auto at = [j](const Eigen::VectorXd& v) { return j < v.size() ? v[j] : 0.0; };
+    const double sq = at(q_std), sv = at(dq_std), c = at(q_dq_cov);
+    return std::sqrt(std::max(0.0, sv * sv + lambda * lambda * sq * sq + 2.0 * lambda * c));
+  }
 };
 
 inline Eigen::Index idx(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }

@@ -52,6 +52,7 @@ void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {
     throw std::invalid_argument(
         "PamDrive: drive 'inverse' needs the chamber pressures (set sensors.pressure: true), or use drive 'volts'");
   inner_->freeze_adaptation(adaptation_frozen());
+  inner_->set_sensing_noise(sensing_noise());
   inner_->reset(m, r);
   y_.setZero();
   tau_hat_.setZero();

@@ -281,6 +281,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   Eigen::VectorXd u_act = Eigen::VectorXd::Zero(idx(n));  // what the plant receives
   ActuationChain actuation = ActuationChain::for_plant(plant, cfg.actuator, cfg.faults);
   SensingChain sensing(cfg.sensors, cfg.faults, n, np, cfg.period);
+  // What the readings carry (for a noise-derived adaptation dead zone), measured on a test signal.
+  const SensingNoise sensing_noise = measure_sensing_noise(cfg.sensors, n, cfg.period);
   Supervisor supervisor(cfg.supervisor, cfg.period, actuation.neutral(), cfg.sensors.resolution(),
                         cfg.sensors.noise_std);
   LogRow row(plant, ctrl, log_columns(plant, cfg));
@@ -306,6 +308,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   {
     Measurement scratch(n);
     const Measurement& m0 = reset_measurement(meas, truth, scratch);
+    ctrl.set_sensing_noise(sensing_noise);
     ctrl.reset(m0, r);
     if (!own_surface) loop_surface(m0);
   }

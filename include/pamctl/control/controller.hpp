@@ -94,6 +94,11 @@ class Controller {
   /// (conditional integration, no parameter drift). Real-time safe. Fixed-gain laws ignore it.
   void freeze_adaptation(bool frozen) noexcept { adaptation_frozen_ = frozen; }
   [[nodiscard]] bool adaptation_frozen() const noexcept { return adaptation_frozen_; }
+  /// The noise the sensing chain leaves on the readings (types.hpp), set by the loop before
+  /// reset(): what an adaptation dead zone in "noise" mode is derived from (robust_adaptation.hpp).
+  /// Not real-time (it copies); a wrapper passes it on in its reset().
+  void set_sensing_noise(const SensingNoise& n) { sensing_noise_ = n; }
+  [[nodiscard]] const SensingNoise& sensing_noise() const noexcept { return sensing_noise_; }
 
   // --- study hooks ---
   // What the generic layers (study/run, study/reproduce, the CLI) may ask of any controller
@@ -173,6 +178,7 @@ class Controller {
   Eigen::VectorXd s_;
   std::vector<std::string> internal_names_;
   bool adaptation_frozen_ = false;
+  SensingNoise sensing_noise_;
 };
 
 /// True when every entry of v is finite.

@@ -73,6 +73,13 @@ class SimulatedSensors {
   std::normal_distribution<double> gauss_{0.0, 1.0};
 };
 
+/// The noise these sensors and this velocity estimator leave on the readings (types.hpp), measured
+/// by running them on a known signal: q(t) = 0.2 sin(2π 0.2 t) rad (|q̈| ≤ 0.32 rad/s²), 20 000
+/// samples at `period`, the first 2 000 discarded, the noise seeded with noise_seed + 1, no
+/// delay and no faults (a delay is a lag, not noise). The same value for every joint. All zero
+/// for ideal joints.
+[[nodiscard]] SensingNoise measure_sensing_noise(const SensorConfig& c, std::size_t joints, double period);
+
 /// Simulated sensors, then the velocity estimate: the truth in, the controller's Measurement out.
 class SensingChain {
  public:

@@ -82,6 +82,42 @@ SensingChain::SensingChain(const SensorConfig& c, const std::vector<Fault>& faul
     : sensors_(c, faults, joints, pressures),
       velocity_(joints, c.velocity, c.velocity_cutoff_hz, period, c.velocity_options()) {}
 
+SensingNoise measure_sensing_noise(const SensorConfig& c, std::size_t joints, double period) {
+  SensingNoise out;
+  const auto n = static_cast<Eigen::Index>(joints);
+  out.q_std = out.dq_std = out.q_dq_cov = Eigen::VectorXd::Zero(n);
+  if (c.ideal_joints() || joints == 0) return out;
+  SensorConfig one = c;
+  one.delay = 0;
+  one.noise_seed = c.noise_seed + 1;
+  one.pressure = false;
+  SensingChain chain(one, {}, 1, 0, period);
+  Measurement truth(1), meas(1);
+  constexpr int kSamples = 20000, kBurnIn = 2000;
+  const double w = 2.0 * std::numbers::pi * 0.2, a = 0.2;
+  double sq = 0, sv = 0, sqv = 0, mq = 0, mv = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    const double t = k * period;
+    truth.q[0] = a * std::sin(w * t);
+    truth.dq[0] = a * w * std::cos(w * t);
+    chain.measure(t, truth, {}, meas);
+    if (k < kBurnIn) continue;
+    const double eq = meas.q[0] - truth.q[0], ev = meas.dq[0] - truth.dq[0];
+    mq += eq;
+    mv += ev;
+    sq += eq * eq;
+    sv += ev * ev;
+    sqv += eq * ev;
+  }
+  const double N = kSamples - kBurnIn;
+  mq /= N;
+  mv /= N;
+  out.q_std.setConstant(std::sqrt(std::max(0.0, sq / N - mq * mq)));
+  out.dq_std.setConstant(std::sqrt(std::max(0.0, sv / N - mv * mv)));
+  out.q_dq_cov.setConstant(sqv / N - mq * mv);
+  return out;
+}
+
 void SensingChain::reset() noexcept {
   sensors_.reset();
   velocity_.reset();
