@@ -16,6 +16,10 @@
 ///            θ_fj  += Ts χ_fj  s_j ξ(s)
 ///            θ_bjk += Ts χ_bjk s_j τ_k ξ(s)
 ///            θ_hj  += Ts χ_hj  s_j ξ_j(s_j)
+///   robust modifications (optional, off in the paper; robust_adaptation.hpp): s_j in the three
+///            laws replaced by the dead-zoned s_Δj = s_j − δ_j sat(s_j/δ_j); leakage
+///            θ ← θ_0 + max(0, 1 − Ts ρ)(θ − θ_0) before the step (ρ = σ, or ν|s_j|; the B block
+///            with the joints' smallest factor). Premise input gain: ξ is evaluated at g ∘ s.
 ///   projection (G1): every rule's m×m matrix B_l (its consequents of b̂_jk) is kept in
 ///            P = { B : σ_min I ⪯ sym(B) ⪯ σ_max I,  ‖skew(B)‖_F ≤ κ }
 ///   by the exact Euclidean projection onto P (eigenvalue clipping of the symmetric part,
@@ -40,6 +44,7 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/robust_adaptation.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/fuzzy/membership.hpp"
 #include "pamctl/fuzzy/sparse.hpp"
@@ -77,6 +82,14 @@ struct EafsmcConfig {
   Eigen::VectorXd robust_phi = Eigen::Vector2d(0.1, 0.1);
   /// Surface of ±|s| outside which the Lyapunov monitor counts V̇_j > 0 as a violation [rad/s].
   double lyapunov_s_bound = 0.01;
+  /// Input gain g_j of the premise: the membership functions (eq 46 spans [−1, 1]) see g_j s_j,
+  /// so the same partition covers a plant whose |s| is ~1/g_j of the paper arm's (1 = the paper).
+  Eigen::VectorXd premise_gain = Eigen::Vector2d::Ones();
+  /// Dead zone and leakage of the adaptation (robust_adaptation.hpp; off = the paper). Leakage
+  /// pulls θ_f toward theta_f0, every B_l toward B0 (one factor for the whole B block, so B_l
+  /// moves along the segment to B0 and stays in the projection set P) and θ_h toward theta_h0.
+  /// Not with sparse_threshold > 0 (it would touch every rule every step).
+  RobustAdaptationConfig adaptation;
   /// Log V_j of eq 38 (ctrl.V*) every sample: a pass over every consequent, which dominates a
   /// logged run at 6 joints (4.9 M consequents). false drops the columns and the check.
   bool log_lyapunov = true;
@@ -234,6 +247,19 @@ class Eafsmc final : public Controller {
   // projection workspace for m > 2 (preallocated: no allocation in update)
   Eigen::MatrixXd pB_, pS_, pA_, pV_, pT_, pLU_;
   Eigen::VectorXd pmu_;
+  // robust adaptation (robust_adaptation.hpp) and the premise input gain
+  RobustAdaptation robust_;
+  Eigen::VectorXd sg_;      ///< g ∘ s: the premise's input
+  Eigen::VectorXd leak_a_;  ///< this step's leakage factor per joint
+  Eigen::VectorXd b0_row_;  ///< [theta_f0 .. | vec B0]: the nominal rule the leakage pulls toward
+  std::size_t dead_zone_samples_ = 0;
+  void leak(double dt) noexcept;  ///< θ ← θ_0 + a (θ − θ_0) (projection.cpp)
+
+ public:
+  /// The resolved dead zone and leakage (widths after reset()).
+  [[nodiscard]] const RobustAdaptation& robust_adaptation() const noexcept { return robust_; }
+  /// Adaptation steps since reset() in which some joint's |s| was inside its dead zone.
+  [[nodiscard]] std::size_t dead_zone_samples() const noexcept { return dead_zone_samples_; }
 };
 
 }  // namespace pamctl

@@ -66,6 +66,13 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   need(c_.theta_h_max == 0 || std::abs(c_.theta_h0) <= c_.theta_h_max, "theta_h0",
        "theta_h0 must lie inside [-theta_h_max, theta_h_max]");
   box_ = c_.theta_f_max > 0 || c_.theta_h_max > 0;
+  need(c_.premise_gain.size() == m, "premise_gain", "premise_gain needs one entry per joint");
+  need((c_.premise_gain.array() > 0).all() && c_.premise_gain.allFinite(), "premise_gain",
+       "premise_gain must be finite and > 0");
+  robust_ = RobustAdaptation(c_.adaptation, m);
+  need(!(robust_.leaks() && c_.sparse_threshold > 0.0), "adaptation.leakage",
+       "leakage is not available with sparse_threshold > 0 (it would touch every rule every step); use "
+       "adaptation.dead_zone or the box projection");
   if (c_.projection) {
     need(c_.sigma_min > 0 && c_.sigma_max > c_.sigma_min && c_.skew_max >= 0, "projection.sigma_max",
          "projection needs 0 < sigma_min < sigma_max and skew_max >= 0");
@@ -101,7 +108,12 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   gain_ = Eigen::VectorXd::Zero(m + m * m);
   reset_state();
   ref_ = st_;
-  for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_}) *v = Eigen::VectorXd::Zero(m);
+  for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_, &sg_, &leak_a_}) *v = Eigen::VectorXd::Zero(m);
+  b0_row_ = Eigen::VectorXd::Zero(m + m * m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    b0_row_[j] = c_.theta_f0;
+    for (Eigen::Index q = 0; q < m; ++q) b0_row_[m + j * m + q] = c_.B0(j, q);
+  }
   xi_ = Eigen::VectorXd::Zero(R);
   xi_next_ = xi_;
   kernels_ = &detail::eafsmc::select_kernels(true, 2);  // the widest passes this CPU runs
@@ -160,6 +172,8 @@ void Eafsmc::reset(const Measurement& m, const ReferenceSample& r) {
   tau_.setZero();
   projections_ = 0;
   started_ = false;
+  robust_.resolve(sensing_noise(), lambda_);  // the dead zone's widths (noise mode: from the sensing)
+  dead_zone_samples_ = 0;
 }
 
 // Inlined into update() and update_two() (a call per step costs more than the loop).
@@ -193,13 +207,19 @@ ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, cons
   //    θ_fj += dt χ_fj s_j ξ(s), θ_bjk += dt χ_bjk s_j τ_k ξ(s), θ_hj += dt χ_hj s_j ξ_j(s_j).
   if (started_ && !adaptation_frozen()) {
     const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
+    // Robust modifications (off in the paper): leakage toward θ_0 first, then the law with the
+    // dead-zoned s_Δ (s itself without a dead zone).
+    if (robust_.leaks()) leak(dt);
+    bool in_zone = false;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double sj = s_prev_[j];
+      in_zone |= robust_.inside(j, s_prev_[j]);
+      const double sj = robust_.dead_zone(j, s_prev_[j]);
       gain_[j] = g * chi_grid_[j] * sj;
       for (Eigen::Index q = 0; q < n; ++q)
         gain_[n + j * n + q] = g * chi_grid_[n + j * n + q] * sj * (c_.tau_in_b_law ? tau_[q] : 1.0);
       st_.theta_h.col(j) += (g * c_.chi_h[j] * sj) * xis_.col(j);
     }
+    dead_zone_samples_ += in_zone ? 1 : 0;
     if (c_.theta_h_max > 0.0) st_.theta_h = st_.theta_h.cwiseMax(-c_.theta_h_max).cwiseMin(c_.theta_h_max);
     if (!gain_.allFinite() || !st_.theta_h.allFinite()) return ControlStatus::NonFinite;
     if (sparse_) {
@@ -215,7 +235,8 @@ ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, cons
   // 2. Surface s = ė + λ e (eq 23) and the fuzzy bases at t_k: ξ(s) over the grid of all m
   //    surfaces (eq 27, 29) and ξ_j(s_j) per joint (eq 30).
   compute_surface(m, r, e_, de_);
-  const std::span<const double> sspan(s_.data(), static_cast<std::size_t>(n));
+  sg_ = c_.premise_gain.cwiseProduct(s_);  // the premise sees g ∘ s
+  const std::span<const double> sspan(sg_.data(), static_cast<std::size_t>(n));
   // Sparse: ξ'(t_k) goes to sxi_next_ while sxi_ still holds ξ'(t_{k−1}) for the pending update.
   const double fired =
       sparse_ ? (c_.sparse_rule_threshold > 0.0
@@ -242,7 +263,7 @@ ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, cons
     }
   } else {
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double sj = s_[j];
+      const double sj = sg_[j];
       const double f1 =
           single_.eval(std::span<const double>(&sj, 1),
                        std::span<double>(xis_.col(j).data(), static_cast<std::size_t>(xis_.rows())), ws_single_);
@@ -340,7 +361,9 @@ ControlStatus Eafsmc::update_two(double dt, const Measurement& m, const Referenc
   bool adapt = false;
   if (started_ && !adaptation_frozen()) {
     const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
-    const double s1 = s_prev_[0], s2 = s_prev_[1];
+    if (robust_.leaks()) leak(dt);
+    dead_zone_samples_ += robust_.inside(0, s_prev_[0]) || robust_.inside(1, s_prev_[1]) ? 1 : 0;
+    const double s1 = robust_.dead_zone(0, s_prev_[0]), s2 = robust_.dead_zone(1, s_prev_[1]);
     const double t1 = c_.tau_in_b_law ? tau_[0] : 1.0, t2 = c_.tau_in_b_law ? tau_[1] : 1.0;
     const double* const chi = chi_grid_.data();
     double* const gn = gain_.data();
@@ -370,7 +393,7 @@ ControlStatus Eafsmc::update_two(double dt, const Measurement& m, const Referenc
   const double s1 = de1 + l1 * e1, s2 = de2 + l2 * e2;
   s_[0] = s1;
   s_[1] = s2;
-  const double sv[2] = {s1, s2};
+  const double sv[2] = {c_.premise_gain[0] * s1, c_.premise_gain[1] * s2};  // the premise sees g ∘ s
   const double fired =
       grid_.eval(std::span<const double>(sv, 2),
                  std::span<double>(xi_next_.data(), static_cast<std::size_t>(xi_next_.size())), ws_grid_);
@@ -471,7 +494,8 @@ void Eafsmc::internals(double* out) const noexcept {
 void Eafsmc::evaluate(const Eigen::VectorXd& s, Eigen::VectorXd& F, Eigen::MatrixXd& B, Eigen::VectorXd& H) const {
   const Eigen::Index n = lambda_.size();
   Eigen::VectorXd xi(xi_.size()), xs(xis_.rows());
-  (void)grid_.eval(std::span<const double>(s.data(), static_cast<std::size_t>(n)),
+  const Eigen::VectorXd sg = c_.premise_gain.cwiseProduct(s);
+  (void)grid_.eval(std::span<const double>(sg.data(), static_cast<std::size_t>(n)),
                    std::span<double>(xi.data(), static_cast<std::size_t>(xi.size())), ws_grid_);
   const Eigen::VectorXd est = st_.grid.transpose() * xi;
   F = est.head(n);
@@ -479,7 +503,7 @@ void Eafsmc::evaluate(const Eigen::VectorXd& s, Eigen::VectorXd& F, Eigen::Matri
   H.resize(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index q = 0; q < n; ++q) B(j, q) = est[n + j * n + q];
-    const double sj = s[j];
+    const double sj = sg[j];
     (void)single_.eval(std::span<const double>(&sj, 1),
                        std::span<double>(xs.data(), static_cast<std::size_t>(xs.size())), ws_single_);
     H[j] = st_.theta_h.col(j).dot(xs);

@@ -3,6 +3,7 @@
 /// by fuzzy system, the final consequents, the repeat for the a-posteriori Lyapunov monitor of
 /// eq 38, and what Figure 8 and the adapted-surface figures draw.
 
+#include <algorithm>
 #include <cstdio>
 
 #include "pamctl/control/eafsmc.hpp"
@@ -25,7 +26,9 @@ Controller::LyapunovRerun Eafsmc::lyapunov_rerun() const {
   if (!c_.log_lyapunov) return {};
   auto again = std::make_unique<Eafsmc>(c_);
   again->set_lyapunov_reference(st_);  // θ* = the final θ of this run
-  return {std::move(again), c_.lyapunov_s_bound};
+  // With a dead zone, eq 40's V̇ ≤ 0 holds outside the zone only: the monitor's band widens to it.
+  const double zone = robust_.width().size() > 0 ? robust_.width().maxCoeff() : 0.0;
+  return {std::move(again), std::max(c_.lyapunov_s_bound, zone)};
 }
 
 bool Eafsmc::ended_at_lyapunov_reference() const noexcept {

@@ -67,6 +67,11 @@ void visit_params(ParamVisitor& v, EafsmcConfig& c) {
   v.joint_vector({"K", "N m", "robust gain K_r", Range::non_negative()}, c.robust_K);
   v.joint_vector({"boundary_layer", "rad/s", "boundary layer Phi_r", Range::positive()}, c.robust_phi);
   v.end_section();
+  v.joint_vector(
+      {"premise_gain", "s/rad",
+       "input gain of the premise: the membership functions see premise_gain * s (1 = the paper)", Range::positive()},
+      c.premise_gain);
+  visit_params(v, c.adaptation);
   v.number({"lyapunov_s_bound", "rad/s", "|s| outside which the monitor counts dV_j/dt > 0 (eq 38)", Range::positive()},
            c.lyapunov_s_bound);
   v.boolean({"log_lyapunov", "", "log V_j of eq 38 every sample (a pass over every consequent)"}, c.log_lyapunov);
@@ -103,11 +108,19 @@ EafsmcConfig eafsmc_preset(const std::string& name) {
 EafsmcConfig eafsmc_defaults(std::string_view plant) {
   EafsmcConfig c;  // the tuned preset
   if (plant == "pam-rig") {
-    // B = M⁻¹ is 20 × the paper's, so B0 and the projection set scale with it; χ_f is lowered
-    // from 2e4 to 500 because the encoder-difference velocity puts noise into s (at 2e4 F̂
-    // chatters: RMSE 0.3 rad; at 500: 0.019 / 0.027 rad on the nominal rig).
+    // B = M⁻¹ is 20 × the paper's, so B0 and the projection set scale with it. The encoder-
+    // difference velocity puts noise into s (σ_s ≈ 0.064 rad/s at 1.15 counts of angle noise):
+    // through the premise the noise teaches F̂(s) a slope that grows until the loop chatters
+    // (0.19 / 0.22 rad on the noisy sinusoid). The premise gain 0.25 keeps that noise to a
+    // small part of an eq-46 set (g σ_s ≈ 0.016 against their spacing 0.5), χ_f = 700 and the
+    // σ-modification 0.01/s bound θ over hours. From the sweep in docs/pam-model.md ("Noise and
+    // the premise"): noisy sinusoid 0.0047 / 0.0129 rad (noise-free 0.0053 / 0.0130),
+    // nominal steps 0.016 / 0.015 rad. Before: premise gain 1, χ_f = 500, no leakage.
     c.parameter_set = "rig";
-    c.chi_f = Eigen::Vector2d::Constant(500.0);
+    c.chi_f = Eigen::Vector2d::Constant(700.0);
+    c.premise_gain = Eigen::Vector2d::Constant(0.25);
+    c.adaptation.leakage = LeakageMode::Sigma;
+    c.adaptation.leakage_rate = 0.01;
     c.B0 = (Eigen::Matrix2d() << 20.0, 0.0, 0.0, 40.0).finished();
     c.sigma_min = 1.0;
     c.sigma_max = 1000.0;

@@ -42,6 +42,29 @@ double Eafsmc::rule_margin(Eigen::Index l) noexcept {
   return std::min({lmin - lo, hi - lmax, c_.skew_max - an}) - margin_slack_;
 }
 
+void Eafsmc::leak(double dt) noexcept {
+  // θ ← θ_0 + a (θ − θ_0): a_j for θ_fj and θ_hj, the smallest a_j for the whole B block, so
+  // every B_l moves along the segment to B0. P is convex and B0 ∈ P, so B_l stays in P, and
+  // d(·) is concave on P: d(B_l') ≥ a d(B_l) + (1 − a) d(B0) ≥ a μ_l, the margin bound kept below.
+  const Eigen::Index m = lambda_.size(), p = st_.grid.cols(), R = st_.grid.rows();
+  double aB = 1.0;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    leak_a_[j] = robust_.leak_factor(dt, std::abs(s_prev_[j]));
+    aB = std::min(aB, leak_a_[j]);
+  }
+  const double* const a = leak_a_.data();
+  const double* const b0 = b0_row_.data();
+  double* row = st_.grid.data();
+  for (Eigen::Index l = 0; l < R; ++l, row += p) {
+    for (Eigen::Index c = 0; c < m; ++c) row[c] = b0[c] + a[c] * (row[c] - b0[c]);
+    for (Eigen::Index c = m; c < p; ++c) row[c] = b0[c] + aB * (row[c] - b0[c]);
+  }
+  if (c_.projection)
+    for (Eigen::Index l = 0; l < R; ++l) margin_[l] = aB * margin_[l] - margin_eta_;
+  for (Eigen::Index j = 0; j < m; ++j)
+    st_.theta_h.col(j) = (c_.theta_h0 + a[j] * (st_.theta_h.col(j).array() - c_.theta_h0)).matrix();
+}
+
 void Eafsmc::project_rule(Eigen::Index l) noexcept {
   const Eigen::Index m = lambda_.size();
   auto& G = st_.grid;
