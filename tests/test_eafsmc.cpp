@@ -404,6 +404,7 @@ TEST(Eafsmc, SparseSimdPassIsBitwiseTheScalarPass) {
       cfg.B0 = Eigen::MatrixXd::Identity(m, m);
       cfg.robust_K = Eigen::VectorXd::Zero(m);
       cfg.robust_phi = Eigen::VectorXd::Constant(m, 0.1);
+      cfg.premise_gain = Eigen::VectorXd::Ones(m);
       cfg.sparse_threshold = 1e-6;
       if (variant == 1) {  // pruned, projection on most steps
         cfg.sparse_rule_threshold = 1e-6;

@@ -23,6 +23,7 @@ EafsmcConfig config3(double sparse) {
   c.B0 = Eigen::Matrix3d::Identity();
   c.robust_K = Eigen::Vector3d::Zero();
   c.robust_phi = Eigen::Vector3d(0.1, 0.1, 0.1);
+  c.premise_gain = Eigen::Vector3d::Ones();
   c.sparse_threshold = sparse;
   return c;
 }
