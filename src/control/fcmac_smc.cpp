@@ -42,6 +42,7 @@ FcmacSmc::FcmacSmc(const FcmacSmcConfig& c) : Controller(c.lambda), c_(c) {
   need(std::isfinite(c_.w_max) && c_.w_max > 0, "w_max must be finite and > 0");
   if (!(std::isfinite(c_.w0) && std::abs(c_.w0) <= c_.w_max))
     throw ParamError("w0", "fcmac-smc: w0 must be finite and within [-w_max, w_max]");
+  robust_ = RobustAdaptation(c_.adaptation, m);  // throws ParamError at adaptation.<key>
 
   nl_ = c_.n_layers;
   ne_ = c_.n_fields;
@@ -74,6 +75,7 @@ FcmacSmc::FcmacSmc(const FcmacSmcConfig& c) : Controller(c.lambda), c_(c) {
 void FcmacSmc::reset(const Measurement& m, const ReferenceSample& r) {
   w_.setConstant(c_.w0);
   compute_surface(m, r, e_, de_);
+  robust_.resolve(sensing_noise(), lambda_);
   s_prev_ = s_;
   for (auto* v : {&bsum_, &ds_, &sn_, &dsn_, &u_fcmac_, &u_smc_, &tau_}) v->setZero();
   started_ = false;
@@ -222,11 +224,20 @@ ControlStatus FcmacSmc::update(double t, double dt, const Measurement& m, const 
     if (c_.learning && !adaptation_frozen()) {
       for (Eigen::Index j = 0; j < n; ++j) {
         if (!(bsum_[j] > 0)) continue;
+        const double s = s_prev_[j];  // the sample k−1 surface the step is for
+        if (c_.law == FcmacLaw::Lyapunov && c_.sigma_modification && c_.sigma > 0)
+          w_.col(j) *= std::max(0.0, 1.0 - dt * c_.gamma * c_.sigma);
+        if (const double a = robust_.leaks() ? robust_.leak_factor(dt, std::abs(s)) : 1.0; a < 1.0) {
+          w_.col(j).array() = c_.w0 + a * (w_.col(j).array() - c_.w0);
+        }
+        if (robust_.inside(j, s)) continue;  // robust dead zone: no increment
+        const double sd = robust_.dead_zone(j, s);
         if (c_.law == FcmacLaw::FeedbackError) {
-          add_to_active(j, c_.eta / static_cast<double>(nl_) * u_smc_[j] / bsum_[j]);
+          // The teacher u_SMC at s_Δ (the one held from sample k−1 without a dead zone).
+          const double teacher = robust_.has_dead_zone() ? -c_.K_s[j] * sat(sd / c_.phi[j]) - c_.A[j] * sd : u_smc_[j];
+          add_to_active(j, c_.eta / static_cast<double>(nl_) * teacher / bsum_[j]);
         } else {
-          if (c_.sigma_modification && c_.sigma > 0) w_.col(j) *= std::max(0.0, 1.0 - dt * c_.gamma * c_.sigma);
-          add_to_active(j, -dt * c_.gamma * s_prev_[j] / bsum_[j]);
+          add_to_active(j, -dt * c_.gamma * sd / bsum_[j]);
         }
       }
     }
@@ -296,6 +307,7 @@ void visit_params(ParamVisitor& v, FcmacSmcConfig& c) {
   v.boolean({"sigma_modification", "", "Lyapunov law: include -sigma w"}, c.sigma_modification);
   v.number({"w_max", "N m", "weights are clamped to [-w_max, w_max]", Range::positive()}, c.w_max);
   v.number({"w0", "N m", "initial weight of every cell"}, c.w0);
+  visit_params(v, c.adaptation, "rad/s");
 }
 
 FcmacSmcConfig fcmac_smc_defaults(std::string_view plant) {

@@ -48,6 +48,8 @@ FuzzySlidingModeController::FuzzySlidingModeController(const FsmcConfig& c)
   need(c_.delay >= 0 && c_.delay <= 1000, "delay must be in [0, 1000] samples");
   need(c_.dead_zone >= 0 && c_.gamma_eta >= 0 && c_.gamma_W >= 0, "dead_zone and adaptation gains must be >= 0");
   need(c_.eta_min >= 0 && c_.eta_max >= c_.eta_min, "0 <= eta_min <= eta_max");
+  robust_ = RobustAdaptation(c_.adaptation, n);  // throws ParamError at adaptation.<key>
+  s_scale_ = Eigen::VectorXd::Constant(n, c_.G_s);
   ws_ = basis_.make_workspace();
   const auto R = static_cast<Eigen::Index>(basis_.rule_count());
   const std::size_t slots = static_cast<std::size_t>(c_.delay) + 1;
@@ -60,6 +62,7 @@ FuzzySlidingModeController::FuzzySlidingModeController(const FsmcConfig& c)
   for (auto* v : {&e_, &de_, &s_prev_, &ds_, &sn_, &dsn_, &eta_, &Ws_, &uf_, &tau_, &p_}) *v = Eigen::VectorXd::Zero(n);
   x_.assign(basis_.inputs(), 0.0);
   init_tables();
+  U0_ = U_;
   for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("uf" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("ds" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < n; ++j) internal_names_.push_back("eta" + std::to_string(j + 1));
@@ -102,6 +105,7 @@ void FuzzySlidingModeController::reset(const Measurement& m, const ReferenceSamp
   ds_.setZero();
   eta_.setConstant(c_.eta);
   Ws_.setConstant(c_.W_s);
+  robust_.resolve(sensing_noise(), lambda_, s_scale_);
   head_ = 0;
   filled_ = 0;
   started_ = false;
@@ -152,16 +156,27 @@ ControlStatus FuzzySlidingModeController::update(double /*t*/, double dt_period,
     }
     sn_hist_[j][slot] = sn_[J];
     dsn_hist_[j][slot] = dsn_[J];
-    // Self-organising correction of the rules that fired d samples ago.
-    if (c_.mode != FsmcMode::Static && !adaptation_frozen() && have_old && std::abs(sn_[J]) >= c_.dead_zone) {
+    const bool learns = c_.mode != FsmcMode::Static && !adaptation_frozen();
+    // Leakage toward the initial values (robust_adaptation.hpp), before this sample's correction.
+    if (const double a = learns && robust_.leaks() ? robust_.leak_factor(dt, std::abs(sn_[J])) : 1.0; a < 1.0) {
+      U_[j] = U0_[j] + a * (U_[j] - U0_[j]);
+      if (c_.mode == FsmcMode::Adaptive) {
+        eta_[J] = c_.eta + a * (eta_[J] - c_.eta);
+        Ws_[J] = c_.W_s + a * (Ws_[J] - c_.W_s);
+      }
+    }
+    // Self-organising correction of the rules that fired d samples ago; with a robust dead zone
+    // s_n(k) enters as s_Δ (s_n itself without one).
+    if (learns && have_old && std::abs(sn_[J]) >= c_.dead_zone && !robust_.inside(J, sn_[J])) {
+      const double sd = robust_.dead_zone(J, sn_[J]);
       const auto& xi_old = hist_[c_.inputs == FsmcInputs::AllJointErrors ? 0 : j][old_slot];
-      p_[J] = Ws_[J] * sn_[J] + (1.0 - Ws_[J]) * dsn_[J];
+      p_[J] = Ws_[J] * sd + (1.0 - Ws_[J]) * dsn_[J];
       U_[j] = (U_[j] - (eta_[J] * p_[J]) * xi_old).cwiseMax(-1.0).cwiseMin(1.0);
       if (c_.mode == FsmcMode::Adaptive) {
         const double sn_old = sn_hist_[j][old_slot], dsn_old = dsn_hist_[j][old_slot];
         const double p_old = Ws_[J] * sn_old + (1.0 - Ws_[J]) * dsn_old;
-        eta_[J] = std::clamp(eta_[J] + c_.gamma_eta * sn_[J] * p_old, c_.eta_min, c_.eta_max);
-        Ws_[J] = std::clamp(Ws_[J] + c_.gamma_W * sn_[J] * eta_[J] * (sn_old - dsn_old), 0.0, 1.0);
+        eta_[J] = std::clamp(eta_[J] + c_.gamma_eta * sd * p_old, c_.eta_min, c_.eta_max);
+        Ws_[J] = std::clamp(Ws_[J] + c_.gamma_W * sd * eta_[J] * (sn_old - dsn_old), 0.0, 1.0);
       }
     }
     uf_[J] = U_[j].dot(xi);
@@ -215,6 +230,7 @@ void visit_params(ParamVisitor& v, FsmcConfig& c) {
     v.number({"eta_max", "", "upper bound of eta", Range::non_negative()}, c.eta_max);
     if (c.eta_max < c.eta_min) v.fail("eta_max", "must be >= eta_min");
   }
+  if (c.mode != FsmcMode::Static) visit_params(v, c.adaptation, "");  // on s_n (normalised)
   // k functions on i inputs make k^i rules per joint; e-de-all has 2 inputs per joint.
   if (const std::size_t n = v.joints(); n > 0) {
     const double inputs = c.inputs == FsmcInputs::SurfacePair ? 2.0 : 2.0 * static_cast<double>(n);

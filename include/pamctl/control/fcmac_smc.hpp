@@ -29,6 +29,19 @@
 ///            FeedbackError: w_jk += (η / n_l) · u_SMC,j · b̄_k(x)            (per sample)
 ///            Lyapunov:      w_jk += dt Γ (−s_j b̄_k(x) − σ w_jk)    (−σ w only with sigma_modification)
 ///            b̄ = b / Σ b; every weight is then clamped to [−w_max, w_max].
+///   robust modifications (section `adaptation`, robust_adaptation.hpp; all off by default, the
+///   laws above unchanged), on s in rad/s (δ_j = k σ_s,j with `dead_zone: noise`):
+///            dead zone: no learning while |s_j| ≤ δ_j (s_j of sample k−1, the one the step is
+///              for); outside, s_j is replaced by s_Δ = s_j − δ_j sat(s_j/δ_j) in the law:
+///              Lyapunov:      w_jk += dt Γ (−s_Δ b̄_k(x))
+///              FeedbackError: the teacher is u_SMC evaluated at s_Δ,
+///                             −K_s,j sat(s_Δ/Φ_j) − A_j s_Δ (the command keeps u_SMC(s)),
+///                             so the learning rate goes continuously to 0 at the zone's edge
+///                             instead of jumping there
+///            leakage (both laws): every learning step, after the σ-modification and before the
+///              increment, w_j ← w0 + max(0, 1 − dt ρ) (w_j − w0) on every cell of joint j,
+///              ρ = leakage_rate (`sigma`) or leakage_rate · |s_j| (`e`, s_j of sample k−1);
+///              also while the dead zone stops the increment.
 /// @endsystem
 ///
 /// Choices made here (documented because the source does not fix them):
@@ -51,11 +64,18 @@
 /// * Learning and the ṡ filter step are skipped when update's dt ≤ 0 (no period: the contract
 ///   asks for dt > 0, so only a misbehaving caller gets there);
 ///   the σ-modification factor 1 − dt Γ σ is floored at 0 (it only matters for dt Γ σ > 1).
+/// * The Lyapunov law's σ-modification (`sigma`, `sigma_modification`) is the published law's
+///   own leakage: toward 0 at the rate Γσ, Lyapunov law only, kept as it is. `adaptation.leakage`
+///   is the shared one (robust_adaptation.hpp): toward the initial weight w0, at the rate
+///   σ [1/s] (or ν |s|), for both laws. With both on and w0 = 0 they pull toward the same point
+///   and the per-step factors multiply, (1 − dt Γσ)(1 − dt ρ); with w0 ≠ 0 the weights settle
+///   between 0 and w0.
 
 #include <cstdint>
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/robust_adaptation.hpp"
 #include "pamctl/params.hpp"
 
 namespace pamctl {
@@ -99,12 +119,13 @@ struct FcmacSmcConfig {
   Eigen::VectorXd A = Eigen::Vector2d(0.0, 0.0);      ///< optional linear term [N m s/rad]
   bool learning = true;                               ///< false: the memory stays at its initial weights
   FcmacLaw law = FcmacLaw::FeedbackError;
-  double eta = 0.5;                ///< η, feedback-error learning rate (per sample)
-  double gamma = 2.0e4;            ///< Γ, Lyapunov adaptation gain [N m/rad]
-  double sigma = 2.5e-5;           ///< σ of the σ-modification [rad/s]
-  bool sigma_modification = true;  ///< Lyapunov law: include −σ w
-  double w_max = 20.0;             ///< weights are clamped to [−w_max, w_max] [N m]
-  double w0 = 0.0;                 ///< initial weight of every cell [N m]
+  double eta = 0.5;                   ///< η, feedback-error learning rate (per sample)
+  double gamma = 2.0e4;               ///< Γ, Lyapunov adaptation gain [N m/rad]
+  double sigma = 2.5e-5;              ///< σ of the σ-modification [rad/s]
+  bool sigma_modification = true;     ///< Lyapunov law: include −σ w
+  double w_max = 20.0;                ///< weights are clamped to [−w_max, w_max] [N m]
+  double w0 = 0.0;                    ///< initial weight of every cell [N m]
+  RobustAdaptationConfig adaptation;  ///< dead zone and leakage on s [rad/s] (off by default)
 };
 
 void visit_params(ParamVisitor& v, FcmacSmcConfig& c);  ///< params.hpp
@@ -141,6 +162,8 @@ class FcmacSmc final : public Controller {
   /// Grid spacing Δ and Gaussian width v in use.
   [[nodiscard]] double spacing() const noexcept { return spacing_; }
   [[nodiscard]] double field_width() const noexcept { return width_; }
+  /// The dead zone and leakage in use; widths [rad/s] resolved at reset().
+  [[nodiscard]] const RobustAdaptation& robust_adaptation() const noexcept { return robust_; }
 
  private:
   /// Memberships of one input: all layers' centres lie on the fine grid c_i = −1 + i Δ/n_l
@@ -156,6 +179,7 @@ class FcmacSmc final : public Controller {
   void add_to_active(Eigen::Index j, double scale) noexcept;
 
   FcmacSmcConfig c_;
+  RobustAdaptation robust_;
   int nl_ = 0, ne_ = 0;
   std::size_t cells_ = 0;
   int fine_ = 0;  ///< n_l · n_e centres per input on the fine grid

@@ -24,11 +24,28 @@
 ///   adaptive variant (ASOFSMC, gradient on ½ s_n², a reconstruction):
 ///            η ← clamp(η + γ_η s_n(k) p(k − d), η_min, η_max)
 ///            W_s ← clamp(W_s + γ_W s_n(k) η (s_n(k − d) − ṡ_n(k − d)), 0, 1)
+///   robust modifications (section `adaptation`, robust_adaptation.hpp; all off by default, the
+///   law above unchanged), on the normalised surface the law learns on:
+///            dead zone: δ_j in units of s_n (`width`), or δ_j = k G_s σ_s,j (`noise`: the std
+///              the sensing puts on s_j, scaled by G_s as s_n is); while |s_n| ≤ δ_j nothing is
+///              learned, outside s_n(k) is replaced by s_Δ = s_n − δ_j sat(s_n/δ_j) where it is
+///              the error signal: in p(k) = W_s s_Δ + W_ds ṡ_n(k) of the table update and as the
+///              factor s_n(k) of the η and W_s laws (their regressors p(k − d), s_n(k − d) −
+///              ṡ_n(k − d) are left as they are). It acts on top of `dead_zone` (the hard
+///              threshold |s_n| < dead_zone), which stays.
+///            leakage: every sample the law is not frozen (also while it skips learning in a
+///              dead zone), before the update: θ ← θ_0 + max(0, 1 − Ts ρ) (θ − θ_0) for each
+///              adapted parameter θ: the table U toward its initial table and, for ASOFSMC, η
+///              toward the configured eta and W_s toward the configured W_s (both are clamped
+///              already; the leak makes them forget noise-driven drift the same way), with
+///              ρ = leakage_rate (`sigma`) or leakage_rate · |s_n(k)| (`e`); none at the first
+///              sample after reset (no period yet).
 /// @endsystem
 
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/robust_adaptation.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/params.hpp"
 
@@ -55,6 +72,7 @@ struct FsmcConfig {
   double dead_zone = 0.01;                             ///< no learning while |s_n| < dead_zone
   double gamma_eta = 1e-4, gamma_W = 1e-3;             ///< adaptive variant
   double eta_min = 0.0, eta_max = 0.02;
+  RobustAdaptationConfig adaptation;  ///< dead zone and leakage on s_n (learning modes; off by default)
 };
 
 /// Every parameter, declared once (params.hpp); the learning keys only for the modes that learn.
@@ -80,6 +98,8 @@ class FuzzySlidingModeController final : public Controller {
   [[nodiscard]] double eta(std::size_t j) const noexcept { return eta_[static_cast<Eigen::Index>(j)]; }
   [[nodiscard]] double weight_s(std::size_t j) const noexcept { return Ws_[static_cast<Eigen::Index>(j)]; }
   [[nodiscard]] const FsmcConfig& config() const noexcept { return c_; }
+  /// The dead zone and leakage in use; widths (units of s_n) resolved at reset().
+  [[nodiscard]] const RobustAdaptation& robust_adaptation() const noexcept { return robust_; }
 
  private:
   void inputs_of(std::size_t j, double* x) const noexcept;
@@ -88,11 +108,14 @@ class FuzzySlidingModeController final : public Controller {
   FsmcConfig c_;
   fuzzy::GridBasis basis_;
   fuzzy::GridWorkspace ws_;
+  RobustAdaptation robust_;
   std::vector<Eigen::VectorXd> U_;                       ///< per joint: R consequents
+  std::vector<Eigen::VectorXd> U0_;                      ///< per joint: the initial table (leakage target)
   std::vector<std::vector<Eigen::VectorXd>> hist_;       ///< per joint: ring of d+1 firing vectors
   std::vector<std::vector<double>> sn_hist_, dsn_hist_;  ///< per joint: ring of s_n, ṡ_n
   Eigen::VectorXd e_, de_, s_prev_, ds_, sn_, dsn_, eta_, Ws_, uf_, tau_, p_;
-  std::vector<double> x_;  ///< one joint's fuzzy inputs
+  Eigen::VectorXd s_scale_;  ///< G_s per joint: the scale from s to s_n for the noise dead zone
+  std::vector<double> x_;    ///< one joint's fuzzy inputs
   std::size_t head_ = 0, filled_ = 0;
   bool started_ = false;  ///< false until the first update after reset(): no ṡ difference yet
 };
