@@ -8,7 +8,8 @@ namespace pamctl {
 PamDrive::PamDrive(std::unique_ptr<Controller> inner, const PamDriveConfig& c, const PamRigConfig& model)
     : Controller(inner ? inner->dof() : 0, inner ? inner->lambda() : Eigen::VectorXd()),
       inner_(std::move(inner)),
-      c_(c) {
+      c_(c),
+      model_(model) {
   if (!inner_) throw std::invalid_argument("PamDrive: no inner controller");
   const std::size_t n = inner_->dof();
   if (model.joints.size() != n)
@@ -45,6 +46,13 @@ double PamDrive::model_torque(std::size_t j, double q, double p_ag, double p_an)
   const double F_ag = pam::tondu_lopez_force(mc_[j], std::max(0.0, p_ag - patm_), kappa0_[j] + r);
   const double F_an = pam::tondu_lopez_force(mc_[j], std::max(0.0, p_an - patm_), kappa0_[j] - r);
   return R_[j] * (F_ag - F_an);
+}
+
+Controller::LyapunovRerun PamDrive::lyapunov_rerun() const {
+  LyapunovRerun in = inner_->lyapunov_rerun();
+  if (!in.controller) return {};
+  PamDriveConfig c = c_;
+  return {std::make_unique<PamDrive>(std::move(in.controller), c, model_), in.s_bound};
 }
 
 void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {

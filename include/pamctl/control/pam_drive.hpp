@@ -67,9 +67,12 @@ class PamDrive final : public Controller {
     return inner_->adapted_surface_names();
   }
   void adapted_surface(const Eigen::VectorXd& s, double* out) const override { inner_->adapted_surface(s, out); }
-  // lyapunov_rerun() is not forwarded: the repeat must run the whole drive, and a fresh inner
-  // law alone would drive the rig in the wrong units. Runs through a drive keep their V_j
-  // columns and get no a-posteriori check (as before the hooks existed).
+  /// The inner law's repeat for the Lyapunov monitor, wrapped in a drive like this one (the
+  /// repeat must drive the rig in volts like the first run).
+  [[nodiscard]] LyapunovRerun lyapunov_rerun() const override;
+  [[nodiscard]] bool ended_at_lyapunov_reference() const noexcept override {
+    return inner_->ended_at_lyapunov_reference();
+  }
 
   [[nodiscard]] const Controller& inner() const noexcept { return *inner_; }
   [[nodiscard]] Controller& inner() noexcept { return *inner_; }
@@ -80,6 +83,7 @@ class PamDrive final : public Controller {
  private:
   std::unique_ptr<Controller> inner_;
   PamDriveConfig c_;
+  PamRigConfig model_;  ///< for lyapunov_rerun()
   std::vector<pam::MuscleConstants> mc_;
   std::vector<double> R_, kappa0_, neutral_, centre_;
   double patm_ = 101325.0;
