@@ -160,6 +160,7 @@ TEST_F(Determinism, CompareTwiceGivesIdenticalFiles) {
 TEST_F(Determinism, ReproduceParallelRunsMatchSequentialRuns) {
   ReproduceOptions opt;
   opt.figures = false;
+  opt.noise_robustness = false;  // writes no run folders (test_noise_robustness.cpp)
   (void)reproduce(dir_ / "study", opt);
   const std::vector<std::pair<std::string, std::string>> picks{
       {"paper-steps", "eafsmc"}, {"paper-ellipse", "fcmac-smc"}, {"paper-ellipse", "smc"}};

@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "pamctl/control/registry.hpp"
+#include "pamctl/error.hpp"
 #include "pamctl/report/markdown.hpp"
+#include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/reproduce.hpp"
 
 using namespace pamctl;
@@ -47,9 +51,10 @@ const ReproduceResult* result_ = nullptr;
 }  // namespace
 
 static void EveryPromisedFileExistsAndIsNonEmpty() {
-  std::vector<std::string> files{"report.md", "report.html", "table2.md", "table2.csv", "table2-ellipse.md"};
+  std::vector<std::string> files{"report.md",         "report.html",          "table2.md",          "table2.csv",
+                                 "table2-ellipse.md", "noise_robustness.csv", "noise_robustness.md"};
   for (const char* stem :
-       {"fig04_smc_tracking_joint1", "fig05_smc_control_joint1", "fig06_smc_tracking_joint2",
+       {"noise_robustness", "fig04_smc_tracking_joint1", "fig05_smc_control_joint1", "fig06_smc_tracking_joint2",
         "fig07_smc_control_joint2", "fig08_membership", "fig09_eafsmc_tracking_joint1", "fig10_eafsmc_control_joint1",
         "fig11_eafsmc_tracking_joint2", "fig12_eafsmc_control_joint2", "fig13_ellipse", "fig13b_ellipse_error",
         "adapted_F1", "adapted_B22", "compare_paper-steps_error_1", "compare_paper-ellipse_error_2"})
@@ -161,7 +166,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 
 /// report.md's tables have the header's number of cells on every row, so do report.html's, and
 /// nothing but the rendered text is left: no markdown, no template words, no placeholders.
-static void ReportRendersRight(const fs::path& dir, bool figures) {
+static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
   const std::string md = slurp(dir / "report.md"), html = slurp(dir / "report.html");
   {  // markdown: count the unescaped pipes of each table line (outside code blocks)
     std::istringstream in(md);
@@ -188,7 +193,7 @@ static void ReportRendersRight(const fs::path& dir, bool figures) {
       }
       EXPECT_EQ(pipes, header) << line;
     }
-    EXPECT_EQ(tables, 3u);  // claims, Table 2 on both references
+    EXPECT_EQ(tables, noise ? 4u : 3u);  // claims, Table 2 on both references, noise robustness
   }
   std::size_t tables = 0;
   for (auto a = html.find("<table>"); a != std::string::npos; a = html.find("<table>", a + 1)) {
@@ -201,10 +206,11 @@ static void ReportRendersRight(const fs::path& dir, bool figures) {
       EXPECT_EQ(n, header) << row;
     }
     EXPECT_GE(header, 3u);
-    EXPECT_GE(rows, 8u);  // header + 7 claims, header + 10 controllers
+    EXPECT_GE(rows, 8u);  // header + 7 claims, header + 10 controllers, header + 2 × 9 controller types
     ++tables;
   }
-  EXPECT_EQ(tables, 3u);
+  EXPECT_EQ(tables, noise ? 4u : 3u);
+  EXPECT_EQ(md.find("## Noise robustness on the PAM rig") != std::string::npos, noise);
   // The visible text: no style sheet, no configuration listings (they are the files as written),
   // no image data.
   const std::string text = without(without(without(html, "<style>", "</style>"), "<pre>", "</pre>"), "data:", "\"");
@@ -227,10 +233,11 @@ static void ReportRendersRight(const fs::path& dir, bool figures) {
       EXPECT_TRUE(valid_utf8(slurp(e.path()))) << e.path();
       ++svgs;
     }
-  EXPECT_EQ(svgs, 21u);
+  const std::size_t n_figs = noise ? 22u : 21u;
+  EXPECT_EQ(svgs, n_figs);
   // Every figure embedded with its caption, in the paper's order (Figure 8 between 7 and 9).
-  EXPECT_EQ(count(html, "<img src=\"data:image/png;base64,"), 21u);
-  EXPECT_EQ(count(html, "<img"), 21u);
+  EXPECT_EQ(count(html, "<img src=\"data:image/png;base64,"), n_figs);
+  EXPECT_EQ(count(html, "<img"), n_figs);
   std::size_t last = 0;
   for (int n = 4; n <= 13; ++n) {
     const std::string fig = "<img src=\"data:image/png;base64,", cap = "<em>Figure " + std::to_string(n) + ": ";
@@ -243,12 +250,37 @@ static void ReportRendersRight(const fs::path& dir, bool figures) {
   }
   EXPECT_NE(html.find("Figure 10: EAFSMC (tuned gains, errata E3/E4, G1), joint 1 on paper-steps. (a) control torque"),
             std::string::npos);
+  if (noise) {  // the noise figure in its own section, after the figures, before the configurations
+    EXPECT_LT(html.find("<em>Figure 13 (b): "), html.find("<em>Noise robustness: not in the paper"));
+  }
+}
+
+namespace {
+/// The noise-robustness study on a reduced grid (every controller type, two noise levels, short
+/// runs): the full grid is the main job's (test_noise_robustness.cpp checks the study itself).
+ReproduceOptions with_reduced_noise_grid() {
+  ReproduceOptions opt;
+  opt.noise.sigma_counts = {0, 2};
+  opt.noise.steps_duration = 4;
+  opt.noise.sinusoid_duration = 4;
+  opt.noise.sinusoid_metrics_from = 1;
+  return opt;
+}
+}  // namespace
+
+static void NoiseFilesMatchTheReport() {
+  ASSERT_TRUE(result_->noise.has_value());
+  const auto& n = *result_->noise;
+  EXPECT_EQ(n.controllers.size(), controller_types().size());
+  EXPECT_EQ(slurp(dir_ / "noise_robustness.csv"), noise_robustness_csv(n));
+  EXPECT_EQ(slurp(dir_ / "noise_robustness.md"), noise_robustness_markdown(n));
+  EXPECT_NE(slurp(dir_ / "report.md").find(noise_robustness_markdown(n)), std::string::npos);
 }
 
 TEST(Reproduce, WholeStudy) {
   dir_ = fs::temp_directory_path() / "pamctl_reproduce_test";
   fs::remove_all(dir_);
-  const ReproduceResult r = reproduce(dir_, ReproduceOptions{});
+  const ReproduceResult r = reproduce(dir_, with_reduced_noise_grid());
   result_ = &r;
   {
     SCOPED_TRACE("EveryPromisedFileExistsAndIsNonEmpty");
@@ -268,7 +300,11 @@ TEST(Reproduce, WholeStudy) {
   }
   {
     SCOPED_TRACE("ReportRendersRight");
-    ReportRendersRight(dir_, true);
+    ReportRendersRight(dir_, true, true);
+  }
+  {
+    SCOPED_TRACE("NoiseFilesMatchTheReport");
+    NoiseFilesMatchTheReport();
   }
   result_ = nullptr;
 }
@@ -278,14 +314,39 @@ TEST(Reproduce, ReportRendersRightWithoutFigures) {
   fs::remove_all(dir);
   ReproduceOptions opt;
   opt.figures = false;
+  opt.noise_robustness = false;  // the study skipped: no section, no files
   (void)reproduce(dir, opt);
-  ReportRendersRight(dir, false);
+  ReportRendersRight(dir, false, false);
+  EXPECT_FALSE(fs::exists(dir / "noise_robustness.csv"));
+}
+
+TEST(Reproduce, NoiseStudyAlone) {
+  const auto dir = fs::temp_directory_path() / "pamctl_reproduce_noise_only";
+  fs::remove_all(dir);
+  ReproduceOptions opt = with_reduced_noise_grid();
+  opt.paper = false;
+  const ReproduceResult r = reproduce(dir, opt);
+  ASSERT_TRUE(r.noise.has_value());
+  EXPECT_TRUE(r.steps.empty());
+  for (const char* f : {"report.md", "report.html", "noise_robustness.csv", "noise_robustness.md",
+                        "figures/noise_robustness.png", "figures/noise_robustness.svg"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  for (const char* f : {"table2.csv", "runs"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+  const std::string md = slurp(dir / "report.md");
+  EXPECT_NE(md.find("## Noise robustness on the PAM rig"), std::string::npos);
+  EXPECT_NE(md.find("![Noise robustness](figures/noise_robustness.png)"), std::string::npos);
+  EXPECT_NE(slurp(dir / "report.html").find("data:image/png;base64,"), std::string::npos);
+  ReproduceOptions none;
+  none.paper = false;
+  none.noise_robustness = false;
+  EXPECT_THROW((void)reproduce(fs::temp_directory_path() / "pamctl_reproduce_nothing", none), InputError);
+  fs::remove_all(dir);
 }
 
 TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   const auto dir = fs::temp_directory_path() / "pamctl_reproduce_cli";
   fs::remove_all(dir);
-  const std::string cmd = std::string(PAMCTL_CLI) + " reproduce --no-figures -o " + dir.string() + " 2>&1";
+  const std::string cmd = std::string(PAMCTL_CLI) + " reproduce --no-figures --no-noise -o " + dir.string() + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -295,4 +356,10 @@ TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   EXPECT_NE(out.find("s without figures"), std::string::npos) << out;
   EXPECT_NE(out.find((dir / "report.md").string()), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "report.html"));
+  EXPECT_FALSE(fs::exists(dir / "noise_robustness.csv"));  // --no-noise
+  // --noise-only and --no-noise together: a usage error.
+  const std::string both =
+      std::string(PAMCTL_CLI) + " reproduce --noise-only --no-noise -o " + dir.string() + "-x 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(both.c_str())), 2);
+  EXPECT_FALSE(fs::exists(dir.string() + "-x"));
 }

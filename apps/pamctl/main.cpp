@@ -266,23 +266,33 @@ int cmd_compare(const std::string& file, const std::string& list, const Common& 
   return 0;
 }
 
-int cmd_reproduce(const Common& c, bool figures) {
+int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise) {
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results/reproduce") : std::filesystem::path(c.out);
   Progress progress = Progress::for_stderr(c.quiet);
   ReproduceOptions opt;
   opt.figures = figures;
   opt.force = c.force;
+  opt.paper = paper;
+  opt.noise_robustness = noise;
   opt.progress = &progress;
   const auto wall0 = std::chrono::steady_clock::now();
   const ReproduceResult r = reproduce(dir, opt);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::printf("Table 2 (paper-steps), measured:\n%s\n", table2_markdown(r.steps).c_str());
-  std::printf("Claims:\n");
-  for (const auto& c : r.claims)
-    std::printf("  [%s] %s\n      %s\n", c.verdict.c_str(), c.claim.c_str(), c.evidence.c_str());
-  std::printf("\nreproduction: %.3f s without figures (simulations, metrics, data), %.3f s figures, %.3f s total\n",
-              r.compute_s, r.figures_s, wall);
+  if (paper) {
+    std::printf("Table 2 (paper-steps), measured:\n%s\n", table2_markdown(r.steps).c_str());
+    std::printf("Claims:\n");
+    for (const auto& c : r.claims)
+      std::printf("  [%s] %s\n      %s\n", c.verdict.c_str(), c.claim.c_str(), c.evidence.c_str());
+  }
+  if (r.noise)
+    std::printf("%snoise robustness: %.3f s (%zu runs on %u threads; noise_robustness.csv)\n", paper ? "\n" : "",
+                r.noise->wall_s, r.noise->runs.size(), r.noise->threads);
+  if (paper)
+    std::printf("\nreproduction: %.3f s without figures (simulations, metrics, data), %.3f s figures, %.3f s total\n",
+                r.compute_s, r.figures_s, wall);
+  else
+    std::printf("%.3f s figures, %.3f s total\n", r.figures_s, wall);
   std::printf("report: %s and %s (%zu files)\n", (dir / "report.md").c_str(), (dir / "report.html").c_str(),
               r.files.size());
   return 0;
@@ -354,6 +364,11 @@ int main(int argc, char** argv) {
   auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
   output_options(rep, "results/reproduce");
   rep->add_flag("--no-figures", no_figures, "skip figure rendering");
+  bool no_noise = false, noise_only = false;
+  auto* nn = rep->add_flag("--no-noise", no_noise, "skip the noise-robustness study on the PAM rig");
+  rep->add_flag("--noise-only", noise_only,
+                "run only the noise-robustness study (its CSV, table, figure and a report of it)")
+      ->excludes(nn);
 
   try {
     app.parse(argc, argv);
@@ -380,7 +395,7 @@ int main(int argc, char** argv) {
     if (*sk) return cmd_select_k(file, k0);
     if (*soak) return cmd_soak(file, soak_duration, common);
     if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
-    if (*rep) return cmd_reproduce(common, !no_figures);
+    if (*rep) return cmd_reproduce(common, !no_figures, !noise_only, !no_noise);
     if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
   } catch (const Interrupted&) {
     std::fprintf(stderr, "\npamctl: interrupted; nothing was written (the staging folder was removed)\n");

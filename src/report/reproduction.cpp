@@ -1,6 +1,7 @@
 #include "pamctl/report/reproduction.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -63,6 +64,76 @@ std::string table2_csv(const std::vector<Table2Row>& steps, const std::vector<Ta
   return c.str();
 }
 
+std::string noise_robustness_markdown(const NoiseRobustnessResult& r) {
+  std::vector<std::string> header{"controller", "reference"};
+  for (const double k : r.sigma_counts)
+    header.push_back("σ = " + fmt(k) + " counts (" + fmt(k * r.resolution) + " rad)");
+  std::string md = markdown_header(header);
+  for (std::size_t c = 0; c < r.controllers.size(); ++c)
+    for (std::size_t ri = 0; ri < r.references.size(); ++ri) {
+      std::vector<std::string> cells{r.controllers[c], r.references[ri]};
+      for (std::size_t k = 0; k < r.sigma_counts.size(); ++k) {
+        const NoiseRun& run = r.at(c, ri, k);
+        std::string cell;
+        for (std::size_t j = 0; j < run.rmse.size(); ++j) cell += (j ? " / " : "") + fmt(run.rmse[j]);
+        cells.push_back(run.status == "ok" ? cell : run.status);
+      }
+      md += markdown_row(cells);
+    }
+  return md;
+}
+
+namespace {
+std::string window_text(double from, double to) { return "t ∈ [" + fmt(from) + ", " + fmt(to) + "] s"; }
+}  // namespace
+
+FigureCaption noise_robustness_caption(const NoiseRobustnessResult& r) {
+  return {kNoiseFigureStem, "Noise robustness",
+          "not in the paper: RMSE of the worse joint [rad, log scale] against the angle noise σ [encoder counts] on "
+          "the PAM rig, (a) the rig's default steps (" +
+              window_text(r.steps_metrics_from, r.steps_metrics_to) + "), (b) the sinusoid (" +
+              window_text(r.sinusoid_metrics_from, r.sinusoid_duration) +
+              "); one line per controller with its rig defaults (colours, dash patterns and point shapes in the key). "
+              "Runs that aborted or entered the safe state are left out (see the table)."};
+}
+
+std::string noise_robustness_section(const NoiseRobustnessResult& r, const FigureCaption* figure) {
+  std::ostringstream md;
+  const long counts_per_rev = std::lround(2 * 3.141592653589793 / r.resolution);
+  std::string list;
+  for (std::size_t c = 0; c < r.controllers.size(); ++c) list += (c ? ", " : "") + r.controllers[c];
+  md << "## Noise robustness on the PAM rig\n\n"
+     << "Not in the paper. Every registered controller type (" << markdown_text(list)
+     << ") on the PAM rig (`plant.type: pam-rig`) with its rig defaults, each run a plain scenario: white Gaussian "
+        "noise of standard deviation σ on the measured joint angles before the encoder (`sensors.noise_std`, seed "
+     << r.noise_seed << "), σ in counts of the rig's " << counts_per_rev
+     << "-count encoder (1 count = " << fmt(r.resolution)
+     << " rad); everything else (velocity estimate, supervisor, D/A) as the rig scenario has it. "
+     << "References: steps, the rig scenario's default reference (" << fmt(r.steps_duration)
+     << " s, the default metrics window " << window_text(r.steps_metrics_from, r.steps_metrics_to)
+     << "), and the sinusoid of amplitude 0.6 rad at 0.1 Hz (joint 1) and 0.13 Hz (joint 2) ("
+     << fmt(r.sinusoid_duration) << " s, metrics " << window_text(r.sinusoid_metrics_from, r.sinusoid_duration)
+     << "). Data: noise_robustness.csv.\n\n";
+  if (figure)
+    md << "![" << markdown_text(figure->name) << "](figures/" << figure->stem << ".png)\n\n*"
+       << markdown_text(figure->name + ": " + figure->text) << "*\n\n";
+  md << "RMSE joint 1 / joint 2 [rad] against the angle noise σ; \"aborted\" or \"safe state\" for a run that did not "
+        "complete (no number).\n\n"
+     << noise_robustness_markdown(r) << "\n";
+  bool any = false;
+  for (const auto& run : r.runs)
+    if (run.status != "ok") {
+      if (!any) md << "Runs that did not complete:\n\n";
+      any = true;
+      md << "- "
+         << markdown_text(run.controller + " on " + run.reference + ", σ = " + fmt(run.sigma_counts) +
+                          " counts: " + run.status + (run.detail.empty() ? "" : " (" + run.detail + ")"))
+         << "\n";
+    }
+  if (any) md << "\n";
+  return md.str();
+}
+
 std::string reproduction_report_markdown(const ReproductionReport& r) {
   if (!r.result || !r.setup || !r.literal)
     throw std::logic_error("reproduction report: result, setup or literal run missing");
@@ -102,7 +173,9 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
     const auto& shown = r.captions;
     for (const auto& f : r.drawn)  // every figure drawn is shown, with its caption
       if (f.extension() == ".png" &&
-          std::none_of(shown.begin(), shown.end(), [&](const FigureCaption& c) { return c.stem == f.stem().string(); }))
+          std::none_of(shown.begin(), shown.end(),
+                       [&](const FigureCaption& c) { return c.stem == f.stem().string(); }) &&
+          !(r.noise && r.noise_figure && r.noise_figure->stem == f.stem().string()))
         throw std::logic_error("reproduce: no caption for the figure " + f.stem().string());
     for (const auto& f : shown) {
       if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (f.stem + ".png")) == r.drawn.end())
@@ -111,11 +184,21 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
          << markdown_text(f.name + ": " + f.text) << "*\n\n";
     }
   }
+  if (r.noise) {
+    const FigureCaption* nf = r.figures && r.noise_figure ? &*r.noise_figure : nullptr;
+    if (nf && std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (nf->stem + ".png")) == r.drawn.end())
+      throw std::logic_error("reproduce: the report names a figure that was not drawn: " + nf->stem);
+    md << noise_robustness_section(*r.noise, nf);
+  }
   md << "## Effective configurations\n\n";
   for (const auto& c : r.configs) md << "### " << c.heading << "\n\n```yaml\n" << c.yaml << "```\n\n";
   md << "Every run's configuration is in runs/<reference>/<controller>/config.yaml.\n\n";
   md << "## Timing\n\nSimulations, metrics and data files: " << fmt(res.compute_s)
-     << " s; figures: " << fmt(res.figures_s) << " s.\n";
+     << " s; figures: " << fmt(res.figures_s) << " s";
+  if (r.noise)
+    md << "; noise robustness: " << fmt(r.noise->wall_s) << " s (" << r.noise->runs.size() << " runs on "
+       << r.noise->threads << " threads)";
+  md << ".\n";
   return md.str();
 }
 

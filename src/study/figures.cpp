@@ -218,6 +218,10 @@ std::vector<fs::path> draw_figures(const FigureRuns& runs, Progress* progress) {
   flush();
   overlay_errors(g, F, root / "runs/paper-ellipse", "paper-ellipse", scs, res.ellipse, figs);
   flush();
+  for (const PlotScript& ps : runs.extra) {  // self-contained scripts (their data inline)
+    scripts.push_back(ps.text);
+    figs.insert(figs.end(), ps.outputs.begin(), ps.outputs.end());
+  }
   if (progress) progress->begin("reproduce: figures", static_cast<double>(scripts.size()), "scripts");
   run_gnuplot_parallel(scripts, F, std::max(2u, std::thread::hardware_concurrency()), [&] {
     if (progress) progress->advance();

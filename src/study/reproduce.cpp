@@ -1,7 +1,7 @@
 /// @file reproduce.cpp
 /// `pamctl reproduce` put together: the study list's runs (study_list.cpp) on all cores, Table 2
-/// from them, the claims (claims.cpp), the figures (figures.cpp) and the report
-/// (report/reproduction.hpp), staged in one output folder.
+/// from them, the claims (claims.cpp), the noise-robustness study (noise_robustness.cpp), the
+/// figures (figures.cpp) and the report (report/reproduction.hpp), staged in one output folder.
 
 #include "pamctl/study/reproduce.hpp"
 
@@ -14,7 +14,10 @@
 #include <sstream>
 #include <thread>
 
+#include "pamctl/error.hpp"
 #include "pamctl/report/html.hpp"
+#include "pamctl/report/markdown.hpp"
+#include "pamctl/report/plot.hpp"
 #include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
@@ -67,13 +70,55 @@ Table2Row make_row(const StudyController& sc, const std::string& reference, cons
   return row;
 }
 
+/// The noise-robustness study with the reproduction's progress, its data files written to root.
+const NoiseRobustnessResult& noise_study(const fs::path& root, const ReproduceOptions& opt, ReproduceResult& res) {
+  NoiseRobustnessOptions no = opt.noise;
+  no.progress = opt.progress;
+  const NoiseRobustnessResult& n = res.noise.emplace(run_noise_robustness(no));
+  write_text_file(root / "noise_robustness.csv", noise_robustness_csv(n));
+  write_text_file(root / "noise_robustness.md", noise_robustness_markdown(n));
+  return n;
+}
+
+/// `reproduce` with the noise-robustness study alone: its files, figure and a report of its section.
+void reproduce_noise_only(const fs::path& root, const ReproduceOptions& opt, ReproduceResult& res) {
+  const NoiseRobustnessResult& n = noise_study(root, opt, res);
+  const fs::path F = root / "figures";
+  fs::create_directories(F);
+  std::optional<FigureCaption> cap;
+  if (opt.figures) {
+    const auto t1 = std::chrono::steady_clock::now();
+    run_gnuplot(noise_robustness_plot_script(n, F).text, F);
+    res.figures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    cap = noise_robustness_caption(n);
+  }
+  const std::string md =
+      "# pamctl: noise robustness on the PAM rig\n\nThe noise-robustness study of `pamctl "
+      "reproduce` alone (the paper study was not run). Every number below was measured by this "
+      "run.\n\n" +
+      noise_robustness_section(n, cap ? &*cap : nullptr) + "## Timing\n\nNoise robustness: " + format_number(n.wall_s) +
+      " s (" + std::to_string(n.runs.size()) + " runs on " + std::to_string(n.threads) +
+      " threads); figures: " + format_number(res.figures_s) + " s.\n";
+  write_text_file(root / "report.md", md);
+  write_text_file(root / "report.html", markdown_to_html(md, root, "pamctl noise robustness"));
+}
+
 }  // namespace
 
 ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   using clock = std::chrono::steady_clock;
+  if (!opt.paper && !opt.noise_robustness)
+    throw InputError("reproduce: nothing to run (the paper study and the noise-robustness study are both off)");
   ReproduceResult res;
-  OutputDir stage(dir, opt.force, "reproduce", "paper study");
+  OutputDir stage(dir, opt.force, "reproduce", opt.paper ? "paper study" : "noise robustness");
   const fs::path root = stage.path();
+  if (!opt.paper) {
+    reproduce_noise_only(root, opt, res);
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
+    stage.commit();
+    return res;
+  }
   const auto t0 = clock::now();
   const auto scs = study_controllers();
   const Scenario steps = builtin_scenario("paper-steps");
@@ -133,14 +178,18 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
   write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
+  if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
 
   // ---- figures
   const auto t1 = clock::now();
   std::vector<fs::path> figs;
   const fs::path F = root / "figures";
   fs::create_directories(F);
-  if (opt.figures)
-    figs = reproduce_detail::draw_figures({root, &scs, &res, &steps_out, &ellipse_out, &ellipse}, opt.progress);
+  if (opt.figures) {
+    reproduce_detail::FigureRuns fr{root, &scs, &res, &steps_out, &ellipse_out, &ellipse, {}};
+    if (res.noise) fr.extra.push_back(noise_robustness_plot_script(*res.noise, F));
+    figs = reproduce_detail::draw_figures(fr, opt.progress);
+  }
   res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
 
   // ---- report
@@ -152,6 +201,10 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   if (opt.figures) rep.captions = reproduce_detail::report_figures(*steps_out["eafsmc"].final_controller);
   rep.drawn = figs;
   rep.figures_dir = F;
+  if (res.noise) {
+    rep.noise = &*res.noise;
+    if (opt.figures) rep.noise_figure = noise_robustness_caption(*res.noise);
+  }
   for (const auto& c : reproduce_detail::report_configs())
     rep.configs.push_back({c.heading, read_text(root / "runs" / c.reference / c.label / "config.yaml")});
   const std::string md = reproduction_report_markdown(rep);

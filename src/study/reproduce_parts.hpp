@@ -46,6 +46,7 @@ struct FigureRuns {
   const std::map<std::string, RunOutcome>* steps = nullptr;    ///< paper-steps outcomes by label
   const std::map<std::string, RunOutcome>* ellipse = nullptr;  ///< paper-ellipse outcomes by label
   const Scenario* ellipse_scenario = nullptr;                  ///< its link length
+  std::vector<PlotScript> extra;                               ///< more figures (the noise study's), drawn alongside
 };
 
 /// Draws every figure of the report into root/figures (PNG and SVG); returns the files drawn.

@@ -6,9 +6,11 @@
 /// a simulation or draws a figure.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "pamctl/study/noise_robustness.hpp"
 #include "pamctl/study/reproduce.hpp"
 
 namespace pamctl {
@@ -34,10 +36,19 @@ struct ReproductionReport {
   std::vector<std::filesystem::path> drawn;  ///< every figure file drawn (checked against captions)
   std::filesystem::path figures_dir;         ///< where `drawn` lie (the report links figures/<stem>.png)
   std::vector<ReportConfig> configs;
+  const NoiseRobustnessResult* noise = nullptr;  ///< the noise-robustness study (null: not run, no section)
+  std::optional<FigureCaption> noise_figure;     ///< its figure (drawn into figures_dir with the others)
 };
 
+/// The caption of the noise-robustness figure (stem kNoiseFigureStem).
+FigureCaption noise_robustness_caption(const NoiseRobustnessResult& r);
+
+/// The report section "Noise robustness on the PAM rig": what ran, the figure (when given) with
+/// its caption, the table (noise_robustness_markdown) and the runs that did not complete.
+std::string noise_robustness_section(const NoiseRobustnessResult& r, const FigureCaption* figure);
+
 /// report.md. Throws std::logic_error when a PNG in `drawn` has no caption or a caption names a
-/// figure that was not drawn (figures only).
+/// figure that was not drawn (figures only). With `noise`, its section follows the figures.
 std::string reproduction_report_markdown(const ReproductionReport& r);
 
 }  // namespace pamctl

@@ -2,12 +2,15 @@
 /// @file reproduce.hpp
 /// `pamctl reproduce`: the paper's whole simulation study (SPEC §8) in one call — every figure
 /// (4–13), Table 2 with measured numbers, the paper's claims checked against the measurements,
-/// and a self-contained report (report.md, report.html).
+/// and a self-contained report (report.md, report.html); and, not in the paper, the
+/// noise-robustness study on the PAM rig (study/noise_robustness.hpp).
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "pamctl/study/noise_robustness.hpp"
 #include "pamctl/study/run.hpp"
 
 namespace pamctl {
@@ -17,6 +20,9 @@ class Progress;
 struct ReproduceOptions {
   bool figures = true;           ///< render PNG + SVG figures (gnuplot)
   bool force = false;            ///< replace a previous pamctl result at the target
+  bool paper = true;             ///< the paper study (Table 2, claims, Figures 4-13); false: the noise study alone
+  bool noise_robustness = true;  ///< the noise-robustness study on the PAM rig (study/noise_robustness.hpp)
+  NoiseRobustnessOptions noise;  ///< its grid (default: the whole one); its progress is `progress`
   Progress* progress = nullptr;  ///< runs and figures done / total
 };
 
@@ -60,12 +66,16 @@ std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const st
 struct ReproduceResult {
   std::vector<Table2Row> steps, ellipse;
   std::vector<Claim> claims;
-  double compute_s = 0;                      ///< simulations + metrics + data files, no figures
-  double figures_s = 0;                      ///< figure rendering
-  std::vector<std::filesystem::path> files;  ///< every file written (relative to the folder)
+  std::optional<NoiseRobustnessResult> noise;  ///< the noise-robustness study (when run)
+  double compute_s = 0;                        ///< the paper study's simulations + metrics + data files, no figures
+  double figures_s = 0;                        ///< figure rendering
+  std::vector<std::filesystem::path> files;    ///< every file written (relative to the folder)
 };
 
-/// Runs the study and writes DIR (staged; replaced when complete).
+/// Runs the study and writes DIR (staged; replaced when complete): with the noise-robustness
+/// study also noise_robustness.csv, noise_robustness.md, figures/noise_robustness.{png,svg} and
+/// its report section; with `paper` false only those (and a report of that section). InputError
+/// when both parts are off.
 ReproduceResult reproduce(const std::filesystem::path& dir, const ReproduceOptions& opt);
 
 /// Table 2 as markdown / CSV (the report writer, src/report/reproduction.cpp).
