@@ -358,9 +358,13 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
   EXPECT_EQ(v[3], B(0, 1));
   EXPECT_EQ(v[4], B(1, 0));
   EXPECT_EQ(v[5], B(1, 1));
-  // The Lyapunov re-run is the bare law's only: the drive does not offer it (a repeat would
-  // have to rebuild the whole drive), so rig runs keep their V_j columns without the check.
-  EXPECT_EQ(ctrl->lyapunov_rerun().controller.get(), nullptr);
+  // The Lyapunov re-run: the inner law's repeat inside a drive like this one (volts, same
+  // gains), so the repeat drives the rig like the first run and the check runs on the rig.
+  const auto wrapped = ctrl->lyapunov_rerun();
+  ASSERT_NE(wrapped.controller.get(), nullptr);
+  ASSERT_NE(dynamic_cast<const PamDrive*>(wrapped.controller.get()), nullptr);
+  EXPECT_EQ(wrapped.controller->name(), "eafsmc");
+  EXPECT_EQ(wrapped.s_bound, ea.config().lyapunov_s_bound);
   const auto again = ea.lyapunov_rerun();
   ASSERT_NE(again.controller.get(), nullptr);
   EXPECT_EQ(again.controller->name(), "eafsmc");
@@ -368,7 +372,8 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
   EXPECT_FALSE(again.controller->ended_at_lyapunov_reference());  // θ(0) ≠ θ* before its run
   const auto run = simulate_scenario(s, true);
   ASSERT_FALSE(run.sim.aborted) << run.sim.abort_reason;
-  EXPECT_FALSE(run.lyapunov.available);
+  EXPECT_TRUE(run.lyapunov.available);  // the repeat reproduced the first run exactly (else it throws)
+  ASSERT_EQ(run.lyapunov.violation_fraction.size(), 2u);
   EXPECT_NO_THROW((void)run.sim.log.index("ctrl.V1"));
 }
 
