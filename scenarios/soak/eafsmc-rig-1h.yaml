@@ -14,8 +14,9 @@ reference:
 sensors: {noise_std: 5.0e-4, pressure_noise_std: 1000, noise_seed: 2026}
 controller:
   type: eafsmc
-  # box projection of the F-hat / H-hat consequents: without it theta_f drifts under the noise
-  # (314 -> 376 -> 450 at 60 s / 600 s / 1 h); B-hat is bounded by its own projection.
+  # A guard only: the rig set's sigma-leakage keeps max |theta| at 66-75 over the hour (before
+  # issue 16, with premise gain 1 and no leakage, theta_f drifted 314 -> 376 -> 450 at
+  # 60 s / 600 s / 1 h and sat at this box). B-hat is bounded by its own projection.
   projection: {theta_f_max: 400, theta_h_max: 0.1}
 simulation:
   duration: 3600
