@@ -28,12 +28,14 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=R
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 
 # Dictionary for the scenario reader: YAML syntax (fuzz/scenario.dict) plus every short string
-# literal of the reader (keys and choice values), so new keys are picked up without editing a list.
+# literal of the reader and of the parameter declarations (visit_params in src/control/,
+# src/model/: keys and choice values), so new keys are picked up without editing a list.
 dict_dir="$build/fuzz/dict"
 mkdir -p "$dict_dir"
 {
   cat fuzz/scenario.dict
-  grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/io/*.cpp | sort -u
+  grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/io/*.cpp src/control/*.cpp src/control/eafsmc/params.cpp \
+    src/model/*.cpp | sort -u
 } >"$dict_dir/fuzz_scenario.dict"
 cp fuzz/csv.dict "$dict_dir/fuzz_csv.dict"
 
