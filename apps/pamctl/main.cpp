@@ -1,4 +1,4 @@
-// pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k, controllers.
+// pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k, controllers, rt.
 //
 // Exit status (one table, applied to every subcommand and to command-line parse errors):
 //   0 ok; 1 internal error; 2 bad input or usage (scenario, CSV, command-line value, refused
@@ -15,6 +15,7 @@
 
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/hw/rt_run.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/compare.hpp"
@@ -232,6 +233,61 @@ int cmd_soak(const std::string& file, double duration, const Common& c) {
   return 0;
 }
 
+struct RtArgs {
+  std::string hardware = "sim", overrun = "skip";
+  double duration = 0.0;
+  int priority = 80, cpu = -1;
+  bool lockstep = false;
+};
+
+int cmd_rt(const std::string& file, const RtArgs& a, const Common& c) {
+  Scenario s = scenario_from(file);
+  if (a.duration > 0) {
+    char v[32];
+    std::snprintf(v, sizeof v, "%.17g", a.duration);
+    s = a.duration > s.metrics.t_from
+            ? with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + std::string(v))
+            : with_settings(s, {{"simulation.duration", v}}, "--duration " + std::string(v));
+  }
+  const std::filesystem::path dir =
+      c.out.empty() ? std::filesystem::path("results") / (s.name + "-rt") : std::filesystem::path(c.out);
+  hw::RtRunOptions opt;
+  opt.hardware = a.hardware;
+  opt.lockstep = a.lockstep;
+  opt.force = c.force;
+  opt.loop.priority = a.priority;
+  opt.loop.cpu = a.cpu;
+  opt.loop.overrun = a.overrun == "catch-up" ? hw::OverrunPolicy::CatchUp : hw::OverrunPolicy::Skip;
+  const hw::RtRunOutcome o = hw::run_rt_scenario(s, dir, opt);
+  const hw::RtTiming& t = o.rt.timing;
+  std::printf("rt %s, controller %s, hardware %s%s: %zu cycles at %.0f Hz, %s\n", s.name.c_str(), o.controller.c_str(),
+              a.hardware.c_str(), a.lockstep ? " (lockstep)" : "", t.cycles, 1.0 / s.simulation.period,
+              hw::to_string(o.rt.stop));
+  std::printf("wake-up latency [us]: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n", t.latency.p50 * 1e6,
+              t.latency.p99 * 1e6, t.latency.p999 * 1e6, t.latency.max * 1e6);
+  std::printf(
+      "compute [us]: p50 %.1f  p99 %.1f  max %.1f; overruns %zu (%s, %zu periods skipped), dropped log rows %zu\n",
+      t.compute.p50 * 1e6, t.compute.p99 * 1e6, t.compute.max * 1e6, t.overruns, a.overrun.c_str(), t.skipped_periods,
+      t.dropped_rows);
+  std::printf("SCHED_FIFO %s, mlockall %s, CPU affinity %s\n", t.fifo_granted ? "granted" : "not granted",
+              t.mlock_granted ? "granted" : "not granted",
+              a.cpu < 0 ? "not requested" : (t.affinity_granted ? "granted" : "not granted"));
+  if (o.rt.safe_state) std::printf("SAFE STATE at t = %.4f s: %s\n", o.rt.safe_state_time, o.rt.fault_reason.c_str());
+  for (std::size_t j = 0; j < o.metrics.joints.size(); ++j)
+    std::printf("joint %zu: RMSE %.4g rad, max|e| %.4g rad\n", j + 1, o.metrics.joints[j].rmse,
+                o.metrics.joints[j].max_abs_e);
+  std::printf("results in %s (log.csv, metrics.json, config.yaml, timing.json)\n", dir.c_str());
+  if (o.rt.stop == hw::RtStop::Interrupted) {
+    std::fprintf(stderr, "pamctl: rt interrupted: safe command written, hardware deactivated, log closed\n");
+    return kExitInterrupted;
+  }
+  if (o.rt.stop != hw::RtStop::Completed) {
+    std::fprintf(stderr, "pamctl: rt stopped: %s (safe command written)\n", o.rt.stop_reason.c_str());
+    return kExitAborted;
+  }
+  return 0;
+}
+
 int cmd_select_k(const std::string& file, const std::vector<double>& k0) {
   Scenario s = scenario_from(file);
   const KSelection ks = select_k(s, k0);
@@ -370,6 +426,23 @@ int main(int argc, char** argv) {
                 "run only the noise-robustness study (its CSV, table, figure and a report of it)")
       ->excludes(nn);
 
+  RtArgs rt_args;
+  auto* rt = app.add_subcommand(
+      "rt", "run a scenario's controller in the real-time loop against a hardware backend (docs/realtime.md)");
+  rt->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
+  rt->add_option("--hardware", rt_args.hardware, "hardware backend: sim (udp, comedi: not built yet)")
+      ->check(CLI::IsMember({"sim", "udp", "comedi"}));
+  rt->add_option("--duration", rt_args.duration, "override simulation.duration [s], in (0, 1e7]")
+      ->check(finite_in(0.0, 1e7, true));
+  rt->add_option("--priority", rt_args.priority, "SCHED_FIFO priority, 1-99; 0: normal scheduling (default 80)")
+      ->check(CLI::Range(0, 99));
+  rt->add_option("--cpu", rt_args.cpu, "pin the loop to this CPU (default: no affinity)")->check(CLI::Range(0, 1023));
+  rt->add_option("--overrun", rt_args.overrun, "overrun policy: skip (default) or catch-up")
+      ->check(CLI::IsMember({"skip", "catch-up"}));
+  rt->add_flag("--lockstep", rt_args.lockstep,
+               "sim: advance the plant one period per cycle and run free (no wall clock): the offline simulation");
+  output_options(rt, "results/<scenario name>-rt");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -397,6 +470,7 @@ int main(int argc, char** argv) {
     if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
     if (*rep) return cmd_reproduce(common, !no_figures, !noise_only, !no_noise);
     if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
+    if (*rt) return cmd_rt(file, rt_args, common);
   } catch (const Interrupted&) {
     std::fprintf(stderr, "\npamctl: interrupted; nothing was written (the staging folder was removed)\n");
     return kExitInterrupted;

@@ -39,13 +39,31 @@ std::vector<double> SignalLog::column(const std::string& name) const {
   return out;
 }
 
+void SignalLog::append_csv_header(std::string& out, const std::vector<std::string>& names) {
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (c) out.push_back(',');
+    out += names[c];
+  }
+  out.push_back('\n');
+}
+
+void SignalLog::append_csv_row(std::string& out, std::span<const double> row) {
+  constexpr std::size_t kMaxValue = 32;  // to_chars of a double needs at most 24 characters
+  char buf[kMaxValue];
+  for (std::size_t c = 0; c < row.size(); ++c) {
+    if (c) out.push_back(',');
+    const auto res = std::to_chars(buf, buf + sizeof buf, row[c]);
+    out.append(buf, res.ptr);
+  }
+  out.push_back('\n');
+}
+
 void SignalLog::write_csv(const std::filesystem::path& file) const {
   // Shortest round-trip text for every value (std::to_chars), formatted into a 256 KiB buffer
   // that stays in cache and is written whenever it fills (no buffer of the whole file).
   std::FILE* f = std::fopen(file.c_str(), "wb");
   if (!f) throw std::runtime_error("cannot write " + file.string());
   constexpr std::size_t kChunk = std::size_t{1} << 18;
-  constexpr std::size_t kMaxValue = 32;  // to_chars of a double needs at most 24 characters
   std::string out;
   out.reserve(kChunk + 4096);
   bool ok = true;
@@ -53,21 +71,10 @@ void SignalLog::write_csv(const std::filesystem::path& file) const {
     ok = ok && std::fwrite(out.data(), 1, out.size(), f) == out.size();
     out.clear();
   };
-  for (std::size_t c = 0; c < names_.size(); ++c) {
-    if (c) out.push_back(',');
-    out += names_[c];
-    if (out.size() >= kChunk) flush();
-  }
-  out.push_back('\n');
-  char buf[kMaxValue];
+  append_csv_header(out, names_);
   const std::size_t n = names_.size();
   for (std::size_t r = 0; r < rows(); ++r) {
-    for (std::size_t c = 0; c < n; ++c) {
-      if (c) out.push_back(',');
-      const auto res = std::to_chars(buf, buf + sizeof buf, data_[r * n + c]);
-      out.append(buf, res.ptr);
-    }
-    out.push_back('\n');
+    append_csv_row(out, std::span<const double>(data_.data() + r * n, n));
     if (out.size() >= kChunk) flush();
   }
   flush();

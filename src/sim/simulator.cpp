@@ -1,7 +1,6 @@
 #include "pamctl/sim/simulator.hpp"
 
 #include <algorithm>
-#include <boost/numeric/odeint.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,12 +8,15 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
+#include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
+#include "plant_integrator.hpp"
 
 namespace pamctl {
 
-namespace odeint = boost::numeric::odeint;
-using State = std::vector<double>;
+using integration_detail::fmt_g;
+using integration_detail::PlantIntegrator;
+using integration_detail::State;
 
 std::vector<std::string> standard_signal_names(std::size_t n, const std::string& input) {
   std::vector<std::string> names{"t"};
@@ -47,97 +49,12 @@ bool finite_range(const Plant& p) {
   return false;
 }
 
-// The optional log columns: meas.* when sensing is not ideal, cmd.* when the chain can change
-// the command, loop.* with either.
-LogColumns log_columns(const Plant& plant, const SimulationConfig& cfg) {
-  LogColumns x;
-  x.meas = !cfg.sensors.ideal_joints() || !cfg.faults.empty();
-  x.cmd = finite_range(plant) || cfg.actuator.torque_limit > 0.0 || cfg.actuator.dac_bits > 0 || !cfg.faults.empty();
-  x.loop = x.cmd || x.meas;
-  return x;
-}
-
-std::string fmt_t(double t) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.4f s", t);
-  return b;
-}
-
-std::string fmt_g(double v, int digits = 6) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  return b;
-}
-
 std::size_t control_steps(const SimulationConfig& cfg) {
   return static_cast<std::size_t>(std::llround(cfg.duration / cfg.period));
 }
 
 // Rows simulate() logs in a complete run of `steps` periods: samples 0, every, 2 every, ... and the last.
 std::size_t logged_rows(std::size_t steps, std::size_t every) { return (steps + every - 1) / every + 1; }
-
-// odeint::integrate_adaptive(stepper, system, x, t0, t0 + period, dt) step for step (the same
-// steps, so the same results; the stepper is a copy, as integrate_adaptive takes it by value),
-// with its work bounded: at most kMaxAdaptiveSteps accepted steps, 500 rejected tries in a row
-// (odeint's own limit, which throws) and no retry of a rejected step below kMinAdaptiveStep
-// periods. (Accepted steps may be shorter: the last one of a period can be one rounding unit.)
-// Returns "" or what went wrong.
-template <class Stepper, class System>
-std::string integrate_period(Stepper stepper, System& system, State& x, double t0, double period, double dt) {
-  constexpr double eps = std::numeric_limits<double>::epsilon();  // odeint's less_with_sign()
-  constexpr std::size_t kMaxTries = 500;
-  const double t1 = t0 + period, h_min = kMinAdaptiveStep * period;
-  double t = t0;
-  const auto trouble = [&](const std::string& what) {
-    return "numerical trouble: the adaptive integrator (dopri5) " + what +
-           " in the control period from t = " + fmt_t(t0) + " (at t = " + fmt_g(t, 10) + " s, step " + fmt_g(dt) +
-           " s): simulation.abs_tol / simulation.rel_tol are too tight for this plant, or the state is "
-           "not smooth (integrator: rk4 takes fixed steps)";
-  };
-  for (std::size_t steps = 0; t1 - t > eps; ++steps) {
-    if (steps == kMaxAdaptiveSteps) return trouble("needed more than " + std::to_string(kMaxAdaptiveSteps) + " steps");
-    if (t + dt - t1 > eps) dt = t1 - t;
-    for (std::size_t tries = 1; stepper.try_step(system, x, t, dt) == odeint::fail; ++tries)
-      if (tries == kMaxTries || dt < h_min)
-        return trouble(dt < h_min ? "needed a step below " + fmt_g(h_min) + " s"
-                                  : "found no acceptable step in " + std::to_string(kMaxTries) + " tries");
-  }
-  return "";
-}
-
-// The plant over one control period with its input held (zero-order hold): fixed-step RK4 with
-// `substeps` steps, or dopri5 through integrate_period (a fresh copy of the stepper each period).
-class PlantIntegrator {
- public:
-  PlantIntegrator(const Plant& plant, const SimulationConfig& cfg, const Eigen::VectorXd& u)
-      : cfg_(cfg),
-        system_{&plant, &u},
-        dopri_(odeint::make_controlled<odeint::runge_kutta_dopri5<State>>(cfg.abs_tol, cfg.rel_tol)),
-        dt_adapt_(cfg.period / static_cast<double>(cfg.substeps)) {}
-  // From t to t + period; returns "" or what went wrong.
-  std::string advance(State& x, double t) {
-    if (cfg_.integrator == Integrator::Rk4) {
-      const double h = cfg_.period / static_cast<double>(cfg_.substeps);
-      for (int s = 0; s < cfg_.substeps; ++s) rk4_.do_step(system_, x, t + s * h, h);
-      return {};
-    }
-    return integrate_period(dopri_, system_, x, t, cfg_.period, dt_adapt_);
-  }
-
- private:
-  struct System {
-    const Plant* plant;
-    const Eigen::VectorXd* u;
-    void operator()(const State& xs, State& dx, double t) const {
-      plant->derivative(t, xs, std::span<const double>(u->data(), static_cast<std::size_t>(u->size())), dx);
-    }
-  };
-  const SimulationConfig& cfg_;
-  System system_;
-  odeint::runge_kutta4<State> rk4_;
-  decltype(odeint::make_controlled<odeint::runge_kutta_dopri5<State>>(1.0, 1.0)) dopri_;
-  double dt_adapt_;  // the first try of every period
-};
 
 void validate(const Plant& plant, const Reference& ref, const Controller& ctrl, const SimulationConfig& cfg) {
   if (!(cfg.period > 0.0) || !(cfg.duration > 0.0) || cfg.substeps < 1)
@@ -183,16 +100,6 @@ std::string plant_state_problem(const Measurement& truth, const ReferenceSample&
   return {};
 }
 
-// What reset() starts from: the initial measurement, or the true state (with the measured
-// pressures) when a reading is missing at t = 0; `scratch` holds the latter.
-const Measurement& reset_measurement(const Measurement& meas, const Measurement& truth, Measurement& scratch) {
-  if (meas.q.allFinite() && meas.dq.allFinite()) return meas;
-  scratch.q = truth.q;
-  scratch.dq = truth.dq;
-  scratch.p = meas.p;
-  return scratch;
-}
-
 // Wall time of the controller updates; the median uses the first 2^20.
 class UpdateTimer {
  public:
@@ -218,6 +125,14 @@ class UpdateTimer {
 };
 
 }  // namespace
+
+LogColumns log_columns(const Plant& plant, const SimulationConfig& cfg) {
+  LogColumns x;
+  x.meas = !cfg.sensors.ideal_joints() || !cfg.faults.empty();
+  x.cmd = finite_range(plant) || cfg.actuator.torque_limit > 0.0 || cfg.actuator.dac_bits > 0 || !cfg.faults.empty();
+  x.loop = x.cmd || x.meas;
+  return x;
+}
 
 LogEstimate estimate_log(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg) {
   LogEstimate e;
@@ -325,27 +240,19 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
       break;
     }
 
-    supervisor.check_measurement(t, meas, r, u_act);
-    if (!supervisor.safe()) {
-      if (const ControlStatus st = timer.update(ctrl, t, cfg.period, meas, r, u); st != ControlStatus::Ok) {
-        abort(t, std::string("controller '") + std::string(ctrl.name()) + "': " + std::string(to_string(st)) +
-                     " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
-        break;
-      }
-      if (!u.allFinite()) {
-        abort(t, "non-finite command at t = " + std::to_string(t) + " s");
-        break;
-      }
-      if (!own_surface) loop_surface(meas);
+    const SampleOutcome o = control_sample(t, meas, r, supervisor, actuation, ctrl, u, u_act,
+                                           [&] { return timer.update(ctrl, t, cfg.period, meas, r, u); });
+    if (o.fault == SampleFault::Controller) {
+      abort(t, std::string("controller '") + std::string(ctrl.name()) + "': " + std::string(to_string(o.status)) +
+                   " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
+      break;
     }
-    if (supervisor.safe())
-      actuation.apply_safe(t, u_act);
-    else
-      actuation.apply(t, u, u_act);
-    if (supervisor.check_saturation(t, actuation.saturated()))  // the safe state from this very sample
-      actuation.apply_safe(t, u_act);
-    const bool frozen = supervisor.end_sample();  // adaptation for the next update
-    ctrl.freeze_adaptation(frozen);
+    if (o.fault == SampleFault::NonFiniteCommand) {
+      abort(t, "non-finite command at t = " + std::to_string(t) + " s");
+      break;
+    }
+    if (o.updated && !own_surface) loop_surface(meas);
+    const bool frozen = o.frozen;
 
     row.fill(t, truth, r, own_surface ? ctrl.surface() : log_s, u_act, meas, u, frozen, supervisor.safe());
     plant.internals(x, row.plant_internals());
@@ -364,11 +271,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
   }
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.controller_median_ns = timer.median();
-  res.safe_state = supervisor.safe();
-  res.safe_state_time = supervisor.safe_time();
-  if (const auto& f = supervisor.first_fault()) res.fault_reason = supervisor.describe(*f);
-  res.saturated_samples = supervisor.saturated_samples();
-  res.frozen_samples = supervisor.frozen_samples();
+  report_supervisor(supervisor, res);
   return res;
 }
 

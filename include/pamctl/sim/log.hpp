@@ -27,6 +27,10 @@ class SignalLog {
   [[nodiscard]] std::vector<double> column(const std::string& name) const;
   /// Writes a CSV with a header line; values with 17 significant digits (round-trip exact).
   void write_csv(const std::filesystem::path& file) const;
+  /// The CSV text of write_csv, piece by piece (a writer that streams rows): the header line,
+  /// and one row (shortest round-trip text, std::to_chars), each ending in a newline.
+  static void append_csv_header(std::string& out, const std::vector<std::string>& names);
+  static void append_csv_row(std::string& out, std::span<const double> row);
   /// Reads a CSV written by write_csv (throws InputError naming file and line).
   static SignalLog read_csv(const std::filesystem::path& file);
 

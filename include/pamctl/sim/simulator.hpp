@@ -42,6 +42,7 @@
 #include "pamctl/control/controller.hpp"
 #include "pamctl/loop/actuation.hpp"
 #include "pamctl/loop/faults.hpp"
+#include "pamctl/loop/log_row.hpp"
 #include "pamctl/loop/sensing.hpp"
 #include "pamctl/loop/supervisor.hpp"
 #include "pamctl/model/plant.hpp"
@@ -121,6 +122,11 @@ void check_log_budget(const Plant& plant, const Controller& ctrl, const Simulati
 /// controller's command before saturation and D/A), loop.frozen, loop.safe, plant.<internal>
 /// and ctrl.<internal>.
 std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg = {});
+
+/// The optional column groups of a run's log: meas.* when sensing is not ideal or faults are
+/// injected, cmd.* when the actuation chain can change the command, loop.* with either (the
+/// real-time loop lays out its log the same way).
+LogColumns log_columns(const Plant& plant, const SimulationConfig& cfg);
 
 /// The plant/reference part of the header (t, q, dq, qd, dqd, ddqd, e, s, <input>), which is
 /// the same for every controller; controller internals follow it.

@@ -1,0 +1,69 @@
+#include "pamctl/hw/rt_run.hpp"
+
+#include "pamctl/error.hpp"
+#include "pamctl/hw/sim_hardware.hpp"
+#include "pamctl/study/output.hpp"
+#include "pamctl/study/run.hpp"
+
+namespace pamctl::hw {
+
+bool hardware_backend_known(const std::string& name) noexcept {
+  return name == "sim" || name == "udp" || name == "comedi";
+}
+bool hardware_backend_built(const std::string& name) noexcept { return name == "sim"; }
+
+RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir, const RtRunOptions& opt) {
+  if (!hardware_backend_known(opt.hardware))
+    throw InputError("--hardware '" + opt.hardware + "': allowed values are sim, udp, comedi");
+  if (!hardware_backend_built(opt.hardware))
+    throw InputError("--hardware " + opt.hardware +
+                     ": not built yet (issue 17, TODO: the udp software-in-the-loop and comedi backends); use "
+                     "--hardware sim");
+  check_log_budget(s);
+  OutputDir out(dir, opt.force, "rt", s.name);
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  std::shared_ptr<Controller> ctrl = make_controller(s);
+  SimHardwareOptions so;
+  so.lockstep = opt.lockstep;
+  SimHardware hw(*plant, s.simulation, so);
+  RtOptions lo = opt.loop;
+  if (opt.lockstep) lo.pace = false;
+  lo.log_csv = out.path() / "log.csv";
+  write_text_file(out.path() / "config.yaml", s.effective_yaml);
+
+  RtRunOutcome o;
+  o.rt = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, lo);
+  o.controller = std::string(ctrl->name());
+
+  // metrics.json as `pamctl run` writes it.
+  RunOutcome r;
+  r.sim.aborted = o.rt.stop != RtStop::Completed;  // interrupted too: no metrics of a partial run
+  r.sim.abort_time = static_cast<double>(o.rt.last_sample) * s.simulation.period;
+  r.sim.abort_reason = o.rt.stop_reason;
+  r.sim.wall_time_s = o.rt.wall_time_s;
+  r.sim.controller_median_ns = o.rt.controller_median_ns;
+  r.sim.steps = o.rt.steps;
+  r.sim.safe_state = o.rt.safe_state;
+  r.sim.safe_state_time = o.rt.safe_state_time;
+  r.sim.fault_reason = o.rt.fault_reason;
+  r.sim.saturated_samples = o.rt.saturated_samples;
+  r.sim.frozen_samples = o.rt.frozen_samples;
+  r.controller = o.controller;
+  r.rule_count = ctrl->rule_count();
+  if (!r.sim.aborted) {
+    try {
+      r.metrics = compute_metrics(o.rt.log, s.metrics, plant->input_name());
+    } catch (const std::exception& e) {
+      o.rt.timing.warnings.push_back(std::string("no metrics: ") + e.what());
+    }
+  }
+  o.metrics = r.metrics;
+  write_text_file(out.path() / "metrics.json", metrics_json(s, r));
+  write_text_file(out.path() / "timing.json", timing_json(o.rt, lo, s.simulation.period));
+  out.commit();
+  o.dir = dir;
+  return o;
+}
+
+}  // namespace pamctl::hw
