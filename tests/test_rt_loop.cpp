@@ -2,12 +2,15 @@
 // (hw/sim_hardware.hpp) and the log ring (hw/spsc_ring.hpp). No timing number is ever asserted:
 // only counts, orders and values.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -20,6 +23,7 @@
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/sim/simulator.hpp"
+#include "support/process.hpp"
 
 using namespace pamctl;
 using namespace pamctl::hw;
@@ -360,4 +364,42 @@ TEST(RtSpscRing, FullRingCountsDropsWithoutBlocking) {
     EXPECT_EQ(out[0], i);  // the oldest rows were kept, the new ones dropped
   }
   EXPECT_FALSE(ring.try_pop(out));
+}
+
+// The command line: unbuilt backends and bad values exit 2 with a message naming the option;
+// SIGINT ends `pamctl rt` with exit 130 and a complete, readable result (timing.json says so).
+TEST(RtCli, UnbuiltBackendsAndBadValuesExitTwo) {
+  const std::string cli = PAMCTL_CLI;
+  const auto udp = pamctl::testing::shell(cli + " rt paper-steps --hardware udp -o /tmp/pamctl-rt-never 2>&1");
+  EXPECT_EQ(udp.rc, 2) << udp.out;
+  EXPECT_NE(udp.out.find("not built yet (issue 17"), std::string::npos) << udp.out;
+  EXPECT_FALSE(std::filesystem::exists("/tmp/pamctl-rt-never"));
+  const auto bad = pamctl::testing::shell(cli + " rt paper-steps --overrun never 2>&1");
+  EXPECT_EQ(bad.rc, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--overrun"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("catch-up"), std::string::npos) << bad.out;
+  const auto hw = pamctl::testing::shell(cli + " rt paper-steps --hardware serial 2>&1");
+  EXPECT_EQ(hw.rc, 2) << hw.out;
+  EXPECT_NE(hw.out.find("--hardware"), std::string::npos) << hw.out;
+}
+
+TEST(RtCli, SigintExits130WithSafeStopAndACompleteLog) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pamctl-rt-cli-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string scen = std::string(PAMCTL_SOURCE_DIR) + "/scenarios/robustness/nominal.yaml";
+  const auto p = pamctl::testing::shell("cd " + dir.string() + " && { " + PAMCTL_CLI + " rt " + scen +
+                                        " --duration 60 --priority 0 -o out > run.log 2>&1 & pid=$!; sleep 1.5; "
+                                        "kill -INT $pid; wait $pid; echo $?; }");
+  EXPECT_EQ(p.out, "130\n");
+  std::ifstream t(dir / "out" / "timing.json");
+  std::stringstream timing;
+  timing << t.rdbuf();
+  EXPECT_NE(timing.str().find("\"stop\": \"interrupted\""), std::string::npos) << timing.str();
+  const SignalLog log = SignalLog::read_csv(dir / "out" / "log.csv");
+  EXPECT_GT(log.rows(), 10u);
+  EXPECT_TRUE(log.has("rt.latency"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "metrics.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "config.yaml"));
+  std::filesystem::remove_all(dir);
 }

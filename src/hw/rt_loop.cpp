@@ -312,7 +312,8 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
   while (res.stop == RtStop::Completed) {
     if (opt.pace && k > 0) sleep_until(deadline);
     const std::int64_t wake = now_ns();
-    const double lat = opt.pace ? static_cast<double>(std::max<std::int64_t>(0, wake - deadline)) * 1e-9 : 0.0;
+    // Sample 0 is not a wake-up (it follows the reset at once): latency 0.
+    const double lat = opt.pace && k > 0 ? static_cast<double>(std::max<std::int64_t>(0, wake - deadline)) * 1e-9 : 0.0;
     if (stopping()) {
       res.stop = RtStop::Interrupted;
       break;

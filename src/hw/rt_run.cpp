@@ -28,7 +28,11 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
   so.lockstep = opt.lockstep;
   SimHardware hw(*plant, s.simulation, so);
   RtOptions lo = opt.loop;
-  if (opt.lockstep) lo.pace = false;
+  if (opt.lockstep) {  // simulated time: free-running, not real time (no SCHED_FIFO busy loop, no mlockall)
+    lo.pace = false;
+    lo.priority = 0;
+    lo.lock_memory = false;
+  }
   lo.log_csv = out.path() / "log.csv";
   write_text_file(out.path() / "config.yaml", s.effective_yaml);
 
