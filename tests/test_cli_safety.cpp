@@ -242,7 +242,9 @@ TEST_F(CliSafety, ExitCodesFollowTheTable) {
       {{"--help"}, 0, "Exit status: 0 ok, 2 bad input"},
       {{"run", "bad.yaml", "-o", "bad"}, 2, "bad.yaml:2: key 'simulation.period'"},
       {{}, 2, "A subcommand is required"},
-      {{"frobnicate"}, 2, "unknown subcommand 'frobnicate' (allowed: run select-k compare soak controllers reproduce)"},
+      {{"frobnicate"},
+       2,
+       "unknown subcommand 'frobnicate' (allowed: run select-k compare soak controllers reproduce rt)"},
       {{"run", "--bogus"}, 2, "--bogus"},
       {{"soak", "--duration", "nan"}, 2, "--duration: expected a finite number in (0, 1e+07] (got 'nan')"},
       {{"soak", "--duration", "-5"}, 2, "--duration"},
@@ -251,6 +253,9 @@ TEST_F(CliSafety, ExitCodesFollowTheTable) {
       {{"compare", "--controllers", "smc,lqr"}, 2, "unknown controller 'lqr'"},
       {{"run", "--controller", "lqr"}, 2, "unknown controller 'lqr'"},
       {{"run", literal.string(), "-o", "lit", "--no-plots"}, 3, "ABORTED"},
+      {{"rt", "--hardware", "comedi", "-o", "rtc"}, 2, "--hardware comedi: not built yet (issue 17"},
+      {{"rt", "--overrun", "late"}, 2, "--overrun: late not in {skip,catch-up}"},
+      {{"rt", "--priority", "-3"}, 2, "--priority"},
   };
   for (const auto& c : cases) {
     const Proc p = run_in(dir_, c.args);
