@@ -1,13 +1,16 @@
 #pragma once
 // Interposed global allocator for "no allocation after warm-up" tests (Drake's LimitMalloc idea):
 // every operator new in the test binary goes through counting replacements (defined in
-// test_realtime.cpp); AllocationCounter counts the calls made while it is alive.
+// test_realtime.cpp); AllocationCounter counts the calls made while it is alive, on the thread
+// that created it only: the real-time contract is about the thread that runs update() or the
+// loop's cycle, not about helper threads such as the real-time loop's log writer (whose
+// start-up, e.g. glibc's lazy TLS blocks, may fall inside the window on a loaded machine).
 #include <atomic>
 #include <cstddef>
 
 namespace pamctl::testing {
 extern std::atomic<std::size_t> g_allocations;
-extern std::atomic<bool> g_counting;
+extern thread_local bool g_counting;  ///< defined in the executable: static TLS, safe in a malloc hook
 
 class AllocationCounter {
  public:
