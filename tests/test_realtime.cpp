@@ -12,7 +12,8 @@
 
 namespace pamctl::testing {
 std::atomic<std::size_t> g_allocations{0};
-thread_local bool g_counting = false;
+std::atomic<bool> g_counting{false};
+std::atomic<pthread_t> g_counting_thread{};
 }  // namespace pamctl::testing
 
 // Counting happens at the malloc level, so Eigen's heap temporaries (std::malloc) are seen as
@@ -20,7 +21,9 @@ thread_local bool g_counting = false;
 // AddressSanitizer malloc belongs to the sanitizer runtime, which offers allocation hooks.
 namespace {
 void count_one() noexcept {
-  if (pamctl::testing::g_counting) ++pamctl::testing::g_allocations;
+  if (pamctl::testing::g_counting.load(std::memory_order_relaxed) &&
+      pthread_equal(pthread_self(), pamctl::testing::g_counting_thread.load(std::memory_order_relaxed)))
+    ++pamctl::testing::g_allocations;
 }
 }  // namespace
 
