@@ -40,6 +40,17 @@ EafsmcConfig with_dead_zone(double width) {
   return c;
 }
 
+// Premise gain, dead zone and the given leakage all on (the paths and allocation tests).
+EafsmcConfig everything_on(LeakageMode leakage, double rate) {
+  EafsmcConfig cfg = eafsmc_preset("tuned");
+  cfg.premise_gain = Eigen::Vector2d(0.3, 0.6);
+  cfg.adaptation.dead_zone = DeadZoneMode::Width;
+  cfg.adaptation.dead_zone_width = Eigen::Vector2d(0.05, 0.1);
+  cfg.adaptation.leakage = leakage;
+  cfg.adaptation.leakage_rate = rate;
+  return cfg;
+}
+
 double max_change(const EafsmcState& a, const EafsmcState& b) {
   return std::max((a.grid - b.grid).cwiseAbs().maxCoeff(), (a.theta_h - b.theta_h).cwiseAbs().maxCoeff());
 }
@@ -176,12 +187,7 @@ TEST(RobustEafsmc, PremiseGainScalesWhatTheMembershipFunctionsSee) {
 }
 
 TEST(RobustEafsmc, FixedTwoJointPathEqualsTheGeneralPathWithEverythingOn) {
-  EafsmcConfig cfg = eafsmc_preset("tuned");
-  cfg.premise_gain = Eigen::Vector2d(0.3, 0.6);
-  cfg.adaptation.dead_zone = DeadZoneMode::Width;
-  cfg.adaptation.dead_zone_width = Eigen::Vector2d(0.05, 0.1);
-  cfg.adaptation.leakage = LeakageMode::E;
-  cfg.adaptation.leakage_rate = 3.0;
+  EafsmcConfig cfg = everything_on(LeakageMode::E, 3.0);
   cfg.theta_f_max = 50.0;
   Eafsmc fast(cfg), general(cfg);
   general.allow_fixed_two_path(false);
@@ -210,12 +216,7 @@ TEST(RobustEafsmc, FixedTwoJointPathEqualsTheGeneralPathWithEverythingOn) {
 }
 
 TEST(RobustEafsmc, UpdateAllocatesNothingWithEverythingOn) {
-  EafsmcConfig cfg = eafsmc_preset("tuned");
-  cfg.premise_gain = Eigen::Vector2d(0.3, 0.6);
-  cfg.adaptation.dead_zone = DeadZoneMode::Width;
-  cfg.adaptation.dead_zone_width = Eigen::Vector2d(0.05, 0.1);
-  cfg.adaptation.leakage = LeakageMode::Sigma;
-  cfg.adaptation.leakage_rate = 0.5;
+  const EafsmcConfig cfg = everything_on(LeakageMode::Sigma, 0.5);
   for (bool fixed : {true, false}) {
     Eafsmc c(cfg);
     c.allow_fixed_two_path(fixed);

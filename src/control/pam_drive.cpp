@@ -51,8 +51,7 @@ double PamDrive::model_torque(std::size_t j, double q, double p_ag, double p_an)
 Controller::LyapunovRerun PamDrive::lyapunov_rerun() const {
   LyapunovRerun in = inner_->lyapunov_rerun();
   if (!in.controller) return {};
-  PamDriveConfig c = c_;
-  return {std::make_unique<PamDrive>(std::move(in.controller), c, model_), in.s_bound};
+  return {std::make_unique<PamDrive>(std::move(in.controller), c_, model_), in.s_bound};
 }
 
 void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {

@@ -43,9 +43,6 @@ struct RobustAdaptationConfig {
   double dead_zone_sigmas = 2.0;                              ///< k in `noise` mode: δ_j = k σ_s,j
   LeakageMode leakage = LeakageMode::Off;
   double leakage_rate = 0.0;  ///< σ [1/s] (sigma) or ν [1/unit of s] (e)
-  [[nodiscard]] bool active() const noexcept {
-    return dead_zone != DeadZoneMode::Off || (leakage != LeakageMode::Off && leakage_rate > 0.0);
-  }
 };
 
 /// The section `adaptation` of a controller's parameters. `s_unit` names the unit of the
@@ -83,7 +80,6 @@ class RobustAdaptation {
   }
   [[nodiscard]] bool leaks() const noexcept { return c_.leakage != LeakageMode::Off && c_.leakage_rate > 0.0; }
   [[nodiscard]] bool has_dead_zone() const noexcept { return c_.dead_zone != DeadZoneMode::Off; }
-  [[nodiscard]] bool active() const noexcept { return leaks() || has_dead_zone(); }
   /// δ_j per joint after resolve() [unit of s].
   [[nodiscard]] const Eigen::VectorXd& width() const noexcept { return width_; }
   [[nodiscard]] const RobustAdaptationConfig& config() const noexcept { return c_; }
