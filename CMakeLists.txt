@@ -98,6 +98,21 @@ set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl)
 target_link_libraries(pamctl_cli PRIVATE pamctl pamctl_identify CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pamctl_cli PRIVATE ${PAMCTL_WARNINGS})
 
+# The MPI campaign runner (docs/campaigns.md): the same tool as pamctl, built again with the
+# campaign's runs handed out over MPI (apps/pamctl/campaign_mpi.cpp). Only this executable links
+# MPI; the library and `pamctl` stay MPI-free. Built when CMake finds MPI (Debian libopenmpi-dev).
+option(PAMCTL_WITH_MPI "Build pamctl-mpi (campaigns over MPI) when MPI is found" ON)
+if(PAMCTL_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(MPI_CXX_FOUND)
+  add_executable(pamctl_mpi apps/pamctl/main.cpp apps/pamctl/campaign_mpi.cpp)
+  set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi)
+  target_compile_definitions(pamctl_mpi PRIVATE PAMCTL_MPI=1)
+  target_link_libraries(pamctl_mpi PRIVATE pamctl pamctl_identify CLI11::CLI11 nlohmann_json::nlohmann_json MPI::MPI_CXX)
+  target_compile_options(pamctl_mpi PRIVATE ${PAMCTL_WARNINGS})
+endif()
+
 # ---- tests -------------------------------------------------------------------
 if(PAMCTL_BUILD_TESTS)
   enable_testing()
@@ -116,6 +131,9 @@ install(TARGETS pamctl pamctl_identify EXPORT pamctlTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS pamctl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET pamctl_mpi)
+  install(TARGETS pamctl_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(DIRECTORY include/pamctl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT pamctlTargets NAMESPACE pamctl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pamctl)
 include(CMakePackageConfigHelpers)

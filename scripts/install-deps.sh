@@ -20,6 +20,7 @@ PACKAGES=(
   libnlopt-cxx-dev         # gain tuning
   libceres-dev             # pamctl identify: nonlinear least squares and covariance (src/identify/)
   libcomedi-dev            # pamctl rt --hardware comedi (D/A card and encoder counters)
+  libopenmpi-dev openmpi-bin   # pamctl-mpi: campaigns over MPI (docs/campaigns.md); about 60 MB, 20 s to install
   rt-tests                 # cyclictest: the latency reference for pamctl rt (scripts/rt-vs-cyclictest.sh)
   clang-format
   clang-14 libclang-rt-14-dev   # libFuzzer targets (fuzz/, run by scripts/test.sh)

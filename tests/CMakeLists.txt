@@ -14,6 +14,11 @@ target_compile_definitions(pamctl_tests PRIVATE
   PAMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PAMCTL_CLI="$<TARGET_FILE:pamctl_cli>")
 add_dependencies(pamctl_tests pamctl_cli)
+if(TARGET pamctl_mpi)  # the MPI campaign test (test_campaign.cpp) runs it under mpirun
+  target_compile_definitions(pamctl_tests PRIVATE PAMCTL_MPI_CLI="$<TARGET_FILE:pamctl_mpi>"
+    PAMCTL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(pamctl_tests pamctl_mpi)
+endif()
 if(PAMCTL_BUILD_BENCHMARKS)  # the README's quick tour runs the benchmark binary (test_readme.cpp)
   target_compile_definitions(pamctl_tests PRIVATE PAMCTL_BENCH="$<TARGET_FILE:pamctl_bench>")
   add_dependencies(pamctl_tests pamctl_bench)

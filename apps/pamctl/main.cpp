@@ -1,5 +1,6 @@
 // pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k, controllers, rt,
-// plant-server, identify (src/identify/report.cpp).
+// plant-server, identify (src/identify/report.cpp), campaign (src/study/campaign*.cpp; built as
+// pamctl-mpi with PAMCTL_MPI, the campaign's runs are handed out over MPI: campaign_mpi.cpp).
 //
 // Exit status (one table, applied to every subcommand and to command-line parse errors):
 //   0 ok; 1 internal error; 2 bad input or usage (scenario, CSV, command-line value, refused
@@ -7,6 +8,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -21,12 +23,16 @@
 #include "pamctl/identify/identify.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/study/campaign.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
 #include "pamctl/study/progress.hpp"
 #include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/run.hpp"
 #include "pamctl/version.hpp"
+#ifdef PAMCTL_MPI
+#include "campaign_mpi.hpp"
+#endif
 
 using namespace pamctl;
 
@@ -422,9 +428,87 @@ int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise) {
   return 0;
 }
 
+struct CampaignArgs {
+  std::string file, shard;
+  std::vector<std::string> merge;
+  unsigned threads = 0;
+  bool resume = false, no_worst = false;
+};
+
+CampaignOptions campaign_options(const CampaignArgs& a, const Common& c, bool plots, const std::string& name) {
+  CampaignOptions o;
+  o.out = c.out.empty() ? std::filesystem::path("results") / name : std::filesystem::path(c.out);
+  o.force = c.force;
+  o.resume = a.resume;
+  o.plots = plots;
+  o.worst_runs = !a.no_worst;
+  if (!a.shard.empty()) {
+    const auto slash = a.shard.find('/');
+    const auto whole = [](const std::string& t) {
+      return !t.empty() && t.size() < 10 &&
+             std::all_of(t.begin(), t.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    };
+    const std::string i = a.shard.substr(0, slash), n = slash == std::string::npos ? "" : a.shard.substr(slash + 1);
+    if (slash == std::string::npos || !whole(i) || !whole(n) || std::stoul(n) == 0 || std::stoul(i) >= std::stoul(n))
+      throw InputError("--shard: I/N with whole numbers 0 <= I < N, e.g. 0/4 (got '" + a.shard + "')");
+    o.shard = std::stoul(i);
+    o.shards = std::stoul(n);
+  }
+  return o;
+}
+
+int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const std::string& again) {
+  if (!r.complete) {
+    std::fprintf(stderr,
+                 "\npamctl: interrupted: %zu of %zu runs done and kept in %s; continue with\n  %s -o %s --resume\n",
+                 r.done, r.total, o.out.c_str(), again.c_str(), o.out.c_str());
+    return kExitInterrupted;
+  }
+  if (r.skipped == r.total && r.done == r.total && r.total > 0 && o.resume)
+    std::printf("campaign already complete in %s: nothing to run\n", o.out.c_str());
+  else
+    std::printf(
+        "campaign: %zu runs (%zu failed: aborted, safe state or refused; kept in runs.csv)%s in %.1f s\n"
+        "results in %s (runs.csv%s)\n",
+        r.done, r.failed, r.skipped ? (", " + std::to_string(r.skipped) + " done before").c_str() : "", r.wall_s,
+        o.out.c_str(), o.shards > 1 ? "; join the shards with pamctl campaign merge" : ", summary.md");
+  return kExitOk;
+}
+
+int cmd_campaign(const CampaignArgs& a, const Common& c, bool plots) {
+  Progress progress = Progress::for_stderr(c.quiet);
+  if (!a.merge.empty()) {
+    std::vector<std::filesystem::path> dirs(a.merge.begin(), a.merge.end());
+    CampaignOptions o = campaign_options(a, c, plots, "campaign-merged");
+    if (c.out.empty()) throw InputError("campaign merge: give the merged result's folder with -o");
+    const CampaignReport r = merge_campaign(dirs, o);
+    return campaign_outcome(r, o, "pamctl campaign merge");
+  }
+#ifdef PAMCTL_MPI
+  if (mpi::rank() > 0) return mpi::worker_main();
+  mpi::WorkerPool pool;  // every worker rank is released, whatever happens here
+#endif
+  if (a.file.empty()) throw InputError("campaign: name the campaign file (scenarios/campaigns/*.yaml)");
+  const Campaign camp = load_campaign(a.file);
+  CampaignOptions o = campaign_options(a, c, plots, camp.name);
+  o.progress = &progress;
+  std::string again = "pamctl campaign " + a.file + (a.shard.empty() ? "" : " --shard " + a.shard);
+#ifdef PAMCTL_MPI
+  pool.share(camp);
+  again = "mpirun ... pamctl-mpi campaign " + a.file;
+  const CampaignReport r = run_campaign(camp, o, pool.executor(a.threads ? a.threads : 1));
+#else
+  const CampaignReport r = run_campaign(camp, o, thread_executor(a.threads));
+#endif
+  return campaign_outcome(r, o, again);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef PAMCTL_MPI
+  const mpi::Session mpi_session(&argc, &argv);
+#endif
   install_signal_handlers();
   CLI::App app{"pamctl: sliding-mode and adaptive fuzzy control of pneumatic-muscle manipulators"};
   app.require_subcommand(1);
@@ -547,6 +631,32 @@ int main(int argc, char** argv) {
   idf->add_flag("--no-plots", no_plots, "skip figures");
   output_options(idf, "results/identify");
 
+  CampaignArgs camp_args;
+  auto* camp = app.add_subcommand(
+      "campaign",
+      "Monte Carlo robustness and parameter sweeps: many runs on every core, shards, MPI (docs/campaigns.md)");
+  camp->add_option("campaign", camp_args.file, "campaign YAML file (scenarios/campaigns/*.yaml)");
+  camp->add_option("--threads", camp_args.threads,
+#ifdef PAMCTL_MPI
+                   "worker threads on rank 0 beside its dispatcher (default 1; every other rank runs one)"
+#else
+                   "worker threads (default: every hardware thread)"
+#endif
+                   )
+      ->check(CLI::Range(1, 1024));
+  camp->add_option("--shard", camp_args.shard, "run only the runs i with i % N == I (I/N; join with merge)");
+  camp->add_flag("--resume", camp_args.resume, "continue an interrupted campaign in the output folder");
+  camp->add_flag("--no-plots", no_plots, "skip figures (box plots, ECDF, the worst runs' plots)");
+  camp->add_flag("--no-worst", camp_args.no_worst, "do not re-run each controller's worst run with its log");
+  output_options(camp, "results/<campaign name>");
+  auto* merge = camp->add_subcommand("merge", "join shard results (pamctl campaign FILE --shard I/N) into one");
+  merge->add_option("shards", camp_args.merge, "the shard folders")->required();
+  merge->add_option("-o,--output", common.out, "the merged result's folder")->required();
+  merge->add_flag("--force", common.force, "replace a previous pamctl result in the output folder");
+  merge->add_flag("-q,--quiet", common.quiet, "no progress lines");
+  merge->add_flag("--no-plots", no_plots, "skip figures");
+  merge->add_flag("--no-worst", camp_args.no_worst, "do not re-run each controller's worst run");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -576,6 +686,7 @@ int main(int argc, char** argv) {
     if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
     if (*rt) return cmd_rt(file, rt_args, common);
     if (*srv) return cmd_plant_server(file, srv_args);
+    if (*camp) return cmd_campaign(camp_args, common, !no_plots);
     if (*idf) {
       id_args.out = common.out;
       id_args.force = common.force;

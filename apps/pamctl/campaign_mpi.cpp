@@ -1,0 +1,211 @@
+/// @file campaign_mpi.cpp
+/// The campaign's MPI executor (campaign_mpi.hpp): a dynamic queue served by rank 0.
+
+#include "campaign_mpi.hpp"
+
+#include <mpi.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pamctl/error.hpp"
+#include "pamctl/interrupt.hpp"
+
+namespace pamctl::mpi {
+
+namespace {
+
+enum Tag : int { kReady = 1, kWork = 2, kStop = 3, kResult = 4, kInterrupted = 5, kFailed = 6 };
+
+void send_text(const std::string& s, int to, int tag) {
+  MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
+}
+
+std::string recv_text(const MPI_Status& st) {
+  int n = 0;
+  MPI_Get_count(&st, MPI_CHAR, &n);
+  std::string s(static_cast<std::size_t>(n), '\0');
+  MPI_Recv(s.data(), n, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return s;
+}
+
+// The campaign as one broadcast: four length-prefixed strings (empty: nothing to run).
+void broadcast(std::string& blob) {
+  std::uint64_t n = blob.size();
+  MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  blob.resize(n);
+  if (n) MPI_Bcast(blob.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+}
+
+std::string pack(const std::vector<std::string>& parts) {
+  std::string b;
+  for (const auto& p : parts) b += std::to_string(p.size()) + ":" + p;
+  return b;
+}
+
+std::vector<std::string> unpack(const std::string& b) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < b.size();) {
+    const std::size_t colon = b.find(':', i);
+    const std::size_t n = std::stoull(b.substr(i, colon - i));
+    out.push_back(b.substr(colon + 1, n));
+    i = colon + 1 + n;
+  }
+  return out;
+}
+
+}  // namespace
+
+Session::Session(int* argc, char*** argv) {
+  int provided = 0;
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+}
+Session::~Session() { MPI_Finalize(); }
+
+int rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int size() {
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+int worker_main() {
+  std::string blob;
+  broadcast(blob);
+  if (blob.empty()) return 0;  // rank 0 refused the campaign and says why
+  const auto parts = unpack(blob);
+  const std::filesystem::path base_dir = parts[3];
+  Campaign c;
+  try {
+    c = parse_campaign_with_base(parts[0], parts[1], base_dir, &parts[2], &base_dir);
+  } catch (const std::exception& e) {
+    send_text(e.what(), 0, kFailed);
+    return 2;
+  }
+  send_text("", 0, kReady);
+  for (;;) {
+    MPI_Status st;
+    std::uint64_t index = 0;
+    MPI_Recv(&index, 1, MPI_UINT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    if (st.MPI_TAG == kStop) return 0;
+    try {
+      const CampaignRow row = run_campaign_index(c, static_cast<std::size_t>(index));
+      send_text(campaign_csv_row(c, row), 0, kResult);
+    } catch (const Interrupted&) {
+      send_text("", 0, kInterrupted);
+      return 130;
+    } catch (const std::exception& e) {
+      send_text(std::string("rank ") + std::to_string(rank()) + ", run " + std::to_string(index) + ": " + e.what(), 0,
+                kFailed);
+      return 1;
+    }
+  }
+}
+
+WorkerPool::WorkerPool() : waiting_(size() - 1) {}
+
+void WorkerPool::share(const Campaign& c) {
+  std::string blob = pack({c.file_text, c.source, c.base_yaml, c.base_dir.string()});
+  broadcast(blob);
+  shared_ = true;
+}
+
+WorkerPool::~WorkerPool() {
+  if (!shared_) {
+    std::string none;
+    broadcast(none);
+    return;
+  }
+  // Release every rank still asking for work (rank 0 ended without handing out runs).
+  while (waiting_ > 0) {
+    MPI_Status st;
+    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    (void)recv_text(st);
+    if (st.MPI_TAG == kReady || st.MPI_TAG == kResult) {
+      const std::uint64_t none = 0;
+      MPI_Send(&none, 1, MPI_UINT64_T, st.MPI_SOURCE, kStop, MPI_COMM_WORLD);
+    }
+    --waiting_;
+  }
+}
+
+CampaignExecutor WorkerPool::executor(unsigned local_threads) {
+  return [this, local_threads](const Campaign& c, const std::vector<std::size_t>& todo,
+                               const std::function<void(const CampaignRow&)>& done) {
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> stop{false};
+    std::mutex mu;
+    std::exception_ptr err;
+    const auto fail = [&](std::exception_ptr e) {
+      std::lock_guard lk(mu);
+      if (!err) err = e;
+      stop = true;
+    };
+    auto local = [&] {
+      while (!stop && !interrupt_requested()) {
+        const std::size_t k = next++;
+        if (k >= todo.size()) return;
+        try {
+          const CampaignRow row = run_campaign_index(c, todo[k]);
+          std::lock_guard lk(mu);
+          done(row);
+        } catch (const Interrupted&) {
+          return;
+        } catch (...) {
+          fail(std::current_exception());
+          return;
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < std::max(1u, local_threads); ++t) pool.emplace_back(local);
+    // The dispatcher: this (the main) thread is the only one that calls MPI.
+    while (waiting_ > 0) {
+      int flag = 0;
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) {
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+        continue;
+      }
+      const std::string text = recv_text(st);
+      if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {
+        --waiting_;
+        if (st.MPI_TAG == kFailed) fail(std::make_exception_ptr(std::runtime_error("MPI worker failed: " + text)));
+        continue;
+      }
+      if (st.MPI_TAG == kResult) {
+        try {
+          const CampaignRow row = parse_campaign_row(c, text, "the row from MPI rank " + std::to_string(st.MPI_SOURCE));
+          std::lock_guard lk(mu);
+          done(row);
+        } catch (...) {
+          fail(std::current_exception());
+        }
+      }
+      const std::size_t k = (stop || interrupt_requested()) ? todo.size() : next++;
+      if (k < todo.size()) {
+        const std::uint64_t index = todo[k];
+        MPI_Send(&index, 1, MPI_UINT64_T, st.MPI_SOURCE, kWork, MPI_COMM_WORLD);
+      } else {
+        const std::uint64_t none = 0;
+        MPI_Send(&none, 1, MPI_UINT64_T, st.MPI_SOURCE, kStop, MPI_COMM_WORLD);
+        --waiting_;
+      }
+    }
+    for (auto& t : pool) t.join();
+    if (err) std::rethrow_exception(err);
+  };
+}
+
+}  // namespace pamctl::mpi

@@ -1,0 +1,705 @@
+/// @file campaign.cpp
+/// Campaign files, seeds, one run, and its CSV row (campaign.hpp, docs/campaigns.md).
+
+#include "pamctl/study/campaign.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "pamctl/control/registry.hpp"
+#include "pamctl/error.hpp"
+#include "pamctl/interrupt.hpp"
+#include "pamctl/io/config_reader.hpp"
+#include "pamctl/io/input_file.hpp"
+#include "pamctl/params.hpp"
+#include "pamctl/study/run.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pamctl {
+
+namespace {
+
+constexpr std::size_t kMaxRuns = 10'000'000;  // a campaign larger than this is a typo, not a plan
+
+std::string line_prefix(const std::string& source, const YAML::Node& n) {
+  const auto m = n.Mark();
+  return m.is_null() ? source + ": " : source + ":" + std::to_string(m.line + 1) + ": ";
+}
+
+// A YAML value as one line of flow text ("0.7", "[1, 2]", "levant").
+std::string flow_text(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+// One segment of a key path: a name and, for "name[i]", an index into the list it holds.
+struct Segment {
+  std::string name;
+  std::optional<std::size_t> index;
+};
+
+std::vector<Segment> split_path(const std::string& path) {
+  std::vector<Segment> out;
+  std::size_t a = 0;
+  for (;;) {
+    const std::size_t b = std::min(path.find('.', a), path.size());
+    std::string seg = path.substr(a, b - a);
+    Segment s;
+    if (const std::size_t lb = seg.find('['); lb != std::string::npos) {
+      const std::size_t rb = seg.find(']', lb);
+      const std::string digits = rb == std::string::npos ? "" : seg.substr(lb + 1, rb - lb - 1);
+      if (rb != seg.size() - 1 || digits.empty() || digits.size() > 6 ||
+          !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        throw InputError("'" + path + "': a list index is written name[i] with i = 0, 1, … (got '" + seg + "')");
+      s.index = std::stoul(digits);
+      seg = seg.substr(0, lb);
+    }
+    if (seg.empty() || seg.find_first_of(" \t[]{},:#") != std::string::npos)
+      throw InputError("'" + path + "': not a key path (keys joined by '.', e.g. plant.muscle.force_scale)");
+    s.name = seg;
+    out.push_back(std::move(s));
+    if (b == path.size()) break;
+    a = b + 1;
+  }
+  return out;
+}
+
+// Sets `path` in a scenario document (creating mappings on the way; a new key is then judged by
+// the scenario reader, which names it when it is unknown).
+void set_path(YAML::Node root, const std::string& path, const std::string& value) {
+  const std::vector<Segment> segs = split_path(path);
+  YAML::Node node = root;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const bool last = i + 1 == segs.size();
+    if (!node.IsMap() && node.IsDefined() && !node.IsNull())
+      throw InputError("'" + path + "': '" + segs[i].name + "' is inside a value that is not a mapping");
+    YAML::Node child = node[segs[i].name];
+    if (segs[i].index) {
+      if (!child.IsSequence())
+        throw InputError("'" + path + "': '" + segs[i].name + "' does not hold a list here, so [" +
+                         std::to_string(*segs[i].index) + "] selects nothing");
+      if (*segs[i].index >= child.size())
+        throw InputError("'" + path + "': index " + std::to_string(*segs[i].index) + " is past the end of '" +
+                         segs[i].name + "' (" + std::to_string(child.size()) + " entries: 0 to " +
+                         std::to_string(child.size() - 1) + ")");
+      if (last) {
+        child[*segs[i].index] = YAML::Load(value);
+        return;
+      }
+      node.reset(child[*segs[i].index]);  // reset: `node = x` would overwrite the node's content
+    } else {
+      if (last) {
+        node[segs[i].name] = YAML::Load(value);
+        return;
+      }
+      node.reset(child);
+    }
+  }
+}
+
+Scenario apply_settings(const Scenario& s, const std::vector<std::pair<std::string, std::string>>& settings,
+                        const std::string& source, const std::string& name) {
+  YAML::Node root = YAML::Load(s.effective_yaml);
+  for (const auto& [path, value] : settings) set_path(root, path, value);
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  return parse_scenario(e.c_str(), source, s.base_dir, name);
+}
+
+// The base with each controller switched in, parsed once per call site.
+Scenario base_scenario(const Campaign& c) {
+  return parse_scenario(c.base_yaml, "campaign " + c.name + " (base scenario " + c.base_name + ")", c.base_dir,
+                        c.base_name);
+}
+
+double unit_uniform(std::uint64_t& state) {  // [0, 1) with 53 bits, from splitmix64
+  state += 0x9E3779B97F4A7C15ULL;
+  std::uint64_t z = state;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+// A standard normal draw (Box–Muller, one of the pair): written out rather than
+// std::normal_distribution so that the draws are the same with every standard library.
+double standard_normal(std::uint64_t& state) {
+  const double u1 = 1.0 - unit_uniform(state);  // (0, 1]
+  const double u2 = unit_uniform(state);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+std::string draw(const CampaignParameter& p, std::uint64_t seed) {
+  std::uint64_t st = seed;
+  switch (p.kind) {
+    case CampaignParameter::Kind::Uniform:
+      return number_text(p.a + (p.b - p.a) * unit_uniform(st));
+    case CampaignParameter::Kind::Choice:
+      return p.values[std::min(p.values.size() - 1,
+                               static_cast<std::size_t>(unit_uniform(st) * static_cast<double>(p.values.size())))];
+    case CampaignParameter::Kind::Normal:
+    case CampaignParameter::Kind::LogNormal:
+      // Truncation by rejection; parse_campaign made sure the bounds hold ≥ 1e-6 of the mass.
+      for (int k = 0; k < 100'000'000; ++k) {
+        const double z = standard_normal(st);
+        const double v = p.kind == CampaignParameter::Kind::Normal ? p.a + p.b * z : p.a * std::exp(p.b * z);
+        if (v >= p.lo && v <= p.hi) return number_text(v);
+      }
+      throw NumericalError("campaign parameter '" + p.path + "': no draw inside the truncation bounds");
+    case CampaignParameter::Kind::Grid:
+      break;
+  }
+  throw std::logic_error("draw: grid parameters are not drawn");
+}
+
+std::string kind_name(CampaignParameter::Kind k) {
+  switch (k) {
+    case CampaignParameter::Kind::Uniform:
+      return "uniform";
+    case CampaignParameter::Kind::Normal:
+      return "normal";
+    case CampaignParameter::Kind::LogNormal:
+      return "log_normal";
+    case CampaignParameter::Kind::Choice:
+      return "choice";
+    case CampaignParameter::Kind::Grid:
+      return "grid";
+  }
+  return "?";
+}
+
+// ---- the reader ---------------------------------------------------------------------------------
+
+struct Reader {
+  std::string source;
+  YAML::Node root;
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& what) const {
+    throw InputError(line_prefix(source, at) + what);
+  }
+};
+
+CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std::size_t i, const Reader& rd) {
+  CampaignParameter p;
+  p.line = node.Mark().is_null() ? 0 : node.Mark().line + 1;
+  const std::string where = "parameters[" + std::to_string(i) + "]";
+  if (!node.IsMap()) rd.fail(node, where + ": a mapping {path: KEY, <distribution>: …} (got " + flow_text(node) + ")");
+  p.path = sec.text("path", "");
+  if (p.path.empty()) sec.fail("path", "the scenario key to vary, e.g. plant.muscle.force_scale");
+  try {
+    (void)split_path(p.path);
+  } catch (const InputError& e) {
+    sec.fail("path", e.what());
+  }
+  static const std::vector<std::string> kinds{"uniform", "normal",   "log_normal", "choice",
+                                              "grid",    "linspace", "logspace"};
+  std::vector<std::string> given;
+  for (const auto& k : kinds)
+    if (sec.has(k)) given.push_back(k);
+  if (given.size() != 1) {
+    std::string g;
+    for (const auto& k : given) g += (g.empty() ? "" : ", ") + k;
+    rd.fail(node, where + " ('" + p.path + "'): exactly one of uniform, normal, log_normal, choice, grid, linspace, " +
+                      "logspace (got " + (g.empty() ? "none" : g) + ")");
+  }
+  const std::string k = given.front();
+  const auto list_values = [&](const std::string& key) {
+    sec.allow(key);
+    const YAML::Node v = node[key];
+    if (!v.IsSequence() || v.size() == 0) sec.fail(key, "a non-empty list of values (got " + flow_text(v) + ")");
+    std::vector<std::string> out;
+    for (const auto& e : v) {
+      if (!e.IsScalar() && !e.IsSequence())
+        sec.fail(key, "values are numbers, words or lists (got " + flow_text(e) + ")");
+      out.push_back(flow_text(e));
+    }
+    return out;
+  };
+  if (k == "uniform") {
+    p.kind = CampaignParameter::Kind::Uniform;
+    const auto ab = sec.vector("uniform", {}, 2);
+    if (!(ab[0] < ab[1]))
+      sec.fail("uniform", "[low, high] with low < high (got [" + number_text(ab[0]) + ", " + number_text(ab[1]) + "])");
+    p.a = ab[0];
+    p.b = ab[1];
+  } else if (k == "normal" || k == "log_normal") {
+    const bool normal = k == "normal";
+    p.kind = normal ? CampaignParameter::Kind::Normal : CampaignParameter::Kind::LogNormal;
+    auto d = sec.section(k);
+    p.a = normal ? d.number("mean", 0.0) : d.number("median", 1.0, Range::positive());
+    p.b = d.number(normal ? "std" : "sigma", 1.0, Range::positive());
+    p.lo = d.number("min", normal ? -1e300 : 0.0, Range::any());
+    p.hi = d.number("max", 1e300, Range::any());
+    if (!(p.lo < p.hi)) d.fail("max", "above min (got min " + number_text(p.lo) + ", max " + number_text(p.hi) + ")");
+    const double zl = normal ? (p.lo - p.a) / p.b : (p.lo > 0 ? std::log(p.lo / p.a) / p.b : -1e300);
+    const double zh = normal ? (p.hi - p.a) / p.b : std::log(p.hi / p.a) / p.b;
+    if (normal_cdf(zh) - normal_cdf(zl) < 1e-6)
+      d.fail("min", "the bounds [min, max] hold less than 1e-6 of the distribution: no draw would fall inside");
+    d.finish();
+  } else if (k == "choice") {
+    p.kind = CampaignParameter::Kind::Choice;
+    p.values = list_values("choice");
+  } else if (k == "grid") {
+    p.kind = CampaignParameter::Kind::Grid;
+    p.values = list_values("grid");
+  } else {
+    p.kind = CampaignParameter::Kind::Grid;
+    auto d = sec.section(k);
+    const double from = d.number("from", 0.0, k == "logspace" ? Range::positive() : Range::any());
+    const double to = d.number("to", 1.0, k == "logspace" ? Range::positive() : Range::any());
+    const long n = d.integer("count", 2, 2, 100000);
+    d.finish();
+    for (long j = 0; j < n; ++j) {
+      const double f = static_cast<double>(j) / static_cast<double>(n - 1);
+      p.values.push_back(number_text(k == "logspace" ? from * std::pow(to / from, f) : from + (to - from) * f));
+    }
+  }
+  sec.finish();
+  return p;
+}
+
+// The values whose acceptance stands for the whole support: the ends (and a middle value, so an
+// integer key given a continuous distribution is caught) or every listed value.
+std::vector<std::pair<std::string, std::string>> support_probes(const CampaignParameter& p) {
+  std::vector<std::pair<std::string, std::string>> v;  // (what, value)
+  switch (p.kind) {
+    case CampaignParameter::Kind::Uniform:
+      v = {{"its low end", number_text(p.a)},
+           {"its high end", number_text(p.b)},
+           {"a value inside", number_text(0.5 * (p.a + p.b))}};
+      break;
+    case CampaignParameter::Kind::Normal:
+    case CampaignParameter::Kind::LogNormal: {
+      const bool normal = p.kind == CampaignParameter::Kind::Normal;
+      v = {{p.lo > (normal ? -1e300 : 0.0)
+                ? "its min"
+                : (normal ? "its lower tail (-1e300: give min)" : "its lower tail (near 0: give min)"),
+            number_text(normal ? p.lo : std::max(p.lo, 1e-300))},
+           {p.hi < 1e300 ? "its max" : "its upper tail (1e300: give max)", number_text(p.hi)},
+           {normal ? "its mean" : "its median", number_text(p.a)}};
+      break;
+    }
+    case CampaignParameter::Kind::Choice:
+    case CampaignParameter::Kind::Grid:
+      for (const auto& s : p.values) v.emplace_back("the value " + s, s);
+      break;
+  }
+  return v;
+}
+
+}  // namespace
+
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) noexcept {
+  std::uint64_t z = seed ^ (index * 0xD6E8FEB86659FD93ULL + 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+std::size_t Campaign::grid_points() const {
+  std::size_t n = 1;
+  for (const auto& g : grid) n *= g.values.size();
+  return n;
+}
+
+std::string Campaign::fingerprint() const {
+  std::uint64_t h = 1469598103934665603ULL;
+  const auto mix = [&h](const std::string& s) {
+    for (const unsigned char ch : s) h = (h ^ ch) * 1099511628211ULL;
+    h = (h ^ 0xFF) * 1099511628211ULL;
+  };
+  mix(file_text);
+  mix(base_yaml);
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+Campaign parse_campaign(const std::string& text, const std::string& source, const fs::path& base_dir) {
+  return parse_campaign_with_base(text, source, base_dir, nullptr, nullptr);
+}
+
+Campaign parse_campaign_with_base(const std::string& text, const std::string& source, const fs::path& base_dir,
+                                  const std::string* stored_base_yaml, const fs::path* stored_base_dir) {
+  Reader rd{source, {}};
+  try {
+    rd.root = YAML::Load(text);
+  } catch (const YAML::Exception& ex) {
+    throw InputError(source + ":" + std::to_string(ex.mark.line + 1) + ": YAML syntax error: " + ex.msg);
+  }
+  if (!rd.root.IsMap()) rd.fail(rd.root, "a campaign file is a mapping (name, base, controllers, parameters, …)");
+  Campaign c;
+  c.source = source;
+  c.file_text = text;
+  YAML::Node eff(YAML::NodeType::Map);
+  ConfigSection top(rd.root, "", source, eff);
+  c.name = top.text("name", "");
+  if (c.name.empty())
+    top.fail("name", "the campaign's name (a plain folder name: the default output is results/<name>)");
+  c.description = top.text("description", "");
+
+  // The base scenario: a file (relative to the campaign file), a built-in name, or inline.
+  Scenario base;
+  const bool has_base = top.has("base"), has_inline = top.has("scenario");
+  top.allow("scenario");
+  if (has_base == has_inline)
+    rd.fail(rd.root, "give the base scenario as exactly one of base: FILE (or a built-in name) and scenario: {…}");
+  const std::string base_ref = has_base ? top.text("base", "") : "";
+  if (stored_base_yaml) {
+    base = parse_scenario(*stored_base_yaml, source + " (stored base)", stored_base_dir ? *stored_base_dir : base_dir);
+  } else if (has_base) {
+    const fs::path f = base_dir / base_ref;
+    const auto names = builtin_scenario_names();
+    if (std::find(names.begin(), names.end(), base_ref) != names.end() && !fs::exists(f))
+      base = builtin_scenario(base_ref);
+    else {
+      try {
+        base = load_scenario(f);
+      } catch (const InputError& e) {
+        top.fail("base", std::string("the base scenario: ") + e.what());
+      }
+    }
+  } else {
+    const YAML::Node inl = rd.root["scenario"];
+    if (!inl.IsMap()) rd.fail(inl, "scenario: a scenario mapping (as in a scenario file)");
+    YAML::Emitter e;
+    e.SetDoublePrecision(17);
+    e << inl;
+    base = parse_scenario(e.c_str(), source + " (scenario:)", base_dir, c.name);
+  }
+  // Once more from its own effective text, as merge and MPI ranks read it (base.yaml): every
+  // way of running a campaign then starts from the same text.
+  if (!stored_base_yaml) base = parse_scenario(base.effective_yaml, base.source, base.base_dir, base.name);
+  c.base_yaml = base.effective_yaml;
+  c.base_name = base.name;
+  c.base_dir = base.base_dir;
+  c.dof = base.plant.dof();
+  c.input = base.plant.type == "pam-rig" ? "u" : "tau";
+
+  // Controllers.
+  const YAML::Node cn = rd.root["controllers"];
+  top.allow("controllers");
+  const auto all = tracking_controller_types(), known = controller_types();
+  std::string known_list;
+  for (const auto& t : known) known_list += (known_list.empty() ? "" : ", ") + t;
+  if (!cn || cn.IsNull())
+    rd.fail(rd.root,
+            "key 'controllers': a list of controller types, or all (every tracking type); allowed: " + known_list);
+  if (cn.IsScalar() && cn.Scalar() == "all")
+    c.controllers = all;
+  else if (cn.IsSequence()) {
+    for (const auto& e : cn) {
+      const std::string t = e.IsScalar() ? e.Scalar() : flow_text(e);
+      if (std::find(known.begin(), known.end(), t) == known.end())
+        rd.fail(e, "key 'controllers': unknown controller type '" + t + "' (allowed: " + known_list + ", or all)");
+      if (std::find(c.controllers.begin(), c.controllers.end(), t) != c.controllers.end())
+        rd.fail(e, "key 'controllers': '" + t + "' is listed twice");
+      c.controllers.push_back(t);
+    }
+    if (c.controllers.empty())
+      rd.fail(cn, "key 'controllers': the list is empty; name at least one controller type (allowed: " + known_list +
+                      ", or all)");
+  } else
+    rd.fail(cn, "key 'controllers': a list of controller types or all (got " + flow_text(cn) + ")");
+
+  c.samples = static_cast<std::size_t>(top.integer("samples", 1, 1, static_cast<long>(kMaxRuns)));
+  c.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 1L << 62));
+  c.per_sample_noise_seed = top.choice("noise_seed", "per-sample", {"per-sample", "base"}) == "per-sample";
+  c.tolerance = top.number("tolerance", c.tolerance, Range::positive());
+
+  // Fixed settings.
+  if (top.has("set")) {
+    top.allow("set");
+    const YAML::Node sn = rd.root["set"];
+    if (!sn.IsMap()) rd.fail(sn, "key 'set': a mapping of scenario key paths to values (simulation.duration: 10)");
+    for (const auto& kv : sn) {
+      const std::string path = kv.first.as<std::string>();
+      try {
+        (void)split_path(path);
+      } catch (const InputError& e) {
+        rd.fail(kv.first, std::string("key 'set': ") + e.what());
+      }
+      c.fixed.emplace_back(path, flow_text(kv.second));
+    }
+  }
+
+  // Parameters.
+  if (top.has("parameters")) {
+    if (!top.is_list("parameters")) top.fail("parameters", "a list of {path: KEY, <distribution>: …}");
+    std::vector<ConfigSection> secs = top.section_list("parameters");
+    const YAML::Node pn = rd.root["parameters"];
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < secs.size(); ++i) {
+      CampaignParameter p = read_parameter(secs[i], pn[i], i, rd);
+      if (!seen.insert(p.path).second)
+        rd.fail(pn[i], "parameters[" + std::to_string(i) + "]: '" + p.path + "' is varied twice");
+      for (const auto& f : c.fixed)
+        if (f.first == p.path) rd.fail(pn[i], "'" + p.path + "' is both fixed (set) and varied (parameters)");
+      (p.kind == CampaignParameter::Kind::Grid ? c.grid : c.random).push_back(std::move(p));
+    }
+  }
+  top.finish();
+  if (c.per_sample_noise_seed) {
+    bool named = false;
+    for (const auto& f : c.fixed) named = named || f.first == "sensors.noise_seed";
+    for (const auto* ps : {&c.random, &c.grid})
+      for (const auto& p : *ps) named = named || p.path == "sensors.noise_seed";
+    if (named)
+      top.fail("noise_seed",
+               "is per-sample (each sample's own noise seed), so sensors.noise_seed cannot also be set "
+               "or varied: give noise_seed: base to set it yourself");
+  }
+  if (c.run_count() > kMaxRuns || c.grid_points() > kMaxRuns)
+    rd.fail(rd.root, "the campaign has more than 10 000 000 runs (grid points × samples × controllers)");
+
+  // Schema check: every path, at the ends of its support, for every controller.
+  for (std::size_t ci = 0; ci < c.controllers.size(); ++ci) {
+    const std::string& type = c.controllers[ci];
+    const Scenario sc = with_controller(base, type);
+    const std::string who = " (controller " + type + ")";
+    Scenario fixed_sc;
+    try {
+      fixed_sc = apply_settings(sc, c.fixed, "the scenario", c.name);
+    } catch (const InputError& e) {
+      rd.fail(rd.root["set"], std::string("key 'set'") + who + ": " + e.what());
+    }
+    const auto check = [&](const CampaignParameter& p) {
+      for (const auto& [what, value] : support_probes(p)) {
+        try {
+          (void)apply_settings(fixed_sc, {{p.path, value}}, "the scenario", c.name);
+        } catch (const InputError& e) {
+          throw InputError(source + ":" + std::to_string(p.line) + ": parameter '" + p.path + "' (" +
+                           kind_name(p.kind) + ")" + who + ": " + what + " = " + value +
+                           " is refused by the scenario: " + e.what());
+        }
+      }
+    };
+    for (const auto& p : c.random) check(p);
+    for (const auto& p : c.grid) check(p);
+  }
+  return c;
+}
+
+Campaign load_campaign(const fs::path& file) {
+  check_input_file(file, "campaign file", 1u << 20);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot open campaign file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
+  return parse_campaign(text, file.string(), file.parent_path().empty() ? fs::path(".") : file.parent_path());
+}
+
+CampaignRunId campaign_run_id(const Campaign& c, std::size_t index) {
+  CampaignRunId id;
+  id.index = index;
+  id.controller = index % c.controllers.size();
+  const std::size_t gs = index / c.controllers.size();
+  id.sample = gs % c.samples;
+  id.grid = gs / c.samples;
+  return id;
+}
+
+std::vector<std::pair<std::string, std::string>> campaign_settings(const Campaign& c, std::size_t index) {
+  const CampaignRunId id = campaign_run_id(c, index);
+  const std::uint64_t sample_seed = derive_seed(c.seed, id.sample);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (std::size_t p = 0; p < c.random.size(); ++p)
+    out.emplace_back(c.random[p].path, draw(c.random[p], derive_seed(sample_seed, p)));
+  // Grid point g: the last grid parameter varies fastest.
+  std::size_t g = id.grid;
+  std::vector<std::string> gv(c.grid.size());
+  for (std::size_t p = c.grid.size(); p-- > 0;) {
+    gv[p] = c.grid[p].values[g % c.grid[p].values.size()];
+    g /= c.grid[p].values.size();
+  }
+  for (std::size_t p = 0; p < c.grid.size(); ++p) out.emplace_back(c.grid[p].path, gv[p]);
+  if (c.per_sample_noise_seed) out.emplace_back("sensors.noise_seed", std::to_string(sample_seed >> 2));
+  return out;
+}
+
+Scenario campaign_scenario(const Campaign& c, std::size_t index) {
+  const CampaignRunId id = campaign_run_id(c, index);
+  auto settings = c.fixed;
+  for (auto& kv : campaign_settings(c, index)) settings.push_back(std::move(kv));
+  const Scenario sc = with_controller(base_scenario(c), c.controllers[id.controller]);
+  // The source names the campaign, not its file: a row's reason then reads the same whichever
+  // copy of the campaign (file, shard, MPI message) the run was made from.
+  return apply_settings(sc, settings, "campaign " + c.name + " run " + std::to_string(index),
+                        c.name + "-" + std::to_string(index));
+}
+
+CampaignRow run_campaign_index(const Campaign& c, std::size_t index) {
+  const CampaignRunId id = campaign_run_id(c, index);
+  CampaignRow row;
+  row.index = index;
+  row.grid = id.grid;
+  row.sample = id.sample;
+  row.controller = c.controllers[id.controller];
+  for (const auto& kv : campaign_settings(c, index)) row.values.push_back(kv.second);
+  try {
+    const Scenario sc = campaign_scenario(c, index);
+    const RunOutcome r = simulate_scenario(sc, false);
+    row.status = r.sim.aborted ? "aborted" : r.sim.safe_state ? "safe state" : "ok";
+    row.reason = r.sim.aborted ? r.sim.abort_reason : r.sim.safe_state ? r.sim.fault_reason : "";
+    for (const auto& j : r.metrics.joints) {
+      row.rmse.push_back(j.rmse);
+      row.max_abs_e.push_back(j.max_abs_e);
+      row.total_variation.push_back(j.total_variation);
+      row.energy.push_back(j.energy);
+    }
+    row.saturated_share =
+        r.sim.steps ? static_cast<double>(r.sim.saturated_samples) / static_cast<double>(r.sim.steps) : 0.0;
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const InputError& e) {  // a drawn value the scenario refuses: a result, kept
+    row.status = "error";
+    row.reason = e.what();
+  } catch (const NumericalError& e) {
+    row.status = "aborted";
+    row.reason = e.what();
+  }
+  for (char& ch : row.reason)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  return row;
+}
+
+// ---- runs.csv -----------------------------------------------------------------------------------
+
+namespace {
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (const char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+std::vector<std::string> csv_split(const std::string& line, bool& ok) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false, was_quoted = false;
+  ok = true;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted) {
+      if (ch == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else
+          quoted = false;
+      } else
+        cur += ch;
+    } else if (ch == '"') {
+      if (!cur.empty() || was_quoted) ok = false;
+      quoted = was_quoted = true;
+    } else if (ch == ',') {
+      out.push_back(std::move(cur));
+      cur.clear();
+      was_quoted = false;
+    } else {
+      if (was_quoted) ok = false;
+      cur += ch;
+    }
+  }
+  if (quoted) ok = false;
+  out.push_back(std::move(cur));
+  return out;
+}
+
+std::string exact(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+}  // namespace
+
+std::string campaign_csv_header(const Campaign& c) {
+  std::string h = "run,grid,sample,controller";
+  for (const auto& p : c.random) h += "," + csv_field(p.path);
+  for (const auto& p : c.grid) h += "," + csv_field(p.path);
+  if (c.per_sample_noise_seed) h += ",sensors.noise_seed";
+  h += ",status,reason";
+  for (const char* m : {"rmse", "max_abs_e", "tv", "energy"})
+    for (std::size_t j = 1; j <= c.dof; ++j) h += std::string(",") + m + "_j" + std::to_string(j);
+  return h + ",saturated_share";
+}
+
+std::string campaign_csv_row(const Campaign& c, const CampaignRow& r) {
+  std::string s = std::to_string(r.index) + "," + std::to_string(r.grid) + "," + std::to_string(r.sample) + "," +
+                  csv_field(r.controller);
+  for (const auto& v : r.values) s += "," + csv_field(v);
+  s += "," + csv_field(r.status) + "," + csv_field(r.reason);
+  for (const auto* m : {&r.rmse, &r.max_abs_e, &r.total_variation, &r.energy})
+    for (std::size_t j = 0; j < c.dof; ++j) s += "," + (j < m->size() ? exact((*m)[j]) : std::string());
+  return s + "," + exact(r.saturated_share);
+}
+
+CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const std::string& where) {
+  bool ok = true;
+  const std::vector<std::string> f = csv_split(line, ok);
+  const std::size_t nv = c.random.size() + c.grid.size() + (c.per_sample_noise_seed ? 1 : 0);
+  const std::size_t want = 4 + nv + 2 + 4 * c.dof + 1;
+  if (!ok) throw InputError(where + ": a malformed CSV row (unbalanced quotes)");
+  if (f.size() != want)
+    throw InputError(where + ": " + std::to_string(f.size()) + " fields, the campaign's rows have " +
+                     std::to_string(want));
+  const auto whole = [&](const std::string& s, const char* name) {
+    if (s.empty() || s.size() > 19 || !std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+      throw InputError(where + ": field '" + name + "' is not a whole number (got '" + s + "')");
+    return static_cast<std::size_t>(std::stoull(s));
+  };
+  const auto number = [&](const std::string& s, const std::string& name) {
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size())
+      throw InputError(where + ": field '" + name + "' is not a number (got '" + s + "')");
+    return v;
+  };
+  CampaignRow r;
+  r.index = whole(f[0], "run");
+  if (r.index >= c.run_count())
+    throw InputError(where + ": run " + f[0] + " is not in the campaign (0 to " + std::to_string(c.run_count() - 1) +
+                     ")");
+  const CampaignRunId id = campaign_run_id(c, r.index);
+  r.grid = whole(f[1], "grid");
+  r.sample = whole(f[2], "sample");
+  r.controller = f[3];
+  if (r.grid != id.grid || r.sample != id.sample || r.controller != c.controllers[id.controller])
+    throw InputError(where + ": run " + f[0] + " is grid " + std::to_string(id.grid) + ", sample " +
+                     std::to_string(id.sample) + ", " + c.controllers[id.controller] + " in this campaign");
+  std::size_t k = 4;
+  for (std::size_t v = 0; v < nv; ++v) r.values.push_back(f[k++]);
+  r.status = f[k++];
+  r.reason = f[k++];
+  static const std::set<std::string> statuses{"ok", "safe state", "aborted", "error"};
+  if (!statuses.count(r.status))
+    throw InputError(where + ": field 'status' is one of ok, safe state, aborted, error (got '" + r.status + "')");
+  const bool metrics = r.status == "ok" || r.status == "safe state";
+  for (auto* m : {&r.rmse, &r.max_abs_e, &r.total_variation, &r.energy})
+    for (std::size_t j = 0; j < c.dof; ++j, ++k) {
+      if (metrics)
+        m->push_back(number(f[k], "metric column " + std::to_string(k + 1)));
+      else if (!f[k].empty())
+        throw InputError(where + ": a run with status " + r.status + " has no metrics (column " +
+                         std::to_string(k + 1) + ")");
+    }
+  r.saturated_share = number(f[k], "saturated_share");
+  return r;
+}
+
+}  // namespace pamctl
