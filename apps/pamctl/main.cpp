@@ -468,10 +468,10 @@ int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const st
     std::printf("campaign already complete in %s: nothing to run\n", o.out.c_str());
   else
     std::printf(
-        "campaign: %zu runs (%zu failed: aborted, safe state or refused; kept in runs.csv)%s in %.1f s\n"
+        "campaign: %zu runs (%zu failed in all: aborted, safe state or refused; kept in runs.csv)%s in %.1f s\n"
         "results in %s (runs.csv%s)\n",
-        r.done, r.failed, r.skipped ? (", " + std::to_string(r.skipped) + " done before").c_str() : "", r.wall_s,
-        o.out.c_str(), o.shards > 1 ? "; join the shards with pamctl campaign merge" : ", summary.md");
+        r.done - r.skipped, r.failed, r.skipped ? (", " + std::to_string(r.skipped) + " done before").c_str() : "",
+        r.wall_s, o.out.c_str(), o.shards > 1 ? "; join the shards with pamctl campaign merge" : ", summary.md");
   return kExitOk;
 }
 

@@ -298,6 +298,16 @@ std::vector<std::pair<std::string, std::string>> support_probes(const CampaignPa
   return v;
 }
 
+// A scenario error of the generated text, without that text's line number (it means nothing in
+// the campaign file): "the scenario:13: unknown key 'plant.P3' …" → "unknown key 'plant.P3' …".
+std::string scenario_complaint(const std::string& what) {
+  const std::string lead = "the scenario:";
+  if (what.rfind(lead, 0) != 0) return what;
+  std::size_t i = lead.size();
+  while (i < what.size() && what[i] >= '0' && what[i] <= '9') ++i;
+  return i + 1 < what.size() && what[i] == ':' ? what.substr(i + 2) : what;
+}
+
 }  // namespace
 
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) noexcept {
@@ -472,7 +482,7 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
     try {
       fixed_sc = apply_settings(sc, c.fixed, "the scenario", c.name);
     } catch (const InputError& e) {
-      rd.fail(rd.root["set"], std::string("key 'set'") + who + ": " + e.what());
+      rd.fail(rd.root["set"], std::string("key 'set'") + who + ": " + scenario_complaint(e.what()));
     }
     const auto check = [&](const CampaignParameter& p) {
       for (const auto& [what, value] : support_probes(p)) {
@@ -481,7 +491,7 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
         } catch (const InputError& e) {
           throw InputError(source + ":" + std::to_string(p.line) + ": parameter '" + p.path + "' (" +
                            kind_name(p.kind) + ")" + who + ": " + what + " = " + value +
-                           " is refused by the scenario: " + e.what());
+                           " is refused by the scenario: " + scenario_complaint(e.what()));
         }
       }
     };
