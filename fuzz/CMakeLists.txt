@@ -102,3 +102,9 @@ add_executable(fuzz_identify_log ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_identify_log.c
 target_compile_options(fuzz_identify_log PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_link_options(fuzz_identify_log PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_identify_log PRIVATE pamctl_fuzz_lib yaml-cpp)
+
+# Campaign files and their rows (src/study/campaign.cpp alone: it reads and draws, never simulates).
+add_executable(fuzz_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_campaign.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign.cpp)
+target_compile_options(fuzz_campaign PRIVATE ${PAMCTL_FUZZ_FLAGS})
+target_link_options(fuzz_campaign PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_campaign PRIVATE pamctl_fuzz_lib yaml-cpp)

@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_campaign)
 build=${FUZZ_BUILD:-build-fuzz}
 cxx=${FUZZ_CXX:-clang++-14}
 jobs=$(nproc)
@@ -45,12 +45,19 @@ printf '"PMCL"\n"PMCL\\x01\\x03"\n"PMCL\\x01\\x04"\n' >"$dict_dir/fuzz_packet.di
   grep -ohE '"[A-Za-z_][A-Za-z0-9_.{}-]{0,39}"' src/identify/log.cpp | sort -u
 } >"$dict_dir/fuzz_identify_log.dict"
 
+{
+  cat fuzz/scenario.dict
+  printf '"\\x0a%%%%\\x0a"\n"uniform"\n"normal"\n"log_normal"\n"choice"\n"grid"\n"linspace"\n"logspace"\n'
+  grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/study/campaign.cpp src/io/*.cpp | sort -u
+} >"$dict_dir/fuzz_campaign.dict"
+
 seeds() {
   case $1 in
     fuzz_scenario) echo tests/corpus/scenarios scenarios fuzz/seeds/scenario ;;
     fuzz_csv) echo tests/corpus/csv fuzz/seeds/csv ;;
     fuzz_packet) echo fuzz/seeds/packet ;;
     fuzz_identify_log) echo tests/corpus/csv fuzz/seeds/csv fuzz/seeds/identify_log ;;
+    fuzz_campaign) echo fuzz/seeds/campaign ;;
   esac
 }
 

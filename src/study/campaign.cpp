@@ -1,5 +1,7 @@
 /// @file campaign.cpp
-/// Campaign files, seeds, one run, and its CSV row (campaign.hpp, docs/campaigns.md).
+/// Campaign files, seeds, the scenario of a run, and the CSV row (campaign.hpp, docs/campaigns.md).
+/// Nothing here simulates (run_campaign_index is in campaign_run.cpp), so the reader can be fuzzed
+/// on its own (fuzz/fuzz_campaign.cpp).
 
 #include "pamctl/study/campaign.hpp"
 
@@ -17,7 +19,6 @@
 #include "pamctl/io/config_reader.hpp"
 #include "pamctl/io/input_file.hpp"
 #include "pamctl/params.hpp"
-#include "pamctl/study/run.hpp"
 
 namespace fs = std::filesystem;
 
@@ -549,41 +550,6 @@ Scenario campaign_scenario(const Campaign& c, std::size_t index) {
   // copy of the campaign (file, shard, MPI message) the run was made from.
   return apply_settings(sc, settings, "campaign " + c.name + " run " + std::to_string(index),
                         c.name + "-" + std::to_string(index));
-}
-
-CampaignRow run_campaign_index(const Campaign& c, std::size_t index) {
-  const CampaignRunId id = campaign_run_id(c, index);
-  CampaignRow row;
-  row.index = index;
-  row.grid = id.grid;
-  row.sample = id.sample;
-  row.controller = c.controllers[id.controller];
-  for (const auto& kv : campaign_settings(c, index)) row.values.push_back(kv.second);
-  try {
-    const Scenario sc = campaign_scenario(c, index);
-    const RunOutcome r = simulate_scenario(sc, false);
-    row.status = r.sim.aborted ? "aborted" : r.sim.safe_state ? "safe state" : "ok";
-    row.reason = r.sim.aborted ? r.sim.abort_reason : r.sim.safe_state ? r.sim.fault_reason : "";
-    for (const auto& j : r.metrics.joints) {
-      row.rmse.push_back(j.rmse);
-      row.max_abs_e.push_back(j.max_abs_e);
-      row.total_variation.push_back(j.total_variation);
-      row.energy.push_back(j.energy);
-    }
-    row.saturated_share =
-        r.sim.steps ? static_cast<double>(r.sim.saturated_samples) / static_cast<double>(r.sim.steps) : 0.0;
-  } catch (const Interrupted&) {
-    throw;
-  } catch (const InputError& e) {  // a drawn value the scenario refuses: a result, kept
-    row.status = "error";
-    row.reason = e.what();
-  } catch (const NumericalError& e) {
-    row.status = "aborted";
-    row.reason = e.what();
-  }
-  for (char& ch : row.reason)
-    if (ch == '\n' || ch == '\r') ch = ' ';
-  return row;
 }
 
 // ---- runs.csv -----------------------------------------------------------------------------------

@@ -343,6 +343,41 @@ void write_inputs(const Campaign& c, const fs::path& dir) {
 
 }  // namespace
 
+CampaignRow run_campaign_index(const Campaign& c, std::size_t index) {
+  const CampaignRunId id = campaign_run_id(c, index);
+  CampaignRow row;
+  row.index = index;
+  row.grid = id.grid;
+  row.sample = id.sample;
+  row.controller = c.controllers[id.controller];
+  for (const auto& kv : campaign_settings(c, index)) row.values.push_back(kv.second);
+  try {
+    const Scenario sc = campaign_scenario(c, index);
+    const RunOutcome r = simulate_scenario(sc, false);
+    row.status = r.sim.aborted ? "aborted" : r.sim.safe_state ? "safe state" : "ok";
+    row.reason = r.sim.aborted ? r.sim.abort_reason : r.sim.safe_state ? r.sim.fault_reason : "";
+    for (const auto& j : r.metrics.joints) {
+      row.rmse.push_back(j.rmse);
+      row.max_abs_e.push_back(j.max_abs_e);
+      row.total_variation.push_back(j.total_variation);
+      row.energy.push_back(j.energy);
+    }
+    row.saturated_share =
+        r.sim.steps ? static_cast<double>(r.sim.saturated_samples) / static_cast<double>(r.sim.steps) : 0.0;
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const InputError& e) {  // a drawn value the scenario refuses: a result, kept
+    row.status = "error";
+    row.reason = e.what();
+  } catch (const NumericalError& e) {
+    row.status = "aborted";
+    row.reason = e.what();
+  }
+  for (char& ch : row.reason)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  return row;
+}
+
 CampaignExecutor thread_executor(unsigned threads) {
   return [threads](const Campaign& c, const std::vector<std::size_t>& todo,
                    const std::function<void(const CampaignRow&)>& done) {
