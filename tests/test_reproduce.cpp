@@ -15,6 +15,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/report/markdown.hpp"
 #include "pamctl/report/reproduction.hpp"
+#include "pamctl/study/campaign.hpp"
 #include "pamctl/study/reproduce.hpp"
 
 using namespace pamctl;
@@ -166,6 +167,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 
 /// report.md's tables have the header's number of cells on every row, so do report.html's, and
 /// nothing but the rendered text is left: no markdown, no template words, no placeholders.
+/// `noise`: with the rig's studies (the noise-robustness study and the robustness campaign).
 static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
   const std::string md = slurp(dir / "report.md"), html = slurp(dir / "report.html");
   {  // markdown: count the unescaped pipes of each table line (outside code blocks)
@@ -193,7 +195,8 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
       }
       EXPECT_EQ(pipes, header) << line;
     }
-    EXPECT_EQ(tables, noise ? 4u : 3u);  // claims, Table 2 on both references, noise robustness
+    // claims, Table 2 on both references; noise robustness, the campaign's keys and its summary
+    EXPECT_EQ(tables, noise ? 6u : 3u);
   }
   std::size_t tables = 0;
   for (auto a = html.find("<table>"); a != std::string::npos; a = html.find("<table>", a + 1)) {
@@ -205,11 +208,12 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
       if (rows++ == 0) header = n;
       EXPECT_EQ(n, header) << row;
     }
-    EXPECT_GE(header, 3u);
-    EXPECT_GE(rows, 8u);  // header + 7 claims, header + 10 controllers, header + 2 × 9 controller types
+    EXPECT_GE(header, 2u);  // the campaign's key table has two columns
+    // header + 7 claims, header + 10 controllers, header + 2 × 9 controller types, header + 6 keys
+    EXPECT_GE(rows, 7u);
     ++tables;
   }
-  EXPECT_EQ(tables, noise ? 4u : 3u);
+  EXPECT_EQ(tables, noise ? 6u : 3u);
   EXPECT_EQ(md.find("## Noise robustness on the PAM rig") != std::string::npos, noise);
   // The visible text: no style sheet, no configuration listings (they are the files as written),
   // no image data.
@@ -233,7 +237,7 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
       EXPECT_TRUE(valid_utf8(slurp(e.path()))) << e.path();
       ++svgs;
     }
-  const std::size_t n_figs = noise ? 22u : 21u;
+  const std::size_t n_figs = noise ? 24u : 21u;  // + the noise figure and the campaign's two
   EXPECT_EQ(svgs, n_figs);
   // Every figure embedded with its caption, in the paper's order (Figure 8 between 7 and 9).
   EXPECT_EQ(count(html, "<img src=\"data:image/png;base64,"), n_figs);
@@ -264,9 +268,28 @@ ReproduceOptions with_reduced_noise_grid() {
   opt.noise.steps_duration = 4;
   opt.noise.sinusoid_duration = 4;
   opt.noise.sinusoid_metrics_from = 1;
+  opt.campaign_samples = 1;  // one rig per controller (the main job runs 8)
   return opt;
 }
 }  // namespace
+
+static void RobustnessCampaignIsTheRigCampaignsFirstSamples() {
+  EXPECT_EQ(result_->campaign_runs, tracking_controller_types().size());
+  const Campaign small = load_campaign(dir_ / "robustness_campaign.yaml");
+  const Campaign full = load_campaign(fs::path(PAMCTL_SOURCE_DIR) / "scenarios/campaigns/rig-robustness.yaml");
+  ASSERT_EQ(small.controllers, full.controllers);
+  ASSERT_EQ(campaign_csv_header(small), campaign_csv_header(full));
+  for (std::size_t i = 0; i < small.run_count(); ++i)
+    EXPECT_EQ(campaign_settings(small, i), campaign_settings(full, i));
+  // Its rows are the full campaign's rows (the bases differ only in name and description).
+  const std::string csv = slurp(dir_ / "robustness_campaign.csv");
+  const std::size_t a = csv.find('\n') + 1;
+  EXPECT_EQ(csv.substr(a, csv.find('\n', a) - a), campaign_csv_row(full, run_campaign_index(full, 0)));
+  const std::string md = slurp(dir_ / "report.md");
+  EXPECT_NE(md.find("## Robustness campaign on the PAM rig (not in the paper)"), std::string::npos);
+  EXPECT_NE(md.find("figures/robustness_campaign_boxplots.png"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "figures/robustness_campaign_ecdf_max_abs_e.png"));
+}
 
 static void NoiseFilesMatchTheReport() {
   ASSERT_TRUE(result_->noise.has_value());
@@ -306,6 +329,10 @@ TEST(Reproduce, WholeStudy) {
     SCOPED_TRACE("NoiseFilesMatchTheReport");
     NoiseFilesMatchTheReport();
   }
+  {
+    SCOPED_TRACE("RobustnessCampaignIsTheRigCampaignsFirstSamples");
+    RobustnessCampaignIsTheRigCampaignsFirstSamples();
+  }
   result_ = nullptr;
 }
 
@@ -315,9 +342,12 @@ TEST(Reproduce, ReportRendersRightWithoutFigures) {
   ReproduceOptions opt;
   opt.figures = false;
   opt.noise_robustness = false;  // the study skipped: no section, no files
+  opt.campaign_samples = 0;      // and the campaign
   (void)reproduce(dir, opt);
   ReportRendersRight(dir, false, false);
   EXPECT_FALSE(fs::exists(dir / "noise_robustness.csv"));
+  EXPECT_FALSE(fs::exists(dir / "robustness_campaign.csv"));
+  EXPECT_EQ(slurp(dir / "report.md").find("Robustness campaign"), std::string::npos);
 }
 
 TEST(Reproduce, NoiseStudyAlone) {

@@ -396,7 +396,7 @@ int cmd_compare(const std::string& file, const std::string& list, const Common& 
   return 0;
 }
 
-int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise) {
+int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise, bool campaign) {
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results/reproduce") : std::filesystem::path(c.out);
   Progress progress = Progress::for_stderr(c.quiet);
@@ -405,6 +405,7 @@ int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise) {
   opt.force = c.force;
   opt.paper = paper;
   opt.noise_robustness = noise;
+  if (!campaign) opt.campaign_samples = 0;
   opt.progress = &progress;
   const auto wall0 = std::chrono::steady_clock::now();
   const ReproduceResult r = reproduce(dir, opt);
@@ -418,6 +419,9 @@ int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise) {
   if (r.noise)
     std::printf("%snoise robustness: %.3f s (%zu runs on %u threads; noise_robustness.csv)\n", paper ? "\n" : "",
                 r.noise->wall_s, r.noise->runs.size(), r.noise->threads);
+  if (r.campaign_runs)
+    std::printf("robustness campaign: %.3f s (%zu runs; robustness_campaign.csv, robustness_campaign.md)\n",
+                r.campaign_s, r.campaign_runs);
   if (paper)
     std::printf("\nreproduction: %.3f s without figures (simulations, metrics, data), %.3f s figures, %.3f s total\n",
                 r.compute_s, r.figures_s, wall);
@@ -572,7 +576,8 @@ int main(int argc, char** argv) {
   auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
   output_options(rep, "results/reproduce");
   rep->add_flag("--no-figures", no_figures, "skip figure rendering");
-  bool no_noise = false, noise_only = false;
+  bool no_noise = false, noise_only = false, no_campaign = false;
+  rep->add_flag("--no-campaign", no_campaign, "skip the robustness campaign on the PAM rig (its report section)");
   auto* nn = rep->add_flag("--no-noise", no_noise, "skip the noise-robustness study on the PAM rig");
   rep->add_flag("--noise-only", noise_only,
                 "run only the noise-robustness study (its CSV, table, figure and a report of it)")
@@ -682,7 +687,7 @@ int main(int argc, char** argv) {
     if (*sk) return cmd_select_k(file, k0);
     if (*soak) return cmd_soak(file, soak_duration, common);
     if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
-    if (*rep) return cmd_reproduce(common, !no_figures, !noise_only, !no_noise);
+    if (*rep) return cmd_reproduce(common, !no_figures, !noise_only, !no_noise, !no_campaign);
     if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
     if (*rt) return cmd_rt(file, rt_args, common);
     if (*srv) return cmd_plant_server(file, srv_args);

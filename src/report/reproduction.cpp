@@ -175,7 +175,9 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
       if (f.extension() == ".png" &&
           std::none_of(shown.begin(), shown.end(),
                        [&](const FigureCaption& c) { return c.stem == f.stem().string(); }) &&
-          !(r.noise && r.noise_figure && r.noise_figure->stem == f.stem().string()))
+          !(r.noise && r.noise_figure && r.noise_figure->stem == f.stem().string()) &&
+          std::find(r.robustness_stems.begin(), r.robustness_stems.end(), f.stem().string()) ==
+              r.robustness_stems.end())
         throw std::logic_error("reproduce: no caption for the figure " + f.stem().string());
     for (const auto& f : shown) {
       if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (f.stem + ".png")) == r.drawn.end())
@@ -190,6 +192,10 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
       throw std::logic_error("reproduce: the report names a figure that was not drawn: " + nf->stem);
     md << noise_robustness_section(*r.noise, nf);
   }
+  for (const auto& stem : r.robustness_stems)
+    if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (stem + ".png")) == r.drawn.end())
+      throw std::logic_error("reproduce: the report names a figure that was not drawn: " + stem);
+  md << r.robustness_section;
   md << "## Effective configurations\n\n";
   for (const auto& c : r.configs) md << "### " << c.heading << "\n\n```yaml\n" << c.yaml << "```\n\n";
   md << "Every run's configuration is in runs/<reference>/<controller>/config.yaml.\n\n";
@@ -198,6 +204,8 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
   if (r.noise)
     md << "; noise robustness: " << fmt(r.noise->wall_s) << " s (" << r.noise->runs.size() << " runs on "
        << r.noise->threads << " threads)";
+  if (res.campaign_runs)
+    md << "; robustness campaign: " << fmt(res.campaign_s) << " s (" << res.campaign_runs << " runs)";
   md << ".\n";
   return md.str();
 }

@@ -17,6 +17,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/input_file.hpp"
+#include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/output.hpp"
@@ -137,11 +138,9 @@ double metric_of(const CampaignRow& r, std::size_t m) {
   }
 }
 
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
+// Numbers for people (summary.md): 3 significant digits, no "e+05".
+std::string g3(double v) { return format_number(v, 3); }
+std::string num(double v) { return format_number(v, 12); }
 std::string exact(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", v);
@@ -183,17 +182,17 @@ std::string distribution_text(const CampaignParameter& p) {
   };
   const auto bounds = [&](double lo_default) {
     std::string s;
-    if (p.lo > lo_default) s += ", min " + number_text(p.lo);
-    if (p.hi < 1e300) s += ", max " + number_text(p.hi);
+    if (p.lo > lo_default) s += ", min " + num(p.lo);
+    if (p.hi < 1e300) s += ", max " + num(p.hi);
     return s;
   };
   switch (p.kind) {
     case CampaignParameter::Kind::Uniform:
-      return "uniform [" + number_text(p.a) + ", " + number_text(p.b) + "]";
+      return "uniform [" + num(p.a) + ", " + num(p.b) + "]";
     case CampaignParameter::Kind::Normal:
-      return "normal, mean " + number_text(p.a) + ", std " + number_text(p.b) + bounds(-1e300);
+      return "normal, mean " + num(p.a) + ", std " + num(p.b) + bounds(-1e300);
     case CampaignParameter::Kind::LogNormal:
-      return "log-normal, median " + number_text(p.a) + ", sigma " + number_text(p.b) + bounds(0.0);
+      return "log-normal, median " + num(p.a) + ", sigma " + num(p.b) + bounds(0.0);
     case CampaignParameter::Kind::Choice:
       return "choice of " + list();
     case CampaignParameter::Kind::Grid:
@@ -202,10 +201,13 @@ std::string distribution_text(const CampaignParameter& p) {
   return "";
 }
 
+}  // namespace
+
 // ---- figures --------------------------------------------------------------------------------------
 
 PlotScript campaign_plot_script(const Campaign& c, const std::vector<CampaignRow>& rows,
-                                const std::vector<CampaignStats>& stats, const fs::path& fig) {
+                                const std::vector<CampaignStats>& stats, const fs::path& fig,
+                                const std::string& prefix) {
   PlotScript ps;
   std::ostringstream g;
   const std::size_t n = stats.size();
@@ -238,48 +240,55 @@ PlotScript campaign_plot_script(const Campaign& c, const std::vector<CampaignRow
   const char* titles[] = {"RMSE, worst joint [rad]", "max |e|, worst joint [rad]", "TV of the command, sum of joints",
                           "energy of the command, sum of joints"};
   const double width = std::max(900.0, 90.0 * static_cast<double>(n) * 2 + 200);
-  const fs::path box = fig / "boxplots.png", ecdf = fig / "ecdf_max_abs_e.png";
-  ps.outputs = {box, ecdf};
-  g << "set terminal pngcairo size " << static_cast<int>(width) << ",900 font 'Sans,10'\nset output "
-    << gnuplot_quote(box) << "\nset multiplot layout 2,2 title "
-    << gnuplot_quote("Campaign " + c.name + ": " + std::to_string(c.samples) + " samples per box") << " noenhanced\n"
-    << "set style boxplot outliers pointtype 7\nset style data boxplot\nset style fill solid 0.25 border -1\n"
-    << "set boxwidth 0.5\nset logscale y\nset grid ytics\nunset key\nset xtics (" << xtics
-    << ") rotate by -30 noenhanced\nset xrange [0.3:" << n << ".7]\n";
-  for (std::size_t m = 0; m < 4; ++m) {
-    g << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
+  for (const bool svg : {false, true}) {
+    const std::string ext = svg ? ".svg" : ".png";
+    const fs::path box = fig / (prefix + "boxplots" + ext), ecdf = fig / (prefix + "ecdf_max_abs_e" + ext);
+    ps.outputs.push_back(box);
+    ps.outputs.push_back(ecdf);
+    g << "reset\nset terminal " << (svg ? "svg dynamic" : "pngcairo") << " size " << static_cast<int>(width)
+      << ",900 font 'Sans,10'\nset output " << gnuplot_quote(box) << "\nset multiplot layout 2,2 title "
+      << gnuplot_quote("Campaign " + c.name + ": " + std::to_string(c.samples) + " samples per box") << " noenhanced\n"
+      << "set style boxplot outliers pointtype 7\nset style data boxplot\nset style fill solid 0.25 border -1\n"
+      << "set boxwidth 0.5\nset logscale y\nset grid ytics\nunset key\nset xtics (" << xtics
+      << ") rotate by -30 noenhanced\nset xrange [0.3:" << n << ".7]\n";
+    for (std::size_t m = 0; m < 4; ++m) {
+      g << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
+      bool any = false;
+      for (std::size_t k = 0; k < n; ++k)
+        if (stats[k].runs > stats[k].aborted + stats[k].errors) {
+          g << (any ? ", " : "") << "$g" << k << " using (" << k + 1 << "):" << m + 1 << " lc " << (k % 8 + 1);
+          any = true;
+        }
+      if (!any) g << "keyentry title 'no run completed'";
+      g << "\n";
+    }
+    g << "unset multiplot\nunset output\n";
+    g << "set terminal " << (svg ? "svg dynamic" : "pngcairo") << " size 1000,640 font 'Sans,10'\nset output "
+      << gnuplot_quote(ecdf) << "\nreset\nset title "
+      << gnuplot_quote("Campaign " + c.name + ": ECDF of the worst-joint max |e|")
+      << " noenhanced\nset logscale x\nset grid\nset yrange [0:1.02]\nset xlabel 'max |e| [rad]'\n"
+      << "set ylabel 'share of runs with max |e| at most x'\nset key outside right noenhanced\n"
+      << "set arrow from " << exact(c.tolerance) << ", graph 0 to " << exact(c.tolerance)
+      << ", graph 1 nohead dt 2 lc rgb '#888888'\nplot ";
     bool any = false;
-    for (std::size_t k = 0; k < n; ++k)
-      if (stats[k].runs > stats[k].aborted + stats[k].errors) {
-        g << (any ? ", " : "") << "$g" << k << " using (" << k + 1 << "):" << m + 1 << " lc " << (k % 8 + 1);
-        any = true;
-      }
-    if (!any) g << "keyentry title 'no run completed'";
-    g << "\n";
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool has = stats[k].runs > stats[k].aborted + stats[k].errors;
+      g << (any || k ? ", " : "");
+      if (has)
+        g << "$e" << k << " using 1:2 with steps " << overlay_style(k) << " title "
+          << gnuplot_quote(group_name(c, stats[k].grid, stats[k].controller));
+      else
+        g << "keyentry with steps " << overlay_style(k) << " title "
+          << gnuplot_quote(group_name(c, stats[k].grid, stats[k].controller) + " (no run completed)");
+      any = true;
+    }
+    g << "\nunset output\n";
   }
-  g << "unset multiplot\nunset output\n";
-  g << "set terminal pngcairo size 1000,640 font 'Sans,10'\nset output " << gnuplot_quote(ecdf) << "\nreset\nset title "
-    << gnuplot_quote("Campaign " + c.name + ": ECDF of the worst-joint max |e|")
-    << " noenhanced\nset logscale x\nset grid\nset yrange [0:1.02]\nset xlabel 'max |e| [rad]'\n"
-    << "set ylabel 'share of runs with max |e| at most x'\nset key outside right noenhanced\n"
-    << "set arrow from " << exact(c.tolerance) << ", graph 0 to " << exact(c.tolerance)
-    << ", graph 1 nohead dt 2 lc rgb '#888888'\nplot ";
-  bool any = false;
-  for (std::size_t k = 0; k < n; ++k) {
-    const bool has = stats[k].runs > stats[k].aborted + stats[k].errors;
-    g << (any || k ? ", " : "");
-    if (has)
-      g << "$e" << k << " using 1:2 with steps " << overlay_style(k) << " title "
-        << gnuplot_quote(group_name(c, stats[k].grid, stats[k].controller));
-    else
-      g << "keyentry with steps " << overlay_style(k) << " title "
-        << gnuplot_quote(group_name(c, stats[k].grid, stats[k].controller) + " (no run completed)");
-    any = true;
-  }
-  g << "\nunset output\n";
   ps.text = g.str();
   return ps;
 }
+
+namespace {
 
 // ---- the finished result -----------------------------------------------------------------------
 
@@ -413,6 +422,23 @@ CampaignExecutor thread_executor(unsigned threads) {
     }
     if (err) std::rethrow_exception(err);
   };
+}
+
+std::vector<CampaignRow> run_campaign_rows(const Campaign& c, const CampaignExecutor& exec, Progress* progress) {
+  std::vector<std::size_t> all(c.run_count());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  std::vector<CampaignRow> rows;
+  std::size_t failures = 0;
+  if (progress) progress->begin("campaign " + c.name, static_cast<double>(all.size()), "runs");
+  exec(c, all, [&](const CampaignRow& r) {
+    rows.push_back(r);
+    failures += failed(r) ? 1 : 0;
+    if (progress) progress->advance(std::to_string(failures) + " failed");
+  });
+  if (progress) progress->end();
+  throw_if_interrupted();
+  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
+  return rows;
 }
 
 CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const CampaignExecutor& exec) {
@@ -638,7 +664,7 @@ std::string campaign_summary_markdown(const Campaign& c, const std::vector<Campa
       for (const auto& p : *ps) m << "| `" << p.path << "` | " << distribution_text(p) << " |\n";
     m << "\n";
   }
-  m << "Within tolerance: completed (status ok) with max |e| ≤ " << number_text(c.tolerance)
+  m << "Within tolerance: completed (status ok) with max |e| ≤ " << num(c.tolerance)
     << " rad on every joint in the metrics window. "
     << (c.samples == 1 ? "One run per row"
                        : "Quantiles (p5 / p50 / p95 / max) are over the runs with metrics (ok and safe state)")

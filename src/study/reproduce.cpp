@@ -179,6 +179,17 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
   if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
+  std::optional<reproduce_detail::RobustnessCampaign> campaign;
+  if (opt.campaign_samples) {
+    campaign = reproduce_detail::run_robustness_campaign(opt.campaign_samples, opt.progress);
+    write_text_file(root / "robustness_campaign.yaml", campaign->campaign.file_text);
+    std::string csv = campaign_csv_header(campaign->campaign) + "\n";
+    for (const auto& row : campaign->rows) csv += campaign_csv_row(campaign->campaign, row) + "\n";
+    write_text_file(root / "robustness_campaign.csv", csv);
+    write_text_file(root / "robustness_campaign.md", campaign_summary_markdown(campaign->campaign, campaign->stats));
+    res.campaign_runs = campaign->rows.size();
+    res.campaign_s = campaign->wall_s;
+  }
 
   // ---- figures
   const auto t1 = clock::now();
@@ -188,6 +199,9 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   if (opt.figures) {
     reproduce_detail::FigureRuns fr{root, &scs, &res, &steps_out, &ellipse_out, &ellipse, {}};
     if (res.noise) fr.extra.push_back(noise_robustness_plot_script(*res.noise, F));
+    if (campaign)
+      fr.extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
+                                              reproduce_detail::kRobustnessFigurePrefix));
     figs = reproduce_detail::draw_figures(fr, opt.progress);
   }
   res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
@@ -204,6 +218,12 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   if (res.noise) {
     rep.noise = &*res.noise;
     if (opt.figures) rep.noise_figure = noise_robustness_caption(*res.noise);
+  }
+  if (campaign) {
+    rep.robustness_section = reproduce_detail::robustness_campaign_section(*campaign, opt.figures);
+    if (opt.figures)
+      for (const char* f : {"boxplots", "ecdf_max_abs_e"})
+        rep.robustness_stems.push_back(std::string(reproduce_detail::kRobustnessFigurePrefix) + f);
   }
   for (const auto& c : reproduce_detail::report_configs())
     rep.configs.push_back({c.heading, read_text(root / "runs" / c.reference / c.label / "config.yaml")});

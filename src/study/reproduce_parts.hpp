@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pamctl/report/reproduction.hpp"
+#include "pamctl/study/campaign.hpp"
 #include "pamctl/study/reproduce.hpp"
 
 namespace pamctl {
@@ -55,6 +56,23 @@ std::vector<std::filesystem::path> draw_figures(const FigureRuns& runs, Progress
 /// The report's figures in the paper's order (Figure 8 after 7), then the ones the paper does
 /// not have; `eafsmc` is the adapted EAFSMC of paper-steps (its adapted estimates are figures).
 std::vector<FigureCaption> report_figures(const Controller& eafsmc);
+
+// ---- the robustness campaign (reproduce_campaign.cpp) -------------------------------------------
+
+/// The campaign file: the first `samples` samples of scenarios/campaigns/rig-robustness.yaml.
+std::string robustness_campaign_text(std::size_t samples);
+struct RobustnessCampaign {
+  Campaign campaign;
+  std::vector<CampaignRow> rows;
+  std::vector<CampaignStats> stats;
+  double wall_s = 0;
+  unsigned threads = 1;
+};
+RobustnessCampaign run_robustness_campaign(std::size_t samples, Progress* progress);
+/// Its figures' stems start with this (figures/<prefix>boxplots.png, <prefix>ecdf_max_abs_e.png).
+inline constexpr const char* kRobustnessFigurePrefix = "robustness_campaign_";
+/// The report section (markdown), with its figures when drawn.
+std::string robustness_campaign_section(const RobustnessCampaign& r, bool figures);
 
 }  // namespace reproduce_detail
 }  // namespace pamctl

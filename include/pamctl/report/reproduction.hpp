@@ -38,6 +38,8 @@ struct ReproductionReport {
   std::vector<ReportConfig> configs;
   const NoiseRobustnessResult* noise = nullptr;  ///< the noise-robustness study (null: not run, no section)
   std::optional<FigureCaption> noise_figure;     ///< its figure (drawn into figures_dir with the others)
+  std::string robustness_section;                ///< the robustness campaign's section (markdown; empty: none)
+  std::vector<std::string> robustness_stems;     ///< its figures (drawn into figures_dir with the others)
 };
 
 /// The caption of the noise-robustness figure (stem kNoiseFigureStem).

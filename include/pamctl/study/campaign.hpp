@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/report/plot.hpp"
 
 namespace pamctl {
 
@@ -144,6 +145,10 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
 /// same campaign). Throws InputError naming the folder at fault.
 CampaignReport merge_campaign(const std::vector<std::filesystem::path>& shards, const CampaignOptions& opt);
 
+/// Every run of the campaign, in memory (nothing written; `pamctl reproduce`'s robustness
+/// section): the rows by index. Throws Interrupted when interrupted.
+std::vector<CampaignRow> run_campaign_rows(const Campaign& c, const CampaignExecutor& exec, Progress* progress);
+
 /// Summary statistics (exposed for tests and the reproduce report).
 struct CampaignStats {
   std::string controller;
@@ -157,6 +162,11 @@ inline constexpr const char* kCampaignMetricNames[] = {"rmse", "max_abs_e", "tv"
 [[nodiscard]] std::vector<CampaignStats> campaign_stats(const Campaign& c, const std::vector<CampaignRow>& rows);
 [[nodiscard]] std::string campaign_summary_markdown(const Campaign& c, const std::vector<CampaignStats>& s);
 [[nodiscard]] std::string campaign_summary_csv(const Campaign& c, const std::vector<CampaignStats>& s);
+/// The figures as one gnuplot script (data inline): `fig_dir`/<prefix>boxplots.png (RMSE, max |e|,
+/// TV and energy per controller) and <prefix>ecdf_max_abs_e.png.
+[[nodiscard]] PlotScript campaign_plot_script(const Campaign& c, const std::vector<CampaignRow>& rows,
+                                              const std::vector<CampaignStats>& stats,
+                                              const std::filesystem::path& fig_dir, const std::string& prefix = "");
 /// Linear-interpolation quantile (type 7) of a sorted, non-empty sample.
 [[nodiscard]] double sorted_quantile(const std::vector<double>& sorted, double p);
 

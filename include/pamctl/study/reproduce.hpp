@@ -23,6 +23,9 @@ struct ReproduceOptions {
   bool paper = true;             ///< the paper study (Table 2, claims, Figures 4-13); false: the noise study alone
   bool noise_robustness = true;  ///< the noise-robustness study on the PAM rig (study/noise_robustness.hpp)
   NoiseRobustnessOptions noise;  ///< its grid (default: the whole one); its progress is `progress`
+  /// With `paper`: the robustness campaign on the PAM rig (study/campaign.hpp) of this many samples
+  /// per controller (the first samples of scenarios/campaigns/rig-robustness.yaml); 0: none.
+  std::size_t campaign_samples = 8;
   Progress* progress = nullptr;  ///< runs and figures done / total
 };
 
@@ -67,6 +70,8 @@ struct ReproduceResult {
   std::vector<Table2Row> steps, ellipse;
   std::vector<Claim> claims;
   std::optional<NoiseRobustnessResult> noise;  ///< the noise-robustness study (when run)
+  std::size_t campaign_runs = 0;               ///< the robustness campaign's runs (0: not run)
+  double campaign_s = 0;                       ///< its wall time
   double compute_s = 0;                        ///< the paper study's simulations + metrics + data files, no figures
   double figures_s = 0;                        ///< figure rendering
   std::vector<std::filesystem::path> files;    ///< every file written (relative to the folder)
