@@ -231,7 +231,8 @@ TEST(ProgressLines, QuietWritesNothingAndATerminalRewritesOneLine) {
   std::rewind(t);
   std::string text;
   for (int c; (c = std::fgetc(t)) != EOF;) text += static_cast<char>(c);
-  EXPECT_NE(text.find("\r\033[Ksoak: 100 / 100 s simulated"), std::string::npos) << text;
+  EXPECT_NE(text.find("\r\033[K[########################] soak: 100 / 100 s simulated"), std::string::npos) << text;
+  EXPECT_NE(text.find("[############............] soak: 50 / 100"), std::string::npos) << text;  // the bar
   std::fclose(q);
   std::fclose(t);
 }

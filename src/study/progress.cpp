@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace pamctl {
@@ -79,9 +80,12 @@ void Progress::print(bool final_line) {
       task_ + ": " + amount(done_) + " / " + amount(total_) + " " + unit_ + ", " + seconds(el) + " elapsed";
   if (done_ > 0 && done_ < total_) line += ", ETA " + seconds(el * (total_ - done_) / done_);
   if (!item_.empty() && !final_line) line += " (" + item_ + ")";
-  if (terminal_)
+  if (terminal_) {  // a bar in front: 24 cells
+    const double f = total_ > 0 ? std::clamp(done_ / total_, 0.0, 1.0) : 0.0;
+    const auto full = static_cast<std::size_t>(f * 24.0);
+    line = "[" + std::string(full, '#') + std::string(24 - full, '.') + "] " + line;
     std::fprintf(out_, "\r\033[K%s", line.c_str());
-  else
+  } else
     std::fprintf(out_, "%s\n", line.c_str());
   std::fflush(out_);
 }
