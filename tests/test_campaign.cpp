@@ -1,18 +1,26 @@
 // Campaigns (docs/campaigns.md): seeds derived by run index, results independent of how the
 // campaign is split (threads, shards + merge, MPI ranks), resume after an interrupt, failed runs
 // kept, and bad campaign files refused with the file, line and key.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <thread>
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "support/files.hpp"
 #include "support/process.hpp"
+
+extern char** environ;
 
 namespace fs = std::filesystem;
 using namespace pamctl;
@@ -303,5 +311,56 @@ TEST(Campaign, BadFilesAreRefusedNamingTheKey) {
                                         (d / "out").string() + " 2>&1");
   EXPECT_EQ(s.rc, 2) << s.out;
   EXPECT_NE(s.out.find("--shard"), std::string::npos) << s.out;
+  fs::remove_all(d);
+}
+
+TEST(Campaign, CtrlCLeavesAResumableCampaign) {
+  // A real SIGINT to the tool in the middle of a rig campaign (18 runs of 20 s), then --resume.
+  const fs::path d = scratch("sigint");
+  std::ofstream(d / "rig.yaml") << "name: rig-sigint\nbase: " << PAMCTL_SOURCE_DIR
+                                << "/scenarios/robustness/nominal.yaml\ncontrollers: all\nsamples: 2\nseed: 3\n"
+                                   "parameters:\n  - {path: plant.payload, uniform: [0, 0.5]}\n";
+  std::vector<std::string> args{PAMCTL_CLI,   "campaign",   (d / "rig.yaml").string(),
+                                "--no-plots", "--no-worst", "--threads",
+                                "2",          "-o",         (d / "cut").string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, (d / "log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  // Wait for the first finished runs in the staging folder's journal, then Ctrl-C.
+  const auto t0 = std::chrono::steady_clock::now();
+  for (bool started = false; !started && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120);) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().filename().string().rfind(".cut.tmp-", 0) == 0 && lines(slurp(e.path() / "journal.csv")) >= 3)
+        started = true;
+  }
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  const std::string log = slurp(d / "log");
+  ASSERT_TRUE(WIFEXITED(st)) << log;
+  if (WEXITSTATUS(st) == 0) GTEST_SKIP() << "the campaign finished before the signal: nothing to resume";
+  EXPECT_EQ(WEXITSTATUS(st), 130) << log;
+  EXPECT_NE(log.find("--resume"), std::string::npos) << log;
+  EXPECT_NE(slurp(d / "cut/campaign.json").find("\"complete\": false"), std::string::npos);
+  const std::size_t kept = lines(slurp(d / "cut/journal.csv")) - 1;
+  EXPECT_GE(kept, 2u);
+  EXPECT_LT(kept, 18u);
+  const std::string cli = PAMCTL_CLI, file = (d / "rig.yaml").string();
+  const auto resumed = pamctl::testing::shell(cli + " campaign " + file + " --no-plots --no-worst -q --resume -o " +
+                                              (d / "cut").string());
+  ASSERT_EQ(resumed.rc, 0) << resumed.out;
+  const auto straight =
+      pamctl::testing::shell(cli + " campaign " + file + " --no-plots --no-worst -q -o " + (d / "straight").string());
+  ASSERT_EQ(straight.rc, 0) << straight.out;
+  EXPECT_EQ(slurp(d / "cut/runs.csv"), slurp(d / "straight/runs.csv"));
+  EXPECT_EQ(lines(slurp(d / "cut/runs.csv")), 19u);
   fs::remove_all(d);
 }
