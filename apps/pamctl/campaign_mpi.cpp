@@ -5,11 +5,9 @@
 
 #include <mpi.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -142,33 +140,9 @@ WorkerPool::~WorkerPool() {
 CampaignExecutor WorkerPool::executor(unsigned local_threads) {
   return [this, local_threads](const Campaign& c, const std::vector<std::size_t>& todo,
                                const std::function<void(const CampaignRow&)>& done) {
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> stop{false};
-    std::mutex mu;
-    std::exception_ptr err;
-    const auto fail = [&](std::exception_ptr e) {
-      std::lock_guard lk(mu);
-      if (!err) err = e;
-      stop = true;
-    };
-    auto local = [&] {
-      while (!stop && !interrupt_requested()) {
-        const std::size_t k = next++;
-        if (k >= todo.size()) return;
-        try {
-          const CampaignRow row = run_campaign_index(c, todo[k]);
-          std::lock_guard lk(mu);
-          done(row);
-        } catch (const Interrupted&) {
-          return;
-        } catch (...) {
-          fail(std::current_exception());
-          return;
-        }
-      }
-    };
+    CampaignQueue q(c, todo, done);  // shared by rank 0's worker threads and the other ranks
     std::vector<std::thread> pool;
-    for (unsigned t = 0; t < std::max(1u, local_threads); ++t) pool.emplace_back(local);
+    for (unsigned t = 0; t < std::max(1u, local_threads); ++t) pool.emplace_back([&q] { q.work(); });
     // The dispatcher: this (the main) thread is the only one that calls MPI.
     while (waiting_ > 0) {
       int flag = 0;
@@ -181,20 +155,19 @@ CampaignExecutor WorkerPool::executor(unsigned local_threads) {
       const std::string text = recv_text(st);
       if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {
         --waiting_;
-        if (st.MPI_TAG == kFailed) fail(std::make_exception_ptr(std::runtime_error("MPI worker failed: " + text)));
+        if (st.MPI_TAG == kFailed) q.fail(std::make_exception_ptr(std::runtime_error("MPI worker failed: " + text)));
         continue;
       }
       if (st.MPI_TAG == kResult) {
         try {
           const CampaignRow row = parse_campaign_row(c, text, "the row from MPI rank " + std::to_string(st.MPI_SOURCE));
-          std::lock_guard lk(mu);
-          done(row);
+          std::lock_guard lk(q.mu);
+          q.done(row);
         } catch (...) {
-          fail(std::current_exception());
+          q.fail(std::current_exception());
         }
       }
-      const std::size_t k = (stop || interrupt_requested()) ? todo.size() : next++;
-      if (k < todo.size()) {
+      if (const std::size_t k = q.take(); k < todo.size()) {
         const std::uint64_t index = todo[k];
         MPI_Send(&index, 1, MPI_UINT64_T, st.MPI_SOURCE, kWork, MPI_COMM_WORLD);
       } else {
@@ -204,7 +177,7 @@ CampaignExecutor WorkerPool::executor(unsigned local_threads) {
       }
     }
     for (auto& t : pool) t.join();
-    if (err) std::rethrow_exception(err);
+    if (q.error) std::rethrow_exception(q.error);
   };
 }
 

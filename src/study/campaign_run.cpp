@@ -387,40 +387,46 @@ CampaignRow run_campaign_index(const Campaign& c, std::size_t index) {
   return row;
 }
 
+std::size_t CampaignQueue::take() {
+  if (stop || interrupt_requested()) return todo.size();
+  const std::size_t k = next++;
+  return k < todo.size() ? k : todo.size();
+}
+
+void CampaignQueue::fail(std::exception_ptr e) {
+  std::lock_guard lk(mu);
+  if (!error) error = std::move(e);
+  stop = true;
+}
+
+void CampaignQueue::work() {
+  for (std::size_t k; (k = take()) < todo.size();) {
+    try {
+      const CampaignRow row = run_campaign_index(campaign, todo[k]);
+      std::lock_guard lk(mu);
+      done(row);
+    } catch (const Interrupted&) {
+      return;
+    } catch (...) {
+      fail(std::current_exception());
+      return;
+    }
+  }
+}
+
 CampaignExecutor thread_executor(unsigned threads) {
   return [threads](const Campaign& c, const std::vector<std::size_t>& todo,
                    const std::function<void(const CampaignRow&)>& done) {
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> stop{false};
-    std::mutex mu;
-    std::exception_ptr err;
-    auto worker = [&] {
-      while (!stop && !interrupt_requested()) {
-        const std::size_t k = next++;
-        if (k >= todo.size()) return;
-        try {
-          const CampaignRow row = run_campaign_index(c, todo[k]);
-          std::lock_guard lk(mu);
-          done(row);
-        } catch (const Interrupted&) {
-          return;
-        } catch (...) {
-          std::lock_guard lk(mu);
-          if (!err) err = std::current_exception();
-          stop = true;
-          return;
-        }
-      }
-    };
+    CampaignQueue q(c, todo, done);
     unsigned n = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
     n = static_cast<unsigned>(std::min<std::size_t>(n, std::max<std::size_t>(todo.size(), 1)));
     {
       std::vector<std::thread> pool;
-      for (unsigned t = 1; t < n; ++t) pool.emplace_back(worker);
-      worker();
+      for (unsigned t = 1; t < n; ++t) pool.emplace_back([&q] { q.work(); });
+      q.work();
       for (auto& t : pool) t.join();
     }
-    if (err) std::rethrow_exception(err);
+    if (q.error) std::rethrow_exception(q.error);
   };
 }
 

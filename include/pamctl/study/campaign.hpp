@@ -17,9 +17,12 @@
 /// summary and figures made from them are the same whichever way the campaign ran.
 
 #include <array>
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -118,6 +121,26 @@ using CampaignExecutor = std::function<void(const Campaign&, const std::vector<s
                                             const std::function<void(const CampaignRow&)>& done)>;
 /// A pool of `threads` workers (0: every hardware thread) taking indices from a shared counter.
 CampaignExecutor thread_executor(unsigned threads);
+
+/// The queue an executor's threads share: the indices in `todo` taken in order by any number of
+/// threads running work(); `done` is called under `mu`. An interrupt ends the work (the run in
+/// progress is dropped); the first error stops every thread and is kept in `error`.
+struct CampaignQueue {
+  CampaignQueue(const Campaign& c, const std::vector<std::size_t>& t, std::function<void(const CampaignRow&)> d)
+      : campaign(c), todo(t), done(std::move(d)) {}
+  const Campaign& campaign;
+  const std::vector<std::size_t>& todo;
+  std::function<void(const CampaignRow&)> done;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::exception_ptr error;
+  /// The position in `todo` of the next run, or todo.size() when none is left (or stopped).
+  std::size_t take();
+  void fail(std::exception_ptr e);
+  /// Takes and runs until none is left.
+  void work();
+};
 
 struct CampaignOptions {
   std::filesystem::path out;
