@@ -1,5 +1,7 @@
 // Simulation throughput of the PAM rig (issue 6/7): 20 s of the nominal rig scenario with
-// logging on, per controller; the counter "x_real_time" is simulated seconds per wall second.
+// logging on, per controller; the counter "x_real_time" is simulated seconds per CPU second.
+// substeps 0 = the rig scenario's default (what `pamctl run` uses; docs/pam-model.md
+// "Simulation speed"), the other captures fix the RK4 substeps per 1 ms period.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -13,7 +15,7 @@ namespace {
 
 void BM_SimulateRigNominal(benchmark::State& state, const std::string& controller, int substeps) {
   Scenario s = with_controller(parse_scenario("plant: {type: pam-rig}\n", "<bench rig>"), controller);
-  s.simulation.substeps = substeps;
+  if (substeps > 0) s.simulation.substeps = substeps;
   const auto plant = make_plant(s);
   const auto ref = make_reference(s);
   double simulated = 0.0;
@@ -29,6 +31,9 @@ void BM_SimulateRigNominal(benchmark::State& state, const std::string& controlle
 
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_SimulateRigNominal, eafsmc_rig_default, std::string("eafsmc"), 0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimulateRigNominal, pid_rig_default, std::string("pid"), 0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimulateRigNominal, eafsmc_rk4x3, std::string("eafsmc"), 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulateRigNominal, eafsmc_rk4x10, std::string("eafsmc"), 10)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulateRigNominal, pid_rk4x10, std::string("pid"), 10)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimulateRigNominal, smc_rk4x10, std::string("smc"), 10)->Unit(benchmark::kMillisecond);

@@ -182,6 +182,100 @@ void PamRigConfig::validate() const {
 
 namespace pam {
 
+// File-local inline bodies of the public functions the plant's derivative() calls: the public
+// functions are interposable in the shared-library build (-fPIC), so the compiler may not inline
+// them into derivative(); these copies it may (the public functions call them: one definition).
+namespace local {
+
+inline double wall_force(const MuscleConstants& c, double eps, double deps) noexcept {
+  if (eps >= 0.0) return 0.0;
+  const double d = -eps, dd = -deps;  // penetration and its rate
+  return std::max(0.0, c.wall_stiffness * d + c.wall_damping * d * dd);
+}
+
+inline double joint_friction(const FrictionParams& f, double dq) noexcept {
+  const double w = dq / f.stribeck_velocity, v = dq / f.smoothing_velocity;
+  // exp and tanh are skipped where their double result is exact without them: exp(−w²) is
+  // +0 below −745.2 (underflow), tanh(v) is ±1 for |v| ≥ 22 (correctly rounded; glibc returns
+  // exactly ±1 there). Most samples of a moving joint are past the tanh's 22 mrad/s.
+  const double stribeck = w * w > 746.0 ? 0.0 : std::exp(-w * w);
+  const double smooth = v >= 22.0 ? 1.0 : v <= -22.0 ? -1.0 : std::tanh(v);
+  return (f.coulomb + (f.stiction - f.coulomb) * stribeck) * smooth + f.viscous * dq;
+}
+
+// r^p by squaring (p = 8: three multiplications); rp starts at 1 as before, so 1 · r^8 = r^8.
+inline double power(double base, int p) noexcept {
+  double rp = 1.0;
+  for (int e = p; e > 0; e >>= 1) {
+    if (e & 1) rp *= base;
+    base *= base;
+  }
+  return rp;
+}
+
+// dz_i = dx (1 − |z_i/Δ_i|^P) when loading towards the slip threshold (dx z_i > 0), dx when
+// unloading or at rest (the element is elastic). Written without a branch on the element so the
+// compiler can vectorise it (the |z|/Δ of an unloading element is computed and not used); P is a
+// template parameter for the default sharpness so the power unrolls.
+template <int P>
+inline void slip_rates_p(const double* delta, std::size_t n, int p, const double* z, double dx, double* dz) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = std::abs(z[i]) / delta[i];
+    double rp;
+    if constexpr (P == 8) {  // power(r, 8) step for step: 1 · ((r²)²)²
+      const double r2 = r * r, r4 = r2 * r2;
+      rp = r4 * r4;
+    } else {
+      rp = power(r, p);
+    }
+    const double loading = dx * (1.0 - rp);
+    dz[i] = dx * z[i] > 0.0 ? loading : dx;
+  }
+}
+
+inline void slip_rates(const MaxwellSlip& m, const double* z, double dx, double* dz) noexcept {
+  const auto& delta = m.thresholds();
+  if (m.sharpness() == 8)
+    slip_rates_p<8>(delta.data(), delta.size(), 8, z, dx, dz);
+  else
+    slip_rates_p<0>(delta.data(), delta.size(), m.sharpness(), z, dx, dz);
+}
+
+inline double slip_force(const MaxwellSlip& m, const double* z) noexcept {
+  const auto& k = m.stiffnesses();
+  double f = 0.0;
+  for (std::size_t i = 0; i < k.size(); ++i) f += k[i] * z[i];
+  return f;
+}
+
+}  // namespace local
+
+// ---- prepared kernels -------------------------------------------------------------
+// The formulas of the public functions below with their configuration-only sub-expressions
+// passed in precomputed (docs/pam-model.md "Simulation speed"). Each kernel performs the public
+// function's floating-point operations in the same order, and a precomputed constant is the
+// value the plain formula computes on the fly, so PamArmPlant::derivative(), which calls the
+// kernels with constants prepared once in init(), gives bit for bit the plain formulas' results.
+namespace kernel {
+
+FlowShape flow_shape(double b, double r_lam) noexcept {
+  FlowShape f{b, 1.0 - b, r_lam, 1.0, 1.0 - r_lam};
+  f.phi_lam = flow_sub(r_lam, f);
+  return f;
+}
+
+Opening opening(double dead_band, double blend) noexcept {
+  Opening o{dead_band, dead_band + blend, 2.0 * blend, 0.5 * blend, 1.0};
+  o.full = opening_raw(1.0, o);
+  return o;
+}
+
+MuscleFactors muscle_factors(const MuscleConstants& c) noexcept {
+  return {c.area * c.l0, 3.0 * c.kv, c.force_scale * c.area};
+}
+
+}  // namespace kernel
+
 MuscleConstants muscle_constants(const MuscleParams& p) {
   MuscleConstants c;
   const double a0 = p.alpha0_deg * kDeg;
@@ -201,57 +295,31 @@ MuscleConstants muscle_constants(const MuscleParams& p) {
 }
 
 double tondu_lopez_force(const MuscleConstants& c, double p_gauge, double eps) noexcept {
-  const double e = std::clamp(eps, 0.0, c.eps_max);
-  const double s = 1.0 - c.k * e;
-  return std::max(0.0, c.force_scale * c.area * p_gauge * (c.a * s * s - c.b));
+  return kernel::tondu_lopez_force(c, kernel::muscle_factors(c), p_gauge, eps);
 }
 
 double muscle_volume(const MuscleConstants& c, double eps) noexcept {
-  const double e = std::clamp(eps, 0.0, c.eps_max);
-  const double s = 1.0 - c.kv * e;
-  return c.area * c.l0 * (1.0 + c.a * (1.0 - s * s * s) / (3.0 * c.kv) - c.b * e);
+  return kernel::muscle_volume(c, kernel::muscle_factors(c), eps);
 }
 
 double muscle_volume_slope(const MuscleConstants& c, double eps) noexcept {
-  if (eps <= 0.0 || eps >= c.eps_max) return 0.0;
-  const double s = 1.0 - c.kv * eps;
-  return c.area * c.l0 * (c.a * s * s - c.b);
+  return kernel::muscle_volume_slope(c, kernel::muscle_factors(c), eps);
 }
 
 double wall_force(const MuscleConstants& c, double eps, double deps) noexcept {
-  if (eps >= 0.0) return 0.0;
-  const double d = -eps, dd = -deps;  // penetration and its rate
-  return std::max(0.0, c.wall_stiffness * d + c.wall_damping * d * dd);
+  return local::wall_force(c, eps, deps);
 }
 
 double flow_function(double r, double b, double r_lam) noexcept {
-  if (r <= b) return 1.0;
-  if (r >= 1.0) return 0.0;
-  auto sub = [b](double x) {
-    const double s = (x - b) / (1.0 - b);
-    return std::sqrt(std::max(0.0, 1.0 - s * s));
-  };
-  if (r <= r_lam) return sub(r);
-  return sub(r_lam) * (1.0 - r) / (1.0 - r_lam);  // laminar end: linear to 0 (finite slope at r = 1)
+  return kernel::flow_function(r, kernel::flow_shape(b, r_lam));
 }
 
 double iso6358_mass_flow(double C, double p_a, double p_b, double b, double r_lam, const GasConstants& g) noexcept {
-  const double scale = C * g.rho0 * std::sqrt(g.T0 / g.T);
-  if (p_a >= p_b) {
-    if (p_a <= 0.0) return 0.0;
-    return scale * p_a * flow_function(p_b / p_a, b, r_lam);
-  }
-  if (p_b <= 0.0) return 0.0;
-  return -scale * p_b * flow_function(p_a / p_b, b, r_lam);
+  return kernel::mass_flow(C * g.rho0 * std::sqrt(g.T0 / g.T), p_a, p_b, kernel::flow_shape(b, r_lam));
 }
 
 double valve_opening(double xi, double dead_band, double blend) noexcept {
-  auto raw = [&](double x) {
-    if (x <= dead_band) return 0.0;
-    if (x < dead_band + blend) return (x - dead_band) * (x - dead_band) / (2.0 * blend);
-    return x - dead_band - 0.5 * blend;
-  };
-  return raw(std::min(xi, 1.0)) / raw(1.0);
+  return kernel::valve_opening(xi, kernel::opening(dead_band, blend));
 }
 
 double regulator_range(const ValveParams& v, double supply) noexcept {
@@ -276,11 +344,7 @@ double smooth_dead_zone(double e, double a, double w) noexcept {
   return e > 0.0 ? r : -r;
 }
 
-double joint_friction(const FrictionParams& f, double dq) noexcept {
-  const double w = dq / f.stribeck_velocity;
-  return (f.coulomb + (f.stiction - f.coulomb) * std::exp(-w * w)) * std::tanh(dq / f.smoothing_velocity) +
-         f.viscous * dq;
-}
+double joint_friction(const FrictionParams& f, double dq) noexcept { return local::joint_friction(f, dq); }
 
 MaxwellSlip::MaxwellSlip(const HysteresisParams& p) : p_(p.sharpness) {
   const auto N = static_cast<std::size_t>(p.elements);
@@ -292,26 +356,9 @@ MaxwellSlip::MaxwellSlip(const HysteresisParams& p) : p_(p.sharpness) {
   }
 }
 
-void MaxwellSlip::rates(const double* z, double dx, double* dz) const noexcept {
-  for (std::size_t i = 0; i < delta_.size(); ++i) {
-    if (dx * z[i] > 0.0) {  // loading towards the slip threshold: saturate smoothly
-      double base = std::abs(z[i]) / delta_[i], rp = 1.0;
-      for (int e = p_; e > 0; e >>= 1) {  // r^p by squaring (p = 8: three multiplications)
-        if (e & 1) rp *= base;
-        base *= base;
-      }
-      dz[i] = dx * (1.0 - rp);
-    } else {  // unloading (or at rest): the element is elastic (stuck)
-      dz[i] = dx;
-    }
-  }
-}
+void MaxwellSlip::rates(const double* z, double dx, double* dz) const noexcept { local::slip_rates(*this, z, dx, dz); }
 
-double MaxwellSlip::force(const double* z) const noexcept {
-  double f = 0.0;
-  for (std::size_t i = 0; i < k_.size(); ++i) f += k_[i] * z[i];
-  return f;
-}
+double MaxwellSlip::force(const double* z) const noexcept { return local::slip_force(*this, z); }
 
 }  // namespace pam
 
@@ -345,6 +392,11 @@ void PamArmPlant::init() {
     if (J.hysteresis.enabled) d.slip = pam::MaxwellSlip(J.hysteresis);
     d.offset = off;
     d.p_range = pam::regulator_range(J.valve, cfg_.supply_at(0.0));
+    d.mf = pam::kernel::muscle_factors(d.mc);
+    d.flow = pam::kernel::flow_shape(J.valve.critical_ratio, J.valve.laminar_ratio);
+    d.open = pam::kernel::opening(J.valve.dead_band, J.valve.blend);
+    d.spool_rate = 2.0 * std::numbers::pi * J.valve.bandwidth_hz;
+    d.sqrt_temp = std::sqrt(gas_.T0 / gas_.T);
     off += 3 + 2 * d.slip.size();
   }
   size_ = off;
@@ -397,12 +449,23 @@ void PamArmPlant::initial_state(std::span<double> x) const {
   }
 }
 
+namespace {
+
+// PamArmPlant::force() as a local inline function, for derivative() (see pam::local).
+inline double muscle_tension(const pam::MuscleConstants& mc, const pam::kernel::MuscleFactors& mf,
+                             const pam::MaxwellSlip& slip, double patm, double p_abs, double eps, double deps,
+                             const double* z, const HysteresisParams& h) noexcept {
+  const double pg = p_abs - patm;
+  double f = pam::kernel::tondu_lopez_force(mc, mf, pg, eps);
+  if (slip.size() > 0) f -= std::max(0.0, pg) / h.p_ref * pam::local::slip_force(slip, z);
+  return std::max(0.0, f) + pam::local::wall_force(mc, eps, deps);
+}
+
+}  // namespace
+
 double PamArmPlant::force(const JointData& d, double p_abs, double eps, double deps, const double* z,
                           const HysteresisParams& h) const noexcept {
-  const double pg = p_abs - cfg_.atmospheric_pressure;
-  double f = pam::tondu_lopez_force(d.mc, pg, eps);
-  if (d.slip.size() > 0) f -= std::max(0.0, pg) / h.p_ref * d.slip.force(z);
-  return std::max(0.0, f) + pam::wall_force(d.mc, eps, deps);
+  return muscle_tension(d.mc, d.mf, d.slip, cfg_.atmospheric_pressure, p_abs, eps, deps, z, h);
 }
 
 void PamArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
@@ -410,7 +473,7 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
   const std::size_t n = n_;
   const double patm = cfg_.atmospheric_pressure;
   const double ps = patm + cfg_.supply_at(t);
-  const double npoly = cfg_.polytropic_index;
+  const double npoly = cfg_.polytropic_index, RT = cfg_.gas_constant * cfg_.temperature;
   std::array<double, kMaxJoints> tau{};
   for (std::size_t j = 0; j < n; ++j) {
     const auto& J = cfg_.joints[j];
@@ -435,10 +498,10 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
       const double set_ag = std::min(pr * regulator_shape(c, G.dead_band), cap);
       const double set_an = std::min(pr * regulator_shape(1.0 - c, G.dead_band), cap);
       const double half = 0.5 * G.hysteresis * pr, w = G.blend * pr;
-      const double V_ag = pam::muscle_volume(d.mc, e_ag) + d.mc.dead_volume;
-      const double V_an = pam::muscle_volume(d.mc, e_an) + d.mc.dead_volume;
-      const double Vd_ag = pam::muscle_volume_slope(d.mc, e_ag) * de_ag;
-      const double Vd_an = pam::muscle_volume_slope(d.mc, e_an) * de_an;
+      const double V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e_ag) + d.mc.dead_volume;
+      const double V_an = pam::kernel::muscle_volume(d.mc, d.mf, e_an) + d.mc.dead_volume;
+      const double Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_ag) * de_ag;
+      const double Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_an) * de_an;
       dx[o] = pam::smooth_dead_zone(set_ag - (p_ag - patm), half, w) / G.time_constant - npoly * p_ag * Vd_ag / V_ag;
       dx[o + 1] =
           pam::smooth_dead_zone(set_an - (p_an - patm), half, w) / G.time_constant - npoly * p_an * Vd_an / V_an;
@@ -447,32 +510,33 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
       const double uc = std::clamp(u[j], V.u_min, V.u_max) - V.u_centre;
       double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
       if (V.invert) s = -s;
-      dx[o + 2] = 2.0 * std::numbers::pi * V.bandwidth_hz * (s - xi);
+      dx[o + 2] = d.spool_rate * (s - xi);
 
       // Metering edges: ξ > 0 opens supply → agonist and antagonist → exhaust, ξ < 0 the others.
-      const double op = pam::valve_opening(xi, V.dead_band, V.blend);
-      const double on = pam::valve_opening(-xi, V.dead_band, V.blend);
-      const double Cm = V.sonic_conductance, Cl = V.leakage_conductance, b = V.critical_ratio, rl = V.laminar_ratio;
-      const double md_ag = pam::iso6358_mass_flow(Cm * op + Cl, ps, p_ag, b, rl, gas_) -
-                           pam::iso6358_mass_flow(Cm * on + Cl, p_ag, patm, b, rl, gas_);
-      const double md_an = pam::iso6358_mass_flow(Cm * on + Cl, ps, p_an, b, rl, gas_) -
-                           pam::iso6358_mass_flow(Cm * op + Cl, p_an, patm, b, rl, gas_);
+      const double op = pam::kernel::valve_opening(xi, d.open);
+      const double on = pam::kernel::valve_opening(-xi, d.open);
+      const double Cm = V.sonic_conductance, Cl = V.leakage_conductance, rho0 = gas_.rho0, sq = d.sqrt_temp;
+      const double sc_p = (Cm * op + Cl) * rho0 * sq, sc_n = (Cm * on + Cl) * rho0 * sq;  // C ρ0 sqrt(T0/T)
+      const double md_ag =
+          pam::kernel::mass_flow(sc_p, ps, p_ag, d.flow) - pam::kernel::mass_flow(sc_n, p_ag, patm, d.flow);
+      const double md_an =
+          pam::kernel::mass_flow(sc_n, ps, p_an, d.flow) - pam::kernel::mass_flow(sc_p, p_an, patm, d.flow);
 
-      const double V_ag = pam::muscle_volume(d.mc, e_ag) + d.mc.dead_volume;
-      const double V_an = pam::muscle_volume(d.mc, e_an) + d.mc.dead_volume;
-      const double Vd_ag = pam::muscle_volume_slope(d.mc, e_ag) * de_ag;
-      const double Vd_an = pam::muscle_volume_slope(d.mc, e_an) * de_an;
-      dx[o] = pam::pressure_rate(npoly, cfg_.gas_constant, cfg_.temperature, p_ag, V_ag, Vd_ag, md_ag);
-      dx[o + 1] = pam::pressure_rate(npoly, cfg_.gas_constant, cfg_.temperature, p_an, V_an, Vd_an, md_an);
+      const double V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e_ag) + d.mc.dead_volume;
+      const double V_an = pam::kernel::muscle_volume(d.mc, d.mf, e_an) + d.mc.dead_volume;
+      const double Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_ag) * de_ag;
+      const double Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_an) * de_an;
+      dx[o] = npoly / V_ag * (RT * md_ag - p_ag * Vd_ag);  // pam::pressure_rate with R_gas T prepared
+      dx[o + 1] = npoly / V_an * (RT * md_an - p_an * Vd_an);
     }
 
     if (N > 0) {
-      d.slip.rates(z_ag, de_ag, dx.data() + o + 3);
-      d.slip.rates(z_an, de_an, dx.data() + o + 3 + N);
+      pam::local::slip_rates(d.slip, z_ag, de_ag, dx.data() + o + 3);
+      pam::local::slip_rates(d.slip, z_an, de_an, dx.data() + o + 3 + N);
     }
-    const double F_ag = force(d, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
-    const double F_an = force(d, p_an, e_an, de_an, z_an, J.hysteresis);
-    tau[j] = R * (F_ag - F_an) - pam::joint_friction(J.friction, dth);
+    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
+    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an, J.hysteresis);
+    tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, dth);
     if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
     dx[j] = dth;
   }

@@ -26,7 +26,9 @@
 /// State x = [q (n), q̇ (n), then per joint j: P_ag, P_an (absolute, Pa), ξ, z_ag (N_j), z_an (N_j)];
 /// ξ is the spool (flow) or the lagged normalised agonist command (pressure, order 2; constant for order 1).
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -279,11 +281,80 @@ class MaxwellSlip {
   [[nodiscard]] double force(const double* z) const noexcept;
   [[nodiscard]] const std::vector<double>& thresholds() const noexcept { return delta_; }
   [[nodiscard]] const std::vector<double>& stiffnesses() const noexcept { return k_; }
+  [[nodiscard]] int sharpness() const noexcept { return p_; }  ///< p
 
  private:
   std::vector<double> delta_, k_;
   int p_ = 8;
 };
+
+/// The plant's prepared kernels (docs/pam-model.md "Simulation speed"): the formulas of the
+/// functions above with their configuration-only factors computed once. Every kernel performs
+/// the plain function's floating-point operations in the same order, so its result is bit for
+/// bit the plain function's (the public functions call the kernels with freshly computed factors).
+namespace kernel {
+
+/// ISO 6358 flow-function constants: b, 1 − b, r_lam, φ(r_lam), 1 − r_lam.
+struct FlowShape {
+  double b = 0, omb = 1, r_lam = 0, phi_lam = 1, omr = 1;
+};
+[[nodiscard]] FlowShape flow_shape(double b, double r_lam) noexcept;
+
+inline double flow_sub(double x, const FlowShape& f) noexcept {
+  const double s = (x - f.b) / f.omb;
+  return std::sqrt(std::max(0.0, 1.0 - s * s));
+}
+inline double flow_function(double r, const FlowShape& f) noexcept {
+  if (r <= f.b) return 1.0;
+  if (r >= 1.0) return 0.0;
+  if (r <= f.r_lam) return flow_sub(r, f);
+  return f.phi_lam * (1.0 - r) / f.omr;  // laminar end: linear to 0 (finite slope at r = 1)
+}
+/// iso6358_mass_flow() with scale = C ρ0 sqrt(T0/T).
+inline double mass_flow(double scale, double p_a, double p_b, const FlowShape& f) noexcept {
+  if (p_a >= p_b) {
+    if (p_a <= 0.0) return 0.0;
+    return scale * p_a * flow_function(p_b / p_a, f);
+  }
+  if (p_b <= 0.0) return 0.0;
+  return -scale * p_b * flow_function(p_a / p_b, f);
+}
+
+/// Metering-edge opening constants: dead band d, d + w, 2w, w/2, raw opening at ξ = 1.
+struct Opening {
+  double db = 0, db_bl = 0, two_bl = 0, half_bl = 0, full = 1;
+};
+[[nodiscard]] Opening opening(double dead_band, double blend) noexcept;
+inline double opening_raw(double x, const Opening& o) noexcept {
+  if (x <= o.db) return 0.0;
+  if (x < o.db_bl) return (x - o.db) * (x - o.db) / o.two_bl;
+  return x - o.db - o.half_bl;
+}
+inline double valve_opening(double xi, const Opening& o) noexcept { return opening_raw(std::min(xi, 1.0), o) / o.full; }
+
+/// Muscle products: π r0² l0, 3 k_v, force_scale π r0².
+struct MuscleFactors {
+  double area_l0 = 0, three_kv = 0, scaled_area = 0;
+};
+[[nodiscard]] MuscleFactors muscle_factors(const MuscleConstants& c) noexcept;
+
+inline double tondu_lopez_force(const MuscleConstants& c, const MuscleFactors& m, double p_gauge, double eps) noexcept {
+  const double e = std::clamp(eps, 0.0, c.eps_max);
+  const double s = 1.0 - c.k * e;
+  return std::max(0.0, m.scaled_area * p_gauge * (c.a * s * s - c.b));
+}
+inline double muscle_volume(const MuscleConstants& c, const MuscleFactors& m, double eps) noexcept {
+  const double e = std::clamp(eps, 0.0, c.eps_max);
+  const double s = 1.0 - c.kv * e;
+  return m.area_l0 * (1.0 + c.a * (1.0 - s * s * s) / m.three_kv - c.b * e);
+}
+inline double muscle_volume_slope(const MuscleConstants& c, const MuscleFactors& m, double eps) noexcept {
+  if (eps <= 0.0 || eps >= c.eps_max) return 0.0;
+  const double s = 1.0 - c.kv * eps;
+  return m.area_l0 * (c.a * s * s - c.b);
+}
+
+}  // namespace kernel
 
 }  // namespace pam
 
@@ -348,6 +419,12 @@ class PamArmPlant final : public Plant {
     double p0_ag = 0.0, p0_an = 0.0;  ///< initial absolute pressures
     double xi0 = 0.0;                 ///< initial ξ (flow: 0; pressure: the command matching p0_ag − p0_an)
     double p_range = 0.0;             ///< pressure regulators' full-scale setpoint, gauge [Pa]
+    // derivative()'s configuration-only factors (pam::kernel), prepared in init().
+    pam::kernel::MuscleFactors mf;
+    pam::kernel::FlowShape flow;
+    pam::kernel::Opening open;
+    double spool_rate = 0.0;  ///< 2π · valve bandwidth [1/s]
+    double sqrt_temp = 1.0;   ///< sqrt(T0/T) of the ISO 6358 mass flow C ρ0 sqrt(T0/T)
   };
   void init();
   [[nodiscard]] double force(const JointData& d, double p_abs, double eps, double deps, const double* z,

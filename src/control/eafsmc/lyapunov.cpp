@@ -10,6 +10,23 @@
 
 namespace pamctl {
 
+namespace {
+
+// acc[c] = Σ_l (a_lc − b_lc)² over the rows of two row-major R × p matrices, l in order; P > 0
+// fixes p at compile time.
+template <Eigen::Index P>
+void squared_column_distances(const double* a, const double* b, Eigen::Index R, Eigen::Index p, double* acc) noexcept {
+  if constexpr (P > 0) p = P;
+  for (Eigen::Index c = 0; c < p; ++c) acc[c] = 0.0;
+  for (Eigen::Index l = 0; l < R; ++l, a += p, b += p)
+    for (Eigen::Index c = 0; c < p; ++c) {
+      const double d = a[c] - b[c];
+      acc[c] += d * d;
+    }
+}
+
+}  // namespace
+
 void Eafsmc::set_lyapunov_reference(const EafsmcState& theta_star) {
   if (theta_star.grid.rows() != st_.grid.rows() || theta_star.grid.cols() != st_.grid.cols() ||
       theta_star.theta_h.rows() != st_.theta_h.rows() || theta_star.theta_h.cols() != st_.theta_h.cols())
@@ -23,14 +40,10 @@ void Eafsmc::lyapunov_all(double* out) const noexcept {
   const Eigen::Index n = lambda_.size();
   const Eigen::Index p = st_.grid.cols(), R = st_.grid.rows();
   double* const acc = lyap_acc_.data();
-  for (Eigen::Index c = 0; c < p; ++c) acc[c] = 0.0;
-  const double* a = ref_.grid.data();
-  const double* b = st_.grid.data();
-  for (Eigen::Index l = 0; l < R; ++l, a += p, b += p)
-    for (Eigen::Index c = 0; c < p; ++c) {
-      const double d = a[c] - b[c];
-      acc[c] += d * d;
-    }
+  if (p == 6)  // two joints: the same sums with p known to the compiler (it vectorises them)
+    squared_column_distances<6>(ref_.grid.data(), st_.grid.data(), R, 6, acc);
+  else
+    squared_column_distances<0>(ref_.grid.data(), st_.grid.data(), R, p, acc);
   auto term = [&](Eigen::Index col) {
     const double chi = chi_grid_[col];
     return chi > 0 ? acc[col] / chi : 0.0;

@@ -42,27 +42,40 @@ double Eafsmc::rule_margin(Eigen::Index l) noexcept {
   return std::min({lmin - lo, hi - lmax, c_.skew_max - an}) - margin_slack_;
 }
 
+namespace {
+
+// Every row of the row-major R × (m + m²) Θ towards b0: θ_c ← b0_c + a_c (θ_c − b0_c) for the m
+// θ_f columns, aB for the B block. M > 0 fixes m at compile time.
+template <Eigen::Index M>
+void leak_rows(double* row, Eigen::Index R, Eigen::Index m, const double* b0, const double* a, double aB) noexcept {
+  if constexpr (M > 0) m = M;
+  const Eigen::Index p = m + m * m;
+  for (Eigen::Index l = 0; l < R; ++l, row += p) {
+    for (Eigen::Index c = 0; c < m; ++c) row[c] = b0[c] + a[c] * (row[c] - b0[c]);
+    for (Eigen::Index c = m; c < p; ++c) row[c] = b0[c] + aB * (row[c] - b0[c]);
+  }
+}
+
+}  // namespace
+
 void Eafsmc::leak(double dt) noexcept {
   // θ ← θ_0 + a (θ − θ_0): a_j for θ_fj and θ_hj, the smallest a_j for the whole B block, so
   // every B_l moves along the segment to B0. P is convex and B0 ∈ P, so B_l stays in P, and
   // d(·) is concave on P: d(B_l') ≥ a d(B_l) + (1 − a) d(B0) ≥ a μ_l, the margin bound kept below.
-  const Eigen::Index m = lambda_.size(), p = st_.grid.cols(), R = st_.grid.rows();
+  const Eigen::Index m = lambda_.size(), R = st_.grid.rows();
   double aB = 1.0;
   for (Eigen::Index j = 0; j < m; ++j) {
     leak_a_[j] = robust_.leak_factor(dt, std::abs(s_prev_[j]));
     aB = std::min(aB, leak_a_[j]);
   }
-  const double* const a = leak_a_.data();
-  const double* const b0 = b0_row_.data();
-  double* row = st_.grid.data();
-  for (Eigen::Index l = 0; l < R; ++l, row += p) {
-    for (Eigen::Index c = 0; c < m; ++c) row[c] = b0[c] + a[c] * (row[c] - b0[c]);
-    for (Eigen::Index c = m; c < p; ++c) row[c] = b0[c] + aB * (row[c] - b0[c]);
-  }
+  if (m == 2)  // two joints: the same loop with m and p known to the compiler (it vectorises it)
+    leak_rows<2>(st_.grid.data(), R, 2, b0_row_.data(), leak_a_.data(), aB);
+  else
+    leak_rows<0>(st_.grid.data(), R, m, b0_row_.data(), leak_a_.data(), aB);
   if (c_.projection)
     for (Eigen::Index l = 0; l < R; ++l) margin_[l] = aB * margin_[l] - margin_eta_;
   for (Eigen::Index j = 0; j < m; ++j)
-    st_.theta_h.col(j) = (c_.theta_h0 + a[j] * (st_.theta_h.col(j).array() - c_.theta_h0)).matrix();
+    st_.theta_h.col(j) = (c_.theta_h0 + leak_a_[j] * (st_.theta_h.col(j).array() - c_.theta_h0)).matrix();
 }
 
 void Eafsmc::project_rule(Eigen::Index l) noexcept {
