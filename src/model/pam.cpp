@@ -193,13 +193,20 @@ inline double wall_force(const MuscleConstants& c, double eps, double deps) noex
   return std::max(0.0, c.wall_stiffness * d + c.wall_damping * d * dd);
 }
 
+// Joint friction (docs/pam-model.md "Joint friction"):
+//   τ_f = (F_c + (F_s − F_c) exp(−w²)) tanh(v) + b q̇,  w = q̇ / v_s,  v = q̇ / v_ε,
+// with tanh(v) = sign(v) (1 − e)/(1 + e), e = exp(−2|v|): two calls of glibc's exp instead of
+// exp and tanh (whose expm1 costs more), within 4 ulp of 1 of std::tanh (absolute; tests/test_rig_accuracy.cpp). The
+// exponentials are skipped where their double result is exact without them: exp(−w²) is +0 for
+// w² > 746 (underflow), tanh(v) is ±1 for |v| ≥ 22.
 inline double joint_friction(const FrictionParams& f, double dq) noexcept {
   const double w = dq / f.stribeck_velocity, v = dq / f.smoothing_velocity;
-  // exp and tanh are skipped where their double result is exact without them: exp(−w²) is
-  // +0 below −745.2 (underflow), tanh(v) is ±1 for |v| ≥ 22 (correctly rounded; glibc returns
-  // exactly ±1 there). Most samples of a moving joint are past the tanh's 22 mrad/s.
   const double stribeck = w * w > 746.0 ? 0.0 : std::exp(-w * w);
-  const double smooth = v >= 22.0 ? 1.0 : v <= -22.0 ? -1.0 : std::tanh(v);
+  double smooth = v >= 22.0 ? 1.0 : -1.0;
+  if (std::abs(v) < 22.0) {
+    const double e = std::exp(-2.0 * std::abs(v));
+    smooth = std::copysign((1.0 - e) / (1.0 + e), v);
+  }
   return (f.coulomb + (f.stiction - f.coulomb) * stribeck) * smooth + f.viscous * dq;
 }
 
