@@ -245,7 +245,7 @@ TEST_F(CliSafety, ExitCodesFollowTheTable) {
       {{"frobnicate"},
        2,
        "unknown subcommand 'frobnicate' (allowed: run select-k compare soak controllers reproduce rt plant-server "
-       "identify)"},
+       "identify campaign"},  // (later subcommands follow)
       {{"run", "--bogus"}, 2, "--bogus"},
       {{"soak", "--duration", "nan"}, 2, "--duration: expected a finite number in (0, 1e+07] (got 'nan')"},
       {{"soak", "--duration", "-5"}, 2, "--duration"},
