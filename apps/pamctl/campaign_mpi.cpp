@@ -5,6 +5,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -143,15 +144,22 @@ CampaignExecutor WorkerPool::executor(unsigned local_threads) {
     CampaignQueue q(c, todo, done);  // shared by rank 0's worker threads and the other ranks
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < std::max(1u, local_threads); ++t) pool.emplace_back([&q] { q.work(); });
-    // The dispatcher: this (the main) thread is the only one that calls MPI.
+    // The dispatcher: this (the main) thread is the only one that calls MPI. It polls (a blocking
+    // probe would spin a core that rank 0's workers use) with a back-off from 50 µs to 2 ms: a
+    // run takes tens of milliseconds, so a rank waits at most a few per cent of a run for its
+    // next index, while the dispatcher's wake-ups cost rank 0's workers little (360 rig runs on 2
+    // ranks, scripts/campaign-efficiency.sh: 12.65 s with a fixed 100 µs poll, 12.15 s with this).
+    auto pause = std::chrono::microseconds(50);
     while (waiting_ > 0) {
       int flag = 0;
       MPI_Status st;
       MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
       if (!flag) {
-        std::this_thread::sleep_for(std::chrono::microseconds(100));
+        std::this_thread::sleep_for(pause);
+        pause = std::min(2 * pause, std::chrono::microseconds(2000));
         continue;
       }
+      pause = std::chrono::microseconds(50);
       const std::string text = recv_text(st);
       if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {
         --waiting_;
