@@ -26,6 +26,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MD4C_HTML REQUIRED IMPORTED_TARGET md4c-html)   # report.html (src/report/html.cpp)
 find_package(Ceres REQUIRED)                 # pamctl identify (src/identify/, libceres-dev)
+find_package(NLopt REQUIRED)                 # pamctl tune (src/tune/, libnlopt-cxx-dev)
+find_package(Pagmo REQUIRED)                 # pamctl tune: CMA-ES, PSO (src/tune/, libpagmo-dev)
 
 set(PAMCTL_WARNINGS -Wall -Wextra -Wpedantic)
 # GCC 12's -Wrestrict misfires inside libstdc++'s std::string operator+ at -O2/-O3
@@ -58,6 +60,8 @@ if(NOT COMEDI_FOUND)
 endif()
 # Identification (src/identify/, docs/identification.md) is its own library: only it needs Ceres.
 list(FILTER PAMCTL_SOURCES EXCLUDE REGEX "/src/identify/")
+# Tuning (src/tune/, docs/tuning.md) likewise: only it needs NLopt and pagmo.
+list(FILTER PAMCTL_SOURCES EXCLUDE REGEX "/src/tune/")
 add_library(pamctl ${PAMCTL_SOURCES})
 add_library(pamctl::pamctl ALIAS pamctl)
 target_include_directories(pamctl PUBLIC
@@ -92,10 +96,17 @@ target_link_libraries(pamctl_identify PUBLIC pamctl PRIVATE Ceres::ceres yaml-cp
 target_compile_options(pamctl_identify PRIVATE ${PAMCTL_WARNINGS})
 set_target_properties(pamctl_identify PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+file(GLOB PAMCTL_TUNE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/tune/*.cpp)
+add_library(pamctl_tune ${PAMCTL_TUNE_SOURCES})
+add_library(pamctl::tune ALIAS pamctl_tune)
+target_link_libraries(pamctl_tune PUBLIC pamctl PRIVATE NLopt::nlopt Pagmo::pagmo yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(pamctl_tune PRIVATE ${PAMCTL_WARNINGS})
+set_target_properties(pamctl_tune PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # ---- command-line tool -----------------------------------------------------
 add_executable(pamctl_cli apps/pamctl/main.cpp)
 set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl)
-target_link_libraries(pamctl_cli PRIVATE pamctl pamctl_identify CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(pamctl_cli PRIVATE pamctl pamctl_identify pamctl_tune CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pamctl_cli PRIVATE ${PAMCTL_WARNINGS})
 
 # The MPI campaign runner (docs/campaigns.md): the same tool as pamctl, built again with the
@@ -109,7 +120,7 @@ if(MPI_CXX_FOUND)
   add_executable(pamctl_mpi apps/pamctl/main.cpp apps/pamctl/campaign_mpi.cpp)
   set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi)
   target_compile_definitions(pamctl_mpi PRIVATE PAMCTL_MPI=1)
-  target_link_libraries(pamctl_mpi PRIVATE pamctl pamctl_identify CLI11::CLI11 nlohmann_json::nlohmann_json MPI::MPI_CXX)
+  target_link_libraries(pamctl_mpi PRIVATE pamctl pamctl_identify pamctl_tune CLI11::CLI11 nlohmann_json::nlohmann_json MPI::MPI_CXX)
   target_compile_options(pamctl_mpi PRIVATE ${PAMCTL_WARNINGS})
 endif()
 
@@ -126,7 +137,7 @@ if(PAMCTL_BUILD_FUZZERS)
 endif()
 
 # ---- install / export --------------------------------------------------------
-install(TARGETS pamctl pamctl_identify EXPORT pamctlTargets
+install(TARGETS pamctl pamctl_identify pamctl_tune EXPORT pamctlTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -27,8 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::size_t sep = in.find("\n%%\n");
   try {
     // A base given as a file resolves in a folder that does not exist: built-in and inline only.
-    const pamctl::Campaign c = pamctl::parse_campaign(std::string(in.substr(0, sep)), "fuzz.yaml",
-                                                      "/nonexistent-pamctl-fuzz");
+    const pamctl::Campaign c =
+        pamctl::parse_campaign(std::string(in.substr(0, sep)), "fuzz.yaml", "/nonexistent-pamctl-fuzz");
     check(c.run_count() >= 1 && !c.controllers.empty() && c.samples >= 1, "no runs");
     const auto first = pamctl::campaign_settings(c, 0);
     const auto last = pamctl::campaign_settings(c, c.run_count() - 1);

@@ -17,7 +17,8 @@ PACKAGES=(
   libfuzzylite-dev         # independent oracle for the fuzzy kernel, FIS/FLL interchange
   liborocos-kdl-dev        # independent oracle for manipulator dynamics
   libmatio-dev             # MAT files for MATLAB users
-  libnlopt-cxx-dev         # gain tuning
+  libnlopt-cxx-dev         # pamctl tune: NLopt (BOBYQA, Subplex, COBYLA, CRS2, ISRES)
+  libpagmo-dev             # pamctl tune: pagmo2 2.18 (CMA-ES, PSO); about 20 MB with libboost-serialization
   libceres-dev             # pamctl identify: nonlinear least squares and covariance (src/identify/)
   libcomedi-dev            # pamctl rt --hardware comedi (D/A card and encoder counters)
   libopenmpi-dev openmpi-bin   # pamctl-mpi: campaigns over MPI (docs/campaigns.md); about 60 MB, 20 s to install

@@ -1,5 +1,5 @@
 // pamctl — command-line tool. Subcommands: run, compare, reproduce, soak, select-k, controllers, rt,
-// plant-server, identify (src/identify/report.cpp), campaign (src/study/campaign*.cpp; built as
+// plant-server, identify (src/identify/report.cpp), tune (src/tune/), campaign (src/study/campaign*.cpp; built as
 // pamctl-mpi with PAMCTL_MPI, the campaign's runs are handed out over MPI: campaign_mpi.cpp).
 //
 // Exit status (one table, applied to every subcommand and to command-line parse errors):
@@ -29,6 +29,7 @@
 #include "pamctl/study/progress.hpp"
 #include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/run.hpp"
+#include "pamctl/tune/tuning.hpp"
 #include "pamctl/version.hpp"
 #ifdef PAMCTL_MPI
 #include "campaign_mpi.hpp"
@@ -479,6 +480,52 @@ int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const st
   return kExitOk;
 }
 
+struct TuneArgs {
+  std::string file;
+  unsigned threads = 0;
+  bool resume = false, list = false;
+};
+
+int cmd_tune(const TuneArgs& a, const Common& c, bool plots) {
+  if (a.list) {
+    for (const auto& [name, what] : tune::algorithms()) std::printf("%-18s %s\n", name.c_str(), what.c_str());
+    return kExitOk;
+  }
+  if (a.file.empty()) throw InputError("tune: name the tuning file (scenarios/tuning/*.yaml)");
+  const tune::Tuning t = tune::load_tuning(a.file);
+  Progress progress = Progress::for_stderr(c.quiet);
+  tune::TuneOptions o;
+  o.out = c.out.empty() ? std::filesystem::path("results") / t.name : std::filesystem::path(c.out);
+  o.force = c.force;
+  o.resume = a.resume;
+  o.plots = plots;
+  o.threads = a.threads;
+  o.progress = &progress;
+  const tune::TuneReport r = tune::run_tuning(t, o);
+  if (!r.complete) {
+    std::fprintf(stderr,
+                 "\npamctl: interrupted: %zu evaluations kept in %s; continue with\n  pamctl tune %s -o %s --resume\n",
+                 r.evaluations, o.out.c_str(), a.file.c_str(), o.out.c_str());
+    return kExitInterrupted;
+  }
+  if (r.evaluations == 0 && a.resume) {
+    std::printf("tuning already complete in %s: nothing to run\n", o.out.c_str());
+    return kExitOk;
+  }
+  if (!r.found) {
+    std::fprintf(stderr,
+                 "pamctl: tune: none of the %zu evaluations met every constraint (%s); history.csv and summary.md "
+                 "in %s say which\n",
+                 r.evaluations, r.stop_reason.c_str(), o.out.c_str());
+    return kExitAborted;
+  }
+  std::printf(
+      "tune: %zu evaluations (%zu replayed from the journal), %s, in %.1f s; best objective %.6g\n"
+      "results in %s (tuned.yaml, summary.md, history.csv)\n",
+      r.evaluations, r.replayed, r.stop_reason.c_str(), r.wall_s, r.best, o.out.c_str());
+  return kExitOk;
+}
+
 int cmd_campaign(const CampaignArgs& a, const Common& c, bool plots) {
   Progress progress = Progress::for_stderr(c.quiet);
   if (!a.merge.empty()) {
@@ -662,6 +709,17 @@ int main(int argc, char** argv) {
   merge->add_flag("--no-plots", no_plots, "skip figures");
   merge->add_flag("--no-worst", camp_args.no_worst, "do not re-run each controller's worst run");
 
+  TuneArgs tune_args;
+  auto* tun =
+      app.add_subcommand("tune", "automatic gain tuning: NLopt and pagmo2 optimisers over cases (docs/tuning.md)");
+  tun->add_option("tuning", tune_args.file, "tuning YAML file (scenarios/tuning/*.yaml)");
+  tun->add_option("--threads", tune_args.threads, "worker threads (default: every hardware thread)")
+      ->check(CLI::Range(1, 1024));
+  tun->add_flag("--resume", tune_args.resume, "continue an interrupted tuning in the output folder");
+  tun->add_flag("--algorithms", tune_args.list, "list the algorithms a tuning file may name, and exit");
+  tun->add_flag("--no-plots", no_plots, "skip the convergence figure");
+  output_options(tun, "results/<tuning name>");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -692,6 +750,7 @@ int main(int argc, char** argv) {
     if (*rt) return cmd_rt(file, rt_args, common);
     if (*srv) return cmd_plant_server(file, srv_args);
     if (*camp) return cmd_campaign(camp_args, common, !no_plots);
+    if (*tun) return cmd_tune(tune_args, common, !no_plots);
     if (*idf) {
       id_args.out = common.out;
       id_args.force = common.force;

@@ -110,6 +110,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   if (const std::string bad = result_name_problem(s.name); !bad.empty())
     top.fail("name", bad + " (allowed: " + kResultNameRule + "; the default output folder is results/<name>/)");
   s.description = top.text("description", s.description);
+  if (top.has("provenance")) {  // where the scenario's values came from (`pamctl tune` writes one): kept as given
+    top.allow("provenance");
+    if (!root["provenance"].IsMap())
+      top.fail("provenance", "a mapping of notes (tool, file, algorithm, seed, …) that the run keeps in config.yaml");
+    eff["provenance"] = YAML::Clone(root["provenance"]);
+  }
   io::read_plant(top.section("plant"), s.plant);
   const std::size_t n = s.plant.dof();
   const bool rig = s.plant.type == "pam-rig";

@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "../io/csv_fields.hpp"
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
@@ -108,12 +109,7 @@ void set_path(YAML::Node root, const std::string& path, const std::string& value
 
 Scenario apply_settings(const Scenario& s, const std::vector<std::pair<std::string, std::string>>& settings,
                         const std::string& source, const std::string& name) {
-  YAML::Node root = YAML::Load(s.effective_yaml);
-  for (const auto& [path, value] : settings) set_path(root, path, value);
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  e << root;
-  return parse_scenario(e.c_str(), source, s.base_dir, name);
+  return apply_scenario_settings(s, settings, source, name);
 }
 
 // The base with each controller switched in, parsed once per call site.
@@ -310,6 +306,18 @@ std::string scenario_complaint(const std::string& what) {
 }
 
 }  // namespace
+
+void check_key_path(const std::string& path) { (void)split_path(path); }
+
+Scenario apply_scenario_settings(const Scenario& s, const std::vector<std::pair<std::string, std::string>>& settings,
+                                 const std::string& source, const std::string& name) {
+  YAML::Node root = YAML::Load(s.effective_yaml);
+  for (const auto& [path, value] : settings) set_path(root, path, value);
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  return parse_scenario(e.c_str(), source, s.base_dir, name);
+}
 
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) noexcept {
   std::uint64_t z = seed ^ (index * 0xD6E8FEB86659FD93ULL + 0x9E3779B97F4A7C15ULL);
@@ -554,55 +562,9 @@ Scenario campaign_scenario(const Campaign& c, std::size_t index) {
 
 // ---- runs.csv -----------------------------------------------------------------------------------
 
-namespace {
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (const char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return q + "\"";
-}
-
-std::vector<std::string> csv_split(const std::string& line, bool& ok) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false, was_quoted = false;
-  ok = true;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char ch = line[i];
-    if (quoted) {
-      if (ch == '"') {
-        if (i + 1 < line.size() && line[i + 1] == '"') {
-          cur += '"';
-          ++i;
-        } else
-          quoted = false;
-      } else
-        cur += ch;
-    } else if (ch == '"') {
-      if (!cur.empty() || was_quoted) ok = false;
-      quoted = was_quoted = true;
-    } else if (ch == ',') {
-      out.push_back(std::move(cur));
-      cur.clear();
-      was_quoted = false;
-    } else {
-      if (was_quoted) ok = false;
-      cur += ch;
-    }
-  }
-  if (quoted) ok = false;
-  out.push_back(std::move(cur));
-  return out;
-}
-
-std::string exact(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
-}  // namespace
+using io::csv_field;
+using io::csv_split;
+using io::exact;
 
 std::string campaign_csv_header(const Campaign& c) {
   std::string h = "run,grid,sample,controller";

@@ -79,6 +79,15 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
                                   const std::filesystem::path& base_dir, const std::string* stored_base_yaml,
                                   const std::filesystem::path* stored_base_dir);
 
+/// Throws InputError when `path` is not a scenario key path (keys joined by '.', name[i] for a
+/// list entry); whether the key exists is the scenario reader's to say.
+void check_key_path(const std::string& path);
+/// `s` with each key path set to its value (YAML text), read again by the scenario reader (which
+/// names an unknown key or a value out of its range: InputError). `source` and `name` are the
+/// new scenario's. Used by campaigns and by `pamctl tune`.
+Scenario apply_scenario_settings(const Scenario& s, const std::vector<std::pair<std::string, std::string>>& settings,
+                                 const std::string& source, const std::string& name);
+
 /// splitmix64 of seed and index: the seed of sample `index`.
 [[nodiscard]] std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) noexcept;
 
