@@ -77,12 +77,13 @@ TEST(Readme, QuickTourRuns) {
     const Proc p = sh("cd " + shell_quote(dir.string()) + " && " + cmd + " </dev/null");
     EXPECT_EQ(p.rc, expected) << p.out;
     if (p.rc == 0 && (line.find(" run") != std::string::npos || line.find(" compare") != std::string::npos ||
-                      line.find(" soak") != std::string::npos || line.find(" campaign") != std::string::npos)) {
+                      line.find(" soak") != std::string::npos || line.find(" campaign") != std::string::npos ||
+                      line.find(" tune") != std::string::npos)) {
       EXPECT_NE(p.out.find("results in "), std::string::npos) << p.out;
     }
     ++ran;
   }
-  EXPECT_EQ(ran, 22u) << "the tour changed: update this count after checking the new lines run";
+  EXPECT_EQ(ran, 23u) << "the tour changed: update this count after checking the new lines run";
   // Every result the tour wrote is a marked pamctl result; nothing is left staged.
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();

@@ -167,12 +167,13 @@ TEST(RigScenario, DefaultsAreTheRigsAndAreRecorded) {
   EXPECT_NE(s.effective_yaml.find("encoder_counts: 14400"), std::string::npos);
   EXPECT_NE(s.effective_yaml.find("dac_bits: 12"), std::string::npos);
   // switching the controller keeps the rig's gains (the "pam-rig" defaults next to each law, e.g. smc_defaults), not
-  // the paper's: SMC's rig tuning, PID's paper gains scaled by 1/20
+  // the paper's: SMC's and PID's from `pamctl tune scenarios/tuning/rig-smc.yaml` / `rig-pid.yaml` (docs/tuning.md)
   const Scenario p = with_controller(s, "smc");
-  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().K[0], 2.0);
-  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().lambda[1], 20.0);
-  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().phi[0], 2.0);
-  EXPECT_NEAR(with_controller(s, "pid").controller.get<PidConfig>().Kp[0], PidConfig{}.Kp[0] / 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().K[0], 0.8389);
+  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().lambda[1], 20.79);
+  EXPECT_DOUBLE_EQ(p.controller.get<SmcConfig>().phi[0], 0.8521);
+  EXPECT_DOUBLE_EQ(with_controller(s, "pid").controller.get<PidConfig>().Kp[0], 34.69);
+  EXPECT_NE(PidConfig{}.Kp[0], 34.69);  // the torque plant keeps its own
 }
 
 TEST(RigScenario, BadRigInputNamesTheKey) {

@@ -12,7 +12,8 @@ cases:
   - {name: nominal, set: {simulation.duration: 4}}
   - {name: heavy, set: {simulation.duration: 4, plant.P2: 3.6}}
 held_out:
-  - {name: light, set: {simulation.duration: 4, plant.P2: 2.4}}
+  - {name: light, set: {simulation.duration: 4, plant.P2: 1.6}}
+  - {name: mid-heavy, set: {simulation.duration: 4, plant.P2: 2.8}}
 objective:
   over: worst
   terms:

@@ -117,10 +117,12 @@ void visit_params(ParamVisitor& v, PidConfig& c) {
 PidConfig pid_defaults(std::string_view plant) {
   PidConfig c;  // chosen by hand for paper-steps when the baseline was added (no sweep recorded)
   if (plant == "pam-rig") {
-    // The rig's arm is the paper's scaled by 1/20: the torque gains scale with it.
-    c.Kp *= 1.0 / 20.0;
-    c.Ki *= 1.0 / 20.0;
-    c.Kd *= 1.0 / 20.0;
+    // Provenance: `pamctl tune scenarios/tuning/rig-pid.yaml` (issue 20; CMA-ES, 150
+    // evaluations, per joint), 4 significant digits; better than the earlier paper gains / 20 on
+    // the tuning and the held-out cases (docs/tuning.md "Used on ourselves").
+    c.Kp = Eigen::Vector2d(34.69, 28.79);
+    c.Ki = Eigen::Vector2d(28.02, 0.976);
+    c.Kd = Eigen::Vector2d(6.165, 0.2789);
     c.u_max = Eigen::Vector2d::Constant(9.0);  // about what a muscle pair delivers at 4 bar
   }
   return c;

@@ -313,12 +313,16 @@ void visit_params(ParamVisitor& v, FcmacSmcConfig& c) {
 FcmacSmcConfig fcmac_smc_defaults(std::string_view plant) {
   FcmacSmcConfig c;  // the paper's arm (sources in fcmac_smc.hpp)
   if (plant == "pam-rig") {
-    // lambda = 10 and Phi = 2 rad/s (12 runs on the nominal rig, lambda in {2, 10, 20},
-    // Phi in {0.1, 2}, K_s in {1, 2.25} N m on joint 1): 0.015 / 0.017 rad RMSE (lambda = 2,
-    // Phi = 0.1: 0.14 / 0.18). The torque-valued gains scale with the rig's 1/20 arm.
-    c.lambda = Eigen::Vector2d::Constant(10.0);
+    // Phi = 2 rad/s (12 runs on the nominal rig: Phi = 0.1 chatters); the torque-valued A and
+    // w_max scale with the rig's 1/20 arm. lambda, K_s and eta: provenance `pamctl tune
+    // scenarios/tuning/rig-fcmac-smc.yaml` (issue 20; CMA-ES, 150 evaluations), 4 significant
+    // digits; better than the hand-swept lambda = 10, K_s = paper / 20, eta = 0.5 on the tuning
+    // and the held-out cases (docs/tuning.md "Used on ourselves"). K_s of joint 2 is at its
+    // tuning bound (0.2 N m).
+    c.lambda = Eigen::Vector2d::Constant(25.68);
     c.phi = Eigen::Vector2d::Constant(2.0);
-    c.K_s *= 1.0 / 20.0;
+    c.K_s = Eigen::Vector2d(3.776, 0.2);
+    c.eta = 0.8154;
     c.A *= 1.0 / 20.0;
     c.w_max *= 1.0 / 20.0;
   }

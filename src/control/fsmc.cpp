@@ -246,12 +246,28 @@ FsmcConfig fsmc_defaults(FsmcMode mode, std::string_view plant) {
   FsmcConfig c;  // a reconstruction of Chang's settings (SPEC 6)
   c.mode = mode;
   if (plant == "pam-rig") {
-    // lambda = 20 (the paper's 2 is as slow as SMC's) and the output scale at 1/40 of the paper's;
-    // from 24 runs on the nominal rig (lambda in {2, 10, 20, 30}, G_u in paper x {1/40, 1/20, 1/10},
-    // G_s in {2, 10}): 0.012-0.020 rad RMSE for fsmc, sofsmc and asofsmc (scaled paper gains:
-    // 0.18-0.25). lambda = 30 is no better on asofsmc's max |e|.
-    c.lambda = Eigen::Vector2d::Constant(20.0);
-    c.G_u *= 1.0 / 40.0;
+    // Provenance: `pamctl tune scenarios/tuning/rig-fsmc.yaml`, `rig-sofsmc.yaml`,
+    // `rig-asofsmc.yaml` (issue 20; CMA-ES, 150 evaluations each, worst of three rig cases), 4
+    // significant digits; each better than the earlier hand-swept set (lambda = 20, G_u = paper
+    // x 1/40, from 24 runs) on the tuning and the held-out cases (docs/tuning.md "Used on
+    // ourselves"). fsmc's lambda is at its tuning bound (80).
+    switch (mode) {
+      case FsmcMode::Static:
+        c.lambda = Eigen::Vector2d::Constant(80.0);
+        c.G_s = 4.233;
+        c.G_u = Eigen::Vector2d(2.356, 1.322);
+        break;
+      case FsmcMode::SelfOrganizing:
+        c.lambda = Eigen::Vector2d::Constant(51.42);
+        c.G_u = Eigen::Vector2d(2.406, 1.020);
+        c.eta = 0.00124;
+        break;
+      case FsmcMode::Adaptive:
+        c.lambda = Eigen::Vector2d::Constant(33.53);
+        c.G_u = Eigen::Vector2d(2.430, 0.8518);
+        c.eta_max = 0.02229;
+        break;
+    }
   }
   return c;
 }

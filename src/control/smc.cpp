@@ -123,14 +123,15 @@ SmcConfig smc_defaults(std::string_view plant) {
     // The rig's arm is the paper's scaled by 1/20, and so is the estimate (1.5 x the true arm).
     c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};
     // The paper's lambda = 2 is too slow against the rig's hysteresis, and its Phi = 0.05 rad/s
-    // chatters on the encoder-difference velocity. From a 96-point sweep on the nominal rig
-    // (lambda in {2, 5, 10, 20}, K in {2, 4}, A in {0.05, 0.5}, Phi in {0.05, 0.5, 2};
-    // docs/pam-model.md): lambda = 20, K = 2, A = 0.5, Phi = 2 gives 0.018 / 0.017 rad RMSE
-    // (scaled paper gains: 0.095 / 0.17).
-    c.lambda = Eigen::Vector2d::Constant(20.0);
-    c.K = Eigen::Vector2d::Constant(2.0);
-    c.A = Eigen::Vector2d::Constant(0.5);
-    c.phi = Eigen::Vector2d::Constant(2.0);
+    // chatters on the encoder-difference velocity. Provenance: `pamctl tune
+    // scenarios/tuning/rig-smc.yaml` (issue 20; CMA-ES, 150 evaluations, worst of three rig cases),
+    // 4 significant digits; worst-case objective 0.0654 -> 0.0542 on the tuning cases and
+    // 0.0894 -> 0.0698 on the held-out ones against the earlier hand-swept set (lambda = 20,
+    // K = 2, A = 0.5, Phi = 2 from a 96-point sweep; docs/tuning.md "Used on ourselves").
+    c.lambda = Eigen::Vector2d::Constant(20.79);
+    c.K = Eigen::Vector2d::Constant(0.8389);
+    c.A = Eigen::Vector2d::Constant(0.5418);
+    c.phi = Eigen::Vector2d::Constant(0.8521);
   }
   return c;
 }

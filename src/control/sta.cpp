@@ -86,14 +86,15 @@ void visit_params(ParamVisitor& v, StaConfig& c) {
 StaConfig sta_defaults(std::string_view plant) {
   StaConfig c;
   if (plant == "pam-rig") {
-    // The rig's arm is the paper's scaled by 1/20: so are the estimate and the torque gains;
-    // lambda = 20 and A = 0.5 as the rig's SMC (smc_defaults). Scaled, not swept: on the nominal
-    // rig RMSE 0.0039 / 0.0049 rad (pamctl compare scenarios/robustness/nominal.yaml).
+    // The rig's arm is the paper's scaled by 1/20: so are the estimate and v_max. lambda, A, k1
+    // and k2: provenance `pamctl tune scenarios/tuning/rig-sta.yaml` (issue 20; CMA-ES, 150
+    // evaluations), 4 significant digits; better than the earlier scaled set (lambda = 20,
+    // A = 0.5, k1, k2 = paper / 20) on the tuning and the held-out cases (docs/tuning.md).
     c.estimate = TwoLinkParams{0.075, 0.15, 0.25, false, 9.81};
-    c.lambda = Eigen::Vector2d::Constant(20.0);
-    c.A = Eigen::Vector2d::Constant(0.5);
-    c.k1 *= 1.0 / 20.0;
-    c.k2 *= 1.0 / 20.0;
+    c.lambda = Eigen::Vector2d::Constant(7.788);
+    c.A = Eigen::Vector2d::Constant(0.2881);
+    c.k1 = Eigen::Vector2d(1.059, 0.02861);
+    c.k2 = Eigen::Vector2d(8.343, 4.817);
     c.v_max *= 1.0 / 20.0;
   }
   return c;

@@ -177,8 +177,8 @@ std::string cell(double v) {
 std::string comparison_table(const Tuning& t, const std::vector<Case>& cases, const Evaluation& def,
                              const Evaluation& tuned) {
   std::ostringstream o;
-  o << "| case | cost default | cost tuned | RMSE default [rad] | RMSE tuned [rad] | max \\|e\\| default | max \\|e\\| "
-       "tuned | status default / tuned |\n|---|---:|---:|---:|---:|---:|---:|---|\n";
+  o << "| case | cost default | cost tuned | RMSE default [rad] | RMSE tuned [rad] | max \\|e\\| default [rad] | max "
+       "\\|e\\| tuned [rad] | status default / tuned |\n|---|---:|---:|---:|---:|---:|---:|---|\n";
   for (std::size_t c = 0; c < cases.size(); ++c) {
     const auto &a = def.cases[c], &b = tuned.cases[c];
     o << "| " << cases[c].name << " | " << (a.rmse.empty() ? "—" : cell(a.cost)) << " | "
@@ -309,6 +309,7 @@ void write_complete(const Tuning& t, const std::vector<Evaluation>& evals, const
        << cell(v.value(best.x[i])) << " |\n";
   }
   // Default and tuned, re-run on the tuning cases and on the held-out ones.
+  md << "\nRMSE and max |e|: of the worst joint over the metrics window.\n";
   const auto pair = evaluate(t, {x0, best.x}, opt.threads);
   md << "\n## On the tuning cases\n\n" << comparison_table(t, t.cases, pair[0], pair[1]);
   if (!t.held_out.empty()) {
