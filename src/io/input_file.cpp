@@ -1,5 +1,7 @@
 #include "pamctl/io/input_file.hpp"
 
+#include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "pamctl/error.hpp"
@@ -64,6 +66,17 @@ LineRead read_line(std::istream& in, std::string& line, std::size_t max_chars) {
     if (line.size() == max_chars) return LineRead::TooLong;
     line.push_back(static_cast<char>(c));
   }
+}
+
+std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+  check_input_file(path, what, max_bytes);  // a FIFO, /dev/zero, a directory: refused unopened
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open " + what);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  if (text.find('\0') != std::string::npos) throw InputError(path.string() + ": not a text file (contains NUL bytes)");
+  return text;
 }
 
 }  // namespace pamctl

@@ -162,13 +162,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
 
 Scenario load_scenario(const std::filesystem::path& file) {
   constexpr std::uintmax_t kMaxBytes = 16u << 20;
-  check_input_file(file, "scenario file", kMaxBytes);  // a FIFO, /dev/zero, a directory: refused unopened
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
+  const std::string text = read_text_input(file, "scenario file", kMaxBytes);
   if (text.size() > kMaxBytes) throw InputError(file.string() + ": scenario file larger than 16 MiB");
   bool content = false;  // anything but blank lines and comments?
   for (std::size_t p = 0; p < text.size() && !content;) {

@@ -511,13 +511,7 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
 }
 
 Campaign load_campaign(const fs::path& file) {
-  check_input_file(file, "campaign file", 1u << 20);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open campaign file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
+  const std::string text = read_text_input(file, "campaign file", 1u << 20);
   return parse_campaign(text, file.string(), file.parent_path().empty() ? fs::path(".") : file.parent_path());
 }
 

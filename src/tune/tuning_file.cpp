@@ -372,13 +372,7 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
 }
 
 Tuning load_tuning(const fs::path& file) {
-  check_input_file(file, "tuning file", 1u << 20);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open tuning file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw InputError(file.string() + ": not a text file (contains NUL bytes)");
+  const std::string text = read_text_input(file, "tuning file", 1u << 20);
   return parse_tuning(text, file.string(), file.parent_path().empty() ? fs::path(".") : file.parent_path());
 }
 

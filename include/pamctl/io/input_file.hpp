@@ -18,6 +18,10 @@ namespace pamctl {
 /// names the input ("scenario file", "reference CSV file"). Returns the size in bytes.
 std::uintmax_t check_input_file(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
 
+/// The whole text of a user input file: check_input_file, then read; InputError when it cannot be
+/// opened ("PATH: cannot open WHAT") or holds NUL bytes ("PATH: not a text file").
+std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
+
 enum class LineRead {
   Ok,      ///< `line` holds the next line (without its '\n')
   End,     ///< no more input
