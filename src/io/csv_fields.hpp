@@ -1,8 +1,10 @@
 #pragma once
 /// @file csv_fields.hpp
 /// CSV fields of pamctl's own result files (campaign runs.csv, tuning history.csv): quoting,
-/// splitting and exact numbers. Internal to the library.
+/// splitting and exact numbers; and the inputs' fingerprint their state files keep. Internal to
+/// the library.
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -56,6 +58,21 @@ inline std::string exact(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", v);
   return b;
+}
+
+/// FNV-1a (64 bit) of a and b, each followed by a 0xff separator, as 16 hex digits: what a
+/// result's state file (campaign.json, tuning.json) stores to recognise its inputs on resume.
+inline std::string fingerprint_hex(const std::string& a, const std::string& b) {
+  std::uint64_t h = 1469598103934665603ULL;
+  const auto mix = [&h](const std::string& s) {
+    for (const unsigned char ch : s) h = (h ^ ch) * 1099511628211ULL;
+    h = (h ^ 0xFF) * 1099511628211ULL;
+  };
+  mix(a);
+  mix(b);
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 }  // namespace pamctl::io

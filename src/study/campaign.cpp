@@ -332,18 +332,7 @@ std::size_t Campaign::grid_points() const {
   return n;
 }
 
-std::string Campaign::fingerprint() const {
-  std::uint64_t h = 1469598103934665603ULL;
-  const auto mix = [&h](const std::string& s) {
-    for (const unsigned char ch : s) h = (h ^ ch) * 1099511628211ULL;
-    h = (h ^ 0xFF) * 1099511628211ULL;
-  };
-  mix(file_text);
-  mix(base_yaml);
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
+std::string Campaign::fingerprint() const { return io::fingerprint_hex(file_text, base_yaml); }
 
 Campaign parse_campaign(const std::string& text, const std::string& source, const fs::path& base_dir) {
   return parse_campaign_with_base(text, source, base_dir, nullptr, nullptr);

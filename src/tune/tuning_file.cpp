@@ -144,22 +144,7 @@ std::vector<std::string> Tuning::constraint_names() const {
   return n;
 }
 
-std::string Tuning::fingerprint() const {
-  std::uint64_t h = 1469598103934665603ull;
-  const auto mix = [&h](const std::string& s) {
-    for (const unsigned char ch : s) {
-      h ^= ch;
-      h *= 1099511628211ull;
-    }
-    h ^= 0xff;
-    h *= 1099511628211ull;
-  };
-  mix(file_text);
-  mix(base_yaml);
-  char b[24];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
+std::string Tuning::fingerprint() const { return io::fingerprint_hex(file_text, base_yaml); }
 
 Tuning parse_tuning(const std::string& text, const std::string& source, const fs::path& base_dir) {
   YAML::Node root;
