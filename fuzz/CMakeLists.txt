@@ -108,3 +108,18 @@ add_executable(fuzz_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_campaign.cpp ${PAM
 target_compile_options(fuzz_campaign PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_link_options(fuzz_campaign PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_campaign PRIVATE pamctl_fuzz_lib yaml-cpp)
+
+# Tuning files (src/tune/tuning_file.cpp: `pamctl tune`'s reader; it parses, never optimises or
+# simulates). The reader and the campaign settings it applies (study/campaign.cpp) are compiled
+# here, instrumented, over pamctl_fuzz_lib; pamctl_tune (uninstrumented) supplies the rest of what
+# the reader references (algorithms(): the backend table in tune_run.cpp) for the link only. Only
+# in the top-level build: a stand-alone configure of this folder has no pamctl_tune.
+if(TARGET pamctl_tune)
+  add_executable(fuzz_tuning ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_tuning.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/tuning_file.cpp
+                             ${PAMCTL_FUZZ_ROOT}/src/study/campaign.cpp)
+  target_compile_options(fuzz_tuning PRIVATE ${PAMCTL_FUZZ_FLAGS})
+  target_link_options(fuzz_tuning PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_tuning PRIVATE pamctl_fuzz_lib pamctl_tune yaml-cpp)
+else()
+  message(STATUS "fuzz_tuning needs the pamctl_tune target (configure from the top-level folder): skipped")
+endif()

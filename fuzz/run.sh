@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_campaign)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_campaign fuzz_tuning)
 build=${FUZZ_BUILD:-build-fuzz}
 cxx=${FUZZ_CXX:-clang++-14}
 jobs=$(nproc)
@@ -51,6 +51,15 @@ printf '"PMCL"\n"PMCL\\x01\\x03"\n"PMCL\\x01\\x04"\n' >"$dict_dir/fuzz_packet.di
   grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/study/campaign.cpp src/io/*.cpp | sort -u
 } >"$dict_dir/fuzz_campaign.dict"
 
+# Tuning files: YAML syntax, the reader's keys and choices (tuning_file.cpp), the algorithm names
+# (tune_run.cpp's backend table, "nlopt:LN_BOBYQA"), the controllers' parameter keys and the
+# scenario keys a case sets.
+{
+  cat fuzz/scenario.dict
+  grep -ohE '"[A-Za-z_][A-Za-z0-9_.:-]{0,39}"' src/tune/tuning_file.cpp src/tune/tune_run.cpp src/control/*.cpp \
+    src/control/eafsmc/params.cpp src/study/campaign.cpp src/io/*.cpp | sort -u
+} >"$dict_dir/fuzz_tuning.dict"
+
 seeds() {
   case $1 in
     fuzz_scenario) echo tests/corpus/scenarios scenarios fuzz/seeds/scenario ;;
@@ -58,6 +67,7 @@ seeds() {
     fuzz_packet) echo fuzz/seeds/packet ;;
     fuzz_identify_log) echo tests/corpus/csv fuzz/seeds/csv fuzz/seeds/identify_log ;;
     fuzz_campaign) echo fuzz/seeds/campaign ;;
+    fuzz_tuning) echo scenarios/tuning fuzz/seeds/tuning ;;
   esac
 }
 
