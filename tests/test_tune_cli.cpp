@@ -162,7 +162,10 @@ TEST(TuneCli, SigintLeavesAResumableTuning) {
                                      {"evaluations: 30", "evaluations: 100000"},
                                      {"algorithm: nlopt:LN_BOBYQA", kRunsToBudget}});
   const Cut cut = interrupt_tuning(file, out, d / "log", std::chrono::milliseconds(1000));
-  if (cut.status == 0) GTEST_SKIP() << "the tuning finished before the signal: nothing to check";
+  if (cut.status == 0) {
+    fs::remove_all(d);
+    GTEST_SKIP() << "the tuning finished before the signal: nothing to check";
+  }
   EXPECT_EQ(cut.status, 130) << cut.log;
   EXPECT_NE(cut.log.find("--resume"), std::string::npos) << cut.log;
   EXPECT_NE(cut.log.find(file.string()), std::string::npos) << cut.log;
@@ -184,7 +187,10 @@ TEST(TuneCli, ResumeAfterSigintGivesTheUninterruptedHistory) {
                                      {"evaluations: 30", "evaluations: 200"},
                                      {"algorithm: nlopt:LN_BOBYQA", kRunsToBudget}});
   const Cut cut = interrupt_tuning(file, d / "cut", d / "log", std::chrono::milliseconds(700));
-  if (cut.status == 0) GTEST_SKIP() << "the tuning finished before the signal: nothing to resume";
+  if (cut.status == 0) {
+    fs::remove_all(d);
+    GTEST_SKIP() << "the tuning finished before the signal: nothing to resume";
+  }
   ASSERT_EQ(cut.status, 130) << cut.log;
   const std::size_t kept = lines(slurp(d / "cut/journal.csv")) - 1;
   EXPECT_GE(kept, 1u);
