@@ -258,6 +258,8 @@ TEST(Tuning, BadFilesAreRefusedNamingTheKey) {
   bad({{"plant.P2: 3.6", "plant.P9: 3.6"}}, "case 'heavy' is refused by the scenario");
   bad({{"plant.P2: 3.6", "controller.k1: 3"}}, "not the controller being tuned");
   bad({{"name: light", "name: heavy"}}, "case name 'heavy' is used twice");
+  bad({{"{simulation.duration: 4, plant.P2: 3.6}", "{[a, b]: 1}"}}, "cases[1].set: a key is a scenario key path");
+  bad({{"{key: k1, min: 1, max: 100,", "{key: k1, min: 5e-324, max: 1e308,"}}, "overflows");
   // Objective, algorithm, controller, budget.
   bad({{"metric: rmse", "metric: rmsd"}}, "rmse, max_abs_e, iae, tv, energy");
   bad({{"algorithm: nlopt:LN_BOBYQA", "algorithm: nlopt:LN_NELDERMEAD"}}, "pagmo:cmaes");

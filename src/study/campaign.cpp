@@ -432,6 +432,8 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
     const YAML::Node sn = rd.root["set"];
     if (!sn.IsMap()) rd.fail(sn, "key 'set': a mapping of scenario key paths to values (simulation.duration: 10)");
     for (const auto& kv : sn) {
+      if (!kv.first.IsScalar())
+        rd.fail(kv.first, "key 'set': a key is a scenario key path, not " + flow_text(kv.first));
       const std::string path = kv.first.as<std::string>();
       try {
         (void)split_path(path);

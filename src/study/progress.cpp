@@ -57,10 +57,10 @@ void Progress::set(double done) {
   print(false);
 }
 
-void Progress::end() {
+void Progress::end(bool complete) {
   std::lock_guard lk(mu_);
   if (!open_) return;
-  done_ = total_;
+  if (complete) done_ = total_;
   print(true);
   if (terminal_ && !quiet_) std::fputc('\n', out_);
   std::fflush(out_);

@@ -449,8 +449,17 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
                                                          : "budget spent";
   } catch (const Interrupted&) {
     interrupted = true;
+  } catch (const InputError&) {
+    throw;  // a journal that does not match: nothing to keep
+  } catch (...) {
+    // Anything else (a bug, memory): the evaluations done so far stay resumable.
+    if (opt.progress) opt.progress->end(false);
+    jf.close();
+    write_text_file(out.path() / kState, state_json(t, false, evals.size()).dump(2) + "\n");
+    out.commit();
+    throw;
   }
-  if (opt.progress) opt.progress->end();
+  if (opt.progress) opt.progress->end(evals.size() >= t.max_evaluations);
   jf.close();
   rep.evaluations = evals.size();
   const auto keep_incomplete = [&] {

@@ -62,6 +62,8 @@ std::vector<std::pair<std::string, std::string>> read_set(ConfigSection& sec, co
   if (!sn.IsMap())
     throw InputError(at_line(source, sn) + label + ": a mapping of scenario key paths to values (plant.payload: 0.5)");
   for (const auto& kv : sn) {
+    if (!kv.first.IsScalar())
+      throw InputError(at_line(source, kv.first) + label + ": a key is a scenario key path, not " + flow(kv.first));
     const std::string path = kv.first.as<std::string>();
     try {
       check_key_path(path);
@@ -240,6 +242,9 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
     v.log = sec.choice("scale", "linear", {"linear", "log"}) == "log";
     if (!(v.lo < v.hi)) sec.fail("max", "min < max (got min " + number_text(v.lo) + ", max " + number_text(v.hi) + ")");
     if (v.log && !(v.lo > 0)) sec.fail("min", "scale: log needs min > 0 (got " + number_text(v.lo) + ")");
+    if (!std::isfinite(v.hi - v.lo) || (v.log && !(std::isfinite(v.hi / v.lo) && std::isfinite(std::log(v.hi / v.lo)))))
+      sec.fail("max", "the range [" + number_text(v.lo) + ", " + number_text(v.hi) + "] overflows (its width" +
+                          (v.log ? " or max/min" : "") + " is not a finite number)");
     const bool per_joint_key = row->kind == "per joint";
     const bool per_joint = sec.boolean("per_joint", false);
     if (per_joint && !per_joint_key)

@@ -29,8 +29,9 @@ class Progress {
   void advance(const std::string& item = "");
   /// `done` units done so far (continuous work: simulated seconds).
   void set(double done);
-  /// Ends the phase (prints its last line).
-  void end();
+  /// Ends the phase (prints its last line): as all done, or (complete = false: work that stopped
+  /// early, e.g. an optimiser that converged before its budget) at the count reached.
+  void end(bool complete = true);
 
  private:
   void print(bool final_line);
