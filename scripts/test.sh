@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test job (also CI's, through .ci/run): install dependencies, check formatting, build
 # everything (library, CLI, tests, benchmarks) with warnings as errors and with
-# AddressSanitizer + UndefinedBehaviorSanitizer, run the whole CTest suite, then build the
+# AddressSanitizer + UndefinedBehaviorSanitizer, run the whole CTest suite, build and run an
+# external CMake project against the installed tree (tests/consumer/), then build the
 # libFuzzer targets (clang) and fuzz the scenario and CSV readers for PAMCTL_FUZZ_SECONDS
 # (default 60) per target (fuzz/run.sh; 0 skips).
 set -euo pipefail
@@ -19,6 +20,17 @@ cmake --build build-test -j "$(nproc)"
 echo "== tests [${SECONDS} s]"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir build-test --output-on-failure -j "$(nproc)"
+
+echo "== CMake consumer: find_package(pamctl) against an installed tree [${SECONDS} s]"
+consumer=$(mktemp -d)
+trap 'rm -rf "$consumer"' EXIT
+cmake --install build-test --prefix "$consumer/prefix" >/dev/null
+# The installed libraries are the sanitized test build: the consumer is built the same way.
+cmake -S tests/consumer -B "$consumer/build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_PREFIX_PATH="$consumer/prefix" -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+cmake --build "$consumer/build"
+"$consumer/build/pamctl_consumer"
 
 fuzz_seconds=${PAMCTL_FUZZ_SECONDS:-60}
 if [ "$fuzz_seconds" != 0 ]; then
