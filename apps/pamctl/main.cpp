@@ -120,6 +120,7 @@ Scenario scenario_from(const std::string& arg) {
 struct Common {
   std::string out;
   bool force = false, quiet = false;
+  bool mat = false;  ///< --mat: log.mat beside log.csv
 };
 
 int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg) {
@@ -129,6 +130,7 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   RunOptions opt;
   opt.plots = plots;
   opt.svg = svg;
+  opt.mat = c.mat;
   opt.force = c.force;
   const RunOutcome r = run_scenario(s, dir, opt);
   if (r.sim.aborted) {
@@ -270,6 +272,7 @@ int cmd_rt(const std::string& file, const RtArgs& a, const Common& c) {
   opt.port = a.port;
   opt.host = a.host;
   opt.force = c.force;
+  opt.mat = c.mat;
   opt.loop.priority = a.priority;
   opt.loop.cpu = a.cpu;
   opt.loop.overrun = a.overrun == "catch-up" ? hw::OverrunPolicy::CatchUp : hw::OverrunPolicy::Skip;
@@ -384,6 +387,7 @@ int cmd_compare(const std::string& file, const std::string& list, const Common& 
   RunOptions opt;
   opt.plots = plots;
   opt.svg = svg;
+  opt.mat = c.mat;
   opt.force = c.force;
   opt.progress = &progress;
   const CompareResult r = run_compare(s, controllers, dir, opt);
@@ -447,6 +451,7 @@ CampaignOptions campaign_options(const CampaignArgs& a, const Common& c, bool pl
   o.resume = a.resume;
   o.plots = plots;
   o.worst_runs = !a.no_worst;
+  o.mat = c.mat;
   if (!a.shard.empty()) {
     const auto slash = a.shard.find('/');
     const auto whole = [](const std::string& t) {
@@ -586,6 +591,7 @@ int main(int argc, char** argv) {
   output_options(run, "results/<scenario name>");
   run->add_flag("--no-plots", no_plots, "skip figures");
   run->add_flag("--svg", svg, "also write SVG figures");
+  run->add_flag("--mat", common.mat, "also write log.mat (MATLAB/Simulink structures with time, metrics, config)");
   std::string controller;
   run->add_option("--controller", controller,
                   "run with this controller type instead of the scenario's (its "
@@ -604,6 +610,7 @@ int main(int argc, char** argv) {
   output_options(cmp, "results/<scenario>-compare");
   cmp->add_flag("--no-plots", no_plots, "skip figures");
   cmp->add_flag("--svg", svg, "also write SVG figures");
+  cmp->add_flag("--mat", common.mat, "also write each run's log.mat (MATLAB/Simulink)");
 
   double soak_duration = 0.0;
   auto* soak =
@@ -648,6 +655,7 @@ int main(int argc, char** argv) {
   rt->add_option("--port", rt_args.port, "udp: the plant server's port (default hardware.udp.port, 47100)")
       ->check(CLI::Range(1, 65535));
   rt->add_option("--host", rt_args.host, "udp: the plant server's IPv4 address (default hardware.udp.host, 127.0.0.1)");
+  rt->add_flag("--mat", common.mat, "also write log.mat after the run (MATLAB/Simulink)");
   output_options(rt, "results/<scenario name>-rt");
 
   ServerArgs srv_args;
@@ -700,6 +708,7 @@ int main(int argc, char** argv) {
   camp->add_flag("--resume", camp_args.resume, "continue an interrupted campaign in the output folder");
   camp->add_flag("--no-plots", no_plots, "skip figures (box plots, ECDF, the worst runs' plots)");
   camp->add_flag("--no-worst", camp_args.no_worst, "do not re-run each controller's worst run with its log");
+  camp->add_flag("--mat", common.mat, "the worst runs' log.mat beside their log.csv (MATLAB/Simulink)");
   output_options(camp, "results/<campaign name>");
   auto* merge = camp->add_subcommand("merge", "join shard results (pamctl campaign FILE --shard I/N) into one");
   merge->add_option("shards", camp_args.merge, "the shard folders")->required();

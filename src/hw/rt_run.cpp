@@ -4,6 +4,7 @@
 #include "pamctl/hw/comedi_hardware.hpp"
 #include "pamctl/hw/sim_hardware.hpp"
 #include "pamctl/hw/udp_hardware.hpp"
+#include "pamctl/io/mat.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/run.hpp"
 
@@ -83,6 +84,9 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
     }
   }
   o.metrics = r.metrics;
+  if (opt.mat)  // from the log the loop kept, after the loop: no file work on the real-time path
+    write_log_mat(out.path() / "log.mat", o.rt.log, r.metrics.joints.empty() ? nullptr : &r.metrics, s.effective_yaml,
+                  s.name);
   write_text_file(out.path() / "metrics.json", metrics_json(s, r));
   write_text_file(out.path() / "timing.json", timing_json(o.rt, lo, s.simulation.period, opt.hardware));
   out.commit();

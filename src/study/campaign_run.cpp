@@ -321,6 +321,7 @@ void write_complete(const Campaign& c, std::vector<CampaignRow> rows, const fs::
         RunOptions ro;
         ro.plots = opt.plots && gnuplot_available();
         ro.lyapunov = false;
+        ro.mat = opt.mat;
         const RunOutcome out = run_scenario_in(campaign_scenario(c, w.index), dir / folder, ro);
         CampaignRow again = w;
         again.rmse.clear();

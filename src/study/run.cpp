@@ -7,6 +7,7 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/membership.hpp"
+#include "pamctl/io/mat.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
@@ -172,9 +173,11 @@ RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, 
   write_text_file(dir / "config.yaml", s.effective_yaml);
   if (r.sim.aborted) {
     r.sim.log.write_csv(dir / "log.aborted.csv");
+    if (opt.mat) write_log_mat(dir / "log.aborted.mat", r.sim.log, nullptr, s.effective_yaml, s.name);
     write_text_file(dir / "aborted.json", metrics_json(s, r));
   } else {
     r.sim.log.write_csv(dir / "log.csv");
+    if (opt.mat) write_log_mat(dir / "log.mat", r.sim.log, &r.metrics, s.effective_yaml, s.name);
     write_text_file(dir / "metrics.json", metrics_json(s, r));
     if (opt.plots) {
       std::filesystem::create_directory(dir / "plots");

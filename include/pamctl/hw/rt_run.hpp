@@ -22,6 +22,7 @@ struct RtRunOptions {
   int port = -1;                 ///< udp: the plant server's port (-1: hardware.udp.port)
   std::string host;              ///< udp: the plant server's address ("": hardware.udp.host)
   bool force = false;            ///< replace a previous pamctl result at the target
+  bool mat = false;              ///< log.mat beside log.csv (after the loop; io/mat.hpp)
   RtOptions loop;
 };
 

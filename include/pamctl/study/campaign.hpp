@@ -158,6 +158,7 @@ struct CampaignOptions {
   std::size_t shard = 0, shards = 1;  ///< run the indices i with i % shards == shard
   bool plots = true;
   bool worst_runs = true;  ///< re-run each controller's worst run with its log
+  bool mat = false;        ///< the worst runs' log.mat beside their log.csv
   Progress* progress = nullptr;
 };
 

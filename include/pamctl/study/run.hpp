@@ -21,6 +21,7 @@ class Progress;
 struct RunOptions {
   bool plots = true;             ///< PNG figures by gnuplot
   bool svg = false;              ///< SVG copies of the figures
+  bool mat = false;              ///< log.mat beside log.csv (MATLAB / Simulink / Octave; io/mat.hpp)
   bool lyapunov = true;          ///< EAFSMC: a-posteriori Lyapunov check (costs a second run)
   bool force = false;            ///< replace a previous pamctl result at the target (never anything else)
   std::string command = "run";   ///< recorded in the result's marker
