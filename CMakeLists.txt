@@ -26,6 +26,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MD4C_HTML REQUIRED IMPORTED_TARGET md4c-html)   # report.html (src/report/html.cpp)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)          # log.mat (src/io/mat_log.cpp, libmatio-dev)
+pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)  # FLL/FIS export (src/fuzzy/export.cpp)
 find_package(Ceres REQUIRED)                 # pamctl identify (src/identify/, libceres-dev)
 find_package(NLopt REQUIRED)                 # pamctl tune (src/tune/, libnlopt-cxx-dev)
 find_package(Pagmo REQUIRED)                 # pamctl tune: CMA-ES, PSO (src/tune/, libpagmo-dev)
@@ -69,7 +70,7 @@ target_include_directories(pamctl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pamctl PUBLIC Eigen3::Eigen PRIVATE Boost::boost yaml-cpp nlohmann_json::nlohmann_json
-  PkgConfig::MD4C_HTML PkgConfig::MATIO)
+  PkgConfig::MD4C_HTML PkgConfig::MATIO PkgConfig::FUZZYLITE)
 target_compile_options(pamctl PRIVATE ${PAMCTL_WARNINGS})
 if(COMEDI_FOUND)
   target_compile_definitions(pamctl PRIVATE PAMCTL_HAVE_COMEDI=1)

@@ -1,6 +1,8 @@
 find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
+if(NOT TARGET PkgConfig::FUZZYLITE)
+  pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
+endif()
 find_package(orocos_kdl REQUIRED)
 include(GoogleTest)
 # Every tests/test_*.cpp goes into one binary; CTest sees each TEST as its own case.

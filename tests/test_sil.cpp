@@ -485,6 +485,18 @@ struct TempDir {
 // A plant server killed mid-run (SIGKILL, wall clock): the loop holds hold_missing readings, the
 // supervisor then enters the safe state, the link counts as lost after link_timeout periods,
 // `pamctl rt` exits 3 with a complete log that records all of it.
+namespace {
+
+// Shell text that waits (up to 60 s) until the rt run's staged log (the hidden sibling
+// .out.tmp-*/log.csv, flushed every 2 ms) has more than `rows` lines. A fixed sleep was not enough:
+// an ASan build on a machine running two other builds took more than 1.5 s to start its loop.
+std::string wait_for_logged_rows(std::size_t rows) {
+  return "for i in $(seq 600); do n=$(cat .out.tmp-*/log.csv 2>/dev/null | wc -l); [ \"$n\" -gt " +
+         std::to_string(rows) + " ] && break; sleep 0.1; done; ";
+}
+
+}  // namespace
+
 TEST(SilCli, KilledPlantServerLeadsToTheSafeStateAndAFlaggedCompleteLog) {
   TempDir dir("kill");
   const std::string cli = PAMCTL_CLI;
@@ -495,11 +507,11 @@ TEST(SilCli, KilledPlantServerLeadsToTheSafeStateAndAFlaggedCompleteLog) {
       << "\nhardware: {udp: {link_timeout: 400, missed_commands: 100000}}\nsupervisor: {hold_missing: 200}\n";
   }
   const std::string port = std::to_string(free_udp_port());
-  const auto p = pamctl::testing::shell(
-      "cd " + dir.path.string() + " && { " + cli + " plant-server " + scen + " --port " + port +
-      " 2> server.log & spid=$!; sleep 0.3; " + cli + " rt " + scen + " --hardware udp --port " + port +
-      " --priority 0 --overrun catch-up --duration 30 -o out > rt.log 2>&1 & rpid=$!; sleep 2; kill -KILL $spid; "
-      "wait $rpid; echo $?; }");
+  const auto p =
+      pamctl::testing::shell("cd " + dir.path.string() + " && { " + cli + " plant-server " + scen + " --port " + port +
+                             " 2> server.log & spid=$!; sleep 0.3; " + cli + " rt " + scen + " --hardware udp --port " +
+                             port + " --priority 0 --overrun catch-up --duration 30 -o out > rt.log 2>&1 & rpid=$!; " +
+                             wait_for_logged_rows(700) + "kill -KILL $spid; wait $rpid; echo $?; }");
   EXPECT_EQ(p.out, "3\n") << slurp(dir.path / "rt.log");
   const std::string timing = slurp(dir.path / "out" / "timing.json");
   EXPECT_NE(timing.find("\"stop\": \"hardware error\""), std::string::npos) << timing;
@@ -535,12 +547,11 @@ TEST(SilCli, SigintSendsTheSafeCommandAndByeToThePlantServer) {
       << "\nhardware: {udp: {link_timeout: 100000, missed_commands: 100000}}\nsupervisor: {hold_missing: 100000}\n";
   }
   const std::string port = std::to_string(free_udp_port());
-  const auto p =
-      pamctl::testing::shell("cd " + dir.path.string() + " && { " + cli + " plant-server " + scen + " --port " + port +
-                             " --summary server.json 2> server.log & spid=$!; sleep 0.3; " + cli + " rt " + scen +
-                             " --hardware udp --port " + port +
-                             " --priority 0 --duration 30 -o out > rt.log 2>&1 & rpid=$!; sleep 1.5; kill "
-                             "-INT $rpid; wait $rpid; echo $?; wait $spid; echo $?; }");
+  const auto p = pamctl::testing::shell(
+      "cd " + dir.path.string() + " && { " + cli + " plant-server " + scen + " --port " + port +
+      " --summary server.json 2> server.log & spid=$!; sleep 0.3; " + cli + " rt " + scen + " --hardware udp --port " +
+      port + " --priority 0 --duration 30 -o out > rt.log 2>&1 & rpid=$!; " + wait_for_logged_rows(300) +
+      "kill -INT $rpid; wait $rpid; echo $?; wait $spid; echo $?; }");
   EXPECT_EQ(p.out, "130\n0\n") << slurp(dir.path / "rt.log") << slurp(dir.path / "server.log");
   const std::string server = slurp(dir.path / "server.json");
   EXPECT_NE(server.find("\"end\": \"bye\""), std::string::npos) << server;

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "pamctl/error.hpp"
+#include "pamctl/fuzzy/export.hpp"
 #include "pamctl/fuzzy/membership.hpp"
 #include "pamctl/io/mat.hpp"
 #include "pamctl/report/plot.hpp"
@@ -190,6 +191,8 @@ RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, 
       plot_run(ps);
       write_controller_figures(*r.final_controller, dir, ps.title, opt.svg);
     }
+    // The adapted fuzzy systems as FLL and FIS (EAFSMC: F̂_j, b̂_jk, ĥ_j at the end of the run).
+    (void)fuzzy::write_fuzzy_systems(r.final_controller->fuzzy_systems(), dir / "fuzzy");
   }
   r.dir = dir;
   return r;

@@ -139,6 +139,19 @@ class Controller {
   };
   [[nodiscard]] virtual std::vector<MembershipFigure> membership_figures() const { return {}; }
 
+  /// One of the controller's fuzzy systems as it stands (zero-order Takagi–Sugeno on a grid of
+  /// input partitions, product conjunction, weighted average), for export (docs/interop.md):
+  /// y(x) = Σ_l θ_l Π_i μ_{a_i(l)}(g_i x_i) / Σ_l Π_i μ_{a_i(l)}(g_i x_i), rule l's digits a(l)
+  /// over the inputs with the first input slowest.
+  struct FuzzySystem {
+    std::string name;                                      ///< file stem: "F_1", "B_12", "H_2"
+    std::vector<std::string> inputs;                       ///< "s1", "s2"
+    std::vector<const fuzzy::InputPartition*> partitions;  ///< one per input (owned by the controller)
+    std::vector<double> gains;                             ///< g_i: the partition sees g_i x_i
+    std::vector<double> consequents;                       ///< θ_l, one per grid rule
+  };
+  [[nodiscard]] virtual std::vector<FuzzySystem> fuzzy_systems() const { return {}; }
+
   /// Adapted estimates to draw over the plane of the sliding surfaces (s1, s2) (2-joint laws):
   /// their names (e.g. F1, B11); empty when the controller has none.
   [[nodiscard]] virtual std::vector<std::string> adapted_surface_names() const { return {}; }

@@ -147,6 +147,8 @@ class Eafsmc final : public Controller {
   [[nodiscard]] bool ended_at_lyapunov_reference() const noexcept override;
   /// Figure 8: the MFs of the grid systems F̂, B̂ (eq 46) and of the single-input systems ĥ_j.
   [[nodiscard]] std::vector<MembershipFigure> membership_figures() const override;
+  /// F̂_j, b̂_jk (over s_1..s_m) and ĥ_j (over s_j) as they stand (hooks.cpp).
+  [[nodiscard]] std::vector<FuzzySystem> fuzzy_systems() const override;
   /// F̂_j(s) and b̂_jk(s) (eq 27–29) over (s1, s2): F1, F2, B11, B12, B21, B22 (2 joints only).
   [[nodiscard]] std::vector<std::string> adapted_surface_names() const override;
   void adapted_surface(const Eigen::VectorXd& s, double* out) const override;

@@ -86,6 +86,7 @@ class PamDrive final : public Controller {
   [[nodiscard]] std::vector<std::string> adapted_surface_names() const override {
     return inner_->adapted_surface_names();
   }
+  [[nodiscard]] std::vector<FuzzySystem> fuzzy_systems() const override { return inner_->fuzzy_systems(); }
   void adapted_surface(const Eigen::VectorXd& s, double* out) const override { inner_->adapted_surface(s, out); }
   /// The inner law's repeat for the Lyapunov monitor, wrapped in a drive like this one (the
   /// repeat must drive the rig in volts like the first run).

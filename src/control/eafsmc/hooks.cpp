@@ -40,6 +40,45 @@ std::vector<Controller::MembershipFigure> Eafsmc::membership_figures() const {
           {"membership_single", "membership functions of s_j (single-input H_j)", &c_.mf_single}};
 }
 
+std::vector<Controller::FuzzySystem> Eafsmc::fuzzy_systems() const {
+  const Eigen::Index m = lambda_.size();
+  std::vector<FuzzySystem> out;
+  FuzzySystem grid;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    grid.inputs.push_back("s" + std::to_string(i + 1));
+    grid.partitions.push_back(&grid_.partition(static_cast<std::size_t>(i)));
+    grid.gains.push_back(c_.premise_gain[i]);
+  }
+  const auto column = [&](Eigen::Index c) {  // Θ is row-major: a column is strided
+    std::vector<double> v(static_cast<std::size_t>(st_.grid.rows()));
+    for (Eigen::Index l = 0; l < st_.grid.rows(); ++l) v[static_cast<std::size_t>(l)] = st_.grid(l, c);
+    return v;
+  };
+  for (Eigen::Index j = 0; j < m; ++j) {
+    FuzzySystem f = grid;
+    f.name = "F_" + std::to_string(j + 1);
+    f.consequents = column(j);
+    out.push_back(std::move(f));
+  }
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index k = 0; k < m; ++k) {
+      FuzzySystem b = grid;
+      b.name = "B_" + std::to_string(j + 1) + std::to_string(k + 1);
+      b.consequents = column(m + j * m + k);
+      out.push_back(std::move(b));
+    }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    FuzzySystem h;
+    h.name = "H_" + std::to_string(j + 1);
+    h.inputs = {"s" + std::to_string(j + 1)};
+    h.partitions = {&single_.partition(0)};
+    h.gains = {c_.premise_gain[j]};
+    h.consequents.assign(st_.theta_h.col(j).data(), st_.theta_h.col(j).data() + st_.theta_h.rows());
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
 std::vector<std::string> Eafsmc::adapted_surface_names() const {
   if (dof() != 2) return {};
   return {"F1", "F2", "B11", "B12", "B21", "B22"};

@@ -1,0 +1,103 @@
+// EAFSMC's adapted fuzzy systems out through fuzzylite's exporters and back in through its
+// importers (issue 21, part 2): each FLL and FIS file, imported by fuzzylite and evaluated at 1000
+// random surface values, gives pamctl's own estimate (Eafsmc::evaluate) to within 1e-12.
+#include <fl/Headers.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "pamctl/control/eafsmc.hpp"
+#include "pamctl/control/pam_drive.hpp"
+#include "pamctl/fuzzy/export.hpp"
+#include "pamctl/io/scenario.hpp"
+#include "pamctl/study/run.hpp"
+#include "support/fuzzylite_bridge.hpp"
+
+using namespace pamctl;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST(FuzzyExport, AdaptedEafsmcSystemsRoundTripThroughFuzzylite) {
+  const fs::path d = fs::temp_directory_path() / "pamctl-test-fuzzy-export";
+  fs::remove_all(d);
+  RunOptions o;
+  o.plots = false;
+  o.lyapunov = false;
+  for (const char* scenario : {"paper-steps", "rig"}) {
+    SCOPED_TRACE(scenario);
+    const Scenario s =
+        std::string(scenario) == "rig"
+            ? with_controller(load_scenario(fs::path(PAMCTL_SOURCE_DIR) / "scenarios/robustness/nominal.yaml"),
+                              "eafsmc")
+            : with_controller(builtin_scenario("paper-steps"), "eafsmc");
+    const RunOutcome r = run_scenario(s, d / scenario, o);
+    ASSERT_FALSE(r.sim.aborted);
+    const Controller* law = r.final_controller.get();
+    if (const auto* drive = dynamic_cast<const PamDrive*>(law)) law = &drive->inner();  // the rig drives in volts
+    const auto& eaf = dynamic_cast<const Eafsmc&>(*law);
+    const auto systems = eaf.fuzzy_systems();
+    ASSERT_EQ(systems.size(), 8u);  // F_1, F_2, B_11, B_12, B_21, B_22, H_1, H_2
+    // fuzzylite drops rules firing at most macheps (1e-6 by default): 0 keeps every rule.
+    const test_support::MachEpsGuard eps(0.0);
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> us(-3.0, 3.0);  // premise gain × s spans eq 46's [−1, 1] and beyond
+    double worst = 0;
+    for (const auto& sys : systems) {
+      SCOPED_TRACE(sys.name);
+      for (const char* ext : {".fll", ".fis"}) {
+        const fs::path f = d / scenario / "fuzzy" / (sys.name + ext);
+        ASSERT_TRUE(fs::exists(f)) << f;
+        std::unique_ptr<fl::Engine> e(std::string(ext) == ".fll" ? fl::FllImporter().fromFile(f.string())
+                                                                 : fl::FisImporter().fromFile(f.string()));
+        std::string why;
+        ASSERT_TRUE(e->isReady(&why)) << why;
+        if (std::string(ext) == ".fis") {  // FIS has no "not locked" or "no default": as the FLL says
+          for (auto* in : e->inputVariables()) in->setLockValueInRange(false);
+          e->getOutputVariable(0)->setLockValueInRange(false);
+        }
+        for (int n = 0; n < 1000; ++n) {
+          Eigen::VectorXd sv(2);
+          sv << us(rng) / eaf.config().premise_gain[0], us(rng) / eaf.config().premise_gain[1];
+          Eigen::VectorXd F, H;
+          Eigen::MatrixXd B;
+          eaf.evaluate(sv, F, B, H);
+          const char kind = sys.name[0];
+          const int j = sys.name[2] - '1';
+          double ours = 0;
+          if (kind == 'F') ours = F[j];
+          if (kind == 'B') ours = B(j, sys.name[3] - '1');
+          if (kind == 'H') ours = H[j];
+          for (std::size_t i = 0; i < e->numberOfInputVariables(); ++i)
+            e->getInputVariable(i)->setValue(kind == 'H' ? sv[j] : sv[static_cast<Eigen::Index>(i)]);
+          e->process();
+          const double theirs = e->getOutputVariable(0)->getValue();
+          ASSERT_TRUE(std::isfinite(theirs)) << ext << " point " << n;
+          EXPECT_NEAR(theirs, ours, 1e-12 * std::max(1.0, std::abs(ours))) << ext << " point " << n;
+          worst = std::max(worst, std::abs(theirs - ours) / std::max(1.0, std::abs(ours)));
+        }
+      }
+    }
+    RecordProperty(std::string("max_rel_difference_") + scenario, std::to_string(worst));
+    std::printf(
+        "fuzzy export round trip (%s): max |fuzzylite - pamctl| / max(1, |pamctl|) = %.3g over 8 systems x 2 "
+        "formats x 1000 points\n",
+        scenario, worst);
+    // The consequents are written in full: a non-trivial adapted value appears with 17 digits.
+    EXPECT_NE(slurp(d / scenario / "fuzzy/F_1.fll").find("Constant"), std::string::npos);
+  }
+}
