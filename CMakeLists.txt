@@ -15,6 +15,7 @@ option(PAMCTL_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(PAMCTL_WERROR "Treat warnings as errors" OFF)
 option(PAMCTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PAMCTL_BUILD_FUZZERS "Build the libFuzzer targets (clang only, see fuzz/README.md)" OFF)
+option(PAMCTL_BUILD_PYTHON "Build the Python module (python/, when pybind11 is found)" ON)
 
 include(GNUInstallDirs)
 
@@ -135,6 +136,9 @@ if(PAMCTL_BUILD_BENCHMARKS)
 endif()
 if(PAMCTL_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+if(PAMCTL_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---- install / export --------------------------------------------------------
