@@ -36,7 +36,11 @@ if(PAMCTL_BUILD_TESTS)
     # CPython keeps objects alive until exit by design, so no leak report.
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE _pamctl_libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND _pamctl_py_env LD_PRELOAD=${_pamctl_libasan} ASAN_OPTIONS=detect_leaks=0)
+    # libstdc++ too: ASan's __cxa_throw interceptor resolves the real one when it starts, before
+    # Python dlopens the module (without it the first C++ exception fails ASan's CHECK).
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so.6
+                    OUTPUT_VARIABLE _pamctl_libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND _pamctl_py_env "LD_PRELOAD=${_pamctl_libasan} ${_pamctl_libstdcxx}" ASAN_OPTIONS=detect_leaks=0)
   endif()
   add_test(NAME python.pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
