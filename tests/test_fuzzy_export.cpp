@@ -16,6 +16,7 @@
 #include "pamctl/fuzzy/export.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/run.hpp"
+#include "support/files.hpp"
 #include "support/fuzzylite_bridge.hpp"
 
 using namespace pamctl;
@@ -23,12 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using pamctl::test::slurp;
 
 }  // namespace
 

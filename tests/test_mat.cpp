@@ -5,14 +5,13 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 
 #include "pamctl/io/mat.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/run.hpp"
+#include "support/files.hpp"
 #include "support/process.hpp"
 
 using namespace pamctl;
@@ -121,10 +120,7 @@ TEST(Mat, RunWritesLogMatThatMatioReadsBackAsTheCsv) {
   EXPECT_TRUE(same_bits(rmse[1], r.metrics.joints[1].rmse));
   VarPtr config(Mat_VarRead(m.get(), "config"));
   ASSERT_TRUE(config);
-  std::ifstream cf(d / "config.yaml");
-  std::stringstream cs;
-  cs << cf.rdbuf();
-  EXPECT_EQ(mat_string(config.get()), cs.str());
+  EXPECT_EQ(mat_string(config.get()), pamctl::test::slurp(d / "config.yaml"));
 }
 
 TEST(Mat, RigRunAndTheCliFlag) {

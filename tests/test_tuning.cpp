@@ -13,6 +13,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/tune/tuning.hpp"
+#include "support/files.hpp"
 
 using namespace pamctl;
 using namespace pamctl::tune;
@@ -30,12 +31,7 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using pamctl::test::slurp;
 
 // The smoke file with some lines replaced (base made absolute: the text is parsed from memory).
 std::string smoke_with(const std::vector<std::pair<std::string, std::string>>& edits) {

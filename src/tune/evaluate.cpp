@@ -2,13 +2,10 @@
 /// One evaluation of `pamctl tune`: the gains at x on every case (in parallel), each case's cost
 /// from the objective's terms, then the worst or mean cost and the constraint values.
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <map>
 #include <mutex>
 #include <thread>
 
@@ -45,48 +42,35 @@ double term_value(const Term& term, const JointMetrics& j, double after_max) {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> settings_at(const Tuning& t, const std::vector<double>& x) {
-  // Group the variables by key: a per-joint key tuned per joint is one list.
-  const YAML::Node base = YAML::Load(t.base_yaml)["controller"];
-  std::vector<std::pair<std::string, std::vector<double>>> keys;
-  std::map<std::string, bool> listed;
+  // Group the variables by key, starting from the base's value: a per-joint key tuned per joint
+  // is one list with the entries of its variables set.
+  std::vector<const Variable*> first;  // each key's first variable
+  std::vector<std::vector<double>> values;
   for (std::size_t i = 0; i < t.variables.size(); ++i) {
     const Variable& v = t.variables[i];
-    auto it = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == v.key; });
-    if (it == keys.end()) {
-      YAML::Node cur = base;
-      std::size_t a = 0;
-      for (;;) {
-        const std::size_t b = std::min(v.key.find('.', a), v.key.size());
-        cur.reset(cur[v.key.substr(a, b - a)]);
-        if (b == v.key.size()) break;
-        a = b + 1;
-      }
-      std::vector<double> now;
-      if (cur.IsSequence())
-        for (const auto& e : cur) now.push_back(e.as<double>());
-      else if (cur.IsScalar())
-        now.push_back(cur.as<double>());
-      listed[v.key] = cur.IsSequence();
-      keys.emplace_back(v.key, now);
-      it = keys.end() - 1;
+    auto it = std::find_if(first.begin(), first.end(), [&](const Variable* f) { return f->key == v.key; });
+    const auto k = static_cast<std::size_t>(it - first.begin());
+    if (it == first.end()) {
+      first.push_back(&v);
+      values.push_back(v.base);
     }
     const double value = v.value(x[i]);
     if (v.joint >= 0)
-      it->second.at(static_cast<std::size_t>(v.joint)) = value;
+      values[k].at(static_cast<std::size_t>(v.joint)) = value;
     else
-      std::fill(it->second.begin(), it->second.end(), value);
+      std::fill(values[k].begin(), values[k].end(), value);
   }
   std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& [key, vals] : keys) {
+  for (std::size_t k = 0; k < first.size(); ++k) {
     std::string text;
-    if (listed[key]) {
+    if (first[k]->base_list) {
       text = "[";
-      for (std::size_t j = 0; j < vals.size(); ++j) text += (j ? ", " : "") + number_text(vals[j]);
+      for (std::size_t j = 0; j < values[k].size(); ++j) text += (j ? ", " : "") + number_text(values[k][j]);
       text += "]";
     } else {
-      text = number_text(vals.front());
+      text = number_text(values[k].front());
     }
-    out.emplace_back("controller." + key, text);
+    out.emplace_back("controller." + first[k]->key, text);
   }
   return out;
 }

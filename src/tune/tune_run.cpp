@@ -224,7 +224,6 @@ PlotScript convergence_script(const std::vector<Evaluation>& evals, const fs::pa
 }
 
 std::string tuned_yaml(const Tuning& t, const Evaluation& best, std::size_t evaluations, const std::string& stop) {
-  const Scenario base = parse_scenario(t.base_yaml, t.source + " (base)", t.base_dir, t.base_name);
   Case none;
   none.name = "tuned";
   const Scenario s = case_scenario(t, none, best.x);
@@ -434,6 +433,12 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
     if (take < points.size()) throw detail::BudgetSpent{};
     return values;
   };
+  // What an interrupted (or failed) tuning leaves: the journal and a state that --resume accepts.
+  const auto keep_incomplete = [&] {
+    write_text_file(out.path() / kState, state_json(t, false, evals.size()).dump(2) + "\n");
+    out.commit();
+    rep.complete = false;
+  };
   std::string stop;
   bool interrupted = false;
   try {
@@ -455,18 +460,12 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
     // Anything else (a bug, memory): the evaluations done so far stay resumable.
     if (opt.progress) opt.progress->end(false);
     jf.close();
-    write_text_file(out.path() / kState, state_json(t, false, evals.size()).dump(2) + "\n");
-    out.commit();
+    keep_incomplete();
     throw;
   }
   if (opt.progress) opt.progress->end(evals.size() >= t.max_evaluations);
   jf.close();
   rep.evaluations = evals.size();
-  const auto keep_incomplete = [&] {
-    write_text_file(out.path() / kState, state_json(t, false, evals.size()).dump(2) + "\n");
-    out.commit();
-    rep.complete = false;
-  };
   if (interrupted) {
     keep_incomplete();
   } else {

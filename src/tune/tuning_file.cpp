@@ -260,6 +260,8 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
     else if (cur.IsScalar())
       now.push_back(cur.as<double>());
     if (now.empty()) now.push_back(v.lo);
+    v.base = now;
+    v.base_list = cur.IsSequence();
     // The bounds must be values the controller accepts (its declared range).
     for (const double b : {v.lo, v.hi}) {
       std::string value = number_text(b);

@@ -38,7 +38,9 @@ struct Variable {
   bool shared = false;  ///< a per-joint key tuned as one value for every joint
   double lo = 0, hi = 1;
   bool log = false;
-  double initial = 0;  ///< the base scenario's value (the local algorithms start here)
+  double initial = 0;        ///< the base scenario's value (the local algorithms start here)
+  std::vector<double> base;  ///< the key's whole value in the base (every joint's for a per-joint key)
+  bool base_list = false;    ///< the key holds a list (per joint) rather than one number
   int line = 0;
   [[nodiscard]] std::string name() const;  ///< "lambda", "lambda[1]"
   [[nodiscard]] double value(double x) const;
