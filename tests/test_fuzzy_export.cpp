@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "pamctl/control/eafsmc.hpp"
+#include "pamctl/control/fsmc.hpp"
 #include "pamctl/control/pam_drive.hpp"
 #include "pamctl/fuzzy/export.hpp"
 #include "pamctl/io/scenario.hpp"
@@ -62,6 +63,15 @@ TEST(FuzzyExport, AdaptedEafsmcSystemsRoundTripThroughFuzzylite) {
                                                                  : fl::FisImporter().fromFile(f.string()));
         std::string why;
         ASSERT_TRUE(e->isReady(&why)) << why;
+        // Every consequent reads back as the same double (17 significant digits, small ones too),
+        // but for |θ| < 1e-16, which fuzzylite's formatter writes as 0 (export.hpp).
+        const fl::OutputVariable* y = e->getOutputVariable(0);
+        ASSERT_EQ(y->numberOfTerms(), sys.consequents.size());
+        for (std::size_t l = 0; l < sys.consequents.size(); ++l) {
+          const double c = sys.consequents[l];
+          ASSERT_EQ(dynamic_cast<const fl::Constant&>(*y->getTerm(l)).getValue(), std::abs(c) < 1e-16 ? 0.0 : c)
+              << ext << " C" << l;
+        }
         if (std::string(ext) == ".fis") {  // FIS has no "not locked" or "no default": as the FLL says
           for (auto* in : e->inputVariables()) in->setLockValueInRange(false);
           e->getOutputVariable(0)->setLockValueInRange(false);
@@ -95,5 +105,77 @@ TEST(FuzzyExport, AdaptedEafsmcSystemsRoundTripThroughFuzzylite) {
         scenario, worst);
     // The consequents are written in full: a non-trivial adapted value appears with 17 digits.
     EXPECT_NE(slurp(d / scenario / "fuzzy/F_1.fll").find("Constant"), std::string::npos);
+  }
+}
+
+// The FSMC family's rule tables (fsmc.hpp: FuzzySlidingModeController::fuzzy_systems): the
+// learned table of an ASOFSMC run on the rig (inputs s_j, ṡ_j) and of an e-de-all SOFSMC run on
+// the paper arm (inputs e_1, ė_1, e_2, ė_2), each imported by fuzzylite from FLL and FIS and
+// evaluated at 1000 random inputs, inside and beyond the saturation, against table_output().
+TEST(FuzzyExport, FsmcRuleTablesRoundTripThroughFuzzylite) {
+  const fs::path d = fs::temp_directory_path() / "pamctl-test-fuzzy-export-fsmc";
+  fs::remove_all(d);
+  RunOptions o;
+  o.plots = false;
+  o.lyapunov = false;
+  struct Case {
+    const char* name;
+    Scenario s;
+  };
+  std::vector<Case> cases;
+  cases.push_back(
+      {"rig-asofsmc",
+       with_controller(load_scenario(fs::path(PAMCTL_SOURCE_DIR) / "scenarios/robustness/nominal.yaml"), "asofsmc")});
+  cases.push_back({"paper-sofsmc-e-de-all",
+                   with_controller_section(builtin_scenario("paper-steps"), "{type: sofsmc, input_set: e-de-all}")});
+  const test_support::MachEpsGuard eps(0.0);
+  for (const auto& [name, s] : cases) {
+    SCOPED_TRACE(name);
+    const RunOutcome r = run_scenario(s, d / name, o);
+    ASSERT_FALSE(r.sim.aborted);
+    const Controller* law = r.final_controller.get();
+    if (const auto* drive = dynamic_cast<const PamDrive*>(law)) law = &drive->inner();
+    const auto& fsmc = dynamic_cast<const FuzzySlidingModeController&>(*law);
+    const auto systems = fsmc.fuzzy_systems();
+    ASSERT_EQ(systems.size(), 2u);  // U_1, U_2
+    const FsmcConfig& c = fsmc.config();
+    EXPECT_EQ(systems[0].inputs.size(), c.inputs == FsmcInputs::SurfacePair ? 2u : 4u);
+    // Learning moved the table off its initial one: the export carries the learned values.
+    EXPECT_NE(make_controller(s)->fuzzy_systems()[0].consequents, systems[0].consequents);
+    std::mt19937_64 rng(22);
+    std::uniform_real_distribution<double> u(-1.5, 1.5);  // beyond ±1: the saturated shoulders
+    double worst = 0;
+    for (std::size_t j = 0; j < systems.size(); ++j) {
+      const auto& sys = systems[j];
+      for (const char* ext : {".fll", ".fis"}) {
+        const fs::path f = d / name / "fuzzy" / (sys.name + ext);
+        ASSERT_TRUE(fs::exists(f)) << f;
+        std::unique_ptr<fl::Engine> e(std::string(ext) == ".fll" ? fl::FllImporter().fromFile(f.string())
+                                                                 : fl::FisImporter().fromFile(f.string()));
+        std::string why;
+        ASSERT_TRUE(e->isReady(&why)) << why;
+        ASSERT_EQ(e->numberOfInputVariables(), sys.inputs.size());
+        if (std::string(ext) == ".fis") {
+          for (auto* in : e->inputVariables()) in->setLockValueInRange(false);
+          e->getOutputVariable(0)->setLockValueInRange(false);
+        }
+        std::vector<double> x(sys.inputs.size());
+        for (int n = 0; n < 1000; ++n) {
+          for (std::size_t i = 0; i < x.size(); ++i) {
+            x[i] = u(rng) / sys.gains[i];
+            e->getInputVariable(i)->setValue(x[i]);
+          }
+          e->process();
+          const double ours = fsmc.table_output(j, x), theirs = e->getOutputVariable(0)->getValue();
+          ASSERT_TRUE(std::isfinite(theirs)) << ext << " point " << n;
+          EXPECT_NEAR(theirs, ours, 1e-12 * std::max(1.0, std::abs(ours))) << ext << " point " << n;
+          worst = std::max(worst, std::abs(theirs - ours) / std::max(1.0, std::abs(ours)));
+        }
+      }
+    }
+    std::printf(
+        "fsmc rule-table round trip (%s): max |fuzzylite - pamctl| / max(1, |pamctl|) = %.3g over %zu "
+        "tables x 2 formats x 1000 points\n",
+        name, worst, systems.size());
   }
 }

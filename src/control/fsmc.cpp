@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -189,6 +190,45 @@ ControlStatus FuzzySlidingModeController::update(double /*t*/, double dt_period,
   s_prev_ = s_;
   started_ = true;
   return ControlStatus::Ok;
+}
+
+std::vector<Controller::FuzzySystem> FuzzySlidingModeController::fuzzy_systems() const {
+  std::vector<FuzzySystem> out;
+  const auto n = static_cast<std::size_t>(lambda_.size());
+  for (std::size_t j = 0; j < n; ++j) {
+    FuzzySystem f;
+    f.name = "U_" + std::to_string(j + 1);
+    if (c_.inputs == FsmcInputs::SurfacePair) {
+      f.inputs = {"s" + std::to_string(j + 1), "ds" + std::to_string(j + 1)};
+      f.gains = {c_.G_s, c_.G_ds};
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        f.inputs.push_back("e" + std::to_string(i + 1));
+        f.inputs.push_back("de" + std::to_string(i + 1));
+        f.gains.push_back(c_.G_e);
+        f.gains.push_back(c_.G_de);
+      }
+    }
+    for (std::size_t i = 0; i < f.inputs.size(); ++i) f.partitions.push_back(&basis_.partition(i));
+    const Eigen::VectorXd theta = c_.G_u[static_cast<Eigen::Index>(j)] * U_[j];
+    f.consequents.assign(theta.data(), theta.data() + theta.size());
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+double FuzzySlidingModeController::table_output(std::size_t j, std::span<const double> x) const {
+  const bool pair = c_.inputs == FsmcInputs::SurfacePair;
+  if (j >= U_.size() || x.size() != basis_.inputs())
+    throw std::invalid_argument("fsmc: table_output needs a joint < dof and one value per input");
+  std::vector<double> xn(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    xn[i] = sat1((pair ? (i == 0 ? c_.G_s : c_.G_ds) : (i % 2 == 0 ? c_.G_e : c_.G_de)) * x[i]);
+  auto ws = basis_.make_workspace();
+  Eigen::VectorXd xi(static_cast<Eigen::Index>(basis_.rule_count()));
+  if (!(basis_.eval(xn, std::span<double>(xi.data(), static_cast<std::size_t>(xi.size())), ws) > 0.0))
+    return std::numeric_limits<double>::quiet_NaN();
+  return c_.G_u[static_cast<Eigen::Index>(j)] * U_[j].dot(xi);
 }
 
 void FuzzySlidingModeController::internals(double* out) const noexcept {

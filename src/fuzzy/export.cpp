@@ -24,24 +24,38 @@ fl::Term* term(const MembershipFunction& mf, double g) {
       return new fl::Sigmoid(mf.name, c, -2.0 / w);
     case MfShape::SigmoidRight:
       return new fl::Sigmoid(mf.name, c, 2.0 / w);
-    case MfShape::Triangular:
-      break;
+    case MfShape::Triangular: {
+      // pamctl's triangle (a, b, c) with a = b (or b = c) is a shoulder: 1 on the whole side, what
+      // a saturated input sees. fuzzylite's Trapezoid with infinite outer vertices is that shoulder.
+      const double a = mf.p[0] / g, b = mf.p[1] / g, t = mf.p[2] / g, inf = fl::inf;
+      if (mf.p[0] == mf.p[1]) return new fl::Trapezoid(mf.name, -inf, -inf, b, t);
+      if (mf.p[1] == mf.p[2]) return new fl::Trapezoid(mf.name, a, b, inf, inf);
+      return new fl::Triangle(mf.name, a, b, t);
+    }
   }
-  throw InputError("fuzzy export: membership function " + mf.name +
-                   " is a triangle, which has no fuzzylite term with pamctl's shoulders");
+  throw InputError("fuzzy export: membership function " + mf.name + " has an unknown shape");
 }
 
-// fuzzylite writes numbers with fl::fuzzylite::decimals() digits (3 by default): 17 while
-// exporting, so every constant reads back as the same double.
-class Decimals {
+// fuzzylite writes numbers in fixed notation with fl::fuzzylite::decimals() digits (3 by
+// default), which keeps only a few significant digits of a small consequent: while exporting,
+// scientific notation with 16 decimals (17 significant digits), so every constant reads back as
+// the same double.
+class FullPrecision {
  public:
-  Decimals() : old_(fl::fuzzylite::decimals()) { fl::fuzzylite::setDecimals(17); }
-  ~Decimals() { fl::fuzzylite::setDecimals(old_); }
-  Decimals(const Decimals&) = delete;
-  Decimals& operator=(const Decimals&) = delete;
+  FullPrecision() : decimals_(fl::fuzzylite::decimals()), format_(fl::fuzzylite::scalarFormat()) {
+    fl::fuzzylite::setDecimals(16);
+    fl::fuzzylite::setScalarFormat(std::ios_base::scientific);
+  }
+  ~FullPrecision() {
+    fl::fuzzylite::setDecimals(decimals_);
+    fl::fuzzylite::setScalarFormat(format_);
+  }
+  FullPrecision(const FullPrecision&) = delete;
+  FullPrecision& operator=(const FullPrecision&) = delete;
 
  private:
-  int old_;
+  int decimals_;
+  std::ios_base::fmtflags format_;
 };
 
 }  // namespace
@@ -87,13 +101,13 @@ std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s
 }
 
 std::string to_fll(const Controller::FuzzySystem& s) {
-  const Decimals d;
+  const FullPrecision precision;
   const auto e = to_fuzzylite_engine(s);
   return fl::FllExporter().toString(e.get()) + "\n";
 }
 
 std::string to_fis(const Controller::FuzzySystem& s) {
-  const Decimals d;
+  const FullPrecision precision;
   const auto e = to_fuzzylite_engine(s);
   return fl::FisExporter().toString(e.get()) + "\n";
 }

@@ -42,6 +42,7 @@
 ///              sample after reset (no period yet).
 /// @endsystem
 
+#include <span>
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
@@ -98,6 +99,14 @@ class FuzzySlidingModeController final : public Controller {
   [[nodiscard]] double eta(std::size_t j) const noexcept { return eta_[static_cast<Eigen::Index>(j)]; }
   [[nodiscard]] double weight_s(std::size_t j) const noexcept { return Ws_[static_cast<Eigen::Index>(j)]; }
   [[nodiscard]] const FsmcConfig& config() const noexcept { return c_; }
+  /// The rule tables as fuzzy systems for export (fuzzy/export.hpp), one per joint, "U_j": inputs
+  /// (s_j, ṡ_j) with gains (G_s, G_ds), or (e_1, ė_1, …, e_m, ė_m) with (G_e, G_de); consequents
+  /// G_u,j U_l, so the system's output is τ_j [N m]. The saturation sat(G x) is the shoulders'
+  /// flat outer sides, so the exported system needs none.
+  [[nodiscard]] std::vector<FuzzySystem> fuzzy_systems() const override;
+  /// τ_j of rule table j at raw inputs x (s_j, ṡ_j; or e_1, ė_1, …): the saturation, memberships
+  /// and centre average update() applies to them (not on the real-time path: it allocates).
+  [[nodiscard]] double table_output(std::size_t j, std::span<const double> x) const;
   /// The dead zone and leakage in use; widths (units of s_n) resolved at reset().
   [[nodiscard]] const RobustAdaptation& robust_adaptation() const noexcept { return robust_; }
 

@@ -6,8 +6,12 @@
 /// Each system is a zero-order Takagi–Sugeno engine: one input variable per input (range ±1e6,
 /// not locked), its terms the partition's membership functions in the input's own units (a
 /// Gaussian exp(−((g x − c)/w)²) is fuzzylite's Gaussian with mean c/g and σ = w/(g√2); the
-/// sigmoid shoulders are fuzzylite's Sigmoid with inflection c/g and slope ∓2g/w), one output `y`
-/// with a Constant term per rule (the consequent, written with 17 significant digits), product
+/// sigmoid shoulders are fuzzylite's Sigmoid with inflection c/g and slope ∓2g/w; a triangle
+/// (a, b, c) is fuzzylite's Triangle(a/g, b/g, c/g), and a triangular shoulder (a = b or b = c,
+/// the FSMC family's NB and PB) a Trapezoid with two infinite vertices), one output `y`
+/// with a Constant term per rule (the consequent, written in scientific notation with 17
+/// significant digits, so it reads back as the same double; fuzzylite's formatter writes a
+/// |θ| < 1e-16 as 0, a change of the output below 1e-16), product
 /// conjunction, no implication, weighted-average defuzzification, one rule per grid cell.
 /// fuzzylite skips a rule whose firing is not above its machine epsilon (1e-6 by default):
 /// evaluate with fl::fuzzylite::setMachEps(0) (what the round-trip test does) to keep every rule.
@@ -25,10 +29,9 @@ class Engine;
 
 namespace pamctl::fuzzy {
 
-/// The engine of one system (throws InputError for a membership shape fuzzylite has no term for:
-/// triangles).
+/// The engine of one system.
 [[nodiscard]] std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s);
-/// FLL and FIS text of one system (fuzzylite's FllExporter and FisExporter, 17 digits).
+/// FLL and FIS text of one system (fuzzylite's FllExporter and FisExporter).
 [[nodiscard]] std::string to_fll(const Controller::FuzzySystem& s);
 [[nodiscard]] std::string to_fis(const Controller::FuzzySystem& s);
 /// Writes <dir>/<name>.fll and <dir>/<name>.fis for every system; returns the paths.
