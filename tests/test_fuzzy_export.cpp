@@ -14,6 +14,7 @@
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/fsmc.hpp"
 #include "pamctl/control/pam_drive.hpp"
+#include "pamctl/error.hpp"
 #include "pamctl/fuzzy/export.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/study/run.hpp"
@@ -178,4 +179,37 @@ TEST(FuzzyExport, FsmcRuleTablesRoundTripThroughFuzzylite) {
         "tables x 2 formats x 1000 points\n",
         name, worst, systems.size());
   }
+}
+
+// `--fuzzy-snapshots`: the systems written at t = 5 s of a 20 s run are those a 5 s run ends with
+// (the loop is deterministic), byte for byte; a snapshot at the duration is the final export; a
+// time outside the run is refused before anything is written, naming the option and the span.
+TEST(FuzzyExport, SnapshotsAreTheSystemsAtThoseTimes) {
+  const fs::path d = fs::temp_directory_path() / "pamctl-test-fuzzy-snapshots";
+  fs::remove_all(d);
+  const Scenario s = with_controller(builtin_scenario("paper-steps"), "eafsmc");
+  RunOptions o;
+  o.plots = false;
+  o.fuzzy_snapshots = {5.0, 20.0};
+  ASSERT_FALSE(run_scenario(s, d / "full", o).sim.aborted);
+  RunOptions plain;
+  plain.plots = false;
+  ASSERT_FALSE(run_scenario(with_settings(s, {{"simulation.duration", "5"}}, "test"), d / "five", plain).sim.aborted);
+  for (const char* name : {"F_1", "F_2", "B_11", "B_12", "B_21", "B_22", "H_1", "H_2"})
+    for (const char* ext : {".fll", ".fis"}) {
+      const std::string f = std::string(name) + ext;
+      EXPECT_EQ(slurp(d / "full/fuzzy/at-5s" / f), slurp(d / "five/fuzzy" / f)) << f;
+      EXPECT_EQ(slurp(d / "full/fuzzy/at-20s" / f), slurp(d / "full/fuzzy" / f)) << f;
+    }
+  EXPECT_NE(slurp(d / "full/fuzzy/at-5s/F_1.fll"), slurp(d / "full/fuzzy/F_1.fll"));  // it adapts after 5 s
+  o.fuzzy_snapshots = {5.0, 21.0};
+  try {
+    (void)run_scenario(s, d / "refused", o);
+    ADD_FAILURE() << "a snapshot after the end was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--fuzzy-snapshots: 21 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(0, 20]"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(d / "refused"));
+  fs::remove_all(d);
 }

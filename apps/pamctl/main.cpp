@@ -120,7 +120,8 @@ Scenario scenario_from(const std::string& arg) {
 struct Common {
   std::string out;
   bool force = false, quiet = false;
-  bool mat = false;  ///< --mat: log.mat beside log.csv
+  bool mat = false;                     ///< --mat: log.mat beside log.csv
+  std::vector<double> fuzzy_snapshots;  ///< --fuzzy-snapshots T1,T2,…
 };
 
 int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg) {
@@ -132,6 +133,10 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   opt.svg = svg;
   opt.mat = c.mat;
   opt.force = c.force;
+  opt.fuzzy_snapshots = c.fuzzy_snapshots;
+  if (!c.fuzzy_snapshots.empty() && make_controller(s)->fuzzy_systems().empty())
+    throw InputError("--fuzzy-snapshots: controller '" + s.controller.type +
+                     "' has no fuzzy systems to write (eafsmc, fsmc, sofsmc and asofsmc have)");
   const RunOutcome r = run_scenario(s, dir, opt);
   if (r.sim.aborted) {
     std::fprintf(stderr, "pamctl: run '%s' ABORTED: %s\n", s.name.c_str(), r.sim.abort_reason.c_str());
@@ -390,6 +395,7 @@ int cmd_compare(const std::string& file, const std::string& list, const Common& 
   opt.mat = c.mat;
   opt.force = c.force;
   opt.progress = &progress;
+  opt.fuzzy_snapshots = c.fuzzy_snapshots;
   const CompareResult r = run_compare(s, controllers, dir, opt);
   std::printf("%s", r.table_markdown.c_str());
   std::printf("results in %s (comparison.md, comparison.csv, one folder per controller%s)\n", dir.c_str(),
@@ -592,6 +598,9 @@ int main(int argc, char** argv) {
   run->add_flag("--no-plots", no_plots, "skip figures");
   run->add_flag("--svg", svg, "also write SVG figures");
   run->add_flag("--mat", common.mat, "also write log.mat (MATLAB/Simulink structures with time, metrics, config)");
+  run->add_option("--fuzzy-snapshots", common.fuzzy_snapshots,
+                  "also write the fuzzy systems (FLL, FIS) at these times [s], comma-separated, to fuzzy/at-<T>s/")
+      ->delimiter(',');
   std::string controller;
   run->add_option("--controller", controller,
                   "run with this controller type instead of the scenario's (its "
@@ -611,6 +620,9 @@ int main(int argc, char** argv) {
   cmp->add_flag("--no-plots", no_plots, "skip figures");
   cmp->add_flag("--svg", svg, "also write SVG figures");
   cmp->add_flag("--mat", common.mat, "also write each run's log.mat (MATLAB/Simulink)");
+  cmp->add_option("--fuzzy-snapshots", common.fuzzy_snapshots,
+                  "also write each fuzzy controller's systems at these times [s] to <controller>/fuzzy/at-<T>s/")
+      ->delimiter(',');
 
   double soak_duration = 0.0;
   auto* soak =

@@ -216,6 +216,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     sensing.measure(t, truth, p_true, meas);
   };
 
+  const std::vector<std::size_t> snapshots = observer ? observer->snapshot_samples() : std::vector<std::size_t>{};
+  std::size_t next_snapshot = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   measure(0.0);
   ref.sample(0.0, r);
@@ -253,6 +255,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
     }
     if (o.updated && !own_surface) loop_surface(meas);
     const bool frozen = o.frozen;
+    for (; next_snapshot < snapshots.size() && snapshots[next_snapshot] <= k; ++next_snapshot)
+      if (snapshots[next_snapshot] == k) observer->on_snapshot(k, t, ctrl);
 
     row.fill(t, truth, r, own_surface ? ctrl.surface() : log_s, u_act, meas, u, frozen, supervisor.safe());
     plant.internals(x, row.plant_internals());

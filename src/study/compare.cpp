@@ -141,6 +141,7 @@ CompareResult run_compare(const Scenario& s, const std::vector<std::string>& con
   for (const auto& c : controllers) {
     scenarios.push_back(with_controller(s, c));
     check_log_budget(scenarios.back());  // limits before work
+    (void)check_fuzzy_snapshots(scenarios.back(), opt.fuzzy_snapshots);
   }
   OutputDir stage(dir, opt.force, "compare", s.name);
   CompareResult res;

@@ -1,7 +1,11 @@
 #include "pamctl/study/run.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -157,8 +161,64 @@ std::vector<std::filesystem::path> write_controller_figures(const Controller& ct
   return written;
 }
 
+std::vector<std::size_t> check_fuzzy_snapshots(const Scenario& s, const std::vector<double>& times) {
+  std::vector<std::size_t> k;
+  const double T = s.simulation.duration, dt = s.simulation.period;
+  for (const double t : times) {
+    if (!(std::isfinite(t) && t > 0.0 && t <= T)) {
+      char b[200];
+      std::snprintf(b, sizeof b, "--fuzzy-snapshots: %g s is outside the run of scenario '%s': allowed (0, %g] s", t,
+                    s.name.c_str(), T);
+      throw InputError(b);
+    }
+    k.push_back(static_cast<std::size_t>(std::llround(t / dt)));
+  }
+  std::sort(k.begin(), k.end());
+  return k;
+}
+
+std::string fuzzy_snapshot_folder(double t) {
+  char b[64];
+  std::snprintf(b, sizeof b, "at-%gs", t);
+  return b;
+}
+
+namespace {
+
+/// Takes the controller's fuzzy systems at the snapshot samples, forwarding progress.
+class FuzzySnapshots final : public SimObserver {
+ public:
+  FuzzySnapshots(std::vector<std::size_t> samples, double period, SimObserver* progress)
+      : samples_(std::move(samples)), period_(period), progress_(progress) {}
+  void on_progress(double t, double duration) override {
+    if (progress_) progress_->on_progress(t, duration);
+  }
+  [[nodiscard]] std::vector<std::size_t> snapshot_samples() const override { return samples_; }
+  void on_snapshot(std::size_t k, double /*t*/, const Controller& c) override {
+    taken_[k] = c.fuzzy_systems();  // the Lyapunov repeat takes the same ones again
+  }
+  /// Writes DIR/fuzzy/at-<T>s/ for every snapshot; returns the files.
+  std::vector<std::filesystem::path> write(const std::filesystem::path& dir) const {
+    std::vector<std::filesystem::path> all;
+    for (const auto& [k, systems] : taken_)
+      for (auto& p :
+           fuzzy::write_fuzzy_systems(systems, dir / "fuzzy" / fuzzy_snapshot_folder(static_cast<double>(k) * period_)))
+        all.push_back(std::move(p));
+    return all;
+  }
+
+ private:
+  std::vector<std::size_t> samples_;
+  double period_;
+  SimObserver* progress_;
+  std::map<std::size_t, std::vector<Controller::FuzzySystem>> taken_;
+};
+
+}  // namespace
+
 RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
   check_log_budget(s);  // limits before work, with the file's name
+  (void)check_fuzzy_snapshots(s, opt.fuzzy_snapshots);
   OutputDir out(dir, opt.force, opt.command, s.name);
   RunOutcome r = run_scenario_in(s, out.path(), opt);
   out.commit();
@@ -167,9 +227,10 @@ RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, con
 }
 
 RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
-  std::unique_ptr<SimProgress> observer;
-  if (opt.progress) observer = std::make_unique<SimProgress>(*opt.progress);
-  RunOutcome r = simulate_scenario(s, opt.lyapunov, observer.get());
+  std::unique_ptr<SimProgress> progress;
+  if (opt.progress) progress = std::make_unique<SimProgress>(*opt.progress);
+  FuzzySnapshots snapshots(check_fuzzy_snapshots(s, opt.fuzzy_snapshots), s.simulation.period, progress.get());
+  RunOutcome r = simulate_scenario(s, opt.lyapunov, &snapshots);
   std::filesystem::create_directories(dir);
   write_text_file(dir / "config.yaml", s.effective_yaml);
   if (r.sim.aborted) {
@@ -193,6 +254,7 @@ RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, 
     }
     // The adapted fuzzy systems as FLL and FIS (EAFSMC: F̂_j, b̂_jk, ĥ_j at the end of the run).
     (void)fuzzy::write_fuzzy_systems(r.final_controller->fuzzy_systems(), dir / "fuzzy");
+    (void)snapshots.write(dir);
   }
   r.dir = dir;
   return r;

@@ -89,10 +89,19 @@ struct SimulationResult {
   std::size_t held_samples = 0;       ///< joint readings the supervisor held (supervisor.hold_missing)
 };
 
-/// Observes a long simulation: called every 1024 control samples with the simulated time.
+/// Observes a simulation: on_progress every 1024 control samples with the simulated time, and
+/// on_snapshot after the controller's update at each sample index snapshot_samples() lists
+/// (ascending; read once at the start), with the controller as it stands then (e.g. its
+/// adapted fuzzy systems: `--fuzzy-snapshots`).
 struct SimObserver {
   virtual ~SimObserver() = default;
   virtual void on_progress(double t, double duration) = 0;
+  [[nodiscard]] virtual std::vector<std::size_t> snapshot_samples() const { return {}; }
+  virtual void on_snapshot(std::size_t k, double t, const Controller& c) {
+    (void)k;
+    (void)t;
+    (void)c;
+  }
 };
 
 /// Runs the loop. The controller is reset at t = 0 with the initial measurement. Calls

@@ -26,6 +26,9 @@ struct RunOptions {
   bool force = false;            ///< replace a previous pamctl result at the target (never anything else)
   std::string command = "run";   ///< recorded in the result's marker
   Progress* progress = nullptr;  ///< simulated time as progress (long runs: soak); per run in compare
+  /// `--fuzzy-snapshots`: times [s] in (0, duration] at which the controller's fuzzy systems are
+  /// also written, to DIR/fuzzy/at-<T>s/ (the final ones go to DIR/fuzzy/). See check_fuzzy_snapshots.
+  std::vector<double> fuzzy_snapshots;
 };
 
 struct RunOutcome {
@@ -44,6 +47,13 @@ struct RunOutcome {
 /// of eq 38 (the loop is deterministic, so both runs are the same trajectory).
 /// `observer` sees the simulated time (progress); an interrupt throws Interrupted.
 RunOutcome simulate_scenario(const Scenario& s, bool lyapunov = true, SimObserver* observer = nullptr);
+
+/// The control samples of the `--fuzzy-snapshots` times (the sample nearest each time), sorted;
+/// InputError naming the option, the time and the run's span when a time is not finite or not in
+/// (0, simulation.duration].
+std::vector<std::size_t> check_fuzzy_snapshots(const Scenario& s, const std::vector<double>& times);
+/// The folder name of a snapshot at time t: "at-2.5s".
+std::string fuzzy_snapshot_folder(double t);
 
 /// Metrics as JSON text (the metrics.json written by run_scenario).
 std::string metrics_json(const Scenario& s, const RunOutcome& r);
