@@ -80,8 +80,14 @@ target_link_libraries(pamctl_fuzz_lib PUBLIC Eigen3::Eigen PRIVATE Boost::boost 
 target_compile_options(pamctl_fuzz_lib PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_compile_definitions(pamctl_fuzz_lib PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
 target_link_options(pamctl_fuzz_lib INTERFACE -fsanitize=address,undefined)
+# fuzzylite: the FLL/FIS export and the warm-start reader (src/fuzzy/export.cpp), uninstrumented.
+if(NOT TARGET PkgConfig::FUZZYLITE)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
+endif()
+target_link_libraries(pamctl_fuzz_lib PUBLIC PkgConfig::FUZZYLITE)
 
-foreach(target fuzz_scenario fuzz_csv)
+foreach(target fuzz_scenario fuzz_csv fuzz_fll)
   add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_compile_options(${target} PRIVATE ${PAMCTL_FUZZ_FLAGS})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

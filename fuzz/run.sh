@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_campaign fuzz_tuning)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_campaign fuzz_tuning fuzz_fll)
 build=${FUZZ_BUILD:-build-fuzz}
 cxx=${FUZZ_CXX:-clang++-14}
 jobs=$(nproc)
@@ -68,6 +68,7 @@ seeds() {
     fuzz_identify_log) echo tests/corpus/csv fuzz/seeds/csv fuzz/seeds/identify_log ;;
     fuzz_campaign) echo fuzz/seeds/campaign ;;
     fuzz_tuning) echo scenarios/tuning fuzz/seeds/tuning ;;
+    fuzz_fll) echo fuzz/seeds/fll ;;
   esac
 }
 

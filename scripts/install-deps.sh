@@ -23,6 +23,7 @@ PACKAGES=(
   libcomedi-dev            # pamctl rt --hardware comedi (D/A card and encoder counters)
   libopenmpi-dev openmpi-bin   # pamctl-mpi: campaigns over MPI (docs/campaigns.md); about 60 MB, 20 s to install
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (python/, docs/interop.md); about 40 MB
+  octave                   # the Octave check of log.mat (tests/octave/); about 45 MB, 60 s to install
   rt-tests                 # cyclictest: the latency reference for pamctl rt (scripts/rt-vs-cyclictest.sh)
   clang-format
   clang-14 libclang-rt-14-dev   # libFuzzer targets (fuzz/, run by scripts/test.sh)

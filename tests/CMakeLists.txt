@@ -26,3 +26,14 @@ if(PAMCTL_BUILD_BENCHMARKS)  # the README's quick tour runs the benchmark binary
   add_dependencies(pamctl_tests pamctl_bench)
 endif()
 gtest_discover_tests(pamctl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Octave's own reader on log.mat (tests/octave/): only where Debian's octave is installed
+# (scripts/install-deps.sh installs it).
+find_program(PAMCTL_OCTAVE octave)
+if(PAMCTL_OCTAVE)
+  add_test(NAME octave.log_mat COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/octave/run.sh $<TARGET_FILE:pamctl_cli>
+                                       ${CMAKE_CURRENT_BINARY_DIR}/octave-log-mat)
+  set_tests_properties(octave.log_mat PROPERTIES TIMEOUT 300)
+else()
+  message(STATUS "octave not found: the Octave check of log.mat (tests/octave/) is not registered")
+endif()

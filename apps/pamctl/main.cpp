@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <utility>
 
 #include "pamctl/control/registry.hpp"
@@ -122,10 +123,15 @@ struct Common {
   bool force = false, quiet = false;
   bool mat = false;                     ///< --mat: log.mat beside log.csv
   std::vector<double> fuzzy_snapshots;  ///< --fuzzy-snapshots T1,T2,…
+  std::string warm_start;               ///< --warm-start DIR (run): controller.warm_start
 };
 
 int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg) {
-  const Scenario s = controller.empty() ? scenario_from(file) : with_controller(scenario_from(file), controller);
+  Scenario s = controller.empty() ? scenario_from(file) : with_controller(scenario_from(file), controller);
+  if (!c.warm_start.empty()) {  // as controller.warm_start, the folder taken from the working folder
+    const std::string dir = std::filesystem::absolute(c.warm_start).lexically_normal().string();
+    s = with_settings(s, {{"controller.warm_start", nlohmann::json(dir).dump()}}, "--warm-start " + c.warm_start);
+  }
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(c.out);
   RunOptions opt;
@@ -601,6 +607,9 @@ int main(int argc, char** argv) {
   run->add_option("--fuzzy-snapshots", common.fuzzy_snapshots,
                   "also write the fuzzy systems (FLL, FIS) at these times [s], comma-separated, to fuzzy/at-<T>s/")
       ->delimiter(',');
+  run->add_option("--warm-start", common.warm_start,
+                  "EAFSMC: start from the fuzzy systems an earlier run wrote (its folder or fuzzy/ folder; "
+                  "controller.warm_start)");
   std::string controller;
   run->add_option("--controller", controller,
                   "run with this controller type instead of the scenario's (its "

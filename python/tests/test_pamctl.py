@@ -145,3 +145,18 @@ def test_controller_status_error():
     ctrl.reset(z, z, z, z, z)
     with pytest.raises(RuntimeError, match="non-finite|no rule fires|singular"):
         ctrl.update(0.0, 1e-3, np.array([math.nan, 0.0]), z, z, z, z)
+
+
+def test_readme_python_example():
+    """The README's quick tour has a Python block: it runs as written."""
+    readme = pathlib.Path(__file__).resolve().parents[2] / "README.md"
+    text = readme.read_text()
+    tour = text[text.index("## Quick tour"):]
+    start = tour.index("```python\n") + len("```python\n")
+    block = tour[start:tour.index("\n```", start)]
+    assert "pamctl.run(" in block and "pamctl.Controller(" in block
+    scope = {}
+    exec(compile(block, str(readme) + " (quick tour)", "exec"), scope)
+    r = scope["r"]
+    assert not r.aborted and r.log["t"].shape == (20001,)
+    assert scope["ctrl"].name == "eafsmc"

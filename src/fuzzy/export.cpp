@@ -5,8 +5,10 @@
 
 #include <fl/Headers.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/membership.hpp"
@@ -126,6 +128,104 @@ std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Control
       written.push_back(p);
     }
   return written;
+}
+
+namespace {
+
+std::string antecedent(const fl::Rule& r) {
+  const std::string& t = r.getText();
+  return t.substr(0, t.find(" then "));
+}
+
+/// Membership of two terms over [lo, hi]: the largest difference at 401 points.
+double term_difference(const fl::Term& a, const fl::Term& b, double lo, double hi) {
+  double worst = 0.0;
+  for (int i = 0; i <= 400; ++i) {
+    const double x = lo + (hi - lo) * i / 400.0;
+    worst = std::max(worst, std::abs(a.membership(x) - b.membership(x)));
+  }
+  return worst;
+}
+
+}  // namespace
+
+std::vector<double> read_consequents(const std::filesystem::path& file, const Controller::FuzzySystem& expected) {
+  const std::string where = file.string() + ": ";
+  auto fail = [&](const std::string& what) -> void { throw InputError(where + what); };
+  if (!std::filesystem::is_regular_file(file)) fail("no such file (the " + expected.name + " system)");
+  const std::string ext = file.extension().string();
+  if (ext != ".fll" && ext != ".fis") fail("not an FLL or FIS file (allowed extensions: .fll, .fis)");
+  std::unique_ptr<fl::Engine> got;
+  try {
+    got.reset(ext == ".fll" ? fl::FllImporter().fromFile(file.string()) : fl::FisImporter().fromFile(file.string()));
+  } catch (const std::exception& e) {
+    fail(std::string("fuzzylite cannot import it: ") + e.what());
+  }
+  const auto want = to_fuzzylite_engine(expected);
+  if (got->numberOfInputVariables() != want->numberOfInputVariables())
+    fail("has " + std::to_string(got->numberOfInputVariables()) + " inputs, the " + expected.name + " system " +
+         std::to_string(want->numberOfInputVariables()));
+  for (std::size_t i = 0; i < want->numberOfInputVariables(); ++i) {
+    const fl::InputVariable* w = want->getInputVariable(i);
+    const fl::InputVariable* g = got->getInputVariable(i);
+    if (g->getName() != w->getName())
+      fail("input " + std::to_string(i + 1) + " is '" + g->getName() + "', expected '" + w->getName() + "'");
+    if (g->numberOfTerms() != w->numberOfTerms())
+      fail("input '" + w->getName() + "' has " + std::to_string(g->numberOfTerms()) + " terms, this controller " +
+           std::to_string(w->numberOfTerms()));
+    // The span the partition covers: the terms' centres ± the largest spacing.
+    const auto& mfs = expected.partitions[i]->mfs();
+    const double g_i = expected.gains[i];
+    double lo = mfs.front().p[0], hi = mfs.front().p[0];
+    for (const auto& mf : mfs) {
+      lo = std::min(lo, mf.p[0]);
+      hi = std::max(hi, mf.p[0]);
+    }
+    const double pad = hi > lo ? hi - lo : 1.0;
+    lo = (lo - pad) / g_i;
+    hi = (hi + pad) / g_i;
+    if (lo > hi) std::swap(lo, hi);
+    for (std::size_t t = 0; t < w->numberOfTerms(); ++t) {
+      const fl::Term* tw = w->getTerm(t);
+      const fl::Term* tg = g->getTerm(t);
+      if (tg->getName() != tw->getName() || tg->className() != tw->className())
+        fail("input '" + w->getName() + "' term " + std::to_string(t + 1) + " is " + tg->getName() + " " +
+             tg->className() + ", this controller has " + tw->getName() + " " + tw->className());
+      if (const double d = term_difference(*tg, *tw, lo, hi); !(d <= 1e-9))
+        fail("input '" + w->getName() + "' term " + tw->getName() + ": membership differs from this controller's by " +
+             std::to_string(d) + " (other membership functions or premise gains)");
+    }
+  }
+  if (got->numberOfOutputVariables() != 1)
+    fail("has " + std::to_string(got->numberOfOutputVariables()) + " outputs, expected 1");
+  if (got->numberOfRuleBlocks() != 1)
+    fail("has " + std::to_string(got->numberOfRuleBlocks()) + " rule blocks, expected 1");
+  const fl::RuleBlock* rg = got->getRuleBlock(0);
+  const fl::RuleBlock* rw = want->getRuleBlock(0);
+  if (rg->numberOfRules() != rw->numberOfRules())
+    fail("has " + std::to_string(rg->numberOfRules()) + " rules, the " + expected.name + " system " +
+         std::to_string(rw->numberOfRules()));
+  const fl::OutputVariable* y = got->getOutputVariable(0);
+  std::vector<double> theta(rw->numberOfRules());
+  for (std::size_t l = 0; l < theta.size(); ++l) {
+    const fl::Rule* r = rg->getRule(l);
+    if (antecedent(*r) != antecedent(*rw->getRule(l)))
+      fail("rule " + std::to_string(l + 1) + " is '" + r->getText() + "', expected '" + antecedent(*rw->getRule(l)) +
+           " then ...'");
+    // The consequent "y is C<l>" (a FIS rule may add "with <weight>", which must be 1).
+    std::istringstream consequent(r->getText().substr(r->getText().find(" then ") + 6));
+    std::string variable, is, term_name;
+    consequent >> variable >> is >> term_name;
+    if (r->getWeight() != 1.0)
+      fail("rule " + std::to_string(l + 1) + " has weight " + std::to_string(r->getWeight()) + ", expected 1");
+    const auto* c = dynamic_cast<const fl::Constant*>(y->hasTerm(term_name) ? y->getTerm(term_name) : nullptr);
+    if (c == nullptr)
+      fail("rule " + std::to_string(l + 1) + ": its consequent '" + term_name + "' is not a Constant term");
+    theta[l] = c->getValue();
+    if (!std::isfinite(theta[l]))
+      fail("rule " + std::to_string(l + 1) + ": consequent " + term_name + " is not finite");
+  }
+  return theta;
 }
 
 }  // namespace pamctl::fuzzy

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "pamctl/control/registry.hpp"
+#include "pamctl/error.hpp"
 #include "pamctl/fuzzy/membership.hpp"
 #include "sections.hpp"
 
@@ -138,7 +139,7 @@ void read_drive(ConfigSection& sec, ControllerConfig& c, std::size_t n, bool rig
 
 void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n,
                      const std::map<std::string, ControllerConfig>& defaults, const std::string& plant,
-                     const std::string& forced) {
+                     const std::filesystem::path& base, const std::string& forced) {
   c.type = forced.empty() ? sec.choice("type", c.type, controller_types()) : forced;
   if (!forced.empty() && sec.has("type") && sec.choice("type", forced, controller_types()) != forced)
     sec.fail("type", "must be " + forced + " inside controllers." + forced);
@@ -157,12 +158,31 @@ void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n,
   read_drive(sec, c, n, plant == "pam-rig");
   SectionReader r(sec, n);
   row.visit(r, c.params);
-  try {
-    (void)row.make(c.params);  // cross-key constraints the constructor checks (B0 inside the projection set, ...)
-  } catch (const ParamError& e) {
-    r.fail_at(e.key(), e.what());
-  } catch (const std::invalid_argument& e) {
-    sec.fail("type", e.what());
+  const auto check = [&] {
+    try {
+      (void)row.make(c.params);  // cross-key constraints the constructor checks (B0 inside the projection set, ...)
+    } catch (const ParamError& e) {
+      r.fail_at(e.key(), e.what());
+    } catch (const std::invalid_argument& e) {
+      sec.fail("type", e.what());
+    }
+  };
+  check();
+  if (sec.has("warm_start")) {  // after the parameters: the files must fit their rule grid
+    if (row.warm_start == nullptr) {
+      std::string with;
+      for (const auto& t : controller_registry())
+        if (t.warm_start) with += (with.empty() ? "" : ", ") + t.name;
+      sec.fail("warm_start",
+               "controller type " + c.type + " has no adaptive fuzzy systems to start from files (" + with + " has)");
+    }
+    const std::filesystem::path given = sec.text("warm_start", "");
+    try {
+      row.warm_start(c.params, given.is_absolute() ? given : base / given);
+    } catch (const InputError& e) {
+      sec.fail("warm_start", e.what());
+    }
+    check();  // the warm state against the settings (B̂ inside the projection set, ...)
   }
   sec.finish();
 }

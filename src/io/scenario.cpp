@@ -132,7 +132,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     s.simulation.substeps = 3;  // RK4 h = 333 µs: stable, as close to 200 substeps as 5 (pam-model.md)
   }
   io::read_reference(top.section("reference"), s.reference, n, base_dir);
-  io::read_controller(top.section("controller"), s.controller, n, s.controller_defaults, s.plant.type);
+  io::read_controller(top.section("controller"), s.controller, n, s.controller_defaults, s.plant.type, base_dir);
   if (n != 2 && s.reference.type == "ellipse")
     throw InputError(s.source + ": key 'reference.type': ellipse needs the two-link plant");
   top.allow("controllers");
@@ -140,7 +140,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     auto cs = top.section("controllers");
     for (const auto& t : controller_types()) {
       cs.allow(t);
-      if (cs.has(t)) io::read_controller(cs.section(t), s.controllers[t], n, s.controller_defaults, s.plant.type, t);
+      if (cs.has(t))
+        io::read_controller(cs.section(t), s.controllers[t], n, s.controller_defaults, s.plant.type, base_dir, t);
     }
     cs.finish();
   }

@@ -21,10 +21,11 @@ void read_plant(ConfigSection sec, PlantConfig& p);
 void read_reference(ConfigSection sec, ReferenceConfig& r, std::size_t n, const std::filesystem::path& base);
 /// controller (forced empty) or controllers.<forced>: the type, its drive settings (rig) and its
 /// declared parameters, starting from defaults.at(type); then the values are checked by building
-/// the controller once, so a constructor's complaint names its key.
+/// the controller once, so a constructor's complaint names its key. `warm_start` (a folder,
+/// relative to `base`) goes to the type's registry hook.
 void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n,
                      const std::map<std::string, ControllerConfig>& defaults, const std::string& plant,
-                     const std::string& forced = "");
+                     const std::filesystem::path& base, const std::string& forced = "");
 void read_simulation(ConfigSection sec, SimulationConfig& s);
 void read_sensors(ConfigSection sec, SensorConfig& c, bool rig);
 void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig);

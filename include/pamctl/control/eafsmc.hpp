@@ -41,6 +41,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <filesystem>
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
@@ -100,7 +101,19 @@ struct EafsmcConfig {
   /// > 0 (with sparse_threshold > 0): also drop rules whose product firing is below this
   /// (fuzzy::eval_sparse_pruned; the dropped mass D is exact but has no a-priori bound).
   double sparse_rule_threshold = 0.0;
+  /// Warm start (`controller.warm_start: DIR`, docs/interop.md): initial consequents read from the
+  /// FLL/FIS files of an earlier run (fuzzy/export.hpp: read_consequents) instead of theta_f0, B0
+  /// and theta_h0: warm_grid is R × (m + m²) in the layout of EafsmcState::grid, warm_h k × m.
+  /// Empty = cold. Leakage still pulls toward theta_f0, B0, theta_h0. warm_start is the folder
+  /// as given (for the effective configuration).
+  std::string warm_start;
+  Eigen::MatrixXd warm_grid, warm_h;
 };
+
+/// Reads `dir`'s F_j, B_jk and H_j files (.fll, else .fis; `dir` or `dir/fuzzy`, a run's folder)
+/// into c.warm_grid and c.warm_h for c's partitions and premise gains. Throws InputError naming
+/// the file and what does not fit.
+void eafsmc_warm_start(EafsmcConfig& c, const std::filesystem::path& dir);
 
 /// Every parameter, declared once (params.hpp). A given `parameter_set` first replaces the
 /// values with that preset (eafsmc_preset), then the other keys apply.

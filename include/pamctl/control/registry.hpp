@@ -11,6 +11,7 @@
 /// controller").
 
 #include <any>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -60,6 +61,9 @@ struct ControllerType {
   /// studies that compare tracking (noise robustness) skip it, and on the PAM rig its output is
   /// valve volts, never the torque inverse.
   bool tracks = true;
+  /// `controller.warm_start: DIR`: initialises the Config's adaptive state from the fuzzy-system
+  /// files of an earlier run (throws InputError naming the file); null = the type has none.
+  void (*warm_start)(std::any& params, const std::filesystem::path& dir) = nullptr;
 };
 
 /// Every row, in the order `pamctl controllers` lists them.

@@ -38,4 +38,12 @@ namespace pamctl::fuzzy {
 std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
                                                        const std::filesystem::path& dir);
 
+/// The other way (a warm start: `controller.warm_start`): the consequents of `expected`'s rules
+/// read from an FLL or FIS file (by its extension) through fuzzylite's importers. The file must be
+/// the same system: the same inputs, the same terms (class, and memberships equal to 1e-9 over
+/// the partitions' span) and the same rules in the same order; only the Constant consequents may
+/// differ. Throws InputError naming the file and what differs.
+[[nodiscard]] std::vector<double> read_consequents(const std::filesystem::path& file,
+                                                   const Controller::FuzzySystem& expected);
+
 }  // namespace pamctl::fuzzy

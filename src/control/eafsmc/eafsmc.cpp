@@ -106,7 +106,22 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   est_ = Eigen::VectorXd::Zero(m + m * m);
   est_chains_ = Eigen::VectorXd::Zero(3 * (m + m * m));
   gain_ = Eigen::VectorXd::Zero(m + m * m);
+  if (c_.warm_grid.size() > 0 || c_.warm_h.size() > 0) {
+    need(c_.warm_grid.rows() == R && c_.warm_grid.cols() == m + m * m && c_.warm_h.rows() == k && c_.warm_h.cols() == m,
+         "warm_start", "the warm-start consequents do not fit this controller's rule grid");
+    need(c_.warm_grid.allFinite() && c_.warm_h.allFinite(), "warm_start", "warm-start consequents must be finite");
+    need(c_.theta_f_max == 0 || c_.warm_grid.leftCols(m).cwiseAbs().maxCoeff() <= c_.theta_f_max, "warm_start",
+         "a warm-start F consequent lies outside [-theta_f_max, theta_f_max]");
+    need(c_.theta_h_max == 0 || c_.warm_h.cwiseAbs().maxCoeff() <= c_.theta_h_max, "warm_start",
+         "a warm-start H consequent lies outside [-theta_h_max, theta_h_max]");
+  }
   reset_state();
+  if (c_.projection && c_.warm_grid.size() > 0)
+    for (Eigen::Index l = 0; l < R; ++l)
+      need(margin_[l] >= -margin_slack_, "warm_start",
+           "rule " + std::to_string(l + 1) +
+               "'s warm-start B lies outside the projection set P (sigma_min, "
+               "sigma_max, skew_max)");
   ref_ = st_;
   for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_, &sg_, &leak_a_}) *v = Eigen::VectorXd::Zero(m);
   b0_row_ = Eigen::VectorXd::Zero(m + m * m);
@@ -157,6 +172,13 @@ std::size_t Eafsmc::rule_count() const noexcept {
 
 void Eafsmc::reset_state() {
   const Eigen::Index n = lambda_.size();
+  if (c_.warm_grid.size() > 0) {  // a warm start: the consequents of an earlier run, per rule
+    st_.grid = c_.warm_grid;
+    st_.theta_h = c_.warm_h;
+    if (c_.projection)
+      for (Eigen::Index l = 0; l < st_.grid.rows(); ++l) margin_[l] = rule_margin(l);
+    return;
+  }
   for (Eigen::Index j = 0; j < n; ++j) {
     st_.grid.col(j).setConstant(c_.theta_f0);
     for (Eigen::Index q = 0; q < n; ++q) st_.grid.col(n + j * n + q).setConstant(c_.B0(j, q));
