@@ -92,6 +92,31 @@ set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
   "PAMCTL_VERSION=\"${PROJECT_VERSION}\";PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 
+# The live scope (src/live/, issue 22): cpp-httplib (Debian libcpp-httplib-dev ships a compiled
+# library whose pkg-config file carries the feature macros its ABI depends on) and the page in
+# web/, embedded at build time (cmake/embed_web.cmake) so an edit of a page file re-embeds it.
+find_package(Threads REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set(PAMCTL_WEB_FILES scope.html scope.js scope.css node_modules/uplot/dist/uPlot.iife.min.js
+  node_modules/uplot/dist/uPlot.min.css)
+list(TRANSFORM PAMCTL_WEB_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/web/)
+foreach(f IN LISTS PAMCTL_WEB_FILES)
+  if(NOT EXISTS ${f})
+    message(FATAL_ERROR "${f} is missing: the live scope's page needs it; for uPlot run "
+      "scripts/install-deps.sh (npm ci --prefix web)")
+  endif()
+endforeach()
+set(PAMCTL_WEB_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
+list(JOIN PAMCTL_WEB_FILES "|" _pamctl_web_files)
+add_custom_command(OUTPUT ${PAMCTL_WEB_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${PAMCTL_WEB_ASSETS} "-DFILES=${_pamctl_web_files}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_web.cmake
+  DEPENDS ${PAMCTL_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_web.cmake
+  COMMENT "Embedding the live scope's page (web/)" VERBATIM)
+target_sources(pamctl PRIVATE ${PAMCTL_WEB_ASSETS})
+set_source_files_properties(${PAMCTL_WEB_ASSETS} PROPERTIES INCLUDE_DIRECTORIES ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pamctl PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
 file(GLOB PAMCTL_IDENTIFY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/*.cpp)
 add_library(pamctl_identify ${PAMCTL_IDENTIFY_SOURCES})
 add_library(pamctl::identify ALIAS pamctl_identify)
