@@ -1,0 +1,551 @@
+// The live scope (issue 22): the lock-free row ring, publish() without allocation, and the HTTP
+// protocol end to end against a real server on a free loopback port: /meta, /stream's frames and
+// end event, decimation, a stalled browser that must not slow the control thread, shutdown with
+// browsers connected, the port-in-use message, the embedded page, offline mode and 404.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "pamctl/error.hpp"
+#include "pamctl/live/scope.hpp"
+#include "pamctl/live/spsc_queue.hpp"
+#include "support/files.hpp"
+
+using namespace pamctl;
+using namespace pamctl::live;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+Scope::Meta meta(std::size_t dof = 2, double period = 0.001) {
+  Scope::Meta m;
+  m.scenario = "test-scenario";
+  m.controller = "eafsmc";
+  m.dof = dof;
+  m.period = period;
+  m.signals = {"t"};
+  for (std::size_t i = 1; i <= dof; ++i) {
+    m.signals.push_back("q" + std::to_string(i));
+    m.signals.push_back("u" + std::to_string(i));
+  }
+  return m;
+}
+
+Scope::Options options(double rate_hz = 60, double frame_hz = 60) {
+  Scope::Options o;
+  o.port = 0;  // any free port: tests run in parallel
+  o.rate_hz = rate_hz;
+  o.frame_hz = frame_hz;
+  return o;
+}
+
+bool eventually(const std::function<bool()>& pred, double seconds = 5) {
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return pred();
+}
+
+struct Event {
+  std::string name;
+  json data;
+};
+
+/// A browser: GET /stream on its own thread, the events parsed as they come.
+class SseClient {
+ public:
+  explicit SseClient(int port) : cli_("127.0.0.1", port) {
+    cli_.set_read_timeout(5, 0);
+    thread_ = std::thread([this] {
+      cli_.Get("/stream", [this](const char* data, std::size_t n) {
+        std::lock_guard lk(mu_);
+        buf_.append(data, n);
+        for (std::size_t p; (p = buf_.find("\n\n")) != std::string::npos;) {
+          parse(buf_.substr(0, p));
+          buf_.erase(0, p + 2);
+        }
+        return !stop_.load();
+      });
+      std::lock_guard lk(mu_);
+      done_ = true;
+    });
+  }
+  ~SseClient() {
+    stop_ = true;
+    thread_.join();
+  }
+  SseClient(const SseClient&) = delete;
+  SseClient& operator=(const SseClient&) = delete;
+
+  std::vector<Event> events() const {
+    std::lock_guard lk(mu_);
+    return events_;
+  }
+  std::size_t count(const std::string& name) const {
+    std::lock_guard lk(mu_);
+    std::size_t n = 0;
+    for (const auto& e : events_) n += e.name == name;
+    return n;
+  }
+  bool done() const {
+    std::lock_guard lk(mu_);
+    return done_;
+  }
+
+ private:
+  void parse(const std::string& block) {
+    Event e;
+    std::size_t pos = 0;
+    while (pos < block.size()) {
+      const std::size_t eol = std::min(block.find('\n', pos), block.size());
+      const std::string line = block.substr(pos, eol - pos);
+      if (line.rfind("event: ", 0) == 0) e.name = line.substr(7);
+      if (line.rfind("data: ", 0) == 0) e.data = json::parse(line.substr(6));
+      pos = eol + 1;
+    }
+    events_.push_back(std::move(e));
+  }
+
+  httplib::Client cli_;
+  std::thread thread_;
+  mutable std::mutex mu_;
+  std::string buf_;
+  std::vector<Event> events_;
+  bool done_ = false;
+  std::atomic<bool> stop_{false};
+};
+
+/// A browser that connects to /stream and never reads (a small receive buffer fills at once).
+class StalledClient {
+ public:
+  explicit StalledClient(int port) {
+    fd_ = socket(AF_INET, SOCK_STREAM, 0);
+    const int small = 4096;
+    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    const std::string req = "GET /stream HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+    connected_ = connected_ && send(fd_, req.data(), req.size(), 0) == static_cast<ssize_t>(req.size());
+  }
+  ~StalledClient() { close(fd_); }
+  StalledClient(const StalledClient&) = delete;
+  StalledClient& operator=(const StalledClient&) = delete;
+  [[nodiscard]] bool connected() const { return connected_; }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+};
+
+/// Rows of meta(): t, then 2 values a joint.
+std::vector<double> row_at(double t, std::size_t width) {
+  std::vector<double> r(width, 0.0);
+  r[0] = t;
+  for (std::size_t c = 1; c < width; ++c) r[c] = std::sin(t + static_cast<double>(c));
+  return r;
+}
+
+std::vector<double> all_t(const std::vector<Event>& events) {
+  std::vector<double> t;
+  for (const auto& e : events)
+    if (e.name == "frame")
+      for (const auto& r : e.data["rows"]) t.push_back(r[0].get<double>());
+  return t;
+}
+
+}  // namespace
+
+// ---- the ring ---------------------------------------------------------------------------------
+
+TEST(LiveQueue, KeepsOrderAndLosesNothingUnderAConcurrentProducer) {
+  constexpr std::uint64_t kRows = 1'000'000;
+  SpscQueue q(3, 1024);
+  std::uint64_t refused = 0;
+  std::thread producer([&] {
+    for (std::uint64_t i = 0; i < kRows; ++i) {
+      const double row[3] = {static_cast<double>(i), 2.0 * static_cast<double>(i), -static_cast<double>(i)};
+      while (!q.try_push(row)) {  // full: the consumer catches up (each refusal is counted)
+        ++refused;
+        std::this_thread::yield();
+      }
+    }
+  });
+  std::uint64_t next = 0, wrong = 0;
+  double row[3];
+  while (next < kRows) {
+    if (!q.try_pop(row)) continue;
+    const auto i = static_cast<double>(next);
+    wrong += row[0] != i || row[1] != 2.0 * i || row[2] != -i;
+    ++next;
+  }
+  producer.join();
+  EXPECT_EQ(next, kRows);
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_FALSE(q.try_pop(row));
+  EXPECT_EQ(q.dropped(), refused);
+}
+
+TEST(LiveQueue, CountsDropsWhenFullAndNeverOverwrites) {
+  SpscQueue q(2, 5);  // rounded up to 8 rows
+  EXPECT_EQ(q.capacity(), 8u);
+  for (int i = 0; i < 8; ++i) {
+    const double r[2] = {static_cast<double>(i), 0};
+    EXPECT_TRUE(q.try_push(r));
+  }
+  const double extra[2] = {99, 99};
+  EXPECT_FALSE(q.try_push(extra));
+  EXPECT_FALSE(q.try_push(extra));
+  EXPECT_EQ(q.dropped(), 2u);
+  double r[2];
+  ASSERT_TRUE(q.try_pop(r));
+  EXPECT_EQ(r[0], 0.0);
+  EXPECT_TRUE(q.try_push(extra));  // room again
+  for (int i = 1; i < 8; ++i) {
+    ASSERT_TRUE(q.try_pop(r));
+    EXPECT_EQ(r[0], static_cast<double>(i));
+  }
+  ASSERT_TRUE(q.try_pop(r));
+  EXPECT_EQ(r[0], 99.0);
+  EXPECT_FALSE(q.try_pop(r));
+  EXPECT_EQ(q.dropped(), 2u);
+}
+
+// ---- the control thread's side ----------------------------------------------------------------
+
+TEST(LiveScope, PublishAllocatesNothing) {
+  Scope scope(meta(), options(1000));
+  SseClient browser(scope.port());  // frames are formed and sent meanwhile, on other threads
+  ASSERT_TRUE(eventually([&] { return browser.count("frame") >= 1; }));
+  const std::size_t width = scope.meta().signals.size();
+  std::vector<double> row = row_at(0, width);
+  std::size_t allocations = 0;
+  {
+    pamctl::testing::AllocationCounter c;
+    for (int k = 0; k < 20000; ++k) {
+      row[0] = 1e-3 * k;
+      scope.publish(row.data());
+      scope.publish_timing(10.0 + k % 7, 50.0, static_cast<std::uint64_t>(k / 1000));
+      if (k == 15000)
+        scope.publish_safe_state(row[0], "a reason longer than the small-string buffer of std::string, to be sure");
+    }
+    allocations = c.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+}
+
+// ---- the server ---------------------------------------------------------------------------------
+
+TEST(LiveScope, BindsLoopbackByDefault) {
+  EXPECT_EQ(Scope::Options{}.bind, "127.0.0.1");
+  EXPECT_EQ(Scope::Options{}.port, 8080);
+  Scope scope(meta(), options());
+  ASSERT_GT(scope.port(), 0);
+  EXPECT_EQ(scope.url(), "http://127.0.0.1:" + std::to_string(scope.port()) + "/");
+  httplib::Client cli("127.0.0.1", scope.port());
+  auto res = cli.Get("/meta");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  // Not reachable on this machine's other addresses.
+  ifaddrs* ifs = nullptr;
+  ASSERT_EQ(getifaddrs(&ifs), 0);
+  int others = 0;
+  for (ifaddrs* i = ifs; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    sockaddr_in a = *reinterpret_cast<sockaddr_in*>(i->ifa_addr);
+    if ((ntohl(a.sin_addr.s_addr) >> 24) == 127) continue;
+    a.sin_port = htons(static_cast<std::uint16_t>(scope.port()));
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    EXPECT_NE(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0) << i->ifa_name;
+    close(fd);
+    ++others;
+  }
+  freeifaddrs(ifs);
+  RecordProperty("other_addresses_checked", others);
+}
+
+TEST(LiveScope, MetaIsTheRunsMeta) {
+  Scope scope(meta(2, 0.002), options(25, 30));
+  httplib::Client cli("127.0.0.1", scope.port());
+  auto res = cli.Get("/meta");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_EQ(res->get_header_value("Content-Type"), "application/json");
+  const json m = json::parse(res->body);
+  EXPECT_EQ(m["mode"], "live");
+  EXPECT_EQ(m["scenario"], "test-scenario");
+  EXPECT_EQ(m["controller"], "eafsmc");
+  EXPECT_EQ(m["dof"], 2);
+  EXPECT_EQ(m["period"], 0.002);
+  EXPECT_EQ(m["rate_hz"], 25.0);
+  EXPECT_EQ(m["frame_hz"], 30.0);
+  EXPECT_EQ(m["signals"].get<std::vector<std::string>>(), scope.meta().signals);
+  EXPECT_EQ(m["signals"][0], "t");
+  EXPECT_EQ(scope.meta().mode, "live");
+}
+
+TEST(LiveScope, StreamSendsFramesWhoseRowsAdvanceInTimeThenTheEnd) {
+  Scope scope(meta(), options(200, 50));
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return browser.count("frame") >= 1; }));
+  const std::size_t width = scope.meta().signals.size();
+  const auto start = Clock::now();
+  for (int k = 0; k < 600; ++k) {  // 0.6 s at the control period
+    scope.publish(row_at(1e-3 * k, width).data());
+    std::this_thread::sleep_until(start + std::chrono::microseconds(1000 * (k + 1)));
+  }
+  scope.finish("ok");
+  ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
+  const auto events = browser.events();
+  ASSERT_GE(events.size(), 5u);  // history, live frames, end
+  EXPECT_EQ(events.front().name, "frame");
+  EXPECT_EQ(events.back().name, "end");
+  EXPECT_EQ(events.back().data, json({{"status", "ok"}}));
+  std::int64_t seq = -1;
+  std::size_t with_rows = 0;
+  for (const auto& e : events) {
+    if (e.name != "frame") continue;
+    const json& d = e.data;
+    EXPECT_GT(d["seq"].get<std::int64_t>(), seq);
+    seq = d["seq"];
+    with_rows += !d["rows"].empty();
+    for (const auto& r : d["rows"]) EXPECT_EQ(r.size(), width);
+    ASSERT_TRUE(d["loop"].is_object());
+    EXPECT_TRUE(d["loop"]["latency_p99_us"].is_null());  // no publish_timing yet
+    EXPECT_EQ(d["loop"]["dropped_rows"], 0);
+    EXPECT_EQ(d["loop"]["dropped_frames"], 0);
+    EXPECT_EQ(d["supervisor"]["safe"], false);
+    EXPECT_TRUE(d["supervisor"]["time"].is_null());
+  }
+  EXPECT_GE(with_rows, 5u);  // rows come in many frames, not one at the end
+  const auto t = all_t(events);
+  ASSERT_EQ(t.size(), 120u);  // 600 samples at 200 of 1000 rows a second
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_GT(t[i], t[i - 1]);
+  EXPECT_TRUE(eventually([&] { return browser.done(); }));  // the stream closes after the end
+}
+
+// Browsers accept gzip; a compressed event stream would sit in zlib's buffer.
+TEST(LiveScope, StreamIsUncompressedUncachedEventStream) {
+  Scope scope(meta(), options());
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  timeval tv{2, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(scope.port()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const std::string req = "GET /stream HTTP/1.1\r\nHost: x\r\nAccept-Encoding: gzip, deflate, br\r\n\r\n";
+  ASSERT_EQ(send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
+  std::string got;
+  char buf[4096];
+  const auto end = Clock::now() + std::chrono::seconds(3);
+  while (got.find("event: frame") == std::string::npos && Clock::now() < end) {
+    const ssize_t n = recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    got.append(buf, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  const std::string head = got.substr(0, got.find("\r\n\r\n"));
+  EXPECT_NE(head.find("Content-Type: text/event-stream"), std::string::npos) << head;
+  EXPECT_NE(head.find("Cache-Control: no-cache"), std::string::npos) << head;
+  EXPECT_EQ(head.find("Content-Encoding"), std::string::npos) << head;
+  EXPECT_NE(got.find("event: frame\ndata: {\"seq\":"), std::string::npos) << got;
+}
+
+TEST(LiveScope, DecimatesToTheRowRate) {
+  Scope scope(meta(1, 0.001), options(50));  // every 20th sample
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return browser.count("frame") >= 1; }));
+  const std::size_t width = scope.meta().signals.size();
+  for (int k = 0; k < 5000; ++k) scope.publish(row_at(1e-3 * k, width).data());  // 5 s of samples
+  scope.finish("ok");
+  ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
+  const auto t = all_t(browser.events());
+  ASSERT_EQ(t.size(), 250u);  // 50 rows a second of run time
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_NEAR(t[i] - t[i - 1], 0.02, 1e-9);
+  EXPECT_EQ(scope.stats().rows_sent, 250u);
+  EXPECT_EQ(scope.stats().rows_dropped, 0u);
+}
+
+TEST(LiveScope, LateBrowserGetsTheLastTenSecondsFirst) {
+  Scope scope(meta(1, 0.01), options(100));  // every sample
+  const std::size_t width = scope.meta().signals.size();
+  for (int k = 0; k < 1500; ++k) {  // 15 s of run time, in ~1.5 s
+    scope.publish(row_at(0.01 * k, width).data());
+    if (k % 100 == 99) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(eventually([&] { return scope.stats().rows_sent == 1500; }));
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return browser.count("frame") >= 1; }));
+  const json first = browser.events().front().data;
+  ASSERT_EQ(first["rows"].size(), 1000u);  // 10 s at 100 rows a second
+  EXPECT_NEAR(first["rows"][0][0].get<double>(), 5.0, 1e-9);
+  EXPECT_NEAR(first["rows"][999][0].get<double>(), 14.99, 1e-9);
+  scope.finish("done");
+  ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
+}
+
+TEST(LiveScope, SafeStateAndTimingReachTheFrames) {
+  Scope scope(meta(), options(100, 100));
+  SseClient browser(scope.port());
+  const std::size_t width = scope.meta().signals.size();
+  scope.publish_timing(12.5, 40.0, 3);
+  scope.publish(row_at(1.0, width).data());
+  scope.publish_safe_state(1.5, "tracking watchdog");
+  scope.publish_safe_state(2.0, "ignored: the first one counts");
+  scope.publish_timing(12.5, std::numeric_limits<double>::infinity(), 4);
+  scope.finish("safe state");
+  ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
+  const auto events = browser.events();
+  ASSERT_GE(events.size(), 2u);
+  const json& last = events[events.size() - 2].data;
+  EXPECT_EQ(last["supervisor"], json({{"safe", true}, {"reason", "tracking watchdog"}, {"time", 1.5}}));
+  EXPECT_EQ(last["loop"]["latency_p99_us"], 12.5);
+  EXPECT_TRUE(last["loop"]["latency_max_us"].is_null());  // infinite: null
+  EXPECT_EQ(last["loop"]["overruns"], 4);
+  EXPECT_EQ(events.back().data["status"], "safe state");
+}
+
+TEST(LiveScope, AStalledBrowserSlowsNeitherPublishNorOtherBrowsers) {
+  Scope scope(meta(8, 0.001), options(1000, 60));  // every sample, 17 columns
+  StalledClient stalled(scope.port());
+  ASSERT_TRUE(stalled.connected());
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return scope.stats().streams == 2; }));
+  const std::size_t width = scope.meta().signals.size();
+  std::vector<double> row = row_at(0, width);
+  const auto t0 = Clock::now();
+  for (int k = 0; k < 100000; ++k) {
+    row[0] = 1e-3 * k;
+    scope.publish(row.data());
+  }
+  const double tight = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_LT(tight, 0.5) << "1e5 publish() calls";  // ~ms; a blocked producer would take seconds
+  const std::size_t frames_before = browser.count("frame");
+  // A second of paced rows (about 1 MB of frames, far more than the stalled socket takes).
+  const auto start = Clock::now();
+  for (int k = 100000; k < 101000; ++k) {
+    row[0] = 1e-3 * k;
+    scope.publish(row.data());
+    std::this_thread::sleep_until(start + std::chrono::microseconds(1000 * (k - 99999)));
+  }
+  EXPECT_TRUE(eventually([&] { return browser.count("frame") >= frames_before + 30; }));
+  EXPECT_TRUE(eventually([&] {  // the reading browser is up to date
+    const auto t = all_t(browser.events());
+    return !t.empty() && t.back() > 100.998;
+  }));
+  const auto t = all_t(browser.events());
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_GT(t[i], t[i - 1]);
+  EXPECT_GT(scope.stats().rows_dropped, 0u);  // the tight loop overran the ring: counted, not waited for
+}
+
+TEST(LiveScope, DestructionWithBrowsersConnectedReturns) {
+  auto scope = std::make_unique<Scope>(meta(), options());
+  StalledClient stalled(scope->port());
+  SseClient browser(scope->port());
+  ASSERT_TRUE(eventually([&] { return scope->stats().streams == 2; }));
+  const std::size_t width = scope->meta().signals.size();
+  for (int k = 0; k < 1000; ++k) scope->publish(row_at(1e-3 * k, width).data());
+  const auto t0 = Clock::now();
+  scope.reset();  // no finish(): the run was interrupted
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 4.0);
+  EXPECT_TRUE(eventually([&] { return browser.done(); }));
+  EXPECT_EQ(browser.count("end"), 0u);
+}
+
+TEST(LiveScope, PortInUseIsAnInputErrorNamingTheOption) {
+  Scope first(meta(), options());
+  Scope::Options o = options();
+  o.port = first.port();
+  const std::string p = std::to_string(first.port());
+  try {
+    Scope second(meta(), o);
+    FAIL() << "bound a port in use";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "--port " + p + ": cannot listen on 127.0.0.1:" + p + " (address in use)");
+  }
+  Scope::Meta bad = meta();
+  bad.signals.front() = "time";
+  EXPECT_THROW(Scope(bad, options()), InputError);
+}
+
+TEST(LiveScope, ServesTheEmbeddedPageAnd404Otherwise) {
+  Scope scope(meta(), options());
+  httplib::Client cli("127.0.0.1", scope.port());
+  const std::string web = std::string(PAMCTL_SOURCE_DIR) + "/web/";
+  const std::pair<const char*, const char*> files[] = {
+      {"/", "scope.html"},
+      {"/scope.js", "scope.js"},
+      {"/scope.css", "scope.css"},
+      {"/uPlot.iife.min.js", "node_modules/uplot/dist/uPlot.iife.min.js"},
+      {"/uPlot.min.css", "node_modules/uplot/dist/uPlot.min.css"}};
+  for (const auto& [url, file] : files) {
+    auto res = cli.Get(url);
+    ASSERT_TRUE(res) << url;
+    EXPECT_EQ(res->status, 200) << url;
+    EXPECT_EQ(res->body, test::slurp(web + file)) << url;
+  }
+  EXPECT_EQ(cli.Get("/")->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_EQ(cli.Get("/scope.js")->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(cli.Get("/scope.css")->get_header_value("Content-Type"), "text/css; charset=utf-8");
+  for (const char* url : {"/nope", "/scopeXjs", "/log.csv", "/meta/x", "/index.html"}) {
+    auto res = cli.Get(url);
+    ASSERT_TRUE(res) << url;
+    EXPECT_EQ(res->status, 404) << url;
+  }
+}
+
+TEST(LiveScope, OfflineServesTheLogFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl-test-live-offline";
+  std::filesystem::create_directories(dir);
+  const auto csv = dir / "log.csv";
+  {
+    std::ofstream out(csv);
+    out << "t,q1,u1\n";
+    for (int k = 0; k < 5000; ++k) out << 1e-3 * k << "," << std::sin(k) << "," << std::cos(k) << "\n";
+  }
+  Scope::Meta m;
+  m.scenario = "offline-scenario";
+  m.controller = "smc";
+  m.dof = 1;
+  m.period = 0.001;
+  Scope scope(csv, m, options());
+  httplib::Client cli("127.0.0.1", scope.port());
+  auto res = cli.Get("/meta");
+  ASSERT_TRUE(res);
+  const json j = json::parse(res->body);
+  EXPECT_EQ(j["mode"], "offline");
+  EXPECT_EQ(j["scenario"], "offline-scenario");
+  EXPECT_EQ(j["signals"], json({"t", "q1", "u1"}));
+  res = cli.Get("/log.csv");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_EQ(res->body, test::slurp(csv));
+  EXPECT_EQ(cli.Get("/stream")->status, 404);
+  EXPECT_EQ(cli.Get("/")->status, 200);
+  EXPECT_THROW(Scope(dir / "missing.csv", m, options()), InputError);
+  std::filesystem::remove_all(dir);
+}
