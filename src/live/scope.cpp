@@ -195,7 +195,7 @@ struct Scope::Impl {
 
   // ---- control thread -------------------------------------------------------------------
   std::unique_ptr<SpscQueue> queue;
-  std::size_t stride = 1, phase = 0;  // publish() keeps every stride-th row
+  std::size_t stride = 1, phase = 0;  // publish() keeps every stride-th row, the first one too
   std::atomic<bool> closed{false};    // finish() was called: publish() does nothing
   std::atomic<bool> safe_claimed{false}, safe_ready{false};
   double safe_time = kNaN;  // written once before safe_ready (release)
@@ -511,7 +511,11 @@ Scope::Stats Scope::stats() const {
 void Scope::publish(const double* row) noexcept {
   Impl& m = *impl_;
   if (!m.live || m.closed.load(std::memory_order_relaxed)) return;
-  if (m.phase++ % m.stride != 0) return;
+  if (m.phase != 0) {  // a countdown, not k % stride: no division per sample
+    --m.phase;
+    return;
+  }
+  m.phase = m.stride - 1;
   m.queue->try_push(row);
 }
 
