@@ -462,6 +462,53 @@ TEST(LiveScope, AStalledBrowserSlowsNeitherPublishNorOtherBrowsers) {
   EXPECT_GT(scope.stats().rows_dropped, 0u);  // the tight loop overran the ring: counted, not waited for
 }
 
+// A browser that reads, but slower than the frames come, falls behind the frame buffer (about a
+// second of frames) and skips to the newest ones (counted as its dropped frames); it stays
+// connected, and a browser that keeps up loses nothing.
+TEST(LiveScope, ASlowBrowserSkipsToTheNewestFrames) {
+  Scope scope(meta(32, 0.001), options(1000, 60));  // 65 columns every ms: ~1.3 MB/s of frames
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  const int small = 4096;
+  setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(scope.port()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const std::string req = "GET /stream HTTP/1.1\r\nHost: x\r\n\r\n";
+  ASSERT_EQ(send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
+  std::atomic<bool> stop{false}, closed{false};
+  std::thread slow([&] {  // ~100 kB/s
+    char buf[1024];
+    while (!stop) {
+      if (recv(fd, buf, sizeof buf, MSG_DONTWAIT) == 0) {
+        closed = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return scope.stats().streams == 2; }));
+  const std::size_t width = scope.meta().signals.size();
+  std::vector<double> row = row_at(0, width);
+  const auto start = Clock::now();
+  for (int k = 0; k < 15000 && scope.stats().frames_dropped == 0; ++k) {  // up to 15 s
+    row[0] = 1e-3 * k;
+    scope.publish(row.data());
+    std::this_thread::sleep_until(start + std::chrono::microseconds(1000 * (k + 1)));
+  }
+  const Scope::Stats st = scope.stats();
+  stop = true;
+  slow.join();
+  close(fd);
+  EXPECT_GT(st.frames_dropped, 0u);
+  EXPECT_EQ(st.streams, 2u);  // skipped, not closed
+  EXPECT_FALSE(closed);
+  EXPECT_EQ(st.rows_dropped, 0u);
+  for (const auto& e : browser.events()) EXPECT_EQ(e.data["loop"]["dropped_frames"], 0);
+}
+
 TEST(LiveScope, DestructionWithBrowsersConnectedReturns) {
   auto scope = std::make_unique<Scope>(meta(), options());
   StalledClient stalled(scope->port());

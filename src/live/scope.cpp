@@ -45,11 +45,13 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 constexpr double kHistorySeconds = 10;                        // rows a late stream gets first
+constexpr std::size_t kHistoryMaxRows = 20000;                // ... at most (10 s at 2 kHz)
 constexpr std::size_t kReasonBytes = 256;                     // publish_safe_state's reason, with its 0
 constexpr auto kStreamPoll = std::chrono::milliseconds(100);  // how soon a stream sees stop
 constexpr auto kHeartbeat = std::chrono::seconds(1);          // a frame at least this often
 constexpr auto kEndGrace = std::chrono::seconds(1);           // ~Scope after finish(): streams' time
 constexpr int kWorkers = 16;                                  // server threads: streams + requests
+constexpr std::size_t kFramesPerWrite = 8;                    // a slow stream's backlog goes out in pieces, re-checked
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -232,7 +234,9 @@ struct Scope::Impl {
     // Two seconds of rows between the control thread and the consumer (it drains 60 times that).
     queue = std::make_unique<SpscQueue>(
         width, std::clamp<std::size_t>(static_cast<std::size_t>(2 * rows_per_s), 1024, std::size_t{1} << 16));
-    history = History(static_cast<std::size_t>(std::ceil(kHistorySeconds * rows_per_s)), width);
+    history = History(
+        std::min<std::size_t>(static_cast<std::size_t>(std::ceil(kHistorySeconds * rows_per_s)), kHistoryMaxRows),
+        width);
     frame_capacity = std::max<std::size_t>(8, static_cast<std::size_t>(std::ceil(opt.frame_hz)));  // ~1 s
   }
 
@@ -339,9 +343,9 @@ struct Scope::Impl {
           s.next = newest;
         }
         for (const auto& f : frames)
-          if (f->seq >= s.next) todo.push_back(f);
+          if (f->seq >= s.next && todo.size() < kFramesPerWrite) todo.push_back(f);
         if (!todo.empty()) s.next = todo.back()->seq + 1;
-        end = ended && s.next > last_seq;
+        end = ended && s.next > last_seq;  // all sent: the end follows the last frame
         if (end) out = frame_event_end();
       }
       std::string frames_text;
