@@ -16,8 +16,12 @@
 ///   GET /stream  text/event-stream: `event: frame` with data {"seq":N,"rows":[[t,...],...],
 ///                 "loop":{"latency_p99_us","latency_max_us","overruns","dropped_rows",
 ///                 "dropped_frames"},"supervisor":{"safe","reason","time"}} (non-finite numbers
-///                 are null); the first frame of a stream holds the last ~10 s of rows; after
-///                 finish(), `event: end` with data {"status":"..."}. Live mode only.
+///                 are null; "safe" is true once the safe state was entered; dropped_frames
+///                 counts this stream's skipped frames). Frames come at most frame_hz a second,
+///                 when there are rows or news, and at least once a second. The first frame of a
+///                 stream holds the last ~10 s of rows; after finish(), `event: end` with data
+///                 {"status":"..."}, and the stream closes. Live mode only. A browser that stops
+///                 reading is disconnected after a 2 s write timeout.
 ///   GET /log.csv the log file, offline mode only.
 ///   GET /, /scope.js, /scope.css, /uPlot.iife.min.js, /uPlot.min.css  the embedded page.
 ///   Anything else: 404.
@@ -83,6 +87,8 @@ class Scope {
   [[nodiscard]] Stats stats() const;
 
   // ---- control thread: no allocation, no lock, no I/O ------------------------------------
+  // publish() from one thread only (the ring has a single producer), publish_timing() likewise
+  // (a single-writer seqlock); publish_safe_state() from any thread.
   /// One log row (meta().signals.size() doubles, t first), every control sample. Every k-th row
   /// goes to the ring, k = round(1 / (rate_hz * period)) (at least 1); a full ring drops it.
   void publish(const double* row) noexcept;
