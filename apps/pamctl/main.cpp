@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <thread>
 #include <utility>
 
 #include "pamctl/control/registry.hpp"
@@ -24,6 +25,8 @@
 #include "pamctl/identify/identify.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/live/feed.hpp"
+#include "pamctl/live/scope.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
@@ -126,7 +129,42 @@ struct Common {
   std::string warm_start;               ///< --warm-start DIR (run): controller.warm_start
 };
 
-int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg) {
+/// --live and its options (run, rt), --pace (run).
+struct LiveArgs {
+  bool live = false;
+  int port = 8080;
+  std::string bind = "127.0.0.1";
+  double rate = 60.0;
+  double pace = -1.0;  ///< run: -1 = not given (1 with --live, else as fast as it goes)
+  [[nodiscard]] live::ScopeOptions options() const {
+    live::ScopeOptions o;
+    o.bind = bind;
+    o.port = port;
+    o.rate_hz = rate;
+    return o;
+  }
+};
+
+void warn_if_open(const std::string& bind) {
+  if (bind != "127.0.0.1" && bind != "localhost" && bind != "::1")
+    std::fprintf(stderr,
+                 "pamctl: warning: the live scope listens on %s, not only on this machine (127.0.0.1): anyone who "
+                 "can reach it can watch the loop\n",
+                 bind.c_str());
+}
+
+void add_live_options(CLI::App* sub, LiveArgs& a, const char* port_names) {
+  sub->add_flag("--live", a.live,
+                "serve a live scope of the loop in the browser (docs/live.md): prints its URL on stderr");
+  sub->add_option(port_names, a.port, "--live: the scope's TCP port (default 8080; 0: any free port)")
+      ->check(CLI::Range(0, 65535));
+  sub->add_option("--bind", a.bind, "--live: the address to listen on (default 127.0.0.1, this machine only)");
+  sub->add_option("--live-rate", a.rate, "--live: rows per second sent to the browser (default 60), in [1, 10000]")
+      ->check(finite_in(1.0, 10000.0, false));
+}
+
+int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg,
+            const LiveArgs& live_args) {
   Scenario s = controller.empty() ? scenario_from(file) : with_controller(scenario_from(file), controller);
   if (!c.warm_start.empty()) {  // as controller.warm_start, the folder taken from the working folder
     const std::string dir = std::filesystem::absolute(c.warm_start).lexically_normal().string();
@@ -143,7 +181,39 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   if (!c.fuzzy_snapshots.empty() && make_controller(s)->fuzzy_systems().empty())
     throw InputError("--fuzzy-snapshots: controller '" + s.controller.type +
                      "' has no fuzzy systems to write (eafsmc, fsmc, sofsmc and asofsmc have)");
-  const RunOutcome r = run_scenario(s, dir, opt);
+  // --live / --pace: a paced run feeding a live scope (live/feed.hpp).
+  const double pace = live_args.pace >= 0 ? live_args.pace : (live_args.live ? 1.0 : 0.0);
+  std::unique_ptr<live::Scope> scope;
+  std::unique_ptr<live::SimFeed> feed;
+  if (live_args.live) {
+    const auto plant = make_plant(s);
+    const auto ctrl = make_controller(s);
+    live::ScopeMeta meta;
+    meta.scenario = s.name;
+    meta.controller = std::string(ctrl->name());
+    meta.dof = plant->dof();
+    meta.period = s.simulation.period;
+    meta.signals = signal_names(*plant, *ctrl, s.simulation);
+    warn_if_open(live_args.bind);
+    scope = std::make_unique<live::Scope>(std::move(meta), live_args.options());
+    std::fprintf(stderr, "live scope: %s\n", scope->url().c_str());
+  }
+  if (scope || pace > 0) {
+    feed = std::make_unique<live::SimFeed>(scope.get(), pace, s.simulation.duration, s.simulation.period);
+    opt.live = feed.get();
+  }
+  RunOutcome r;
+  try {
+    r = run_scenario(s, dir, opt);
+  } catch (...) {
+    if (scope) scope->finish("error");
+    throw;
+  }
+  if (scope) scope->finish(r.sim.aborted ? "aborted" : r.sim.safe_state ? "safe state" : "ok");
+  if (feed && pace > 0 && feed->latency().count() > 0)
+    std::printf("paced at %gx: wake-up lateness p99 %.0f us, max %.0f us, %llu late samples\n", pace,
+                feed->latency().quantile_us(0.99), feed->latency().max_us(),
+                static_cast<unsigned long long>(feed->overruns()));
   if (r.sim.aborted) {
     std::fprintf(stderr, "pamctl: run '%s' ABORTED: %s\n", s.name.c_str(), r.sim.abort_reason.c_str());
     std::fprintf(stderr, "pamctl: partial log kept as %s (not a result)\n", (dir / "log.aborted.csv").c_str());
@@ -273,7 +343,21 @@ Scenario with_duration(Scenario s, double duration) {
              : with_settings(s, {{"simulation.duration", v}}, "--duration " + std::string(v));
 }
 
-int cmd_rt(const std::string& file, const RtArgs& a, const Common& c) {
+/// `pamctl scope RUN|log.csv`: the scope's page over a finished log, served until Ctrl-C.
+int cmd_scope(const std::string& path, const LiveArgs& a) {
+  std::filesystem::path csv = path;
+  if (std::filesystem::is_directory(csv))
+    csv = std::filesystem::exists(csv / "log.csv") ? csv / "log.csv" : csv / "log.aborted.csv";
+  live::ScopeMeta meta;
+  meta.scenario = std::filesystem::absolute(csv).parent_path().filename().string();
+  warn_if_open(a.bind);
+  const live::Scope scope(csv, meta, a.options());
+  std::fprintf(stderr, "scope of %s: %s (Ctrl-C stops)\n", csv.c_str(), scope.url().c_str());
+  while (!interrupt_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  return 0;
+}
+
+int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const LiveArgs& live_args) {
   const Scenario s = with_duration(scenario_from(file), a.duration);
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results") / (s.name + "-rt") : std::filesystem::path(c.out);
@@ -287,6 +371,11 @@ int cmd_rt(const std::string& file, const RtArgs& a, const Common& c) {
   opt.loop.priority = a.priority;
   opt.loop.cpu = a.cpu;
   opt.loop.overrun = a.overrun == "catch-up" ? hw::OverrunPolicy::CatchUp : hw::OverrunPolicy::Skip;
+  if (live_args.live) {
+    warn_if_open(live_args.bind);
+    opt.live = live_args.options();
+    opt.on_live = [](const std::string& url) { std::fprintf(stderr, "live scope: %s\n", url.c_str()); };
+  }
   const hw::RtRunOutcome o = hw::run_rt_scenario(s, dir, opt);
   const hw::RtTiming& t = o.rt.timing;
   std::printf("rt %s, controller %s, hardware %s%s: %zu cycles at %.0f Hz, %s\n", s.name.c_str(), o.controller.c_str(),
@@ -607,6 +696,12 @@ int main(int argc, char** argv) {
   run->add_option("--fuzzy-snapshots", common.fuzzy_snapshots,
                   "also write the fuzzy systems (FLL, FIS) at these times [s], comma-separated, to fuzzy/at-<T>s/")
       ->delimiter(',');
+  LiveArgs live_args;
+  add_live_options(run, live_args, "--port,--live-port");
+  run->add_option("--pace", live_args.pace,
+                  "run simulated time at this factor of wall-clock time (1: real time; default 1 with --live, "
+                  "otherwise as fast as it goes), in (0, 1000]")
+      ->check(finite_in(0.0, 1000.0, true));
   run->add_option("--warm-start", common.warm_start,
                   "EAFSMC: start from the fuzzy systems an earlier run wrote (its folder or fuzzy/ folder; "
                   "controller.warm_start)");
@@ -677,7 +772,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 65535));
   rt->add_option("--host", rt_args.host, "udp: the plant server's IPv4 address (default hardware.udp.host, 127.0.0.1)");
   rt->add_flag("--mat", common.mat, "also write log.mat after the run (MATLAB/Simulink)");
+  add_live_options(rt, live_args, "--live-port");
   output_options(rt, "results/<scenario name>-rt");
+
+  auto* scp = app.add_subcommand("scope", "the live scope's page on a finished run's log.csv, until Ctrl-C (docs/live.md)");
+  scp->add_option("log", file, "a run's folder or its log.csv")->required();
+  scp->add_option("--port,--live-port", live_args.port, "TCP port (default 8080; 0: any free port)")
+      ->check(CLI::Range(0, 65535));
+  scp->add_option("--bind", live_args.bind, "the address to listen on (default 127.0.0.1, this machine only)");
 
   ServerArgs srv_args;
   auto* srv = app.add_subcommand(
@@ -771,13 +873,14 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
   try {
-    if (*run) return cmd_run(file, controller, common, !no_plots, svg);
+    if (*run) return cmd_run(file, controller, common, !no_plots, svg, live_args);
     if (*sk) return cmd_select_k(file, k0);
     if (*soak) return cmd_soak(file, soak_duration, common);
     if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
     if (*rep) return cmd_reproduce(common, !no_figures, !noise_only, !no_noise, !no_campaign);
     if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
-    if (*rt) return cmd_rt(file, rt_args, common);
+    if (*rt) return cmd_rt(file, rt_args, common, live_args);
+    if (*scp) return cmd_scope(file, live_args);
     if (*srv) return cmd_plant_server(file, srv_args);
     if (*camp) return cmd_campaign(camp_args, common, !no_plots);
     if (*tun) return cmd_tune(tune_args, common, !no_plots);

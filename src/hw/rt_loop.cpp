@@ -1,6 +1,7 @@
 #include "pamctl/hw/rt_loop.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,8 @@
 #include "pamctl/hw/clock.hpp"
 #include "pamctl/hw/rt_settings.hpp"
 #include "pamctl/hw/spsc_ring.hpp"
+#include "pamctl/live/feed.hpp"
+#include "pamctl/live/scope.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
@@ -35,6 +38,12 @@ const char* to_string(RtStop s) noexcept {
 }
 
 std::vector<std::string> rt_timing_names() { return {"rt.latency", "rt.compute", "rt.overrun", "rt.missing"}; }
+
+std::vector<std::string> rt_log_names(const Plant& model, const Controller& ctrl, const SimulationConfig& cfg) {
+  std::vector<std::string> names = log_signal_names(model, ctrl, log_columns(model, cfg));
+  for (auto& t : rt_timing_names()) names.push_back(std::move(t));
+  return names;
+}
 
 Percentiles percentiles(std::vector<double> v) {
   Percentiles p;
@@ -191,6 +200,11 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
   const std::size_t every = static_cast<std::size_t>(std::max(1, cfg.log_every));
   std::vector<double> latency(steps + 1), compute(steps + 1), ctrl_ns(steps + 1);
   std::size_t timed_updates = 0;
+  // The live scope's side (allocated here, before the cycle).
+  std::unique_ptr<live::LatencyHistogram> live_latency;
+  if (opt.scope) live_latency = std::make_unique<live::LatencyHistogram>();
+  bool live_safe_sent = false;
+  char live_reason[256] = {};
   SpscRing ring(opt.ring_rows, names.size());
   res.log = SignalLog(names);
   res.log.reserve((steps + 1) / every + 2);
@@ -302,6 +316,17 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
       out_row[base + 2] = overrun ? 1.0 : 0.0;
       out_row[base + 3] = static_cast<double>(missing);
       (void)ring.try_push(out_row);
+      if (opt.scope) opt.scope->publish(out_row.data());
+    }
+    if (opt.scope) {
+      if (k > 0 && opt.pace) live_latency->add(lat);
+      if (!live_safe_sent && supervisor.safe()) {
+        live_safe_sent = true;
+        if (const auto& f = supervisor.first_fault()) (void)supervisor.describe(*f, live_reason, sizeof live_reason);
+        opt.scope->publish_safe_state(supervisor.safe_time(), live_reason[0] ? live_reason : "safe state");
+      }
+      if (res.timing.cycles % 100 == 0)
+        opt.scope->publish_timing(live_latency->quantile_us(0.99), live_latency->max_us(), res.timing.overruns);
     }
     res.last_sample = k;
     if (k >= steps) break;

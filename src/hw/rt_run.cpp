@@ -1,5 +1,8 @@
 #include "pamctl/hw/rt_run.hpp"
 
+#include <algorithm>
+#include <memory>
+
 #include "pamctl/error.hpp"
 #include "pamctl/hw/comedi_hardware.hpp"
 #include "pamctl/hw/sim_hardware.hpp"
@@ -57,8 +60,22 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
   lo.log_csv = out.path() / "log.csv";
   write_text_file(out.path() / "config.yaml", s.effective_yaml);
 
+  std::unique_ptr<live::Scope> scope;
+  if (opt.live) {
+    live::ScopeMeta meta;
+    meta.scenario = s.name;
+    meta.controller = std::string(ctrl->name());
+    meta.dof = plant->dof();
+    meta.period = s.simulation.period * std::max(1, s.simulation.log_every);  // one published row per logged sample
+    meta.signals = rt_log_names(*plant, *ctrl, s.simulation);
+    scope = std::make_unique<live::Scope>(std::move(meta), *opt.live);
+    if (opt.on_live) opt.on_live(scope->url());
+    lo.scope = scope.get();
+  }
+
   RtRunOutcome o;
   o.rt = run_rt_loop(*hw, *plant, *ref, *ctrl, s.simulation, lo);
+  if (scope) scope->finish(o.rt.safe_state ? "safe state" : to_string(o.rt.stop));
   o.controller = std::string(ctrl->name());
 
   // metrics.json as `pamctl run` writes it.

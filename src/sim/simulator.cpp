@@ -218,6 +218,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
 
   const std::vector<std::size_t> snapshots = observer ? observer->snapshot_samples() : std::vector<std::size_t>{};
   std::size_t next_snapshot = 0;
+  const bool per_sample = observer && observer->wants_samples();
   const auto wall0 = std::chrono::steady_clock::now();
   measure(0.0);
   ref.sample(0.0, r);
@@ -265,6 +266,7 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
       abort(t, "non-finite controller or plant internal signal at t = " + std::to_string(t) + " s");
       break;
     }
+    if (per_sample) observer->on_sample(t, row.values().data(), supervisor);
     if (k % every == 0 || k == steps) res.log.append(row.values());
     res.steps = k + 1;
     if (k == steps) break;

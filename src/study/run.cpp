@@ -185,13 +185,19 @@ std::string fuzzy_snapshot_folder(double t) {
 
 namespace {
 
-/// Takes the controller's fuzzy systems at the snapshot samples, forwarding progress.
+/// Takes the controller's fuzzy systems at the snapshot samples, forwarding progress and, in the
+/// first run only (not the Lyapunov repeat), every sample to `live` (RunOptions::live).
 class FuzzySnapshots final : public SimObserver {
  public:
-  FuzzySnapshots(std::vector<std::size_t> samples, double period, SimObserver* progress)
-      : samples_(std::move(samples)), period_(period), progress_(progress) {}
+  FuzzySnapshots(std::vector<std::size_t> samples, double period, SimObserver* progress, SimObserver* live)
+      : samples_(std::move(samples)), period_(period), progress_(progress), live_(live) {}
   void on_progress(double t, double duration) override {
+    if (t == 0.0) ++runs_;
     if (progress_) progress_->on_progress(t, duration);
+  }
+  [[nodiscard]] bool wants_samples() const override { return live_ != nullptr && live_->wants_samples(); }
+  void on_sample(double t, const double* row, const Supervisor& supervisor) override {
+    if (runs_ <= 1) live_->on_sample(t, row, supervisor);
   }
   [[nodiscard]] std::vector<std::size_t> snapshot_samples() const override { return samples_; }
   void on_snapshot(std::size_t k, double /*t*/, const Controller& c) override {
@@ -211,6 +217,8 @@ class FuzzySnapshots final : public SimObserver {
   std::vector<std::size_t> samples_;
   double period_;
   SimObserver* progress_;
+  SimObserver* live_;
+  int runs_ = 0;
   std::map<std::size_t, std::vector<Controller::FuzzySystem>> taken_;
 };
 
@@ -229,7 +237,8 @@ RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, con
 RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
   std::unique_ptr<SimProgress> progress;
   if (opt.progress) progress = std::make_unique<SimProgress>(*opt.progress);
-  FuzzySnapshots snapshots(check_fuzzy_snapshots(s, opt.fuzzy_snapshots), s.simulation.period, progress.get());
+  FuzzySnapshots snapshots(check_fuzzy_snapshots(s, opt.fuzzy_snapshots), s.simulation.period, progress.get(),
+                           opt.live);
   RunOutcome r = simulate_scenario(s, opt.lyapunov, &snapshots);
   std::filesystem::create_directories(dir);
   write_text_file(dir / "config.yaml", s.effective_yaml);

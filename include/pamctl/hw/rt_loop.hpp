@@ -32,6 +32,10 @@
 #include "pamctl/sim/log.hpp"
 #include "pamctl/sim/simulator.hpp"
 
+namespace pamctl::live {
+class Scope;
+}
+
 namespace pamctl::hw {
 
 enum class OverrunPolicy { Skip, CatchUp };
@@ -46,6 +50,10 @@ struct RtOptions {
   std::size_t ring_rows = std::size_t{1} << 14;  ///< log rows the ring holds
   std::filesystem::path log_csv;                 ///< the writer thread streams the log here ("": memory only)
   std::atomic<bool>* stop = nullptr;             ///< besides the interrupt flag: stop at the next cycle
+  /// The live scope (`--live`, live/scope.hpp; not owned, built with rt_log_names()): the cycle
+  /// publishes every logged row, the supervisor's safe state with its reason and, every 100
+  /// cycles, the wake-up latency p99 / max and the overruns, without allocating or locking.
+  live::Scope* scope = nullptr;
 };
 
 /// Why the loop ended.
@@ -87,6 +95,9 @@ struct RtResult {
 
 /// The log's timing columns, after the simulator's: wake-up latency [s], compute time [s], overrun (0/1).
 [[nodiscard]] std::vector<std::string> rt_timing_names();
+/// Every column of the loop's log (the simulator's, then rt_timing_names()).
+[[nodiscard]] std::vector<std::string> rt_log_names(const Plant& model, const Controller& ctrl,
+                                                    const SimulationConfig& cfg);
 
 /// Runs `cfg.duration` of the loop on `hw` (configured and activated here, deactivated before
 /// return). `model` is the scenario's plant: input ranges, neutral inputs, pressures and the log

@@ -8,11 +8,14 @@
 /// "interrupted"): on hardware that log is worth keeping.
 
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
 
 #include "pamctl/analysis/metrics.hpp"
 #include "pamctl/hw/rt_loop.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/live/scope.hpp"
 
 namespace pamctl::hw {
 
@@ -24,6 +27,11 @@ struct RtRunOptions {
   bool force = false;            ///< replace a previous pamctl result at the target
   bool mat = false;              ///< log.mat beside log.csv (after the loop; io/mat.hpp)
   RtOptions loop;
+  /// `--live`: a live scope with these options for the run (live/scope.hpp), built once the
+  /// plant and controller are, told to on_live (its URL) before the loop starts, and finished
+  /// with the loop's stop ("completed", "interrupted", ...) after it.
+  std::optional<live::ScopeOptions> live;
+  std::function<void(const std::string& url)> on_live;
 };
 
 struct RtRunOutcome {

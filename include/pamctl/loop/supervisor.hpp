@@ -95,6 +95,9 @@ class Supervisor {
   /// The fault in words, e.g. "stale measurement: joint 1 reading unchanged for 0.500000 s while
   /// the reference moved … at t = 2.5000 s" (allocates: call it outside the cycle).
   [[nodiscard]] std::string describe(const SupervisorEvent& e) const;
+  /// The same words into buf (cut to size − 1 bytes, NUL-terminated): no allocation, for the
+  /// real-time cycle (the live scope's banner). Returns the full length.
+  std::size_t describe(const SupervisorEvent& e, char* buf, std::size_t size) const noexcept;
 
  private:
   void enter_fault(SupervisorCheck check, std::size_t joint, double t, double value = 0.0,

@@ -89,7 +89,8 @@ struct SimulationResult {
   std::size_t held_samples = 0;       ///< joint readings the supervisor held (supervisor.hold_missing)
 };
 
-/// Observes a simulation: on_progress every 1024 control samples with the simulated time, and
+/// Observes a simulation: on_progress every 1024 control samples with the simulated time (and at
+/// t = 0), on_sample every sample when it wants_samples(), and
 /// on_snapshot after the controller's update at each sample index snapshot_samples() lists
 /// (ascending; read once at the start), with the controller as it stands then (e.g. its
 /// adapted fuzzy systems: `--fuzzy-snapshots`).
@@ -101,6 +102,14 @@ struct SimObserver {
     (void)k;
     (void)t;
     (void)c;
+  }
+  /// true: on_sample() after every control sample (read once at the start): the live scope.
+  [[nodiscard]] virtual bool wants_samples() const { return false; }
+  /// Every control sample: its log row (signal_names() order, logged or not) and the supervisor.
+  virtual void on_sample(double t, const double* row, const Supervisor& supervisor) {
+    (void)t;
+    (void)row;
+    (void)supervisor;
   }
 };
 

@@ -29,6 +29,9 @@ struct RunOptions {
   /// `--fuzzy-snapshots`: times [s] in (0, duration] at which the controller's fuzzy systems are
   /// also written, to DIR/fuzzy/at-<T>s/ (the final ones go to DIR/fuzzy/). See check_fuzzy_snapshots.
   std::vector<double> fuzzy_snapshots;
+  /// Sees every sample of the run (not of an EAFSMC run's Lyapunov repeat): `--live`
+  /// (live/feed.hpp: SimFeed). Not owned.
+  SimObserver* live = nullptr;
 };
 
 struct RunOutcome {

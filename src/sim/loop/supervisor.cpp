@@ -161,34 +161,40 @@ bool Supervisor::end_sample() noexcept {
   return frozen;
 }
 
-std::string Supervisor::describe(const SupervisorEvent& e) const {
-  const std::string j = std::to_string(e.joint + 1);
-  std::string what;
-  switch (e.check) {
+std::size_t Supervisor::describe(const SupervisorEvent& e, char* buf, std::size_t size) const noexcept {
+  const std::size_t j = e.joint + 1;
+  int n = 0;
+  switch (e.check) {  // %f is std::to_string's format
     case SupervisorCheck::NotFinite:
-      what = "implausible measurement: joint " + j + " reading is not finite (sensor dropout)";
+      n = std::snprintf(buf, size, "implausible measurement: joint %zu reading is not finite (sensor dropout)", j);
       break;
     case SupervisorCheck::Jump:
-      what = "implausible measurement: joint " + j + " reading jumped by " + std::to_string(e.value) +
-             " rad in one period (limit " + std::to_string(c_.max_velocity) + " rad/s)";
+      n = std::snprintf(buf, size, "implausible measurement: joint %zu reading jumped by %f rad in one period (limit %f rad/s)",
+                        j, e.value, c_.max_velocity);
       break;
     case SupervisorCheck::Stale:
-      what = "stale measurement: joint " + j + " reading unchanged for " + std::to_string(c_.stale_time) +
-             " s while the reference moved " + std::to_string(e.value) + " rad and the command changed by " +
-             std::to_string(e.value2);
+      n = std::snprintf(buf, size,
+                        "stale measurement: joint %zu reading unchanged for %f s while the reference moved %f rad and "
+                        "the command changed by %f",
+                        j, c_.stale_time, e.value, e.value2);
       break;
     case SupervisorCheck::Tracking:
-      what = "tracking watchdog: joint " + j + " |e| > " + std::to_string(c_.tracking_limit) + " rad for " +
-             std::to_string(c_.tracking_time) + " s";
+      n = std::snprintf(buf, size, "tracking watchdog: joint %zu |e| > %f rad for %f s", j, c_.tracking_limit,
+                        c_.tracking_time);
       break;
     case SupervisorCheck::Saturation:
-      what =
-          "persistent saturation: joint " + j + " command saturated for " + std::to_string(c_.saturation_time) + " s";
+      n = std::snprintf(buf, size, "persistent saturation: joint %zu command saturated for %f s", j, c_.saturation_time);
       break;
   }
-  char at[64];
-  std::snprintf(at, sizeof at, " at t = %.4f s", e.t);
-  return what + at;
+  const std::size_t used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size > 0 ? size - 1 : 0);
+  const int m = std::snprintf(buf + used, size - used, " at t = %.4f s", e.t);
+  return used + (m < 0 ? 0 : static_cast<std::size_t>(m));
+}
+
+std::string Supervisor::describe(const SupervisorEvent& e) const {
+  char buf[512];
+  const std::size_t n = describe(e, buf, sizeof buf);
+  return std::string(buf, std::min(n, sizeof buf - 1));
 }
 
 }  // namespace pamctl
