@@ -1,0 +1,694 @@
+// pamctl live scope: the browser side (issue 22).
+// Live: GET /meta, then Server-Sent Events from GET /stream (event "frame" with rows, loop timing
+// and the supervisor's state; event "end"). Offline: GET /log.csv of a finished run, or a local
+// log.csv picked with "Open log.csv…" (FileReader: no server needed for the data).
+// Rows are kept column-wise in a bounded buffer (the newest maxRows rows), so a long run cannot
+// exhaust the browser's memory. Only what is served is used: no network, no CDN.
+'use strict';
+(function () {
+  const params = new URLSearchParams(location.search);
+  const MAX_ROWS = clampInt(params.get('maxRows'), 100000, 1000, 2000000);
+  const MIN_DRAW_MS = 33; // at most about 30 redraws a second
+  const COLORS = ['#1f5fa8', '#d1495b', '#2a9d4b', '#e08a00', '#7b4fb0', '#8c564b', '#c2408f', '#138d9c',
+    '#5f6b7a', '#9a9a1f'];
+
+  // What the tests read (page.evaluate(() => window.scopeState)).
+  const state = (window.scopeState = {
+    rows: 0, // rows received (accepted) since the data source was opened
+    lastT: null, // t of the last row
+    frames: 0, // SSE frames received
+    safe: false, // the supervisor is (or the log shows it was) in the safe state
+    ended: false, // the stream said "end", or the offline log is fully loaded
+    mode: '', // live | offline | file | none
+    connection: 'starting',
+    buffered: 0, // rows held in the buffer (<= maxRows)
+    maxRows: MAX_ROWS,
+    seqGaps: 0, // frames missed according to seq
+    status: null, // the end event's status
+    panels: [], // ids of the panels shown
+    draws: 0,
+    error: null,
+  });
+
+  const $ = (id) => document.getElementById(id);
+  let columns = []; // column names, "t" first
+  let colIndex = new Map();
+  let buf = null;
+  let panels = []; // {id, title, series: [names], el, plot}
+  let picked = new Set();
+  let defaults = new Set();
+  let panelOf = new Map(); // column -> default panel id
+  let paused = false;
+  let windowS = 10;
+  let dirty = false;
+  let lastDraw = 0;
+  let lastSeq = null;
+  let es = null;
+  let generation = 0; // bumps when the data source changes (a late callback of the old one is ignored)
+
+  // ---------- the bounded column buffer ----------
+  class ColumnBuffer {
+    constructor(ncols, maxRows) {
+      this.ncols = ncols;
+      this.max = maxRows;
+      this.cap = Math.ceil(maxRows * 1.25) + 16;
+      this.cols = [];
+      for (let c = 0; c < ncols; c++) this.cols.push(new Float64Array(this.cap));
+      this.len = 0;
+      this.discarded = 0;
+    }
+    push(row) {
+      if (this.len === this.cap) this.compact();
+      const i = this.len;
+      for (let c = 0; c < this.ncols; c++) {
+        const v = row[c];
+        this.cols[c][i] = typeof v === 'number' ? v : v == null || v === '' ? NaN : Number(v);
+      }
+      this.len++;
+    }
+    compact() {
+      // keep the newest max rows; the copy happens once every cap - max rows
+      const off = this.len - this.max;
+      for (const col of this.cols) col.copyWithin(0, off, this.len);
+      this.len = this.max;
+      this.discarded += off;
+    }
+    lowerBound(t) {
+      // first index with t column >= t
+      const tc = this.cols[0];
+      let lo = 0,
+        hi = this.len;
+      while (lo < hi) {
+        const mid = (lo + hi) >> 1;
+        if (tc[mid] < t) lo = mid + 1;
+        else hi = mid;
+      }
+      return lo;
+    }
+  }
+
+  function clampInt(s, dflt, lo, hi) {
+    const v = parseInt(s, 10);
+    if (!Number.isFinite(v)) return dflt;
+    return Math.min(hi, Math.max(lo, v));
+  }
+
+  // ---------- signal groups ----------
+  function jointCount(meta) {
+    let n = 0;
+    for (const c of columns) {
+      const m = /^q(\d+)$/.exec(c);
+      if (m) n = Math.max(n, +m[1]);
+    }
+    if (meta && Number.isInteger(meta.dof) && meta.dof > 0) return meta.dof;
+    return n;
+  }
+
+  function definePanels(meta) {
+    const has = (c) => colIndex.has(c);
+    const n = jointCount(meta);
+    const defs = [];
+    const range = (f) => {
+      const out = [];
+      for (let j = 1; j <= n; j++) for (const c of f(j)) if (has(c)) out.push(c);
+      return out;
+    };
+    for (let j = 1; j <= n; j++) {
+      const s = [`q${j}`, `qd${j}`].filter(has);
+      if (s.length) defs.push({ id: `joint-${j}`, title: `joint ${j}: q<sub>${j}</sub> and q<sub>d,${j}</sub> [rad]`, series: s });
+    }
+    defs.push({ id: 'e', title: 'tracking error e [rad]', series: range((j) => [`e${j}`]) });
+    defs.push({ id: 's', title: 'sliding variable s', series: range((j) => [`s${j}`]) });
+    defs.push({ id: 'command', title: 'command u', series: range((j) => [`u${j}`, `cmd.u${j}`, `tau${j}`]) });
+    defs.push({ id: 'pressures', title: 'pressures [Pa]', series: columns.filter((c) => c.startsWith('plant.P_')) });
+    const out = defs.filter((d) => d.series.length);
+    panelOf = new Map();
+    for (const d of out) for (const c of d.series) panelOf.set(c, d.id);
+    defaults = new Set(panelOf.keys());
+    return out;
+  }
+
+  // ---------- setup for a set of columns ----------
+  function setColumns(names, meta) {
+    columns = names.slice();
+    colIndex = new Map(columns.map((c, i) => [c, i]));
+    if (columns[0] !== 't') throw new Error(`the first column is '${columns[0]}', not 't'`);
+    buf = new ColumnBuffer(columns.length, MAX_ROWS);
+    state.rows = 0;
+    state.lastT = null;
+    state.buffered = 0;
+    state.frames = 0;
+    state.seqGaps = 0;
+    lastSeq = null;
+    clearSafe();
+    const defs = definePanels(meta);
+    picked = new Set(defaults);
+    buildPicker();
+    buildPanels(defs);
+  }
+
+  function buildPicker() {
+    const box = $('picker-groups');
+    box.textContent = '';
+    const groups = new Map();
+    for (const c of columns.slice(1)) {
+      const dot = c.indexOf('.');
+      const g = dot > 0 ? c.slice(0, dot) : 'signals';
+      if (!groups.has(g)) groups.set(g, []);
+      groups.get(g).push(c);
+    }
+    for (const [g, cs] of groups) {
+      const fs = document.createElement('fieldset');
+      const lg = document.createElement('legend');
+      lg.textContent = g;
+      fs.appendChild(lg);
+      for (const c of cs) {
+        const lab = document.createElement('label');
+        const cb = document.createElement('input');
+        cb.type = 'checkbox';
+        cb.value = c;
+        cb.checked = picked.has(c);
+        cb.dataset.testid = `pick-${c}`;
+        cb.addEventListener('change', () => {
+          if (cb.checked) picked.add(c);
+          else picked.delete(c);
+          rebuildPanels();
+        });
+        lab.appendChild(cb);
+        lab.appendChild(document.createTextNode(' ' + c));
+        fs.appendChild(lab);
+      }
+      box.appendChild(fs);
+    }
+    updatePickedCount();
+  }
+
+  function updatePickedCount() {
+    $('picked-count').textContent = `(${picked.size} of ${Math.max(0, columns.length - 1)} shown)`;
+  }
+
+  function setPicked(set) {
+    picked = new Set(set);
+    for (const cb of $('picker-groups').querySelectorAll('input[type=checkbox]')) cb.checked = picked.has(cb.value);
+    rebuildPanels();
+  }
+
+  let baseDefs = [];
+  function buildPanels(defs) {
+    baseDefs = defs;
+    rebuildPanels();
+  }
+
+  function rebuildPanels() {
+    for (const p of panels) p.plot && p.plot.destroy();
+    const main = $('panels');
+    main.textContent = '';
+    panels = [];
+    const defs = baseDefs.map((d) => ({ ...d, series: d.series.filter((c) => picked.has(c)) }));
+    const other = columns.slice(1).filter((c) => picked.has(c) && !panelOf.has(c));
+    if (other.length) defs.push({ id: 'other', title: 'other signals', series: other });
+    for (const d of defs) {
+      if (!d.series.length) continue;
+      const el = document.createElement('section');
+      el.className = 'panel';
+      el.dataset.testid = `panel-${d.id}`;
+      el.id = `panel-${d.id}`;
+      const h = document.createElement('h2');
+      h.innerHTML = d.title; // titles are ours (joint numbers only), never a column name
+      el.appendChild(h);
+      const plotEl = document.createElement('div');
+      plotEl.className = 'plot';
+      el.appendChild(plotEl);
+      main.appendChild(el);
+      panels.push({ ...d, el, plotEl, plot: null });
+    }
+    state.panels = panels.map((p) => p.id);
+    updatePickedCount();
+    for (const p of panels) createPlot(p);
+    dirty = true;
+    draw(true);
+  }
+
+  function plotWidth(p) {
+    return Math.max(300, Math.floor(p.el.clientWidth - 24));
+  }
+
+  function createPlot(p) {
+    const series = [{ label: 't [s]', value: (u, v) => (v == null ? '–' : v.toFixed(3)) }];
+    p.series.forEach((c, k) => {
+      const ref = /^qd\d+$/.test(c) || /^dqd\d+$/.test(c);
+      series.push({
+        label: c,
+        stroke: COLORS[k % COLORS.length],
+        width: ref ? 1.5 : 1.75,
+        dash: ref ? [7, 4] : undefined,
+        points: { show: false },
+        spanGaps: false,
+        value: (u, v) => (v == null ? '–' : fmt(v)),
+      });
+    });
+    const opts = {
+      width: plotWidth(p),
+      height: 210,
+      series,
+      scales: { x: { time: false, range: xRange } },
+      axes: [
+        { label: 't [s]', labelSize: 18, size: 36, stroke: '#333', grid: { stroke: '#e6e6e6' }, ticks: { stroke: '#ccc' } },
+        { size: 64, stroke: '#333', grid: { stroke: '#e6e6e6' }, ticks: { stroke: '#ccc' }, values: (u, vs) => vs.map(fmtAxis) },
+      ],
+      cursor: { sync: { key: 'pamctl-scope' }, drag: { x: true, y: false } },
+      legend: { live: true },
+    };
+    const data = [new Float64Array(0), ...p.series.map(() => new Float64Array(0))];
+    p.plot = new uPlot(opts, data, p.plotEl);
+    p.plot.root.dataset.testid = `plot-${p.id}`;
+  }
+
+  function xRange(u, min, max) {
+    if (!buf || !buf.len) return [0, windowS || 1];
+    const t0 = buf.cols[0][0];
+    const t1 = buf.cols[0][buf.len - 1];
+    if (windowS > 0 && state.mode === 'live') {
+      const lo = Math.max(t0, t1 - windowS);
+      return [lo, Math.max(t1, lo + windowS)];
+    }
+    if (min == null || max == null || !(max > min)) return [t0, t0 + Math.max(1e-3, t1 - t0)];
+    return [min, max];
+  }
+
+  function fmt(v) {
+    const a = Math.abs(v);
+    if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(3);
+    return v.toPrecision(5).replace(/\.?0+$/, (m) => (m.includes('.') ? '' : m));
+  }
+  function fmtAxis(v) {
+    if (v == null) return '';
+    const a = Math.abs(v);
+    if (a >= 1e9) return v.toExponential(1);
+    if (a >= 1e6) return `${+(v / 1e6).toPrecision(4)}M`;
+    if (a >= 1e4) return `${+(v / 1e3).toPrecision(4)}k`;
+    if (a !== 0 && a < 1e-3) return v.toExponential(1);
+    return String(+v.toPrecision(6));
+  }
+
+  // ---------- drawing ----------
+  function windowData() {
+    const len = buf.len;
+    let i0 = 0;
+    if (windowS > 0 && len) i0 = buf.lowerBound(buf.cols[0][len - 1] - windowS);
+    return [i0, len];
+  }
+
+  // For [i0, i1): either every row, or min/max per bucket of rows (two points per bucket, in time order),
+  // so that a spike stays visible however long the window.
+  function extract(i0, i1, cols, BUCKETS) {
+    const n = i1 - i0;
+    const T = buf.cols[0];
+    if (n <= 2 * BUCKETS) {
+      const x = T.slice(i0, i1);
+      const ys = cols.map((c) => {
+        const src = buf.cols[c];
+        const y = new Array(n);
+        for (let i = 0; i < n; i++) {
+          const v = src[i0 + i];
+          y[i] = Number.isFinite(v) ? v : null;
+        }
+        return y;
+      });
+      return [x, ...ys];
+    }
+    const step = n / BUCKETS;
+    const x = new Float64Array(2 * BUCKETS);
+    const ys = cols.map(() => new Array(2 * BUCKETS));
+    for (let b = 0; b < BUCKETS; b++) {
+      const a = i0 + Math.floor(b * step);
+      const e = Math.min(i1, i0 + Math.floor((b + 1) * step));
+      x[2 * b] = T[a];
+      x[2 * b + 1] = T[Math.max(a, e - 1)];
+      cols.forEach((c, k) => {
+        const src = buf.cols[c];
+        let mn = Infinity,
+          mx = -Infinity,
+          imn = -1,
+          imx = -1;
+        for (let i = a; i < e; i++) {
+          const v = src[i];
+          if (v < mn) { mn = v; imn = i; }
+          if (v > mx) { mx = v; imx = i; }
+        }
+        const y = ys[k];
+        if (imn < 0) { y[2 * b] = null; y[2 * b + 1] = null; }
+        else if (imn <= imx) { y[2 * b] = mn; y[2 * b + 1] = mx; }
+        else { y[2 * b] = mx; y[2 * b + 1] = mn; }
+      });
+    }
+    return [x, ...ys];
+  }
+
+  function draw(force) {
+    if (!buf || (!force && (!dirty || paused))) return;
+    dirty = false;
+    lastDraw = performance.now();
+    const [i0, i1] = windowData();
+    for (const p of panels) {
+      if (!p.plot) continue;
+      const buckets = Math.max(200, Math.round(p.plot.bbox.width / devicePixelRatio)); // one per pixel column
+      const data = extract(i0, i1, p.series.map((c) => colIndex.get(c)), buckets);
+      p.plot.setData(data, true);
+      // the legend shows the newest values unless the cursor is over the plot
+      if (!(p.plot.cursor.left >= 0) && data[0].length) p.plot.setLegend({ idx: data[0].length - 1 });
+    }
+    state.draws++;
+  }
+
+  function tick(now) {
+    if (dirty && !paused && now - lastDraw >= MIN_DRAW_MS) draw(false);
+    requestAnimationFrame(tick);
+  }
+  requestAnimationFrame(tick);
+  // a background tab gets no animation frames: keep the status current all the same
+  setInterval(() => {
+    if (dirty && !paused && document.hidden) draw(false);
+  }, 500);
+
+  let resizeTimer = null;
+  window.addEventListener('resize', () => {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(() => {
+      for (const p of panels) if (p.plot) p.plot.setSize({ width: plotWidth(p), height: 210 });
+    }, 100);
+  });
+
+  // ---------- status ----------
+  function setConnection(s) {
+    state.connection = s;
+    const el = $('connection');
+    el.textContent = s;
+    el.className = /live|ended: ok|loaded/.test(s) ? 'ok' : /error|disconnected|failed|ended/.test(s) ? 'bad' : '';
+  }
+
+  function setMeta(meta, label) {
+    $('scenario').textContent = meta.scenario || label || '–';
+    $('controller').textContent = meta.controller || '–';
+    $('dof').textContent = String(jointCount(meta) || '–');
+    $('period').textContent = meta.period ? `${+(meta.period * 1000).toPrecision(4)} ms` : '–';
+    const mode = $('mode');
+    mode.textContent = state.mode;
+    mode.className = `badge ${state.mode}`;
+    const live = state.mode === 'live';
+    $('loop-timing').hidden = !live; // loop timing exists only for a live run
+    $('pause').disabled = !live;
+    document.title = `pamctl scope: ${meta.scenario || label || ''}`;
+  }
+
+  let statusDirty = false;
+  function updateStatus() {
+    if (statusDirty) return;
+    statusDirty = true;
+    setTimeout(() => {
+      statusDirty = false;
+      $('tnow').textContent = state.lastT == null ? '–' : `${state.lastT.toFixed(3)} s`;
+      $('nrows').textContent = String(state.rows);
+      $('nframes').textContent = String(state.frames);
+    }, 100);
+  }
+
+  function setLoop(loop) {
+    const us = (v) => (v == null || !Number.isFinite(v) ? '–' : `${(+v).toFixed(1)} µs`);
+    const n = (v) => (v == null ? '–' : String(v));
+    $('lat-p99').textContent = us(loop.latency_p99_us);
+    $('lat-max').textContent = us(loop.latency_max_us);
+    $('overruns').textContent = n(loop.overruns);
+    $('dropped-rows').textContent = n(loop.dropped_rows);
+    $('dropped-frames').textContent = n(loop.dropped_frames);
+    $('loop-timing').classList.toggle('warn', !!(loop.overruns || loop.dropped_rows || loop.dropped_frames));
+  }
+
+  function clearLoop() {
+    for (const id of ['lat-p99', 'lat-max', 'overruns', 'dropped-rows', 'dropped-frames']) $(id).textContent = '–';
+    $('loop-timing').classList.remove('warn');
+  }
+
+  function showSafe(reason, t) {
+    const first = !state.safe;
+    state.safe = true;
+    if (!first && state.safeReason) return; // latched: the first reason and time stay
+    state.safeReason = reason || 'safe state';
+    state.safeTime = t;
+    $('safe-reason').textContent = state.safeReason;
+    $('safe-time').textContent = t == null || !Number.isFinite(+t) ? '' : `at t = ${(+t).toFixed(3)} s`;
+    $('safe-banner').hidden = false;
+    document.body.classList.add('is-safe');
+  }
+
+  function clearSafe() {
+    state.safe = false;
+    state.safeReason = null;
+    state.safeTime = null;
+    $('safe-banner').hidden = true;
+    document.body.classList.remove('is-safe');
+  }
+
+  function note(s) {
+    $('note').textContent = s || '';
+  }
+
+  // ---------- data in ----------
+  function pushRows(rows) {
+    const nc = columns.length;
+    let accepted = 0;
+    for (const r of rows) {
+      if (!Array.isArray(r) || !r.length) continue;
+      const t = typeof r[0] === 'number' ? r[0] : Number(r[0]);
+      if (!Number.isFinite(t)) continue;
+      if (state.lastT != null && t <= state.lastT) continue; // a reconnect's history again: already held
+      if (r.length !== nc) {
+        const rr = r.slice(0, nc);
+        while (rr.length < nc) rr.push(NaN);
+        buf.push(rr);
+      } else buf.push(r);
+      state.lastT = t;
+      accepted++;
+    }
+    state.rows += accepted;
+    state.buffered = buf.len;
+    if (accepted) {
+      dirty = true;
+      updateStatus();
+    }
+  }
+
+  function onFrame(ev, gen) {
+    if (gen !== generation) return;
+    let f;
+    try {
+      f = JSON.parse(ev.data);
+    } catch (e) {
+      note(`a frame that is not JSON: ${e.message}`);
+      return;
+    }
+    state.frames++;
+    if (Number.isInteger(f.seq)) {
+      if (lastSeq != null && f.seq > lastSeq + 1) state.seqGaps += f.seq - lastSeq - 1;
+      lastSeq = f.seq;
+    }
+    if (Array.isArray(f.rows)) pushRows(f.rows);
+    if (f.loop) setLoop(f.loop);
+    if (f.supervisor && f.supervisor.safe) showSafe(f.supervisor.reason, f.supervisor.time);
+    updateStatus();
+  }
+
+  function connectLive(gen) {
+    setConnection('connecting');
+    es = new EventSource('/stream');
+    es.addEventListener('open', () => gen === generation && !state.ended && setConnection('live'));
+    es.addEventListener('frame', (ev) => onFrame(ev, gen));
+    es.addEventListener('end', (ev) => {
+      if (gen !== generation) return;
+      let st = '?';
+      try {
+        st = JSON.parse(ev.data).status;
+      } catch (e) {
+        st = String(ev.data);
+      }
+      state.ended = true;
+      state.status = st;
+      setConnection(`ended: ${st}`);
+      es.close();
+      dirty = true;
+      draw(true);
+    });
+    es.addEventListener('error', () => {
+      if (gen !== generation || state.ended) return;
+      setConnection(es.readyState === EventSource.CLOSED ? 'disconnected' : 'reconnecting…');
+    });
+  }
+
+  function closeLive() {
+    if (es) {
+      es.close();
+      es = null;
+    }
+  }
+
+  // CSV: a header line, then numbers; an empty field is a missing value (NaN).
+  function loadCsvText(text, meta, label) {
+    const t0 = performance.now();
+    let nl = text.indexOf('\n');
+    if (nl < 0) nl = text.length;
+    const header = text.slice(0, nl).replace(/\r$/, '').split(',').map((s) => s.trim());
+    setColumns(header, meta);
+    // rows beyond the buffer: keep every k-th so that the whole run fits (the safe state is
+    // looked for in every row)
+    let lines = 0;
+    for (let i = nl; i >= 0 && i < text.length; i = text.indexOf('\n', i + 1)) lines++;
+    const stride = Math.max(1, Math.ceil(lines / MAX_ROWS));
+    const safeCol = colIndex.has('loop.safe') ? colIndex.get('loop.safe') : -1;
+    let safeT = null;
+    const nc = header.length;
+    const row = new Array(nc);
+    let k = 0;
+    let pos = nl + 1;
+    let last = null;
+    while (pos < text.length) {
+      let end = text.indexOf('\n', pos);
+      if (end < 0) end = text.length;
+      const line = text.slice(pos, end);
+      pos = end + 1;
+      if (!line || line === '\r') continue;
+      const f = line.split(',');
+      if (safeCol >= 0 && safeT == null && +f[safeCol] >= 0.5) safeT = +f[0];
+      if (k++ % stride !== 0) {
+        last = f;
+        continue;
+      }
+      last = null;
+      for (let c = 0; c < nc; c++) row[c] = f[c] === undefined || f[c] === '' ? NaN : +f[c];
+      pushRowRaw(row);
+    }
+    if (last) {
+      // the last row is always shown
+      for (let c = 0; c < nc; c++) row[c] = last[c] === undefined || last[c] === '' ? NaN : +last[c];
+      pushRowRaw(row);
+    }
+    state.buffered = buf.len;
+    state.ended = true;
+    if (safeT != null) showSafe('loop.safe = 1 in the log (the supervisor stopped the controller)', safeT);
+    dirty = true;
+    draw(true);
+    updateStatus();
+    const ms = performance.now() - t0;
+    note(`${label}: ${k} rows${stride > 1 ? `, every ${stride}th shown` : ''} (${ms.toFixed(0)} ms)`);
+  }
+
+  function pushRowRaw(row) {
+    const t = row[0];
+    if (!Number.isFinite(t) || (state.lastT != null && t <= state.lastT)) return;
+    buf.push(row);
+    state.lastT = t;
+    state.rows++;
+  }
+
+  async function loadOffline(meta, gen) {
+    setConnection('loading /log.csv');
+    const r = await fetch('/log.csv');
+    if (!r.ok) throw new Error(`GET /log.csv: ${r.status} ${r.statusText}`);
+    const text = await r.text();
+    if (gen !== generation) return;
+    loadCsvText(text, meta, 'log.csv');
+    setConnection('loaded');
+  }
+
+  function openFile(file) {
+    const gen = ++generation;
+    closeLive();
+    const reader = new FileReader();
+    setConnection(`reading ${file.name}`);
+    reader.onload = () => {
+      if (gen !== generation) return;
+      try {
+        state.mode = 'file';
+        state.ended = false;
+        state.status = null;
+        clearLoop();
+        setWindow(0);
+        loadCsvText(String(reader.result), null, file.name);
+        setMeta({ scenario: file.name }, file.name);
+        setConnection('loaded');
+      } catch (e) {
+        fail(`${file.name}: ${e.message}`);
+      }
+    };
+    reader.onerror = () => fail(`${file.name}: ${reader.error && reader.error.message}`);
+    reader.readAsText(file);
+  }
+
+  function fail(msg) {
+    state.error = msg;
+    setConnection('error');
+    note(msg);
+  }
+
+  // ---------- controls ----------
+  $('pause').addEventListener('click', () => {
+    paused = !paused;
+    $('pause').textContent = paused ? 'Resume' : 'Pause';
+    $('pause').classList.toggle('on', paused);
+    state.paused = paused;
+    if (!paused) draw(true);
+  });
+  $('window').addEventListener('change', (e) => {
+    windowS = +e.target.value;
+    draw(true);
+  });
+  $('file').addEventListener('change', (e) => {
+    const f = e.target.files && e.target.files[0];
+    if (f) openFile(f);
+  });
+  $('pick-defaults').addEventListener('click', () => setPicked(defaults));
+  $('pick-none').addEventListener('click', () => setPicked([]));
+
+  function setWindow(s) {
+    windowS = s;
+    $('window').value = String(s);
+  }
+
+  // ---------- start ----------
+  async function start() {
+    const gen = generation;
+    let meta = null;
+    try {
+      const r = await fetch('/meta', { cache: 'no-store' });
+      if (r.ok) meta = await r.json();
+    } catch (e) {
+      meta = null;
+    }
+    if (gen !== generation) return; // a file was opened meanwhile
+    if (!meta) {
+      state.mode = 'none';
+      setMeta({}, '');
+      setConnection('no server');
+      note('no run to show: open a log.csv');
+      return;
+    }
+    try {
+      state.mode = meta.mode === 'live' ? 'live' : 'offline';
+      const signals = Array.isArray(meta.signals) ? meta.signals : null;
+      if (state.mode === 'live') {
+        if (!signals) throw new Error('/meta has no signals');
+        setColumns(signals, meta);
+        setMeta(meta);
+        connectLive(gen);
+      } else {
+        setWindow(0);
+        setMeta(meta);
+        await loadOffline(meta, gen);
+        setMeta(meta);
+      }
+    } catch (e) {
+      console.error(e.stack);
+      fail(e.message);
+    }
+  }
+  start();
+})();
