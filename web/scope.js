@@ -30,6 +30,16 @@
     error: null,
   });
 
+  // The panels as drawn, for the tests: id, series labels, x range, points per series.
+  window.scopePanels = () =>
+    panels.map((p) => ({
+      id: p.id,
+      series: p.series.slice(),
+      xMin: p.plot ? p.plot.scales.x.min : null,
+      xMax: p.plot ? p.plot.scales.x.max : null,
+      points: p.plot && p.plot.data ? p.plot.data[0].length : 0,
+    }));
+
   const $ = (id) => document.getElementById(id);
   let columns = []; // column names, "t" first
   let colIndex = new Map();
@@ -355,9 +365,14 @@
       const buckets = Math.max(200, Math.round(p.plot.bbox.width / devicePixelRatio)); // one per pixel column
       const data = extract(i0, i1, p.series.map((c) => colIndex.get(c)), buckets);
       p.plot.setData(data, true);
-      // the legend shows the newest values unless the cursor is over the plot
-      if (!(p.plot.cursor.left >= 0) && data[0].length) p.plot.setLegend({ idx: data[0].length - 1 });
     }
+    // the legend shows the newest values unless the cursor is over the plot (after uPlot's commit)
+    setTimeout(() => {
+      for (const p of panels) {
+        const n = p.plot && p.plot.data ? p.plot.data[0].length : 0;
+        if (n && !(p.plot.cursor.left >= 0)) p.plot.setLegend({ idx: n - 1 });
+      }
+    }, 0);
     state.draws++;
   }
 
@@ -550,6 +565,7 @@
     let k = 0;
     let pos = nl + 1;
     let last = null;
+    const firstT = [];
     while (pos < text.length) {
       let end = text.indexOf('\n', pos);
       if (end < 0) end = text.length;
@@ -557,6 +573,7 @@
       pos = end + 1;
       if (!line || line === '\r') continue;
       const f = line.split(',');
+      if (k < 2) firstT.push(+f[0]);
       if (safeCol >= 0 && safeT == null && +f[safeCol] >= 0.5) safeT = +f[0];
       if (k++ % stride !== 0) {
         last = f;
@@ -573,6 +590,7 @@
     }
     state.buffered = buf.len;
     state.ended = true;
+    state.period = firstT.length === 2 && firstT[1] > firstT[0] ? +(firstT[1] - firstT[0]).toPrecision(6) : null;
     if (safeT != null) showSafe('loop.safe = 1 in the log (the supervisor stopped the controller)', safeT);
     dirty = true;
     draw(true);
@@ -613,7 +631,7 @@
         clearLoop();
         setWindow(0);
         loadCsvText(String(reader.result), null, file.name);
-        setMeta({ scenario: file.name }, file.name);
+        setMeta({ scenario: file.name, period: state.period }, file.name);
         setConnection('loaded');
       } catch (e) {
         fail(`${file.name}: ${e.message}`);

@@ -4,8 +4,8 @@
 //   GET /stream    (live) Server-Sent Events: "frame" {seq, rows, loop, supervisor} at frame_hz, then "end"
 //   GET /log.csv   (offline) the log itself
 //   GET /, /scope.js, /scope.css (web/), /uPlot.iife.min.js, /uPlot.min.css (web/node_modules/uplot/dist)
-// The "run" is the log replayed against the wall clock from the server's start (times pace, from
-// t = startAt); a client that connects late gets up to historyS seconds of rows in its first frame.
+// The "run" is the log replayed against the wall clock (times pace) from t = startAt at the first
+// GET /stream; a client's first frame carries up to historyS seconds of rows before that.
 // The supervisor goes safe at the first row whose loop.safe is 1 (or at safeAt), with safeReason.
 // mode "static" serves the page and nothing else (/meta is 404): the page is then a file viewer.
 //
@@ -78,8 +78,18 @@ export async function startMockServer(opts) {
     frame_hz: o.frameHz,
     signals,
   };
-  const t0 = Date.now();
-  const simNow = () => o.startAt + ((Date.now() - t0) / 1000) * o.pace;
+  // the run's clock starts at the first GET /stream (so a slow page load does not eat the run)
+  let t0 = null;
+  let base = o.startAt;
+  let pace = o.pace;
+  const simNow = () => (t0 == null ? base : base + ((Date.now() - t0) / 1000) * pace);
+  const setPace = (p) => {
+    if (t0 != null) {
+      base = simNow();
+      t0 = Date.now();
+    }
+    pace = p;
+  };
   // the index one past the last row whose t <= simNow()
   const rowsUpTo = (t) => {
     let lo = 0,
@@ -110,6 +120,7 @@ export async function startMockServer(opts) {
       Connection: 'keep-alive',
     });
     stats.clients++;
+    if (t0 == null) t0 = Date.now();
     let seq = 0;
     let next = Math.max(0, rowsUpTo(simNow() - o.historyS));
     const entry = { res, timer: null };
@@ -189,6 +200,7 @@ export async function startMockServer(opts) {
     requests,
     stats,
     simNow,
+    setPace, // 0 holds the run where it is
     close: () =>
       new Promise((resolve) => {
         for (const s of streams) {
