@@ -92,23 +92,33 @@ export function pamctl(args, opts = {}) {
 }
 
 // Pixels of a panel's canvases that are of a saturated colour (the series: the grid, axes and
-// text are grey), counted in the page.
+// text are grey), counted in the page on every other pixel of every other line.
 export async function seriesPixels(page, testid) {
-  return page.$eval(`[data-testid="${testid}"]`, (el) => {
-    let n = 0;
-    for (const c of el.querySelectorAll('canvas')) {
-      const ctx = c.getContext('2d');
-      if (!c.width || !c.height) continue;
-      const d = ctx.getImageData(0, 0, c.width, c.height).data;
-      for (let i = 0; i < d.length; i += 4) {
-        if (d[i + 3] < 128) continue;
-        const mx = Math.max(d[i], d[i + 1], d[i + 2]);
-        const mn = Math.min(d[i], d[i + 1], d[i + 2]);
-        if (mx - mn > 60) n++;
+  return (await seriesPixelsOf(page, [testid]))[testid];
+}
+
+export async function seriesPixelsOf(page, testids) {
+  return page.evaluate((ids) => {
+    const out = {};
+    for (const id of ids) {
+      const el = document.querySelector(`[data-testid="${id}"]`);
+      let n = 0;
+      for (const c of el ? el.querySelectorAll('canvas') : []) {
+        if (!c.width || !c.height) continue;
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        const line = 4 * c.width;
+        for (let y = 0; y < c.height; y += 2)
+          for (let i = y * line; i < (y + 1) * line; i += 8) {
+            if (d[i + 3] < 128) continue;
+            const mx = Math.max(d[i], d[i + 1], d[i + 2]);
+            const mn = Math.min(d[i], d[i + 1], d[i + 2]);
+            if (mx - mn > 60) n++;
+          }
       }
+      out[id] = el ? n : null;
     }
-    return n;
-  });
+    return out;
+  }, testids);
 }
 
 export const scopeState = (page) => page.evaluate(() => ({ ...window.scopeState }));
@@ -125,6 +135,13 @@ export async function waitFor(fn, { timeout = 10000, interval = 100, what = 'a c
 }
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// promise's value, or null after ms (the timer does not keep the process alive after)
+export function within(promise, ms) {
+  let timer;
+  const t = new Promise((r) => (timer = setTimeout(() => r(null), ms)));
+  return Promise.race([promise, t]).finally(() => clearTimeout(timer));
+}
 
 // Rows in a log.csv (the header not counted).
 export function csvRows(file) {

@@ -20,7 +20,15 @@ import { fileURLToPath } from 'node:url';
 const here = path.dirname(fileURLToPath(import.meta.url));
 export const repoRoot = path.resolve(here, '..', '..');
 
+const logCache = new Map();
 export function readLog(file) {
+  const st = fs.statSync(file);
+  const key = `${file}:${st.mtimeMs}:${st.size}`;
+  if (!logCache.has(key)) logCache.set(key, parseLog(file));
+  return logCache.get(key);
+}
+
+function parseLog(file) {
   const text = fs.readFileSync(file, 'utf8');
   const lines = text.split('\n');
   const signals = lines[0].replace(/\r$/, '').split(',');
@@ -52,6 +60,7 @@ export async function startMockServer(opts) {
     safeReason: null,
     safeAt: null,
     endStatus: 'ok',
+    retryMs: null,
     webDir: path.join(repoRoot, 'web'),
     ...opts,
   };
@@ -119,6 +128,7 @@ export async function startMockServer(opts) {
       'Cache-Control': 'no-cache',
       Connection: 'keep-alive',
     });
+    if (o.retryMs != null) res.write(`retry: ${o.retryMs}\n\n`); // EventSource's reconnect delay
     stats.clients++;
     if (t0 == null) t0 = Date.now();
     let seq = 0;

@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { startMockServer } from './mock-scope-server.mjs';
-import { launch, watch, pamctl, PAMCTL, root, tmpdir, artifact, scopeState, seriesPixels, waitFor, sleep } from './helpers.mjs';
+import { launch, watch, pamctl, PAMCTL, root, tmpdir, artifact, scopeState, seriesPixels, seriesPixelsOf, waitFor, sleep } from './helpers.mjs';
 
 const RIG_PANELS = ['joint-1', 'joint-2', 'e', 's', 'command', 'pressures'];
 const SERVED = new Set(['/', '/scope.js', '/scope.css', '/uPlot.iife.min.js', '/uPlot.min.css', '/meta', '/stream', '/log.csv']);
@@ -44,6 +44,12 @@ async function open(server, query = '', watchOpts) {
   return { page, problems };
 }
 
+// every panel has a canvas with the series drawn on it (coloured pixels: grid and text are grey)
+async function drawn(page, ids) {
+  const px = await seriesPixelsOf(page, ids.map((id) => `panel-${id}`));
+  for (const id of ids) assert.ok(px[`panel-${id}`] > 50, `panel ${id}: ${px[`panel-${id}`]} coloured pixels sampled`);
+}
+
 const visible = (page, testid) =>
   page.$eval(`[data-testid="${testid}"]`, (el) => !el.hidden && el.offsetHeight > 0 && getComputedStyle(el).display !== 'none');
 
@@ -63,11 +69,7 @@ test('page (mock server), live: rows arrive, t advances, one drawn panel per sig
     assert.equal(b.ended, false);
     assert.equal(b.connection, 'live');
     assert.deepEqual(b.panels, RIG_PANELS);
-    for (const id of RIG_PANELS) {
-      assert.ok(await page.$(`[data-testid="panel-${id}"] canvas`), `panel ${id} has a canvas`);
-      const px = await seriesPixels(page, `panel-${id}`);
-      assert.ok(px > 200, `panel ${id}: ${px} coloured pixels`);
-    }
+    await drawn(page, RIG_PANELS);
     // the 10 s window: the newest 10 s (history included: the first frame had t in [0, 2])
     const [j1] = await page.evaluate(() => window.scopePanels());
     assert.deepEqual(j1.series, ['q1', 'qd1']);
@@ -124,7 +126,7 @@ test('page (mock server), live: pause stops drawing while rows keep arriving; th
     assert.ok(other, JSON.stringify(ps.map((p) => p.id)));
     assert.deepEqual(other.series, ['meas.q1']);
     assert.deepEqual(ps.find((p) => p.id === 'joint-1').series, ['q1']);
-    assert.ok((await seriesPixels(page, 'panel-other')) > 100);
+    assert.ok((await seriesPixels(page, 'panel-other')) > 25);
     await page.click('[data-testid="pick-meas.q1"]');
     await sleep(200);
     assert.equal(await page.$('[data-testid="panel-other"]'), null);
@@ -164,7 +166,8 @@ test('page (mock server), live: a frame with supervisor.safe shows the SAFE STAT
 });
 
 test('page (mock server), live: the end event ends the view, and the page does not reconnect', async () => {
-  const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 19.2 });
+  // a reconnect would come 200 ms after the stream closed
+  const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 19.2, retryMs: 200 });
   try {
     const { page, problems } = await open(server);
     await waitFor(async () => (await scopeState(page)).ended, { timeout: 5000, what: 'the end event' });
@@ -172,7 +175,7 @@ test('page (mock server), live: the end event ends the view, and the page does n
     assert.equal(s.connection, 'ended: ok');
     assert.equal(s.status, 'ok');
     assert.equal(s.lastT, 20);
-    await sleep(1500);
+    await sleep(1000);
     assert.equal(server.requests.filter((r) => r === '/stream').length, 1, 'no reconnect after the end');
     assert.deepEqual(problems, []);
     await page.close();
@@ -214,7 +217,7 @@ test('page (mock server), offline: GET /log.csv, every row, the banner from the 
     assert.deepEqual(s.panels, RIG_PANELS);
     const [j1] = await page.evaluate(() => window.scopePanels());
     assert.ok(j1.xMin <= 0.001 && j1.xMax >= 19.99, `the whole run: ${JSON.stringify(j1)}`);
-    for (const id of RIG_PANELS) assert.ok((await seriesPixels(page, `panel-${id}`)) > 200, id);
+    await drawn(page, RIG_PANELS);
     assert.equal(await visible(page, 'loop-timing'), false);
     await page.screenshot({ path: artifact('page-offline.png'), fullPage: true });
     assert.deepEqual(problems, []);
@@ -257,7 +260,7 @@ test('page (mock server), no run to show: "Open log.csv…" reads a local file (
     assert.equal(s.rows, 20001);
     assert.equal(s.safe, false);
     assert.deepEqual(s.panels, RIG_PANELS);
-    for (const id of RIG_PANELS) assert.ok((await seriesPixels(page, `panel-${id}`)) > 200, id);
+    await drawn(page, RIG_PANELS);
     assert.equal(await visible(page, 'safe-banner'), false);
     await page.screenshot({ path: artifact('page-file.png'), fullPage: true });
     // another file replaces it, and its safe state shows
