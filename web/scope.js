@@ -40,6 +40,9 @@
       points: p.plot && p.plot.data ? p.plot.data[0].length : 0,
     }));
 
+  // t of every buffered row, for the tests
+  window.scopeTimes = () => (buf ? Array.from(buf.cols[0].subarray(0, buf.len)) : []);
+
   const $ = (id) => document.getElementById(id);
   let columns = []; // column names, "t" first
   let colIndex = new Map();
@@ -57,18 +60,32 @@
   let generation = 0; // bumps when the data source changes (a late callback of the old one is ignored)
 
   // ---------- the bounded column buffer ----------
+  // Columns as Float64Arrays that grow by doubling up to 1.25 maxRows; then the oldest rows are
+  // dropped (one copy every maxRows / 4 rows), so the newest maxRows rows are always held.
   class ColumnBuffer {
     constructor(ncols, maxRows) {
       this.ncols = ncols;
       this.max = maxRows;
-      this.cap = Math.ceil(maxRows * 1.25) + 16;
+      this.maxCap = Math.ceil(maxRows * 1.25) + 16;
+      this.cap = Math.min(this.maxCap, 4096);
       this.cols = [];
       for (let c = 0; c < ncols; c++) this.cols.push(new Float64Array(this.cap));
       this.len = 0;
       this.discarded = 0;
     }
+    grow() {
+      this.cap = Math.min(this.maxCap, this.cap * 2);
+      this.cols = this.cols.map((old) => {
+        const a = new Float64Array(this.cap);
+        a.set(old.subarray(0, this.len));
+        return a;
+      });
+    }
     push(row) {
-      if (this.len === this.cap) this.compact();
+      if (this.len === this.cap) {
+        if (this.cap < this.maxCap) this.grow();
+        else this.compact();
+      }
       const i = this.len;
       for (let c = 0; c < this.ncols; c++) {
         const v = row[c];

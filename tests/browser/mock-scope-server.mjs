@@ -211,6 +211,14 @@ export async function startMockServer(opts) {
     stats,
     simNow,
     setPace, // 0 holds the run where it is
+    // ends every open stream without "end", as a broken connection would
+    dropStreams: () => {
+      for (const s of streams) {
+        clearInterval(s.timer);
+        s.res.destroy();
+      }
+      streams.clear();
+    },
     close: () =>
       new Promise((resolve) => {
         for (const s of streams) {

@@ -184,6 +184,29 @@ test('page (mock server), live: the end event ends the view, and the page does n
   }
 });
 
+test('page (mock server), live: after a broken stream the page reconnects, and the history sent again is not held twice', async () => {
+  const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 3, retryMs: 200 });
+  try {
+    const { page, problems } = await open(server, '', { ignore: [/\/stream/, /ERR_/] });
+    await waitFor(async () => (await scopeState(page)).frames > 5, { what: 'frames' });
+    server.dropStreams();
+    await waitFor(async () => server.requests.filter((r) => r === '/stream').length === 2, { what: 'a reconnect' });
+    const f = (await scopeState(page)).frames;
+    await waitFor(async () => (await scopeState(page)).frames > f + 10, { what: 'frames after the reconnect' });
+    const s = await scopeState(page);
+    assert.equal(s.connection, 'live');
+    const ts = await page.evaluate(() => window.scopeTimes());
+    assert.equal(ts.length, s.rows);
+    for (let i = 1; i < ts.length; i++) assert.ok(ts[i] > ts[i - 1], `t not increasing at row ${i}: ${ts[i - 1]}, ${ts[i]}`);
+    assert.equal(ts[0], 0);
+    assert.equal(s.rows, Math.round(s.lastT / 0.001) + 1, 'every row from t = 0 once');
+    assert.deepEqual(problems, []);
+    await page.close();
+  } finally {
+    await server.close();
+  }
+});
+
 test('page (mock server), live: the buffer stays bounded (?maxRows) while rows keep arriving', async () => {
   const server = await startMockServer({ log: logs.rig, mode: 'live', pace: 8 });
   try {
