@@ -54,7 +54,8 @@ const visible = (page, testid) =>
   page.$eval(`[data-testid="${testid}"]`, (el) => !el.hidden && el.offsetHeight > 0 && getComputedStyle(el).display !== 'none');
 
 test('page (mock server), live: rows arrive, t advances, one drawn panel per signal group, status and loop timing', async () => {
-  const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 2, scenario: 'rig-pressure-valve' });
+  // joined at t = 12 s: the first frame carries the 10 s history (10001 rows)
+  const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 12, scenario: 'rig-pressure-valve' });
   try {
     const { page, problems } = await open(server);
     await waitFor(async () => (await scopeState(page)).frames > 2, { what: 'frames' });
@@ -62,6 +63,7 @@ test('page (mock server), live: rows arrive, t advances, one drawn panel per sig
     await sleep(2000);
     const b = await scopeState(page);
     assert.equal(a.mode, 'live');
+    assert.ok(a.rows >= 10001, `the history: ${a.rows} rows in the first frames`);
     assert.ok(b.rows > a.rows + 1000, `rows ${a.rows} -> ${b.rows}`);
     assert.ok(b.lastT > a.lastT + 1.0, `lastT ${a.lastT} -> ${b.lastT}`);
     assert.ok(b.frames > a.frames + 30, `frames ${a.frames} -> ${b.frames}`);
@@ -70,7 +72,7 @@ test('page (mock server), live: rows arrive, t advances, one drawn panel per sig
     assert.equal(b.connection, 'live');
     assert.deepEqual(b.panels, RIG_PANELS);
     await drawn(page, RIG_PANELS);
-    // the 10 s window: the newest 10 s (history included: the first frame had t in [0, 2])
+    // the 10 s window: the newest 10 s
     const [j1] = await page.evaluate(() => window.scopePanels());
     assert.deepEqual(j1.series, ['q1', 'qd1']);
     assert.ok(j1.xMax >= b.lastT - 0.5 && j1.xMax - j1.xMin >= 9.99, JSON.stringify(j1));
@@ -193,9 +195,8 @@ test('page (mock server), live: after a broken stream the page reconnects, and t
     await waitFor(async () => server.requests.filter((r) => r === '/stream').length === 2, { what: 'a reconnect' });
     const f = (await scopeState(page)).frames;
     await waitFor(async () => (await scopeState(page)).frames > f + 10, { what: 'frames after the reconnect' });
-    const s = await scopeState(page);
+    const [s, ts] = await page.evaluate(() => [{ ...window.scopeState }, window.scopeTimes()]);
     assert.equal(s.connection, 'live');
-    const ts = await page.evaluate(() => window.scopeTimes());
     assert.equal(ts.length, s.rows);
     for (let i = 1; i < ts.length; i++) assert.ok(ts[i] > ts[i - 1], `t not increasing at row ${i}: ${ts[i - 1]}, ${ts[i]}`);
     assert.equal(ts[0], 0);
