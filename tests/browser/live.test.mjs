@@ -159,12 +159,13 @@ describe('live scope, real server (pamctl run --live)', { concurrency: true }, (
     await sleep(300);
     await page.screenshot({ path: artifact('scope-safe.png'), fullPage: true });
     await waitFor(async () => (await scopeState(page)).ended, { timeout: (DURATION + 10) * 1000, what: 'the end event' });
-    t.diagnostic(`end: ${(await scopeState(page)).status}`);
+    const end = await scopeState(page);
+    t.diagnostic(`end: ${end.status}, ${end.rows} rows, t = ${end.lastT}`);
+    assert.deepEqual(problems, []);
+    await page.close();
     const e = await within(run.exited, 30000);
     assert.ok(e, 'pamctl exits by itself');
     assert.equal(e.code, 0, `pamctl exit ${e.code ?? e.signal}; stderr: ${e.stderr}`);
     assert.equal(csvRows(path.join(out, 'log.csv')), expectedRows(out));
-    assert.deepEqual(problems, []);
-    await page.close();
   });
 });
