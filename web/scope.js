@@ -278,7 +278,7 @@
       width: plotWidth(p),
       height: 210,
       series,
-      scales: { x: { time: false, range: xRange } },
+      scales: { x: { time: false } },
       axes: [
         { label: 't [s]', labelSize: 18, size: 36, stroke: '#333', grid: { stroke: '#e6e6e6' }, ticks: { stroke: '#ccc' } },
         { size: 64, stroke: '#333', grid: { stroke: '#e6e6e6' }, ticks: { stroke: '#ccc' }, values: (u, vs) => vs.map(fmtAxis) },
@@ -291,16 +291,14 @@
     p.plot.root.dataset.testid = `plot-${p.id}`;
   }
 
-  function xRange(u, min, max) {
-    if (!buf || !buf.len) return [0, windowS || 1];
+  // live, a window of windowS: [t1 - W, t1], or [t0, t0 + W] until W has passed; else the data's
+  // range (set by uPlot; a drag zooms while nothing redraws: paused, or offline)
+  function liveRange() {
+    if (state.mode !== 'live' || !(windowS > 0) || !buf || !buf.len) return null;
     const t0 = buf.cols[0][0];
     const t1 = buf.cols[0][buf.len - 1];
-    if (windowS > 0 && state.mode === 'live') {
-      const lo = Math.max(t0, t1 - windowS);
-      return [lo, Math.max(t1, lo + windowS)];
-    }
-    if (min == null || max == null || !(max > min)) return [t0, t0 + Math.max(1e-3, t1 - t0)];
-    return [min, max];
+    const lo = Math.max(t0, t1 - windowS);
+    return { min: lo, max: Math.max(t1, lo + windowS) };
   }
 
   function fmt(v) {
@@ -377,11 +375,13 @@
     dirty = false;
     lastDraw = performance.now();
     const [i0, i1] = windowData();
+    const range = liveRange();
     for (const p of panels) {
       if (!p.plot) continue;
       const buckets = Math.max(200, Math.round(p.plot.bbox.width / devicePixelRatio)); // one per pixel column
       const data = extract(i0, i1, p.series.map((c) => colIndex.get(c)), buckets);
       p.plot.setData(data, true);
+      if (range) p.plot.setScale('x', range);
     }
     // the legend shows the newest values unless the cursor is over the plot (after uPlot's commit)
     setTimeout(() => {

@@ -244,6 +244,15 @@ test('page (mock server), offline: GET /log.csv, every row, the banner from the 
     await drawn(page, RIG_PANELS);
     assert.equal(await visible(page, 'loop-timing'), false);
     await page.screenshot({ path: artifact('page-offline.png'), fullPage: true });
+    // a drag across a plot zooms in on t
+    const box = await (await page.$('[data-testid="panel-joint-1"] .u-over')).boundingBox();
+    await page.mouse.move(box.x + box.width * 0.25, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width * 0.5, box.y + box.height / 2, { steps: 5 });
+    await page.mouse.up();
+    await sleep(200);
+    const [z] = await page.evaluate(() => window.scopePanels());
+    assert.ok(z.xMin > 3 && z.xMax < 12 && z.xMax > z.xMin, `zoomed: ${JSON.stringify(z)}`);
     assert.deepEqual(problems, []);
     await page.close();
   } finally {
