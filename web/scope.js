@@ -303,8 +303,10 @@
 
   function fmt(v) {
     const a = Math.abs(v);
-    if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(3);
-    return v.toPrecision(5).replace(/\.?0+$/, (m) => (m.includes('.') ? '' : m));
+    if (a >= 1e4 && a < 1e9) return a >= 1e6 ? `${+(v / 1e6).toPrecision(5)}M` : `${+(v / 1e3).toPrecision(5)}k`;
+    if (a !== 0 && (a < 1e-3 || a >= 1e9)) return v.toExponential(3);
+    const t = v.toPrecision(5);
+    return t.includes('.') && !t.includes('e') ? t.replace(/0+$/, '').replace(/\.$/, '') : t;
   }
   function fmtAxis(v) {
     if (v == null) return '';
