@@ -77,11 +77,23 @@ seeds() {
 export ASAN_OPTIONS=${FUZZ_ASAN_OPTIONS:-detect_leaks=1:malloc_context_size=0} UBSAN_OPTIONS=print_stacktrace=1
 mkdir -p "$build/artifacts" "$build/logs"
 pids=()
+# FLL / FIS files (fuzz_fll: the warm-start reader, fuzzy::read_consequents): fuzzylite's
+# keywords and the term classes and MATLAB names the exporter writes.
+{
+  printf '"Engine:"\n"InputVariable:"\n"OutputVariable:"\n"RuleBlock:"\n"term:"\n"rule:"\n"range:"\n'
+  printf '"lock-range:"\n"enabled:"\n"conjunction:"\n"defuzzifier:"\n"if"\n"then"\n"and"\n"is"\n"with"\n'
+  printf '"Gaussian"\n"Sigmoid"\n"Triangle"\n"Trapezoid"\n"Constant"\n"AlgebraicProduct"\n"WeightedAverage"\n'
+  printf '"[System]"\n"[Input1]"\n"[Output1]"\n"[Rules]"\n"Name="\n"NumInputs="\n"NumMFs="\n"MF1="\n'
+  printf '"Range="\n"gaussmf"\n"sigmf"\n"trimf"\n"trapmf"\n"constant"\n"sugeno"\n"wtaver"\n"inf"\n"nan"\n'
+} >"$dict_dir/fuzz_fll.dict"
+
 for t in "${targets[@]}"; do
   mkdir -p "$build/corpus/$t"
+  max_len=4096
+  [ "$t" = fuzz_fll ] && max_len=16384  # an exported 49-rule system is 6-9 kB
   # shellcheck disable=SC2046,SC2086
   "$build/fuzz/$t" "$build/corpus/$t" $(seeds "$t") \
-    -max_total_time="$seconds" -max_len=4096 -timeout=30 -rss_limit_mb=2048 \
+    -max_total_time="$seconds" -max_len="$max_len" -timeout=30 -rss_limit_mb=2048 \
     -dict="$dict_dir/$t.dict" -artifact_prefix="$build/artifacts/$t-" -print_final_stats=1 \
     ${FUZZ_FLAGS:-} >"$build/logs/$t.log" 2>&1 &
   pids+=($!)

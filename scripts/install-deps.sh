@@ -23,11 +23,19 @@ PACKAGES=(
   libcomedi-dev            # pamctl rt --hardware comedi (D/A card and encoder counters)
   libopenmpi-dev openmpi-bin   # pamctl-mpi: campaigns over MPI (docs/campaigns.md); about 60 MB, 20 s to install
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (python/, docs/interop.md); about 40 MB
+  libcpp-httplib-dev       # the live scope's HTTP server (src/live/, docs/live.md)
+  chromium fonts-dejavu-core   # browser tests (tests/browser/): headless Debian chromium; about 300 MB, 15 s
   octave                   # the Octave check of log.mat (tests/octave/); about 45 MB, 60 s to install
   rt-tests                 # cyclictest: the latency reference for pamctl rt (scripts/rt-vs-cyclictest.sh)
   clang-format
   clang-14 libclang-rt-14-dev   # libFuzzer targets (fuzz/, run by scripts/test.sh)
 )
+
+# node and npm (uPlot for the live scope's page, puppeteer-core for the browser tests): Debian's
+# packages where the machine has none (a NodeSource nodejs already brings npm and conflicts with
+# Debian's npm package).
+command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)
+command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -36,8 +44,20 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# The npm packages (web/package-lock.json, exact versions): uPlot, embedded in the binary by the
+# build, and puppeteer-core for the browser tests; into web/node_modules, skipped when npm ci
+# ran after the lock file last changed.
+npm_deps() {
+  if [ ! web/node_modules/.package-lock.json -nt web/package-lock.json ]; then
+    echo "install-deps: npm ci --prefix web (uplot, puppeteer-core)"
+    npm ci --prefix web --no-audit --no-fund --loglevel=error >/dev/null
+  fi
+}
+cd "$(dirname "$0")/.."
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages present"
+  npm_deps
   exit 0
 fi
 
@@ -52,3 +72,4 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_deps

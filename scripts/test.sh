@@ -2,7 +2,8 @@
 # The test job (also CI's, through .ci/run): install dependencies, check formatting, build
 # everything (library, CLI, tests, benchmarks) with warnings as errors and with
 # AddressSanitizer + UndefinedBehaviorSanitizer, run the whole CTest suite, build and run an
-# external CMake project against the installed tree (tests/consumer/), then build the
+# external CMake project against the installed tree (tests/consumer/), run the browser tests
+# in headless chromium (tests/browser/: report.html, the live scope), then build the
 # libFuzzer targets (clang) and fuzz the scenario and CSV readers for PAMCTL_FUZZ_SECONDS
 # (default 60) per target (fuzz/run.sh; 0 skips).
 set -euo pipefail
@@ -31,6 +32,10 @@ cmake -S tests/consumer -B "$consumer/build" -G Ninja -DCMAKE_BUILD_TYPE=RelWith
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build "$consumer/build"
 "$consumer/build/pamctl_consumer"
+
+echo "== browser tests: headless chromium (tests/browser/) [${SECONDS} s]"
+PAMCTL=build-test/pamctl PAMCTL_ARTIFACTS=build-test/browser-artifacts node --test tests/browser/
+echo "   screenshots in build-test/browser-artifacts/"
 
 fuzz_seconds=${PAMCTL_FUZZ_SECONDS:-60}
 if [ "$fuzz_seconds" != 0 ]; then

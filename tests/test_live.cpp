@@ -27,6 +27,7 @@
 #include "pamctl/live/scope.hpp"
 #include "pamctl/live/spsc_queue.hpp"
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 using namespace pamctl;
 using namespace pamctl::live;
@@ -595,4 +596,59 @@ TEST(LiveScope, OfflineServesTheLogFile) {
   EXPECT_EQ(cli.Get("/")->status, 200);
   EXPECT_THROW(Scope(dir / "missing.csv", m, options()), InputError);
   std::filesystem::remove_all(dir);
+}
+
+// The command line (`run --live`, `rt --live`, `pamctl scope`): what a user types, what they get.
+namespace {
+pamctl::testing::Proc cli(const std::string& args) {
+  return pamctl::testing::shell(std::string(PAMCTL_CLI) + " " + args + " 2>&1 </dev/null");
+}
+}  // namespace
+
+TEST(LiveCli, RunLiveServesWhileItRunsAndExitsWhenDone) {
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl-live-cli";
+  std::filesystem::remove_all(dir);
+  // --pace 20: a 20 s run in about a second; --bind 0.0.0.0 warns that it is open.
+  const auto p =
+      cli("run paper-steps --live --port 0 --pace 20 --bind 0.0.0.0 --no-plots -q -o " + (dir / "run").string());
+  EXPECT_EQ(p.rc, 0) << p.out;
+  EXPECT_NE(p.out.find("live scope: http://0.0.0.0:"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("warning: the live scope listens on 0.0.0.0"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("paced at 20x"), std::string::npos) << p.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "log.csv"));
+  // The same with the real-time loop.
+  const auto r = cli(
+      "rt scenarios/robustness/nominal.yaml --hardware sim --duration 2.5 --priority 0 --live --live-port 0 -q -o " +
+      (dir / "rt").string());
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("live scope: http://127.0.0.1:"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LiveCli, BadLiveInputIsRefusedBeforeAnythingIsWritten) {
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl-live-cli-bad";
+  std::filesystem::remove_all(dir);
+  // A port another program holds.
+  Scope holder(meta(), options());
+  const std::string port = std::to_string(holder.port());
+  auto p = cli("run paper-steps --live --port " + port + " -q -o " + (dir / "a").string());
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("--port " + port + ": cannot listen on 127.0.0.1:" + port + " (address in use)"),
+            std::string::npos)
+      << p.out;
+  p = cli("rt paper-steps --live --live-port " + port + " --duration 2.5 --priority 0 -q -o " + (dir / "b").string());
+  EXPECT_EQ(p.rc, 2) << p.out;
+  // Not an address; a pace outside (0, 1000]; a rate outside [1, 10000]; no log to show.
+  p = cli("run paper-steps --live --port 0 --bind not-an-address -q -o " + (dir / "c").string());
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("not-an-address"), std::string::npos) << p.out;
+  p = cli("run paper-steps --pace 0 -q -o " + (dir / "d").string());
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("--pace"), std::string::npos) << p.out;
+  p = cli("run paper-steps --live --live-rate 0.5 -q -o " + (dir / "e").string());
+  EXPECT_EQ(p.rc, 2) << p.out;
+  p = cli("scope " + (dir / "nothing" / "log.csv").string() + " --port 0");
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("nothing/log.csv"), std::string::npos) << p.out;
+  EXPECT_FALSE(std::filesystem::exists(dir));
 }

@@ -22,8 +22,12 @@
 #include "pamctl/hw/spsc_ring.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/live/scope.hpp"
 #include "pamctl/sim/simulator.hpp"
 #include "support/process.hpp"
+
+// Last: glibc's <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
+#include <httplib.h>
 
 using namespace pamctl;
 using namespace pamctl::hw;
@@ -137,6 +141,51 @@ TEST(RtLoop, NoAllocationInTheCyclePamRigEafsmc) {
 }
 
 TEST(RtLoop, NoAllocationInTheCycleTwoLinkArm) { EXPECT_EQ(count_cycle_allocations("paper-steps", 10.1), 0u); }
+
+// (a') With a live scope (`rt --live`) and a browser reading its stream, the cycle still
+// allocates nothing, also while the supervisor enters the safe state (its reason goes to the scope
+// through a fixed buffer); the stream carries the safe state with the reason, then the end.
+TEST(RtLoop, NoAllocationInTheCycleWithALiveScopeThroughTheSafeState) {
+  const Scenario s = scenario("scenarios/faults/encoder-stuck.yaml", 8.0);
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  auto ctrl = make_controller(s);
+  CountingSimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
+  live::ScopeMeta meta;
+  meta.scenario = s.name;
+  meta.controller = std::string(ctrl->name());
+  meta.dof = plant->dof();
+  meta.period = s.simulation.period;
+  meta.signals = rt_log_names(*plant, *ctrl, s.simulation);
+  live::ScopeOptions so;
+  so.port = 0;
+  so.rate_hz = 200;
+  live::Scope scope(meta, so);
+  std::string got;
+  std::atomic<bool> connected{false};
+  std::thread browser([&] {
+    httplib::Client c("127.0.0.1", scope.port());
+    c.set_read_timeout(10, 0);
+    c.Get("/stream", [&](const char* d, std::size_t n) {
+      connected = true;
+      got.append(d, n);
+      return got.find("event: end") == std::string::npos;
+    });
+  });
+  while (!connected) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the history frame came
+  RtOptions o = test_options();
+  o.scope = &scope;
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, o);
+  scope.finish("safe state");
+  browser.join();
+  EXPECT_TRUE(r.safe_state);
+  EXPECT_GT(hw.reads, 7000u);
+  EXPECT_EQ(hw.allocations, 0u);
+  EXPECT_NE(got.find("\"safe\":true"), std::string::npos);
+  EXPECT_NE(got.find("stale measurement: joint 2"), std::string::npos) << got.substr(0, 2000);
+  EXPECT_NE(got.find("event: end"), std::string::npos);
+  EXPECT_GT(scope.stats().rows_sent, 1000u);  // 8 s at 200 rows/s
+}
 
 // (b) Lockstep: the sim backend in the real-time loop is the offline simulation, sample for sample.
 void expect_lockstep_equals_simulate(const std::string& name, double duration) {

@@ -775,7 +775,8 @@ int main(int argc, char** argv) {
   add_live_options(rt, live_args, "--live-port");
   output_options(rt, "results/<scenario name>-rt");
 
-  auto* scp = app.add_subcommand("scope", "the live scope's page on a finished run's log.csv, until Ctrl-C (docs/live.md)");
+  auto* scp =
+      app.add_subcommand("scope", "the live scope's page on a finished run's log.csv, until Ctrl-C (docs/live.md)");
   scp->add_option("log", file, "a run's folder or its log.csv")->required();
   scp->add_option("--port,--live-port", live_args.port, "TCP port (default 8080; 0: any free port)")
       ->check(CLI::Range(0, 65535));

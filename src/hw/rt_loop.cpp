@@ -1,9 +1,9 @@
 #include "pamctl/hw/rt_loop.hpp"
 
 #include <algorithm>
-#include <memory>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
@@ -12,9 +12,9 @@
 #include "pamctl/hw/clock.hpp"
 #include "pamctl/hw/rt_settings.hpp"
 #include "pamctl/hw/spsc_ring.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/live/feed.hpp"
 #include "pamctl/live/scope.hpp"
-#include "pamctl/interrupt.hpp"
 #include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
 #include "pamctl/loop/velocity.hpp"

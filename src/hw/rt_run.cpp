@@ -30,10 +30,22 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
         "or udp");
   if (opt.lockstep && opt.hardware == "comedi") throw InputError("--lockstep: only with --hardware sim or udp");
   check_log_budget(s);
-  OutputDir out(dir, opt.force, "rt", s.name);
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   std::shared_ptr<Controller> ctrl = make_controller(s);
+  // The live scope first: a port it cannot have is refused before the target is touched.
+  std::unique_ptr<live::Scope> scope;
+  if (opt.live) {
+    live::ScopeMeta meta;
+    meta.scenario = s.name;
+    meta.controller = std::string(ctrl->name());
+    meta.dof = plant->dof();
+    meta.period = s.simulation.period * std::max(1, s.simulation.log_every);  // one published row per logged sample
+    meta.signals = rt_log_names(*plant, *ctrl, s.simulation);
+    scope = std::make_unique<live::Scope>(std::move(meta), *opt.live);
+  }
+  OutputDir out(dir, opt.force, "rt", s.name);
+  if (scope && opt.on_live) opt.on_live(scope->url());
   const auto cycles = static_cast<std::size_t>(std::llround(s.simulation.duration / s.simulation.period)) + 1;
   std::unique_ptr<HardwareInterface> hw;
   if (opt.hardware == "sim") {
@@ -60,19 +72,8 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
   lo.log_csv = out.path() / "log.csv";
   write_text_file(out.path() / "config.yaml", s.effective_yaml);
 
-  std::unique_ptr<live::Scope> scope;
-  if (opt.live) {
-    live::ScopeMeta meta;
-    meta.scenario = s.name;
-    meta.controller = std::string(ctrl->name());
-    meta.dof = plant->dof();
-    meta.period = s.simulation.period * std::max(1, s.simulation.log_every);  // one published row per logged sample
-    meta.signals = rt_log_names(*plant, *ctrl, s.simulation);
-    scope = std::make_unique<live::Scope>(std::move(meta), *opt.live);
-    if (opt.on_live) opt.on_live(scope->url());
-    lo.scope = scope.get();
-  }
 
+  lo.scope = scope.get();
   RtRunOutcome o;
   o.rt = run_rt_loop(*hw, *plant, *ref, *ctrl, s.simulation, lo);
   if (scope) scope->finish(o.rt.safe_state ? "safe state" : to_string(o.rt.stop));

@@ -65,8 +65,7 @@ void SimFeed::on_sample(double t, const double* row, const Supervisor& superviso
   scope_->publish(row);
   if (!safe_sent_ && supervisor.safe()) {
     safe_sent_ = true;
-    if (const auto& f = supervisor.first_fault())
-      (void)supervisor.describe(*f, reason_, sizeof reason_);
+    if (const auto& f = supervisor.first_fault()) (void)supervisor.describe(*f, reason_, sizeof reason_);
     scope_->publish_safe_state(supervisor.safe_time(), reason_[0] ? reason_ : "safe state");
   }
   if (++samples_ % 100 == 0 && pace_ > 0)

@@ -6,10 +6,11 @@
 /// state with its reason, and the pacing that runs simulated time at F × wall-clock time. The
 /// real-time loop feeds a scope itself (hw/rt_loop.hpp: RtOptions::scope).
 
+#include <time.h>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <time.h>
 
 #include "pamctl/live/scope.hpp"
 #include "pamctl/sim/simulator.hpp"

@@ -169,8 +169,9 @@ std::size_t Supervisor::describe(const SupervisorEvent& e, char* buf, std::size_
       n = std::snprintf(buf, size, "implausible measurement: joint %zu reading is not finite (sensor dropout)", j);
       break;
     case SupervisorCheck::Jump:
-      n = std::snprintf(buf, size, "implausible measurement: joint %zu reading jumped by %f rad in one period (limit %f rad/s)",
-                        j, e.value, c_.max_velocity);
+      n = std::snprintf(buf, size,
+                        "implausible measurement: joint %zu reading jumped by %f rad in one period (limit %f rad/s)", j,
+                        e.value, c_.max_velocity);
       break;
     case SupervisorCheck::Stale:
       n = std::snprintf(buf, size,
@@ -183,7 +184,8 @@ std::size_t Supervisor::describe(const SupervisorEvent& e, char* buf, std::size_
                         c_.tracking_time);
       break;
     case SupervisorCheck::Saturation:
-      n = std::snprintf(buf, size, "persistent saturation: joint %zu command saturated for %f s", j, c_.saturation_time);
+      n = std::snprintf(buf, size, "persistent saturation: joint %zu command saturated for %f s", j,
+                        c_.saturation_time);
       break;
   }
   const std::size_t used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size > 0 ? size - 1 : 0);
