@@ -72,7 +72,6 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
   lo.log_csv = out.path() / "log.csv";
   write_text_file(out.path() / "config.yaml", s.effective_yaml);
 
-
   lo.scope = scope.get();
   RtRunOutcome o;
   o.rt = run_rt_loop(*hw, *plant, *ref, *ctrl, s.simulation, lo);
