@@ -1,12 +1,14 @@
 // The live scope's cost to the real-time loop (docs/live.md, "What it costs the loop"): the same
 // `pamctl rt` run (sim backend, wall clock, 1 kHz) without --live, with --live and no browser,
-// and with --live and two headless chromium pages watching it, alternated ROUNDS times in one
-// invocation so the three see the same machine. Prints each run's wake-up latency from its
+// with --live and two plain readers of /stream (the server's work, no rendering), and with --live
+// and two headless chromium pages watching it (the server and two renderers on the same cores),
+// alternated ROUNDS times in one invocation so the four see the same machine. Prints each run's wake-up latency from its
 // timing.json and the medians per configuration.
 //
 //   node scripts/live-latency.mjs [PAMCTL] [SECONDS] [ROUNDS] [PRIORITY]
 //   (defaults build/pamctl, 20, 3, 0; PRIORITY > 0 asks for SCHED_FIFO, which needs root)
 import { spawn } from 'node:child_process';
+import http from 'node:http';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -44,11 +46,25 @@ function latency(out) {
 }
 
 const browser = await launch();
-const results = { 'no --live': [], '--live, no browser': [], '--live, 2 browsers': [] };
+const results = { 'no --live': [], '--live, no browser': [], '--live, 2 stream readers': [], '--live, 2 browsers': [] };
+
+// A reader of /stream that only counts bytes (no parsing, no drawing).
+function reader(url) {
+  let bytes = 0;
+  const req = http.get(new URL('stream', url), (res) => res.on('data', (d) => { bytes += d.length; }));
+  req.on('error', () => {});
+  return { bytes: () => bytes, close: () => req.destroy() };
+}
 for (let r = 0; r < rounds; ++r) {
-  for (const [name, live, viewers] of [['no --live', false, 0], ['--live, no browser', true, 0], ['--live, 2 browsers', true, 2]]) {
+  for (const [name, live, viewers, readers] of [['no --live', false, 0, 0], ['--live, no browser', true, 0, 0],
+    ['--live, 2 stream readers', true, 0, 2], ['--live, 2 browsers', true, 2, 0]]) {
     const run = rt(`${r}-${name.replace(/[^a-z0-9]+/g, '-')}`, live);
     const pages = [];
+    const streams = [];
+    if (readers) {
+      const url = await run.url;
+      for (let i = 0; i < readers; ++i) streams.push(reader(url));
+    }
     if (viewers) {
       const url = await run.url;
       for (let i = 0; i < viewers; ++i) {
@@ -59,6 +75,10 @@ for (let r = 0; r < rounds; ++r) {
     }
     const out = await run.done;
     let frames = '';
+    if (streams.length) {
+      frames = ` (readers got ${streams.map((x) => (x.bytes() / 1e6).toFixed(1)).join(', ')} MB)`;
+      streams.forEach((x) => x.close());
+    }
     if (pages.length) {
       await sleep(200);
       frames = ` (pages got ${(await Promise.all(pages.map((p) => p.evaluate(() => window.scopeState.frames)))).join(', ')} frames)`;

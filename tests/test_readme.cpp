@@ -83,7 +83,7 @@ TEST(Readme, QuickTourRuns) {
     }
     ++ran;
   }
-  EXPECT_EQ(ran, 26u) << "the tour changed: update this count after checking the new lines run";
+  EXPECT_EQ(ran, 27u) << "the tour changed: update this count after checking the new lines run";
   // Every result the tour wrote is a marked pamctl result; nothing is left staged.
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
