@@ -244,7 +244,8 @@ TEST_F(CliSafety, ExitCodesFollowTheTable) {
       {{}, 2, "A subcommand is required"},
       {{"frobnicate"},
        2,
-       "unknown subcommand 'frobnicate' (allowed: run select-k compare soak controllers reproduce rt plant-server "
+       "unknown subcommand 'frobnicate' (allowed: run select-k compare soak controllers reproduce rt scope "
+       "plant-server "
        "identify campaign"},  // (later subcommands follow)
       {{"run", "--bogus"}, 2, "--bogus"},
       {{"soak", "--duration", "nan"}, 2, "--duration: expected a finite number in (0, 1e+07] (got 'nan')"},

@@ -617,9 +617,10 @@ TEST(LiveCli, RunLiveServesWhileItRunsAndExitsWhenDone) {
   EXPECT_NE(p.out.find("paced at 20x"), std::string::npos) << p.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "run" / "log.csv"));
   // The same with the real-time loop.
-  const auto r = cli(
-      "rt scenarios/robustness/nominal.yaml --hardware sim --duration 2.5 --priority 0 --live --live-port 0 -q -o " +
-      (dir / "rt").string());
+  const auto r =
+      cli("rt " + std::string(PAMCTL_SOURCE_DIR) +
+          "/scenarios/robustness/nominal.yaml --hardware sim --duration 2.5 --priority 0 --live --live-port 0 -q -o " +
+          (dir / "rt").string());
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("live scope: http://127.0.0.1:"), std::string::npos) << r.out;
   std::filesystem::remove_all(dir);
