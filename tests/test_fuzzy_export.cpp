@@ -213,3 +213,24 @@ TEST(FuzzyExport, SnapshotsAreTheSystemsAtThoseTimes) {
   EXPECT_FALSE(fs::exists(d / "refused"));
   fs::remove_all(d);
 }
+
+// A system above the export limit (EAFSMC on the 6-link arm: 117 649 rules × 48 systems, about
+// 1 GB of FLL/FIS) is not written; NOT-EXPORTED.txt says which system and why.
+TEST(FuzzyExport, SystemsAboveTheRuleLimitAreNotWrittenAndSaySo) {
+  const fs::path d = fs::temp_directory_path() / "pamctl-test-fuzzy-export-limit";
+  fs::remove_all(d);
+  Controller::FuzzySystem big;
+  big.name = "F_1";
+  big.consequents.assign(fuzzy::kMaxExportRules + 1, 0.0);
+  std::string why;
+  EXPECT_FALSE(fuzzy::exportable({big}, &why));
+  EXPECT_NE(why.find("F_1 has 20001 rules"), std::string::npos) << why;
+  const auto written = fuzzy::write_fuzzy_systems({big}, d);
+  ASSERT_EQ(written.size(), 1u);
+  EXPECT_EQ(written[0].filename(), "NOT-EXPORTED.txt");
+  EXPECT_NE(slurp(written[0]).find("limited to 20000 rules per system"), std::string::npos);
+  EXPECT_FALSE(fs::exists(d / "F_1.fll"));
+  big.consequents.resize(fuzzy::kMaxExportRules);
+  EXPECT_TRUE(fuzzy::exportable({big}));
+  fs::remove_all(d);
+}

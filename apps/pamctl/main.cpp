@@ -20,6 +20,7 @@
 
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/fuzzy/export.hpp"
 #include "pamctl/hw/plant_server.hpp"
 #include "pamctl/hw/rt_run.hpp"
 #include "pamctl/identify/identify.hpp"
@@ -178,9 +179,13 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   opt.mat = c.mat;
   opt.force = c.force;
   opt.fuzzy_snapshots = c.fuzzy_snapshots;
-  if (!c.fuzzy_snapshots.empty() && make_controller(s)->fuzzy_systems().empty())
-    throw InputError("--fuzzy-snapshots: controller '" + s.controller.type +
-                     "' has no fuzzy systems to write (eafsmc, fsmc, sofsmc and asofsmc have)");
+  if (!c.fuzzy_snapshots.empty()) {
+    const auto systems = make_controller(s)->fuzzy_systems();
+    if (systems.empty())
+      throw InputError("--fuzzy-snapshots: controller '" + s.controller.type +
+                       "' has no fuzzy systems to write (eafsmc, fsmc, sofsmc and asofsmc have)");
+    if (std::string why; !fuzzy::exportable(systems, &why)) throw InputError("--fuzzy-snapshots: " + why);
+  }
   // --live / --pace: a paced run feeding a live scope (live/feed.hpp).
   const double pace = live_args.pace >= 0 ? live_args.pace : (live_args.live ? 1.0 : 0.0);
   std::unique_ptr<live::Scope> scope;

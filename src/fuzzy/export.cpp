@@ -114,11 +114,29 @@ std::string to_fis(const Controller::FuzzySystem& s) {
   return fl::FisExporter().toString(e.get()) + "\n";
 }
 
+bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string* why) {
+  for (const auto& s : systems)
+    if (s.consequents.size() > kMaxExportRules) {
+      if (why)
+        *why = s.name + " has " + std::to_string(s.consequents.size()) + " rules; the FLL/FIS export is limited to " +
+               std::to_string(kMaxExportRules) + " rules per system (fuzzylite parses every rule's text)";
+      return false;
+    }
+  return true;
+}
+
 std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
                                                        const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> written;
   if (systems.empty()) return written;
   std::filesystem::create_directories(dir);
+  if (std::string why; !exportable(systems, &why)) {
+    const auto p = dir / "NOT-EXPORTED.txt";
+    std::ofstream f(p, std::ios::binary);
+    f << "The fuzzy systems of this run are not written as FLL/FIS: " << why << ".\n";
+    if (!f) throw std::runtime_error(p.string() + ": cannot write");
+    return {p};
+  }
   for (const auto& s : systems)
     for (const auto& [ext, text] : {std::pair<const char*, std::string>{".fll", to_fll(s)}, {".fis", to_fis(s)}}) {
       const auto p = dir / (s.name + ext);

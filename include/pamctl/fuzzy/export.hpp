@@ -34,7 +34,14 @@ namespace pamctl::fuzzy {
 /// FLL and FIS text of one system (fuzzylite's FllExporter and FisExporter).
 [[nodiscard]] std::string to_fll(const Controller::FuzzySystem& s);
 [[nodiscard]] std::string to_fis(const Controller::FuzzySystem& s);
-/// Writes <dir>/<name>.fll and <dir>/<name>.fis for every system; returns the paths.
+/// The most rules a system may have to be exported. fuzzylite builds and parses every rule's
+/// text: EAFSMC on the 6-link arm (7^6 = 117 649 rules in each of 48 systems) would write about
+/// 1 GB and take minutes, so a controller with a larger system is not exported.
+inline constexpr std::size_t kMaxExportRules = 20000;
+/// Whether every system has at most kMaxExportRules rules; otherwise `why` says which does not.
+[[nodiscard]] bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string* why = nullptr);
+/// Writes <dir>/<name>.fll and <dir>/<name>.fis for every system; returns the paths. When the
+/// systems are not exportable(), writes only <dir>/NOT-EXPORTED.txt saying why.
 std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
                                                        const std::filesystem::path& dir);
 
