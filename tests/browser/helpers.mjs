@@ -69,6 +69,10 @@ export function watch(page, { ignore = [] } = {}) {
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('requestfailed', (r) => {
     const s = `request failed: ${r.url()} (${r.failure()?.errorText})`;
+    // The page closes its EventSource on the end event (and on unload): when that beats the
+    // server's own close, chromium reports the stream request as aborted. Not a problem; a
+    // stream that never delivered shows in the tests' row and state checks instead.
+    if (/\/stream$/.test(r.url()) && r.failure()?.errorText === 'net::ERR_ABORTED') return;
     if (!skip(s)) problems.push(s);
   });
   page.on('response', (r) => {

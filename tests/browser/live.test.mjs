@@ -146,9 +146,7 @@ describe('live scope, real server (pamctl run --live)', { concurrency: true }, (
     const run = startLive(shortScenario('scenarios/faults/encoder-stuck.yaml', 'fault-encoder-stuck'), out);
     const url = await run.url;
     const page = await browser.newPage();
-    // The page closes its EventSource on the end event: when that beats the server's own close,
-    // chromium reports the stream request as aborted. That one, after the end, is not a problem.
-    const problems = watch(page, { ignore: [/request failed: .*\/stream \(net::ERR_ABORTED\)/] });
+    const problems = watch(page);
     await page.goto(url, { waitUntil: 'load' });
     await waitFor(() => visible(page, 'safe-banner'), { timeout: (DURATION + 10) * 1000, what: 'the SAFE STATE banner' });
     const s = await scopeState(page);
