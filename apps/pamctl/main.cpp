@@ -204,7 +204,7 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
     std::fprintf(stderr, "live scope: %s\n", scope->url().c_str());
   }
   if (scope || pace > 0) {
-    feed = std::make_unique<live::SimFeed>(scope.get(), pace, s.simulation.duration, s.simulation.period);
+    feed = std::make_unique<live::SimFeed>(scope.get(), pace, s.simulation.period);
     opt.live = feed.get();
   }
   RunOutcome r;

@@ -201,10 +201,8 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
   std::vector<double> latency(steps + 1), compute(steps + 1), ctrl_ns(steps + 1);
   std::size_t timed_updates = 0;
   // The live scope's side (allocated here, before the cycle).
-  std::unique_ptr<live::LatencyHistogram> live_latency;
-  if (opt.scope) live_latency = std::make_unique<live::LatencyHistogram>();
-  bool live_safe_sent = false;
-  char live_reason[256] = {};
+  std::unique_ptr<live::ScopeStatus> live_status;
+  if (opt.scope) live_status = std::make_unique<live::ScopeStatus>(opt.scope);
   SpscRing ring(opt.ring_rows, names.size());
   res.log = SignalLog(names);
   res.log.reserve((steps + 1) / every + 2);
@@ -318,15 +316,9 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
       (void)ring.try_push(out_row);
       if (opt.scope) opt.scope->publish(out_row.data());
     }
-    if (opt.scope) {
-      if (k > 0 && opt.pace) live_latency->add(lat);
-      if (!live_safe_sent && supervisor.safe()) {
-        live_safe_sent = true;
-        if (const auto& f = supervisor.first_fault()) (void)supervisor.describe(*f, live_reason, sizeof live_reason);
-        opt.scope->publish_safe_state(supervisor.safe_time(), live_reason[0] ? live_reason : "safe state");
-      }
-      if (res.timing.cycles % 100 == 0)
-        opt.scope->publish_timing(live_latency->quantile_us(0.99), live_latency->max_us(), res.timing.overruns);
+    if (live_status) {
+      if (k > 0 && opt.pace) live_status->add_latency(lat);
+      live_status->end_cycle(supervisor, res.timing.overruns);
     }
     res.last_sample = k;
     if (k >= steps) break;

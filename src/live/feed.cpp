@@ -41,8 +41,17 @@ double seconds_between(const timespec& a, const timespec& b) noexcept {  // b âˆ
 }
 }  // namespace
 
+void ScopeStatus::end_cycle(const Supervisor& supervisor, std::uint64_t overruns) noexcept {
+  if (scope_ == nullptr) return;
+  if (!safe_sent_ && supervisor.safe()) {
+    safe_sent_ = true;
+    if (const auto& f = supervisor.first_fault()) (void)supervisor.describe(*f, reason_, sizeof reason_);
+    scope_->publish_safe_state(supervisor.safe_time(), reason_[0] ? reason_ : "safe state");
+  }
+  if (++cycles_ % 100 == 0) scope_->publish_timing(latency_.quantile_us(0.99), latency_.max_us(), overruns);
+}
+
 void SimFeed::on_sample(double t, const double* row, const Supervisor& supervisor) {
-  if (done_) return;
   if (pace_ > 0) {
     if (!started_) {
       clock_gettime(CLOCK_MONOTONIC, &t0_);
@@ -54,23 +63,12 @@ void SimFeed::on_sample(double t, const double* row, const Supervisor& superviso
       timespec now{};
       clock_gettime(CLOCK_MONOTONIC, &now);
       const double late = std::max(0.0, seconds_between(target, now));
-      latency_.add(late);
+      status_.add_latency(late);
       if (late > period_ / pace_) ++overruns_;
     }
   }
-  if (scope_ == nullptr) {
-    if (t >= duration_ - 0.5 * period_) done_ = true;
-    return;
-  }
-  scope_->publish(row);
-  if (!safe_sent_ && supervisor.safe()) {
-    safe_sent_ = true;
-    if (const auto& f = supervisor.first_fault()) (void)supervisor.describe(*f, reason_, sizeof reason_);
-    scope_->publish_safe_state(supervisor.safe_time(), reason_[0] ? reason_ : "safe state");
-  }
-  if (++samples_ % 100 == 0 && pace_ > 0)
-    scope_->publish_timing(latency_.quantile_us(0.99), latency_.max_us(), overruns_);
-  if (t >= duration_ - 0.5 * period_) done_ = true;
+  if (scope_) scope_->publish(row);
+  status_.end_cycle(supervisor, overruns_);
 }
 
 }  // namespace pamctl::live

@@ -33,29 +33,47 @@ class LatencyHistogram {
   double max_us_ = 0.0;
 };
 
+/// What a loop's cycle tells a live scope besides its rows, one piece for the real-time loop
+/// (RtOptions::scope) and SimFeed: the wake-up latency into the histogram, the safe state with the
+/// supervisor's reason once it is entered (through a fixed buffer), and every 100 cycles the
+/// latency p99 / max and the overruns. Allocates nothing; a null scope only keeps the histogram.
+class ScopeStatus {
+ public:
+  explicit ScopeStatus(Scope* scope) noexcept : scope_(scope) {}
+  void add_latency(double seconds) noexcept { latency_.add(seconds); }
+  /// At the end of every cycle.
+  void end_cycle(const Supervisor& supervisor, std::uint64_t overruns) noexcept;
+  [[nodiscard]] const LatencyHistogram& latency() const noexcept { return latency_; }
+
+ private:
+  Scope* scope_;
+  LatencyHistogram latency_;
+  std::uint64_t cycles_ = 0;
+  bool safe_sent_ = false;
+  char reason_[256] = {};
+};
+
 /// The simulation's side of a live scope (a SimObserver that wants every sample). With pace > 0
 /// each sample waits until wall-clock t0 + t / pace (clock_nanosleep, absolute) and its lateness
 /// is the loop timing the page shows (an overrun: later than one paced period); pace 0 runs as
-/// fast as it can. Only the first run through `duration` is fed (an EAFSMC run's Lyapunov repeat
-/// is not shown again).
+/// fast as it can. RunOptions::live feeds it the run, not an EAFSMC run's Lyapunov repeat.
 class SimFeed final : public SimObserver {
  public:
-  SimFeed(Scope* scope, double pace, double duration, double period) noexcept
-      : scope_(scope), pace_(pace), duration_(duration), period_(period) {}
+  SimFeed(Scope* scope, double pace, double period) noexcept
+      : scope_(scope), pace_(pace), period_(period), status_(scope) {}
   void on_progress(double /*t*/, double /*duration*/) override {}
   [[nodiscard]] bool wants_samples() const override { return true; }
   void on_sample(double t, const double* row, const Supervisor& supervisor) override;
-  [[nodiscard]] const LatencyHistogram& latency() const noexcept { return latency_; }
+  [[nodiscard]] const LatencyHistogram& latency() const noexcept { return status_.latency(); }
   [[nodiscard]] std::uint64_t overruns() const noexcept { return overruns_; }
 
  private:
   Scope* scope_;  ///< null: pacing only (`run --pace` without `--live`)
-  double pace_, duration_, period_;
+  double pace_, period_;
   timespec t0_{};
-  bool started_ = false, done_ = false, safe_sent_ = false;
-  LatencyHistogram latency_;
-  std::uint64_t overruns_ = 0, samples_ = 0;
-  char reason_[256] = {};
+  bool started_ = false;
+  ScopeStatus status_;
+  std::uint64_t overruns_ = 0;
 };
 
 }  // namespace pamctl::live
