@@ -102,17 +102,20 @@ std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s
   return engine;
 }
 
-std::string to_fll(const Controller::FuzzySystem& s) {
+namespace {
+std::string fll_text(const fl::Engine& e) {
   const FullPrecision precision;
-  const auto e = to_fuzzylite_engine(s);
-  return fl::FllExporter().toString(e.get()) + "\n";
+  return fl::FllExporter().toString(&e) + "\n";
 }
+std::string fis_text(const fl::Engine& e) {
+  const FullPrecision precision;
+  return fl::FisExporter().toString(&e) + "\n";
+}
+}  // namespace
 
-std::string to_fis(const Controller::FuzzySystem& s) {
-  const FullPrecision precision;
-  const auto e = to_fuzzylite_engine(s);
-  return fl::FisExporter().toString(e.get()) + "\n";
-}
+std::string to_fll(const Controller::FuzzySystem& s) { return fll_text(*to_fuzzylite_engine(s)); }
+
+std::string to_fis(const Controller::FuzzySystem& s) { return fis_text(*to_fuzzylite_engine(s)); }
 
 bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string* why) {
   for (const auto& s : systems)
@@ -137,14 +140,17 @@ std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Control
     if (!f) throw std::runtime_error(p.string() + ": cannot write");
     return {p};
   }
-  for (const auto& s : systems)
-    for (const auto& [ext, text] : {std::pair<const char*, std::string>{".fll", to_fll(s)}, {".fis", to_fis(s)}}) {
+  for (const auto& s : systems) {
+    const auto engine = to_fuzzylite_engine(s);  // one engine, both formats
+    for (const auto& [ext, text] :
+         {std::pair<const char*, std::string>{".fll", fll_text(*engine)}, {".fis", fis_text(*engine)}}) {
       const auto p = dir / (s.name + ext);
       std::ofstream f(p, std::ios::binary);
       f << text;
       if (!f) throw std::runtime_error(p.string() + ": cannot write");
       written.push_back(p);
     }
+  }
   return written;
 }
 
