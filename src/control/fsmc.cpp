@@ -192,6 +192,11 @@ ControlStatus FuzzySlidingModeController::update(double /*t*/, double dt_period,
   return ControlStatus::Ok;
 }
 
+double FuzzySlidingModeController::input_gain(std::size_t i) const noexcept {
+  if (c_.inputs == FsmcInputs::SurfacePair) return i == 0 ? c_.G_s : c_.G_ds;
+  return i % 2 == 0 ? c_.G_e : c_.G_de;
+}
+
 std::vector<Controller::FuzzySystem> FuzzySlidingModeController::fuzzy_systems() const {
   std::vector<FuzzySystem> out;
   const auto n = static_cast<std::size_t>(lambda_.size());
@@ -200,16 +205,16 @@ std::vector<Controller::FuzzySystem> FuzzySlidingModeController::fuzzy_systems()
     f.name = "U_" + std::to_string(j + 1);
     if (c_.inputs == FsmcInputs::SurfacePair) {
       f.inputs = {"s" + std::to_string(j + 1), "ds" + std::to_string(j + 1)};
-      f.gains = {c_.G_s, c_.G_ds};
     } else {
       for (std::size_t i = 0; i < n; ++i) {
         f.inputs.push_back("e" + std::to_string(i + 1));
         f.inputs.push_back("de" + std::to_string(i + 1));
-        f.gains.push_back(c_.G_e);
-        f.gains.push_back(c_.G_de);
       }
     }
-    for (std::size_t i = 0; i < f.inputs.size(); ++i) f.partitions.push_back(&basis_.partition(i));
+    for (std::size_t i = 0; i < f.inputs.size(); ++i) {
+      f.partitions.push_back(&basis_.partition(i));
+      f.gains.push_back(input_gain(i));
+    }
     const Eigen::VectorXd theta = c_.G_u[static_cast<Eigen::Index>(j)] * U_[j];
     f.consequents.assign(theta.data(), theta.data() + theta.size());
     out.push_back(std::move(f));
@@ -218,12 +223,10 @@ std::vector<Controller::FuzzySystem> FuzzySlidingModeController::fuzzy_systems()
 }
 
 double FuzzySlidingModeController::table_output(std::size_t j, std::span<const double> x) const {
-  const bool pair = c_.inputs == FsmcInputs::SurfacePair;
   if (j >= U_.size() || x.size() != basis_.inputs())
     throw std::invalid_argument("fsmc: table_output needs a joint < dof and one value per input");
   std::vector<double> xn(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i)
-    xn[i] = sat1((pair ? (i == 0 ? c_.G_s : c_.G_ds) : (i % 2 == 0 ? c_.G_e : c_.G_de)) * x[i]);
+  for (std::size_t i = 0; i < x.size(); ++i) xn[i] = sat1(input_gain(i) * x[i]);
   auto ws = basis_.make_workspace();
   Eigen::VectorXd xi(static_cast<Eigen::Index>(basis_.rule_count()));
   if (!(basis_.eval(xn, std::span<double>(xi.data(), static_cast<std::size_t>(xi.size())), ws) > 0.0))

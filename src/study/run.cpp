@@ -185,11 +185,12 @@ std::string fuzzy_snapshot_folder(double t) {
 
 namespace {
 
-/// Takes the controller's fuzzy systems at the snapshot samples, forwarding progress and, in the
-/// first run only (not the Lyapunov repeat), every sample to `live` (RunOptions::live).
-class FuzzySnapshots final : public SimObserver {
+/// A run's observer: takes the controller's fuzzy systems at the snapshot samples, forwards
+/// progress and, in the first run only (not the Lyapunov repeat), every sample to `live`
+/// (RunOptions::live).
+class RunObserver final : public SimObserver {
  public:
-  FuzzySnapshots(std::vector<std::size_t> samples, double period, SimObserver* progress, SimObserver* live)
+  RunObserver(std::vector<std::size_t> samples, double period, SimObserver* progress, SimObserver* live)
       : samples_(std::move(samples)), period_(period), progress_(progress), live_(live) {}
   void on_progress(double t, double duration) override {
     if (t == 0.0) ++runs_;
@@ -204,7 +205,7 @@ class FuzzySnapshots final : public SimObserver {
     taken_[k] = c.fuzzy_systems();  // the Lyapunov repeat takes the same ones again
   }
   /// Writes DIR/fuzzy/at-<T>s/ for every snapshot; returns the files.
-  std::vector<std::filesystem::path> write(const std::filesystem::path& dir) const {
+  std::vector<std::filesystem::path> write_snapshots(const std::filesystem::path& dir) const {
     std::vector<std::filesystem::path> all;
     for (const auto& [k, systems] : taken_)
       for (auto& p :
@@ -237,9 +238,8 @@ RunOutcome run_scenario(const Scenario& s, const std::filesystem::path& dir, con
 RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, const RunOptions& opt) {
   std::unique_ptr<SimProgress> progress;
   if (opt.progress) progress = std::make_unique<SimProgress>(*opt.progress);
-  FuzzySnapshots snapshots(check_fuzzy_snapshots(s, opt.fuzzy_snapshots), s.simulation.period, progress.get(),
-                           opt.live);
-  RunOutcome r = simulate_scenario(s, opt.lyapunov, &snapshots);
+  RunObserver observer(check_fuzzy_snapshots(s, opt.fuzzy_snapshots), s.simulation.period, progress.get(), opt.live);
+  RunOutcome r = simulate_scenario(s, opt.lyapunov, &observer);
   std::filesystem::create_directories(dir);
   write_text_file(dir / "config.yaml", s.effective_yaml);
   if (r.sim.aborted) {
@@ -263,7 +263,7 @@ RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, 
     }
     // The adapted fuzzy systems as FLL and FIS (EAFSMC: F̂_j, b̂_jk, ĥ_j at the end of the run).
     (void)fuzzy::write_fuzzy_systems(r.final_controller->fuzzy_systems(), dir / "fuzzy");
-    (void)snapshots.write(dir);
+    (void)observer.write_snapshots(dir);
   }
   r.dir = dir;
   return r;

@@ -112,6 +112,8 @@ class FuzzySlidingModeController final : public Controller {
 
  private:
   void inputs_of(std::size_t j, double* x) const noexcept;
+  /// The gain of fuzzy input i (G_s, G_ds; or G_e, G_de alternating): what inputs_of scales by.
+  [[nodiscard]] double input_gain(std::size_t i) const noexcept;
   void init_tables();
 
   FsmcConfig c_;
