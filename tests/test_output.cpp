@@ -2,6 +2,7 @@
 // result only when asked and only after the new one is complete, one writer per folder; the
 // progress lines (study/progress.hpp).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -183,6 +184,87 @@ TEST_F(OutputSafety, ASecondWriterOfTheSameFolderIsRefused) {
   // Released: the next writer (with force, the folder is a result now) gets it.
   OutputDir third(root_ / "r", true, "test", "unit");
   third.commit();
+  EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
+}
+
+namespace {
+/// Runs `body` in a forked child that then takes the second signal's fast path
+/// (on_fatal_signal_cleanup) and _exits, as the signal handler does; returns its exit status.
+template <class F>
+int in_child_then_fast_exit(F body) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    body();
+    on_fatal_signal_cleanup();
+    ::_exit(130);
+  }
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+}  // namespace
+
+TEST_F(OutputSafety, ASecondSignalRemovesTheStagingFolderAndTheLock) {
+  make_result(root_ / "old", "old");
+  const int rc = in_child_then_fast_exit([&] {
+    auto* o = new OutputDir(root_ / "r", false, "test", "unit");  // never destroyed: the process exits
+    fs::create_directories(o->path() / "sub" / "deeper");
+    std::ofstream(o->path() / "a.txt") << "half";
+    std::ofstream(o->path() / "sub" / "deeper" / "b.txt") << "half";
+    auto* p = new OutputDir(root_ / "old", true, "test", "unit");  // replacing a result: it stays
+    std::ofstream(p->path() / "result.txt") << "new, half";
+  });
+  EXPECT_EQ(rc, 130);
+  EXPECT_FALSE(fs::exists(root_ / "r"));
+  EXPECT_EQ(slurp(root_ / "old" / "result.txt"), "old");
+  EXPECT_EQ(litter({"old"}), std::vector<std::string>{});  // no .tmp-*, no .lock
+}
+
+TEST_F(OutputSafety, ASecondSignalKeepsAResumableResultWhereAsked) {
+  const int rc = in_child_then_fast_exit([&] {
+    auto* o = new OutputDir(root_ / "r", false, "tune", "unit");
+    std::ofstream(o->path() / "journal.csv") << "x\n1\n";
+    fs::create_directories(o->path() / "figures");
+    std::ofstream(o->path() / "figures" / "f.png") << "png";
+    o->keep_on_fast_exit(true);
+  });
+  EXPECT_EQ(rc, 130);
+  EXPECT_EQ(slurp(root_ / "r" / "journal.csv"), "x\n1\n");
+  EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
+  // A complete pamctl result (its marker lists every file): the next run replaces it with force
+  // and refuses without.
+  EXPECT_EQ(classify_output_target(root_ / "r", true).kind, TargetKind::PamctlResult);
+  EXPECT_TRUE(classify_output_target(root_ / "r", true).why.empty()) << classify_output_target(root_ / "r", true).why;
+  EXPECT_FALSE(classify_output_target(root_ / "r", false).why.empty());
+  const std::string marker = slurp(root_ / "r" / kResultMarker);
+  EXPECT_NE(marker.find("\"figures/f.png\""), std::string::npos) << marker;
+  EXPECT_NE(marker.find("\"command\": \"tune\""), std::string::npos) << marker;
+  // Kept over an earlier result of the same target: swapped in whole, the earlier one removed.
+  const int rc2 = in_child_then_fast_exit([&] {
+    auto* o = new OutputDir(root_ / "r", true, "tune", "unit");
+    std::ofstream(o->path() / "journal.csv") << "x\n1\n2\n";
+    o->keep_on_fast_exit(true);
+  });
+  EXPECT_EQ(rc2, 130);
+  EXPECT_EQ(slurp(root_ / "r" / "journal.csv"), "x\n1\n2\n");
+  EXPECT_FALSE(fs::exists(root_ / "r" / "figures"));
+  EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
+}
+
+TEST_F(OutputSafety, StagingFoldersOfADeadWriterAreRemovedByTheNextOne) {
+  fs::create_directories(root_ / ".r.tmp-123456" / "sub");
+  std::ofstream(root_ / ".r.tmp-123456" / "sub" / "x") << "left by a killed process";
+  fs::create_directories(root_ / ".r.tmp-654321.old");
+  fs::create_directories(root_ / ".other.tmp-1");  // another target's: not ours to remove
+  std::ofstream(root_ / ".r.lock") << "999999";    // a lock file nobody holds
+  OutputDir o(root_ / "r", false, "test", "unit");
+  std::ofstream(o.path() / "result.txt") << "new";
+  EXPECT_FALSE(fs::exists(root_ / ".r.tmp-123456"));
+  EXPECT_FALSE(fs::exists(root_ / ".r.tmp-654321.old"));
+  EXPECT_TRUE(fs::exists(root_ / ".other.tmp-1"));
+  o.commit();
+  fs::remove_all(root_ / ".other.tmp-1");
   EXPECT_EQ(litter({"r"}), std::vector<std::string>{});
 }
 

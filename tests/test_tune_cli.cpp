@@ -100,7 +100,8 @@ struct Cut {
 
 // Runs `pamctl tune FILE -o OUT` and sends SIGINT once at least `after` has passed and one
 // evaluation is journaled (a loaded machine may take a while to start).
-Cut interrupt_tuning(const fs::path& file, const fs::path& out, const fs::path& log, std::chrono::milliseconds after) {
+Cut interrupt_tuning(const fs::path& file, const fs::path& out, const fs::path& log, std::chrono::milliseconds after,
+                     int signals = 1) {
   const pid_t pid = spawn({"tune", file.string(), "-o", out.string(), "--no-plots", "--threads", "2"}, log);
   if (pid < 0) throw std::runtime_error("cannot start " + kCli);
   const auto t0 = std::chrono::steady_clock::now();
@@ -110,7 +111,10 @@ Cut interrupt_tuning(const fs::path& file, const fs::path& out, const fs::path& 
     int st = 0;
     if (::waitpid(pid, &st, WNOHANG) == pid) return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(log)};
   }
-  ::kill(pid, SIGINT);
+  for (int i = 0; i < signals; ++i) {  // a fast double Ctrl-C: 2 ms apart
+    if (i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(pid, SIGINT);
+  }
   int st = 0;
   ::waitpid(pid, &st, 0);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(log)};
@@ -178,6 +182,34 @@ TEST(TuneCli, SigintLeavesAResumableTuning) {
   const auto plain = pamctl::testing::shell(kCli + " tune " + file.string() + " -o " + out.string() + " -q 2>&1");
   EXPECT_EQ(plain.rc, 2) << plain.out;
   EXPECT_NE(plain.out.find("--resume"), std::string::npos) << plain.out;
+  fs::remove_all(d);
+}
+
+// Two SIGINTs in quick succession: whether the second lands while the first unwinds (the
+// signal-safe fast path) or after, what stays is a resumable tuning and no staging folder or
+// lock beside it.
+TEST(TuneCli, DoubleSigintLeavesAResumableTuningAndNoLitter) {
+  const fs::path d = scratch("double"), file = d / "long.yaml", out = d / "cut";
+  std::ofstream(file) << smoke_with({{"simulation.duration: 4", "simulation.duration: 20"},
+                                     {"evaluations: 30", "evaluations: 100000"},
+                                     {"algorithm: nlopt:LN_BOBYQA", kRunsToBudget}});
+  const Cut cut = interrupt_tuning(file, out, d / "log", std::chrono::milliseconds(700), 2);
+  if (cut.status == 0) {
+    fs::remove_all(d);
+    GTEST_SKIP() << "the tuning finished before the signal: nothing to check";
+  }
+  EXPECT_EQ(cut.status, 130) << cut.log;
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().rfind(".cut.", 0), std::string::npos) << "left behind: " << e.path();
+  ASSERT_TRUE(fs::is_regular_file(out / "journal.csv")) << cut.log;
+  EXPECT_NE(slurp(out / "tuning.json").find("\"complete\": false"), std::string::npos) << slurp(out / "tuning.json");
+  const auto resumed = pamctl::testing::shell(kCli + " tune " + file.string() + " -o " + out.string() +
+                                              " --resume --no-plots --threads 2 -q 2>&1 & sleep 2; kill -INT $!; wait");
+  // --resume takes it (and is cut again by the shell's SIGINT, keeping the journal once more).
+  EXPECT_EQ(resumed.out.find("error"), std::string::npos) << resumed.out;
+  EXPECT_TRUE(resumed.out.find("evaluations kept in") != std::string::npos ||
+              resumed.out.find("replayed") != std::string::npos)
+      << resumed.out;
   fs::remove_all(d);
 }
 

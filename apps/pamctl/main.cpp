@@ -31,6 +31,7 @@
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
+#include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
 #include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/run.hpp"
@@ -74,12 +75,14 @@ constexpr const char* kExitTable =
     "Exit status: 0 ok, 2 bad input or usage (the message names the file, key or option), 3 a run diverged "
     "or aborted, 130 interrupted (SIGINT/SIGTERM: nothing is left behind), 1 internal error.\n";
 
-/// First SIGINT/SIGTERM: ask the work to stop (it unwinds, removes its staging folder, exits
-/// 130). A second one: exit at once.
+/// First SIGINT/SIGTERM: ask the work to stop (it unwinds, removes its staging folder or keeps
+/// a resumable result, exits 130). A second one: the signal-safe fast path (staging folders
+/// removed or, for campaign and tune, kept as resumable results; lock files removed), then exit.
 extern "C" void on_signal(int) {
   if (pamctl::interrupt_requested()) {
     constexpr char msg[] = "pamctl: interrupted again, exiting now\n";
     (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+    pamctl::on_fatal_signal_cleanup();
     ::_exit(kExitInterrupted);
   }
   pamctl::request_interrupt();
@@ -630,6 +633,7 @@ int cmd_tune(const TuneArgs& a, const Common& c, bool plots) {
                  r.evaluations, r.stop_reason.c_str(), o.out.c_str());
     return kExitAborted;
   }
+  std::printf("%s\n", r.tables.c_str());
   std::printf(
       "tune: %zu evaluations (%zu replayed from the journal), %s, in %.1f s; best objective %.6g\n"
       "results in %s (tuned.yaml, summary.md, history.csv)\n",

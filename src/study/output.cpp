@@ -1,10 +1,14 @@
 #include "pamctl/study/output.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
+#include <array>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +19,7 @@
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "pamctl/error.hpp"
 #include "pamctl/version.hpp"
@@ -76,6 +81,173 @@ std::string utc_now() {
 }
 
 }  // namespace
+
+// ---- the second signal's fast path --------------------------------------------------------
+//
+// Every OutputDir being written has a slot here: fixed buffers, written before the slot is
+// armed, so that the signal handler of a second SIGINT/SIGTERM (on_fatal_signal_cleanup) can
+// remove or keep the staging folder and remove the lock with async-signal-safe system calls
+// only (openat, getdents64, unlinkat, write, renameat2, no allocation, no locks).
+namespace {
+
+constexpr std::size_t kSlots = 8, kPathMax = 4096, kPrefixMax = 2048;
+enum SlotState : int { kFree = 0, kFilling = 1, kArmed = 2, kOwned = 3 };
+
+struct StagingSlot {
+  std::atomic<int> state{kFree};
+  std::atomic<bool> keep{false};
+  char tmp[kPathMax] = {0}, target[kPathMax] = {0}, lock[kPathMax] = {0};
+  char marker_prefix[kPrefixMax] = {0};  ///< the marker up to and including `"files": [`
+};
+std::array<StagingSlot, kSlots> g_slots;
+
+bool copy_path(char* dst, const std::string& src, std::size_t cap) {
+  if (src.size() + 1 > cap) return false;
+  std::memcpy(dst, src.c_str(), src.size() + 1);
+  return true;
+}
+
+/// Removes every entry of the directory `fd` refers to (closes it), `depth` levels at most.
+void remove_below_fd(int fd, int depth) noexcept {
+  alignas(8) char buf[4096];
+  for (int pass = 0; pass < 4; ++pass) {  // entries created meanwhile by a worker thread
+    bool any = false;
+    (void)::lseek(fd, 0, SEEK_SET);
+    for (;;) {
+      const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+      if (n <= 0) break;
+      for (long off = 0; off < n;) {
+        const auto* d = reinterpret_cast<const struct dirent64*>(buf + off);
+        off += d->d_reclen;
+        const char* name = d->d_name;
+        if (name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))) continue;
+        any = true;
+        bool is_dir = d->d_type == DT_DIR;
+        if (d->d_type == DT_UNKNOWN) {
+          struct stat st {};
+          is_dir = ::fstatat(fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode);
+        }
+        if (is_dir && depth > 0) {
+          const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+          if (sub >= 0) remove_below_fd(sub, depth - 1);
+          (void)::unlinkat(fd, name, AT_REMOVEDIR);
+        } else {
+          (void)::unlinkat(fd, name, 0);
+        }
+      }
+    }
+    if (!any) break;
+  }
+  ::close(fd);
+}
+
+void remove_tree_signal_safe(const char* path) noexcept {
+  const int fd = ::open(path, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd >= 0) remove_below_fd(fd, 16);
+  (void)::rmdir(path);
+}
+
+void write_all(int fd, const char* p, std::size_t n) noexcept {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w <= 0) return;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+/// Writes `"rel/name"` for every regular file below the directory `fd` (closes it). Names that
+/// would need JSON escaping are written with their bytes as \u00XX.
+void list_files_json(int out, int fd, char* rel, std::size_t rel_len, bool& first, int depth) noexcept {
+  alignas(8) char buf[4096];
+  for (;;) {
+    const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+    if (n <= 0) break;
+    for (long off = 0; off < n;) {
+      const auto* d = reinterpret_cast<const struct dirent64*>(buf + off);
+      off += d->d_reclen;
+      const char* name = d->d_name;
+      if (name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))) continue;
+      if (depth == 0 && std::strcmp(name, kResultMarker) == 0) continue;
+      const std::size_t len = std::strlen(name);
+      if (rel_len + len + 2 > kPathMax) continue;
+      std::memcpy(rel + rel_len, name, len + 1);
+      bool is_dir = d->d_type == DT_DIR;
+      if (d->d_type == DT_UNKNOWN) {
+        struct stat st {};
+        is_dir = ::fstatat(fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode);
+      }
+      if (is_dir) {
+        if (depth >= 16) continue;
+        const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (sub < 0) continue;
+        rel[rel_len + len] = '/';
+        rel[rel_len + len + 1] = 0;
+        list_files_json(out, sub, rel, rel_len + len + 1, first, depth + 1);
+        continue;
+      }
+      write_all(out, first ? "\n  \"" : ",\n  \"", first ? 4 : 5);
+      first = false;
+      for (const char* c = rel; *c; ++c) {
+        const auto u = static_cast<unsigned char>(*c);
+        if (u < 0x20 || u == '"' || u == '\\' || u >= 0x7f) {
+          constexpr char hex[] = "0123456789abcdef";
+          const char e[6] = {'\\', 'u', '0', '0', hex[u >> 4], hex[u & 15]};
+          write_all(out, e, 6);
+        } else {
+          write_all(out, c, 1);
+        }
+      }
+      write_all(out, "\"", 1);
+    }
+  }
+  ::close(fd);
+}
+
+/// Keeps a staging folder as the result: its marker lists what is there now; then it is moved
+/// to the target (an earlier result there is swapped out and removed).
+void keep_signal_safe(StagingSlot& s) noexcept {
+  const int dir = ::open(s.tmp, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (dir < 0) return;
+  const int m = ::openat(dir, kResultMarker, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (m < 0) {
+    ::close(dir);
+    remove_tree_signal_safe(s.tmp);
+    return;
+  }
+  write_all(m, s.marker_prefix, std::strlen(s.marker_prefix));
+  char rel[kPathMax] = {0};
+  bool first = true;
+  list_files_json(m, ::dup(dir), rel, 0, first, 0);
+  write_all(m, "\n ]\n}\n", 6);
+  ::close(m);
+  ::close(dir);
+  if (::syscall(SYS_renameat2, AT_FDCWD, s.tmp, AT_FDCWD, s.target, RENAME_NOREPLACE) == 0) return;
+  if (::syscall(SYS_renameat2, AT_FDCWD, s.tmp, AT_FDCWD, s.target, RENAME_EXCHANGE) == 0) {
+    remove_tree_signal_safe(s.tmp);  // the earlier result, now at the staging name
+    return;
+  }
+  remove_tree_signal_safe(s.tmp);  // cannot put it in place: leave nothing behind
+}
+
+}  // namespace
+
+void on_fatal_signal_cleanup() noexcept {
+  for (auto& s : g_slots) {
+    int armed = kArmed;
+    if (!s.state.compare_exchange_strong(armed, kOwned)) {
+      // The normal path owns it (committing or removing it now): leave the folder to it, but
+      // do not leave the lock behind.
+      if (armed == kOwned && s.lock[0]) (void)::unlink(s.lock);
+      continue;
+    }
+    if (s.keep.load())
+      keep_signal_safe(s);
+    else
+      remove_tree_signal_safe(s.tmp);
+    (void)::unlink(s.lock);
+  }
+}
 
 TargetCheck classify_output_target(const fs::path& target, bool force, const std::string& option) {
   const std::string q = "'" + target.string() + "'";
@@ -172,6 +344,7 @@ OutputDir::OutputDir(fs::path target, bool force, std::string command, std::stri
   if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, pid.data(), pid.size(), 0) < 0) {
     // the pid is only informative
   }
+  remove_stale_staging(parent, base);
   std::random_device rd;
   for (int i = 0; i < 100 && tmp_.empty(); ++i) {
     auto cand = parent / ("." + base + ".tmp-" + std::to_string(rd() % 1000000));
@@ -181,6 +354,72 @@ OutputDir::OutputDir(fs::path target, bool force, std::string command, std::stri
     release();
     throw std::runtime_error("cannot create a staging folder beside " + target_.string());
   }
+  arm_fast_path();
+}
+
+void OutputDir::remove_stale_staging(const fs::path& parent, const std::string& base) {
+  // We hold the lock: a staging folder of this target that is still there belongs to a process
+  // that died (or was killed) before it could remove it.
+  const std::string prefix = "." + base + ".tmp-";
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() > prefix.size() && n.compare(0, prefix.size(), prefix) == 0) stale.push_back(e.path());
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+}
+
+void OutputDir::arm_fast_path() noexcept {
+  for (std::size_t i = 0; i < g_slots.size(); ++i) {
+    int free = kFree;
+    if (!g_slots[i].state.compare_exchange_strong(free, kFilling)) continue;
+    StagingSlot& sl = g_slots[i];
+    try {
+      std::error_code ec;
+      nlohmann::ordered_json m;
+      m["pamctl"] = version_string();
+      m["command"] = command_;
+      m["label"] = label_;
+      m["created_utc"] = utc_now();
+      m["note"] = "pamctl replaces this folder (with --force) only while it holds nothing but these files";
+      std::string prefix = m.dump(1);
+      prefix.resize(prefix.size() - 2);  // "\n}"
+      prefix += ",\n \"files\": [";
+      const bool ok = copy_path(sl.tmp, fs::absolute(tmp_, ec).string(), kPathMax) &&
+                      copy_path(sl.target, fs::absolute(target_, ec).string(), kPathMax) &&
+                      copy_path(sl.lock, fs::absolute(lock_path_, ec).string(), kPathMax) &&
+                      copy_path(sl.marker_prefix, prefix, kPrefixMax);
+      if (!ok) {
+        sl.state.store(kFree);
+        return;
+      }
+    } catch (...) {
+      sl.state.store(kFree);
+      return;
+    }
+    sl.keep.store(false);
+    slot_ = static_cast<int>(i);
+    sl.state.store(kArmed);
+    return;
+  }
+}
+
+void OutputDir::keep_on_fast_exit(bool keep) noexcept {
+  if (slot_ >= 0) g_slots[static_cast<std::size_t>(slot_)].keep.store(keep);
+}
+
+void OutputDir::disarm_fast_path() noexcept {
+  if (slot_ < 0) return;
+  StagingSlot& sl = g_slots[static_cast<std::size_t>(slot_)];
+  int armed = kArmed;
+  sl.state.compare_exchange_strong(armed, kOwned);  // from now on the normal path removes or commits
+}
+
+void OutputDir::free_slot() noexcept {
+  if (slot_ < 0) return;
+  g_slots[static_cast<std::size_t>(slot_)].state.store(kFree);
+  slot_ = -1;
 }
 
 void OutputDir::release() noexcept {
@@ -192,11 +431,13 @@ void OutputDir::release() noexcept {
 }
 
 OutputDir::~OutputDir() {
+  disarm_fast_path();
   if (!committed_ && !tmp_.empty()) {
     std::error_code ec;
     fs::remove_all(tmp_, ec);
   }
   release();
+  free_slot();
 }
 
 void OutputDir::commit() {
@@ -214,6 +455,7 @@ void OutputDir::commit() {
   }
   const TargetCheck c = classify_output_target(target_, force_, option_);  // again: it may have changed
   if (c.kind == TargetKind::Refused || !c.why.empty()) throw InputError(c.why);
+  disarm_fast_path();  // a second signal from here on leaves the folders to this path
   if (c.kind == TargetKind::Absent) {
     if (::rename(tmp_.c_str(), target_.c_str()) != 0)
       throw std::runtime_error("cannot move the result into " + target_.string() + ": " + std::strerror(errno));
@@ -239,6 +481,7 @@ void OutputDir::commit() {
   }
   committed_ = true;
   release();
+  free_slot();
 }
 
 }  // namespace pamctl

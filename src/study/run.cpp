@@ -104,6 +104,12 @@ void write_text_file(const std::filesystem::path& p, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 
+void write_text_file_atomic(const std::filesystem::path& p, const std::string& text) {
+  const std::filesystem::path tmp = p.string() + ".partial";
+  write_text_file(tmp, text);
+  std::filesystem::rename(tmp, p);
+}
+
 std::vector<std::filesystem::path> write_controller_figures(const Controller& ctrl, const std::filesystem::path& dir,
                                                             const std::string& title, bool svg) {
   const auto memberships = ctrl.membership_figures();

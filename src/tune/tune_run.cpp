@@ -16,6 +16,7 @@
 #include "../io/csv_fields.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
+#include "pamctl/io/input_file.hpp"
 #include "pamctl/params.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
@@ -102,21 +103,33 @@ double parse_number(const std::string& s, const std::string& where) {
 
 // The journal's evaluations (x and the case results; the objective is recombined and checked).
 std::vector<Evaluation> read_journal(const Tuning& t, const fs::path& f) {
+  // A journal holds at most max_evaluations rows of a fixed width: the caps follow from the file.
+  const std::size_t n = t.variables.size(), m = t.constraint_count();
+  const std::size_t per_case = 4 + 2 * t.dof, width = 1 + 2 * n + 2 + m + per_case * t.cases.size();
+  const std::size_t max_line = 64 * 1024 + 96 * width;
+  check_input_file(f, "tuning journal", static_cast<std::uintmax_t>(max_line) * (t.max_evaluations + 1));
   std::ifstream in(f, std::ios::binary);
   if (!in) throw InputError(f.string() + ": cannot open the tuning journal");
   std::string line;
-  std::getline(in, line);
-  if (line != csv_header(t))
+  if (read_line(in, line, max_line) != LineRead::Ok || line != csv_header(t))
     throw InputError(f.string() + ":1: the journal's columns are not this tuning's (file or cases changed)");
-  const std::size_t n = t.variables.size(), m = t.constraint_count();
   std::vector<Evaluation> out;
-  for (std::size_t ln = 2; std::getline(in, line); ++ln) {
+  for (std::size_t ln = 2;; ++ln) {
+    const LineRead got = read_line(in, line, max_line);
+    if (got == LineRead::End) break;
     const std::string where = f.string() + ":" + std::to_string(ln);
+    if (got == LineRead::TooLong)
+      throw InputError(where + ": a journal row longer than " + std::to_string(max_line) + " characters");
     bool ok = true;
     const auto fields = csv_split(line, ok);
-    const std::size_t per_case = 4 + 2 * t.dof;
-    if (!ok || fields.size() != 1 + 2 * n + 2 + m + per_case * t.cases.size())
-      throw InputError(where + ": a malformed journal row (" + std::to_string(fields.size()) + " fields)");
+    // The last row, cut short by a process that was stopped while writing it: not evaluated.
+    if (in.eof() && (!ok || fields.size() != width)) break;
+    if (out.size() >= t.max_evaluations)
+      throw InputError(where + ": more rows than the tuning's max_evaluations (" + std::to_string(t.max_evaluations) +
+                       ")");
+    if (!ok || fields.size() != width)
+      throw InputError(where + ": a malformed journal row (" + std::to_string(fields.size()) + " fields, expected " +
+                       std::to_string(width) + ")");
     if (fields[0] != std::to_string(out.size()))
       throw InputError(where + ": evaluation " + fields[0] + " out of order");
     std::vector<double> x;
@@ -299,6 +312,7 @@ void write_complete(const Tuning& t, const std::vector<Evaluation>& evals, const
   const Evaluation& best = evals[b];
   rep.best = best.objective;
   rep.best_x = best.x;
+  const auto tables_from = md.tellp();
   md << "| parameter | bounds | scale | default | tuned |\n|---|---|---|---:|---:|\n";
   for (std::size_t i = 0; i < t.variables.size(); ++i) {
     const auto& v = t.variables[i];
@@ -319,6 +333,7 @@ void write_complete(const Tuning& t, const std::vector<Evaluation>& evals, const
   } else {
     md << "\n(No held-out cases: over-fitting to the tuning cases is not checked.)\n";
   }
+  rep.tables = md.str().substr(static_cast<std::size_t>(tables_from));
   md << "\n`tuned.yaml` is the base scenario with the tuned gains (`pamctl run tuned.yaml`); `history.csv` has "
         "every evaluation.\n";
   if (opt.plots) {
@@ -382,6 +397,10 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
   jf << csv_header(t) << "\n";
   for (std::size_t k = 0; k < journal.size(); ++k) jf << csv_row(t, k, journal[k]) << "\n";
   jf.flush();
+  // From here on the staging folder is a resumable result at every instant (its journal is
+  // appended a whole row at a time): a second Ctrl-C keeps it (OutputDir::keep_on_fast_exit).
+  write_text_file_atomic(out.path() / kState, state_json(t, false, journal.size()).dump(2) + "\n");
+  out.keep_on_fast_exit(true);
 
   std::vector<Evaluation> evals;
   double best = INFINITY;
@@ -435,7 +454,7 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
   };
   // What an interrupted (or failed) tuning leaves: the journal and a state that --resume accepts.
   const auto keep_incomplete = [&] {
-    write_text_file(out.path() / kState, state_json(t, false, evals.size()).dump(2) + "\n");
+    write_text_file_atomic(out.path() / kState, state_json(t, false, evals.size()).dump(2) + "\n");
     out.commit();
     rep.complete = false;
   };
@@ -472,8 +491,9 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
     try {
       rep.stop_reason = stop;
       write_complete(t, evals, stop, out.path(), opt, rep);
+      // The state first, then the journal goes: stopped in between, the result is complete.
+      write_text_file_atomic(out.path() / kState, state_json(t, true, evals.size()).dump(2) + "\n");
       fs::remove(out.path() / kJournal);
-      write_text_file(out.path() / kState, state_json(t, true, evals.size()).dump(2) + "\n");
       out.commit();
       rep.complete = true;
     } catch (const Interrupted&) {

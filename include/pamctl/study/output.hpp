@@ -14,6 +14,9 @@
 /// RENAME_EXCHANGE) and only then removed, so a crash at any moment leaves either the old or
 /// the new complete result under the target name. A lock file beside the target
 /// (`.NAME.lock`, flock) makes a second process that writes the same target fail at once.
+/// Interrupts: the first SIGINT/SIGTERM unwinds (the staging folder removed, or a resumable
+/// partial result committed by campaign and tune); a second one takes the signal-safe fast path
+/// (on_fatal_signal_cleanup) and exits at once.
 
 #include <filesystem>
 #include <string>
@@ -40,6 +43,14 @@ struct TargetCheck {
 /// chose it, for messages ("-o" or "the scenario name").
 TargetCheck classify_output_target(const std::filesystem::path& target, bool force, const std::string& option = "-o");
 
+/// The fast path of a second SIGINT/SIGTERM, for the signal handler just before it calls
+/// _exit: every OutputDir being written has its staging folder removed (or kept, see
+/// OutputDir::keep_on_fast_exit) and its lock file unlinked. Async-signal-safe: system calls on
+/// buffers prepared when the OutputDir was made; no allocation, no locks. A staging folder that
+/// still stays behind (the process was killed with SIGKILL) is removed by the next writer of the
+/// same target, which holds the lock and so knows that its owner is gone.
+void on_fatal_signal_cleanup() noexcept;
+
 /// A result folder being written: checked, locked and staged at construction; put in place by
 /// commit(). Destroying it uncommitted (an error, an interrupt) removes the staging folder and
 /// leaves the target untouched.
@@ -58,9 +69,19 @@ class OutputDir {
   /// Writes the marker (listing every file of the staging folder) and puts the result in place,
   /// replacing a previous result (re-checked now) only after the new one is complete.
   void commit();
+  /// What a second SIGINT/SIGTERM (on_fatal_signal_cleanup) does with the staging folder: by
+  /// default it is removed; with `keep` it is put in place as it is, with a marker listing what
+  /// it holds then. A caller that keeps must hold the staging folder in a state that the next
+  /// run accepts (a resumable result: state file and journal) from this call on.
+  void keep_on_fast_exit(bool keep) noexcept;
 
  private:
   void release() noexcept;
+  void remove_stale_staging(const std::filesystem::path& parent, const std::string& base);
+  void arm_fast_path() noexcept;
+  void disarm_fast_path() noexcept;
+  void free_slot() noexcept;
+  int slot_ = -1;  ///< this folder's slot for the signal handler's fast path, -1: none
   std::filesystem::path target_, tmp_, lock_path_;
   std::string command_, label_, option_;
   bool force_ = false, committed_ = false;

@@ -82,5 +82,8 @@ std::vector<std::filesystem::path> write_controller_figures(const Controller& ct
 
 /// Writes text to a file; throws std::runtime_error naming the file on failure.
 void write_text_file(const std::filesystem::path& p, const std::string& text);
+/// As write_text_file, but written beside `p` and renamed over it: whoever reads `p`, even after
+/// the process was stopped at any instant, sees the whole old or the whole new text.
+void write_text_file_atomic(const std::filesystem::path& p, const std::string& text);
 
 }  // namespace pamctl

@@ -160,6 +160,7 @@ struct TuneReport {
   std::vector<double> best_x;
   std::string stop_reason;
   double wall_s = 0;
+  std::string tables;  ///< summary.md's tables (Markdown): the tuned parameters, default vs tuned per case
 };
 
 /// Runs the tuning and writes `out` (tuned.yaml, history.csv, summary.md, figures/); an interrupt
