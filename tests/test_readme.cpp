@@ -39,6 +39,21 @@ std::string shell_quote(const std::string& s) {
 using pamctl::testing::Proc;
 Proc sh(const std::string& cmd) { return pamctl::testing::shell(cmd + " 2>&1"); }
 
+// The README's controller table is the registry's (pamctl controllers --markdown), not a copy
+// that goes stale.
+TEST(Readme, ControllerTableIsTheRegistrys) {
+  const std::string readme = slurp(fs::path(PAMCTL_SOURCE_DIR) / "README.md");
+  const std::string open = "<!-- controllers:", close = "<!-- /controllers -->";
+  const auto a = readme.find(open), b = readme.find(close);
+  ASSERT_NE(a, std::string::npos) << "README.md: no '" << open << "' block";
+  ASSERT_NE(b, std::string::npos);
+  const auto from = readme.find('\n', a) + 1;
+  const Proc p = pamctl::testing::shell(std::string(PAMCTL_CLI) + " controllers --markdown");
+  ASSERT_EQ(p.rc, 0) << p.out;
+  EXPECT_EQ(readme.substr(from, b - from), p.out)
+      << "README.md's controller table differs from `pamctl controllers --markdown`: paste its output";
+}
+
 TEST(Readme, QuickTourRuns) {
   const std::string readme = slurp(fs::path(PAMCTL_SOURCE_DIR) / "README.md");
   const auto tour = block_after(readme, "## Quick tour", "sh");

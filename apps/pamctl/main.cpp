@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -47,7 +48,15 @@ namespace {
 
 /// `pamctl controllers`: one line per registered type; `pamctl controllers TYPE`: every
 /// parameter with its default on `plant`, unit, allowed values and help (control/registry.hpp).
-int cmd_controllers(const std::string& type, const std::string& plant) {
+int cmd_controllers(const std::string& type, const std::string& plant, bool markdown) {
+  if (markdown) {  // the README's table (tests/test_readme.cpp checks that they agree)
+    if (!type.empty()) throw InputError("controllers --markdown: lists every type; drop '" + type + "'");
+    std::printf("| `controller.type` | what it is | plants |\n|---|---|---|\n");
+    for (const auto& r : controller_registry())
+      std::printf("| `%s` | %s | %s |\n", r.name.c_str(), r.summary.c_str(),
+                  r.needs_two_link_model ? "two-link, pam-rig" : "every plant");
+    return 0;
+  }
   if (type.empty()) {
     std::size_t w = 0;
     for (const auto& r : controller_registry()) w = std::max(w, r.name.size());
@@ -73,12 +82,33 @@ int cmd_controllers(const std::string& type, const std::string& plant) {
 constexpr int kExitOk = 0, kExitInternal = 1, kExitInput = 2, kExitAborted = 3, kExitInterrupted = 130;
 constexpr const char* kExitTable =
     "Exit status: 0 ok, 2 bad input or usage (the message names the file, key or option), 3 a run diverged "
-    "or aborted, 130 interrupted (SIGINT/SIGTERM: nothing is left behind), 1 internal error.\n";
+    "or aborted, 130 interrupted (SIGINT/SIGTERM; what an interrupt keeps: each subcommand's --help), 1 internal "
+    "error.\n";
+
+/// A subcommand's footer: the exit table with what an interrupt (Ctrl-C, SIGTERM) keeps.
+std::string exit_footer(const std::string& interrupt_keeps) {
+  return "Exit status: 0 ok, 2 bad input or usage (the message names the file, key or option), 3 a run diverged "
+         "or aborted, 1 internal error, 130 interrupted (SIGINT/SIGTERM): " +
+         interrupt_keeps + "\n";
+}
+constexpr const char* kKeepsNothing =
+    "nothing is written (the staging folder is removed; a second Ctrl-C exits at once and removes it too).";
 
 /// First SIGINT/SIGTERM: ask the work to stop (it unwinds, removes its staging folder or keeps
 /// a resumable result, exits 130). A second one: the signal-safe fast path (staging folders
 /// removed or, for campaign and tune, kept as resumable results; lock files removed), then exit.
+std::atomic<int> g_signals{0};
+static_assert(std::atomic<int>::is_always_lock_free, "counted in the signal handler");
+
 extern "C" void on_signal(int) {
+  const int n = g_signals.fetch_add(1) + 1;
+  if (n == 2 && pamctl::hardware_guarded()) {
+    constexpr char msg[] =
+        "pamctl: stopping: the real-time loop writes the safe command and deactivates the hardware first; "
+        "interrupt once more to exit at once without that\n";
+    (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
+    return;
+  }
   if (pamctl::interrupt_requested()) {
     constexpr char msg[] = "pamctl: interrupted again, exiting now\n";
     (void)!::write(STDERR_FILENO, msg, sizeof msg - 1);
@@ -95,6 +125,16 @@ void install_signal_handlers() {
   sa.sa_flags = 0;
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+/// The shortest decimal text that reads back as `x` (0.2, not 0.20000000000000001).
+std::string shortest_text(double x) {
+  char b[32];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, x);
+    if (std::strtod(b, nullptr) == x) break;
+  }
+  return b;
 }
 
 /// A command-line number checked like a file value: finite, in range, named in the message.
@@ -129,13 +169,15 @@ struct Common {
   std::string out;
   bool force = false, quiet = false;
   bool mat = false;                     ///< --mat: log.mat beside log.csv
-  std::vector<double> fuzzy_snapshots;  ///< --fuzzy-snapshots T1,T2,…
-  std::string warm_start;               ///< --warm-start DIR (run): controller.warm_start
+  std::vector<double> fuzzy_snapshots;  ///< --fuzzy-snapshots T1,T2,… (parsed from fuzzy_snapshot_text)
+  std::vector<std::string> fuzzy_snapshot_text;
+  std::string warm_start;  ///< --warm-start DIR (run): controller.warm_start
 };
 
 /// --live and its options (run, rt), --pace (run).
 struct LiveArgs {
   bool live = false;
+  std::vector<const CLI::Option*> scope_options;  ///< --port/--live-port, --bind, --live-rate: only with --live
   int port = 8080;
   std::string bind = "127.0.0.1";
   double rate = 60.0;
@@ -160,15 +202,60 @@ void warn_if_open(const std::string& bind) {
 void add_live_options(CLI::App* sub, LiveArgs& a, const char* port_names) {
   sub->add_flag("--live", a.live,
                 "serve a live scope of the loop in the browser (docs/live.md): prints its URL on stderr");
-  sub->add_option(port_names, a.port, "--live: the scope's TCP port (default 8080; 0: any free port)")
-      ->check(CLI::Range(0, 65535));
-  sub->add_option("--bind", a.bind, "--live: the address to listen on (default 127.0.0.1, this machine only)");
-  sub->add_option("--live-rate", a.rate, "--live: rows per second sent to the browser (default 60), in [1, 10000]")
-      ->check(finite_in(1.0, 10000.0, false));
+  a.scope_options.push_back(
+      sub->add_option(port_names, a.port, "--live: the scope's TCP port (default 8080; 0: any free port)")
+          ->check(CLI::Range(0, 65535)));
+  a.scope_options.push_back(
+      sub->add_option("--bind", a.bind, "--live: the address to listen on (default 127.0.0.1, this machine only)"));
+  a.scope_options.push_back(
+      sub->add_option("--live-rate", a.rate, "--live: rows per second sent to the browser (default 60), in [1, 10000]")
+          ->check(finite_in(1.0, 10000.0, false)));
+}
+
+/// The scope's options without --live would be silently ignored: refused instead.
+void check_live_options(const LiveArgs& a) {
+  if (a.live) return;
+  for (const auto* o : a.scope_options)
+    if (o->count() > 0)
+      throw InputError(o->get_name() +
+                       ": an option of the live scope, which runs only with --live (add --live, or "
+                       "drop " +
+                       o->get_name() + ")");
+}
+
+/// --fuzzy-snapshots T1,T2,…: numbers, no empty items (the range is checked against the scenario).
+std::vector<double> parse_snapshot_times(const std::vector<std::string>& given) {
+  std::vector<double> out;
+  std::vector<std::string> items;
+  std::string all;
+  for (const auto& g : given) {
+    all += (all.empty() ? "" : ",") + g;
+    for (std::size_t from = 0;;) {
+      const std::size_t comma = g.find(',', from);
+      items.push_back(g.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+      if (comma == std::string::npos) break;
+      from = comma + 1;
+    }
+  }
+  for (const auto& i : items) {
+    if (i.empty()) throw InputError("--fuzzy-snapshots '" + all + "': an empty item (write e.g. 5,10)");
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(i, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != i.size() || !std::isfinite(v))
+      throw InputError("--fuzzy-snapshots: expected times in seconds, e.g. 5,10 (got '" + i + "')");
+    out.push_back(v);
+  }
+  return out;
 }
 
 int cmd_run(const std::string& file, const std::string& controller, const Common& c, bool plots, bool svg,
             const LiveArgs& live_args) {
+  check_live_options(live_args);
   Scenario s = controller.empty() ? scenario_from(file) : with_controller(scenario_from(file), controller);
   if (!c.warm_start.empty()) {  // as controller.warm_start, the folder taken from the working folder
     const std::string dir = std::filesystem::absolute(c.warm_start).lexically_normal().string();
@@ -211,6 +298,7 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
     opt.live = feed.get();
   }
   RunOutcome r;
+  const auto wall0 = std::chrono::steady_clock::now();
   try {
     r = run_scenario(s, dir, opt);
   } catch (...) {
@@ -227,19 +315,32 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
     std::fprintf(stderr, "pamctl: partial log kept as %s (not a result)\n", (dir / "log.aborted.csv").c_str());
     return kExitAborted;
   }
-  std::printf(
-      "scenario %s, controller %s: %zu samples, %.3f s simulated in %.3f s wall (%.0fx real time), "
-      "controller median %.0f ns/step\n",
-      s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
-      s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  if (pace > 0) {  // the wall time is the pace's: say so, and what the computing took
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::printf(
+        "scenario %s, controller %s: %zu samples, %.3f s simulated in %.1f s wall, paced at %gx real time "
+        "(computing took %.3f s: it could run at %.0fx), controller median %.0f ns/step\n",
+        s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, wall, pace, r.sim.wall_time_s,
+        s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  } else {
+    std::printf(
+        "scenario %s, controller %s: %zu samples, %.3f s simulated in %.3f s wall (%.0fx real time), "
+        "controller median %.0f ns/step\n",
+        s.name.c_str(), r.controller.c_str(), r.sim.steps, s.simulation.duration, r.sim.wall_time_s,
+        s.simulation.duration / r.sim.wall_time_s, r.sim.controller_median_ns);
+  }
   if (r.sim.safe_state)
     std::printf("SAFE STATE at t = %.4f s (actuators neutral, controller stopped): %s\n", r.sim.safe_state_time,
                 r.sim.fault_reason.c_str());
   else if (!r.sim.fault_reason.empty())
     std::printf("fault detected (safe state disabled): %s\n", r.sim.fault_reason.c_str());
-  if (r.sim.saturated_samples > 0 || r.sim.frozen_samples > 0)
+  // "adaptation frozen" only for a law that adapts (PID, CTC and the fixed-table FSMC do not).
+  const bool adapts = r.final_controller->adapts().rfind("nothing", 0) != 0;
+  if (adapts && (r.sim.saturated_samples > 0 || r.sim.frozen_samples > 0))
     std::printf("command saturated in %zu samples, adaptation frozen in %zu samples\n", r.sim.saturated_samples,
                 r.sim.frozen_samples);
+  else if (r.sim.saturated_samples > 0)
+    std::printf("command saturated in %zu samples\n", r.sim.saturated_samples);
   if (const std::string rules = r.final_controller->rule_breakdown(); !rules.empty())
     std::printf("fuzzy rules per joint: %zu = %s\n", r.final_controller->rule_count(), rules.c_str());
   if (r.lyapunov.available) {
@@ -276,12 +377,11 @@ std::pair<long, long> memory_kb() {
 int cmd_soak(const std::string& file, double duration, const Common& c) {
   Scenario s = scenario_from(file.empty() ? "scenarios/soak/eafsmc-rig-1h.yaml" : file);
   if (duration > 0) {
-    char v[32];
-    std::snprintf(v, sizeof v, "%.17g", duration);
+    const std::string v = shortest_text(duration);
     if (!(duration > s.metrics.t_from))
-      throw InputError("--duration " + std::string(v) + ": must be longer than the scenario's metrics.from (" +
+      throw InputError("--duration " + v + ": must be longer than the scenario's metrics.from (" +
                        std::to_string(s.metrics.t_from) + " s, " + s.source + ")");
-    s = with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + std::string(v));
+    s = with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + v);
   }
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results") / s.name : std::filesystem::path(c.out);
@@ -344,11 +444,10 @@ struct RtArgs {
 // --duration: simulation.duration (and metrics.to when it covers the metrics window).
 Scenario with_duration(Scenario s, double duration) {
   if (!(duration > 0)) return s;
-  char v[32];
-  std::snprintf(v, sizeof v, "%.17g", duration);
+  const std::string v = shortest_text(duration);
   return duration > s.metrics.t_from
-             ? with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + std::string(v))
-             : with_settings(s, {{"simulation.duration", v}}, "--duration " + std::string(v));
+             ? with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + v)
+             : with_settings(s, {{"simulation.duration", v}}, "--duration " + v);
 }
 
 /// `pamctl scope RUN|log.csv`: the scope's page over a finished log, served until Ctrl-C.
@@ -366,6 +465,11 @@ int cmd_scope(const std::string& path, const LiveArgs& a) {
 }
 
 int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const LiveArgs& live_args) {
+  check_live_options(live_args);
+  if (a.hardware != "udp" && (a.port > 0 || !a.host.empty()))
+    throw InputError(std::string(a.port > 0 ? "--port" : "--host") +
+                     ": the plant server's address, only with --hardware udp (this is --hardware " + a.hardware +
+                     (live_args.live ? "; the live scope's port is --live-port)" : ")"));
   const Scenario s = with_duration(scenario_from(file), a.duration);
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results") / (s.name + "-rt") : std::filesystem::path(c.out);
@@ -395,8 +499,11 @@ int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const Live
       "compute [us]: p50 %.1f  p99 %.1f  max %.1f; overruns %zu (%s, %zu periods skipped), dropped log rows %zu\n",
       t.compute.p50 * 1e6, t.compute.p99 * 1e6, t.compute.max * 1e6, t.overruns, a.overrun.c_str(), t.skipped_periods,
       t.dropped_rows);
-  std::printf("SCHED_FIFO %s, mlockall %s, CPU affinity %s\n", t.fifo_granted ? "granted" : "not granted",
-              t.mlock_granted ? "granted" : "not granted",
+  // What was asked for: --lockstep asks for neither SCHED_FIFO nor mlockall, --priority 0 not for SCHED_FIFO.
+  const bool fifo_asked = !a.lockstep && a.priority > 0, mlock_asked = !a.lockstep;
+  std::printf("SCHED_FIFO %s, mlockall %s, CPU affinity %s\n",
+              !fifo_asked ? "not requested" : (t.fifo_granted ? "granted" : "not granted"),
+              !mlock_asked ? "not requested" : (t.mlock_granted ? "granted" : "not granted"),
               a.cpu < 0 ? "not requested" : (t.affinity_granted ? "granted" : "not granted"));
   if (o.rt.safe_state) std::printf("SAFE STATE at t = %.4f s: %s\n", o.rt.safe_state_time, o.rt.fault_reason.c_str());
   if (a.hardware == "udp") {
@@ -697,14 +804,14 @@ int main(int argc, char** argv) {
     sub->add_flag("-q,--quiet", common.quiet, "no progress lines");
   };
   auto* run = app.add_subcommand("run", "run one scenario (default: built-in paper-steps)");
+  run->footer(exit_footer(kKeepsNothing));
   run->add_option("scenario", file, "scenario YAML file or built-in name (paper-steps)");
   output_options(run, "results/<scenario name>");
   run->add_flag("--no-plots", no_plots, "skip figures");
   run->add_flag("--svg", svg, "also write SVG figures");
   run->add_flag("--mat", common.mat, "also write log.mat (MATLAB/Simulink structures with time, metrics, config)");
-  run->add_option("--fuzzy-snapshots", common.fuzzy_snapshots,
-                  "also write the fuzzy systems (FLL, FIS) at these times [s], comma-separated, to fuzzy/at-<T>s/")
-      ->delimiter(',');
+  run->add_option("--fuzzy-snapshots", common.fuzzy_snapshot_text,
+                  "also write the fuzzy systems (FLL, FIS) at these times [s], comma-separated, to fuzzy/at-<T>s/");
   LiveArgs live_args;
   add_live_options(run, live_args, "--port,--live-port");
   run->add_option("--pace", live_args.pace,
@@ -721,25 +828,27 @@ int main(int argc, char** argv) {
 
   std::vector<double> k0{20.0, 10.0};
   auto* sk = app.add_subcommand("select-k", "the paper's K-selection procedure: max |df| along a run, suggested K");
+  sk->footer(exit_footer(kKeepsNothing));
   sk->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
   sk->add_option("--k-trial", k0, "trial switching gains K for the recording run (default 20 10)")
       ->check(finite_in(0.0, 1e6, true));
 
   std::string list = "smc,eafsmc";
   auto* cmp = app.add_subcommand("compare", "one scenario, several controllers: one table of every metric, overlays");
+  cmp->footer(exit_footer(kKeepsNothing));
   cmp->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
   cmp->add_option("--controllers", list, "comma-separated controller types (default smc,eafsmc)");
   output_options(cmp, "results/<scenario>-compare");
   cmp->add_flag("--no-plots", no_plots, "skip figures");
   cmp->add_flag("--svg", svg, "also write SVG figures");
   cmp->add_flag("--mat", common.mat, "also write each run's log.mat (MATLAB/Simulink)");
-  cmp->add_option("--fuzzy-snapshots", common.fuzzy_snapshots,
-                  "also write each fuzzy controller's systems at these times [s] to <controller>/fuzzy/at-<T>s/")
-      ->delimiter(',');
+  cmp->add_option("--fuzzy-snapshots", common.fuzzy_snapshot_text,
+                  "also write each fuzzy controller's systems at these times [s] to <controller>/fuzzy/at-<T>s/");
 
   double soak_duration = 0.0;
   auto* soak =
       app.add_subcommand("soak", "long run (default scenarios/soak/eafsmc-rig-1h.yaml): bounded adaptation, memory");
+  soak->footer(exit_footer(kKeepsNothing));
   soak->add_option("scenario", file, "scenario YAML file (default scenarios/soak/eafsmc-rig-1h.yaml)");
   soak->add_option("--duration", soak_duration, "override simulation.duration [s], in (0, 1e7]")
       ->check(finite_in(0.0, 1e7, true));
@@ -747,12 +856,16 @@ int main(int argc, char** argv) {
 
   std::string ctrl_type, ctrl_plant = "two-link";
   auto* ctl = app.add_subcommand("controllers", "list the controller types, or one type's parameters");
+  ctl->footer(exit_footer("nothing is written."));
   ctl->add_option("type", ctrl_type, "a controller type: list its parameters, defaults, units and ranges");
+  bool ctrl_markdown = false;
+  ctl->add_flag("--markdown", ctrl_markdown, "the list of types as a Markdown table (the README's)");
   ctl->add_option("--plant", ctrl_plant, "show the defaults for this plant type (default two-link)")
       ->check(CLI::IsMember({"two-link", "serial", "pam-rig"}));
 
   bool no_figures = false;
   auto* rep = app.add_subcommand("reproduce", "the paper's whole simulation study: figures, Table 2, claims, report");
+  rep->footer(exit_footer(kKeepsNothing));
   output_options(rep, "results/reproduce");
   rep->add_flag("--no-figures", no_figures, "skip figure rendering");
   bool no_noise = false, noise_only = false, no_campaign = false;
@@ -765,6 +878,10 @@ int main(int argc, char** argv) {
   RtArgs rt_args;
   auto* rt = app.add_subcommand(
       "rt", "run a scenario's controller in the real-time loop against a hardware backend (docs/realtime.md)");
+  rt->footer(
+      exit_footer("the loop writes the safe command, deactivates the hardware and keeps the log so far (log.csv, "
+                  "metrics.json, config.yaml, timing.json) as the result; a second Ctrl-C still waits for the safe "
+                  "command, a third exits at once and keeps nothing."));
   rt->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
   rt->add_option("--hardware", rt_args.hardware, "hardware backend: sim, udp (a plant-server), comedi (a D/A card)")
       ->check(CLI::IsMember({"sim", "udp", "comedi"}));
@@ -786,6 +903,7 @@ int main(int argc, char** argv) {
 
   auto* scp =
       app.add_subcommand("scope", "the live scope's page on a finished run's log.csv, until Ctrl-C (docs/live.md)");
+  scp->footer(exit_footer("the page stops being served; nothing is written."));
   scp->add_option("log", file, "a run's folder or its log.csv")->required();
   scp->add_option("--port,--live-port", live_args.port, "TCP port (default 8080; 0: any free port)")
       ->check(CLI::Range(0, 65535));
@@ -794,6 +912,7 @@ int main(int argc, char** argv) {
   ServerArgs srv_args;
   auto* srv = app.add_subcommand(
       "plant-server", "serve a scenario's plant over UDP to `pamctl rt --hardware udp` (software in the loop)");
+  srv->footer(exit_footer("the session ends (the client sees the server gone); --summary is still written."));
   srv->add_option("scenario", file, "scenario YAML file or built-in name (default paper-steps)");
   srv->add_option("--port", srv_args.port, "UDP port (default hardware.udp.port, 47100; 0: any free port)")
       ->check(CLI::Range(0, 65535));
@@ -815,6 +934,7 @@ int main(int argc, char** argv) {
   identify::IdentifyCommand id_args;
   auto* idf =
       app.add_subcommand("identify", "fit the PAM rig's declared parameters to logged runs (docs/identification.md)");
+  idf->footer(exit_footer(kKeepsNothing));
   idf->add_option("logs", id_args.logs, "log CSV files to fit (pamctl's log.csv, or mapped by --columns)")->required();
   idf->add_option("--params", id_args.config, "YAML: the parameters to fit, their bounds, the base model")->required();
   idf->add_option("--columns", id_args.columns, "YAML column map (default: pamctl's log.csv columns)");
@@ -828,6 +948,9 @@ int main(int argc, char** argv) {
   auto* camp = app.add_subcommand(
       "campaign",
       "Monte Carlo robustness and parameter sweeps: many runs on every core, shards, MPI (docs/campaigns.md)");
+  camp->footer(
+      exit_footer("the runs done so far stay in the output folder as an interrupted result (journal.csv, "
+                  "campaign.json): continue it with --resume; a second Ctrl-C keeps them too."));
   camp->add_option("campaign", camp_args.file, "campaign YAML file (scenarios/campaigns/*.yaml)");
   camp->add_option("--threads", camp_args.threads,
 #ifdef PAMCTL_MPI
@@ -844,6 +967,7 @@ int main(int argc, char** argv) {
   camp->add_flag("--mat", common.mat, "the worst runs' log.mat beside their log.csv (MATLAB/Simulink)");
   output_options(camp, "results/<campaign name>");
   auto* merge = camp->add_subcommand("merge", "join shard results (pamctl campaign FILE --shard I/N) into one");
+  merge->footer(exit_footer(kKeepsNothing));
   merge->add_option("shards", camp_args.merge, "the shard folders")->required();
   merge->add_option("-o,--output", common.out, "the merged result's folder")->required();
   merge->add_flag("--force", common.force, "replace a previous pamctl result in the output folder");
@@ -854,6 +978,9 @@ int main(int argc, char** argv) {
   TuneArgs tune_args;
   auto* tun =
       app.add_subcommand("tune", "automatic gain tuning: NLopt and pagmo2 optimisers over cases (docs/tuning.md)");
+  tun->footer(
+      exit_footer("the evaluations done so far stay in the output folder as an interrupted result (journal.csv, "
+                  "tuning.json): continue it with --resume; a second Ctrl-C keeps them too."));
   tun->add_option("tuning", tune_args.file, "tuning YAML file (scenarios/tuning/*.yaml)");
   tun->add_option("--threads", tune_args.threads, "worker threads (default: every hardware thread)")
       ->check(CLI::Range(1, 1024));
@@ -883,12 +1010,13 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
   try {
+    common.fuzzy_snapshots = parse_snapshot_times(common.fuzzy_snapshot_text);
     if (*run) return cmd_run(file, controller, common, !no_plots, svg, live_args);
     if (*sk) return cmd_select_k(file, k0);
     if (*soak) return cmd_soak(file, soak_duration, common);
     if (*cmp) return cmd_compare(file, list, common, !no_plots, svg);
     if (*rep) return cmd_reproduce(common, !no_figures, !noise_only, !no_noise, !no_campaign);
-    if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant);
+    if (*ctl) return cmd_controllers(ctrl_type, ctrl_plant, ctrl_markdown);
     if (*rt) return cmd_rt(file, rt_args, common, live_args);
     if (*scp) return cmd_scope(file, live_args);
     if (*srv) return cmd_plant_server(file, srv_args);

@@ -16,6 +16,19 @@ void request_interrupt() noexcept;
 [[nodiscard]] bool interrupt_requested() noexcept;
 /// Clears the flag (tests).
 void clear_interrupt() noexcept;
+/// While one lives (the real-time loop drives hardware), a second SIGINT/SIGTERM does not end
+/// the process at once: the loop, which polls the flag every period, first writes the safe
+/// command and deactivates the hardware. Only a third signal exits at once. Nestable.
+class HardwareGuard {
+ public:
+  HardwareGuard() noexcept;
+  ~HardwareGuard();
+  HardwareGuard(const HardwareGuard&) = delete;
+  HardwareGuard& operator=(const HardwareGuard&) = delete;
+};
+/// Whether a HardwareGuard lives (async-signal-safe).
+[[nodiscard]] bool hardware_guarded() noexcept;
+
 /// Throws Interrupted when an interrupt was requested.
 inline void throw_if_interrupted() {
   if (interrupt_requested()) throw Interrupted("interrupted");

@@ -131,7 +131,7 @@ PidConfig pid_defaults(std::string_view plant) {
 void visit_params(ParamVisitor& v, CtcConfig& c) {
   v.joint_vector({"Kp", "1/s^2", "position gain (omega^2)", Range::non_negative()}, c.Kp);
   v.joint_vector({"Kd", "1/s", "velocity gain (2 zeta omega)", Range::non_negative()}, c.Kd);
-  v.begin_section("estimate", "the estimated two-link model M, C1, G (SPEC 2)");
+  v.begin_section("estimate", "the estimated two-link model M, C1, G (paper eq 41-44 with estimated P1, P2)");
   visit_params(v, c.estimate);
   v.end_section();
 }

@@ -11,6 +11,7 @@
 #include "pamctl/control/smc.hpp"
 #include "pamctl/control/sta.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/text_hints.hpp"
 
 namespace pamctl {
 
@@ -39,21 +40,23 @@ std::vector<ControllerType> rows() {
          return std::make_unique<SlidingModeController>(as<SmcConfig>(a),
                                                         std::make_unique<TwoLinkArm>(as<SmcConfig>(a).estimate));
        }},
-      {"eafsmc", "the paper's enhanced adaptive fuzzy SMC: F, B, H learnt online (eq 22-31, errata E3/E4, G1)", false,
-       [](std::string_view p) -> std::any { return eafsmc_defaults(p); }, visit_any<EafsmcConfig>,
+      {"eafsmc",
+       "the paper's enhanced adaptive fuzzy SMC: F, B, H learnt online (eq 22-31; errata E3, E4 and gap G1 of "
+       "docs/paper.md)",
+       false, [](std::string_view p) -> std::any { return eafsmc_defaults(p); }, visit_any<EafsmcConfig>,
        [](const std::any& a) -> Ptr { return std::make_unique<Eafsmc>(as<EafsmcConfig>(a)); }, true,
        [](std::any& a, const std::filesystem::path& dir) { eafsmc_warm_start(std::any_cast<EafsmcConfig&>(a), dir); }},
-      {"fsmc", "fuzzy SMC with a fixed rule table (Chang's line; a reconstruction, SPEC 6)", false,
+      {"fsmc", "fuzzy SMC with a fixed rule table (Chang's line; a reconstruction: docs/paper.md, Comparators)", false,
        [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Static, p); }, visit_any<FsmcConfig>,
        make_fsmc},
-      {"sofsmc", "self-organising fuzzy SMC: the rule table learns (a reconstruction, SPEC 6)", false,
-       [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::SelfOrganizing, p); }, visit_any<FsmcConfig>,
-       make_fsmc},
+      {"sofsmc", "self-organising fuzzy SMC: the rule table learns (a reconstruction: docs/paper.md, Comparators)",
+       false, [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::SelfOrganizing, p); },
+       visit_any<FsmcConfig>, make_fsmc},
       {"asofsmc", "adaptive self-organising FSMC: table, learning rate and weighting adapt (a reconstruction)", false,
        [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Adaptive, p); }, visit_any<FsmcConfig>,
        make_fsmc},
-      {"fcmac-smc", "fuzzy-CMAC + SMC hybrid (Shi & Shen's comparator; a reconstruction, SPEC 6)", false,
-       [](std::string_view p) -> std::any { return fcmac_smc_defaults(p); }, visit_any<FcmacSmcConfig>,
+      {"fcmac-smc", "fuzzy-CMAC + SMC hybrid (Shi & Shen's comparator; a reconstruction: docs/paper.md, Comparators)",
+       false, [](std::string_view p) -> std::any { return fcmac_smc_defaults(p); }, visit_any<FcmacSmcConfig>,
        [](const std::any& a) -> Ptr { return std::make_unique<FcmacSmc>(as<FcmacSmcConfig>(a)); }},
       {"pid", "PID with conditional-integration anti-windup (baseline)", false,
        [](std::string_view p) -> std::any { return pid_defaults(p); }, visit_any<PidConfig>,
@@ -101,7 +104,8 @@ std::string controller_type_list() {
 const ControllerType& controller_type(std::string_view name) {
   for (const auto& r : controller_registry())
     if (r.name == name) return r;
-  throw InputError("unknown controller '" + std::string(name) + "' (available: " + controller_type_list() + ")");
+  throw InputError("unknown controller '" + std::string(name) + "' (available: " + controller_type_list() + ")" +
+                   value_hint(std::string(name), controller_types()));
 }
 
 std::vector<std::string> tracking_controller_types() {

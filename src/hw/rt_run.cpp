@@ -7,6 +7,7 @@
 #include "pamctl/hw/comedi_hardware.hpp"
 #include "pamctl/hw/sim_hardware.hpp"
 #include "pamctl/hw/udp_hardware.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/io/mat.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/run.hpp"
@@ -74,7 +75,10 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
 
   lo.scope = scope.get();
   RtRunOutcome o;
-  o.rt = run_rt_loop(*hw, *plant, *ref, *ctrl, s.simulation, lo);
+  {
+    const HardwareGuard guard;  // a second Ctrl-C lets the loop write the safe command first
+    o.rt = run_rt_loop(*hw, *plant, *ref, *ctrl, s.simulation, lo);
+  }
   if (scope) scope->finish(o.rt.safe_state ? "safe state" : to_string(o.rt.stop));
   o.controller = std::string(ctrl->name());
 

@@ -8,6 +8,7 @@
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
+#include "pamctl/text_hints.hpp"
 
 namespace pamctl {
 
@@ -25,9 +26,10 @@ std::vector<std::string> parse_controller_list(const std::string& list) {
   std::string allowed;
   for (const auto& t : types) allowed += (allowed.empty() ? "" : ", ") + t;
   while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
+    if (item.empty()) throw InputError("--controllers '" + list + "': an empty item (write e.g. smc,eafsmc)");
     if (std::find(types.begin(), types.end(), item) == types.end())
-      throw InputError("--controllers: unknown controller '" + item + "' (allowed: " + allowed + ")");
+      throw InputError("--controllers: unknown controller '" + item + "' (allowed: " + allowed + ")" +
+                       value_hint(item, types));
     if (std::find(out.begin(), out.end(), item) != out.end())
       throw InputError("--controllers: '" + item + "' listed twice");
     out.push_back(item);

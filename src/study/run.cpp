@@ -177,15 +177,32 @@ std::vector<std::size_t> check_fuzzy_snapshots(const Scenario& s, const std::vec
                     s.name.c_str(), T);
       throw InputError(b);
     }
-    k.push_back(static_cast<std::size_t>(std::llround(t / dt)));
+    const auto sample = static_cast<std::size_t>(std::llround(t / dt));
+    if (sample == 0) {
+      char b[240];
+      std::snprintf(b, sizeof b,
+                    "--fuzzy-snapshots: %g s is nearer to t = 0 than to the first sample after it (the period of "
+                    "scenario '%s' is %g s): allowed [%g, %g] s",
+                    t, s.name.c_str(), dt, dt / 2, T);
+      throw InputError(b);
+    }
+    k.push_back(sample);
   }
   std::sort(k.begin(), k.end());
+  if (const auto twice = std::adjacent_find(k.begin(), k.end()); twice != k.end()) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "--fuzzy-snapshots: two of the times fall on the same sample, t = %.10g s (the period of scenario "
+                  "'%s' is %g s): give each time once",
+                  static_cast<double>(*twice) * dt, s.name.c_str(), dt);
+    throw InputError(b);
+  }
   return k;
 }
 
 std::string fuzzy_snapshot_folder(double t) {
   char b[64];
-  std::snprintf(b, sizeof b, "at-%gs", t);
+  std::snprintf(b, sizeof b, "at-%.10gs", t);
   return b;
 }
 

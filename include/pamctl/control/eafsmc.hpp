@@ -149,7 +149,7 @@ class Eafsmc final : public Controller {
   /// Rules per joint, counted from the fuzzy systems: F̂_j + b̂_j1..b̂_jm (grid) + ĥ_j (single).
   [[nodiscard]] std::size_t rule_count() const noexcept override;
   [[nodiscard]] std::string_view adapts() const noexcept override {
-    return "consequents of F, B, H (no premise law: gap G2)";
+    return "consequents of F, B, H (the paper gives no premise law: docs/paper.md, gap G2)";
   }
   // Study hooks (controller.hpp; src/control/eafsmc/hooks.cpp).
   [[nodiscard]] std::string rule_breakdown() const override;

@@ -54,7 +54,7 @@ void visit_params(ParamVisitor& v, EafsmcConfig& c) {
   v.choice({"adaptation_sign", "", "corrected (erratum E3) or printed (eq 31 as printed: diverges)"}, c.printed_sign,
            {{"corrected", false}, {"printed", true}});
   v.boolean({"tau_in_b_law", "", "erratum E4: the b law carries tau_k (false = as printed)"}, c.tau_in_b_law);
-  v.begin_section("projection", "gap G1: keeps every rule's B_l, hence B, invertible");
+  v.begin_section("projection", "docs/paper.md, gap G1: keeps every rule's B_l, hence B, invertible");
   v.boolean({"enabled", "", "project B_l onto P after every adaptation step"}, c.projection);
   v.number({"sigma_min", "", "smallest eigenvalue of sym(B_l)", Range::positive()}, c.sigma_min);
   v.number({"sigma_max", "", "largest eigenvalue of sym(B_l)", Range::positive()}, c.sigma_max);
