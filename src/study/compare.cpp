@@ -26,7 +26,10 @@ std::vector<std::string> parse_controller_list(const std::string& list) {
   std::string allowed;
   for (const auto& t : types) allowed += (allowed.empty() ? "" : ", ") + t;
   while (std::getline(ss, item, ',')) {
-    if (item.empty()) throw InputError("--controllers '" + list + "': an empty item (write e.g. smc,eafsmc)");
+    if (item.empty()) {
+      if (list.find_first_not_of(',') == std::string::npos) break;  // nothing but commas: "empty list"
+      throw InputError("--controllers '" + list + "': an empty item (write e.g. smc,eafsmc)");
+    }
     if (std::find(types.begin(), types.end(), item) == types.end())
       throw InputError("--controllers: unknown controller '" + item + "' (allowed: " + allowed + ")" +
                        value_hint(item, types));
