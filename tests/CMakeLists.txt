@@ -34,6 +34,21 @@ if(PAMCTL_OCTAVE)
   add_test(NAME octave.log_mat COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/octave/run.sh $<TARGET_FILE:pamctl_cli>
                                        ${CMAKE_CURRENT_BINARY_DIR}/octave-log-mat)
   set_tests_properties(octave.log_mat PROPERTIES TIMEOUT 300)
+  # The FIS files in the fuzzy-logic-toolkit (readfis + evalfis): only where its package loads.
+  execute_process(COMMAND ${PAMCTL_OCTAVE} --no-gui --no-window-system --quiet --eval "pkg load fuzzy-logic-toolkit"
+                  RESULT_VARIABLE PAMCTL_OCTAVE_FUZZY OUTPUT_QUIET ERROR_QUIET TIMEOUT 60)
+  if(PAMCTL_OCTAVE_FUZZY EQUAL 0)
+    add_executable(pamctl_fis_points octave/fis_points.cpp)
+    target_link_libraries(pamctl_fis_points PRIVATE pamctl PkgConfig::FUZZYLITE)
+    target_compile_options(pamctl_fis_points PRIVATE ${PAMCTL_WARNINGS})
+    add_dependencies(pamctl_tests pamctl_fis_points)  # built with the tests
+    add_test(NAME octave.fis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/octave/fis.sh $<TARGET_FILE:pamctl_fis_points>
+                                     ${CMAKE_CURRENT_BINARY_DIR}/octave-fis)
+    set_tests_properties(octave.fis PROPERTIES TIMEOUT 300)
+  else()
+    message(STATUS "octave's fuzzy-logic-toolkit not found (Debian: octave-fuzzy-logic-toolkit): "
+                   "the Octave check of the FIS files (tests/octave/check_fis.m) is not registered")
+  endif()
 else()
-  message(STATUS "octave not found: the Octave check of log.mat (tests/octave/) is not registered")
+  message(STATUS "octave not found: the Octave checks of log.mat and the FIS files (tests/octave/) are not registered")
 endif()

@@ -7,11 +7,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <string_view>
 
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/membership.hpp"
+#include "pamctl/io/input_file.hpp"
 
 namespace pamctl::fuzzy {
 
@@ -27,11 +31,17 @@ fl::Term* term(const MembershipFunction& mf, double g) {
     case MfShape::SigmoidRight:
       return new fl::Sigmoid(mf.name, c, 2.0 / w);
     case MfShape::Triangular: {
-      // pamctl's triangle (a, b, c) with a = b (or b = c) is a shoulder: 1 on the whole side, what
-      // a saturated input sees. fuzzylite's Trapezoid with infinite outer vertices is that shoulder.
-      const double a = mf.p[0] / g, b = mf.p[1] / g, t = mf.p[2] / g, inf = fl::inf;
-      if (mf.p[0] == mf.p[1]) return new fl::Trapezoid(mf.name, -inf, -inf, b, t);
-      if (mf.p[1] == mf.p[2]) return new fl::Trapezoid(mf.name, a, b, inf, inf);
+      const double a = mf.p[0] / g, b = mf.p[1] / g, t = mf.p[2] / g;
+      if (mf.p[0] == mf.p[1] || mf.p[1] == mf.p[2]) {
+        // pamctl's triangle (a, b, c) with a = b (or b = c) is a shoulder: 1 on the whole outer
+        // side, what a saturated input sees. A Trapezoid whose two outer vertices lie beyond the
+        // input's range (±kExportRange, and beyond the triangle): over the range the same
+        // membership, and finite, which the Fuzzy Logic Toolbox's and the fuzzy-logic-toolkit's
+        // trapmf need. restore_shoulders() makes them infinite again.
+        const double m = std::max({kExportRange, std::abs(a), std::abs(t)});
+        if (mf.p[0] == mf.p[1]) return new fl::Trapezoid(mf.name, -3.0 * m, -2.0 * m, b, t);
+        return new fl::Trapezoid(mf.name, a, b, 2.0 * m, 3.0 * m);
+      }
       return new fl::Triangle(mf.name, a, b, t);
     }
   }
@@ -66,17 +76,21 @@ std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s
   auto engine = std::make_unique<fl::Engine>(s.name);
   std::vector<std::size_t> k;
   for (std::size_t i = 0; i < s.inputs.size(); ++i) {
-    auto* in = new fl::InputVariable(s.inputs[i], -1e6, 1e6);
+    auto* in = new fl::InputVariable(s.inputs[i], -kExportRange, kExportRange);
     in->setLockValueInRange(false);
     for (const auto& mf : s.partitions[i]->mfs()) in->addTerm(term(mf, s.gains[i]));
     engine->addInputVariable(in);
     k.push_back(s.partitions[i]->size());
   }
-  auto* out = new fl::OutputVariable("y", -1e6, 1e6);
+  auto* out = new fl::OutputVariable("y", -kExportRange, kExportRange);
   out->setLockValueInRange(false);
   out->setLockPreviousValue(false);
   out->setDefaultValue(fl::nan);
-  out->setAggregation(fl::null);
+  // Rules with the same consequent: fuzzylite keeps one activated term per rule (each rule has
+  // its own Constant), but the fuzzy-logic-toolkit (and the Fuzzy Logic Toolbox) merge rules whose
+  // consequents are equal numbers into one, with the aggregation of their firing strengths: the sum
+  // keeps the weighted average; 'max' would drop all but the strongest.
+  out->setAggregation(new fl::UnboundedSum);
   out->setDefuzzifier(new fl::WeightedAverage(fl::WeightedAverage::TakagiSugeno));
   for (std::size_t l = 0; l < s.consequents.size(); ++l)
     out->addTerm(new fl::Constant("C" + std::to_string(l), s.consequents[l]));
@@ -102,14 +116,62 @@ std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s
   return engine;
 }
 
+std::size_t restore_shoulders(fl::Engine& e) {
+  std::size_t restored = 0;
+  for (fl::InputVariable* in : e.inputVariables()) {
+    const double lo = in->getMinimum(), hi = in->getMaximum();
+    for (fl::Term* t : in->terms()) {
+      auto* z = dynamic_cast<fl::Trapezoid*>(t);
+      if (z == nullptr) continue;
+      if (z->getVertexA() < lo && z->getVertexB() < lo && z->getVertexB() <= z->getVertexC()) {
+        z->setVertexA(-fl::inf);
+        z->setVertexB(-fl::inf);
+        ++restored;
+      } else if (z->getVertexD() > hi && z->getVertexC() > hi && z->getVertexC() >= z->getVertexB()) {
+        z->setVertexC(fl::inf);
+        z->setVertexD(fl::inf);
+        ++restored;
+      }
+    }
+  }
+  return restored;
+}
+
 namespace {
+
+// The shoulders of e (restore_shoulders' rule) for the comment at the top of each file: e.g.
+// "s1 NB, PB; ds1 NB, PB"; empty when there are none.
+std::string shoulder_list(const fl::Engine& e) {
+  std::string list;
+  for (const fl::InputVariable* in : e.inputVariables()) {
+    std::string names;
+    for (const fl::Term* t : in->terms())
+      if (const auto* z = dynamic_cast<const fl::Trapezoid*>(t);
+          z && ((z->getVertexA() < in->getMinimum() && z->getVertexB() < in->getMinimum()) ||
+                (z->getVertexC() > in->getMaximum() && z->getVertexD() > in->getMaximum())))
+        names += (names.empty() ? "" : ", ") + t->getName();
+    if (!names.empty()) list += (list.empty() ? "" : "; ") + in->getName() + " " + names;
+  }
+  return list;
+}
+
+std::string shoulder_note(const fl::Engine& e, char comment) {
+  const std::string list = shoulder_list(e);
+  if (list.empty()) return "";
+  char range[32];
+  std::snprintf(range, sizeof range, "%.0f", kExportRange);
+  return std::string(1, comment) + " pamctl: shoulders (membership 1 on the whole outer side): " + list + ".\n" +
+         comment + " Their outer vertices lie beyond the input's range (+-" + range +
+         "), so they are finite; pamctl reads them back as infinite (fuzzy::restore_shoulders).\n";
+}
+
 std::string fll_text(const fl::Engine& e) {
   const FullPrecision precision;
-  return fl::FllExporter().toString(&e) + "\n";
+  return shoulder_note(e, '#') + fl::FllExporter().toString(&e) + "\n";
 }
 std::string fis_text(const fl::Engine& e) {
   const FullPrecision precision;
-  return fl::FisExporter().toString(&e) + "\n";
+  return shoulder_note(e, '%') + fl::FisExporter().toString(&e) + "\n";
 }
 }  // namespace
 
@@ -171,32 +233,232 @@ double term_difference(const fl::Term& a, const fl::Term& b, double lo, double h
   return worst;
 }
 
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// Where each part of a file is, and how many there are: counted from the text before fuzzylite
+/// reads it (its importers allocate a term or rule per line, whatever their number), as
+/// fuzzylite's FllImporter and FisImporter split the text. Line numbers are 1-based.
+struct Outline {
+  std::vector<std::size_t> input_line;                               // the line of each input variable
+  std::vector<std::vector<std::size_t>> term_line;                   // the line of each input's terms
+  std::map<std::string, std::size_t, std::less<>> output_term_line;  // output term name → line
+  std::size_t outputs = 0, output_terms = 0, blocks = 0;
+  std::vector<std::size_t> rule_line;  // the line of each rule
+};
+
+[[nodiscard]] std::size_t line_of(const std::vector<std::size_t>& v, std::size_t i) { return i < v.size() ? v[i] : 0; }
+
+/// File text as it may be quoted in a message: printable ASCII as it is, any other byte (an ESC,
+/// a control character, UTF-8) as \xNN, and at most max_chars of it.
+std::string printable(std::string_view text, std::size_t max_chars = 80) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (i == max_chars) {
+      out += "...";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02X", static_cast<unsigned>(c));
+      out += hex;
+    }
+  }
+  return out;
+}
+
+std::string without_space(std::string_view s) {
+  std::string out;
+  for (const char c : s)
+    if (!is_space(c) && c != '\'') out += c;
+  return out;
+}
+
+/// fuzzylite's message without where in its own sources it was thrown ("{at FILE::FUNCTION()
+/// [line:N]}"), which tells a user nothing, quoted printable.
+std::string fuzzylite_message(const std::exception& e) {
+  std::string what = e.what();
+  if (const auto at = what.find("{at "); at != std::string::npos) what.erase(at);
+  while (!what.empty() && (what.back() == '\n' || is_space(what.back()))) what.pop_back();
+  return printable(what, 200);
+}
+
+// fuzzylite's own term parsers (protected in its importers), for one line at a time.
+struct FllTerms : fl::FllImporter {
+  using fl::FllImporter::parseTerm;
+};
+struct FisTerms : fl::FisImporter {
+  using fl::FisImporter::parseTerm;
+};
+
 }  // namespace
 
 std::vector<double> read_consequents(const std::filesystem::path& file, const Controller::FuzzySystem& expected) {
-  const std::string where = file.string() + ": ";
-  auto fail = [&](const std::string& what) -> void { throw InputError(where + what); };
-  if (!std::filesystem::is_regular_file(file)) fail("no such file (the " + expected.name + " system)");
+  const std::string name = file.string();
+  // A message naming the file, and the line when known (0: none).
+  const auto fail = [&](std::size_t line, const std::string& what) -> void {
+    throw InputError(name + (line ? ":" + std::to_string(line) : std::string()) + ": " + what);
+  };
   const std::string ext = file.extension().string();
-  if (ext != ".fll" && ext != ".fis") fail("not an FLL or FIS file (allowed extensions: .fll, .fis)");
-  std::unique_ptr<fl::Engine> got;
-  try {
-    got.reset(ext == ".fll" ? fl::FllImporter().fromFile(file.string()) : fl::FisImporter().fromFile(file.string()));
-  } catch (const std::exception& e) {
-    fail(std::string("fuzzylite cannot import it: ") + e.what());
+  if (ext != ".fll" && ext != ".fis") fail(0, "not an FLL or FIS file (allowed extensions: .fll, .fis)");
+  // A regular file within the size cap, checked from its status before it is opened.
+  const std::string text = read_text_input(file, "the " + expected.name + " system's file", kMaxFuzzyFileBytes);
+  const bool fll = ext == ".fll";
+  const std::size_t rules_expected = expected.consequents.size(), inputs_expected = expected.inputs.size();
+
+  // The outline, with the caps: never more inputs, terms or rules than the expected system has
+  // (such a file is refused later anyway), so fuzzylite never allocates for more.
+  Outline o;
+  {
+    enum class Section { None, Input, Output, Rules, Other } section = Section::None;
+    std::size_t n = 0;
+    for (std::size_t at = 0; at < text.size();) {
+      const std::size_t end = std::min(text.find('\n', at), text.size());
+      std::string_view raw(text.data() + at, end - at);
+      at = end + 1;
+      ++n;
+      if (raw.size() > kMaxFuzzyFileLine)
+        fail(n, "line longer than " + std::to_string(kMaxFuzzyFileLine) + " characters ('" + printable(raw, 60) + "')");
+      std::string_view line = trim(raw), key, value;
+      if (fll) {  // FllImporter: '#' starts a comment; "key: value"
+        line = trim(line.substr(0, line.find('#')));
+        if (line.empty()) continue;
+        const std::size_t colon = line.find(':');
+        if (colon == std::string_view::npos) fail(n, "expected 'key: value', found '" + printable(line) + "'");
+        key = trim(line.substr(0, colon));
+        value = trim(line.substr(colon + 1));
+        if (key == "InputVariable") section = Section::Input;
+        if (key == "OutputVariable") section = Section::Output;
+        if (key == "RuleBlock") section = Section::Rules;
+        if (key == "term") key = "MF";  // as FIS calls a term
+      } else {  // FisImporter: lines starting with '#' or '%' are comments; "[Section]", "key=value"
+        if (line.empty() || line.front() == '#' || line.front() == '%') continue;
+        if (line.front() == '[') {
+          key = line.starts_with("[Input") ? "InputVariable" : line.starts_with("[Output") ? "OutputVariable" : "";
+          if (line.starts_with("[Rules]")) key = "RuleBlock";
+          section = key == "InputVariable"    ? Section::Input
+                    : key == "OutputVariable" ? Section::Output
+                    : key == "RuleBlock"      ? Section::Rules
+                                              : Section::Other;
+        } else if (section == Section::Rules) {
+          key = "rule";
+        } else {
+          const std::size_t eq = line.find('=');
+          key = trim(line.substr(0, eq));
+          if (key.starts_with("MF")) key = "MF";
+          value = eq == std::string_view::npos ? std::string_view() : trim(line.substr(eq + 1));
+        }
+      }
+      if (key == "MF" && (section == Section::Input || section == Section::Output)) {
+        // Each term through fuzzylite's own parser here, where its line is known.
+        try {
+          fl::Engine scratch;
+          std::string v(value);
+          if (!fll) v.erase(std::remove(v.begin(), v.end(), '\''), v.end());
+          const std::unique_ptr<fl::Term> parsed(fll ? FllTerms().parseTerm(v, &scratch)
+                                                     : FisTerms().parseTerm(v, &scratch));
+          if (!parsed) fail(n, "not a term: '" + printable(value) + "'");
+        } catch (const InputError&) {
+          throw;
+        } catch (const std::exception& e) {
+          fail(n, "not a valid term: " + fuzzylite_message(e));
+        }
+      }
+      if (key == "InputVariable") {
+        if (o.input_line.size() == inputs_expected)
+          fail(n, "more than " + std::to_string(inputs_expected) + " inputs: the " + expected.name + " system has " +
+                      std::to_string(inputs_expected));
+        o.input_line.push_back(n);
+        o.term_line.emplace_back();
+      } else if (key == "OutputVariable") {
+        if (++o.outputs > 1) fail(n, "a second output (the " + expected.name + " system has one, y)");
+      } else if (key == "RuleBlock") {
+        if (++o.blocks > 1) fail(n, "a second rule block (the " + expected.name + " system has one)");
+      } else if (key == "MF" && section == Section::Input && !o.term_line.empty()) {
+        const std::size_t i = o.term_line.size() - 1, k = expected.partitions[i]->size();
+        if (o.term_line[i].size() == k)
+          fail(n, "input " + std::to_string(i + 1) + " has more than " + std::to_string(k) + " terms, the " +
+                      expected.name + " system " + std::to_string(k));
+        o.term_line[i].push_back(n);
+      } else if (key == "MF" && section == Section::Output) {
+        if (o.output_terms++ == rules_expected)
+          fail(n, "more than " + std::to_string(rules_expected) + " output terms (the " + expected.name +
+                      " system has one Constant per rule)");
+        // FLL "NAME Class …"; FIS "'NAME':'constant',[…]" (fuzzylite drops the quotes)
+        std::string_view term_name = value.substr(0, value.find_first_of(fll ? " \t" : ":"));
+        if (!fll) {
+          std::string unquoted;
+          for (const char c : term_name)
+            if (c != '\'') unquoted += c;
+          o.output_term_line.emplace(trim(unquoted), n);
+        } else {
+          o.output_term_line.emplace(term_name, n);
+        }
+      } else if (key == "rule" && section == Section::Rules) {
+        if (o.rule_line.size() == rules_expected)
+          fail(n, "more than " + std::to_string(rules_expected) + " rules, the " + expected.name + " system " +
+                      std::to_string(rules_expected));
+        o.rule_line.push_back(n);
+      }
+    }
   }
-  const auto want = to_fuzzylite_engine(expected);
+
+  std::unique_ptr<fl::Engine> got;
+  {
+    const bool logging = fl::fuzzylite::isLogging();  // fuzzylite would print the file's text
+    fl::fuzzylite::setLogging(false);
+    try {
+      got.reset(fll ? fl::FllImporter().fromString(text) : fl::FisImporter().fromString(text));
+    } catch (const std::exception& e) {
+      fl::fuzzylite::setLogging(logging);
+      const std::string what = fuzzylite_message(e);
+      // The line: the first of the file's that holds a text fuzzylite quotes between < and >
+      // (compared without blanks and quotes: fuzzylite quotes "key:value"), the longest first.
+      std::vector<std::string> quoted;
+      for (std::size_t lt = what.find('<'); lt != std::string::npos; lt = what.find('<', lt + 1))
+        if (const std::size_t gt = what.find('>', lt + 1); gt != std::string::npos)
+          if (std::string q = without_space(std::string_view(what).substr(lt + 1, gt - lt - 1)); q.size() >= 2)
+            quoted.push_back(std::move(q));
+      std::sort(quoted.begin(), quoted.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+      std::size_t line = 0;
+      for (const auto& q : quoted) {
+        std::size_t n = 0;
+        for (std::size_t at = 0; at < text.size() && line == 0;) {
+          const std::size_t end = std::min(text.find('\n', at), text.size());
+          const std::string candidate = without_space(std::string_view(text.data() + at, end - at));
+          at = end + 1;
+          ++n;
+          if (candidate.find(q) != std::string::npos) line = n;
+        }
+        if (line) break;
+      }
+      fail(line, "not a valid " + std::string(fll ? "FLL" : "FIS") + " file: fuzzylite cannot read it: " + what);
+    }
+    fl::fuzzylite::setLogging(logging);
+  }
+  auto want = to_fuzzylite_engine(expected);
+  restore_shoulders(*want);
+  restore_shoulders(*got);
   if (got->numberOfInputVariables() != want->numberOfInputVariables())
-    fail("has " + std::to_string(got->numberOfInputVariables()) + " inputs, the " + expected.name + " system " +
-         std::to_string(want->numberOfInputVariables()));
+    fail(0, "has " + std::to_string(got->numberOfInputVariables()) + " inputs, the " + expected.name + " system " +
+                std::to_string(want->numberOfInputVariables()));
   for (std::size_t i = 0; i < want->numberOfInputVariables(); ++i) {
     const fl::InputVariable* w = want->getInputVariable(i);
     const fl::InputVariable* g = got->getInputVariable(i);
     if (g->getName() != w->getName())
-      fail("input " + std::to_string(i + 1) + " is '" + g->getName() + "', expected '" + w->getName() + "'");
+      fail(line_of(o.input_line, i),
+           "input " + std::to_string(i + 1) + " is '" + printable(g->getName()) + "', expected '" + w->getName() + "'");
     if (g->numberOfTerms() != w->numberOfTerms())
-      fail("input '" + w->getName() + "' has " + std::to_string(g->numberOfTerms()) + " terms, this controller " +
-           std::to_string(w->numberOfTerms()));
+      fail(line_of(o.input_line, i), "input '" + w->getName() + "' has " + std::to_string(g->numberOfTerms()) +
+                                         " terms, this controller " + std::to_string(w->numberOfTerms()));
     // The span the partition covers: the terms' centres ± the largest spacing.
     const auto& mfs = expected.partitions[i]->mfs();
     const double g_i = expected.gains[i];
@@ -212,42 +474,64 @@ std::vector<double> read_consequents(const std::filesystem::path& file, const Co
     for (std::size_t t = 0; t < w->numberOfTerms(); ++t) {
       const fl::Term* tw = w->getTerm(t);
       const fl::Term* tg = g->getTerm(t);
+      const std::size_t line = i < o.term_line.size() ? line_of(o.term_line[i], t) : 0;
       if (tg->getName() != tw->getName() || tg->className() != tw->className())
-        fail("input '" + w->getName() + "' term " + std::to_string(t + 1) + " is " + tg->getName() + " " +
-             tg->className() + ", this controller has " + tw->getName() + " " + tw->className());
+        fail(line, "input '" + w->getName() + "' term " + std::to_string(t + 1) + " is " + printable(tg->getName()) +
+                       " " + tg->className() + ", this controller has " + tw->getName() + " " + tw->className());
+      // A shoulder must be one (its outer vertices beyond the input's range): equal memberships
+      // over the span alone would let a trapezoid that falls to 0 just beyond it through.
+      if (const auto* zw = dynamic_cast<const fl::Trapezoid*>(tw)) {
+        const auto& zg = dynamic_cast<const fl::Trapezoid&>(*tg);
+        if ((std::isinf(zw->getVertexA()) != std::isinf(zg.getVertexA())) ||
+            (std::isinf(zw->getVertexD()) != std::isinf(zg.getVertexD())))
+          fail(line, "input '" + w->getName() + "' term " + tw->getName() +
+                         (std::isinf(zw->getVertexA()) || std::isinf(zw->getVertexD())
+                              ? " is not a shoulder: this controller's is (its outer vertices must lie beyond the "
+                                "input's range)"
+                              : " is a shoulder (outer vertices beyond the input's range): this controller's is not"));
+      }
       if (const double d = term_difference(*tg, *tw, lo, hi); !(d <= 1e-9))
-        fail("input '" + w->getName() + "' term " + tw->getName() + ": membership differs from this controller's by " +
-             std::to_string(d) + " (other membership functions or premise gains)");
+        fail(line, "input '" + w->getName() + "' term " + tw->getName() +
+                       ": membership differs from this controller's by " + std::to_string(d) +
+                       " (other membership functions or premise gains)");
     }
   }
   if (got->numberOfOutputVariables() != 1)
-    fail("has " + std::to_string(got->numberOfOutputVariables()) + " outputs, expected 1");
+    fail(0, "has " + std::to_string(got->numberOfOutputVariables()) + " outputs, expected 1");
   if (got->numberOfRuleBlocks() != 1)
-    fail("has " + std::to_string(got->numberOfRuleBlocks()) + " rule blocks, expected 1");
+    fail(0, "has " + std::to_string(got->numberOfRuleBlocks()) + " rule blocks, expected 1");
   const fl::RuleBlock* rg = got->getRuleBlock(0);
   const fl::RuleBlock* rw = want->getRuleBlock(0);
   if (rg->numberOfRules() != rw->numberOfRules())
-    fail("has " + std::to_string(rg->numberOfRules()) + " rules, the " + expected.name + " system " +
-         std::to_string(rw->numberOfRules()));
+    fail(0, "has " + std::to_string(rg->numberOfRules()) + " rules, the " + expected.name + " system " +
+                std::to_string(rw->numberOfRules()));
   const fl::OutputVariable* y = got->getOutputVariable(0);
   std::vector<double> theta(rw->numberOfRules());
   for (std::size_t l = 0; l < theta.size(); ++l) {
     const fl::Rule* r = rg->getRule(l);
+    const std::size_t line = line_of(o.rule_line, l);
     if (antecedent(*r) != antecedent(*rw->getRule(l)))
-      fail("rule " + std::to_string(l + 1) + " is '" + r->getText() + "', expected '" + antecedent(*rw->getRule(l)) +
-           " then ...'");
+      fail(line, "rule " + std::to_string(l + 1) + " is '" + printable(r->getText()) + "', expected '" +
+                     antecedent(*rw->getRule(l)) + " then ...'");
     // The consequent "y is C<l>" (a FIS rule may add "with <weight>", which must be 1).
     std::istringstream consequent(r->getText().substr(r->getText().find(" then ") + 6));
     std::string variable, is, term_name;
     consequent >> variable >> is >> term_name;
     if (r->getWeight() != 1.0)
-      fail("rule " + std::to_string(l + 1) + " has weight " + std::to_string(r->getWeight()) + ", expected 1");
+      fail(line, "rule " + std::to_string(l + 1) + " has weight " + std::to_string(r->getWeight()) + ", expected 1");
     const auto* c = dynamic_cast<const fl::Constant*>(y->hasTerm(term_name) ? y->getTerm(term_name) : nullptr);
     if (c == nullptr)
-      fail("rule " + std::to_string(l + 1) + ": its consequent '" + term_name + "' is not a Constant term");
+      fail(line,
+           "rule " + std::to_string(l + 1) + ": its consequent '" + printable(term_name) + "' is not a Constant term");
     theta[l] = c->getValue();
-    if (!std::isfinite(theta[l]))
-      fail("rule " + std::to_string(l + 1) + ": consequent " + term_name + " is not finite");
+    if (!(std::abs(theta[l]) <= kMaxConsequent)) {  // also NaN
+      const auto it = o.output_term_line.find(term_name);
+      char v[32];
+      std::snprintf(v, sizeof v, "%.17g", theta[l]);
+      fail(it != o.output_term_line.end() ? it->second : line,
+           "rule " + std::to_string(l + 1) + ": consequent " + term_name + " = " + v +
+               (std::isfinite(theta[l]) ? " is beyond the largest magnitude accepted (1e12)" : " is not finite"));
+    }
   }
   return theta;
 }

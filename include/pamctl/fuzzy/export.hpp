@@ -3,19 +3,26 @@
 /// A controller's fuzzy systems (Controller::fuzzy_systems()) as fuzzylite engines and as FLL and
 /// MATLAB FIS text through fuzzylite's own exporters (docs/interop.md, "Fuzzy systems").
 ///
-/// Each system is a zero-order Takagi–Sugeno engine: one input variable per input (range ±1e6,
-/// not locked), its terms the partition's membership functions in the input's own units (a
-/// Gaussian exp(−((g x − c)/w)²) is fuzzylite's Gaussian with mean c/g and σ = w/(g√2); the
-/// sigmoid shoulders are fuzzylite's Sigmoid with inflection c/g and slope ∓2g/w; a triangle
+/// Each system is a zero-order Takagi–Sugeno engine: one input variable per input (range
+/// ±kExportRange, not locked), its terms the partition's membership functions in the input's own
+/// units (a Gaussian exp(−((g x − c)/w)²) is fuzzylite's Gaussian with mean c/g and σ = w/(g√2);
+/// the sigmoid shoulders are fuzzylite's Sigmoid with inflection c/g and slope ∓2g/w; a triangle
 /// (a, b, c) is fuzzylite's Triangle(a/g, b/g, c/g), and a triangular shoulder (a = b or b = c,
-/// the FSMC family's NB and PB) a Trapezoid with two infinite vertices), one output `y`
-/// with a Constant term per rule (the consequent, written in scientific notation with 17
+/// the FSMC family's NB and PB: 1 on the whole outer side) a Trapezoid whose two outer vertices
+/// are finite and lie beyond the input's range, at ∓2M and ∓3M with M = max(kExportRange, |a/g|,
+/// |c/g|): over the range the same membership, and a file the Fuzzy Logic Toolbox and the
+/// fuzzy-logic-toolkit can evaluate (their trapmf refuses infinite vertices); a comment at the
+/// top of each file names them, and restore_shoulders() makes them infinite again), one output
+/// `y` with a Constant term per rule (the consequent, written in scientific notation with 17
 /// significant digits, so it reads back as the same double; fuzzylite's formatter writes a
-/// |θ| < 1e-16 as 0, a change of the output below 1e-16), product
-/// conjunction, no implication, weighted-average defuzzification, one rule per grid cell.
+/// |θ| < 1e-16 as 0, a change of the output below 1e-16), product conjunction, no implication,
+/// aggregation UnboundedSum (FIS: AggMethod='sum'; fuzzylite's weighted average does not use it,
+/// but MATLAB's and Octave's evalfis merge rules with equal consequents by it, and only the sum
+/// keeps the weighted average), weighted-average defuzzification, one rule per grid cell.
 /// fuzzylite skips a rule whose firing is not above its machine epsilon (1e-6 by default):
 /// evaluate with fl::fuzzylite::setMachEps(0) (what the round-trip test does) to keep every rule.
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -29,7 +36,10 @@ class Engine;
 
 namespace pamctl::fuzzy {
 
-/// The engine of one system.
+/// The range of every exported input and output variable: ±1e6 (in the input's units).
+inline constexpr double kExportRange = 1e6;
+
+/// The engine of one system, as the files hold it (finite shoulders).
 [[nodiscard]] std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s);
 /// FLL and FIS text of one system (fuzzylite's FllExporter and FisExporter).
 [[nodiscard]] std::string to_fll(const Controller::FuzzySystem& s);
@@ -45,11 +55,28 @@ inline constexpr std::size_t kMaxExportRules = 20000;
 std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
                                                        const std::filesystem::path& dir);
 
+/// The shoulders of an engine read from a file back to infinite vertices: every Trapezoid of an
+/// input whose two outer vertices (A and B, or C and D) both lie beyond that input's range gets
+/// −inf (or +inf) there, which changes no membership inside the range. Returns how many.
+std::size_t restore_shoulders(fl::Engine& e);
+
+/// The warm-start reader's limits: the file's size (16 MiB; the largest exportable system, 20 000
+/// rules over 9 inputs, is about 6 MiB of FLL), a line's length (characters), and the magnitude
+/// of a consequent (a larger one is no adapted estimate and would overflow the controller).
+inline constexpr std::uintmax_t kMaxFuzzyFileBytes = 16u << 20;
+inline constexpr std::size_t kMaxFuzzyFileLine = 4096;
+inline constexpr double kMaxConsequent = 1e12;
+
 /// The other way (a warm start: `controller.warm_start`): the consequents of `expected`'s rules
 /// read from an FLL or FIS file (by its extension) through fuzzylite's importers. The file must be
-/// the same system: the same inputs, the same terms (class, and memberships equal to 1e-9 over
-/// the partitions' span) and the same rules in the same order; only the Constant consequents may
-/// differ. Throws InputError naming the file and what differs.
+/// a regular file of at most kMaxFuzzyFileBytes (checked before it is opened) with lines of at
+/// most kMaxFuzzyFileLine characters, and the same system: the same inputs, the same terms (class,
+/// memberships equal to 1e-9 over the partitions' span, shoulders where `expected` has them) and
+/// the same rules in the same order; only the Constant consequents may differ, each finite and at
+/// most kMaxConsequent in magnitude. The text is outlined before fuzzylite reads it, so a file
+/// with more inputs, terms, outputs or rules than `expected` is refused before fuzzylite
+/// allocates them. Throws InputError naming the file, the line where it can tell, and what
+/// differs; text of the file in a message is quoted with other bytes than printable ASCII as \xNN.
 [[nodiscard]] std::vector<double> read_consequents(const std::filesystem::path& file,
                                                    const Controller::FuzzySystem& expected);
 
