@@ -26,6 +26,7 @@ PACKAGES=(
   libcpp-httplib-dev       # the live scope's HTTP server (src/live/, docs/live.md)
   chromium fonts-dejavu-core   # browser tests (tests/browser/): headless Debian chromium; about 300 MB, 15 s
   octave                   # the Octave check of log.mat (tests/octave/); about 45 MB, 60 s to install
+  octave-fuzzy-logic-toolkit   # the Octave check of the FIS files (CTest octave.fis); 62 kB download, 0.6 MB installed (apt-cache); its install time was not measured (it was already installed here)
   rt-tests                 # cyclictest: the latency reference for pamctl rt (scripts/rt-vs-cyclictest.sh)
   clang-format
   clang-14 libclang-rt-14-dev   # libFuzzer targets (fuzz/, run by scripts/test.sh)

@@ -10,14 +10,14 @@
 /// (a, b, c) is fuzzylite's Triangle(a/g, b/g, c/g), and a triangular shoulder (a = b or b = c,
 /// the FSMC family's NB and PB: 1 on the whole outer side) a Trapezoid whose two outer vertices
 /// are finite and lie beyond the input's range, at ∓2M and ∓3M with M = max(kExportRange, |a/g|,
-/// |c/g|): over the range the same membership, and a file the Fuzzy Logic Toolbox and the
-/// fuzzy-logic-toolkit can evaluate (their trapmf refuses infinite vertices); a comment at the
+/// |c/g|): over the range the same membership, and a file the
+/// fuzzy-logic-toolkit's evalfis can evaluate (its trapmf refuses infinite vertices); a comment at the
 /// top of each file names them, and restore_shoulders() makes them infinite again), one output
 /// `y` with a Constant term per rule (the consequent, written in scientific notation with 17
 /// significant digits, so it reads back as the same double; fuzzylite's formatter writes a
 /// |θ| < 1e-16 as 0, a change of the output below 1e-16), product conjunction, no implication,
 /// aggregation UnboundedSum (FIS: AggMethod='sum'; fuzzylite's weighted average does not use it,
-/// but MATLAB's and Octave's evalfis merge rules with equal consequents by it, and only the sum
+/// but Octave's evalfis (fuzzy-logic-toolkit) merges rules with equal consequents by it, and only the sum
 /// keeps the weighted average), weighted-average defuzzification, one rule per grid cell.
 /// fuzzylite skips a rule whose firing is not above its machine epsilon (1e-6 by default):
 /// evaluate with fl::fuzzylite::setMachEps(0) (what the round-trip test does) to keep every rule.
