@@ -61,8 +61,9 @@ std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Control
 std::size_t restore_shoulders(fl::Engine& e);
 
 /// The warm-start reader's limits: the file's size (16 MiB; the largest exportable system, 20 000
-/// rules over 9 inputs, is about 6 MiB of FLL), a line's length (characters), and the magnitude
-/// of a consequent (a larger one is no adapted estimate and would overflow the controller).
+/// rules over 9 inputs, would be about 6 MB of FIS, scaled from the 2401-rule e-de-all table's
+/// 475 kB), a line's length (characters), and the magnitude of a consequent (a larger one is no
+/// adapted estimate and would overflow the controller).
 inline constexpr std::uintmax_t kMaxFuzzyFileBytes = 16u << 20;
 inline constexpr std::size_t kMaxFuzzyFileLine = 4096;
 inline constexpr double kMaxConsequent = 1e12;
