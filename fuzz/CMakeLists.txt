@@ -59,6 +59,8 @@ foreach(d ${PAMCTL_FUZZ_RUN_DIRS})
 endforeach()
 # src/params.cpp: the parameter declarations every controller section is read through (run).
 list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${PAMCTL_FUZZ_ROOT}/src/params.cpp)
+# src/text_hints.cpp: the readers' "did you mean" and look-alike notes (run).
+list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${PAMCTL_FUZZ_ROOT}/src/text_hints.cpp)
 # src/interrupt.cpp: the simulation loop polls the interrupt flag (link only).
 set(PAMCTL_FUZZ_LINK_SOURCES ${PAMCTL_FUZZ_ROOT}/src/interrupt.cpp)
 foreach(d ${PAMCTL_FUZZ_LINK_DIRS})
