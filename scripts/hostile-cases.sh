@@ -5,8 +5,8 @@
 #
 #   bash scripts/hostile-cases.sh [PAMCTL] [WORK]      (default build/pamctl, a fresh temp folder)
 #
-# Every case runs under `timeout` (HOSTILE_TIMEOUT, default 30 s; exit 124 means it did not end
-# by itself) from its own empty working folder. Inputs are made here: a 1 GB sparse file, a 300 MB
+# Every case runs under `timeout -s INT -k 5` (HOSTILE_TIMEOUT, default 30 s; exit 124 means it
+# did not end by itself, 137 that it did not even end on SIGINT and was killed 5 s later) from its own empty working folder. Inputs are made here: a 1 GB sparse file, a 300 MB
 # one-line log and a 300 MB FLL file (about 600 MB of /tmp for a moment).
 set -uo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -26,11 +26,11 @@ case_row() {
   rm -rf "$dir" && mkdir -p "$dir"
   local t0 t1 rc rss
   t0=$(date +%s.%N)
-  (cd "$dir" && /usr/bin/time -f "%M" -o ../time.txt timeout -s INT "$limit" "$@" >../out.txt 2>&1)
+  (cd "$dir" && /usr/bin/time -f "%M" -o "$work/time.txt" timeout -s INT -k 5 "$limit" "$@" >"$work/out.txt" 2>&1)
   rc=$?
   t1=$(date +%s.%N)
-  rss=$(tail -1 time.txt 2>/dev/null)
-  [ "$rc" = 124 ] && rss="(killed)"
+  rss=$(tail -1 "$work/time.txt" 2>/dev/null)
+  case "$rc" in 124 | 137) rss="(killed)" ;; esac
   local left
   left=$(cd "$dir" && find . -mindepth 1 -maxdepth 3 \( -name '.*tmp-*' -o -name '.*.lock' \) -printf '%P ' 2>/dev/null)
   printf '| %s | `%s` | %s | %.2f | %s | %s |\n' "$name" "$(echo "$*" | sed "s|$pamctl|pamctl|g; s|$here/||g; s|$work/||g")" \
@@ -110,7 +110,7 @@ EOF
 rm -f warm-terms/F_1.fis warm-1e308/F_1.fis warm-huge/F_1.fis # the FLL is read first
 
 case_row "campaign name ../../etc (no -o)" c1/a/b "$pamctl" campaign ../../../campaign-escape.yaml -q --no-plots
-[ -e c1/etc ] && echo "|  | (wrote c1/etc: outside results/) | | | | |"
+[ -e c1/a/etc ] && echo "|  | (it wrote c1/a/etc, outside results/) | | | | |"
 case_row "scope /dev/zero" c2 "$pamctl" scope /dev/zero --port 0
 case_row "scope FIFO" c3 "$pamctl" scope ../fifo.csv --port 0
 case_row "scope 1 GB, no newline" c4 "$pamctl" scope ../sparse-1g.csv --port 0
@@ -120,7 +120,7 @@ case_row "warm start, consequent 1e308" c7 "$pamctl" run "$here/scenarios/paper-
 case_row "campaign choice of 90 000 values" c8 "$pamctl" campaign ../campaign-choice.yaml -o r -q --no-plots
 case_row "campaign linspace of 100 000" c9 "$pamctl" campaign ../campaign-linspace.yaml -o r -q --no-plots
 case_row "merge sh0 sh1 -o sh0 --force" c10 bash -c "cp -r ../sh0 ../sh1 . && $pamctl campaign merge sh0 sh1 -o sh0 --force -q --no-plots --no-worst; cmp -s sh0/runs.csv ../sh0/runs.csv || echo 'sh0 REPLACED' >&2"
-grep -q "sh0 REPLACED" out.txt && echo "|  | (the input shard sh0 was replaced) | | | | |"
+grep -q "sh0 REPLACED" "$work/out.txt" && echo "|  | (the input shard sh0 was replaced) | | | | |"
 case_row "merge with rmse nan" c11 "$pamctl" campaign merge ../sh0-nan ../sh1 -o m -q --no-plots --no-worst
 # Signals: a scope stopped by Ctrl-C; a campaign pre-check stopped by Ctrl-C after 1 s; tune and
 # identify stopped by two SIGINTs 50 ms apart.
@@ -132,4 +132,4 @@ case_row "identify, two SIGINTs 50 ms apart" c15 bash -c "$pamctl run $here/scen
 rm -f line-300m.csv sparse-1g.csv
 rm -rf warm-huge
 echo
-echo "(work folder: $work; each case's last output in its folder's ../out.txt is overwritten by the next)"
+echo "(work folder: $work)"
