@@ -17,6 +17,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/study/campaign.hpp"
+#include "pamctl/study/progress.hpp"
 #include "support/files.hpp"
 #include "support/process.hpp"
 
@@ -362,5 +363,342 @@ TEST(Campaign, CtrlCLeavesAResumableCampaign) {
   ASSERT_EQ(straight.rc, 0) << straight.out;
   EXPECT_EQ(slurp(d / "cut/runs.csv"), slurp(d / "straight/runs.csv"));
   EXPECT_EQ(lines(slurp(d / "cut/runs.csv")), 19u);
+  fs::remove_all(d);
+}
+
+// ---- issue 31: hostile campaign files, merges and rows ---------------------------------------------
+
+namespace {
+
+// A campaign of `body` on the paper arm, 1 s runs: quick to run in tests.
+const std::string kTinyHead =
+    "base: paper-steps\ncontrollers: [smc]\nseed: 4\nset: {simulation.duration: 1, metrics.from: 0.5}\n";
+
+std::string refusal(const std::string& text) {
+  try {
+    (void)parse_campaign(text, "bad.yaml", ".");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+std::string numbers(std::size_t n, double from, double step) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < n; ++i) s += (i ? "," : "") + std::to_string(from + step * static_cast<double>(i));
+  return s + "]";
+}
+
+std::string cli() { return std::string(PAMCTL_CLI); }
+
+std::string many_keys(int n) {  // "k0: 1, k1: 1, …"
+  std::string m;
+  for (int i = 0; i < n; ++i) m += (i ? ", k" : "k") + std::to_string(i) + ": 1";
+  return m;
+}
+
+// The fields of a row without quoted fields (an ok row: no reason).
+std::vector<std::string> io_split(const std::string& line, bool& ok) {
+  ok = line.find('"') == std::string::npos;
+  std::vector<std::string> f(1);
+  for (const char ch : line) {
+    if (ch == ',')
+      f.emplace_back();
+    else
+      f.back() += ch;
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST(CampaignHostile, NameIsAPlainFolderNameLikeAScenarios) {
+  const std::string e = refusal("name: ../../etc\n" + kTinyHead);
+  EXPECT_NE(e.find("bad.yaml:1: key 'name'"), std::string::npos) << e;
+  EXPECT_NE(e.find("'../../etc' starts with '.'"), std::string::npos) << e;
+  EXPECT_NE(refusal("name: sub/dir\n" + kTinyHead).find("'sub/dir' contains '/'"), std::string::npos);
+  EXPECT_NE(e.find("results/<name>"), std::string::npos) << e;
+  for (const char* bad : {"..", ".hidden", "-rf", "a\\\\b"})
+    EXPECT_NE(refusal(std::string("name: '") + bad + "'\n" + kTinyHead).find("key 'name'"), std::string::npos) << bad;
+  // From the tool, without -o (the default output results/<name> would be ../etc): exit 2, and
+  // nothing is made anywhere.
+  const fs::path d = scratch("escape");
+  fs::create_directories(d / "w/x");
+  std::ofstream(d / "w/x/esc.yaml") << "name: ../../etc\n" << kTinyHead;
+  const auto r = pamctl::testing::shell("cd " + (d / "w/x").string() + " && " + cli() + " campaign esc.yaml 2>&1");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("key 'name'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "w/etc"));
+  EXPECT_FALSE(fs::exists(d / "w/x/results"));
+  fs::remove_all(d);
+}
+
+TEST(CampaignHostile, LongListsAreCheckedOncePerKeyAndCapped) {
+  const std::string head = "name: big\n" + kTinyHead;
+  // 100 000 points of a linspace and 10 000 listed numbers: accepted (checked through their
+  // smallest, largest and first fractional value, not one scenario read per value).
+  const Campaign lin = parse_campaign(head +
+                                          "parameters:\n  - {path: plant.P1, linspace: {from: 0.8, to: 1.2, count: "
+                                          "100000}}\n",
+                                      "big.yaml", ".");
+  EXPECT_EQ(lin.grid_points(), 100000u);
+  EXPECT_EQ(lin.run_count(), 100000u);
+  EXPECT_EQ(campaign_settings(lin, 99999).front().second, "1.2");
+  const Campaign ch = parse_campaign(
+      head + "parameters:\n  - {path: plant.P1, choice: " + numbers(10000, 0.8, 4e-5) + "}\n", "big.yaml", ".");
+  EXPECT_EQ(ch.random.front().values.size(), 10000u);
+  // ... and every listed value still counts: a bad number anywhere, a fraction for a whole-number
+  // key, a word the key does not take.
+  EXPECT_NE(refusal(head + "parameters:\n  - {path: plant.P1, grid: [1, 1.1, -1, 1.2]}\n").find("the value -1 "),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "parameters:\n  - {path: sensors.delay, grid: [0, 1, 1.5, 2]}\n").find("the value 1.5 "),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "parameters:\n  - {path: simulation.integrator, choice: [rk4, dopri5, rk5]}\n")
+                .find("the value rk5"),
+            std::string::npos);
+  // Caps, checked before anything of that size is made, naming the file, line and key.
+  struct Case {
+    std::string body;
+    std::vector<std::string> says;
+  };
+  std::string words = "[";
+  for (int i = 0; i < 60; ++i) words += (i ? ", w" : "w") + std::to_string(i);
+  words += "]";
+  std::string many = "parameters:\n";
+  for (int i = 0; i < 101; ++i) many += "  - {path: 'plant.q" + std::to_string(i) + "', uniform: [0, 1]}\n";
+  const std::vector<Case> cases{
+      // Counted while the parser streams the file, before a tree of the list is built.
+      {"parameters:\n  - {path: plant.P1, choice: " + numbers(90000, 0.8, 1e-6) + "}\n",
+       {"bad.yaml:7:", "a list of more than 10 000 entries", "at most 10 000 values", "linspace"}},
+      {"set: {" + many_keys(30000) + "}\n", {"bad.yaml:", "more than 50 000 YAML values"}},
+      {"parameters:\n  - {path: plant.P1, linspace: {from: 1, to: 2, count: 100001}}\n",
+       {"bad.yaml:7:", "parameters[0].linspace.count", "[2, 100000]"}},
+      {"parameters:\n  - {path: plant.P1, linspace: {from: 1, to: 2, count: 1001}}\n"
+       "  - {path: plant.P2, linspace: {from: 1, to: 2, count: 1000}}\n",
+       {"bad.yaml:8:", "parameters[1]", "'plant.P2'", "at most 1 000 000 grid points"}},
+      {"samples: 5000000\ncontrollers: [smc, sta, eafsmc]\n",
+       {"key 'samples'", "15 000 000 runs", "at most 10 000 000"}},
+      {"parameters:\n  - {path: simulation.integrator, choice: " + words + "}\n  - {path: description, grid: " + words +
+           "}\n",
+       {"bad.yaml:8:", "parameters[1].grid", "more than 100 different values that are not numbers"}},
+      {many, {"bad.yaml:7:", "key 'parameters'", "at most 100 varied keys (got 101)"}},
+      {"parameters:\n  - {path: plant.P1, uniform: [-1e308, 1e308]}\n", {"parameters[0].uniform", "entry 1", "1e+300"}},
+      {"parameters:\n  - {path: plant.P1, linspace: {from: -1e308, to: 1e308, count: 3}}\n",
+       {"parameters[0].linspace.from", "1e+300"}},
+      {"parameters:\n  - {path: plant.P1, normal: {mean: 1, std: 1e305}}\n", {"parameters[0].normal.std"}},
+      {"parameters:\n  - {path: plant.P1, uniform: 5}\n", {"parameters[0].uniform", "expected a list of 2 numbers"}},
+  };
+  for (const auto& k : cases) {
+    std::string body = k.body;
+    std::string text = head + body;
+    if (body.find("controllers:") != std::string::npos) text.replace(text.find("controllers: [smc]\n"), 19, "");
+    const std::string e = refusal(text);
+    for (const auto& s : k.says) EXPECT_NE(e.find(s), std::string::npos) << s << " in " << e.substr(0, 600);
+  }
+}
+
+TEST(CampaignHostile, AnInterruptStopsThePreCheckAndBeforeTheFirstRunWritesNothing) {
+  const std::string text =
+      "name: big\n" + kTinyHead + "parameters:\n  - {path: plant.P1, linspace: {from: 0.8, to: 1.2, count: 100000}}\n";
+  request_interrupt();
+  EXPECT_THROW((void)parse_campaign(text, "big.yaml", "."), Interrupted);
+  clear_interrupt();
+  // Ctrl-C after the check, before a run ended: no result (not an empty incomplete one) and no
+  // staging folder.
+  const fs::path d = scratch("early");
+  const Campaign c = parse_campaign("name: early\n" + kTinyHead + "samples: 3\n", "early.yaml", ".");
+  const CampaignExecutor none = [](const Campaign&, const std::vector<std::size_t>&,
+                                   const std::function<void(const CampaignRow&)>&) { request_interrupt(); };
+  EXPECT_THROW((void)run_campaign(c, options(d / "out"), none), Interrupted);
+  clear_interrupt();
+  EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_TRUE(fs::is_empty(d)) << "a staging folder or lock was left";
+  fs::remove_all(d);
+}
+
+TEST(CampaignHostile, ProgressEndLineCountsTheRunsDoneAtAnInterrupt) {
+  const fs::path d = scratch("progress");
+  const Campaign c = parse_campaign("name: prog\n" + kTinyHead + "samples: 6\n", "prog.yaml", ".");
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    Progress p(f, false, false);
+    CampaignOptions o = options(d / "out");
+    o.worst_runs = false;
+    o.progress = &p;
+    const CampaignExecutor two = [](const Campaign& cc, const std::vector<std::size_t>& todo,
+                                    const std::function<void(const CampaignRow&)>& done) {
+      thread_executor(1)(cc, std::vector<std::size_t>(todo.begin(), todo.begin() + 2), done);
+      request_interrupt();
+    };
+    const CampaignReport r = run_campaign(c, o, two);
+    clear_interrupt();
+    EXPECT_FALSE(r.complete);
+    EXPECT_EQ(r.done, 2u);
+  }
+  std::rewind(f);
+  std::string text;
+  for (int ch; (ch = std::fgetc(f)) != EOF;) text += static_cast<char>(ch);
+  std::fclose(f);
+  const std::string last = text.substr(text.rfind("campaign prog:"));
+  EXPECT_NE(last.find("2 / 6 runs"), std::string::npos) << text;
+  EXPECT_NE(last.find("interrupted"), std::string::npos) << text;
+  EXPECT_EQ(text.find("6 / 6 runs"), std::string::npos) << text;
+  fs::remove_all(d);
+}
+
+TEST(CampaignHostile, MergeRefusesAnInputFolderAsItsOutput) {
+  const fs::path d = scratch("mergeself");
+  const Campaign c = parse_campaign("name: ms\n" + kTinyHead + "samples: 2\n", "ms.yaml", ".");
+  std::vector<fs::path> shards;
+  for (std::size_t i = 0; i < 2; ++i) {
+    CampaignOptions o = options(d / ("sh" + std::to_string(i)));
+    o.shard = i;
+    o.shards = 2;
+    ASSERT_TRUE(run_campaign(c, o, thread_executor(1)).complete);
+    shards.push_back(o.out);
+  }
+  const std::string before = slurp(d / "sh0/runs.csv");
+  fs::create_directory_symlink(d / "sh0", d / "link");
+  struct Case {
+    fs::path out;
+    std::string says;
+  };
+  for (const Case& k :
+       {Case{d / "sh0", "is the shard"}, Case{d / "sh1/", "is the shard"}, Case{d / "x/../sh0", "is the shard"},
+        Case{d / "link", "is the shard"}, Case{d / "sh0/merged", "inside the shard"}, Case{d, "holds the shard"}}) {
+    CampaignOptions o = options(k.out);
+    o.force = true;
+    try {
+      (void)merge_campaign(shards, o);
+      ADD_FAILURE() << "merged into " << k.out;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(k.says), std::string::npos) << k.out << ": " << e.what();
+    }
+  }
+  EXPECT_EQ(slurp(d / "sh0/runs.csv"), before);
+  EXPECT_FALSE(fs::exists(d / "sh0/merged"));
+  // The tool: exit 2, the shard untouched; a folder of its own works and prints the table.
+  const auto r = pamctl::testing::shell(cli() + " campaign merge " + (d / "sh0").string() + " " + (d / "sh1").string() +
+                                        " -o " + (d / "sh0").string() + " --force --no-plots 2>&1");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("is the shard"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(d / "sh0/runs.csv"), before);
+  const auto ok = pamctl::testing::shell(cli() + " campaign merge " + (d / "sh0").string() + " " +
+                                         (d / "sh1").string() + " -o " + (d / "merged").string() + " --no-plots");
+  EXPECT_EQ(ok.rc, 0) << ok.out;
+  EXPECT_NE(ok.out.find("| controller | runs |"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("\n| smc | 2 |"), std::string::npos) << ok.out;
+  fs::remove_all(d);
+}
+
+TEST(CampaignHostile, RowsWithMetricsNoRunWritesAreRefused) {
+  const Campaign c = parse_campaign("name: rows\n" + kTinyHead + "samples: 2\n", "rows.yaml", ".");
+  const CampaignRow r = run_campaign_index(c, 1);
+  ASSERT_EQ(r.status, "ok");
+  const std::string line = campaign_csv_row(c, r);
+  bool ok = true;
+  const std::vector<std::string> head = io_split(campaign_csv_header(c), ok);
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  const auto with = [&](std::size_t k, const std::string& v) {
+    std::vector<std::string> f = io_split(line, ok);
+    f[k] = v;
+    std::string s;
+    for (std::size_t i = 0; i < f.size(); ++i) s += (i ? "," : "") + f[i];
+    return s;
+  };
+  struct Case {
+    std::string column, value, says;
+  };
+  for (const Case& k :
+       {Case{"rmse_j1", "nan", "finite number ≥ 0"}, Case{"rmse_j1", "-5", "finite number ≥ 0"},
+        Case{"energy_j2", "inf", "finite number ≥ 0"}, Case{"tv_j1", "-0.1", "finite number ≥ 0"},
+        Case{"saturated_share", "1.5", "share in [0, 1]"}, Case{"saturated_share", "nan", "share in [0, 1]"},
+        Case{"sensors.noise_seed", "7", "has the value"}}) {
+    try {
+      (void)parse_campaign_row(c, with(col(k.column), k.value), "runs.csv:3");
+      ADD_FAILURE() << k.column << " = " << k.value << " accepted";
+    } catch (const InputError& e) {
+      const std::string want = "runs.csv:3: column " + std::to_string(col(k.column) + 1) + " (" + k.column + ")";
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(k.says), std::string::npos) << e.what();
+    }
+  }
+  // What runs do write stays readable: an aborted or refused run has no metrics.
+  for (const char* status : {"aborted", "error"}) {
+    CampaignRow a = r;
+    a.status = status;
+    a.reason = "divergence: |e1| = inf";
+    a.rmse.clear();
+    a.max_abs_e.clear();
+    a.total_variation.clear();
+    a.energy.clear();
+    const std::string al = campaign_csv_row(c, a);
+    EXPECT_EQ(campaign_csv_row(c, parse_campaign_row(c, al, "here")), al);
+  }
+  // merge names the file and line of a doctored runs.csv, and writes nothing.
+  const fs::path d = scratch("doctored");
+  CampaignOptions o = options(d / "sh0");
+  o.shards = 1;
+  ASSERT_TRUE(run_campaign(c, o, thread_executor(1)).complete);
+  std::string runs = slurp(d / "sh0/runs.csv");
+  const std::size_t second = runs.find('\n') + 1;
+  const std::string row2 = runs.substr(second, runs.find('\n', second) - second);
+  std::vector<std::string> f = io_split(row2, ok);
+  f[col("rmse_j1")] = "nan";
+  std::string bad;
+  for (std::size_t i = 0; i < f.size(); ++i) bad += (i ? "," : "") + f[i];
+  runs.replace(second, row2.size(), bad);
+  std::ofstream(d / "sh0/runs.csv", std::ios::binary) << runs;
+  CampaignOptions mo = options(d / "merged");
+  try {
+    (void)merge_campaign({d / "sh0"}, mo);
+    ADD_FAILURE() << "a NaN RMSE was merged";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((d / "sh0/runs.csv").string() + ":2: column"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(d / "merged"));
+  fs::remove_all(d);
+}
+
+TEST(CampaignHostile, APerJointKeyTakesOneNumberForEveryJoint) {
+  // A scenario.
+  const Scenario s = parse_scenario("controller: {type: smc, lambda: 5.9}\n", "one.yaml");
+  EXPECT_NE(s.effective_yaml.find("lambda: [5.9, 5.9]"), std::string::npos) << s.effective_yaml;
+  try {
+    (void)parse_scenario("controller: {type: smc, lambda: -1}\n", "neg.yaml");
+    ADD_FAILURE() << "lambda: -1 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("for every joint"), std::string::npos) << e.what();
+  }
+  // A campaign's set: and a varied per-joint key.
+  const Campaign c = parse_campaign(
+      "name: lam\n" + kTinyHead + "parameters:\n  - {path: controller.lambda, uniform: [4, 6]}\n", "lam.yaml", ".");
+  const Scenario run0 = campaign_scenario(c, 0);
+  const std::string v = campaign_settings(c, 0).front().second;
+  EXPECT_NE(run0.effective_yaml.find("lambda: [" + v + ", " + v + "]"), std::string::npos) << run0.effective_yaml;
+  const Campaign fixed = parse_campaign(
+      "name: lam\nbase: paper-steps\ncontrollers: [smc]\nset: {controller.lambda: 5.9}\n", "lam.yaml", ".");
+  EXPECT_NE(campaign_scenario(fixed, 0).effective_yaml.find("lambda: [5.9, 5.9]"), std::string::npos);
+}
+
+TEST(CampaignHostile, TheToolPrintsTheResultTable) {
+  const fs::path d = scratch("table");
+  std::ofstream(d / "t.yaml") << "name: tbl\n" << kTinyHead << "samples: 2\n";
+  const auto r = pamctl::testing::shell(cli() + " campaign " + (d / "t.yaml").string() + " --no-plots --no-worst -o " +
+                                        (d / "out").string() + " 2>/dev/null");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const std::string md = slurp(d / "out/summary.md");
+  const std::string table = md.substr(md.find("| controller | runs |"));
+  EXPECT_NE(r.out.find(table), std::string::npos) << r.out << "\n---\n" << md;
+  // -q: the summary line only.
+  const auto q =
+      pamctl::testing::shell(cli() + " campaign " + (d / "t.yaml").string() + " --no-plots --no-worst -q --force -o " +
+                             (d / "out").string() + " 2>/dev/null");
+  ASSERT_EQ(q.rc, 0) << q.out;
+  EXPECT_EQ(q.out.find("| controller |"), std::string::npos) << q.out;
+  EXPECT_NE(q.out.find("results in"), std::string::npos) << q.out;
   fs::remove_all(d);
 }

@@ -573,7 +573,7 @@ CampaignOptions campaign_options(const CampaignArgs& a, const Common& c, bool pl
   return o;
 }
 
-int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const std::string& again) {
+int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const std::string& again, bool quiet) {
   if (!r.complete) {
     std::fprintf(stderr,
                  "\npamctl: interrupted: %zu of %zu runs done and kept in %s; continue with\n  %s -o %s --resume\n",
@@ -588,6 +588,7 @@ int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const st
         "results in %s (runs.csv%s)\n",
         r.done - r.skipped, r.failed, r.skipped ? (", " + std::to_string(r.skipped) + " done before").c_str() : "",
         r.wall_s, o.out.c_str(), o.shards > 1 ? "; join the shards with pamctl campaign merge" : ", summary.md");
+  if (!quiet && !r.table.empty()) std::printf("\n%s", r.table.c_str());  // summary.md's result table
   return kExitOk;
 }
 
@@ -644,7 +645,7 @@ int cmd_campaign(const CampaignArgs& a, const Common& c, bool plots) {
     CampaignOptions o = campaign_options(a, c, plots, "campaign-merged");
     if (c.out.empty()) throw InputError("campaign merge: give the merged result's folder with -o");
     const CampaignReport r = merge_campaign(dirs, o);
-    return campaign_outcome(r, o, "pamctl campaign merge");
+    return campaign_outcome(r, o, "pamctl campaign merge", c.quiet);
   }
 #ifdef PAMCTL_MPI
   if (mpi::rank() > 0) return mpi::worker_main();
@@ -662,7 +663,7 @@ int cmd_campaign(const CampaignArgs& a, const Common& c, bool plots) {
 #else
   const CampaignReport r = run_campaign(camp, o, thread_executor(a.threads));
 #endif
-  return campaign_outcome(r, o, again);
+  return campaign_outcome(r, o, again, c.quiet);
 }
 
 }  // namespace

@@ -402,14 +402,33 @@ std::string ConfigSection::choice(const std::string& key, const std::string& def
 
 std::vector<double> ConfigSection::vector(const std::string& key, const std::vector<double>& def, std::size_t size,
                                           Range r) {
+  return read_list(key, def, size, r, true);
+}
+
+std::vector<double> ConfigSection::list(const std::string& key, std::size_t size, Range r) {
+  return read_list(key, {}, size, r, false);
+}
+
+std::vector<double> ConfigSection::read_list(const std::string& key, const std::vector<double>& def, std::size_t size,
+                                             Range r, bool per_joint) {
   mark(key);
   std::vector<double> v = def;
   const std::string shape = size ? "a list of " + std::to_string(size) + " numbers" : "a non-empty list of numbers";
-  if (has(key)) {
+  if (has(key) && per_joint && size && node_[key].IsScalar()) {  // one number: every joint's value
     const YAML::Node n = node_[key];
-    if (!n.IsSequence()) fail(key, "expected " + shape + ", each " + r.describe() + " (got " + scalar_text(n) + ")");
+    double d = 0;
+    if (!parse_number(n, d) || !std::isfinite(d) || !r.contains(d))
+      fail(key, "expected " + r.describe() + " for every joint, or " + shape + " (one per joint) (got " +
+                    scalar_text(n) + ")");
+    v.assign(size, d);
+  } else if (has(key)) {
+    const YAML::Node n = node_[key];
+    const std::string or_one = per_joint && size ? "; or one number for every joint" : "";
+    if (!n.IsSequence())
+      fail(key, "expected " + shape + ", each " + r.describe() + " (got " + scalar_text(n) + ")" + or_one);
     if ((size && n.size() != size) || n.size() == 0)
-      fail(key, "expected " + shape + " (one per joint) (got " + std::to_string(n.size()) + " entries)");
+      fail(key, "expected " + shape + (per_joint ? " (one per joint)" : "") + " (got " + std::to_string(n.size()) +
+                    " entries)" + or_one);
     v.clear();
     for (std::size_t i = 0; i < n.size(); ++i) {
       double d = 0;

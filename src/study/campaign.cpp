@@ -5,6 +5,7 @@
 
 #include "pamctl/study/campaign.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/config_reader.hpp"
 #include "pamctl/io/input_file.hpp"
+#include "pamctl/io/result_name.hpp"
 #include "pamctl/params.hpp"
 
 namespace fs = std::filesystem;
@@ -27,7 +29,30 @@ namespace pamctl {
 
 namespace {
 
-constexpr std::size_t kMaxRuns = 10'000'000;  // a campaign larger than this is a typo, not a plan
+// Counts larger than these are typos, not plans; each is checked before anything of that size
+// is made.
+constexpr std::size_t kMaxRuns = 10'000'000;       // grid points × samples × controllers
+constexpr std::size_t kMaxGridPoints = 1'000'000;  // the product of the grid parameters' counts
+constexpr std::size_t kMaxPoints = 100'000;        // points of a linspace / logspace
+constexpr std::size_t kMaxListValues = 10'000;     // values listed in one choice / grid (any list of the file)
+constexpr std::size_t kMaxOtherValues = 100;       // different words or lists in all choices and grids
+constexpr std::size_t kMaxParameters = 100;        // varied keys
+constexpr std::size_t kMaxNodes = 50'000;          // YAML values in the file (its tree: ~0.5 kB each)
+constexpr double kMaxMagnitude = 1e300;            // |numbers| of a distribution (its width stays finite)
+
+// A listed value that is a number as the scenario reader reads one (the whole text), finite.
+bool list_number(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(v);
+}
+
+std::string count_text(std::size_t n) {  // 100000 → "100 000"
+  std::string s = std::to_string(n);
+  for (std::size_t i = s.size(); i > 3; i -= 3) s.insert(i - 3, " ");
+  return s;
+}
 
 std::string line_prefix(const std::string& source, const YAML::Node& n) {
   const auto m = n.Mark();
@@ -178,6 +203,53 @@ std::string kind_name(CampaignParameter::Kind k) {
 
 // ---- the reader ---------------------------------------------------------------------------------
 
+// The file's YAML values counted as the parser streams them, before any tree is built: yaml-cpp
+// spends about half a kilobyte per value, so a 1 MiB file of "1," would be a 300 MB tree before a
+// list's length could be checked. Refuses a list of more than kMaxListValues entries (at its
+// line) and a file of more than kMaxNodes values; polls the interrupt flag.
+class NodeCounter final : public YAML::EventHandler {
+ public:
+  explicit NodeCounter(const std::string& source) : source_(source) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { value(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { value(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { value(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    value(m);
+    open_.push_back({m, 0, true});
+  }
+  void OnSequenceEnd() override { open_.pop_back(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    value(m);
+    open_.push_back({m, 0, false});
+  }
+  void OnMapEnd() override { open_.pop_back(); }
+
+ private:
+  struct Open {
+    YAML::Mark mark;
+    std::size_t entries;
+    bool list;
+  };
+  std::string at(const YAML::Mark& m) const { return source_ + ":" + std::to_string(m.line + 1) + ": "; }
+  void value(const YAML::Mark& m) {
+    if (++values_ % 4096 == 0) throw_if_interrupted();
+    if (values_ > kMaxNodes)
+      throw InputError(at(m) + "the file holds more than " + count_text(kMaxNodes) +
+                       " YAML values; a campaign file holds at most " + count_text(kMaxNodes) +
+                       " (a choice or grid lists at most " + count_text(kMaxListValues) +
+                       " values; linspace / logspace give up to " + count_text(kMaxPoints) + " points)");
+    if (!open_.empty() && open_.back().list && ++open_.back().entries > kMaxListValues)
+      throw InputError(at(open_.back().mark) + "a list of more than " + count_text(kMaxListValues) +
+                       " entries; a choice or grid lists at most " + count_text(kMaxListValues) +
+                       " values (linspace / logspace give up to " + count_text(kMaxPoints) + " points)");
+  }
+  std::string source_;
+  std::vector<Open> open_;
+  std::size_t values_ = 0;
+};
+
 struct Reader {
   std::string source;
   YAML::Node root;
@@ -187,7 +259,10 @@ struct Reader {
   }
 };
 
-CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std::size_t i, const Reader& rd) {
+// `words`: the different values that are not numbers in the lists read so far (each costs a
+// scenario read per controller in the schema check).
+CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std::size_t i, const Reader& rd,
+                                 std::size_t& words) {
   CampaignParameter p;
   p.line = node.Mark().is_null() ? 0 : node.Mark().line + 1;
   const std::string where = "parameters[" + std::to_string(i) + "]";
@@ -214,18 +289,32 @@ CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std:
   const auto list_values = [&](const std::string& key) {
     sec.allow(key);
     const YAML::Node v = node[key];
-    if (!v.IsSequence() || v.size() == 0) sec.fail(key, "a non-empty list of values (got " + flow_text(v) + ")");
+    if (!v.IsSequence() || v.size() == 0)
+      sec.fail(key, "a non-empty list of values (got " + (v.IsMap() ? std::string("a mapping") : flow_text(v)) + ")");
+    if (v.size() > kMaxListValues)
+      sec.fail(key, "at most " + count_text(kMaxListValues) + " values (got " + count_text(v.size()) +
+                        "); linspace / logspace give up to " + count_text(kMaxPoints) + " points");
     std::vector<std::string> out;
+    out.reserve(v.size());
+    std::set<std::string> others;  // each is one scenario read per controller (support_probes)
     for (const auto& e : v) {
+      if (out.size() % 4096 == 0) throw_if_interrupted();
       if (!e.IsScalar() && !e.IsSequence())
         sec.fail(key, "values are numbers, words or lists (got " + flow_text(e) + ")");
       out.push_back(flow_text(e));
+      double x = 0;
+      if (!list_number(out.back(), x) && others.insert(out.back()).second && words + others.size() > kMaxOtherValues)
+        sec.fail(key, "the campaign's choices and grids list more than " + count_text(kMaxOtherValues) +
+                          " different values that are not numbers (words, lists); at most " +
+                          count_text(kMaxOtherValues) + " (numbers: up to " + count_text(kMaxListValues) +
+                          " per list)");
     }
+    words += others.size();
     return out;
   };
   if (k == "uniform") {
     p.kind = CampaignParameter::Kind::Uniform;
-    const auto ab = sec.vector("uniform", {}, 2);
+    const auto ab = sec.list("uniform", 2, Range::closed(-kMaxMagnitude, kMaxMagnitude));
     if (!(ab[0] < ab[1]))
       sec.fail("uniform", "[low, high] with low < high (got [" + number_text(ab[0]) + ", " + number_text(ab[1]) + "])");
     p.a = ab[0];
@@ -234,10 +323,12 @@ CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std:
     const bool normal = k == "normal";
     p.kind = normal ? CampaignParameter::Kind::Normal : CampaignParameter::Kind::LogNormal;
     auto d = sec.section(k);
-    p.a = normal ? d.number("mean", 0.0) : d.number("median", 1.0, Range::positive());
-    p.b = d.number(normal ? "std" : "sigma", 1.0, Range::positive());
-    p.lo = d.number("min", normal ? -1e300 : 0.0, Range::any());
-    p.hi = d.number("max", 1e300, Range::any());
+    const Range finite = Range::closed(-kMaxMagnitude, kMaxMagnitude);
+    const Range positive{0.0, kMaxMagnitude, true, false};
+    p.a = normal ? d.number("mean", 0.0, finite) : d.number("median", 1.0, positive);
+    p.b = d.number(normal ? "std" : "sigma", 1.0, positive);
+    p.lo = d.number("min", normal ? -1e300 : 0.0, finite);
+    p.hi = d.number("max", 1e300, finite);
     if (!(p.lo < p.hi)) d.fail("max", "above min (got min " + number_text(p.lo) + ", max " + number_text(p.hi) + ")");
     const double zl = normal ? (p.lo - p.a) / p.b : (p.lo > 0 ? std::log(p.lo / p.a) / p.b : -1e300);
     const double zh = normal ? (p.hi - p.a) / p.b : std::log(p.hi / p.a) / p.b;
@@ -253,11 +344,15 @@ CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std:
   } else {
     p.kind = CampaignParameter::Kind::Grid;
     auto d = sec.section(k);
-    const double from = d.number("from", 0.0, k == "logspace" ? Range::positive() : Range::any());
-    const double to = d.number("to", 1.0, k == "logspace" ? Range::positive() : Range::any());
-    const long n = d.integer("count", 2, 2, 100000);
+    const Range ends =
+        k == "logspace" ? Range{0.0, kMaxMagnitude, true, false} : Range::closed(-kMaxMagnitude, kMaxMagnitude);
+    const double from = d.number("from", 0.0, ends);
+    const double to = d.number("to", 1.0, ends);
+    const long n = d.integer("count", 2, 2, static_cast<long>(kMaxPoints));
     d.finish();
+    p.values.reserve(static_cast<std::size_t>(n));
     for (long j = 0; j < n; ++j) {
+      if (j % 4096 == 0) throw_if_interrupted();
       const double f = static_cast<double>(j) / static_cast<double>(n - 1);
       p.values.push_back(number_text(k == "logspace" ? from * std::pow(to / from, f) : from + (to - from) * f));
     }
@@ -267,7 +362,11 @@ CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std:
 }
 
 // The values whose acceptance stands for the whole support: the ends (and a middle value, so an
-// integer key given a continuous distribution is caught) or every listed value.
+// integer key given a continuous distribution is caught). Of a list: the scenario reader checks
+// a number against a range and, for some keys, for being whole, so the smallest and the largest
+// number and the first that is not whole stand for every number listed; each different word or
+// list is tried once. Without this a list of 100 000 numbers was 100 000 scenario reads per
+// controller (minutes); now it is at most three plus the words.
 std::vector<std::pair<std::string, std::string>> support_probes(const CampaignParameter& p) {
   std::vector<std::pair<std::string, std::string>> v;  // (what, value)
   switch (p.kind) {
@@ -288,9 +387,29 @@ std::vector<std::pair<std::string, std::string>> support_probes(const CampaignPa
       break;
     }
     case CampaignParameter::Kind::Choice:
-    case CampaignParameter::Kind::Grid:
-      for (const auto& s : p.values) v.emplace_back("the value " + s, s);
+    case CampaignParameter::Kind::Grid: {
+      std::size_t lo = p.values.size(), hi = lo, fraction = lo;
+      double vlo = 0, vhi = 0;
+      std::set<std::string> others;
+      std::vector<std::size_t> other_at;
+      for (std::size_t i = 0; i < p.values.size(); ++i) {
+        if (i % 4096 == 0) throw_if_interrupted();
+        double x = 0;
+        if (list_number(p.values[i], x)) {
+          if (lo == p.values.size() || x < vlo) lo = i, vlo = x;
+          if (hi == p.values.size() || x > vhi) hi = i, vhi = x;
+          if (fraction == p.values.size() && x != std::floor(x)) fraction = i;
+        } else if (others.insert(p.values[i]).second) {
+          other_at.push_back(i);
+        }
+      }
+      std::vector<std::size_t> at;
+      for (const std::size_t i : {lo, hi, fraction})
+        if (i < p.values.size() && std::find(at.begin(), at.end(), i) == at.end()) at.push_back(i);
+      at.insert(at.end(), other_at.begin(), other_at.end());
+      for (const std::size_t i : at) v.emplace_back("the value " + p.values[i], p.values[i]);
       break;
+    }
   }
   return v;
 }
@@ -342,6 +461,10 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
                                   const std::string* stored_base_yaml, const fs::path* stored_base_dir) {
   Reader rd{source, {}};
   try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    NodeCounter counter(source);
+    (void)parser.HandleNextDocument(counter);  // the first document: the one YAML::Load reads
     rd.root = YAML::Load(text);
   } catch (const YAML::Exception& ex) {
     throw InputError(source + ":" + std::to_string(ex.mark.line + 1) + ": YAML syntax error: " + ex.msg);
@@ -355,6 +478,9 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
   c.name = top.text("name", "");
   if (c.name.empty())
     top.fail("name", "the campaign's name (a plain folder name: the default output is results/<name>)");
+  if (const std::string bad = result_name_problem(c.name); !bad.empty())
+    top.fail("name",
+             "the campaign's name: " + bad + " (" + kResultNameRule + "; the default output is results/<name>)");
   c.description = top.text("description", "");
 
   // The base scenario: a file (relative to the campaign file), a built-in name, or inline.
@@ -449,13 +575,26 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
     if (!top.is_list("parameters")) top.fail("parameters", "a list of {path: KEY, <distribution>: …}");
     std::vector<ConfigSection> secs = top.section_list("parameters");
     const YAML::Node pn = rd.root["parameters"];
+    if (secs.size() > kMaxParameters)
+      top.fail("parameters",
+               "at most " + count_text(kMaxParameters) + " varied keys (got " + count_text(secs.size()) + ")");
     std::set<std::string> seen;
+    std::size_t points = 1, words = 0;  // grid points so far; different words and lists so far
     for (std::size_t i = 0; i < secs.size(); ++i) {
-      CampaignParameter p = read_parameter(secs[i], pn[i], i, rd);
+      throw_if_interrupted();
+      CampaignParameter p = read_parameter(secs[i], pn[i], i, rd, words);
       if (!seen.insert(p.path).second)
         rd.fail(pn[i], "parameters[" + std::to_string(i) + "]: '" + p.path + "' is varied twice");
       for (const auto& f : c.fixed)
         if (f.first == p.path) rd.fail(pn[i], "'" + p.path + "' is both fixed (set) and varied (parameters)");
+      if (p.kind == CampaignParameter::Kind::Grid) {
+        if (p.values.size() > kMaxGridPoints / points)
+          rd.fail(pn[i], "parameters[" + std::to_string(i) + "] ('" + p.path + "'): the grid has more than " +
+                             count_text(kMaxGridPoints) + " points with this parameter's " +
+                             count_text(p.values.size()) + " values (" + count_text(points) + " before it); at most " +
+                             count_text(kMaxGridPoints) + " grid points");
+        points *= p.values.size();
+      }
       (p.kind == CampaignParameter::Kind::Grid ? c.grid : c.random).push_back(std::move(p));
     }
   }
@@ -470,11 +609,21 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
                "is per-sample (each sample's own noise seed), so sensors.noise_seed cannot also be set "
                "or varied: give noise_seed: base to set it yourself");
   }
-  if (c.run_count() > kMaxRuns || c.grid_points() > kMaxRuns)
-    rd.fail(rd.root, "the campaign has more than 10 000 000 runs (grid points × samples × controllers)");
+  // grid points ≤ 10⁶ and samples ≤ 10⁷: the product is far inside std::size_t.
+  if (c.run_count() > kMaxRuns)
+    top.fail("samples", "the campaign has " + count_text(c.run_count()) + " runs (" + count_text(c.grid_points()) +
+                            " grid points × " + count_text(c.samples) + " samples × " +
+                            count_text(c.controllers.size()) + " controllers); at most " + count_text(kMaxRuns));
 
-  // Schema check: every path, at the ends of its support, for every controller.
+  // Schema check: every path, over its support (support_probes: a few values per parameter, not
+  // one per listed value), for every controller.
+  std::vector<const CampaignParameter*> varied;
+  for (const auto* ps : {&c.random, &c.grid})
+    for (const auto& p : *ps) varied.push_back(&p);
+  std::vector<std::vector<std::pair<std::string, std::string>>> probes;
+  for (const auto* p : varied) probes.push_back(support_probes(*p));
   for (std::size_t ci = 0; ci < c.controllers.size(); ++ci) {
+    throw_if_interrupted();
     const std::string& type = c.controllers[ci];
     const Scenario sc = with_controller(base, type);
     const std::string who = " (controller " + type + ")";
@@ -484,8 +633,10 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
     } catch (const InputError& e) {
       rd.fail(rd.root["set"], std::string("key 'set'") + who + ": " + scenario_complaint(e.what()));
     }
-    const auto check = [&](const CampaignParameter& p) {
-      for (const auto& [what, value] : support_probes(p)) {
+    for (std::size_t k = 0; k < varied.size(); ++k) {
+      const CampaignParameter& p = *varied[k];
+      for (const auto& [what, value] : probes[k]) {
+        throw_if_interrupted();
         try {
           (void)apply_settings(fixed_sc, {{p.path, value}}, "the scenario", c.name);
         } catch (const InputError& e) {
@@ -494,9 +645,7 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
                            " is refused by the scenario: " + scenario_complaint(e.what()));
         }
       }
-    };
-    for (const auto& p : c.random) check(p);
-    for (const auto& p : c.grid) check(p);
+    }
   }
   return c;
 }
@@ -586,11 +735,22 @@ CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const
       throw InputError(where + ": field '" + name + "' is not a whole number (got '" + s + "')");
     return static_cast<std::size_t>(std::stoull(s));
   };
-  const auto number = [&](const std::string& s, const std::string& name) {
+  // What a run writes (run_campaign_index): metrics of a completed run (ok, safe state) are
+  // finite and ≥ 0 (a non-finite state or command aborts the run, which then has none), and the
+  // saturated share is in [0, 1] whatever the status.
+  const auto column = [&](std::size_t col) {  // "column 12 (rmse_j1)", for messages
+    bool hok = true;
+    const std::vector<std::string> h = csv_split(campaign_csv_header(c), hok);
+    return "column " + std::to_string(col + 1) + (col < h.size() ? " (" + h[col] + ")" : std::string());
+  };
+  const auto number = [&](std::size_t col, bool share) {
+    const std::string& s = f[col];
     char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size())
-      throw InputError(where + ": field '" + name + "' is not a number (got '" + s + "')");
+    const double v = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v) || v < 0 || (share && v > 1))
+      throw InputError(where + ": " + column(col) + ": expected " +
+                       (share ? "a share in [0, 1]" : "a finite number ≥ 0") + ", as a run writes it (got '" + s +
+                       "')");
     return v;
   };
   CampaignRow r;
@@ -606,7 +766,13 @@ CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const
     throw InputError(where + ": run " + f[0] + " is grid " + std::to_string(id.grid) + ", sample " +
                      std::to_string(id.sample) + ", " + c.controllers[id.controller] + " in this campaign");
   std::size_t k = 4;
-  for (std::size_t v = 0; v < nv; ++v) r.values.push_back(f[k++]);
+  const auto settings = campaign_settings(c, r.index);
+  for (std::size_t v = 0; v < nv; ++v, ++k) {
+    if (f[k] != settings[v].second)
+      throw InputError(where + ": " + column(k) + ": run " + f[0] + " has the value " + settings[v].second +
+                       " in this campaign (got '" + f[k] + "')");
+    r.values.push_back(f[k]);
+  }
   r.status = f[k++];
   r.reason = f[k++];
   static const std::set<std::string> statuses{"ok", "safe state", "aborted", "error"};
@@ -616,12 +782,12 @@ CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const
   for (auto* m : {&r.rmse, &r.max_abs_e, &r.total_variation, &r.energy})
     for (std::size_t j = 0; j < c.dof; ++j, ++k) {
       if (metrics)
-        m->push_back(number(f[k], "metric column " + std::to_string(k + 1)));
+        m->push_back(number(k, false));
       else if (!f[k].empty())
-        throw InputError(where + ": a run with status " + r.status + " has no metrics (column " +
-                         std::to_string(k + 1) + ")");
+        throw InputError(where + ": " + column(k) + ": a run with status " + r.status + " has no metrics (got '" +
+                         f[k] + "')");
     }
-  r.saturated_share = number(f[k], "saturated_share");
+  r.saturated_share = number(k, true);
   return r;
 }
 

@@ -119,6 +119,23 @@ std::string rows_csv(const Campaign& c, std::vector<CampaignRow> rows) {
 
 bool failed(const CampaignRow& r) { return r.status != "ok"; }
 
+// `p` absolute, with symbolic links and "." / ".." resolved as far as it exists.
+fs::path resolved_path(const fs::path& p) {
+  std::error_code ec;
+  fs::path r = fs::weakly_canonical(fs::absolute(p), ec);
+  if (ec) r = fs::absolute(p).lexically_normal();
+  while (!r.has_filename() && r.has_relative_path()) r = r.parent_path();  // "a/b/" → "a/b"
+  return r;
+}
+
+// True when `inner` is `outer` or a path inside it (both resolved).
+bool path_within(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i)
+    if (i == inner.end() || *i != *o) return false;
+  return true;
+}
+
 double worst_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 double sum_of(const std::vector<double>& v) {
   double s = 0;
@@ -294,10 +311,12 @@ namespace {
 
 // Writes runs.csv, summary.md, summary.csv, figures/ and worst/ into `dir` from the rows (sorted
 // or not). Made only from the rows and the campaign, so every way of running gives these bytes.
-void write_complete(const Campaign& c, std::vector<CampaignRow> rows, const fs::path& dir, const CampaignOptions& opt) {
+// Returns summary.md's result table (empty for a shard).
+std::string write_complete(const Campaign& c, std::vector<CampaignRow> rows, const fs::path& dir,
+                           const CampaignOptions& opt) {
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
   write_text_file(dir / kRuns, rows_csv(c, rows));
-  if (opt.shards > 1) return;  // a shard: merge makes the summary
+  if (opt.shards > 1) return "";  // a shard: merge makes the summary
   const std::vector<CampaignStats> stats = campaign_stats(c, rows);
   std::string worst_md;
   if (opt.worst_runs) {
@@ -344,6 +363,7 @@ void write_complete(const Campaign& c, std::vector<CampaignRow> rows, const fs::
   }
   write_text_file(dir / "summary.md", md + worst_md);
   write_text_file(dir / "summary.csv", campaign_summary_csv(c, stats));
+  return campaign_summary_table(c, stats);
 }
 
 void write_inputs(const Campaign& c, const fs::path& dir) {
@@ -442,7 +462,7 @@ std::vector<CampaignRow> run_campaign_rows(const Campaign& c, const CampaignExec
     failures += failed(r) ? 1 : 0;
     if (progress) progress->advance(std::to_string(failures) + " failed");
   });
-  if (progress) progress->end();
+  if (progress) progress->end(rows.size() == all.size());
   throw_if_interrupted();
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
   return rows;
@@ -498,6 +518,7 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
   rep.skipped = rows.size();
   for (const auto& r : rows) rep.failed += failed(r) ? 1 : 0;
 
+  throw_if_interrupted();  // before anything is written
   OutputDir out(opt.out, opt.force || opt.resume, "campaign", c.name);
   write_inputs(c, out.path());
   std::ofstream journal(out.path() / kJournal, std::ios::binary);
@@ -521,9 +542,13 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
     rep.failed += failed(r) ? 1 : 0;
     if (opt.progress) opt.progress->advance(std::to_string(rep.failed) + " failed");
   });
-  if (opt.progress) opt.progress->end();
+  const std::size_t ran = rows.size() - rep.skipped;
+  if (opt.progress) opt.progress->end(ran == todo.size());  // at an interrupt: the runs done
   journal.close();
   rep.done = rows.size();
+  // Interrupted before a run was done: nothing to keep (the staging folder goes, the target stays
+  // as it was).
+  if (ran == 0 && !todo.empty() && interrupt_requested()) throw Interrupted("interrupted before the first run ended");
 
   // Interrupted (or the last run was cut short): keep what is done as a resumable result.
   const auto keep_incomplete = [&] {
@@ -537,7 +562,7 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
     keep_incomplete();
   } else {
     try {
-      write_complete(c, rows, out.path(), opt);
+      rep.table = write_complete(c, rows, out.path(), opt);
       fs::remove(out.path() / kJournal);
       write_text_file(out.path() / kState, state_json(c, opt, true, rows.size()).dump(2) + "\n");
       out.commit();
@@ -553,6 +578,21 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
 CampaignReport merge_campaign(const std::vector<fs::path>& shards, const CampaignOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   if (shards.empty()) throw InputError("campaign merge: name the shard folders to join");
+  // The merge goes to a folder of its own: -o naming a shard (or a folder inside one, or one that
+  // holds one) would replace a shard it reads, in any spelling (symbolic links, "..", "./").
+  const fs::path out_real = resolved_path(opt.out);
+  for (const auto& d : shards) {
+    const fs::path in = resolved_path(d);
+    const bool same = out_real == in, out_inside = !same && path_within(out_real, in),
+               holds = !same && !out_inside && path_within(in, out_real);
+    if (same || out_inside || holds)
+      throw InputError("campaign merge: -o " + opt.out.string() + " is " +
+                       (same         ? std::string("the shard ")
+                        : out_inside ? std::string("inside the shard ")
+                                     : std::string("a folder that holds the shard ")) +
+                       d.string() + " (" + in.string() +
+                       "), which the merge reads: give the merged result a folder of its own");
+  }
   const fs::path first = shards.front();
   const StoredState s0 = read_state(first);
   const std::string text = read_text(first / "campaign.yaml", "campaign file");
@@ -597,10 +637,10 @@ CampaignReport merge_campaign(const std::vector<fs::path>& shards, const Campaig
   o.shards = 1;
   OutputDir out(opt.out, opt.force, "campaign", c.name);
   write_inputs(c, out.path());
-  write_complete(c, rows, out.path(), o);
+  CampaignReport rep;
+  rep.table = write_complete(c, rows, out.path(), o);
   write_text_file(out.path() / kState, state_json(c, o, true, rows.size()).dump(2) + "\n");
   out.commit();
-  CampaignReport rep;
   rep.total = rep.done = rows.size();
   for (const auto& r : rows) rep.failed += failed(r) ? 1 : 0;
   rep.complete = true;
@@ -677,7 +717,13 @@ std::string campaign_summary_markdown(const Campaign& c, const std::vector<Campa
                        : "Quantiles (p5 / p50 / p95 / max) are over the runs with metrics (ok and safe state)")
     << "; RMSE and max |e| of the worst joint, TV and energy of the command (" << c.input
     << ") summed over the joints.\n\n"
-    << "| controller | runs | within tol. | safe state | aborted / refused | RMSE [rad] | max \\|e\\| [rad] | TV | "
+    << campaign_summary_table(c, stats);
+  return m.str();
+}
+
+std::string campaign_summary_table(const Campaign& c, const std::vector<CampaignStats>& stats) {
+  std::ostringstream m;
+  m << "| controller | runs | within tol. | safe state | aborted / refused | RMSE [rad] | max \\|e\\| [rad] | TV | "
        "energy |\n|---|---:|---:|---:|---:|---|---|---|---|\n";
   const auto share = [](std::size_t k, std::size_t n) {
     return n ? g3(100.0 * static_cast<double>(k) / static_cast<double>(n)) + " %" : std::string("—");

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pamctl/interrupt.hpp"
+
 namespace pamctl {
 
 namespace {
@@ -60,8 +62,12 @@ void Progress::set(double done) {
 void Progress::end(bool complete) {
   std::lock_guard lk(mu_);
   if (!open_) return;
-  if (complete) done_ = total_;
+  // At an interrupt the phase did not complete, whatever the caller says: the line shows the
+  // count reached (a campaign stopped after 33 of 180 runs says 33 / 180).
+  interrupted_ = interrupt_requested();
+  if (complete && !interrupted_) done_ = total_;
   print(true);
+  interrupted_ = false;
   if (terminal_ && !quiet_) std::fputc('\n', out_);
   std::fflush(out_);
   open_ = false;
@@ -78,8 +84,9 @@ void Progress::print(bool final_line) {
   const double el = std::chrono::duration<double>(now - t0_).count();
   std::string line =
       task_ + ": " + amount(done_) + " / " + amount(total_) + " " + unit_ + ", " + seconds(el) + " elapsed";
-  if (done_ > 0 && done_ < total_) line += ", ETA " + seconds(el * (total_ - done_) / done_);
+  if (!final_line && done_ > 0 && done_ < total_) line += ", ETA " + seconds(el * (total_ - done_) / done_);
   if (!item_.empty() && !final_line) line += " (" + item_ + ")";
+  if (final_line && interrupted_) line += ", interrupted";
   if (terminal_) {  // a bar in front: 24 cells
     const double f = total_ > 0 ? std::clamp(done_ / total_, 0.0, 1.0) : 0.0;
     const auto full = static_cast<std::size_t>(f * 24.0);

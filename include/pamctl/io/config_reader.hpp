@@ -49,9 +49,13 @@ class ConfigSection {
   bool boolean(const std::string& key, bool def);
   std::string text(const std::string& key, const std::string& def);
   std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed);
-  /// A list of numbers; `size` 0 means any non-empty length.
+  /// A list of numbers; `size` 0 means any non-empty length. With `size` > 0 (one entry per
+  /// joint) one number instead of a list is every entry's value (`lambda: 5.9` is [5.9, 5.9] on
+  /// two joints; the effective configuration records the list).
   std::vector<double> vector(const std::string& key, const std::vector<double>& def, std::size_t size,
                              Range r = Range::any());
+  /// Exactly `size` numbers given as a list (not per joint: one number is refused), required.
+  std::vector<double> list(const std::string& key, std::size_t size, Range r = Range::any());
   /// A list of lists of numbers (e.g. step levels per joint).
   std::vector<std::vector<double>> matrix(const std::string& key, const std::vector<std::vector<double>>& def,
                                           std::size_t rows, Range r = Range::any());
@@ -75,6 +79,8 @@ class ConfigSection {
 
  private:
   [[nodiscard]] std::string where(const YAML::Node& n) const;
+  std::vector<double> read_list(const std::string& key, const std::vector<double>& def, std::size_t size, Range r,
+                                bool per_joint);
   void mark(const std::string& key);  ///< key read (or allowed) here
   [[nodiscard]] std::string unknown_key_hint(const std::string& key, const std::vector<std::string>& known) const;
   YAML::Node node_;

@@ -70,7 +70,11 @@ struct Campaign {
 
 /// Parses a campaign file's text; `base_dir` resolves `base:`. Validates every path and every
 /// distribution's support against the scenario's schema (applies the extremes to the base for
-/// every controller). Throws InputError naming the file, line, key and what is allowed.
+/// every controller; of a list: its smallest and largest number, its first fraction and each
+/// different word or list, so a long list costs a few scenario reads, not one per value), and
+/// the limits (docs/campaigns.md: the name, counts of values, grid points and runs, magnitudes).
+/// Throws InputError naming the file, line, key and what is allowed; Interrupted when an
+/// interrupt is requested meanwhile.
 Campaign parse_campaign(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
 Campaign load_campaign(const std::filesystem::path& file);
 /// The same with the base given as stored text (a result's base.yaml: merge, MPI ranks):
@@ -119,7 +123,9 @@ struct CampaignRow {
 CampaignRow run_campaign_index(const Campaign& c, std::size_t index);
 
 /// runs.csv's header and one row (no newline), and the row read back (throws InputError naming
-/// `where` for a malformed row).
+/// `where` ("FILE:LINE") and the column for a row no run writes: a malformed row, values that are
+/// not the campaign's for that run, a completed run's metric that is not finite and ≥ 0, metrics
+/// of an aborted or refused run, a saturated share outside [0, 1]).
 [[nodiscard]] std::string campaign_csv_header(const Campaign& c);
 [[nodiscard]] std::string campaign_csv_row(const Campaign& c, const CampaignRow& r);
 CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const std::string& where);
@@ -166,16 +172,21 @@ struct CampaignReport {
   std::size_t total = 0, done = 0, failed = 0, skipped = 0;  ///< skipped: done before (resume)
   bool complete = false;                                     ///< false: interrupted
   double wall_s = 0;
+  /// A complete result (not a shard): summary.md's result table (campaign_summary_table), for
+  /// the tool to print. Empty otherwise (and when a complete campaign was only resumed).
+  std::string table;
 };
 
 /// Runs (the campaign's runs in `shard`) and writes `out` (docs/campaigns.md: runs.csv,
 /// summary.md, summary.csv, figures/, worst/; a shard writes runs.csv only). An interrupt ends the
-/// campaign cleanly as an incomplete result that `resume` continues. Throws InputError when the
-/// target is refused or (resume) holds another campaign.
+/// campaign cleanly as an incomplete result that `resume` continues; an interrupt before a run
+/// has ended writes nothing and throws Interrupted. Throws InputError when the target is refused
+/// or (resume) holds another campaign.
 CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const CampaignExecutor& exec);
 
 /// Joins shard results into one complete result at `opt.out` (every index exactly once; the
-/// same campaign). Throws InputError naming the folder at fault.
+/// same campaign). Throws InputError naming the folder at fault, and when `opt.out` is a shard,
+/// inside one or holds one (resolved paths).
 CampaignReport merge_campaign(const std::vector<std::filesystem::path>& shards, const CampaignOptions& opt);
 
 /// Every run of the campaign, in memory (nothing written; `pamctl reproduce`'s robustness
@@ -194,6 +205,9 @@ struct CampaignStats {
 inline constexpr const char* kCampaignMetricNames[] = {"rmse", "max_abs_e", "tv", "energy"};
 [[nodiscard]] std::vector<CampaignStats> campaign_stats(const Campaign& c, const std::vector<CampaignRow>& rows);
 [[nodiscard]] std::string campaign_summary_markdown(const Campaign& c, const std::vector<CampaignStats>& s);
+/// summary.md's result table alone (header, rule and one row per controller and grid point):
+/// what `pamctl campaign` prints at the end.
+[[nodiscard]] std::string campaign_summary_table(const Campaign& c, const std::vector<CampaignStats>& s);
 [[nodiscard]] std::string campaign_summary_csv(const Campaign& c, const std::vector<CampaignStats>& s);
 /// The figures as one gnuplot script (data inline): `fig_dir`/<prefix>boxplots.png (RMSE, max |e|,
 /// TV and energy per controller) and <prefix>ecdf_max_abs_e.png.

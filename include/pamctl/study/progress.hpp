@@ -30,7 +30,9 @@ class Progress {
   /// `done` units done so far (continuous work: simulated seconds).
   void set(double done);
   /// Ends the phase (prints its last line): as all done, or (complete = false: work that stopped
-  /// early, e.g. an optimiser that converged before its budget) at the count reached.
+  /// early, e.g. an optimiser that converged before its budget) at the count reached. While an
+  /// interrupt is requested (interrupt.hpp) it is the count reached, whatever `complete` says,
+  /// and the line ends in ", interrupted".
   void end(bool complete = true);
 
  private:
@@ -42,6 +44,7 @@ class Progress {
   double total_ = 0, done_ = 0;
   std::chrono::steady_clock::time_point t0_, last_;
   bool printed_ = false;
+  bool interrupted_ = false;  ///< end() at an interrupt: the last line says so
 };
 
 /// A SimObserver that reports simulated time to a Progress.
