@@ -468,8 +468,11 @@ TEST(CampaignHostile, LongListsAreCheckedOncePerKeyAndCapped) {
   for (int i = 0; i < 101; ++i) many += "  - {path: 'plant.q" + std::to_string(i) + "', uniform: [0, 1]}\n";
   const std::vector<Case> cases{
       // Counted while the parser streams the file, before a tree of the list is built.
-      {"parameters:\n  - {path: plant.P1, choice: " + numbers(90000, 0.8, 1e-6) + "}\n",
+      {"parameters:\n  - {path: plant.P1, choice: " + numbers(20000, 0.8, 1e-6) + "}\n",
        {"bad.yaml:7:", "a list of more than 10 000 entries", "at most 10 000 values", "linspace"}},
+      // ... and in the text, before yaml-cpp's scanner holds every token of a flow list.
+      {"parameters:\n  - {path: plant.P1, choice: " + numbers(90000, 0.8, 1e-6) + "}\n",
+       {"bad.yaml:7:", "more than 50 000 entries in the file's lists"}},
       {"set: {" + many_keys(30000) + "}\n", {"bad.yaml:", "more than 50 000 YAML values"}},
       {"parameters:\n  - {path: plant.P1, linspace: {from: 1, to: 2, count: 100001}}\n",
        {"bad.yaml:7:", "parameters[0].linspace.count", "[2, 100000]"}},

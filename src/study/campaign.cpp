@@ -207,6 +207,53 @@ std::string kind_name(CampaignParameter::Kind k) {
 // spends about half a kilobyte per value, so a 1 MiB file of "1," would be a 300 MB tree before a
 // list's length could be checked. Refuses a list of more than kMaxListValues entries (at its
 // line) and a file of more than kMaxNodes values; polls the interrupt flag.
+// Entries of flow collections ([a, b, …], {k: v, …}) counted in the text itself, before yaml-cpp
+// reads it: its scanner holds every token of a flow collection that could still be a mapping
+// key (~270 bytes each) until the collection closes, so NodeCounter alone would see the first
+// entry of a 500 000-entry list only after 140 MB. Quotes and comments are skipped; an
+// approximate count (a plain scalar with a quote inside) only weakens this guard, not the exact
+// count of NodeCounter that follows.
+void check_flow_entries(const std::string& text, const std::string& source) {
+  std::size_t depth = 0, entries = 0, line = 1;
+  char prev = '\n';
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '\n') ++line;
+    const bool token_start =
+        prev == '\n' || prev == ' ' || prev == '\t' || prev == '[' || prev == '{' || prev == ',' || prev == ':';
+    if ((ch == '\'' || ch == '"') && token_start) {  // a quoted scalar: to its closing quote
+      for (++i; i < text.size(); ++i) {
+        if (text[i] == '\n') ++line;
+        if (ch == '"' && text[i] == '\\') {
+          ++i;
+          continue;
+        }
+        if (text[i] == ch) {
+          if (ch == '\'' && i + 1 < text.size() && text[i + 1] == '\'') {
+            ++i;
+            continue;
+          }
+          break;
+        }
+      }
+    } else if (ch == '#' && (prev == '\n' || prev == ' ' || prev == '\t')) {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    } else if (ch == '[' || ch == '{') {
+      ++depth;
+    } else if ((ch == ']' || ch == '}') && depth > 0) {
+      --depth;
+    } else if (ch == ',' && depth > 0 && ++entries > kMaxNodes) {
+      throw InputError(source + ":" + std::to_string(line) + ": more than " + count_text(kMaxNodes) +
+                       " entries in the file's lists [a, b, …] and mappings {k: v, …}; a campaign file holds at "
+                       "most " +
+                       count_text(kMaxNodes) + " YAML values (a choice or grid lists at most " +
+                       count_text(kMaxListValues) + " values; linspace / logspace give up to " +
+                       count_text(kMaxPoints) + " points)");
+    }
+    prev = i < text.size() ? text[i] : prev;
+  }
+}
+
 class NodeCounter final : public YAML::EventHandler {
  public:
   explicit NodeCounter(const std::string& source) : source_(source) {}
@@ -461,6 +508,7 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
                                   const std::string* stored_base_yaml, const fs::path* stored_base_dir) {
   Reader rd{source, {}};
   try {
+    check_flow_entries(text, source);
     std::istringstream in(text);
     YAML::Parser parser(in);
     NodeCounter counter(source);
