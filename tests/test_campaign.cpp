@@ -366,6 +366,54 @@ TEST(Campaign, CtrlCLeavesAResumableCampaign) {
   fs::remove_all(d);
 }
 
+// Two SIGINTs 2 ms apart (a fast double Ctrl-C, or `timeout -s INT` on a process group): whether
+// the second lands while the first unwinds (the signal-safe fast path) or after, what stays is a
+// resumable campaign and no staging folder or lock.
+TEST(Campaign, DoubleCtrlCLeavesAResumableCampaignAndNoLitter) {
+  const fs::path d = scratch("double-sigint");
+  std::ofstream(d / "rig.yaml") << "name: rig-double\nbase: " << PAMCTL_SOURCE_DIR
+                                << "/scenarios/robustness/nominal.yaml\ncontrollers: [smc, pid]\nsamples: 40\nseed: 3\n"
+                                   "parameters:\n  - {path: plant.payload, uniform: [0, 0.5]}\n";
+  std::vector<std::string> args{PAMCTL_CLI,   "campaign",   (d / "rig.yaml").string(),
+                                "--no-plots", "--no-worst", "--threads",
+                                "2",          "-o",         (d / "cut").string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, (d / "log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (bool started = false; !started && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120);) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().filename().string().rfind(".cut.tmp-", 0) == 0 && lines(slurp(e.path() / "journal.csv")) >= 2)
+        started = true;
+  }
+  ::kill(pid, SIGINT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  const std::string log = slurp(d / "log");
+  ASSERT_TRUE(WIFEXITED(st)) << log;
+  if (WEXITSTATUS(st) == 0) GTEST_SKIP() << "the campaign finished before the signal: nothing to resume";
+  EXPECT_EQ(WEXITSTATUS(st), 130) << log;
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().rfind(".cut.", 0), std::string::npos) << "left behind: " << e.path();
+  EXPECT_NE(slurp(d / "cut/campaign.json").find("\"complete\": false"), std::string::npos) << log;
+  const auto resumed =
+      pamctl::testing::shell(std::string(PAMCTL_CLI) + " campaign " + (d / "rig.yaml").string() +
+                             " --no-plots --no-worst -q --resume -o " + (d / "cut").string() + " 2>&1");
+  ASSERT_EQ(resumed.rc, 0) << resumed.out;
+  EXPECT_EQ(lines(slurp(d / "cut/runs.csv")), 81u);
+  fs::remove_all(d);
+}
+
 // ---- issue 31: hostile campaign files, merges and rows ---------------------------------------------
 
 namespace {
@@ -696,12 +744,12 @@ TEST(CampaignHostile, TheToolPrintsTheResultTable) {
   const std::string md = slurp(d / "out/summary.md");
   const std::string table = md.substr(md.find("| controller | runs |"));
   EXPECT_NE(r.out.find(table), std::string::npos) << r.out << "\n---\n" << md;
-  // -q: the summary line only.
-  const auto q =
-      pamctl::testing::shell(cli() + " campaign " + (d / "t.yaml").string() + " --no-plots --no-worst -q --force -o " +
-                             (d / "out").string() + " 2>/dev/null");
+  // -q silences the progress lines (stderr), not the result (stdout).
+  const auto q = pamctl::testing::shell(cli() + " campaign " + (d / "t.yaml").string() +
+                                        " --no-plots --no-worst -q --force -o " + (d / "out").string() + " 2>&1");
   ASSERT_EQ(q.rc, 0) << q.out;
-  EXPECT_EQ(q.out.find("| controller |"), std::string::npos) << q.out;
+  EXPECT_NE(q.out.find(table), std::string::npos) << q.out;
+  EXPECT_EQ(q.out.find(" runs, "), std::string::npos) << "a progress line under -q: " << q.out;
   EXPECT_NE(q.out.find("results in"), std::string::npos) << q.out;
   fs::remove_all(d);
 }

@@ -70,7 +70,9 @@ int cmd_controllers(const std::string& type, const std::string& plant, bool mark
   const auto rows = controller_parameters(type, plant);
   std::printf("%s: %s\nparameters under 'controller:' (type: %s), defaults for plant type %s", row.name.c_str(),
               row.summary.c_str(), row.name.c_str(), plant.c_str());
-  std::printf(" (per-joint values are for two joints; an n-joint plant repeats joint 1's)\n\n");
+  std::printf(
+      " (per-joint values are for two joints; an n-joint plant repeats joint 1's; one number instead of a list is "
+      "every joint's value)\n\n");
   for (const auto& p : rows) {
     std::printf("%s = %s", p.key.c_str(), p.value.c_str());
     if (!p.unit.empty()) std::printf(" [%s]", p.unit.c_str());
@@ -683,7 +685,7 @@ CampaignOptions campaign_options(const CampaignArgs& a, const Common& c, bool pl
   return o;
 }
 
-int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const std::string& again, bool quiet) {
+int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const std::string& again) {
   if (!r.complete) {
     std::fprintf(stderr,
                  "\npamctl: interrupted: %zu of %zu runs done and kept in %s; continue with\n  %s -o %s --resume\n",
@@ -698,7 +700,8 @@ int campaign_outcome(const CampaignReport& r, const CampaignOptions& o, const st
         "results in %s (runs.csv%s)\n",
         r.done - r.skipped, r.failed, r.skipped ? (", " + std::to_string(r.skipped) + " done before").c_str() : "",
         r.wall_s, o.out.c_str(), o.shards > 1 ? "; join the shards with pamctl campaign merge" : ", summary.md");
-  if (!quiet && !r.table.empty()) std::printf("\n%s", r.table.c_str());  // summary.md's result table
+  // summary.md's result table, on stdout (-q silences the progress lines on stderr, not the result)
+  if (!r.table.empty()) std::printf("\n%s", r.table.c_str());
   return kExitOk;
 }
 
@@ -756,7 +759,7 @@ int cmd_campaign(const CampaignArgs& a, const Common& c, bool plots) {
     CampaignOptions o = campaign_options(a, c, plots, "campaign-merged");
     if (c.out.empty()) throw InputError("campaign merge: give the merged result's folder with -o");
     const CampaignReport r = merge_campaign(dirs, o);
-    return campaign_outcome(r, o, "pamctl campaign merge", c.quiet);
+    return campaign_outcome(r, o, "pamctl campaign merge");
   }
 #ifdef PAMCTL_MPI
   if (mpi::rank() > 0) return mpi::worker_main();
@@ -774,7 +777,7 @@ int cmd_campaign(const CampaignArgs& a, const Common& c, bool plots) {
 #else
   const CampaignReport r = run_campaign(camp, o, thread_executor(a.threads));
 #endif
-  return campaign_outcome(r, o, again, c.quiet);
+  return campaign_outcome(r, o, again);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ void read_comedi(ConfigSection sec, hw::ComediConfig& c) {
   const std::size_t n = c.ao_channels.size();
   c.ao_range = static_cast<int>(sec.integer("ao_range", c.ao_range, -1, 255));
 
-  const std::vector<double> lim = sec.vector("volt_limits", {c.volt_min, c.volt_max}, 2, Range::closed(0.0, 10.0));
+  const std::vector<double> lim = sec.list("volt_limits", {c.volt_min, c.volt_max}, 2, Range::closed(0.0, 10.0));
   if (!(lim[0] < lim[1]))
     sec.fail("volt_limits",
              "expected [min, max] with min < max (got [" + number_text(lim[0]) + ", " + number_text(lim[1]) + "])");

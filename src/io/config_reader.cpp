@@ -256,6 +256,11 @@ std::vector<double> ConfigSection::list(const std::string& key, std::size_t size
   return read_list(key, {}, size, r, false);
 }
 
+std::vector<double> ConfigSection::list(const std::string& key, const std::vector<double>& def, std::size_t size,
+                                        Range r) {
+  return read_list(key, def, size, r, false);
+}
+
 std::vector<double> ConfigSection::read_list(const std::string& key, const std::vector<double>& def, std::size_t size,
                                              Range r, bool per_joint) {
   mark(key);

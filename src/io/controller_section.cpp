@@ -46,7 +46,7 @@ fuzzy::InputPartition read_partition(ConfigSection& sec, const std::string& key,
     const std::string shape =
         item.choice("shape", "gaussian", {"gaussian", "triangular", "sigmoid-left", "sigmoid-right"});
     const std::size_t np = shape == "triangular" ? 3 : 2;
-    const auto p = item.vector("params", {}, np);
+    const auto p = item.list("params", {}, np);
     mf.shape = shape == "gaussian"       ? fuzzy::MfShape::Gaussian
                : shape == "triangular"   ? fuzzy::MfShape::Triangular
                : shape == "sigmoid-left" ? fuzzy::MfShape::SigmoidLeft

@@ -114,7 +114,7 @@ void read_rig(ConfigSection& sec, PamRigConfig& r) {
   if (sec.has("supply_schedule")) {
     auto ss = sec.section("supply_schedule");
     r.supply_schedule.t = ss.vector("t", {}, 0);
-    r.supply_schedule.v = ss.vector("p", {}, r.supply_schedule.t.size(), {0.0, 1.0e6, false, false});
+    r.supply_schedule.v = ss.list("p", {}, r.supply_schedule.t.size(), {0.0, 1.0e6, false, false});
     if (r.supply_schedule.t.empty()) ss.fail("t", "needs at least one time point");
     for (std::size_t i = 1; i < r.supply_schedule.t.size(); ++i)
       if (!(r.supply_schedule.t[i] > r.supply_schedule.t[i - 1])) ss.fail("t", "must be strictly increasing");

@@ -37,8 +37,8 @@ void read_reference(ConfigSection sec, ReferenceConfig& r, std::size_t n, const 
   } else if (r.type == "ellipse") {
     auto& e = r.ellipse;
     e.link_length = sec.number("link_length", e.link_length, Range::positive());
-    const auto c = sec.vector("centre", {e.cx, e.cy}, 2);
-    const auto a = sec.vector("semi_axes", {e.ax, e.ay}, 2, Range::positive());
+    const auto c = sec.list("centre", {e.cx, e.cy}, 2);
+    const auto a = sec.list("semi_axes", {e.ax, e.ay}, 2, Range::positive());
     e.cx = c[0];
     e.cy = c[1];
     e.ax = a[0];

@@ -535,9 +535,13 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
         "campaign " + c.name +
             (opt.shards > 1 ? " shard " + std::to_string(opt.shard) + "/" + std::to_string(opt.shards) : std::string()),
         static_cast<double>(todo.size()), "runs");
+  // The staging folder as a resumable result (its state says incomplete; the journal is appended
+  // a whole row at a time): once a run is journaled, a second Ctrl-C keeps it.
+  write_text_file_atomic(out.path() / kState, state_json(c, opt, false, rows.size()).dump(2) + "\n");
   exec(c, todo, [&](const CampaignRow& r) {
     journal << campaign_csv_row(c, r) << "\n" << std::flush;
     if (!journal) throw std::runtime_error((out.path() / kJournal).string() + ": cannot write the journal");
+    out.keep_on_fast_exit(true);
     rows.push_back(r);
     rep.failed += failed(r) ? 1 : 0;
     if (opt.progress) opt.progress->advance(std::to_string(rep.failed) + " failed");
@@ -554,7 +558,7 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
   const auto keep_incomplete = [&] {
     for (const char* f : {kRuns, "summary.md", "summary.csv"}) fs::remove(out.path() / f);
     for (const char* d : {"figures", "worst"}) fs::remove_all(out.path() / d);
-    write_text_file(out.path() / kState, state_json(c, opt, false, rows.size()).dump(2) + "\n");
+    write_text_file_atomic(out.path() / kState, state_json(c, opt, false, rows.size()).dump(2) + "\n");
     out.commit();
     rep.complete = false;
   };
@@ -563,8 +567,9 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
   } else {
     try {
       rep.table = write_complete(c, rows, out.path(), opt);
+      // The state first, then the journal goes: stopped in between, the result is complete.
+      write_text_file_atomic(out.path() / kState, state_json(c, opt, true, rows.size()).dump(2) + "\n");
       fs::remove(out.path() / kJournal);
-      write_text_file(out.path() / kState, state_json(c, opt, true, rows.size()).dump(2) + "\n");
       out.commit();
       rep.complete = true;
     } catch (const Interrupted&) {

@@ -56,6 +56,10 @@ class ConfigSection {
                              Range r = Range::any());
   /// Exactly `size` numbers given as a list (not per joint: one number is refused), required.
   std::vector<double> list(const std::string& key, std::size_t size, Range r = Range::any());
+  /// As list, with a default when the key is absent (coordinates, limits, a membership
+  /// function's parameters: one number is refused, it would not mean "every entry").
+  std::vector<double> list(const std::string& key, const std::vector<double>& def, std::size_t size,
+                           Range r = Range::any());
   /// A list of lists of numbers (e.g. step levels per joint).
   std::vector<std::vector<double>> matrix(const std::string& key, const std::vector<std::vector<double>>& def,
                                           std::size_t rows, Range r = Range::any());
