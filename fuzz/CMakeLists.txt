@@ -109,6 +109,13 @@ target_compile_options(fuzz_identify_log PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_link_options(fuzz_identify_log PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_identify_log PRIVATE pamctl_fuzz_lib yaml-cpp)
 
+# The head of a log.csv as `pamctl scope` checks it (src/live/log_reader.cpp alone: the server in
+# scope.cpp needs cpp-httplib, the reader does not), over the instrumented io/ sources.
+add_executable(fuzz_scope_log ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scope_log.cpp ${PAMCTL_FUZZ_ROOT}/src/live/log_reader.cpp)
+target_compile_options(fuzz_scope_log PRIVATE ${PAMCTL_FUZZ_FLAGS})
+target_link_options(fuzz_scope_log PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_scope_log PRIVATE pamctl_fuzz_lib)
+
 # Campaign files and their rows (src/study/campaign.cpp alone: it reads and draws, never simulates).
 add_executable(fuzz_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_campaign.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign.cpp)
 target_compile_options(fuzz_campaign PRIVATE ${PAMCTL_FUZZ_FLAGS})

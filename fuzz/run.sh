@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_campaign fuzz_tuning fuzz_fll)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scenario fuzz_csv fuzz_packet fuzz_identify_log fuzz_scope_log fuzz_campaign fuzz_tuning fuzz_fll)
 build=${FUZZ_BUILD:-build-fuzz}
 cxx=${FUZZ_CXX:-clang++-14}
 jobs=$(nproc)
@@ -44,6 +44,8 @@ printf '"PMCL"\n"PMCL\\x01\\x03"\n"PMCL\\x01\\x04"\n' >"$dict_dir/fuzz_packet.di
   printf '"\\x0a%%%%\\x0a"\n'
   grep -ohE '"[A-Za-z_][A-Za-z0-9_.{}-]{0,39}"' src/identify/log.cpp | sort -u
 } >"$dict_dir/fuzz_identify_log.dict"
+cp fuzz/csv.dict "$dict_dir/fuzz_scope_log.dict"
+printf '"t,"\n"-inf"\n"1e-310"\n"1e309"\n"plant.P_ag1,"\n' >>"$dict_dir/fuzz_scope_log.dict"
 
 {
   cat fuzz/scenario.dict
@@ -66,6 +68,7 @@ seeds() {
     fuzz_csv) echo tests/corpus/csv fuzz/seeds/csv ;;
     fuzz_packet) echo fuzz/seeds/packet ;;
     fuzz_identify_log) echo tests/corpus/csv fuzz/seeds/csv fuzz/seeds/identify_log ;;
+    fuzz_scope_log) echo tests/corpus/csv fuzz/seeds/identify_log fuzz/seeds/scope_log ;;
     fuzz_campaign) echo fuzz/seeds/campaign ;;
     fuzz_tuning) echo scenarios/tuning fuzz/seeds/tuning ;;
     fuzz_fll) echo fuzz/seeds/fll ;;

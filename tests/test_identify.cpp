@@ -191,6 +191,20 @@ TEST(Identify, BadLogsAreRejectedNamingFileLineAndColumn) {
   EXPECT_NE(message_of(ok, m).find("no column 'pag1'"), std::string::npos) << message_of(ok, m);
   const RunLog l = parse_run_log("t,u1,q1,pag1,pan1\n0,5,0,2,2\n1,5,0,2,2\n", m, "bar.csv");
   EXPECT_DOUBLE_EQ(l.pag[0][0], 2e5);
+  // Limits, checked before what they bound is stored: the line length, the field count, numbers
+  // that leave the range of a double in a unit conversion.
+  EXPECT_EQ(message_of("t,u1,q1\n" + std::string(kMaxLogLineChars + 1, '1')),
+            "bad.csv:2: line longer than 1 MiB (a log line holds at most 4096 fields of a number each): not a CSV log");
+  std::string wide = "t,u1,q1";
+  for (std::size_t c = 3; c < kMaxLogColumns + 1; ++c) wide += ",c" + std::to_string(c);
+  EXPECT_EQ(message_of(wide + "\n"), "bad.csv:1: the header has 4097 fields, more than the 4096 a log may have");
+  EXPECT_EQ(message_of("t,u1,q1\n0,5,0\n" + std::string(100000, ',') + "\n"),
+            "bad.csv:3: expected 3 fields like the header (line 1), found 100001");
+  EXPECT_EQ(message_of(std::string("t,u1,q1\n0,5,\0\n", 15)), "bad.csv:2: not a text file (contains NUL bytes)");
+  EXPECT_EQ(message_of("t,u1,q1\n0,5,0\n1,5,-1e309\n"),
+            "bad.csv:3: column 'q1' (column 3): '-1e309' is out of the range of a double");
+  EXPECT_EQ(message_of("t,u1,q1,pag1,pan1\n0,5,0,2,2\n1,5,0,1e304,2\n", m),
+            "bad.csv:3: column 'pag1' (column 4): 1e304 is out of range after the unit conversion");
   // Column-map errors name the file and key.
   try {
     (void)parse_column_map("time: t\nangles: q{j}\n", "map.yaml");
@@ -220,6 +234,18 @@ TEST(Identify, CommandWritesAResultOrNothing) {
   ASSERT_EQ(good.rc, 0) << good.out;
   for (const char* f : {"rig.yaml", "identification.json", "identification.md", "fit_train1.csv"})
     EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  // --no-plots: identification.md links only what is in the folder (no figure was drawn).
+  {
+    std::ifstream md_in(d / "out" / "identification.md");
+    std::stringstream md;
+    md << md_in.rdbuf();
+    EXPECT_EQ(md.str().find(".png"), std::string::npos) << md.str();
+    EXPECT_NE(md.str().find("Not drawn (--no-plots); the curves (logged, default and identified angles per joint) are "
+                            "in [fit_train1.csv](fit_train1.csv), [fit_heldout1.csv](fit_heldout1.csv)."),
+              std::string::npos)
+        << md.str();
+    for (const auto& e : fs::directory_iterator(d / "out")) EXPECT_NE(e.path().extension(), ".png") << e.path();
+  }
   std::ifstream in(d / "out" / "rig.yaml");
   std::stringstream ss;
   ss << in.rdbuf();

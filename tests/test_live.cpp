@@ -18,12 +18,14 @@
 #include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "alloc_counter.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/live/log_reader.hpp"
 #include "pamctl/live/scope.hpp"
 #include "pamctl/live/spsc_queue.hpp"
 #include "support/files.hpp"
@@ -596,6 +598,60 @@ TEST(LiveScope, OfflineServesTheLogFile) {
   EXPECT_EQ(cli.Get("/")->status, 200);
   EXPECT_THROW(Scope(dir / "missing.csv", m, options()), InputError);
   std::filesystem::remove_all(dir);
+}
+
+// What the offline scope reads of a log before serving it (live/log_reader.hpp): the header and
+// the first row, bounded; the rest is streamed unread.
+TEST(LiveScope, TheLogReaderChecksTheHeadWithinLimits) {
+  const auto read = [](const std::string& text) {
+    std::istringstream in(text);
+    return read_log_signals(in, "log.csv");
+  };
+  const auto message = [&](const std::string& text) -> std::string {
+    try {
+      (void)read(text);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  using V = std::vector<std::string>;
+  EXPECT_EQ(read("t,q1,plant.P_ag1\n0,nan,-inf\n0.001,x\n"), (V{"t", "q1", "plant.P_ag1"}))
+      << "only the first row is checked; nan and inf are pamctl's text for them";
+  EXPECT_EQ(read("t,q1\r\n0,1\r\n"), (V{"t", "q1"}));
+  EXPECT_EQ(read("t,q1\n"), (V{"t", "q1"})) << "a log of the header alone";
+  EXPECT_EQ(read("t"), (V{"t"}));
+  // 4096 columns of 24-character values fit; a line past 1 MiB or a 4097th column does not.
+  std::string head = "t", row = "0";
+  for (std::size_t c = 1; c < kScopeLogMaxColumns; ++c) {
+    head += ",c" + std::to_string(c);
+    row += ",-1.2345678901234567e-300";
+  }
+  EXPECT_EQ(read(head + "\n" + row + "\n").size(), kScopeLogMaxColumns);
+  EXPECT_EQ(message(head + ",x\n"), "log.csv:1: not a pamctl log (a header of 4097 columns; at most 4096)");
+  EXPECT_EQ(message(std::string(kScopeLogMaxLineChars + 1, 't')),
+            "log.csv:1: not a pamctl log (a line longer than 1 MiB; a log's lines hold at most 4096 values)");
+  EXPECT_EQ(message("t,q1\n" + std::string(kScopeLogMaxLineChars + 1, '0')),
+            "log.csv:2: not a pamctl log (a line longer than 1 MiB; a log's lines hold at most 4096 values)");
+  EXPECT_EQ(message(""), "log.csv:1: not a pamctl log (empty: no header line)");
+  EXPECT_EQ(message(std::string("t,\0q", 5)), "log.csv:1: not a pamctl log (not text: contains NUL bytes)");
+  EXPECT_EQ(message("q1,t\n"), "log.csv:1: not a pamctl log (its header starts with 'q1', not \"t\")");
+  EXPECT_EQ(message("t,,q1\n"), "log.csv:1: column 2: empty column name");
+  EXPECT_EQ(message("t,q\x1b"
+                    "1\n"),
+            "log.csv:1: column 2: column name 'q?1' has a control or non-ASCII character: not a pamctl log");
+  EXPECT_EQ(message("t,q1\n0\n"), "log.csv:2: 1 fields, but the header (line 1) has 2 columns");
+  EXPECT_EQ(message("t,q1\n0,0x1\n"), "log.csv:2: column 'q1' (column 2): '0x1' is not a number");
+  EXPECT_EQ(message("t,q1\n0, 1\n"), "log.csv:2: column 'q1' (column 2): ' 1' is not a number");
+  EXPECT_EQ(message("t,q1\n0,-1e400\n"), "log.csv:2: column 'q1' (column 2): '-1e400' is out of the range of a double");
+  EXPECT_EQ(message("t,q1\ninf,0\n"), "log.csv:2: column 't' (column 1): time inf is not a finite number");
+  // From a file: only a regular file is opened.
+  EXPECT_THROW((void)read_log_signals(std::filesystem::path("/dev/zero")), InputError);
+  try {
+    (void)read_log_signals(std::filesystem::path("/dev/zero"));
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "/dev/zero: log must be a regular file, but this is a character device (like /dev/zero)");
+  }
 }
 
 // The command line (`run --live`, `rt --live`, `pamctl scope`): what a user types, what they get.

@@ -359,7 +359,8 @@ int cmd_scope(const std::string& path, const LiveArgs& a) {
   const live::Scope scope(csv, meta, a.options());
   std::fprintf(stderr, "scope of %s: %s (Ctrl-C stops)\n", csv.c_str(), scope.url().c_str());
   while (!interrupt_requested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  return 0;
+  std::fprintf(stderr, "\npamctl: scope interrupted (it wrote nothing)\n");
+  return kExitInterrupted;  // like every subcommand stopped by SIGINT / SIGTERM
 }
 
 int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const LiveArgs& live_args) {

@@ -6,12 +6,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "pamctl/error.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/io/config_reader.hpp"
 #include "pamctl/io/input_file.hpp"
 
@@ -129,145 +131,230 @@ ColumnMap read_column_map(const std::string& path) {
   return parse_column_map(slurp(path, "column map", 1u << 20), path);
 }
 
-RunLog parse_run_log(std::string_view text, const ColumnMap& m, const std::string& source, double atmospheric) {
-  if (text.find('\0') != std::string_view::npos) throw InputError(source + ": not a text file (contains NUL bytes)");
-  RunLog log;
-  log.source = source;
-  // Lines: skip blank lines and lines starting with '#'; the first other line is the header.
-  std::size_t pos = 0, line_no = 0;
-  std::string_view line;
-  auto next = [&]() -> bool {
-    while (pos < text.size()) {
-      const std::size_t e = std::min(text.find('\n', pos), text.size());
-      line = text.substr(pos, e - pos);
-      pos = e + 1;
-      ++line_no;
-      const std::size_t f = line.find_first_not_of(" \t\r");
-      if (f == std::string_view::npos || line[f] == '#') continue;
-      return true;
-    }
-    return false;
-  };
-  if (!next()) throw InputError(source + ": empty log (no header line)");
-  std::vector<std::string_view> fields;
-  split(line, fields);
-  std::vector<std::string> header(fields.begin(), fields.end());
-  const std::size_t header_line = line_no;
-  auto find = [&](const std::string& name) -> long {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<long>(i);
-    return -1;
-  };
-  auto missing = [&](const std::string& name, const std::string& role) {
-    std::string have;
-    for (std::size_t i = 0; i < header.size() && i < 24; ++i) have += (i ? ", " : "") + shown(header[i]);
-    if (header.size() > 24) have += ", ...";
-    throw InputError(source + ":" + std::to_string(header_line) + ": no column '" + name + "' (" + role +
-                     ") in the header; the header has: " + have + " (map columns with --columns map.yaml)");
-  };
-  // Joint count: an explicit list gives it; a pattern counts u{j} columns from 1 on.
-  std::size_t n = 0;
-  if (!is_pattern(m.u))
-    n = m.u.size();
-  else if (!is_pattern(m.q))
-    n = m.q.size();
-  else
-    while (n < 64 && find(expand(m.u[0], n)) >= 0) ++n;
-  if (n == 0) missing(expand(m.u[0], 0), "valve volts of joint 1");
-  auto names = [&](const std::vector<std::string>& v) {
-    std::vector<std::string> out;
-    for (std::size_t j = 0; j < n; ++j) out.push_back(is_pattern(v) ? expand(v[0], j) : v[j]);
-    return out;
-  };
-  if (!is_pattern(m.q) && m.q.size() != n)
-    throw InputError(source + ": the column map lists " + std::to_string(m.q.size()) + " angles for " +
-                     std::to_string(n) + " volts");
-  std::vector<long> cu, cq, cag, can;
-  const auto un = names(m.u), qn = names(m.q);
-  for (std::size_t j = 0; j < n; ++j) {
-    cu.push_back(find(un[j]));
-    if (cu.back() < 0) missing(un[j], "valve volts u" + std::to_string(j + 1));
-    cq.push_back(find(qn[j]));
-    if (cq.back() < 0) missing(qn[j], "joint angle q" + std::to_string(j + 1));
+namespace {
+
+/// The log reader: fed one line at a time (the header first), so that a file is read in
+/// bounded pieces (read_run_log streams it) and a string in the same way (parse_run_log).
+class LogReader {
+ public:
+  LogReader(const ColumnMap& m, const std::string& source, double atmospheric)
+      : m_(m), source_(source), poff_(m.pressure_gauge ? atmospheric : 0.0) {
+    log_.source = source;
   }
-  const long ct = find(m.time);
-  if (ct < 0) missing(m.time, "time");
-  bool pressures = m.use_pressures && !m.p_ag.empty() && !m.p_an.empty();
-  std::vector<std::string> agn, ann;
-  if (pressures) {
-    if ((!is_pattern(m.p_ag) && m.p_ag.size() != n) || (!is_pattern(m.p_an) && m.p_an.size() != n))
-      throw InputError(source + ": the column map lists pressures for a different number of joints than the " +
+
+  /// One line of the file without its '\n' (line_no counts from 1); `too_long`: the line has
+  /// more than kMaxLogLineChars characters and `line` holds the first of them.
+  void feed(std::string_view line, std::size_t line_no, bool too_long) {
+    const std::string at = source_ + ":" + std::to_string(line_no) + ": ";
+    if (line.find('\0') != std::string_view::npos) throw InputError(at + "not a text file (contains NUL bytes)");
+    if (too_long)
+      throw InputError(at + "line longer than " + std::to_string(kMaxLogLineChars >> 20) +
+                       " MiB (a log line holds at most " + std::to_string(kMaxLogColumns) +
+                       " fields of a number each): not a CSV log");
+    // Blank lines and lines starting with '#' are skipped; the first other line is the header.
+    const std::size_t f = line.find_first_not_of(" \t\r");
+    if (f == std::string_view::npos || line[f] == '#') return;
+    // Fields counted before any is stored: at most kMaxLogColumns, and a row as many as the header.
+    const std::size_t count = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (header_.empty())
+      header(line, line_no, count, at);
+    else
+      row(line, line_no, count, at);
+  }
+
+  RunLog finish() {
+    if (header_.empty()) throw InputError(source_ + ": empty log (no header line)");
+    if (log_.t.size() < 2)
+      throw InputError(source_ + ": needs at least 2 data rows after the header (has " + std::to_string(log_.t.size()) +
+                       ")");
+    return std::move(log_);
+  }
+
+ private:
+  long find(const std::string& name) const {
+    for (std::size_t i = 0; i < header_.size(); ++i)
+      if (header_[i] == name) return static_cast<long>(i);
+    return -1;
+  }
+  [[noreturn]] void missing(const std::string& name, const std::string& role) const {
+    std::string have;
+    for (std::size_t i = 0; i < header_.size() && i < 24; ++i) have += (i ? ", " : "") + shown(header_[i]);
+    if (header_.size() > 24) have += ", ...";
+    throw InputError(source_ + ":" + std::to_string(header_line_) + ": no column '" + name + "' (" + role +
+                     ") in the header; the header has: " + have + " (map columns with --columns map.yaml)");
+  }
+
+  void header(std::string_view line, std::size_t line_no, std::size_t count, const std::string& at) {
+    if (count > kMaxLogColumns)
+      throw InputError(at + "the header has " + std::to_string(count) + " fields, more than the " +
+                       std::to_string(kMaxLogColumns) + " a log may have");
+    split(line, fields_);
+    header_.assign(fields_.begin(), fields_.end());
+    header_line_ = line_no;
+    const ColumnMap& m = m_;
+    // Joint count: an explicit list gives it; a pattern counts u{j} columns from 1 on.
+    std::size_t n = 0;
+    if (!is_pattern(m.u))
+      n = m.u.size();
+    else if (!is_pattern(m.q))
+      n = m.q.size();
+    else
+      while (n < 64 && find(expand(m.u[0], n)) >= 0) ++n;
+    if (n == 0) missing(expand(m.u[0], 0), "valve volts of joint 1");
+    auto names = [&](const std::vector<std::string>& v) {
+      std::vector<std::string> out;
+      for (std::size_t j = 0; j < n; ++j) out.push_back(is_pattern(v) ? expand(v[0], j) : v[j]);
+      return out;
+    };
+    if (!is_pattern(m.q) && m.q.size() != n)
+      throw InputError(source_ + ": the column map lists " + std::to_string(m.q.size()) + " angles for " +
                        std::to_string(n) + " volts");
-    agn = names(m.p_ag);
-    ann = names(m.p_an);
-    for (std::size_t j = 0; j < n && pressures; ++j) {
-      cag.push_back(find(agn[j]));
-      can.push_back(find(ann[j]));
-      if (cag.back() < 0 || can.back() < 0) {
-        if (m.pressures_optional) {
-          pressures = false;
-        } else {
-          missing(cag.back() < 0 ? agn[j] : ann[j], "muscle pressure of joint " + std::to_string(j + 1));
+    const auto un = names(m.u), qn = names(m.q);
+    for (std::size_t j = 0; j < n; ++j) {
+      cu_.push_back(find(un[j]));
+      if (cu_.back() < 0) missing(un[j], "valve volts u" + std::to_string(j + 1));
+      cq_.push_back(find(qn[j]));
+      if (cq_.back() < 0) missing(qn[j], "joint angle q" + std::to_string(j + 1));
+    }
+    ct_ = find(m.time);
+    if (ct_ < 0) missing(m.time, "time");
+    pressures_ = m.use_pressures && !m.p_ag.empty() && !m.p_an.empty();
+    if (pressures_) {
+      if ((!is_pattern(m.p_ag) && m.p_ag.size() != n) || (!is_pattern(m.p_an) && m.p_an.size() != n))
+        throw InputError(source_ + ": the column map lists pressures for a different number of joints than the " +
+                         std::to_string(n) + " volts");
+      const auto agn = names(m.p_ag), ann = names(m.p_an);
+      for (std::size_t j = 0; j < n && pressures_; ++j) {
+        cag_.push_back(find(agn[j]));
+        can_.push_back(find(ann[j]));
+        if (cag_.back() < 0 || can_.back() < 0) {
+          if (m.pressures_optional) {
+            pressures_ = false;
+          } else {
+            missing(cag_.back() < 0 ? agn[j] : ann[j], "muscle pressure of joint " + std::to_string(j + 1));
+          }
         }
       }
     }
+    log_.n = n;
+    log_.u.assign(n, {});
+    log_.q.assign(n, {});
+    if (pressures_) {
+      log_.pag.assign(n, {});
+      log_.pan.assign(n, {});
+    }
   }
-  log.n = n;
-  log.u.assign(n, {});
-  log.q.assign(n, {});
-  if (pressures) {
-    log.pag.assign(n, {});
-    log.pan.assign(n, {});
-  }
-  const double poff = m.pressure_gauge ? atmospheric : 0.0;
-  while (next()) {
-    split(line, fields);
-    const std::string at = source + ":" + std::to_string(line_no) + ": ";
-    if (fields.size() != header.size())
-      throw InputError(at + "expected " + std::to_string(header.size()) + " fields like the header (line " +
-                       std::to_string(header_line) + "), found " + std::to_string(fields.size()));
-    auto value = [&](long c) {
-      const std::string_view f = fields[static_cast<std::size_t>(c)];
-      const std::string col =
-          "column '" + shown(header[static_cast<std::size_t>(c)]) + "' (column " + std::to_string(c + 1) + ")";
-      double v = 0.0;
-      const char* b = f.data();
-      const char* e = f.data() + f.size();
-      if (b != e && *b == '+') ++b;
-      const auto r = std::from_chars(b, e, v);
-      if (f.empty() || r.ec == std::errc::invalid_argument || r.ptr != e)
-        throw InputError(at + col + ": '" + shown(f) + "' is not a number");
-      if (r.ec == std::errc::result_out_of_range)
-        throw InputError(at + col + ": '" + shown(f) + "' is out of the range of a double");
-      if (!std::isfinite(v)) throw InputError(at + col + ": " + shown(f) + " (not a finite number)");
-      return v;
+
+  /// The number in column c of the current row: finite, named by file, line and column otherwise.
+  double value(long c, const std::string& at) const {
+    const std::string_view f = fields_[static_cast<std::size_t>(c)];
+    const auto col = [&] {
+      return "column '" + shown(header_[static_cast<std::size_t>(c)]) + "' (column " + std::to_string(c + 1) + ")";
     };
-    const double t = value(ct) * m.time_scale;
-    if (!log.t.empty() && !(t > log.t.back()))
-      throw InputError(at + "column '" + shown(header[static_cast<std::size_t>(ct)]) + "' (column " +
-                       std::to_string(ct + 1) + "): time " + shown(fields[static_cast<std::size_t>(ct)]) +
-                       " does not increase (previous row, line " + std::to_string(log.line.back()) + ", has " +
-                       std::to_string(log.t.back() / m.time_scale) + "); time must increase strictly");
-    log.t.push_back(t);
-    log.line.push_back(line_no);
+    double v = 0.0;
+    const char* b = f.data();
+    const char* e = f.data() + f.size();
+    if (b != e && *b == '+') ++b;
+    const auto r = std::from_chars(b, e, v);
+    if (f.empty() || r.ec == std::errc::invalid_argument || r.ptr != e)
+      throw InputError(at + col() + ": '" + shown(f) + "' is not a number");
+    if (r.ec == std::errc::result_out_of_range)
+      throw InputError(at + col() + ": '" + shown(f) + "' is out of the range of a double");
+    if (!std::isfinite(v)) throw InputError(at + col() + ": " + shown(f) + " (not a finite number)");
+    return v;
+  }
+
+  void row(std::string_view line, std::size_t line_no, std::size_t count, const std::string& at) {
+    if (count != header_.size())
+      throw InputError(at + "expected " + std::to_string(header_.size()) + " fields like the header (line " +
+                       std::to_string(header_line_) + "), found " + std::to_string(count));
+    if (log_.t.size() == kMaxLogRows)
+      throw InputError(at + "more than " + std::to_string(kMaxLogRows) +
+                       " data rows (an hour at 1 kHz is 3600000): cut the log, or keep every k-th row");
+    split(line, fields_);
+    const ColumnMap& m = m_;
+    const std::size_t n = log_.n;
+    const double t = value(ct_, at) * m.time_scale;  // finite: time_scale is 1 or 1e-3
+    if (!log_.t.empty() && !(t > log_.t.back()))
+      throw InputError(at + "column '" + shown(header_[static_cast<std::size_t>(ct_)]) + "' (column " +
+                       std::to_string(ct_ + 1) + "): time " + shown(fields_[static_cast<std::size_t>(ct_)]) +
+                       " does not increase (previous row, line " + std::to_string(log_.line.back()) + ", has " +
+                       std::to_string(log_.t.back() / m.time_scale) + "); time must increase strictly");
+    // Every value of the row first, then stored: a bad field leaves no partial row behind.
+    vals_.clear();
     for (std::size_t j = 0; j < n; ++j) {
-      log.u[j].push_back(value(cu[j]));
-      log.q[j].push_back(value(cq[j]) * m.angle_scale);
-      if (pressures) {
-        log.pag[j].push_back(value(cag[j]) * m.pressure_scale + poff);
-        log.pan[j].push_back(value(can[j]) * m.pressure_scale + poff);
+      vals_.push_back(value(cu_[j], at));
+      vals_.push_back(scaled(cq_[j], m.angle_scale, 0.0, at));
+      if (pressures_) {
+        vals_.push_back(scaled(cag_[j], m.pressure_scale, poff_, at));
+        vals_.push_back(scaled(can_[j], m.pressure_scale, poff_, at));
       }
     }
-    if (log.t.size() > 50'000'000) throw InputError(source + ": more than 50 million rows");
+    log_.t.push_back(t);
+    log_.line.push_back(line_no);
+    const std::size_t per = pressures_ ? 4 : 2;
+    for (std::size_t j = 0; j < n; ++j) {
+      log_.u[j].push_back(vals_[j * per]);
+      log_.q[j].push_back(vals_[j * per + 1]);
+      if (pressures_) {
+        log_.pag[j].push_back(vals_[j * per + 2]);
+        log_.pan[j].push_back(vals_[j * per + 3]);
+      }
+    }
   }
-  if (log.t.size() < 2)
-    throw InputError(source + ": needs at least 2 data rows after the header (has " + std::to_string(log.t.size()) +
-                     ")");
-  return log;
+  /// value(c) × scale + offset, which must stay finite (a unit conversion of 1e308 bar does not).
+  double scaled(long c, double scale, double offset, const std::string& at) const {
+    const double v = value(c, at) * scale + offset;
+    if (!std::isfinite(v))
+      throw InputError(at + "column '" + shown(header_[static_cast<std::size_t>(c)]) + "' (column " +
+                       std::to_string(c + 1) + "): " + shown(fields_[static_cast<std::size_t>(c)]) +
+                       " is out of range after the unit conversion");
+    return v;
+  }
+
+  const ColumnMap& m_;
+  std::string source_;
+  double poff_;
+  RunLog log_;
+  std::vector<std::string> header_;
+  std::size_t header_line_ = 0;
+  std::vector<std::string_view> fields_;
+  std::vector<double> vals_;
+  long ct_ = -1;
+  std::vector<long> cu_, cq_, cag_, can_;
+  bool pressures_ = false;
+};
+
+}  // namespace
+
+RunLog parse_run_log(std::string_view text, const ColumnMap& m, const std::string& source, double atmospheric) {
+  LogReader reader(m, source, atmospheric);
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t e = std::min(text.find('\n', pos), text.size());
+    const std::size_t len = e - pos;
+    reader.feed(text.substr(pos, std::min(len, kMaxLogLineChars)), ++line_no, len > kMaxLogLineChars);
+    pos = e + 1;
+  }
+  return reader.finish();
 }
 
 RunLog read_run_log(const std::string& path, const ColumnMap& m, double atmospheric) {
-  return parse_run_log(slurp(path, "log file", 512ull << 20), m, path, atmospheric);
+  // Streamed: only the current line (at most kMaxLogLineChars) and the mapped columns are held.
+  (void)check_input_file(path, "log file", kMaxLogBytes);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open log file");
+  LogReader reader(m, path, atmospheric);
+  std::string line;
+  std::size_t line_no = 0;
+  for (;;) {
+    const LineRead r = read_line(in, line, kMaxLogLineChars);
+    if (r == LineRead::End) break;
+    reader.feed(line, ++line_no, r == LineRead::TooLong);
+    if ((line_no & 0xffff) == 0) throw_if_interrupted();
+  }
+  if (in.bad()) throw InputError(path + ":" + std::to_string(line_no + 1) + ": read error");
+  return reader.finish();
 }
 
 }  // namespace pamctl::identify

@@ -229,7 +229,9 @@ std::pair<RunLog, RunLog> split_log(const RunLog& l, double split) {
   return {part(0, cut, " (first part)"), part(cut, l.rows(), " (held-out part)")};
 }
 
-void write_figures(const std::vector<const RunLog*>& logs, const std::vector<std::string>& stems,
+/// Writes fit_<stem>.csv for every log and, with `plots` and gnuplot, fit_<stem>_q<j>.png.
+/// Returns whether the figures were drawn (identification.md links them only then).
+bool write_figures(const std::vector<const RunLog*>& logs, const std::vector<std::string>& stems,
                    const IdentifyResult& r, const fs::path& dir, bool plots, std::vector<std::string>& notes) {
   std::string script;
   for (std::size_t i = 0; i < logs.size(); ++i) {
@@ -260,10 +262,10 @@ void write_figures(const std::vector<const RunLog*>& logs, const std::vector<std
           " with lines lw 1.5 lc rgb '#1b9e77' title 'identified'\n";
     }
   }
-  if (!plots) return;
+  if (!plots) return false;
   if (!gnuplot_available()) {
     notes.push_back("figures skipped: gnuplot not found (the fit_*.csv files hold the curves)");
-    return;
+    return false;
   }
   run_gnuplot(
       "set terminal pngcairo size 1000,420 enhanced font ',10'\nset datafile separator ','\n"
@@ -271,6 +273,7 @@ void write_figures(const std::vector<const RunLog*>& logs, const std::vector<std
       "set datafile missing 'NaN'\n" +
           script,
       dir);
+  return true;
 }
 
 }  // namespace
@@ -305,15 +308,24 @@ int run_identify(const IdentifyCommand& c) {
     all.push_back(&logs[i]), stems.push_back("train" + std::to_string(i + 1));
   for (std::size_t i = 0; i < held.size(); ++i)
     all.push_back(&held[i]), stems.push_back("heldout" + std::to_string(i + 1));
-  write_figures(all, stems, r, out.path(), c.plots, notes);
+  const bool drawn = write_figures(all, stems, r, out.path(), c.plots, notes);
   write_text(out.path() / "rig.yaml", rig_yaml(r.identified, &r));
   write_text(out.path() / "identification.json", identification_json(r, cfg));
   std::string md = identification_markdown(r, cfg);
   md += "## Figures\n\n";
-  for (std::size_t i = 0; i < all.size(); ++i)
-    for (std::size_t j = 1; j <= all[i]->n; ++j)
-      md +=
-          "![" + stems[i] + " joint " + std::to_string(j) + "](fit_" + stems[i] + "_q" + std::to_string(j) + ".png)\n";
+  if (drawn) {
+    for (std::size_t i = 0; i < all.size(); ++i)
+      for (std::size_t j = 1; j <= all[i]->n; ++j)
+        md += "![" + stems[i] + " joint " + std::to_string(j) + "](fit_" + stems[i] + "_q" + std::to_string(j) +
+              ".png)\n";
+  } else {
+    // Only what is in the folder: the curves' CSV files (no figure was drawn to link).
+    md += std::string(c.plots ? "Not drawn" : "Not drawn (--no-plots)") + "; the curves (logged, default and " +
+          "identified angles per joint) are in";
+    for (std::size_t i = 0; i < all.size(); ++i)
+      md += std::string(i ? "," : "") + " [fit_" + stems[i] + ".csv](fit_" + stems[i] + ".csv)";
+    md += ".\n";
+  }
   for (const auto& n : notes) md += "\n" + n + "\n";
   write_text(out.path() / "identification.md", md);
   out.commit();
@@ -327,7 +339,8 @@ int run_identify(const IdentifyCommand& c) {
       std::printf("  held-out %s: RMSE q default %s rad, identified %s rad (mean over joints)\n", e.log.c_str(),
                   g(mean(e.rmse_initial)).c_str(), g(mean(e.rmse_identified)).c_str());
     for (const auto& n : notes) std::printf("  %s\n", n.c_str());
-    std::printf("written: %s (rig.yaml, identification.json, identification.md, fit figures)\n", dir.c_str());
+    std::printf("written: %s (rig.yaml, identification.json, identification.md, fit_*.csv%s)\n", dir.c_str(),
+                drawn ? ", fit figures" : "");
   }
   return 0;
 }

@@ -30,11 +30,11 @@
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <thread>
 
 #include "assets.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/live/log_reader.hpp"
 #include "pamctl/live/spsc_queue.hpp"
 
 namespace pamctl::live {
@@ -172,18 +172,6 @@ void check(const Scope::Meta& m, const Scope::Options& o, bool live) {
     throw InputError("live scope: the row rate must be positive (got " + number(o.rate_hz) + " Hz)");
   if (!(o.frame_hz > 0) || !std::isfinite(o.frame_hz))
     throw InputError("live scope: the frame rate must be positive (got " + number(o.frame_hz) + " Hz)");
-}
-
-std::vector<std::string> csv_header(const std::filesystem::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  if (!in || !std::getline(in, line)) throw InputError(csv.string() + ": cannot read the log");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  std::vector<std::string> names;
-  std::stringstream ss(line);
-  for (std::string cell; std::getline(ss, cell, ',');) names.push_back(cell);
-  if (names.empty() || names.front() != "t") throw InputError(csv.string() + ":1: not a pamctl log (no \"t\" first)");
-  return names;
 }
 
 }  // namespace
@@ -409,8 +397,13 @@ struct Scope::Impl {
       });
     } else {
       server.Get("/log.csv", [this](const httplib::Request&, httplib::Response& res) {
-        auto in = std::make_shared<std::ifstream>(log_csv, std::ios::binary);
+        // Still a regular file (not swapped for a FIFO since the start: opening one would block).
         std::error_code ec;
+        if (!std::filesystem::is_regular_file(log_csv, ec)) {
+          res.status = 404;
+          return;
+        }
+        auto in = std::make_shared<std::ifstream>(log_csv, std::ios::binary);
         const auto size = std::filesystem::file_size(log_csv, ec);
         if (!*in || ec) {
           res.status = 404;
@@ -487,8 +480,9 @@ Scope::Scope(Meta meta, Options opt) {
 Scope::Scope(const std::filesystem::path& log_csv, Meta meta, Options opt) {
   check(meta, opt, false);
   meta.mode = "offline";
-  if (meta.signals.empty()) meta.signals = csv_header(log_csv);
-  if (!std::filesystem::is_regular_file(log_csv)) throw InputError(log_csv.string() + ": cannot read the log");
+  // The log's head is checked (a regular file, bounded lines, a pamctl header), the rest streamed.
+  std::vector<std::string> signals = read_log_signals(log_csv);
+  if (meta.signals.empty()) meta.signals = std::move(signals);
   impl_ = std::make_unique<Impl>(std::move(meta), std::move(opt), false);
   impl_->log_csv = log_csv;
   impl_->start();

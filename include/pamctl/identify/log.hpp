@@ -14,6 +14,7 @@
 /// column, time that does not increase strictly. Unmapped columns are not parsed.
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,6 +46,16 @@ ColumnMap parse_column_map(const std::string& yaml_text, const std::string& sour
 /// Reads a column-map file (a regular file of at most 1 MiB).
 ColumnMap read_column_map(const std::string& path);
 
+/// The reader's limits (docs/identification.md "Log files"), each checked before what it bounds
+/// is read or stored: a log file is a regular file (a FIFO or /dev/zero is refused unopened) of
+/// at most kMaxLogBytes, read line by line (never more than one line of at most
+/// kMaxLogLineChars held), a line splits into at most kMaxLogColumns fields (counted before any
+/// is stored) and at most kMaxLogRows data rows are kept.
+inline constexpr std::uintmax_t kMaxLogBytes = std::uintmax_t{4} << 30;  ///< 4 GiB
+inline constexpr std::size_t kMaxLogLineChars = std::size_t{1} << 20;    ///< 1 MiB
+inline constexpr std::size_t kMaxLogColumns = 4096;
+inline constexpr std::size_t kMaxLogRows = 4'000'000;  ///< over an hour at 1 kHz
+
 /// One logged run, in SI units, pressures absolute [Pa].
 struct RunLog {
   std::string source;                         ///< the file
@@ -59,10 +70,11 @@ struct RunLog {
 };
 
 /// Parses CSV text with map `m`; `atmospheric` turns gauge pressures into absolute ones.
-/// Needs at least 2 rows. Throws InputError ("FILE:LINE: column 'q1' (column 3): ...").
+/// Needs at least 2 rows. Throws InputError ("FILE:LINE: column 'q1' (column 3): ..."); the same
+/// limits as read_run_log but the file size.
 RunLog parse_run_log(std::string_view csv_text, const ColumnMap& m, const std::string& source,
                      double atmospheric = 101325.0);
-/// Reads a log file (a regular file of at most 512 MiB).
+/// Reads a log file, streamed within the limits above.
 RunLog read_run_log(const std::string& path, const ColumnMap& m, double atmospheric = 101325.0);
 
 }  // namespace pamctl::identify

@@ -72,8 +72,9 @@ class Scope {
   /// data or options make no sense (no signals, "t" not first, period or rates not positive).
   Scope(Meta meta, Options opt = {});
   /// Offline mode (`pamctl scope`): serves the page and `log_csv` as /log.csv, no /stream.
-  /// meta.signals, when empty, is read from the file's header. InputError when the file cannot
-  /// be read or the port cannot be bound.
+  /// meta.signals, when empty, is read from the file's header. InputError when the file is not a
+  /// pamctl log (read_log_signals, live/log_reader.hpp: checked before the port is bound; the
+  /// file is streamed, never held) or the port cannot be bound.
   Scope(const std::filesystem::path& log_csv, Meta meta, Options opt = {});
   /// Stops the server and joins its threads, also with browsers still connected. After finish()
   /// it first gives the streams up to a second to deliver the end event.
