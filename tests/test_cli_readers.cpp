@@ -216,7 +216,21 @@ TEST_F(CliReaders, IdentifyRefusesHostileLogs) {
     a.insert(a.end(), tail.begin(), tail.end());
     return a;
   };
+  write("nul.yaml", std::string("segment: 2\0\n", 12));
+  write("log.csv", "t,u1,q1\n0,5,0\n0.1,5,0\n");
   expect_refused({
+      {"--params /dev/zero",
+       {"identify", d + "log.csv", "--params", "/dev/zero", "-o", d + "out"},
+       "/dev/zero: identification file must be a regular file, but this is a character device"},
+      {"--params FIFO",
+       {"identify", d + "log.csv", "--params", d + "fifo.csv", "-o", d + "out"},
+       d + "fifo.csv: identification file must be a regular file, but this is a FIFO"},
+      {"--params with NUL",
+       {"identify", d + "log.csv", "--params", d + "nul.yaml", "-o", d + "out"},
+       d + "nul.yaml: not a text file (contains NUL bytes)"},
+      {"--columns FIFO",
+       {"identify", d + "log.csv", "--params", d + "p.yaml", "--columns", d + "fifo.csv", "-o", d + "out"},
+       d + "fifo.csv: column map must be a regular file, but this is a FIFO"},
       {"/dev/zero", args("/dev/zero"), "/dev/zero: log file must be a regular file, but this is a character device"},
       {"a FIFO", args(d + "fifo.csv"), d + "fifo.csv: log file must be a regular file, but this is a FIFO"},
       {"a 3 MiB line", args(d + "line.csv"), d + "line.csv:2: line longer than 1 MiB"},

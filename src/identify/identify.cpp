@@ -9,10 +9,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <memory>
-#include <sstream>
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
@@ -184,11 +182,9 @@ IdentifyConfig parse_identify_config(const std::string& yaml_text, const std::st
 }
 
 IdentifyConfig read_identify_config(const std::filesystem::path& file) {
-  (void)check_input_file(file, "identification file", 1u << 20);
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_identify_config(ss.str(), file.string(), file.parent_path().empty() ? "." : file.parent_path());
+  // A regular file of at most 1 MiB, without NUL bytes (read_text_input names the file otherwise).
+  return parse_identify_config(read_text_input(file, "identification file", 1u << 20), file.string(),
+                               file.parent_path().empty() ? "." : file.parent_path());
 }
 
 // ---- simulation of segments -----------------------------------------------------------

@@ -10,7 +10,6 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
@@ -20,15 +19,6 @@
 namespace pamctl::identify {
 
 namespace {
-
-std::string slurp(const std::string& path, const std::string& what, std::uintmax_t max_bytes) {
-  (void)check_input_file(path, what, max_bytes);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open " + what);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::vector<std::string> names_at(ConfigSection& sec, const YAML::Node& root, const std::string& key,
                                   const std::vector<std::string>& def, const std::string& source) {
@@ -128,7 +118,7 @@ ColumnMap parse_column_map(const std::string& yaml_text, const std::string& sour
 }
 
 ColumnMap read_column_map(const std::string& path) {
-  return parse_column_map(slurp(path, "column map", 1u << 20), path);
+  return parse_column_map(read_text_input(path, "column map", 1u << 20), path);
 }
 
 namespace {
