@@ -46,7 +46,7 @@ samples: 1
 set: {simulation.duration: 2.5, metrics.from: 2}
 EOF
 python3 - <<'EOF'
-values = ", ".join(str(0.8 + 0.4 * i / 90000) for i in range(90000))
+values = ",".join("%.6g" % (0.8 + 0.4 * i / 90000) for i in range(90000))  # under the 1 MiB cap
 open("campaign-choice.yaml", "w").write(f"""name: big-choice
 base: paper-steps
 controllers: [smc]
@@ -123,12 +123,13 @@ case_row "merge sh0 sh1 -o sh0 --force" c10 bash -c "cp -r ../sh0 ../sh1 . && $p
 grep -q "sh0 REPLACED" "$work/out.txt" && echo "|  | (the input shard sh0 was replaced) | | | | |"
 case_row "merge with rmse nan" c11 "$pamctl" campaign merge ../sh0-nan ../sh1 -o m -q --no-plots --no-worst
 # Signals: a scope stopped by Ctrl-C; a campaign pre-check stopped by Ctrl-C after 1 s; tune and
-# identify stopped by two SIGINTs 50 ms apart.
+# identify stopped by GNU timeout -s INT, which signals the command and then its own process
+# group: two SIGINTs microseconds apart.
 case_row "scope, Ctrl-C after 1 s" c12 bash -c "$pamctl scope ../cold --port 0 & p=\$!; sleep 1; kill -INT \$p; wait \$p"
 case_row "campaign pre-check, Ctrl-C after 1 s" c13 bash -c "$pamctl campaign ../campaign-choice.yaml -o r -q --no-plots & p=\$!; sleep 1; kill -INT \$p; wait \$p; ls -A"
-case_row "tune, two SIGINTs 50 ms apart" c14 bash -c "$pamctl tune $here/scenarios/tuning/rig-eafsmc.yaml -o r -q --no-plots & p=\$!; sleep 3; kill -INT \$p; sleep 0.05; kill -INT \$p; wait \$p"
+case_row "tune, timeout -s INT 3" c14 bash -c "timeout -s INT 3 $pamctl tune $here/scenarios/tuning/rig-eafsmc.yaml -o r -q --no-plots; echo exit \$? >&2; ls -A"
 [ -f c14/r/tuning.json ] && grep -q '"complete": false' c14/r/tuning.json && echo "|  | (c14/r: a resumable tuning) | | | | |"
-case_row "identify, two SIGINTs 50 ms apart" c15 bash -c "$pamctl run $here/scenarios/identification/steps.yaml -o log -q --no-plots >/dev/null; $pamctl identify log/log.csv --params $here/scenarios/identification/params.yaml -o id -q & p=\$!; sleep 2; kill -INT \$p; sleep 0.05; kill -INT \$p; wait \$p"
+case_row "identify, timeout -s INT 2" c15 bash -c "$pamctl run $here/scenarios/identification/steps.yaml -o log -q --no-plots >/dev/null; timeout -s INT 2 $pamctl identify log/log.csv --params $here/scenarios/identification/params.yaml -o id -q"
 rm -f line-300m.csv sparse-1g.csv
 rm -rf warm-huge
 echo

@@ -2,7 +2,11 @@
 // option that would be silently ignored is refused, near misses and look-alike characters get a
 // hint, a value that cannot mean what it says is refused, and the summary lines say what was
 // asked for and what happened.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -121,4 +125,32 @@ TEST(CliMessages, EverySubcommandsHelpSaysWhatAnInterruptKeeps) {
   EXPECT_TRUE(has(cli("campaign --help"), "continue it with --resume"));
   EXPECT_TRUE(has(cli("rt --help"), "safe command"));
   EXPECT_TRUE(has(cli("run --help"), "nothing is written"));
+}
+
+TEST(CliMessages, ATakenScopePortIsNamedByTheOptionThatChoseIt) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  const std::string port = std::to_string(ntohs(a.sin_port));
+  const auto out = fresh("port");
+  const Proc rt = cli("rt --live --live-port " + port + " --duration 2.5 -o " + out.string());
+  EXPECT_EQ(rt.rc, 2) << rt.out;
+  EXPECT_TRUE(has(rt, "--live-port " + port + ": cannot listen")) << rt.out;
+  const Proc run = cli("run --live --port " + port + " -o " + out.string());
+  EXPECT_EQ(run.rc, 2) << run.out;
+  EXPECT_TRUE(has(run, "--port " + port + ": cannot listen")) << run.out;
+  EXPECT_FALSE(fs::exists(out));
+  ::close(fd);
+  const auto empty = fresh("scope-folder");
+  fs::create_directories(empty);
+  const Proc folder = cli("scope " + empty.string());
+  fs::remove_all(empty);
+  EXPECT_EQ(folder.rc, 2) << folder.out;
+  EXPECT_TRUE(has(folder, "a folder without log.csv or log.aborted.csv")) << folder.out;
 }

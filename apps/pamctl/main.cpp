@@ -183,12 +183,14 @@ struct LiveArgs {
   int port = 8080;
   std::string bind = "127.0.0.1";
   double rate = 60.0;
-  double pace = -1.0;  ///< run: -1 = not given (1 with --live, else as fast as it goes)
+  double pace = -1.0;                  ///< run: -1 = not given (1 with --live, else as fast as it goes)
+  std::string port_option = "--port";  ///< how this subcommand spells the scope's port (rt: --live-port)
   [[nodiscard]] live::ScopeOptions options() const {
     live::ScopeOptions o;
     o.bind = bind;
     o.port = port;
     o.rate_hz = rate;
+    o.port_option = port_option;
     return o;
   }
 };
@@ -455,8 +457,11 @@ Scenario with_duration(Scenario s, double duration) {
 /// `pamctl scope RUN|log.csv`: the scope's page over a finished log, served until Ctrl-C.
 int cmd_scope(const std::string& path, const LiveArgs& a) {
   std::filesystem::path csv = path;
-  if (std::filesystem::is_directory(csv))
+  if (std::filesystem::is_directory(csv)) {
+    if (!std::filesystem::exists(csv / "log.csv") && !std::filesystem::exists(csv / "log.aborted.csv"))
+      throw InputError(path + ": a folder without log.csv or log.aborted.csv (give a pamctl run's folder or a log)");
     csv = std::filesystem::exists(csv / "log.csv") ? csv / "log.csv" : csv / "log.aborted.csv";
+  }
   live::ScopeMeta meta;
   meta.scenario = std::filesystem::absolute(csv).parent_path().filename().string();
   warn_if_open(a.bind);
@@ -488,7 +493,9 @@ int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const Live
   opt.loop.overrun = a.overrun == "catch-up" ? hw::OverrunPolicy::CatchUp : hw::OverrunPolicy::Skip;
   if (live_args.live) {
     warn_if_open(live_args.bind);
-    opt.live = live_args.options();
+    LiveArgs spelled = live_args;  // rt's scope port is --live-port (--port is the plant server's)
+    spelled.port_option = "--live-port";
+    opt.live = spelled.options();
     opt.on_live = [](const std::string& url) { std::fprintf(stderr, "live scope: %s\n", url.c_str()); };
   }
   const hw::RtRunOutcome o = hw::run_rt_scenario(s, dir, opt);

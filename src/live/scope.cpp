@@ -162,7 +162,7 @@ class History {
 
 void check(const Scope::Meta& m, const Scope::Options& o, bool live) {
   if (o.port < 0 || o.port > 65535)
-    throw InputError("--port " + std::to_string(o.port) + ": not a port (0 for any free one, up to 65535)");
+    throw InputError(o.port_option + " " + std::to_string(o.port) + ": not a port (0 for any free one, up to 65535)");
   if (!live) return;
   if (m.signals.empty() || m.signals.front() != "t")
     throw InputError("live scope: the signals must start with \"t\" (the log's columns)");
@@ -440,7 +440,7 @@ struct Scope::Impl {
       port = server.bind_to_port(opt.bind, opt.port) ? opt.port : -1;
     }
     if (port < 0)
-      throw InputError("--port " + std::to_string(opt.port) + ": cannot listen on " + opt.bind + ":" +
+      throw InputError(opt.port_option + " " + std::to_string(opt.port) + ": cannot listen on " + opt.bind + ":" +
                        std::to_string(opt.port) + " (" + bind_failure(opt.bind, opt.port) + ")");
     server_thread = std::thread([this] {
       server.listen_after_bind();
@@ -450,7 +450,8 @@ struct Scope::Impl {
     while (!server.is_running() && !listen_returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     if (listen_returned) {
       server_thread.join();
-      throw InputError("--port " + std::to_string(port) + ": the server on " + opt.bind + " stopped at once");
+      throw InputError(opt.port_option + " " + std::to_string(port) + ": the server on " + opt.bind +
+                       " stopped at once");
     }
     if (live) consumer = std::thread([this] { consume(); });
   }

@@ -45,10 +45,11 @@ struct ScopeMeta {
   std::vector<std::string> signals;  ///< log column names, "t" first, as in log.csv's header
 };
 struct ScopeOptions {
-  std::string bind = "127.0.0.1";  ///< listen address: loopback unless asked otherwise
-  int port = 8080;                 ///< 0: any free port (port() tells which)
-  double rate_hz = 60;             ///< rows a second sent to browsers (publish() decimates)
-  double frame_hz = 60;            ///< frames (SSE events) a second
+  std::string bind = "127.0.0.1";      ///< listen address: loopback unless asked otherwise
+  int port = 8080;                     ///< 0: any free port (port() tells which)
+  double rate_hz = 60;                 ///< rows a second sent to browsers (publish() decimates)
+  double frame_hz = 60;                ///< frames (SSE events) a second
+  std::string port_option = "--port";  ///< the option that chose `port`, for messages ("--live-port")
 };
 /// Counters for the tool's summary and the tests.
 struct ScopeStats {
