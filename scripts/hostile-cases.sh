@@ -4,12 +4,13 @@
 # this script run on the commit before and after).
 #
 #   bash scripts/hostile-cases.sh [PAMCTL] [WORK]      (default build/pamctl, a fresh temp folder)
+#   PAMCTL_SOURCE=DIR: the checkout whose scenarios/ the cases use (default this one)
 #
 # Every case runs under `timeout -s INT -k 5` (HOSTILE_TIMEOUT, default 30 s; exit 124 means it
 # did not end by itself, 137 that it did not even end on SIGINT and was killed 5 s later) from its own empty working folder. Inputs are made here: a 1 GB sparse file, a 300 MB
 # one-line log and a 300 MB FLL file (about 600 MB of /tmp for a moment).
 set -uo pipefail
-here=$(cd "$(dirname "$0")/.." && pwd)
+here=${PAMCTL_SOURCE:-$(cd "$(dirname "$0")/.." && pwd)}  # the scenarios used
 pamctl=$(realpath "${1:-$here/build/pamctl}")
 work=${2:-$(mktemp -d /tmp/pamctl-hostile.XXXXXX)}
 limit=${HOSTILE_TIMEOUT:-30}
