@@ -146,7 +146,7 @@ TEST_F(CliReaders, ScopeRefusesWhatIsNotAPamctlLog) {
        d + "fiforun/log.csv: log must be a regular file, but this is a FIFO"},
       {"a folder without a log",
        {"scope", d + "run", "--port", "0"},
-       d + "run/log.aborted.csv: cannot open log: no such file"},
+       d + "run: a folder without log.csv or log.aborted.csv"},
       {"no newline",
        {"scope", d + "noline.csv", "--port", "0"},
        d + "noline.csv:1: not a pamctl log (a line longer than 1 MiB"},
