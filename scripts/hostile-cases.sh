@@ -7,8 +7,9 @@
 #   PAMCTL_SOURCE=DIR: the checkout whose scenarios/ the cases use (default this one)
 #
 # Every case runs under `timeout -s INT -k 5` (HOSTILE_TIMEOUT, default 30 s; exit 124 means it
-# did not end by itself, 137 that it did not even end on SIGINT and was killed 5 s later) from its own empty working folder. Inputs are made here: a 1 GB sparse file, a 300 MB
-# one-line log and a 300 MB FLL file (about 600 MB of /tmp for a moment).
+# did not end by itself, 137 that it did not even end on SIGINT and was killed 5 s later) from
+# its own empty working folder; the signal cases print the inner command's status on stderr.
+# Inputs are made here: a 1 GB sparse file, a 300 MB one-line log and a 380 MB FLL file.
 set -uo pipefail
 here=${PAMCTL_SOURCE:-$(cd "$(dirname "$0")/.." && pwd)}  # the scenarios used
 pamctl=$(realpath "${1:-$here/build/pamctl}")
@@ -17,8 +18,8 @@ limit=${HOSTILE_TIMEOUT:-30}
 mkdir -p "$work"
 cd "$work" || exit 1
 
-echo "| case | command | exit | wall [s] | peak RSS [MB] | left behind |"
-echo "|---|---|---:|---:|---:|---|"
+echo "| case | command | exit | wall [s] | peak RSS [MB] | left behind | message |"
+echo "|---|---|---:|---:|---:|---|---|"
 
 # case NAME FOLDER CMD...: runs CMD in FOLDER (made empty first) and prints a row.
 case_row() {
@@ -34,8 +35,10 @@ case_row() {
   case "$rc" in 124 | 137) rss="(killed)" ;; esac
   local left
   left=$(cd "$dir" && find . -mindepth 1 -maxdepth 3 \( -name '.*tmp-*' -o -name '.*.lock' \) -printf '%P ' 2>/dev/null)
-  printf '| %s | `%s` | %s | %.2f | %s | %s |\n' "$name" "$(echo "$*" | sed "s|$pamctl|pamctl|g; s|$here/||g; s|$work/||g")" \
-    "$rc" "$(echo "$t1 - $t0" | bc)" "$([ "$rss" = "(killed)" ] && echo "$rss" || echo $((${rss:-0} / 1024)))" "${left:-nothing}"
+  local msg
+  msg=$(grep -m1 -E 'error: |interrupted' "$work/out.txt" | sed "s|$work/||g; s|$here/||g; s/|/\\//g" | cut -c1-120)
+  printf '| %s | `%s` | %s | %.2f | %s | %s | %s |\n' "$name" "$(echo "$*" | sed "s|$pamctl|pamctl|g; s|$here/||g; s|$work/||g")" \
+    "$rc" "$(echo "$t1 - $t0" | bc)" "$([ "$rss" = "(killed)" ] && echo "$rss" || echo $((${rss:-0} / 1024)))" "${left:-nothing}" "$msg"
 }
 
 # Inputs
@@ -111,7 +114,7 @@ EOF
 rm -f warm-terms/F_1.fis warm-1e308/F_1.fis warm-huge/F_1.fis # the FLL is read first
 
 case_row "campaign name ../../etc (no -o)" c1/a/b "$pamctl" campaign ../../../campaign-escape.yaml -q --no-plots
-[ -e c1/a/etc ] && echo "|  | (it wrote c1/a/etc, outside results/) | | | | |"
+[ -e c1/a/etc ] && echo "|  | (it wrote c1/a/etc, outside results/) | | | | | |"
 case_row "scope /dev/zero" c2 "$pamctl" scope /dev/zero --port 0
 case_row "scope FIFO" c3 "$pamctl" scope ../fifo.csv --port 0
 case_row "scope 1 GB, no newline" c4 "$pamctl" scope ../sparse-1g.csv --port 0
@@ -119,18 +122,18 @@ case_row "identify 300 MB one-line log" c5 "$pamctl" identify ../line-300m.csv -
 case_row "warm start, 10^7 unused terms" c6 "$pamctl" run "$here/scenarios/paper-eafsmc.yaml" --warm-start ../warm-huge -o r --no-plots -q
 case_row "warm start, consequent 1e308" c7 "$pamctl" run "$here/scenarios/paper-eafsmc.yaml" --warm-start ../warm-1e308 -o r --no-plots -q
 case_row "campaign choice of 90 000 values" c8 "$pamctl" campaign ../campaign-choice.yaml -o r -q --no-plots
-case_row "campaign linspace of 100 000" c9 "$pamctl" campaign ../campaign-linspace.yaml -o r -q --no-plots
-case_row "merge sh0 sh1 -o sh0 --force" c10 bash -c "cp -r ../sh0 ../sh1 . && $pamctl campaign merge sh0 sh1 -o sh0 --force -q --no-plots --no-worst; cmp -s sh0/runs.csv ../sh0/runs.csv || echo 'sh0 REPLACED' >&2"
-grep -q "sh0 REPLACED" "$work/out.txt" && echo "|  | (the input shard sh0 was replaced) | | | | |"
+case_row "campaign linspace of 100 000, Ctrl-C after 1 s" c9 bash -c "$pamctl campaign ../campaign-linspace.yaml -o r -q --no-plots --no-worst & p=\$!; sleep 1; kill -INT \$p; wait \$p"
+[ -f c9/r/campaign.json ] && echo "|  | (c9/r: $(($(wc -l <c9/r/journal.csv) - 1)) runs kept, resumable) | | | | | |"
+case_row "merge sh0 sh1 -o sh0 --force" c10 bash -c "cp -r ../sh0 ../sh1 . && $pamctl campaign merge sh0 sh1 -o sh0 --force -q --no-plots --no-worst; rc=\$?; cmp -s sh0/runs.csv ../sh0/runs.csv || echo 'sh0 REPLACED' >&2; exit \$rc"
+grep -q "sh0 REPLACED" "$work/out.txt" && echo "|  | (the input shard sh0 was replaced) | | | | | |"
 case_row "merge with rmse nan" c11 "$pamctl" campaign merge ../sh0-nan ../sh1 -o m -q --no-plots --no-worst
-# Signals: a scope stopped by Ctrl-C; a campaign pre-check stopped by Ctrl-C after 1 s; tune and
-# identify stopped by GNU timeout -s INT, which signals the command and then its own process
-# group: two SIGINTs microseconds apart.
+# Signals: a scope stopped by Ctrl-C; tune and identify stopped by GNU timeout -s INT, which
+# signals the command and then its own process group: two SIGINTs microseconds apart. The exit
+# column is pamctl's own status.
 case_row "scope, Ctrl-C after 1 s" c12 bash -c "$pamctl scope ../cold --port 0 & p=\$!; sleep 1; kill -INT \$p; wait \$p"
-case_row "campaign pre-check, Ctrl-C after 1 s" c13 bash -c "$pamctl campaign ../campaign-choice.yaml -o r -q --no-plots & p=\$!; sleep 1; kill -INT \$p; wait \$p; ls -A"
-case_row "tune, timeout -s INT 3" c14 bash -c "timeout -s INT 3 $pamctl tune $here/scenarios/tuning/rig-eafsmc.yaml -o r -q --no-plots; echo exit \$? >&2; ls -A"
-[ -f c14/r/tuning.json ] && grep -q '"complete": false' c14/r/tuning.json && echo "|  | (c14/r: a resumable tuning) | | | | |"
-case_row "identify, timeout -s INT 2" c15 bash -c "$pamctl run $here/scenarios/identification/steps.yaml -o log -q --no-plots >/dev/null; timeout -s INT 2 $pamctl identify log/log.csv --params $here/scenarios/identification/params.yaml -o id -q"
+case_row "tune, timeout -s INT 3" c14 bash -c "timeout -s INT --preserve-status 3 $pamctl tune $here/scenarios/tuning/rig-eafsmc.yaml -o r -q --no-plots"
+[ -f c14/r/tuning.json ] && grep -q '"complete": false' c14/r/tuning.json && echo "|  | (c14/r: a resumable tuning) | | | | | |"
+case_row "identify, timeout -s INT 2" c15 bash -c "$pamctl run $here/scenarios/identification/steps.yaml -o log -q --no-plots >/dev/null; timeout -s INT --preserve-status 2 $pamctl identify log/log.csv --params $here/scenarios/identification/params.yaml -o id -q"
 rm -f line-300m.csv sparse-1g.csv
 rm -rf warm-huge
 echo

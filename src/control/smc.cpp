@@ -112,7 +112,8 @@ void visit_params(ParamVisitor& v, SmcConfig& c) {
            {{"sign", Switching::Sign}, {"saturation", Switching::Saturation}});
   v.joint_vector({"boundary_layer", "rad/s", "boundary layer width Phi of sat(s/Phi) (eq 19)", Range::positive()},
                  c.phi);
-  v.begin_section("estimate", "the estimated two-link model of the equivalent control (paper eq 41-44 with estimated P1, P2)");
+  v.begin_section("estimate",
+                  "the estimated two-link model of the equivalent control (paper eq 41-44 with estimated P1, P2)");
   visit_params(v, c.estimate);
   v.end_section();
 }

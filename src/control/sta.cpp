@@ -78,7 +78,8 @@ void visit_params(ParamVisitor& v, StaConfig& c) {
                   Range::non_negative()},
                  c.k2);
   v.joint_vector({"v_max", "N m", "bound of the integral term |v| <= v_max", Range::non_negative()}, c.v_max);
-  v.begin_section("estimate", "the estimated two-link model of the equivalent control (paper eq 41-44 with estimated P1, P2)");
+  v.begin_section("estimate",
+                  "the estimated two-link model of the equivalent control (paper eq 41-44 with estimated P1, P2)");
   visit_params(v, c.estimate);
   v.end_section();
 }
