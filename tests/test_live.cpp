@@ -8,8 +8,10 @@
 #include <ifaddrs.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -26,6 +28,7 @@
 #include "alloc_counter.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/live/log_reader.hpp"
+#include "pamctl/live/run_files.hpp"
 #include "pamctl/live/scope.hpp"
 #include "pamctl/live/spsc_queue.hpp"
 #include "support/files.hpp"
@@ -708,4 +711,157 @@ TEST(LiveCli, BadLiveInputIsRefusedBeforeAnythingIsWritten) {
   EXPECT_EQ(p.rc, 2) << p.out;
   EXPECT_NE(p.out.find("nothing/log.csv"), std::string::npos) << p.out;
   EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+// ---- issue 32: finishing, units, the offline side files and zoom windows ---------------------
+
+TEST(LiveScope, TheLastOfMetaSamplesRowsIsSentAndSaysFinishingUntilTheEnd) {
+  Scope::Meta m = meta();
+  m.samples = 300;  // 0.3 s at 1 ms; 60 rows a second keep every 17th
+  Scope scope(m, options(60, 50));
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return browser.count("frame") >= 1; }));
+  const std::size_t width = scope.meta().signals.size();
+  for (int k = 0; k < 299; ++k) scope.publish(row_at(1e-3 * k, width).data());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (const auto& e : browser.events()) EXPECT_TRUE(e.data["finishing"].is_null()) << e.data.dump();
+  scope.publish(row_at(0.299, width).data());  // the last: not on the stride, sent all the same
+  ASSERT_TRUE(eventually([&] {
+    for (const auto& e : browser.events())
+      if (e.name == "frame" && e.data["finishing"] == "writing results") return true;
+    return false;
+  }));
+  const auto t = all_t(browser.events());
+  ASSERT_FALSE(t.empty());
+  EXPECT_DOUBLE_EQ(t.back(), 0.299);
+  SseClient late(scope.port());  // a browser that comes now is told at once
+  ASSERT_TRUE(eventually([&] { return late.count("frame") >= 1; }));
+  EXPECT_EQ(late.events().front().data["finishing"], "writing results");
+  scope.finish("ok");
+  ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
+  EXPECT_EQ(browser.events().back().name, "end");
+}
+
+TEST(LiveScope, FinishingFromTheNonRealTimeSideReachesTheFrames) {
+  Scope scope(meta(), options(60, 50));
+  SseClient browser(scope.port());
+  ASSERT_TRUE(eventually([&] { return browser.count("frame") >= 1; }));
+  scope.finishing("writing results");
+  ASSERT_TRUE(eventually([&] {
+    const auto ev = browser.events();
+    return !ev.empty() && ev.back().name == "frame" && ev.back().data["finishing"] == "writing results";
+  }));
+  scope.finishing("something else");  // only the first counts
+  scope.finish("ok");
+  ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
+  for (const auto& e : browser.events())
+    if (e.name == "frame") EXPECT_NE(e.data["finishing"], "something else");
+}
+
+TEST(LiveScope, MetaCarriesEveryPanelsUnits) {
+  const auto u =
+      signal_units({"t", "q1", "dq1", "qd1", "dqd1", "e1", "s1", "u1", "cmd.u1", "tau2", "plant.P_a1", "loop.safe"});
+  EXPECT_EQ(u.at("q1"), "rad");
+  EXPECT_EQ(u.at("qd1"), "rad");
+  EXPECT_EQ(u.at("e1"), "rad");
+  EXPECT_EQ(u.at("dq1"), "rad/s");
+  EXPECT_EQ(u.at("s1"), "rad/s");
+  EXPECT_EQ(u.at("u1"), "V");
+  EXPECT_EQ(u.at("cmd.u1"), "V");
+  EXPECT_EQ(u.at("tau2"), "N m");
+  EXPECT_EQ(u.at("plant.P_a1"), "Pa");
+  EXPECT_EQ(u.count("loop.safe"), 0u);
+  Scope::Meta m = meta();
+  m.units["u1"] = "N m";  // the caller's own wins
+  Scope scope(m, options());
+  httplib::Client cli("127.0.0.1", scope.port());
+  const json j = json::parse(cli.Get("/meta")->body);
+  EXPECT_EQ(j["units"]["q1"], "rad");
+  EXPECT_EQ(j["units"]["u1"], "N m");
+  EXPECT_EQ(j["units"]["u2"], "V");
+}
+
+TEST(LiveScope, OfflineReadsConfigAndMetricsBesideTheLogAndNeverFailsOnThem) {
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl-test-live-runfiles";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto csv = dir / "log.csv";
+  {
+    std::ofstream out(csv);
+    out << "t,q1,u1\n0,0,0\n0.001,0,0\n";
+  }
+  // nothing beside the log: unknown
+  ScopeMeta none = read_run_meta(csv, {});
+  EXPECT_EQ(none.scenario, "");
+  EXPECT_EQ(none.controller, "");
+  EXPECT_EQ(none.period, 0);
+  EXPECT_EQ(none.safe_reason, "");
+  {
+    std::ofstream(dir / "config.yaml") << "name: rig-x\ncontroller:\n  type: smc\nsimulation:\n  period: 0.002\n";
+    std::ofstream(dir / "metrics.json")
+        << R"({"scenario":"other","controller":"SMC","supervisor":{"safe_state":true,"safe_state_time_s":6.499,"fault":"encoder 1 stuck"}})";
+  }
+  ScopeMeta m = read_run_meta(csv, {});
+  EXPECT_EQ(m.scenario, "rig-x");  // config.yaml first
+  EXPECT_EQ(m.controller, "smc");
+  EXPECT_DOUBLE_EQ(m.period, 0.002);
+  EXPECT_EQ(m.safe_reason, "encoder 1 stuck");
+  EXPECT_DOUBLE_EQ(m.safe_time, 6.499);
+  {
+    Scope scope(csv, m, options());
+    httplib::Client cli("127.0.0.1", scope.port());
+    const json j = json::parse(cli.Get("/meta")->body);
+    EXPECT_EQ(j["scenario"], "rig-x");
+    EXPECT_EQ(j["safe"]["reason"], "encoder 1 stuck");
+    EXPECT_EQ(j["units"]["q1"], "rad");
+  }
+  // malformed, a FIFO, oversized: unknown fields, no error
+  std::ofstream(dir / "config.yaml") << "name: [unclosed\n";
+  std::ofstream(dir / "metrics.json") << "{not json";
+  ScopeMeta bad;
+  EXPECT_NO_THROW(bad = read_run_meta(csv, {}));
+  EXPECT_EQ(bad.scenario, "");
+  std::filesystem::remove(dir / "config.yaml");
+  ASSERT_EQ(mkfifo((dir / "config.yaml").c_str(), 0600), 0);
+  {
+    std::ofstream big(dir / "metrics.json");
+    big << R"({"scenario":")" << std::string(kScopeMetricsMaxBytes, 'x') << R"("})";
+  }
+  EXPECT_NO_THROW(bad = read_run_meta(csv, {}));  // nothing blocks on the FIFO, nothing big is read
+  EXPECT_EQ(bad.scenario, "");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LiveScope, OfflineZoomWindowIsTheLogAtFullResolution) {
+  const auto dir = std::filesystem::temp_directory_path() / "pamctl-test-live-window";
+  std::filesystem::create_directories(dir);
+  const auto csv = dir / "log.csv";
+  {
+    std::ofstream out(csv);
+    out << "t,q1\n";
+    for (int k = 0; k <= 20000; ++k) out << k << "e-3," << std::sin(1e-3 * k) << "\n";  // 20 s at 1 kHz
+  }
+  Scope scope(csv, {}, options());
+  httplib::Client cli("127.0.0.1", scope.port());
+  auto res = cli.Get("/log.csv?t0=9&t1=11");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200);
+  std::istringstream in(res->body);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,q1");
+  std::vector<double> t;
+  while (std::getline(in, line)) t.push_back(std::stod(line.substr(0, line.find(','))));
+  ASSERT_EQ(t.size(), 2001u + 2u);  // every row of [9, 11] and the one before and after
+  EXPECT_DOUBLE_EQ(t.front(), 8.999);
+  EXPECT_DOUBLE_EQ(t.back(), 11.001);
+  res = cli.Get("/log.csv?t0=9&t1=11&max=100");  // thinned to the view: at most about max rows
+  ASSERT_TRUE(res);
+  const auto rows = static_cast<std::size_t>(std::count(res->body.begin(), res->body.end(), '\n')) - 1;
+  EXPECT_LE(rows, 102u);
+  EXPECT_GE(rows, 50u);
+  const std::string after = read_log_window(csv, 30, 40, 100);  // after the log's end: its last row
+  EXPECT_EQ(after.substr(0, after.find('\n', 5) + 1).substr(0, 14), "t,q1\n20000e-3,");
+  EXPECT_EQ(std::count(after.begin(), after.end(), '\n'), 2);
+  std::filesystem::remove_all(dir);
 }

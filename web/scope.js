@@ -28,6 +28,13 @@
     panels: [], // ids of the panels shown
     draws: 0,
     error: null,
+    paused: false,
+    zoomed: false, // a drag set the x range (live: paused until Resume)
+    zoom: null, // {min, max} of that range
+    zoomSource: null, // offline: 'server' when the zoom re-read the window from the log at full resolution
+    finishing: null, // live: what the run does between its last row and the end ("writing results")
+    over: false, // live: the run is over (the end event, or pamctl is gone): no reconnecting
+    history: [], // the badge's states in turn: live, finishing, ended
   });
 
   // The panels as drawn, for the tests: id, series labels, x range, points per series.
@@ -52,6 +59,14 @@
   let defaults = new Set();
   let panelOf = new Map(); // column -> default panel id
   let paused = false;
+  let zoom = null; // {min, max}: the x range a drag chose
+  let zoomBuf = null; // offline: {buf, min, max} the window read again from the server's log
+  let offlineStride = 1; // offline: every k-th row of the log is in buf
+  let units = {}; // column -> unit (from /meta, else signalUnits())
+  let cmdPairs = []; // [cmd column index, command column index, cmd name] not (yet) known to differ
+  let cmdDiffers = new Set(); // cmd.* columns that differ from the command somewhere: drawn
+  let needRebuild = false;
+  const FULL_ROWS = 8000; // a window of at most this many rows is drawn row by row
   let windowS = 10;
   let dirty = false;
   let lastDraw = 0;
@@ -131,6 +146,28 @@
     return n;
   }
 
+  // The units of pamctl's columns from their names (the server sends them in /meta; a file
+  // opened with "Open log.csv…" has only its header).
+  function signalUnits(names) {
+    const u = {};
+    for (const c of names) {
+      if (/^(q|qd|e|meas\.q)\d+$/.test(c)) u[c] = 'rad';
+      else if (/^(dq|dqd|s|meas\.dq)\d+$/.test(c)) u[c] = 'rad/s';
+      else if (/^ddqd\d+$/.test(c)) u[c] = 'rad/s^2';
+      else if (/^(cmd\.)?u\d+$/.test(c)) u[c] = 'V';
+      else if (/^(cmd\.)?tau\d+$/.test(c)) u[c] = 'N m';
+      else if (c.startsWith('plant.P_')) u[c] = 'Pa';
+    }
+    return u;
+  }
+  // "[unit]" when the series share one unit
+  function unitOf(series) {
+    const us = new Set(series.map((c) => units[c] || ''));
+    if (us.size !== 1) return '';
+    const [x] = us;
+    return x ? ` [${x}]` : '';
+  }
+
   function definePanels(meta) {
     const has = (c) => colIndex.has(c);
     const n = jointCount(meta);
@@ -144,10 +181,16 @@
       const s = [`q${j}`, `qd${j}`].filter(has);
       if (s.length) defs.push({ id: `joint-${j}`, title: `joint ${j}: q<sub>${j}</sub> and q<sub>d,${j}</sub> [rad]`, series: s });
     }
-    defs.push({ id: 'e', title: 'tracking error e [rad]', series: range((j) => [`e${j}`]) });
+    defs.push({ id: 'e', title: 'tracking error e', series: range((j) => [`e${j}`]) });
     defs.push({ id: 's', title: 'sliding variable s', series: range((j) => [`s${j}`]) });
-    defs.push({ id: 'command', title: 'command u', series: range((j) => [`u${j}`, `cmd.u${j}`, `tau${j}`]) });
-    defs.push({ id: 'pressures', title: 'pressures [Pa]', series: columns.filter((c) => c.startsWith('plant.P_')) });
+    const torque = !has('u1') && has('tau1');
+    defs.push({
+      id: 'command',
+      title: torque ? 'command &tau;' : 'command u',
+      series: range((j) => [`u${j}`, `tau${j}`, `cmd.u${j}`, `cmd.tau${j}`]),
+    });
+    defs.push({ id: 'pressures', title: 'pressures', series: columns.filter((c) => c.startsWith('plant.P_')) });
+    for (const d of defs) if (!d.id.startsWith('joint-')) d.title += unitOf(d.series.filter((c) => !c.startsWith('cmd.')));
     const out = defs.filter((d) => d.series.length);
     panelOf = new Map();
     for (const d of out) for (const c of d.series) panelOf.set(c, d.id);
@@ -168,6 +211,16 @@
     state.seqGaps = 0;
     lastSeq = null;
     clearSafe();
+    units = { ...signalUnits(columns), ...((meta && meta.units) || {}) };
+    cmdDiffers = new Set();
+    cmdPairs = [];
+    for (const c of columns) {
+      const m = /^cmd\.(.+)$/.exec(c);
+      if (m && colIndex.has(m[1])) cmdPairs.push([colIndex.get(c), colIndex.get(m[1]), c]);
+    }
+    zoom = null;
+    zoomBuf = null;
+    offlineStride = 1;
     const defs = definePanels(meta);
     picked = new Set(defaults);
     buildPicker();
@@ -231,9 +284,16 @@
     const main = $('panels');
     main.textContent = '';
     panels = [];
-    const defs = baseDefs.map((d) => ({ ...d, series: d.series.filter((c) => picked.has(c)) }));
+    // cmd.* is drawn only where it differs from the command (else it hides under it): one line per signal
+    needRebuild = false;
+    const defs = baseDefs.map((d) => {
+      const series = d.series.filter((c) => picked.has(c) && (!c.startsWith('cmd.') || cmdDiffers.has(c)));
+      const hidden = d.series.filter((c) => picked.has(c) && c.startsWith('cmd.') && !cmdDiffers.has(c));
+      const title = hidden.length ? `${d.title} <span class="k">(${hidden.join(', ')}: identical, not drawn)</span>` : d.title;
+      return { ...d, series, title };
+    });
     const other = columns.slice(1).filter((c) => picked.has(c) && !panelOf.has(c));
-    if (other.length) defs.push({ id: 'other', title: 'other signals', series: other });
+    if (other.length) defs.push({ id: 'other', title: 'other signals' + unitOf(other), series: other });
     for (const d of defs) {
       if (!d.series.length) continue;
       const el = document.createElement('section');
@@ -283,8 +343,20 @@
         { label: 't [s]', labelSize: 18, size: 36, stroke: '#333', grid: { stroke: '#e6e6e6' }, ticks: { stroke: '#ccc' } },
         { size: 64, stroke: '#333', grid: { stroke: '#e6e6e6' }, ticks: { stroke: '#ccc' }, values: (u, vs) => vs.map(fmtAxis) },
       ],
-      cursor: { sync: { key: 'pamctl-scope' }, drag: { x: true, y: false } },
+      // A drag zooms every panel (zoomTo): live, it pauses the view until Resume.
+      cursor: { sync: { key: 'pamctl-scope' }, drag: { x: true, y: false, setScale: false } },
       legend: { live: true },
+      hooks: {
+        setSelect: [
+          (u) => {
+            if (!(u.select.width > 2)) return;
+            const a = u.posToVal(u.select.left, 'x');
+            const b = u.posToVal(u.select.left + u.select.width, 'x');
+            u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
+            if (Number.isFinite(a) && Number.isFinite(b) && b > a) zoomTo(a, b);
+          },
+        ],
+      },
     };
     const data = [new Float64Array(0), ...p.series.map(() => new Float64Array(0))];
     p.plot = new uPlot(opts, data, p.plotEl);
@@ -294,6 +366,7 @@
   // live, a window of windowS: [t1 - W, t1], or [t0, t0 + W] until W has passed; else the data's
   // range (set by uPlot; a drag zooms while nothing redraws: paused, or offline)
   function liveRange() {
+    if (zoom) return { min: zoom.min, max: zoom.max };
     if (state.mode !== 'live' || !(windowS > 0) || !buf || !buf.len) return null;
     const t0 = buf.cols[0][0];
     const t1 = buf.cols[0][buf.len - 1];
@@ -319,19 +392,21 @@
   }
 
   // ---------- drawing ----------
-  function windowData() {
-    const len = buf.len;
+  // The rows drawn, [i0, i1) of `b`: the zoom's (with the row before and after), else the window's.
+  function windowData(b) {
+    const len = b.len;
+    if (zoom) return [Math.max(0, b.lowerBound(zoom.min) - 1), Math.min(len, b.lowerBound(zoom.max) + 1)];
     let i0 = 0;
-    if (windowS > 0 && len) i0 = buf.lowerBound(buf.cols[0][len - 1] - windowS);
+    if (windowS > 0 && len) i0 = b.lowerBound(b.cols[0][len - 1] - windowS);
     return [i0, len];
   }
 
   // For [i0, i1): either every row, or min/max per bucket of rows (two points per bucket, in time order),
   // so that a spike stays visible however long the window.
-  function extract(i0, i1, cols, BUCKETS) {
+  function extract(buf, i0, i1, cols, BUCKETS) {
     const n = i1 - i0;
     const T = buf.cols[0];
-    if (n <= 2 * BUCKETS) {
+    if (n <= Math.max(2 * BUCKETS, zoom ? FULL_ROWS : 0)) {
       const x = T.slice(i0, i1);
       const ys = cols.map((c) => {
         const src = buf.cols[c];
@@ -374,14 +449,16 @@
 
   function draw(force) {
     if (!buf || (!force && (!dirty || paused))) return;
+    if (needRebuild) return rebuildPanels(); // it draws
     dirty = false;
     lastDraw = performance.now();
-    const [i0, i1] = windowData();
+    const src = zoom && zoomBuf && zoomBuf.min === zoom.min && zoomBuf.max === zoom.max ? zoomBuf.buf : buf;
+    const [i0, i1] = windowData(src);
     const range = liveRange();
     for (const p of panels) {
       if (!p.plot) continue;
       const buckets = Math.max(200, Math.round(p.plot.bbox.width / devicePixelRatio)); // one per pixel column
-      const data = extract(i0, i1, p.series.map((c) => colIndex.get(c)), buckets);
+      const data = extract(src, i0, i1, p.series.map((c) => colIndex.get(c)), buckets);
       p.plot.setData(data, true);
       if (range) p.plot.setScale('x', range);
     }
@@ -421,17 +498,104 @@
     el.className = /live|ended: ok|loaded/.test(s) ? 'ok' : /error|disconnected|failed|ended/.test(s) ? 'bad' : '';
   }
 
+  // The badge and the controls: LIVE only while the run is; FINISHING; ENDED once it is over.
+  function setRunState() {
+    const mode = $('mode');
+    let text = state.mode;
+    if (state.mode === 'live' && state.over) text = 'ended';
+    else if (state.mode === 'live' && state.finishing) text = 'finishing';
+    mode.textContent = text;
+    mode.className = `badge ${text}`;
+    mode.dataset.state = text;
+    if (state.history[state.history.length - 1] !== text) state.history.push(text);
+    const running = state.mode === 'live' && !state.over;
+    $('pause').disabled = !running;
+    if (!running && paused) {
+      paused = false;
+      state.paused = false;
+    }
+    $('pause').textContent = paused ? 'Resume' : 'Pause';
+    $('pause').classList.toggle('on', paused);
+    updateView();
+  }
+
+  // What the view shows: following the run, paused, zoomed.
+  function updateView() {
+    const el = $('view-state');
+    const running = state.mode === 'live' && !state.over;
+    let text = '';
+    if (running && paused && zoom) text = 'paused — zoomed (Resume: back to live)';
+    else if (running && paused) text = 'paused (Resume: back to live)';
+    else if (zoom) text = `zoomed: ${fmt(zoom.max - zoom.min)} s${state.zoomSource === 'server' ? ', full resolution from the log' : ''}`;
+    el.textContent = text;
+    el.hidden = !text;
+    el.className = `view-state${paused ? ' paused' : ''}`;
+    $('reset-zoom').hidden = !(zoom && !running);
+    state.paused = paused;
+    state.zoomed = !!zoom;
+    state.zoom = zoom ? { ...zoom } : null;
+    state.view = text;
+  }
+
+  function zoomTo(min, max) {
+    if (!buf) return;
+    if (zoom && zoom.min === min && zoom.max === max) return; // the other panels' copies of the same drag
+    zoom = { min, max };
+    state.zoomSource = null;
+    if (state.mode === 'live' && !state.over) paused = true;
+    setRunState();
+    draw(true);
+    if (state.mode === 'offline' && offlineStride > 1) fetchWindow(min, max);
+  }
+
+  function unzoom() {
+    zoom = null;
+    zoomBuf = null;
+    state.zoomSource = null;
+    updateView();
+    draw(true);
+  }
+
+  // Offline, a zoom into a thinned log: the window again from the server, at full resolution.
+  let windowGen = 0;
+  async function fetchWindow(min, max) {
+    const gen = ++windowGen;
+    try {
+      const r = await fetch(`/log.csv?t0=${min}&t1=${max}&max=${Math.max(FULL_ROWS, MAX_ROWS)}`, { cache: 'no-store' });
+      if (!r.ok) throw new Error(`${r.status} ${r.statusText}`);
+      const text = await r.text();
+      if (gen !== windowGen || !zoom || zoom.min !== min || zoom.max !== max) return;
+      const lines = text.split('\n');
+      const b = new ColumnBuffer(columns.length, Math.max(lines.length, 1000));
+      const nc = columns.length;
+      const row = new Array(nc);
+      let lastT = -Infinity;
+      for (let i = 1; i < lines.length; i++) {
+        if (!lines[i]) continue;
+        const f = lines[i].split(',');
+        for (let c = 0; c < nc; c++) row[c] = f[c] === undefined || f[c] === '' ? NaN : +f[c];
+        if (!(row[0] > lastT)) continue;
+        lastT = row[0];
+        b.push(row);
+      }
+      zoomBuf = { buf: b, min, max };
+      state.zoomSource = 'server';
+      state.zoomRows = b.len;
+      updateView();
+      draw(true);
+    } catch (e) {
+      note(`zoom: GET /log.csv window: ${e.message} (the thinned rows are shown)`);
+    }
+  }
+
   function setMeta(meta, label) {
     $('scenario').textContent = meta.scenario || label || '–';
     $('controller').textContent = meta.controller || '–';
     $('dof').textContent = String(jointCount(meta) || '–');
     $('period').textContent = meta.period ? `${+(meta.period * 1000).toPrecision(4)} ms` : '–';
-    const mode = $('mode');
-    mode.textContent = state.mode;
-    mode.className = `badge ${state.mode}`;
     const live = state.mode === 'live';
     $('loop-timing').hidden = !live; // loop timing exists only for a live run
-    $('pause').disabled = !live;
+    setRunState();
     document.title = `pamctl scope: ${meta.scenario || label || ''}`;
   }
 
@@ -467,7 +631,8 @@
     const first = !state.safe;
     state.safe = true;
     if (!first && state.safeReason) return; // latched: the first reason and time stay
-    state.safeReason = reason || 'safe state';
+    // the time once: the supervisor's reason may say "at t = … s" itself
+    state.safeReason = String(reason || 'safe state').replace(/[,;:]?\s*\(?\bat t\s*=\s*[-+0-9.eE]+\s*s\b\)?/g, '').trim() || 'safe state';
     state.safeTime = t;
     $('safe-reason').textContent = state.safeReason;
     $('safe-time').textContent = t == null || !Number.isFinite(+t) ? '' : `at t = ${(+t).toFixed(3)} s`;
@@ -485,9 +650,23 @@
 
   function note(s) {
     $('note').textContent = s || '';
+    $('note').title = s || '';
   }
 
   // ---------- data in ----------
+  // cmd.* that differs from its command somewhere is drawn from then on
+  function checkCmd(r) {
+    for (let k = 0; k < cmdPairs.length; k++) {
+      const [ci, ui, name] = cmdPairs[k];
+      const a = +r[ci], b = +r[ui];
+      if (a === b || (Number.isNaN(a) && Number.isNaN(b)) || r[ci] == null || r[ci] === '') continue;
+      cmdDiffers.add(name);
+      cmdPairs.splice(k--, 1);
+      needRebuild = true;
+      dirty = true;
+    }
+  }
+
   function pushRows(rows) {
     const nc = columns.length;
     let accepted = 0;
@@ -501,6 +680,7 @@
         while (rr.length < nc) rr.push(NaN);
         buf.push(rr);
       } else buf.push(r);
+      if (cmdPairs.length) checkCmd(r);
       state.lastT = t;
       accepted++;
     }
@@ -529,13 +709,21 @@
     if (Array.isArray(f.rows)) pushRows(f.rows);
     if (f.loop) setLoop(f.loop);
     if (f.supervisor && f.supervisor.safe) showSafe(f.supervisor.reason, f.supervisor.time);
+    if (f.finishing && !state.finishing && !state.over) {
+      state.finishing = String(f.finishing);
+      setConnection(`finishing: ${state.finishing}`);
+      setRunState();
+    }
     updateStatus();
   }
 
   function connectLive(gen) {
     setConnection('connecting');
     es = new EventSource('/stream');
-    es.addEventListener('open', () => gen === generation && !state.ended && setConnection('live'));
+    es.addEventListener('open', () => {
+      if (gen !== generation || state.ended) return;
+      setConnection(state.finishing ? `finishing: ${state.finishing}` : 'live');
+    });
     es.addEventListener('frame', (ev) => onFrame(ev, gen));
     es.addEventListener('end', (ev) => {
       if (gen !== generation) return;
@@ -546,15 +734,32 @@
         st = String(ev.data);
       }
       state.ended = true;
+      state.over = true;
       state.status = st;
       setConnection(`ended: ${st}`);
+      note('the run is over: its results are written; the page keeps its data (a reload would find no server once pamctl exits)');
       es.close();
+      setRunState();
       dirty = true;
       draw(true);
     });
-    es.addEventListener('error', () => {
-      if (gen !== generation || state.ended) return;
+    es.addEventListener('error', async () => {
+      if (gen !== generation || state.ended || state.over) return;
       setConnection(es.readyState === EventSource.CLOSED ? 'disconnected' : 'reconnecting…');
+      // pamctl gone (its /meta does not answer): the run is over; stop reconnecting, keep the data
+      let alive = false;
+      try {
+        alive = (await fetch('/meta', { cache: 'no-store' })).ok;
+      } catch (e) {
+        alive = false;
+      }
+      if (alive || gen !== generation || state.ended) return;
+      es.close();
+      state.over = true;
+      setConnection('pamctl exited');
+      note('the run is over: pamctl is no longer running; the page keeps its data (a reload would find no server)');
+      setRunState();
+      draw(true);
     });
   }
 
@@ -577,6 +782,7 @@
     let lines = 0;
     for (let i = nl; i >= 0 && i < text.length; i = text.indexOf('\n', i + 1)) lines++;
     const stride = Math.max(1, Math.ceil(lines / MAX_ROWS));
+    offlineStride = stride;
     const safeCol = colIndex.has('loop.safe') ? colIndex.get('loop.safe') : -1;
     let safeT = null;
     const nc = header.length;
@@ -610,7 +816,8 @@
     state.buffered = buf.len;
     state.ended = true;
     state.period = firstT.length === 2 && firstT[1] > firstT[0] ? +(firstT[1] - firstT[0]).toPrecision(6) : null;
-    if (safeT != null) showSafe('loop.safe = 1 in the log (the supervisor stopped the controller)', safeT);
+    if (meta && meta.safe && meta.safe.reason) showSafe(meta.safe.reason, meta.safe.time); // metrics.json's
+    else if (safeT != null) showSafe('loop.safe = 1 in the log (the supervisor stopped the controller)', safeT);
     dirty = true;
     draw(true);
     updateStatus();
@@ -622,6 +829,7 @@
     const t = row[0];
     if (!Number.isFinite(t) || (state.lastT != null && t <= state.lastT)) return;
     buf.push(row);
+    if (cmdPairs.length) checkCmd(row);
     state.lastT = t;
     state.rows++;
   }
@@ -646,6 +854,8 @@
       try {
         state.mode = 'file';
         state.ended = false;
+        state.over = false;
+        state.finishing = null;
         state.status = null;
         clearLoop();
         setWindow(0);
@@ -669,11 +879,14 @@
   // ---------- controls ----------
   $('pause').addEventListener('click', () => {
     paused = !paused;
-    $('pause').textContent = paused ? 'Resume' : 'Pause';
-    $('pause').classList.toggle('on', paused);
-    state.paused = paused;
+    if (!paused) {
+      zoom = null; // Resume: back to live, the window following the newest rows
+      zoomBuf = null;
+    }
+    setRunState();
     if (!paused) draw(true);
   });
+  $('reset-zoom').addEventListener('click', unzoom);
   $('window').addEventListener('change', (e) => {
     windowS = +e.target.value;
     draw(true);

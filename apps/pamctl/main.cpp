@@ -28,6 +28,7 @@
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/live/feed.hpp"
+#include "pamctl/live/run_files.hpp"
 #include "pamctl/live/scope.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/compare.hpp"
@@ -293,6 +294,8 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
     meta.dof = plant->dof();
     meta.period = s.simulation.period;
     meta.signals = signal_names(*plant, *ctrl, s.simulation);
+    // SimFeed publishes every sample: after the last, the page says "finishing: writing results".
+    meta.samples = static_cast<std::uint64_t>(std::llround(s.simulation.duration / s.simulation.period)) + 1;
     warn_if_open(live_args.bind);
     scope = std::make_unique<live::Scope>(std::move(meta), live_args.options());
     std::fprintf(stderr, "live scope: %s\n", scope->url().c_str());
@@ -462,8 +465,10 @@ int cmd_scope(const std::string& path, const LiveArgs& a) {
       throw InputError(path + ": a folder without log.csv or log.aborted.csv (give a pamctl run's folder or a log)");
     csv = std::filesystem::exists(csv / "log.csv") ? csv / "log.csv" : csv / "log.aborted.csv";
   }
-  live::ScopeMeta meta;
-  meta.scenario = std::filesystem::absolute(csv).parent_path().filename().string();
+  // The header and the safe-state reason from config.yaml and metrics.json beside the log (bounded
+  // reads; a missing or malformed file leaves its fields unknown), else the folder's name.
+  live::ScopeMeta meta = live::read_run_meta(csv, {});
+  if (meta.scenario.empty()) meta.scenario = std::filesystem::absolute(csv).parent_path().filename().string();
   warn_if_open(a.bind);
   const live::Scope scope(csv, meta, a.options());
   std::fprintf(stderr, "scope of %s: %s (Ctrl-C stops)\n", csv.c_str(), scope.url().c_str());

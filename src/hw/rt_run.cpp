@@ -79,7 +79,7 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
     const HardwareGuard guard;  // a second Ctrl-C lets the loop write the safe command first
     o.rt = run_rt_loop(*hw, *plant, *ref, *ctrl, s.simulation, lo);
   }
-  if (scope) scope->finish(o.rt.safe_state ? "safe state" : to_string(o.rt.stop));
+  if (scope) scope->finishing("writing results");  // the loop is over: the page says so until the end
   o.controller = std::string(ctrl->name());
 
   // metrics.json as `pamctl run` writes it.
@@ -111,6 +111,7 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
   write_text_file(out.path() / "metrics.json", metrics_json(s, r));
   write_text_file(out.path() / "timing.json", timing_json(o.rt, lo, s.simulation.period, opt.hardware));
   out.commit();
+  if (scope) scope->finish(o.rt.safe_state ? "safe state" : to_string(o.rt.stop));  // the results are written
   o.dir = dir;
   return o;
 }

@@ -35,6 +35,7 @@
 #include "assets.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/live/log_reader.hpp"
+#include "pamctl/live/run_files.hpp"
 #include "pamctl/live/spsc_queue.hpp"
 
 namespace pamctl::live {
@@ -108,6 +109,7 @@ struct LoopState {
   bool safe = false;
   double safe_time = kNaN;
   std::string reason;
+  std::string finishing;  // empty: not finishing
 };
 
 /// One frame: `head` + this stream's dropped-frame count + `tail`.
@@ -125,7 +127,10 @@ Frame make_frame(std::uint64_t seq, const double* rows, std::size_t n, std::size
            R"(,"dropped_rows":)" + std::to_string(s.dropped_rows) + R"(,"dropped_frames":)";
   f.tail = R"(},"supervisor":{"safe":)" + std::string(s.safe ? "true" : "false") + R"(,"reason":)" +
            json(s.reason).dump(-1, ' ', false, json::error_handler_t::replace) + R"(,"time":)" + number(s.safe_time) +
-           "}}";
+           R"(},"finishing":)" +
+           (s.finishing.empty() ? std::string("null")
+                                : json(s.finishing).dump(-1, ' ', false, json::error_handler_t::replace)) +
+           "}";
   return f;
 }
 
@@ -187,6 +192,8 @@ struct Scope::Impl {
   std::unique_ptr<SpscQueue> queue;
   std::size_t stride = 1, phase = 0;  // publish() keeps every stride-th row, the first one too
   std::atomic<bool> closed{false};    // finish() was called: publish() does nothing
+  std::uint64_t published = 0;        // publish() calls so far (meta.samples: the last is known)
+  std::atomic<bool> last_row{false};  // the last of meta.samples rows was published
   std::atomic<bool> safe_claimed{false}, safe_ready{false};
   double safe_time = kNaN;  // written once before safe_ready (release)
   char safe_reason[kReasonBytes] = {};
@@ -199,6 +206,7 @@ struct Scope::Impl {
   std::condition_variable consumer_cv, frames_cv;
   bool stopping = false, finish_requested = false, ended = false;
   std::string end_status;
+  std::string finishing_what;                       // finishing() was called: what the run does now
   std::deque<std::shared_ptr<const Frame>> frames;  // seq frames.front()->seq .. last_seq
   std::size_t frame_capacity = 8;
   std::uint64_t last_seq = 0;
@@ -257,23 +265,30 @@ struct Scope::Impl {
     auto next = Clock::now() + tick, last_frame = Clock::now();
     std::uint32_t sent_timing = 0;
     bool sent_safe = false;
+    std::string sent_what;
     for (;;) {
       bool finishing = false;
+      std::string what;
       {
         std::unique_lock lk(mu);
         consumer_cv.wait_until(lk, next, [&] { return stopping || finish_requested; });
         if (stopping) return;
         finishing = finish_requested;
+        what = finishing_what;
       }
+      // Before the rows are drained: the last row, pushed before the flag, is among them.
+      if (what.empty() && last_row.load(std::memory_order_acquire)) what = "writing results";
       std::size_t n = 0;
       while (n < queue->capacity() && queue->try_pop(&rows[n * width])) ++n;
       const std::uint32_t timing = timing_seq.load(std::memory_order_acquire);
       const bool safe = safe_ready.load(std::memory_order_acquire);
       const auto now = Clock::now();
-      const bool changed = timing != sent_timing || safe != sent_safe;
+      const bool changed = timing != sent_timing || safe != sent_safe || what != sent_what;
       std::shared_ptr<const Frame> f;
       if (n > 0 || changed || finishing || now - last_frame >= kHeartbeat) {
-        const LoopState s = read_state();
+        LoopState s = read_state();
+        s.finishing = what;
+        sent_what = what;
         f = std::make_shared<const Frame>(make_frame(last_seq + 1, rows.data(), n, width, s));
         sent_timing = timing;
         sent_safe = safe;
@@ -368,10 +383,11 @@ struct Scope::Impl {
   };
 
   std::string meta_json() const {
-    return json{{"mode", meta.mode},        {"scenario", meta.scenario}, {"controller", meta.controller},
-                {"dof", meta.dof},          {"period", meta.period},     {"rate_hz", opt.rate_hz},
-                {"frame_hz", opt.frame_hz}, {"signals", meta.signals}}
-        .dump(-1, ' ', false, json::error_handler_t::replace);
+    json j{{"mode", meta.mode},        {"scenario", meta.scenario}, {"controller", meta.controller},
+           {"dof", meta.dof},          {"period", meta.period},     {"rate_hz", opt.rate_hz},
+           {"frame_hz", opt.frame_hz}, {"signals", meta.signals},   {"units", meta.units}};
+    if (!live && !meta.safe_reason.empty()) j["safe"] = {{"reason", meta.safe_reason}, {"time", meta.safe_time}};
+    return j.dump(-1, ' ', false, json::error_handler_t::replace);
   }
 
   void routes() {
@@ -396,11 +412,27 @@ struct Scope::Impl {
         });
       });
     } else {
-      server.Get("/log.csv", [this](const httplib::Request&, httplib::Response& res) {
+      server.Get("/log.csv", [this](const httplib::Request& req, httplib::Response& res) {
         // Still a regular file (not swapped for a FIFO since the start: opening one would block).
         std::error_code ec;
         if (!std::filesystem::is_regular_file(log_csv, ec)) {
           res.status = 404;
+          return;
+        }
+        if (req.has_param("t0") || req.has_param("t1")) {  // a zoom: the window, read again at full resolution
+          const auto num = [&](const char* k, double dflt) {
+            if (!req.has_param(k)) return dflt;
+            const std::string v = req.get_param_value(k);
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            return end != v.c_str() && *end == '\0' && !std::isnan(x) ? x : dflt;
+          };
+          const double t0 = num("t0", -std::numeric_limits<double>::infinity());
+          const double t1 = num("t1", std::numeric_limits<double>::infinity());
+          const double n = num("max", static_cast<double>(kScopeWindowMaxRows));
+          const auto max_rows = static_cast<std::size_t>(std::clamp(n, 2.0, static_cast<double>(kScopeWindowMaxRows)));
+          res.set_header("Cache-Control", "no-cache");
+          res.set_content(read_log_window(log_csv, t0, t1, max_rows), "text/csv");
           return;
         }
         auto in = std::make_shared<std::ifstream>(log_csv, std::ios::binary);
@@ -473,6 +505,7 @@ struct Scope::Impl {
 Scope::Scope(Meta meta, Options opt) {
   check(meta, opt, true);
   meta.mode = "live";
+  for (auto& [k, v] : signal_units(meta.signals)) meta.units.emplace(k, v);
   impl_ = std::make_unique<Impl>(std::move(meta), std::move(opt), true);
   impl_->setup_live();
   impl_->start();
@@ -484,6 +517,7 @@ Scope::Scope(const std::filesystem::path& log_csv, Meta meta, Options opt) {
   // The log's head is checked (a regular file, bounded lines, a pamctl header), the rest streamed.
   std::vector<std::string> signals = read_log_signals(log_csv);
   if (meta.signals.empty()) meta.signals = std::move(signals);
+  for (auto& [k, v] : signal_units(meta.signals)) meta.units.emplace(k, v);
   impl_ = std::make_unique<Impl>(std::move(meta), std::move(opt), false);
   impl_->log_csv = log_csv;
   impl_->start();
@@ -510,12 +544,14 @@ Scope::Stats Scope::stats() const {
 void Scope::publish(const double* row) noexcept {
   Impl& m = *impl_;
   if (!m.live || m.closed.load(std::memory_order_relaxed)) return;
-  if (m.phase != 0) {  // a countdown, not k % stride: no division per sample
+  const bool last = m.meta.samples != 0 && ++m.published == m.meta.samples;
+  if (m.phase != 0 && !last) {  // a countdown, not k % stride: no division per sample
     --m.phase;
     return;
   }
   m.phase = m.stride - 1;
   m.queue->try_push(row);
+  if (last) m.last_row.store(true, std::memory_order_release);  // after the row: the consumer sees both
 }
 
 void Scope::publish_safe_state(double t, std::string_view reason) noexcept {
@@ -549,6 +585,44 @@ void Scope::finish(std::string_view status) {
   m.end_status = std::string(status);
   m.consumer_cv.notify_all();
   m.frames_cv.wait(lk, [&] { return m.ended || m.stopping; });
+}
+
+void Scope::finishing(std::string_view what) {
+  Impl& m = *impl_;
+  if (!m.live) return;
+  {
+    std::lock_guard lk(m.mu);
+    if (m.finish_requested || !m.finishing_what.empty()) return;
+    m.finishing_what = what.empty() ? std::string("writing results") : std::string(what);
+  }
+  m.consumer_cv.notify_all();
+}
+
+std::map<std::string, std::string> signal_units(const std::vector<std::string>& signals) {
+  std::map<std::string, std::string> out;
+  auto indexed = [](std::string_view name, std::string_view prefix) {  // prefix + digits
+    if (name.size() <= prefix.size() || name.substr(0, prefix.size()) != prefix) return false;
+    return std::all_of(name.begin() + static_cast<std::ptrdiff_t>(prefix.size()), name.end(),
+                       [](char c) { return c >= '0' && c <= '9'; });
+  };
+  for (const std::string& c : signals) {
+    const std::string_view n = c;
+    if (indexed(n, "q") || indexed(n, "qd") || indexed(n, "e") || indexed(n, "meas.q"))
+      out[c] = "rad";
+    else if (indexed(n, "dq") || indexed(n, "dqd") || indexed(n, "s") || indexed(n, "meas.dq"))
+      out[c] = "rad/s";
+    else if (indexed(n, "ddqd"))
+      out[c] = "rad/s^2";
+    else if (indexed(n, "u") || indexed(n, "cmd.u"))
+      out[c] = "V";
+    else if (indexed(n, "tau") || indexed(n, "cmd.tau"))
+      out[c] = "N m";
+    else if (n.substr(0, 8) == "plant.P_")
+      out[c] = "Pa";
+    else if (c == "t")
+      out[c] = "s";
+  }
+  return out;
 }
 
 }  // namespace pamctl::live

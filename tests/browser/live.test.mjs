@@ -37,8 +37,8 @@ function shortScenario(rel, name) {
 }
 
 // Starts pamctl run --live; resolves with the URL it prints, the child and its exit.
-function startLive(scenario, out, extra = []) {
-  const args = ['run', scenario, '--pace', '1', '--live', '--port', '0', '--no-plots', '-q', '-o', out, ...extra];
+function startLive(scenario, out, extra = [], { plots = false } = {}) {
+  const args = ['run', scenario, '--pace', '1', '--live', '--port', '0', ...(plots ? [] : ['--no-plots']), '-q', '-o', out, ...extra];
   const child = spawn(PAMCTL, args, { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
   children.add(child);
   let stderr = '';
@@ -141,31 +141,104 @@ describe('live scope, real server (pamctl run --live)', { concurrency: true }, (
     assert.deepEqual(meta.signals, header, "/meta's signals are log.csv's columns");
   });
 
-  it('a fault run: the SAFE STATE banner, with the reason and time, once the supervisor goes safe', { skip }, async (t) => {
+  it('a fault run, watched to the end: a drag zooms and pauses; the SAFE STATE banner overlays (the first plot does not move), states the reason and the time once; finishing, then ended; after pamctl exits the page keeps its data', { skip }, async (t) => {
     const out = path.join(dir, 'fault');
-    const run = startLive(shortScenario('scenarios/faults/encoder-stuck.yaml', 'fault-encoder-stuck'), out);
+    // with plots: writing the results takes seconds (gnuplot), the "finishing" state shows meanwhile
+    const run = startLive(shortScenario('scenarios/faults/encoder-stuck.yaml', 'fault-encoder-stuck'), out, [], { plots: true });
     const url = await run.url;
     const page = await browser.newPage();
     const problems = watch(page);
     await page.goto(url, { waitUntil: 'load' });
+    await waitFor(async () => (await scopeState(page)).rows > 10, { timeout: 10000, what: 'rows' });
+    const firstPlot = () => page.$eval('[data-testid="panel-joint-1"] canvas', (el) => {
+      const r = el.getBoundingClientRect();
+      return { x: r.x, y: r.y, width: r.width, height: r.height };
+    });
+    const before = await firstPlot();
+
+    // A drag while live: every panel zooms to it and the view pauses, visibly; frames that come
+    // after do not undo it; Resume follows the run again.
+    const over = await page.$eval('[data-testid="panel-joint-1"] .u-over', (el) => {
+      const r = el.getBoundingClientRect();
+      return { x: r.x, y: r.y, w: r.width, h: r.height };
+    });
+    await page.mouse.move(over.x + over.w * 0.2, over.y + over.h / 2);
+    await page.mouse.down();
+    await page.mouse.move(over.x + over.w * 0.5, over.y + over.h / 2, { steps: 10 });
+    await page.mouse.up();
+    const z = await scopeState(page);
+    assert.equal(z.zoomed, true, 'the drag zoomed');
+    assert.equal(z.paused, true, 'and paused');
+    assert.ok(z.zoom.max > z.zoom.min, JSON.stringify(z.zoom));
+    assert.equal(await visible(page, 'view-state'), true, 'the view says so');
+    assert.match(await page.$eval('[data-testid="view-state"]', (el) => el.textContent), /paused — zoomed/);
+    assert.equal(await page.$eval('[data-testid="pause"]', (el) => el.textContent), 'Resume');
+    const rows0 = z.rows;
+    await waitFor(async () => (await scopeState(page)).rows > rows0 + 30, { timeout: 5000, what: 'rows while zoomed' });
+    await sleep(300); // frames came: the zoom stays
+    for (const p of await page.evaluate(() => window.scopePanels())) {
+      assert.equal(p.xMin, z.zoom.min, `${p.id} keeps the zoom's start`);
+      assert.equal(p.xMax, z.zoom.max, `${p.id} keeps the zoom's end`);
+    }
+    await page.screenshot({ path: artifact('scope-zoomed.png'), fullPage: true });
+    await page.click('[data-testid="pause"]'); // Resume
+    const r = await scopeState(page);
+    assert.equal(r.paused, false);
+    assert.equal(r.zoomed, false);
+    assert.equal(await visible(page, 'view-state'), false);
+    await waitFor(async () => {
+      const [p] = await page.evaluate(() => window.scopePanels());
+      const s = await scopeState(page);
+      return p.xMax >= s.lastT - 0.5 && p.xMax > z.zoom.max;
+    }, { timeout: 5000, what: 'the view following the run again' });
+
     await waitFor(() => visible(page, 'safe-banner'), { timeout: (DURATION + 10) * 1000, what: 'the SAFE STATE banner' });
     const s = await scopeState(page);
     assert.equal(s.safe, true);
     t.diagnostic(`banner at page t = ${s.lastT}: ${s.safeReason} (t = ${s.safeTime})`);
+    assert.deepEqual(await firstPlot(), before, 'the banner overlays: the first plot has not moved');
     const reason = await page.$eval('[data-testid="safe-reason"]', (el) => el.innerText.trim());
     assert.ok(reason.length > 3, `a reason: "${reason}"`);
+    const bannerText = await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText);
+    assert.equal((bannerText.match(/at t =/g) || []).length, 1, `the time once: "${bannerText}"`);
     assert.match(await page.$eval('[data-testid="safe-time"]', (el) => el.innerText), /^at t = \d+\.\d{3} s$/);
     assert.ok(Math.abs(s.safeTime - 6.499) < 0.05, `the supervisor's time ${s.safeTime}`);
     await sleep(300);
     await page.screenshot({ path: artifact('scope-safe.png'), fullPage: true });
-    await waitFor(async () => (await scopeState(page)).ended, { timeout: (DURATION + 10) * 1000, what: 'the end event' });
+
+    // After the last row: finishing (results being written), then the end; the badge and the
+    // controls follow.
+    await waitFor(async () => (await scopeState(page)).finishing, { timeout: (DURATION + 10) * 1000, what: 'finishing' });
+    const f = await scopeState(page);
+    assert.equal(f.finishing, 'writing results');
+    assert.ok(Math.abs(f.lastT - DURATION) < 1e-9, `the last row has come: t = ${f.lastT}`);
+    await waitFor(async () => (await scopeState(page)).ended, { timeout: 60000, what: 'the end event' });
     const end = await scopeState(page);
-    t.diagnostic(`end: ${end.status}, ${end.rows} rows, t = ${end.lastT}`);
-    assert.deepEqual(problems, []);
-    await page.close();
-    const e = await within(run.exited, 30000);
+    t.diagnostic(`end: ${end.status}, ${end.rows} rows, t = ${end.lastT}; badge ${end.history.join(' -> ')}`);
+    assert.deepEqual(end.history, ['live', 'finishing', 'ended'], 'live, then finishing, then ended');
+    assert.equal(await page.$eval('[data-testid="mode"]', (el) => el.textContent), 'ended');
+    assert.equal(await page.$$eval('.badge.live', (els) => els.length), 0, 'no LIVE badge');
+    assert.equal(await page.$eval('[data-testid="pause"]', (el) => el.disabled), true, 'Pause disabled');
+    assert.match(end.connection, /^ended: safe state/);
+
+    const e = await within(run.exited, 60000);
     assert.ok(e, 'pamctl exits by itself');
     assert.equal(e.code, 0, `pamctl exit ${e.code ?? e.signal}; stderr: ${e.stderr}`);
     assert.equal(csvRows(path.join(out, 'log.csv')), expectedRows(out));
+    // pamctl is gone: the open page keeps its data, stays where it is and says the run is over
+    const times = await page.evaluate(() => window.scopeTimes().length);
+    await sleep(1500);
+    const gone = await scopeState(page);
+    assert.equal(page.url(), url, 'the page did not navigate');
+    assert.equal(gone.rows, end.rows, 'the rows are kept');
+    assert.equal(await page.evaluate(() => window.scopeTimes().length), times);
+    assert.equal(gone.over, true);
+    assert.doesNotMatch(gone.connection, /reconnecting|disconnected/);
+    assert.match(await page.$eval('[data-testid="note"]', (el) => el.textContent), /the run is over/);
+    const px = await seriesPixelsOf(page, ['panel-joint-1']);
+    assert.ok(px['panel-joint-1'] > 50, 'the plots still show the run');
+    await page.screenshot({ path: artifact('scope-ended.png'), fullPage: true });
+    assert.deepEqual(problems, []);
+    await page.close();
   });
 });

@@ -12,23 +12,29 @@
 ///
 /// Protocol (the page in web/ is written against it):
 ///   GET /meta    {"mode":"live"|"offline","scenario","controller","dof","period","rate_hz",
-///                 "frame_hz","signals":["t",...]}
+///                 "frame_hz","signals":["t",...],"units":{"q1":"rad",...},
+///                 "safe":{"reason","time"} (offline, when metrics.json holds a safe state)}
 ///   GET /stream  text/event-stream: `event: frame` with data {"seq":N,"rows":[[t,...],...],
 ///                 "loop":{"latency_p99_us","latency_max_us","overruns","dropped_rows",
-///                 "dropped_frames"},"supervisor":{"safe","reason","time"}} (non-finite numbers
-///                 are null; "safe" is true once the safe state was entered; dropped_frames
-///                 counts this stream's skipped frames). Frames come at most frame_hz a second,
-///                 when there are rows or news, and at least once a second. The first frame of a
+///                 "dropped_frames"},"supervisor":{"safe","reason","time"},"finishing":null|"writing results"}
+///                 (non-finite numbers are null; "finishing" is set once the loop's last row is published,
+///                 Meta::samples, or finishing() was called: the run is writing its results; "safe" is true once the
+///                 safe state was entered; dropped_frames counts this stream's skipped frames). Frames come at most
+///                 frame_hz a second, when there are rows or news, and at least once a second. The first frame of a
 ///                 stream holds the last ~10 s of rows; after finish(), `event: end` with data
 ///                 {"status":"..."}, and the stream closes. Live mode only. A browser that stops
 ///                 reading is disconnected after a 2 s write timeout.
-///   GET /log.csv the log file, offline mode only.
+///   GET /log.csv the log file, offline mode only. With ?t0=A&t1=B[&max=N]: the header and the
+///                 rows with A <= t <= B (and the one before and after), every k-th if there are
+///                 more than N (default and at most kScopeWindowMaxRows), read with the log's
+///                 bounded line reader (read_log_window, live/run_files.hpp).
 ///   GET /, /scope.js, /scope.css, /uPlot.iife.min.js, /uPlot.min.css  the embedded page.
 ///   Anything else: 404.
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -43,6 +49,15 @@ struct ScopeMeta {
   std::size_t dof = 0;
   double period = 0;                 ///< control period [s]: publish() is called once per period
   std::vector<std::string> signals;  ///< log column names, "t" first, as in log.csv's header
+  /// publish() calls the loop will make (0: not known). After the last one the streams are told
+  /// that the run is finishing (writing its results); the last row is always sent.
+  std::uint64_t samples = 0;
+  /// Unit of a column ("rad", "rad/s", "V", "N m", "Pa"); the constructor adds signal_units()'s
+  /// for the columns that have none here.
+  std::map<std::string, std::string> units;
+  /// Offline: the supervisor's safe state as metrics.json records it (reason empty: none known).
+  std::string safe_reason;
+  double safe_time = 0;
 };
 struct ScopeOptions {
   std::string bind = "127.0.0.1";      ///< listen address: loopback unless asked otherwise
@@ -105,10 +120,19 @@ class Scope {
   /// `event: end` with {"status": status} and closes. Returns once the end is queued (it does not
   /// wait for browsers); later publish() calls are ignored. Only the first call counts.
   void finish(std::string_view status);
+  /// The loop is over and the run writes its results: the streams are told so ("finishing":
+  /// `what` in every frame from now) until finish(). Also sent by itself after the last of
+  /// Meta::samples rows. Only the first call counts; after finish() it does nothing.
+  void finishing(std::string_view what = "writing results");
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The units pamctl's log columns have, from their names: q, qd, e, meas.q → rad; dq, dqd, s,
+/// meas.dq → rad/s; u, cmd.u → V (valve voltage); tau, cmd.tau → N m; plant.P_* → Pa. Others
+/// are left out (unknown).
+std::map<std::string, std::string> signal_units(const std::vector<std::string>& signals);
 
 }  // namespace pamctl::live
