@@ -754,8 +754,11 @@ TEST(LiveScope, FinishingFromTheNonRealTimeSideReachesTheFrames) {
   scope.finishing("something else");  // only the first counts
   scope.finish("ok");
   ASSERT_TRUE(eventually([&] { return browser.count("end") == 1; }));
-  for (const auto& e : browser.events())
-    if (e.name == "frame") EXPECT_NE(e.data["finishing"], "something else");
+  for (const auto& e : browser.events()) {
+    if (e.name == "frame") {
+      EXPECT_NE(e.data["finishing"], "something else");
+    }
+  }
 }
 
 TEST(LiveScope, MetaCarriesEveryPanelsUnits) {

@@ -66,6 +66,7 @@
   let cmdPairs = []; // [cmd column index, command column index, cmd name] not (yet) known to differ
   let cmdDiffers = new Set(); // cmd.* columns that differ from the command somewhere: drawn
   let needRebuild = false;
+  const CMD_SAME = 0.005; // cmd.* within 0.5 % (at least 0.005) of the command is the same line
   const FULL_ROWS = 8000; // a window of at most this many rows is drawn row by row
   let windowS = 10;
   let dirty = false;
@@ -289,7 +290,7 @@
     const defs = baseDefs.map((d) => {
       const series = d.series.filter((c) => picked.has(c) && (!c.startsWith('cmd.') || cmdDiffers.has(c)));
       const hidden = d.series.filter((c) => picked.has(c) && c.startsWith('cmd.') && !cmdDiffers.has(c));
-      const title = hidden.length ? `${d.title} <span class="k">(${hidden.join(', ')}: identical, not drawn)</span>` : d.title;
+      const title = hidden.length ? `${d.title} <span class="k">(${hidden.join(', ')}: the same within 0.5 %, not drawn)</span>` : d.title;
       return { ...d, series, title };
     });
     const other = columns.slice(1).filter((c) => picked.has(c) && !panelOf.has(c));
@@ -632,7 +633,7 @@
     state.safe = true;
     if (!first && state.safeReason) return; // latched: the first reason and time stay
     // the time once: the supervisor's reason may say "at t = … s" itself
-    state.safeReason = String(reason || 'safe state').replace(/[,;:]?\s*\(?\bat t\s*=\s*[-+0-9.eE]+\s*s\b\)?/g, '').trim() || 'safe state';
+    state.safeReason = String(reason || 'safe state').replace(/[,;:]?\s*\(?\s*(?:\bat\s+)?\bt\s*=\s*[-+0-9.eE]+(?:\s*s\b)?\s*\)?/g, '').trim() || 'safe state';
     state.safeTime = t;
     $('safe-reason').textContent = state.safeReason;
     $('safe-time').textContent = t == null || !Number.isFinite(+t) ? '' : `at t = ${(+t).toFixed(3)} s`;
@@ -659,7 +660,9 @@
     for (let k = 0; k < cmdPairs.length; k++) {
       const [ci, ui, name] = cmdPairs[k];
       const a = +r[ci], b = +r[ui];
-      if (a === b || (Number.isNaN(a) && Number.isNaN(b)) || r[ci] == null || r[ci] === '') continue;
+      if (r[ci] == null || r[ci] === '' || (Number.isNaN(a) && Number.isNaN(b))) continue;
+      // the D/A's quantization (a few mV) is no difference; a saturation is
+      if (Math.abs(a - b) <= CMD_SAME * Math.max(1, Math.abs(a), Math.abs(b))) continue;
       cmdDiffers.add(name);
       cmdPairs.splice(k--, 1);
       needRebuild = true;

@@ -432,7 +432,13 @@ struct Scope::Impl {
           const double n = num("max", static_cast<double>(kScopeWindowMaxRows));
           const auto max_rows = static_cast<std::size_t>(std::clamp(n, 2.0, static_cast<double>(kScopeWindowMaxRows)));
           res.set_header("Cache-Control", "no-cache");
-          res.set_content(read_log_window(log_csv, t0, t1, max_rows), "text/csv");
+          // Through a content provider, as the whole log: cpp-httplib compresses a set_content()
+          // body for a browser (gzip, br), and large compressed bodies stalled here.
+          auto body = std::make_shared<const std::string>(read_log_window(log_csv, t0, t1, max_rows));
+          res.set_content_provider(body->size(), "text/csv",
+                                   [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                                     return sink.write(body->data() + offset, std::min(length, body->size() - offset));
+                                   });
           return;
         }
         auto in = std::make_shared<std::ifstream>(log_csv, std::ios::binary);

@@ -200,7 +200,7 @@ describe('live scope, real server (pamctl run --live)', { concurrency: true }, (
     const reason = await page.$eval('[data-testid="safe-reason"]', (el) => el.innerText.trim());
     assert.ok(reason.length > 3, `a reason: "${reason}"`);
     const bannerText = await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText);
-    assert.equal((bannerText.match(/at t =/g) || []).length, 1, `the time once: "${bannerText}"`);
+    assert.equal((bannerText.match(/\bt\s*=/g) || []).length, 1, `the time once: "${bannerText}"`);
     assert.match(await page.$eval('[data-testid="safe-time"]', (el) => el.innerText), /^at t = \d+\.\d{3} s$/);
     assert.ok(Math.abs(s.safeTime - 6.499) < 0.05, `the supervisor's time ${s.safeTime}`);
     await sleep(300);

@@ -1,8 +1,9 @@
 // A stand-in for pamctl's live-scope server, for the page tests (page.test.mjs) and for working
 // on web/ without the C++ side. It speaks the protocol of issue 22 from a real log.csv:
 //   GET /meta      {"mode", "scenario", "controller", "dof", "period", "rate_hz", "frame_hz", "signals"}
-//   GET /stream    (live) Server-Sent Events: "frame" {seq, rows, loop, supervisor} at frame_hz, then "end"
-//   GET /log.csv   (offline) the log itself
+//   GET /stream    (live) Server-Sent Events: "frame" {seq, rows, loop, supervisor, finishing} at frame_hz,
+//                  then "end" (the last frame says "finishing": "writing results")
+//   GET /log.csv   (offline) the log itself; ?t0=A&t1=B: the rows of [A, B] and one either side
 //   GET /, /scope.js, /scope.css (web/), /uPlot.iife.min.js, /uPlot.min.css (web/node_modules/uplot/dist)
 // The "run" is the log replayed against the wall clock (times pace) from t = startAt at the first
 // GET /stream; a client's first frame carries up to historyS seconds of rows before that.
@@ -151,6 +152,7 @@ export async function startMockServer(opts) {
           reason: safe ? safeReason : '',
           time: safe ? rows[safeIndex][0] : null,
         },
+        finishing: end >= rows.length ? 'writing results' : null, // as the C++ server after the last row
       };
       res.write(`event: frame\ndata: ${JSON.stringify(frame)}\n\n`);
       stats.framesSent++;
@@ -193,6 +195,25 @@ export async function startMockServer(opts) {
       return;
     }
     if (url.pathname === '/stream' && o.mode === 'live') return stream(req, res);
+    if (url.pathname === '/log.csv' && o.mode === 'offline' && url.searchParams.has('t0')) {
+      // a zoom's window (the C++ server: read_log_window): the rows in [t0, t1] and one either side
+      const t0 = Number(url.searchParams.get('t0')), t1 = Number(url.searchParams.get('t1'));
+      const text = fs.readFileSync(o.log, 'utf8').split('\n');
+      const body = [text[0]];
+      let prev = null;
+      for (const line of text.slice(1)) {
+        if (!line) continue;
+        const t = Number(line.slice(0, line.indexOf(',')));
+        if (t < t0) prev = line;
+        else {
+          if (prev) body.push(prev), (prev = null);
+          body.push(line);
+          if (t > t1) break;
+        }
+      }
+      res.writeHead(200, { 'Content-Type': 'text/csv; charset=utf-8' }).end(body.join('\n') + '\n');
+      return;
+    }
     if (url.pathname === '/log.csv' && o.mode === 'offline') {
       res.writeHead(200, { 'Content-Type': 'text/csv; charset=utf-8' });
       fs.createReadStream(o.log).pipe(res);

@@ -118,7 +118,9 @@ describe('offline scope, real server (pamctl scope RUN)', { concurrency: true },
     const log = fs.readFileSync(path.join(rig, 'log.csv'), 'utf8').split('\n').slice(1).filter(Boolean).map((l) => +l.split(',', 1)[0]);
     assert.ok(Math.abs(log[log.length - 1] - 20) < 1e-9, 'a 20 s log');
     await dragTo(page, 9, 11);
-    await waitFor(async () => (await scopeState(page)).zoomSource === 'server', { timeout: 10000, what: 'the window from the server' });
+    await waitFor(async () => (await scopeState(page)).zoomSource === 'server', { timeout: 10000, what: 'the window from the server' }).catch(async (e) => {
+      throw new Error(`${e.message}: ${JSON.stringify(await scopeState(page))} ${JSON.stringify(await page.evaluate(() => window.scopePanels()))} ${problems.join('; ')}`);
+    });
     const s = await scopeState(page);
     assert.equal(s.paused, false, 'offline, a zoom pauses nothing');
     assert.ok(Math.abs(s.zoom.max - s.zoom.min - 2) < 0.1, `a 2 s zoom: ${JSON.stringify(s.zoom)}`);
@@ -147,7 +149,7 @@ describe('offline scope, real server (pamctl scope RUN)', { concurrency: true },
     assert.ok(metrics.supervisor.fault.startsWith(reason.slice(0, 12)), `"${reason}" is metrics.json's "${metrics.supervisor.fault}"`);
     assert.equal(s.safeTime, metrics.supervisor.safe_state_time_s);
     const banner = await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText);
-    assert.equal((banner.match(/at t =/g) || []).length, 1, `the time once: "${banner}"`);
+    assert.equal((banner.match(/\bt\s*=/g) || []).length, 1, `the time once: "${banner}"`);
     assert.deepEqual(problems, []);
     await page.close();
   });
