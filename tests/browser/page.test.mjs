@@ -186,6 +186,34 @@ test('page (mock server), live: the end event ends the view, and the page does n
   }
 });
 
+test('page (mock server), live: pamctl gone without an end event: the page stops reconnecting, keeps its rows and says the run is over', async () => {
+  const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 5, retryMs: 200 });
+  let closed = false;
+  try {
+    // the stream's and /meta's failures once the server is gone are expected, nothing else
+    const { page, problems } = await open(server, '', { ignore: [/\/stream|\/meta|ERR_CONNECTION_REFUSED/] });
+    await waitFor(async () => (await scopeState(page)).rows > 100, { timeout: 5000, what: 'rows' });
+    await server.close(); // as pamctl exiting (or killed) without the end event
+    closed = true;
+    await waitFor(async () => (await scopeState(page)).over, { timeout: 10000, what: 'the run over on the page' });
+    const a = await scopeState(page);
+    assert.equal(a.connection, 'pamctl exited');
+    assert.equal(a.ended, false, 'no end event came');
+    assert.deepEqual(a.history, ['live', 'ended']);
+    assert.equal(await page.$eval('[data-testid="pause"]', (el) => el.disabled), true);
+    assert.match(await page.$eval('[data-testid="note"]', (el) => el.textContent), /the run is over/);
+    await sleep(1500);
+    const b = await scopeState(page);
+    assert.equal(b.rows, a.rows, 'the rows are kept');
+    assert.equal(b.connection, 'pamctl exited', 'and it stays so: no reconnecting');
+    assert.equal(page.url(), server.url, 'the page did not navigate');
+    assert.deepEqual(problems, []);
+    await page.close();
+  } finally {
+    if (!closed) await server.close();
+  }
+});
+
 test('page (mock server), live: after a broken stream the page reconnects, and the history sent again is not held twice', async () => {
   const server = await startMockServer({ log: logs.rig, mode: 'live', startAt: 3, retryMs: 200 });
   try {
@@ -271,6 +299,11 @@ test('page (mock server), offline: a paper run has no pressures panel and its ta
     assert.deepEqual(s.panels, ['joint-1', 'joint-2', 'e', 's', 'command']);
     const ps = await page.evaluate(() => window.scopePanels());
     assert.deepEqual(ps.find((p) => p.id === 'command').series, ['tau1', 'tau2']);
+    // every panel has its unit; the torque-driven arm's command is in N m
+    const titles = await page.$$eval('.panel h2', (hs) => hs.map((h) => h.textContent));
+    for (const h of titles) assert.match(h, /\[(rad|rad\/s|N m|V|Pa)\]/, `a unit in "${h}"`);
+    assert.ok(titles.some((h) => /^command τ \[N m\]/.test(h)), titles.join(' | '));
+    assert.ok(titles.some((h) => /^sliding variable s \[rad\/s\]/.test(h)), titles.join(' | '));
     assert.equal(await visible(page, 'safe-banner'), false);
     assert.deepEqual(problems, []);
     await page.close();
