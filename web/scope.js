@@ -361,6 +361,12 @@
     };
     const data = [new Float64Array(0), ...p.series.map(() => new Float64Array(0))];
     p.plot = new uPlot(opts, data, p.plotEl);
+    // a double click undoes the zoom: live, back to the run (as Resume); else the whole log
+    p.plot.over.addEventListener('dblclick', () => {
+      if (!zoom) return;
+      if (paused && state.mode === 'live' && !state.over) $('pause').click();
+      else unzoom();
+    });
     p.plot.root.dataset.testid = `plot-${p.id}`;
   }
 
@@ -740,7 +746,7 @@
       state.over = true;
       state.status = st;
       setConnection(`ended: ${st}`);
-      note('the run is over: its results are written; the page keeps its data (a reload would find no server once pamctl exits)');
+      note('the run is over; this page keeps its data (once pamctl exits, a reload finds no server)');
       es.close();
       setRunState();
       dirty = true;
@@ -760,7 +766,7 @@
       es.close();
       state.over = true;
       setConnection('pamctl exited');
-      note('the run is over: pamctl is no longer running; the page keeps its data (a reload would find no server)');
+      note('the run is over: pamctl is no longer running; this page keeps its data');
       setRunState();
       draw(true);
     });
@@ -892,6 +898,12 @@
   $('reset-zoom').addEventListener('click', unzoom);
   $('window').addEventListener('change', (e) => {
     windowS = +e.target.value;
+    if (zoom) {
+      zoom = null; // a window chosen replaces the zoom
+      zoomBuf = null;
+      state.zoomSource = null;
+      updateView();
+    }
     draw(true);
   });
   $('file').addEventListener('change', (e) => {
