@@ -117,25 +117,171 @@ static void ClaimsAreComputedFromTheMeasuredValues() {
   ASSERT_GE(result_->claims.size(), 6u);
   const auto& first = result_->claims[0];
   EXPECT_NE(first.claim.find("0.005"), std::string::npos);
+  // Every claim has a mark, the verdict starts with it, and it says over which window it was judged.
+  for (const auto* list : {&result_->claims, &result_->rig_claims})
+    for (const auto& c : *list) {
+      EXPECT_TRUE(c.mark == kClaimConfirmed || c.mark == kClaimPartly || c.mark == kClaimRefuted) << c.claim;
+      EXPECT_EQ(c.verdict.rfind(c.mark, 0), 0u) << c.verdict;
+      EXPECT_FALSE(c.window.empty()) << c.claim;
+      EXPECT_FALSE(c.evidence.empty()) << c.claim;
+      if (c.mark == kClaimPartly) {  // a partial verdict says which part holds and which does not
+        EXPECT_NE(c.verdict.find("holds: "), std::string::npos) << c.verdict;
+        EXPECT_NE(c.verdict.find("Does not hold: "), std::string::npos) << c.verdict;
+      }
+    }
+  // The chattering and precision claims are judged on both references, the latter on a late
+  // window too, against the comparator the claim names (FSMC).
+  const Claim& chat = result_->claims[1];
+  EXPECT_NE(chat.evidence.find("paper-steps"), std::string::npos);
+  EXPECT_NE(chat.evidence.find("paper-ellipse"), std::string::npos);
+  const Claim& ell = result_->claims[4];
+  EXPECT_NE(ell.claim.find("FSMC on the ellipse"), std::string::npos);
+  EXPECT_NE(ell.evidence.find("FSMC "), std::string::npos);
+  EXPECT_NE(ell.window.find("last lap t ≥ 10 s"), std::string::npos) << ell.window;
+  const Table2Row* e_ea = nullptr;
+  for (const auto& r : result_->ellipse)
+    if (r.label == "eafsmc") e_ea = &r;
+  ASSERT_NE(e_ea, nullptr);
+  EXPECT_DOUBLE_EQ(e_ea->late_from, 10.0);
+  EXPECT_NE(ell.evidence.find("last lap: EAFSMC " + g3(e_ea->rmse_late[0]) + " / " + g3(e_ea->rmse_late[1])),
+            std::string::npos)
+      << ell.evidence;
   // Re-evaluate with a doctored EAFSMC row: the verdict follows the numbers.
   auto steps = result_->steps;
+  auto ellipse = result_->ellipse;
   for (auto& r : steps)
-    if (r.label == "eafsmc") r.max_e_after5 = {0.02, 0.03};
+    if (r.label == "eafsmc") r.max_e_late = {0.02, 0.03};
   RunOutcome literal;
   literal.sim.aborted = true;
   literal.sim.abort_reason = "test";
-  const auto doctored = evaluate_claims(steps, result_->ellipse, literal, RunOutcome{});
-  EXPECT_EQ(doctored[0].verdict, "not confirmed");
+  const auto doctored = evaluate_claims(steps, ellipse, literal, RunOutcome{});
+  EXPECT_NE(doctored[0].mark, kClaimConfirmed);
+  EXPECT_NE(doctored[0].verdict.find("Does not hold: tuned gains on paper-steps (0.03 rad)"), std::string::npos)
+      << doctored[0].verdict;
   EXPECT_NE(doctored[0].evidence.find("0.02 / 0.03"), std::string::npos) << doctored[0].evidence;
+  EXPECT_EQ(doctored[5].mark, kClaimRefuted);  // the literal run aborted
   for (auto& r : steps)
-    if (r.label == "eafsmc") r.max_e_after5 = {0.001, 0.002};
+    if (r.label == "eafsmc") r.max_e_late = {0.001, 0.002};
   for (auto& r : steps)
-    if (r.label == "eafsmc-printed-gains") r.max_e_after5 = {0.001, 0.001};
-  EXPECT_EQ(evaluate_claims(steps, result_->ellipse, literal, RunOutcome{})[0].verdict, "confirmed");
-  // The report lists the claims with the verdicts computed here.
+    if (r.label == "eafsmc-printed-gains") r.max_e_late = {0.001, 0.001};
+  for (auto& r : ellipse)
+    if (r.label == "eafsmc") r.max_e_late = r.max_e_after5 = {0.001, 0.001};
+  EXPECT_EQ(evaluate_claims(steps, ellipse, literal, RunOutcome{})[0].mark, kClaimConfirmed);
+  for (auto& r : ellipse)  // EAFSMC worse than every comparator everywhere: refuted
+    if (r.label == "eafsmc") r.rmse = r.rmse_late = {1.0, 1.0};
+  EXPECT_EQ(evaluate_claims(steps, ellipse, literal, RunOutcome{})[4].mark, kClaimRefuted);
+  // The report lists the claims with the verdicts computed here, marks and windows included.
   const std::string report = slurp(dir_ / "report.md");
-  for (const auto& c : result_->claims)
-    EXPECT_NE(report.find(markdown_row({c.claim, c.evidence, c.verdict})), std::string::npos) << c.claim;
+  for (const auto* list : {&result_->claims, &result_->rig_claims})
+    for (const auto& c : *list)
+      EXPECT_NE(report.find(markdown_row({c.claim, c.evidence, c.window, c.verdict})), std::string::npos) << c.claim;
+  // The rule-count formula with superscripts, not carets.
+  EXPECT_EQ(report.find("k^"), std::string::npos);
+  EXPECT_NE(report.find("(m+1)kᵐ + k against m k²ᵐ"), std::string::npos);
+}
+
+/// The rig claims: a section in the report and rows at the top, every number the noise study's
+/// or the campaign's of the same run.
+static void RigClaimsUseTheRunsNumbers() {
+  ASSERT_TRUE(result_->noise.has_value());
+  const auto& n = *result_->noise;
+  ASSERT_EQ(result_->rig_claims.size(), 6u);
+  // A pure function of the run's data.
+  const auto again =
+      evaluate_rig_claims(&n, result_->campaign_rows, result_->campaign_stats, result_->campaign_tolerance);
+  ASSERT_EQ(again.size(), result_->rig_claims.size());
+  for (std::size_t i = 0; i < again.size(); ++i) {
+    EXPECT_EQ(again[i].evidence, result_->rig_claims[i].evidence);
+    EXPECT_EQ(again[i].verdict, result_->rig_claims[i].verdict);
+  }
+  const std::size_t ea =
+      static_cast<std::size_t>(std::find(n.controllers.begin(), n.controllers.end(), "eafsmc") - n.controllers.begin());
+  ASSERT_LT(ea, n.controllers.size());
+  const NoiseRun& r0 = n.at(ea, 0, 0);
+  ASSERT_EQ(r0.status, "ok");
+  const CampaignStats* st = nullptr;
+  for (const auto& s : result_->campaign_stats)
+    if (s.controller == "eafsmc") st = &s;
+  ASSERT_NE(st, nullptr);
+  const Claim& precision = result_->rig_claims[1];
+  EXPECT_NE(precision.evidence.find("worst-joint RMSE EAFSMC " + g3(std::max(r0.rmse[0], r0.rmse[1]))),
+            std::string::npos)
+      << precision.evidence;
+  EXPECT_NE(precision.evidence.find("campaign p50 worst-joint RMSE: EAFSMC " + g3(st->quantiles[0][1])),
+            std::string::npos)
+      << precision.evidence;
+  const Claim& chat = result_->rig_claims[2];
+  EXPECT_NE(chat.evidence.find("campaign p50 TV(u) summed over joints: EAFSMC " + g3(st->quantiles[2][1])),
+            std::string::npos)
+      << chat.evidence;
+  const Claim& robust = result_->rig_claims[3];
+  char share[32];
+  std::snprintf(share, sizeof share, "%.1f %%",
+                100.0 * static_cast<double>(st->within) / static_cast<double>(st->runs));
+  EXPECT_NE(robust.evidence.find(std::string("EAFSMC ") + share + " of " + std::to_string(st->runs) + " rigs"),
+            std::string::npos)
+      << robust.evidence;
+  EXPECT_NE(result_->rig_claims[4].evidence.find("EAFSMC " + std::to_string(r0.rules_per_joint)), std::string::npos);
+  // Doctored data: an EAFSMC that beats every rival over the sampled rigs and in the noise study.
+  auto stats = result_->campaign_stats;
+  for (auto& s : stats)
+    if (s.controller == "eafsmc") {
+      s.quantiles[0][1] = 1e-9;
+      s.quantiles[2][1] = 1e-9;
+    }
+  NoiseRobustnessResult nd = n;
+  for (auto& run : nd.runs)
+    if (run.controller == "eafsmc" && run.status == "ok") {
+      run.rmse.assign(run.rmse.size(), 1e-9);
+      run.tv.assign(run.tv.size(), 1e-9);
+    }
+  const auto best = evaluate_rig_claims(&nd, result_->campaign_rows, stats, result_->campaign_tolerance);
+  EXPECT_EQ(best[1].mark, kClaimConfirmed) << best[1].verdict;
+  EXPECT_EQ(best[2].mark, kClaimConfirmed) << best[2].verdict;
+  // The report: rows at the top (before Table 2) and the section after the campaign's.
+  const std::string md = slurp(dir_ / "report.md");
+  const auto top = md.find("### On the PAM rig model");
+  const auto section = md.find("## The paper's claims on the PAM rig model");
+  ASSERT_NE(top, std::string::npos);
+  ASSERT_NE(section, std::string::npos);
+  EXPECT_LT(top, md.find("## Table 2, regenerated"));
+  EXPECT_GT(section, md.find("## Robustness campaign on the PAM rig"));
+  EXPECT_NE(md.find(markdown_row({result_->rig_claims[1].claim, result_->rig_claims[1].evidence,
+                                  result_->rig_claims[1].window, result_->rig_claims[1].verdict})),
+            std::string::npos);
+  EXPECT_NE(md.find("| eafsmc | " + g3(std::max(r0.rmse[0], r0.rmse[1])) + " |", section), std::string::npos);
+}
+
+/// The error figures (4, 6, 9, 11) draw a panel after the transient with the claim's band.
+static void ErrorFiguresDrawTheBandPanel() {
+  for (const char* stem : {"fig04_smc_tracking_joint1", "fig06_smc_tracking_joint2", "fig09_eafsmc_tracking_joint1",
+                           "fig11_eafsmc_tracking_joint2"}) {
+    ASSERT_TRUE(fs::exists(dir_ / "figures" / (std::string(stem) + ".png"))) << stem;
+    const std::string svg = slurp(dir_ / "figures" / (std::string(stem) + ".svg"));
+    EXPECT_NE(svg.find("(c) tracking error after the transient"), std::string::npos) << stem;
+    EXPECT_NE(svg.find("±0.005 rad (claim)"), std::string::npos) << stem;
+  }
+  // The torque figures are not error figures: no band there.
+  EXPECT_EQ(slurp(dir_ / "figures/fig10_eafsmc_control_joint1.svg").find("(claim)"), std::string::npos);
+}
+
+/// FSMC, SOFSMC and ASOFSMC: equal ellipse rows come with the reason, from the run.
+static void FsmcFamilyEllipseRowsAreExplained() {
+  const auto& n = result_->fsmc_family_ellipse;
+  const std::string md = slurp(dir_ / "report.md");
+  const Table2Row *f = nullptr, *a = nullptr;
+  for (const auto& r : result_->ellipse) {
+    if (r.label == "fsmc") f = &r;
+    if (r.label == "asofsmc") a = &r;
+  }
+  ASSERT_TRUE(f && a);
+  EXPECT_EQ(n.identical, f->rmse == a->rmse && f->tv == a->tv);
+  if (n.identical) {
+    EXPECT_NE(md.find(fsmc_family_note_markdown(n)), std::string::npos);
+    EXPECT_GT(n.max_abs_s, 0.0);
+  } else {
+    EXPECT_EQ(md.find("give identical rows here"), std::string::npos);
+  }
 }
 
 namespace {
@@ -196,7 +342,8 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
       EXPECT_EQ(pipes, header) << line;
     }
     // claims, Table 2 on both references; noise robustness, the campaign's keys and its summary
-    EXPECT_EQ(tables, noise ? 6u : 3u);
+    // + the rig claims at the top and the rig section's table
+    EXPECT_EQ(tables, noise ? 8u : 3u);
   }
   std::size_t tables = 0;
   for (auto a = html.find("<table>"); a != std::string::npos; a = html.find("<table>", a + 1)) {
@@ -213,7 +360,7 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
     EXPECT_GE(rows, 7u);
     ++tables;
   }
-  EXPECT_EQ(tables, noise ? 6u : 3u);
+  EXPECT_EQ(tables, noise ? 8u : 3u);
   EXPECT_EQ(md.find("## Noise robustness on the PAM rig") != std::string::npos, noise);
   // The visible text: no style sheet, no configuration listings (they are the files as written),
   // no image data.
@@ -332,6 +479,18 @@ TEST(Reproduce, WholeStudy) {
   {
     SCOPED_TRACE("RobustnessCampaignIsTheRigCampaignsFirstSamples");
     RobustnessCampaignIsTheRigCampaignsFirstSamples();
+  }
+  {
+    SCOPED_TRACE("RigClaimsUseTheRunsNumbers");
+    RigClaimsUseTheRunsNumbers();
+  }
+  {
+    SCOPED_TRACE("ErrorFiguresDrawTheBandPanel");
+    ErrorFiguresDrawTheBandPanel();
+  }
+  {
+    SCOPED_TRACE("FsmcFamilyEllipseRowsAreExplained");
+    FsmcFamilyEllipseRowsAreExplained();
   }
   result_ = nullptr;
 }

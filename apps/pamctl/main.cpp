@@ -644,8 +644,10 @@ int cmd_reproduce(const Common& c, bool figures, bool paper, bool noise, bool ca
   if (paper) {
     std::printf("Table 2 (paper-steps), measured:\n%s\n", table2_markdown(r.steps).c_str());
     std::printf("Claims:\n");
-    for (const auto& c : r.claims)
-      std::printf("  [%s] %s\n      %s\n", c.verdict.c_str(), c.claim.c_str(), c.evidence.c_str());
+    for (const auto* list : {&r.claims, &r.rig_claims})
+      for (const auto& c : *list)
+        std::printf("  [%s] %s\n      %s\n      verdict: %s (window: %s)\n", c.mark.c_str(), c.claim.c_str(),
+                    c.evidence.c_str(), c.verdict.c_str(), c.window.c_str());
   }
   if (r.noise)
     std::printf("%snoise robustness: %.3f s (%zu runs on %u threads; noise_robustness.csv)\n", paper ? "\n" : "",

@@ -300,11 +300,22 @@ std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& cs
     << "set view 60,30\nset pm3d at s\nset palette rgb 33,13,10\nunset key\nset hidden3d\n";
   std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 700,560 font 'Sans,10'", ".png"}};
   if (svg) terms.emplace_back("svg size 700,560 font 'Sans,10' dynamic", ".svg");
+  // z units: F̂ estimates q̈ [rad/s²]; B̂ maps the plant input to q̈ [rad/s² per input unit]; the input
+  // from the log beside the surfaces (torque [N m] or valve voltage [V]).
+  std::string input_unit = "input unit";
+  if (const auto log = csv.parent_path() / "log.csv"; std::filesystem::exists(log))
+    input_unit = log_facts(log, false).first == "u" ? "V" : "N m";
   for (const auto& out : outputs) {
+    const std::string hat = out.substr(0, 1) + "̂" + out.substr(1);
+    const std::string unit = out[0] == 'F'   ? " [rad/s²]"
+                             : out[0] == 'B' ? " [rad/s² per " + input_unit + "]"
+                             : out[0] == 'H' ? " [rad/s²]"
+                                             : "";
     for (const auto& [term, ext] : terms) {
       const auto path = out_dir / ("adapted_" + out + ext);
       g << "set terminal " << term << "\nset output " << gnuplot_quote(path) << "\nset title "
-        << gnuplot_quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel '" << out << "' rotate\n"
+        << gnuplot_quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel " << gnuplot_quote(hat + unit)
+        << " rotate noenhanced\n"
         << "splot " << gnuplot_quote(csv) << " using 's1':'s2':'" << out << "' with pm3d\nunset output\n";
       written.push_back(path);
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -83,6 +84,28 @@ std::string noise_robustness_markdown(const NoiseRobustnessResult& r) {
   return md;
 }
 
+std::string claims_markdown(const std::vector<Claim>& claims) {
+  std::string md = markdown_header({"claim", "measured", "window", "verdict"});
+  for (const auto& c : claims) md += markdown_row({c.claim, c.evidence, c.window, c.verdict});
+  return md;
+}
+
+std::string fsmc_family_note_markdown(const FsmcFamilyNote& n) {
+  std::string md =
+      "FSMC, SOFSMC and ASOFSMC give identical rows here, and that is what the laws do on this reference, not a "
+      "bug: the three share the same rule table, input scales and output gains, and differ only in learning "
+      "(SOFSMC adapts the rule consequents, ASOFSMC also its learning rate and weighting). The learning is "
+      "skipped while |s_n| = |sat(G_s s_j)| is below the learning dead zone (`dead_zone`, config.yaml of each "
+      "run). paper-ellipse starts on the path, so s stays small: the largest |s_j| of the three runs is " +
+      fmt(n.max_abs_s) + " rad/s";
+  md += n.tables_unchanged
+            ? ", and SOFSMC's and ASOFSMC's final rule tables equal FSMC's fixed one (checked in this run): no rule "
+              "was ever updated, so the three are the same controller on this run. On paper-steps (0.5 rad start) "
+              "they learn and differ.\n\n"
+            : "; their final rule tables differ from FSMC's, yet the measured rows coincide to the printed digits.\n\n";
+  return md;
+}
+
 namespace {
 std::string window_text(double from, double to) { return "t ∈ [" + fmt(from) + ", " + fmt(to) + "] s"; }
 }  // namespace
@@ -134,6 +157,86 @@ std::string noise_robustness_section(const NoiseRobustnessResult& r, const Figur
   return md.str();
 }
 
+std::string rig_claims_section(const NoiseRobustnessResult* noise, const ReproduceResult& res) {
+  std::ostringstream md;
+  md << "## The paper's claims on the PAM rig model\n\n"
+     << "The paper's claims, judged again on the PAM rig model from the two studies above (the verdicts are in "
+        "\"Claims checked\" at the top). Every controller runs with its rig defaults; nothing here is tuned for "
+        "this table. Per controller, the numbers the verdicts use:\n\n";
+  std::vector<std::string> header{"controller"};
+  const bool nz = noise && !noise->sigma_counts.empty();
+  const std::size_t kmax = nz ? noise->sigma_counts.size() - 1 : 0;
+  if (nz) {
+    const std::string s0 = fmt(noise->sigma_counts.front()), sm = fmt(noise->sigma_counts[kmax]);
+    header.push_back("noise study: steps RMSE, σ = " + s0 + " counts [rad]");
+    if (kmax > 0) header.push_back("steps RMSE, σ = " + sm + " counts [rad]");
+    if (noise->references.size() > 1) header.push_back("sinusoid RMSE, σ = " + s0 + " counts [rad]");
+    header.push_back("steps TV(u), σ = " + s0 + " counts [V]");
+    header.push_back("rules per joint");
+    header.push_back("step, σ = 0 steps run [ns]");
+  }
+  const bool camp = !res.campaign_stats.empty();
+  if (camp) {
+    header.push_back("campaign: within ±" + fmt(res.campaign_tolerance) + " rad");
+    header.push_back("p50 RMSE [rad]");
+    header.push_back("p95 max |e| [rad]");
+    header.push_back("p50 TV(u) [V]");
+  }
+  std::vector<std::string> names;
+  if (nz) names = noise->controllers;
+  for (const auto& s : res.campaign_stats)
+    if (std::find(names.begin(), names.end(), s.controller) == names.end()) names.push_back(s.controller);
+  md << markdown_header(header);
+  auto worst = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+  for (const auto& name : names) {
+    std::vector<std::string> cells{name};
+    if (nz) {
+      const auto it = std::find(noise->controllers.begin(), noise->controllers.end(), name);
+      const std::size_t ci = static_cast<std::size_t>(it - noise->controllers.begin());
+      const bool has = it != noise->controllers.end();
+      auto cell = [&](std::size_t ref, std::size_t k, bool tv) -> std::string {
+        if (!has) return "–";
+        const NoiseRun& r = noise->at(ci, ref, k);
+        if (r.status != "ok") return r.status;
+        if (!tv) return fmt(worst(r.rmse));
+        double t = 0;
+        for (double x : r.tv) t += x;
+        return fmt(t);
+      };
+      cells.push_back(cell(0, 0, false));
+      if (kmax > 0) cells.push_back(cell(0, kmax, false));
+      if (noise->references.size() > 1) cells.push_back(cell(1, 0, false));
+      cells.push_back(cell(0, 0, true));
+      cells.push_back(has ? std::to_string(noise->at(ci, 0, 0).rules_per_joint) : "–");
+      cells.push_back(has ? fmt(noise->at(ci, 0, 0).step_ns) : "–");
+    }
+    if (camp) {
+      const CampaignStats* st = nullptr;
+      for (const auto& s : res.campaign_stats)
+        if (s.controller == name && s.grid == 0) st = &s;
+      if (st && st->runs) {
+        char b[48];
+        std::snprintf(b, sizeof b, "%.1f %% of %zu",
+                      100.0 * static_cast<double>(st->within) / static_cast<double>(st->runs), st->runs);
+        cells.push_back(b);
+        cells.push_back(st->ok ? fmt(st->quantiles[0][1]) : "–");
+        cells.push_back(st->ok ? fmt(st->quantiles[1][2]) : "–");
+        cells.push_back(st->ok ? fmt(st->quantiles[2][1]) : "–");
+      } else {
+        cells.resize(header.size(), "–");
+      }
+    }
+    md << markdown_row(cells);
+  }
+  md << "\nRMSE and max |e| are of the worse joint; TV(u) is the total variation of the valve command summed over "
+        "the joints; the noise study's columns are its steps run without added noise (and at the largest σ), the "
+        "campaign's are over its sampled rigs (a run that aborted or entered the safe state has no metrics and "
+        "never counts as within). Verdicts:\n\n";
+  for (const auto& c : res.rig_claims) md << "- " << markdown_text(c.claim + ": " + c.verdict) << "\n";
+  md << "\n";
+  return md.str();
+}
+
 std::string reproduction_report_markdown(const ReproductionReport& r) {
   if (!r.result || !r.setup || !r.literal)
     throw std::logic_error("reproduction report: result, setup or literal run missing");
@@ -158,13 +261,24 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
         "power above 5 Hz (below 1e-6 shown as < 1e-6); step = median wall time of one controller update, measured "
         "in-process during the run.\n\n"
      << "## Claims checked\n\n"
-     << markdown_header({"claim", "measured", "verdict"});
-  for (const auto& c : res.claims) md << markdown_row({c.claim, c.evidence, c.verdict});
+     << "Each verdict starts with its mark: " << kClaimConfirmed << " (confirmed: every part holds), " << kClaimPartly
+     << " (some parts hold: the verdict lists which, where), " << kClaimRefuted
+     << " (not confirmed: no part holds). The window column says over which reference and time span the numbers "
+        "were taken.\n\n"
+     << "### In the paper's simulation (the two-link arm of Table 2)\n\n"
+     << claims_markdown(res.claims);
+  if (!res.rig_claims.empty())
+    md << "\n### On the PAM rig model (the noise-robustness study and the robustness campaign below)\n\n"
+       << "The same claims where they have a meaning on the pneumatic-muscle rig (`plant.type: pam-rig`, every "
+          "controller with its rig defaults), judged from the noise-robustness study and the Monte Carlo campaign of "
+          "this run (section \"The paper's claims on the PAM rig model\").\n\n"
+       << claims_markdown(res.rig_claims);
   md << "\nErrata applied (docs/paper.md): E1 (M12 = P2(1 + cos q2)), E2 (prefilter K = 4), E3 (adaptation sign "
         "+χ s ξ), E4 (τ_k in the B̂ law), G1 (projection keeps B̂ invertible), G2 (no premise law exists in the "
         "paper; none is adapted).\n\n";
   md << "## Table 2, regenerated: paper-steps\n\n" << table2_markdown(res.steps) << "\n";
   md << "## Table 2 on the ellipse (Figure 13)\n\n" << table2_markdown(res.ellipse) << "\n";
+  if (res.fsmc_family_ellipse.identical) md << fsmc_family_note_markdown(res.fsmc_family_ellipse);
   md << "The paper-literal EAFSMC (printed eq 31, printed gains, no projection): "
      << (literal.sim.aborted ? "**aborted**: " + markdown_text(literal.sim.abort_reason) : std::string("completed"))
      << ".\n\n";
@@ -196,6 +310,7 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
     if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (stem + ".png")) == r.drawn.end())
       throw std::logic_error("reproduce: the report names a figure that was not drawn: " + stem);
   md << r.robustness_section;
+  if (!res.rig_claims.empty()) md << rig_claims_section(r.noise, res);
   md << "## Effective configurations\n\n";
   for (const auto& c : r.configs) md << "### " << c.heading << "\n\n```yaml\n" << c.yaml << "```\n\n";
   md << "Every run's configuration is in runs/<reference>/<controller>/config.yaml.\n\n";

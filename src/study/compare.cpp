@@ -81,9 +81,17 @@ void make_tables(CompareResult& res) {
 
 }  // namespace
 
-PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir,
+namespace {
+/// The overlay figures as independent gnuplot scripts (one per figure, each with the common
+/// header; log columns by number) and the files they write.
+struct OverlayScripts {
+  std::vector<std::string> scripts;
+  std::vector<std::filesystem::path> outputs;
+};
+
+OverlayScripts overlay_scripts(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir,
                                bool svg) {
-  PlotScript out;
+  OverlayScripts out;
   std::vector<OverlaySeries> series;
   const SignalLog* log = nullptr;  // of a run that completed: the joints and the plant input
   for (const auto& e : res.entries) {
@@ -96,8 +104,8 @@ PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, cons
   std::size_t n = 0;
   while (log->has("q" + std::to_string(n + 1))) ++n;
   const std::string input = log_input_name(log->names());
-  std::ostringstream g;
-  g << "set datafile separator ','\nset grid\nset key outside right noenhanced\nset xlabel 'time t [s]'\n";
+  const std::string header =
+      "set datafile separator ','\nset grid\nset key outside right noenhanced\nset xlabel 'time t [s]'\n";
   std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 1000,440 font 'Sans,10'", ".png"}};
   if (svg) terms.emplace_back("svg size 1000,440 font 'Sans,10' dynamic", ".svg");
   for (std::size_t j = 1; j <= n; ++j) {
@@ -112,6 +120,8 @@ PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, cons
       const std::string desired = f.col[0] == 'q' ? gnuplot_quote(series.front().csv) + " using 't':'qd" + J +
                                                         "' with lines dt 2 lw 2.5 lc rgb 'black' title 'desired'"
                                                   : "";
+      std::ostringstream g;
+      g << header;
       for (const auto& [term, ext] : terms) {
         out.outputs.push_back(dir / "plots" / (f.stem + ext));
         g << "set terminal " << term << "\nset output " << gnuplot_quote(out.outputs.back()) << "\n"
@@ -119,17 +129,34 @@ PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, cons
           << " noenhanced\nset ylabel " << gnuplot_quote(f.ylabel) << "\n"
           << overlay_plot(series, f.col, desired) << "unset output\n";
       }
+      out.scripts.push_back(numeric_log_columns(g.str(), n));
     }
   }
-  out.text = numeric_log_columns(g.str(), n);
+  return out;
+}
+}  // namespace
+
+PlotScript overlay_plot_script(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir,
+                               bool svg) {
+  const OverlayScripts o = overlay_scripts(res, s, dir, svg);
+  PlotScript out;
+  for (const auto& t : o.scripts) out.text += t;
+  out.outputs = o.outputs;
   return out;
 }
 
 namespace {
-void overlay_plots(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg) {
+/// The overlays, one gnuplot process per figure (two at a time), with progress per figure.
+void overlay_plots(const CompareResult& res, const Scenario& s, const std::filesystem::path& dir, bool svg,
+                   Progress* progress) {
   std::filesystem::create_directories(dir / "plots");
-  const PlotScript p = overlay_plot_script(res, s, dir, svg);
-  if (!p.text.empty()) run_gnuplot(p.text, dir / "plots");
+  const OverlayScripts o = overlay_scripts(res, s, dir, svg);
+  if (o.scripts.empty()) return;
+  if (progress) progress->begin("compare " + s.name + ": figures", static_cast<double>(o.scripts.size()), "figures");
+  run_gnuplot_parallel(o.scripts, dir / "plots", 2, [&] {
+    if (progress) progress->advance();
+  });
+  if (progress) progress->end();
 }
 }  // namespace
 
@@ -167,7 +194,7 @@ CompareResult run_compare(const Scenario& s, const std::vector<std::string>& con
                       num(std::min(s.metrics.t_to, s.simulation.duration)) +
                       "] s; step = median wall time of one controller update.\n\n" + res.table_markdown);
   write_text_file(stage.path() / "comparison.csv", res.table_csv);
-  if (opt.plots) overlay_plots(res, s, stage.path(), opt.svg);
+  if (opt.plots) overlay_plots(res, s, stage.path(), opt.svg, opt.progress);
   stage.commit();
   for (auto& e : res.entries) e.outcome.dir = dir / e.controller;
   return res;

@@ -58,8 +58,20 @@ Zoom zoom_after(const SignalLog& log, const std::string& sig, double t_from) {
   return z;
 }
 
-/// Paper-style figure from one log: (a) above (b), and for a control input with a zoom, the
-/// zoomed (a) between them.
+/// The band of the precision claim (Figures 9, 11: errors within ±0.005 rad), drawn on the error figures.
+constexpr double kClaimBand = 0.005;
+
+/// The zoom of an error figure: e_j from t_from on, its range there widened to show the claim's band.
+Zoom error_zoom(const SignalLog& log, const std::string& sig, double t_from) {
+  Zoom z = zoom_after(log, sig, t_from);
+  z.lo = std::min(z.lo, -1.6 * kClaimBand);
+  z.hi = std::max(z.hi, 1.6 * kClaimBand);
+  return z;
+}
+
+/// Paper-style figure from one log: (a) above (b), and with a zoom, for a control input the
+/// zoomed (a) between them, for a tracking figure the error after the transient with the claim's
+/// band below (b).
 void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::string& title, const fs::path& csv,
                   const std::string& input, const std::string& J, bool tracking, const std::optional<Zoom>& zoom,
                   std::vector<fs::path>& files) {
@@ -74,9 +86,18 @@ void paper_figure(std::ostringstream& g, const fs::path& out_stem, const std::st
       g << "set title '(a) tracking, joint " << J << "'\nset ylabel 'q_" << J << " [rad]'\nplot " << gnuplot_quote(csv)
         << " using 't':'qd" << J << "' with lines dt 2 lw 2 lc rgb '#d62728' title 'desired (dash)', "
         << gnuplot_quote(csv) << " using 't':'q" << J << "' with lines lw 1.5 lc rgb '#1f77b4' title 'actual (solid)'\n"
-        << "set title '(b) tracking error, joint " << J << "'\nset ylabel 'e_" << J << " = q_" << J << " - q_{d" << J
-        << "} [rad]'\nplot " << gnuplot_quote(csv) << " using 't':'e" << J
+        << "set title '(b) tracking error, joint " << J << "'\nset ylabel 'e_" << J << " = q_" << J << " - q^d_" << J
+        << " [rad]'\nplot " << gnuplot_quote(csv) << " using 't':'e" << J
         << "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" << J << "'\n";
+      if (zoom)  // after the transient, with the claim's band: the 0.5 rad start no longer sets the scale
+        g << "set title '(c) tracking error after the transient, joint " << J << ", t ≥ " << fmt(zoom->t_from)
+          << " s, with the claim''s ±" << fmt(kClaimBand) << " rad band'\nset xrange [" << zoom->t_from
+          << ":*]\nset yrange [" << zoom->lo << ":" << zoom->hi << "]\nset object 2 rect from graph 0, first "
+          << -kClaimBand << " to graph 1, first " << kClaimBand
+          << " fc rgb '#2ca02c' fs transparent solid 0.12 noborder behind\nplot " << gnuplot_quote(csv)
+          << " using 't':'e" << J << "' with lines lw 1.5 lc rgb '#1f77b4' title 'e_" << J << "', " << kClaimBand
+          << " with lines dt 2 lw 1.5 lc rgb '#2ca02c' title '±" << fmt(kClaimBand) << " rad (claim)', " << -kClaimBand
+          << " with lines dt 2 lw 1.5 lc rgb '#2ca02c' notitle\nunset object 2\nset autoscale xy\n";
     } else {
       const std::string plot_in =
           gnuplot_quote(csv) + " using 't':'" + input + J + "' with lines lw 1 lc rgb '#2ca02c' title '" + in + "'\n";
@@ -146,12 +167,12 @@ void ellipse_figures(std::ostringstream& g, const fs::path& fig, const fs::path&
     files.push_back(out);
     g << "set terminal " << term << "\nset output " << gnuplot_quote(out)
       << "\nset title 'Figure 13 (b): end-effector position error' noenhanced\nset grid\nset key top right\n"
-      << "set logscale y\nset xlabel 'time t [s]'\nset ylabel '|p - p_d| [m]'\nplot ";
+      << "set logscale y\nset format y '10^{%T}'\nset xlabel 'time t [s]'\nset ylabel '|p - p_d| [m]'\nplot ";
     for (std::size_t i = 0; i < who.size(); ++i)
       g << (i ? ", " : "") << gnuplot_quote(runs / who[i].first / "log.csv") << " every 5 using 't':(sqrt((" << x << "-"
         << xd << ")**2+(" << y << "-" << yd << ")**2)+1e-12) with lines " << overlay_style(i) << " title '"
         << who[i].second << "'";
-    g << "\nunset output\nunset logscale y\n";
+    g << "\nunset output\nunset logscale y\nset format y '% h'\n";
   }
 }
 
@@ -203,10 +224,14 @@ std::vector<fs::path> draw_figures(const FigureRuns& runs, Progress* progress) {
       {"fig11_eafsmc_tracking_joint2", "Figure 11: EAFSMC, joint 2", &ea_csv, "2", true},
       {"fig12_eafsmc_control_joint2", "Figure 12: EAFSMC, joint 2", &ea_csv, "2", false}};
   const std::string input = log_input_name(steps_out.at("smc").sim.log.names());  // "tau": torque plants
+  const double kErrorZoomFrom = 5.0;  // the ±0.005 rad claim's window (Table2Row::late_from of paper-steps)
   for (const auto& [stem, title, csv, J, tracking] : paper_figs) {
     // Figures 10 and 12: the EAFSMC's initial transient (~480 N m) gets a zoomed panel.
     std::optional<Zoom> zoom;
     if (!tracking && csv == &ea_csv) zoom = zoom_after(steps_out.at("eafsmc").sim.log, input + J, 0.5);
+    // Figures 4, 6, 9 and 11: the error after the transient (the claim's window), with its band.
+    if (tracking)
+      zoom = error_zoom(steps_out.at(csv == &ea_csv ? "eafsmc" : "smc").sim.log, std::string("e") + J, kErrorZoomFrom);
     paper_figure(g, F / stem, title, *csv, input, J, tracking, zoom, figs);
     flush();
   }
@@ -222,11 +247,11 @@ std::vector<fs::path> draw_figures(const FigureRuns& runs, Progress* progress) {
     scripts.push_back(ps.text);
     figs.insert(figs.end(), ps.outputs.begin(), ps.outputs.end());
   }
-  if (progress) progress->begin("reproduce: figures", static_cast<double>(scripts.size()), "scripts");
+  // One unit per script, and one for Figure 8 with the adapted surfaces (drawn after them).
+  if (progress) progress->begin("reproduce: figures", static_cast<double>(scripts.size() + 1), "figure scripts");
   run_gnuplot_parallel(scripts, F, std::max(2u, std::thread::hardware_concurrency()), [&] {
     if (progress) progress->advance();
   });
-  if (progress) progress->end();
   // Figure 8 and the adapted surfaces, from the adapted EAFSMC object (its study hooks).
   const Controller* ea = steps_out.at("eafsmc").final_controller.get();
   if (!ea) throw std::runtime_error("reproduce: EAFSMC run did not produce a controller");
@@ -239,6 +264,10 @@ std::vector<fs::path> draw_figures(const FigureRuns& runs, Progress* progress) {
     fs::copy_file(f, dst, fs::copy_options::overwrite_existing);
     figs.push_back(dst);
   }
+  if (progress) {
+    progress->advance("Figure 8 and the adapted surfaces");
+    progress->end();
+  }
   return figs;
 }
 
@@ -249,18 +278,22 @@ std::vector<FigureCaption> report_figures(const Controller& eafsmc) {
   auto four = [&](int n, const std::string& key, const std::string& who, bool zoom) {
     for (int j = 1; j <= 2; ++j, n += 2) {
       const std::string J = std::to_string(j), tail = "_joint" + J;
+      // Sub- and superscripts as the axes draw them: q₁, the desired angle qᵈ₁ (axes: q^d_1).
+      const std::string sub = j == 1 ? "₁" : "₂", dsub = j == 1 ? "ᵈ₁" : "ᵈ₂";
       char num[8];
       std::snprintf(num, sizeof num, "%02d", n);
       out.push_back({"fig" + std::string(num) + "_" + key + "_tracking" + tail, "Figure " + std::to_string(n),
-                     who + ", joint " + J + steps + "(a) desired angle q_d" + J + " (red, dashed) and actual angle q" +
-                         J + " (blue, solid) [rad]; (b) tracking error e" + J + " = q" + J + " − q_d" + J + " [rad]."});
+                     who + ", joint " + J + steps + "(a) desired angle q" + dsub + " (red, dashed) and actual angle q" +
+                         sub + " (blue, solid) [rad]; (b) tracking error e" + sub + " = q" + sub + " − q" + dsub +
+                         " [rad]; (c) the same error from t = 5 s on (the claim's window), scaled to its range there, "
+                         "with the claim's ±0.005 rad band (green)."});
       std::snprintf(num, sizeof num, "%02d", n + 1);
       out.push_back({"fig" + std::string(num) + "_" + key + "_control" + tail, "Figure " + std::to_string(n + 1),
-                     who + ", joint " + J + steps + "(a) control torque τ" + J + " [N m] over the whole run" +
+                     who + ", joint " + J + steps + "(a) control torque τ" + sub + " [N m] over the whole run" +
                          (zoom ? "; (a, zoom) the same torque from t = 0.5 s on, scaled to its range there, so the "
                                  "initial transient does not flatten the rest"
                                : "") +
-                         "; (b) sliding surface s" + J + " [rad/s]."});
+                         "; (b) sliding surface s" + sub + " [rad/s]."});
     }
   };
   four(4, "smc", "SMC (eq 19, Φ = 0.05)", false);

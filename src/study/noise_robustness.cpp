@@ -45,7 +45,14 @@ NoiseRun measure(const std::string& controller, const std::string& reference, do
                      ".", "noise-robustness");
   // No Lyapunov re-run (it repeats the same trajectory) and no files: only the metrics count.
   const RunOutcome o = simulate_scenario(s, false);
-  NoiseRun r{controller, reference, counts, sigma_rad, "ok", "", {}};
+  NoiseRun r;
+  r.controller = controller;
+  r.reference = reference;
+  r.sigma_counts = counts;
+  r.sigma_rad = sigma_rad;
+  r.status = "ok";
+  r.rules_per_joint = o.rule_count;
+  r.step_ns = o.sim.controller_median_ns;
   if (o.sim.aborted) {
     r.status = "aborted";
     r.detail = o.sim.abort_reason;
@@ -53,7 +60,11 @@ NoiseRun measure(const std::string& controller, const std::string& reference, do
     r.status = "safe state";
     r.detail = o.sim.fault_reason;
   } else {
-    for (const auto& j : o.metrics.joints) r.rmse.push_back(j.rmse);
+    for (const auto& j : o.metrics.joints) {
+      r.rmse.push_back(j.rmse);
+      r.max_abs_e.push_back(j.max_abs_e);
+      r.tv.push_back(j.total_variation);
+    }
   }
   return r;
 }

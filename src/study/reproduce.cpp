@@ -44,7 +44,32 @@ double max_after(const SignalLog& log, const std::string& sig, double t0) {
   return m;
 }
 
-Table2Row make_row(const StudyController& sc, const std::string& reference, const RunOutcome& o) {
+/// RMSE and max |e| of e_j, TV of the input (Σ |Δ input_j| between samples inside) for t ≥ t0.
+void late_window(const SignalLog& log, std::size_t joints, double t0, Table2Row& row) {
+  const std::string input = log_input_name(log.names());
+  for (std::size_t j = 0; j < joints; ++j) {
+    const std::size_t ce = log.index("e" + std::to_string(j + 1)), cu = log.index(input + std::to_string(j + 1));
+    double sq = 0, mx = 0, tv = 0;
+    std::size_t n = 0;
+    bool have_prev = false;
+    double prev = 0;
+    for (std::size_t r = 0; r < log.rows(); ++r) {
+      if (log.at(r, 0) < t0) continue;
+      const double e = log.at(r, ce), u = log.at(r, cu);
+      sq += e * e;
+      mx = std::max(mx, std::abs(e));
+      ++n;
+      if (have_prev) tv += std::abs(u - prev);
+      prev = u;
+      have_prev = true;
+    }
+    row.rmse_late.push_back(n ? std::sqrt(sq / static_cast<double>(n)) : 0.0);
+    row.max_e_late.push_back(mx);
+    row.tv_late.push_back(tv);
+  }
+}
+
+Table2Row make_row(const StudyController& sc, const std::string& reference, const RunOutcome& o, double late_from) {
   Table2Row row;
   row.label = sc.label;
   row.source = sc.source;
@@ -67,7 +92,51 @@ Table2Row make_row(const StudyController& sc, const std::string& reference, cons
     row.hfr.push_back(m.hf_ratio);
     row.max_e_after5.push_back(max_after(o.sim.log, "e" + std::to_string(j + 1), 5.0));
   }
+  row.late_from = late_from;
+  late_window(o.sim.log, o.metrics.joints.size(), late_from, row);
   return row;
+}
+
+/// The late window of a reference: paper-steps from 5 s (after the transient, the window of the
+/// ±0.005 rad claim); a periodic reference (the ellipse) its last period.
+double late_from_of(const Scenario& s) {
+  if (s.reference.type == "ellipse" && s.reference.ellipse.period > 0 &&
+      s.simulation.duration > s.reference.ellipse.period)
+    return s.simulation.duration - s.reference.ellipse.period;
+  return 5.0;
+}
+
+/// Whether FSMC, SOFSMC and ASOFSMC gave equal rows, and why.
+FsmcFamilyNote fsmc_family_note(const std::vector<Table2Row>& rows, const std::map<std::string, RunOutcome>& outs) {
+  FsmcFamilyNote n;
+  const Table2Row *f = nullptr, *so = nullptr, *aso = nullptr;
+  for (const auto& r : rows) {
+    if (r.status != "ok") continue;
+    if (r.label == "fsmc") f = &r;
+    if (r.label == "sofsmc") so = &r;
+    if (r.label == "asofsmc") aso = &r;
+  }
+  if (!f || !so || !aso) return n;
+  auto same = [](const Table2Row& a, const Table2Row& b) {
+    return a.rmse == b.rmse && a.max_e == b.max_e && a.tv == b.tv && a.hfr == b.hfr;
+  };
+  n.identical = same(*f, *so) && same(*f, *aso);
+  auto tables = [&](const std::string& label) {
+    std::vector<double> t;
+    const auto it = outs.find(label);
+    if (it == outs.end() || !it->second.final_controller) return t;
+    for (const auto& fs : it->second.final_controller->fuzzy_systems())
+      t.insert(t.end(), fs.consequents.begin(), fs.consequents.end());
+    return t;
+  };
+  const auto tf = tables("fsmc");
+  n.tables_unchanged = !tf.empty() && tables("sofsmc") == tf && tables("asofsmc") == tf;
+  for (const char* label : {"fsmc", "sofsmc", "asofsmc"}) {
+    const SignalLog& log = outs.at(label).sim.log;
+    for (std::size_t j = 1; log.has("s" + std::to_string(j)); ++j)
+      n.max_abs_s = std::max(n.max_abs_s, max_after(log, "s" + std::to_string(j), 0.0));
+  }
+  return n;
 }
 
 /// The noise-robustness study with the reproduction's progress, its data files written to root.
@@ -88,7 +157,12 @@ void reproduce_noise_only(const fs::path& root, const ReproduceOptions& opt, Rep
   std::optional<FigureCaption> cap;
   if (opt.figures) {
     const auto t1 = std::chrono::steady_clock::now();
+    if (opt.progress) opt.progress->begin("reproduce: figures", 1, "figure scripts");
     run_gnuplot(noise_robustness_plot_script(n, F).text, F);
+    if (opt.progress) {
+      opt.progress->advance("noise robustness");
+      opt.progress->end();
+    }
     res.figures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     cap = noise_robustness_caption(n);
   }
@@ -164,7 +238,7 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
     if (j.error) std::rethrow_exception(j.error);
     auto& rows = j.ref == "paper-steps" ? res.steps : res.ellipse;
     auto& outs = j.ref == "paper-steps" ? steps_out : ellipse_out;
-    rows.push_back(make_row(*j.sc, j.ref, j.out));
+    rows.push_back(make_row(*j.sc, j.ref, j.out, late_from_of(j.ref == "paper-steps" ? steps : ellipse)));
     outs[j.sc->label] = std::move(j.out);
   }
   const RunOutcome literal =
@@ -174,6 +248,7 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
     opt.progress->end();
   }
   res.claims = evaluate_claims(res.steps, res.ellipse, literal, steps_out["eafsmc"]);
+  res.fsmc_family_ellipse = fsmc_family_note(res.ellipse, ellipse_out);
   write_text_file(root / "table2.md", table2_markdown(res.steps));
   write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
   write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
@@ -189,7 +264,13 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
     write_text_file(root / "robustness_campaign.md", campaign_summary_markdown(campaign->campaign, campaign->stats));
     res.campaign_runs = campaign->rows.size();
     res.campaign_s = campaign->wall_s;
+    res.campaign_rows = campaign->rows;
+    res.campaign_stats = campaign->stats;
+    res.campaign_tolerance = campaign->campaign.tolerance;
   }
+  if (res.noise || campaign)
+    res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
+                                         res.campaign_tolerance);
 
   // ---- figures
   const auto t1 = clock::now();

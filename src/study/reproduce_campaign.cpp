@@ -56,6 +56,17 @@ std::string robustness_campaign_section(const RobustnessCampaign& r, bool figure
   std::ostringstream md;
   std::string summary = campaign_summary_markdown(r.campaign, r.stats);
   summary = summary.substr(summary.find("\n\n") + 2);  // without its own title
+  // The varied keys with their units (the campaign's table names the keys alone).
+  for (const auto& [key, unit] : {std::pair<const char*, const char*>{"plant.muscle.force_scale", "[–, a factor]"},
+                                  {"plant.payload", "[kg]"},
+                                  {"plant.supply_pressure", "[Pa]"},
+                                  {"sensors.noise_std", "[rad]"},
+                                  {"sensors.pressure_noise_std", "[Pa]"},
+                                  {"sensors.delay", "[samples]"}}) {
+    const std::string cell = "| `" + std::string(key) + "` |";
+    if (const auto at = summary.find(cell); at != std::string::npos)
+      summary.replace(at, cell.size(), "| `" + std::string(key) + "` " + unit + " |");
+  }
   md << "## Robustness campaign on the PAM rig (not in the paper)\n\n"
      << "A Monte Carlo campaign (`pamctl campaign`, docs/campaigns.md) of " << r.rows.size() << " runs: the first "
      << r.campaign.samples

@@ -4,10 +4,29 @@
 /// Adding a controller to Table 2 is one entry in study_controllers(): it runs on both
 /// references, gets its rows in both tables and table2.csv, and its curve in the overlays.
 
+#include <yaml-cpp/yaml.h>
+
 #include "pamctl/study/reproduce.hpp"
 #include "reproduce_parts.hpp"
 
 namespace pamctl {
+
+namespace {
+/// A built-in reference whose description names the run's controller (the built-in paper-steps
+/// says "SMC on ...", which every study run's config.yaml repeated); the rest as built in.
+Scenario described(const std::string& reference, const std::string& who) {
+  const Scenario s = builtin_scenario(reference);
+  YAML::Node root = YAML::Load(s.effective_yaml);
+  const std::string what = reference == "paper-steps"
+                               ? "the paper's filtered step sequence (Table 2, Figures 4-12)"
+                               : "end-effector ellipse of Figure 13, two laps, starting on the path";
+  root["description"] = who + " on " + what;
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  return parse_scenario(e.c_str(), s.source, s.base_dir, s.name);
+}
+}  // namespace
 
 std::vector<StudyController> study_controllers() {
   return {
@@ -19,7 +38,7 @@ std::vector<StudyController> study_controllers() {
       {"sofsmc", "{type: sofsmc}", "reconstruction (self-organising FSMC)"},
       {"asofsmc", "{type: asofsmc}", "reconstruction of Chang [27] (s-ṡ inputs)"},
       {"asofsmc-all", "{type: asofsmc, input_set: e-de-all}",
-       "reconstruction of Chang [27] (e, ė of all joints: Table 2's m k^(2m))"},
+       "reconstruction of Chang [27] (e, ė of all joints: Table 2's m k²ᵐ)"},
       {"fcmac-smc", "{type: fcmac-smc}", "reconstruction of Shi & Shen [28] (fuzzy CMAC + SMC)"},
       {"pid", "{type: pid}", "baseline"},
       {"ctc", "{type: ctc}", "baseline (computed torque, p̂1 = 1.5, p̂2 = 3)"},
@@ -28,7 +47,7 @@ std::vector<StudyController> study_controllers() {
 }
 
 Scenario study_scenario(const std::string& reference, const StudyController& sc) {
-  return with_controller_section(builtin_scenario(reference), sc.controller);
+  return with_controller_section(described(reference, sc.label + " (" + sc.source + ")"), sc.controller);
 }
 
 namespace reproduce_detail {
@@ -36,7 +55,9 @@ namespace reproduce_detail {
 std::vector<std::string> study_references() { return {"paper-steps", "paper-ellipse"}; }
 
 Scenario literal_scenario() {
-  Scenario lit = builtin_scenario("paper-steps");  // the printed law, expected to diverge (one more run)
+  Scenario lit = described(
+      "paper-steps",
+      "the paper-literal EAFSMC (printed eq 31 and gains)");  // the printed law, expected to diverge (one more run)
   lit.name = "paper-eafsmc-literal";
   return with_controller_section(lit, "{type: eafsmc, parameter_set: paper-literal}");
 }

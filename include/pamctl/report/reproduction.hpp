@@ -49,6 +49,16 @@ FigureCaption noise_robustness_caption(const NoiseRobustnessResult& r);
 /// its caption, the table (noise_robustness_markdown) and the runs that did not complete.
 std::string noise_robustness_section(const NoiseRobustnessResult& r, const FigureCaption* figure);
 
+/// A claims table (markdown): claim, measured, window, verdict.
+std::string claims_markdown(const std::vector<Claim>& claims);
+
+/// The note under the ellipse table when FSMC, SOFSMC and ASOFSMC give identical rows.
+std::string fsmc_family_note_markdown(const FsmcFamilyNote& n);
+
+/// "The paper's claims on the PAM rig model": the per-controller numbers the rig verdicts use
+/// (noise study, campaign) and the verdicts (result.rig_claims).
+std::string rig_claims_section(const NoiseRobustnessResult* noise, const ReproduceResult& result);
+
 /// report.md. Throws std::logic_error when a PNG in `drawn` has no caption or a caption names a
 /// figure that was not drawn (figures only). With `noise`, its section follows the figures.
 std::string reproduction_report_markdown(const ReproductionReport& r);

@@ -48,6 +48,11 @@ struct NoiseRun {
   std::string status;        ///< "ok", "aborted" or "safe state"
   std::string detail;        ///< abort reason or the fault that led to the safe state
   std::vector<double> rmse;  ///< per joint [rad]; empty unless status is "ok"
+  /// Not in noise_robustness.csv (the rig claims use them): per joint max |e| [rad] and TV of the
+  /// command (empty unless ok); the controller's rules per joint and median step [ns].
+  std::vector<double> max_abs_e, tv;
+  std::size_t rules_per_joint = 0;
+  double step_ns = 0;
 };
 
 struct NoiseRobustnessResult {

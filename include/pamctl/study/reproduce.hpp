@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pamctl/study/campaign.hpp"
 #include "pamctl/study/noise_robustness.hpp"
 #include "pamctl/study/run.hpp"
 
@@ -51,14 +52,29 @@ struct Table2Row {
   std::size_t rules_per_joint = 0, rules_total = 0;
   double step_ns = 0;
   std::vector<double> rmse, max_e, max_e_after5, tv, hfr;
+  /// The late window t ≥ late_from (paper-steps: 5 s, after the transient; paper-ellipse: the last
+  /// lap), computed from the log: RMSE and max |e| of e_j, TV of the input (sum of |Δτ_j|).
+  double late_from = 0;
+  std::vector<double> rmse_late, max_e_late, tv_late;
   std::string abort_reason;
 };
+
+/// The marks of a verdict: confirmed, partly, not confirmed (the verdict text starts with one).
+inline constexpr const char* kClaimConfirmed = "✓";
+inline constexpr const char* kClaimPartly = "partly";
+inline constexpr const char* kClaimRefuted = "✗";
+inline constexpr const char* kClaimNotJudged = "–";  ///< no data (a study part was not run)
 
 struct Claim {
   std::string claim;     ///< what the paper says (with figure/table)
   std::string evidence;  ///< what we measured (numbers)
-  std::string verdict;   ///< confirmed | partly | not confirmed
+  std::string verdict;   ///< "<mark> confirmed", "partly: <what holds, where>", "✗ not confirmed: <why>"
+  std::string mark;      ///< kClaimConfirmed | kClaimPartly | kClaimRefuted | kClaimNotJudged
+  std::string window;    ///< the reference(s) and time window(s) judged
 };
+
+/// The verdict text of a mark and what holds ("✓ confirmed: …", "partly: …", "✗ not confirmed: …").
+std::string claim_verdict(const std::string& mark, const std::string& what);
 
 /// The claims of the paper, judged from measured Table 2 rows (pure function: the claims
 /// section is generated from these values, never written by hand). `literal` is the
@@ -66,9 +82,30 @@ struct Claim {
 std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse,
                                    const RunOutcome& literal, const RunOutcome& eafsmc_steps);
 
+/// The paper's claims that have a meaning on the PAM rig model (precision, chattering,
+/// robustness against SMC and FSMC, rule count, time cost), judged from the noise-robustness study
+/// (null: not run) and the robustness campaign's rows and stats (empty: not run) of the same
+/// reproduction; `tolerance` is the campaign's [rad]. Pure function (src/study/claims.cpp).
+std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const std::vector<CampaignRow>& rows,
+                                       const std::vector<CampaignStats>& stats, double tolerance);
+
+/// Why FSMC, SOFSMC and ASOFSMC give identical rows on a reference (empty when they differ):
+/// from the runs' final controllers (no rule consequent changed) and the largest |s_j| of the logs.
+/// Defined in src/study/reproduce.cpp.
+struct FsmcFamilyNote {
+  bool identical = false;         ///< the three rows are equal
+  bool tables_unchanged = false;  ///< SOFSMC's and ASOFSMC's final rule tables equal FSMC's fixed one
+  double max_abs_s = 0;           ///< largest |s_j| over the three runs [rad/s]
+};
+
 struct ReproduceResult {
   std::vector<Table2Row> steps, ellipse;
   std::vector<Claim> claims;
+  std::vector<Claim> rig_claims;               ///< the claims judged on the PAM rig (noise study and campaign)
+  FsmcFamilyNote fsmc_family_ellipse;          ///< why the FSMC family's ellipse rows are equal (if they are)
+  std::vector<CampaignRow> campaign_rows;      ///< the robustness campaign's rows (empty: not run)
+  std::vector<CampaignStats> campaign_stats;   ///< and its stats
+  double campaign_tolerance = 0;               ///< its tolerance [rad]
   std::optional<NoiseRobustnessResult> noise;  ///< the noise-robustness study (when run)
   std::size_t campaign_runs = 0;               ///< the robustness campaign's runs (0: not run)
   double campaign_s = 0;                       ///< its wall time
