@@ -137,16 +137,18 @@ struct Style {
   const char* dash;
 };
 // Twelve colours and twelve dash patterns, each used once.
+// Colours far apart (Okabe-Ito and Tableau picks, no two of similar hue and lightness) and dash
+// patterns long enough to tell apart in a key sample: solid, long dashes, dash-dot families.
 constexpr Style kStyles[overlay_styles] = {
-    {"#1f77b4", "solid"},       {"#ff7f0e", "(8,4)"},      {"#2ca02c", "(16,4,4,4)"},    {"#d62728", "(4,3)"},
-    {"#9467bd", "(16,6)"},      {"#8c564b", "(12,3,3,3)"}, {"#e377c2", "(6,3,2,3,2,3)"}, {"#7f7f7f", "(2,3)"},
-    {"#bcbd22", "(10,3,10,8)"}, {"#17becf", "(20,4,4,4)"}, {"#000080", "(24,6,2,6)"},    {"#e6ab02", "(3,6)"},
+    {"#1f77b4", "solid"},  {"#e66100", "(10,4)"},         {"#009e73", "(18,5,4,5)"}, {"#d62728", "(5,4)"},
+    {"#7b3294", "(22,6)"}, {"#8c510a", "(12,4,3,4,3,4)"}, {"#e7298a", "(3,3)"},      {"#000000", "(26,4,6,4)"},
+    {"#a6a600", "(14,4)"}, {"#17becf", "(8,3,2,3)"},      {"#5e3c99", "(2,5)"},      {"#b15928", "(30,8)"},
 };
 }  // namespace
 
 std::string overlay_style(std::size_t i) {
   const Style& st = kStyles[i % overlay_styles];
-  return std::string("lc rgb '") + st.colour + "' dt " + st.dash + " lw 1.4";
+  return std::string("lc rgb '") + st.colour + "' dt " + st.dash + " lw 1.8";
 }
 
 std::string safe_state_marker(double t, const std::string& label, const std::string& colour, double y) {

@@ -184,13 +184,23 @@ void overlay_errors(std::ostringstream& g, const fs::path& fig, const fs::path& 
     if (rows[i].status == "ok") series.push_back({runs / scs[i].label / "log.csv", scs[i].label, std::nullopt});
   for (int j = 1; j <= 2; ++j) {
     const std::string J = std::to_string(j);
+    // paper-steps: ±0.06 rad (its 0.5 rad start would flatten the rest); the ellipse starts on the
+    // path: its largest error of every completed run, so the curves do not sit on one line at 0.
+    double range = 0.06;
+    if (ref != "paper-steps") {
+      range = 0;
+      for (const auto& r : rows)
+        if (r.status == "ok") range = std::max(range, 1.1 * r.max_e[static_cast<std::size_t>(j - 1)]);
+      range = std::max(range, 1e-4);
+    }
     for (const auto& [term, ext] : terms("1000,440").list) {
       const fs::path out = fig / ("compare_" + ref + "_error_" + J + ext);
       files.push_back(out);
       g << "set terminal " << term << "\nset output " << gnuplot_quote(out) << "\nset title "
         << gnuplot_quote(ref + ": tracking error, joint " + J + ", every controller")
-        << " noenhanced\nset grid\nset key outside right noenhanced\nset xlabel 'time t [s]'\nset ylabel 'e_" << J
-        << " [rad]'\nset yrange [-0.06:0.06]\n"
+        << " noenhanced\nset grid\nset key outside right noenhanced samplen 6 spacing 1.25\nset xlabel 'time t "
+           "[s]'\nset ylabel 'e_"
+        << J << " [rad]'\nset yrange [" << -range << ":" << range << "]\n"
         << overlay_plot(series, "e" + J, "", 5) << "unset output\nset autoscale y\n";
     }
   }
@@ -322,7 +332,12 @@ std::vector<FigureCaption> report_figures(const Controller& eafsmc) {
                      std::string("not in the paper: tracking error e") + J +
                          " [rad] of every controller that completed "
                          "the " +
-                         ref + " run (y-range ±0.06 rad; colours and dash patterns in the key)."});
+                         ref +
+                         (std::string(ref) == "paper-steps"
+                              ? " run (y-range ±0.06 rad: the 0.5 rad start is cut; colours and dash patterns in the "
+                                "key)."
+                              : " run (y-range ±1.1 × the largest |e| of these runs; colours and dash patterns in the "
+                                "key).")});
   return out;
 }
 

@@ -5,6 +5,7 @@
 /// that campaign's runs 0 to 9 × samples − 1 (tests/test_reproduce_campaign.cpp checks it).
 
 #include <chrono>
+#include <cstring>
 #include <sstream>
 #include <thread>
 
@@ -67,6 +68,10 @@ std::string robustness_campaign_section(const RobustnessCampaign& r, bool figure
     if (const auto at = summary.find(cell); at != std::string::npos)
       summary.replace(at, cell.size(), "| `" + std::string(key) + "` " + unit + " |");
   }
+  // The rig's command is the valve voltage u: TV in V, energy Σ (u − 5 V)² Ts in V² s.
+  for (const auto& [from, to] :
+       {std::pair<const char*, const char*>{" | TV | energy |", " | TV(u) [V] | energy [V² s] |"}})
+    if (const auto at = summary.find(from); at != std::string::npos) summary.replace(at, std::strlen(from), to);
   md << "## Robustness campaign on the PAM rig (not in the paper)\n\n"
      << "A Monte Carlo campaign (`pamctl campaign`, docs/campaigns.md) of " << r.rows.size() << " runs: the first "
      << r.campaign.samples
