@@ -82,3 +82,59 @@ test(`report.html of \`pamctl reproduce ${args.join(' ')}\`: figures load, no te
   await page.screenshot({ path: artifact('report.png'), fullPage: true });
   assert.deepEqual(problems, []);
 });
+
+// The claims as a reader sees them: the paper study and the rig's studies (no figures: faster).
+// Two claims tables at the top (simulation, PAM rig), every verdict led by its mark, every row
+// with its window; the rig section with its numbers per controller.
+test('report.html of `pamctl reproduce --no-figures`: claims with marks and windows, on both plants', async (t) => {
+  assert.ok(fs.existsSync(PAMCTL), `no pamctl at ${PAMCTL}: build it, or set PAMCTL`);
+  const cdir = tmpdir('claims');
+  try {
+    const out = path.join(cdir, 'out');
+    const r = pamctl(['reproduce', '--no-figures', '-q', '-o', out]);
+    t.diagnostic(`pamctl reproduce --no-figures: ${(r.ms / 1000).toFixed(1)} s`);
+    assert.equal(r.status, 0, `pamctl reproduce: ${r.stderr}\n${r.stdout}`);
+    // the terminal table: one [mark] per claim
+    const marks = (r.stdout.match(/^ {2}\[(✓|partly|✗)\] /gmu) || []).length;
+    assert.ok(marks >= 13, `terminal claims with a mark: ${marks}\n${r.stdout}`);
+    browser ??= await launch();
+    const page = await browser.newPage();
+    const problems = watch(page);
+    await page.goto(pathToFileURL(path.join(out, 'report.html')).href, { waitUntil: 'load' });
+    const claims = await page.$$eval('table', (ts) =>
+      ts
+        .filter((tb) => tb.rows[0] && tb.rows[0].innerText.replace(/\s+/g, ' ').trim() === 'claim measured window verdict')
+        .map((tb) => [...tb.rows].slice(1).map((tr) => [...tr.cells].map((c) => c.innerText.trim()))),
+    );
+    assert.equal(claims.length, 2, 'two claims tables: the simulation and the PAM rig');
+    assert.ok(claims[0].length >= 7 && claims[1].length >= 6, `rows: ${claims.map((c) => c.length)}`);
+    for (const row of claims.flat()) {
+      assert.match(row[3], /^(✓ confirmed|partly: holds: .*Does not hold: |✗ not confirmed)/su, `verdict "${row[3]}"`);
+      assert.ok(row[2].length > 0, `no window for "${row[0]}"`);
+    }
+    for (const row of claims[1]) assert.match(row[0], /on the PAM rig$/, row[0]);
+    // the chattering claim: judged on both references
+    const chat = claims[0].find((row) => row[0].startsWith('EAFSMC removes chattering'));
+    assert.ok(chat && /paper-steps/.test(chat[1]) && /paper-ellipse/.test(chat[1]), `chattering: ${chat}`);
+    const text = await page.evaluate(() => document.body.innerText);
+    assert.match(text, /The paper's claims on the PAM rig model/);
+    assert.match(text, /FSMC, SOFSMC and ASOFSMC give identical rows here/);
+    const top = await page.$('h2');
+    const section = await page.evaluateHandle(() => {
+      const h = [...document.querySelectorAll('h2')].find((e) => e.textContent.startsWith('Claims checked'));
+      const r = document.createRange();
+      r.setStartBefore(h);
+      let end = h;
+      while (end.nextElementSibling && end.nextElementSibling.tagName !== 'H2') end = end.nextElementSibling;
+      const box = h.getBoundingClientRect(), last = end.getBoundingClientRect();
+      return { x: box.left, y: box.top + window.scrollY, w: document.body.clientWidth, h: last.bottom - box.top };
+    });
+    const clip = await section.jsonValue();
+    if (top && clip.h > 0)
+      await page.screenshot({ path: artifact('report-claims.png'), clip: { x: 0, y: clip.y, width: clip.w, height: clip.h } });
+    assert.deepEqual(problems, []);
+    await page.close();
+  } finally {
+    fs.rmSync(cdir, { recursive: true, force: true });
+  }
+});
