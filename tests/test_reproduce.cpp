@@ -174,7 +174,7 @@ static void ClaimsAreComputedFromTheMeasuredValues() {
   const std::string report = slurp(dir_ / "report.md");
   for (const auto* list : {&result_->claims, &result_->rig_claims})
     for (const auto& c : *list)
-      EXPECT_NE(report.find(markdown_row({c.claim, c.evidence, c.window, c.verdict})), std::string::npos) << c.claim;
+      EXPECT_NE(report.find(markdown_row({c.claim, c.verdict, c.window, c.evidence})), std::string::npos) << c.claim;
   // The rule-count formula with superscripts, not carets.
   EXPECT_EQ(report.find("k^"), std::string::npos);
   EXPECT_NE(report.find("(m+1)kᵐ + k against m k²ᵐ"), std::string::npos);
@@ -246,8 +246,8 @@ static void RigClaimsUseTheRunsNumbers() {
   ASSERT_NE(section, std::string::npos);
   EXPECT_LT(top, md.find("## Table 2, regenerated"));
   EXPECT_GT(section, md.find("## Robustness campaign on the PAM rig"));
-  EXPECT_NE(md.find(markdown_row({result_->rig_claims[1].claim, result_->rig_claims[1].evidence,
-                                  result_->rig_claims[1].window, result_->rig_claims[1].verdict})),
+  EXPECT_NE(md.find(markdown_row({result_->rig_claims[1].claim, result_->rig_claims[1].verdict,
+                                  result_->rig_claims[1].window, result_->rig_claims[1].evidence})),
             std::string::npos);
   EXPECT_NE(md.find("| eafsmc | " + g3(std::max(r0.rmse[0], r0.rmse[1])) + " |", section), std::string::npos);
 }

@@ -85,8 +85,9 @@ std::string noise_robustness_markdown(const NoiseRobustnessResult& r) {
 }
 
 std::string claims_markdown(const std::vector<Claim>& claims) {
-  std::string md = markdown_header({"claim", "measured", "window", "verdict"});
-  for (const auto& c : claims) md += markdown_row({c.claim, c.evidence, c.window, c.verdict});
+  // The verdict next to the claim (its mark readable at a glance), the numbers last.
+  std::string md = markdown_header({"claim", "verdict", "window", "measured"});
+  for (const auto& c : claims) md += markdown_row({c.claim, c.verdict, c.window, c.evidence});
   return md;
 }
 

@@ -103,19 +103,19 @@ test('report.html of `pamctl reproduce --no-figures`: claims with marks and wind
     await page.goto(pathToFileURL(path.join(out, 'report.html')).href, { waitUntil: 'load' });
     const claims = await page.$$eval('table', (ts) =>
       ts
-        .filter((tb) => tb.rows[0] && tb.rows[0].innerText.replace(/\s+/g, ' ').trim() === 'claim measured window verdict')
+        .filter((tb) => tb.rows[0] && tb.rows[0].innerText.replace(/\s+/g, ' ').trim() === 'claim verdict window measured')
         .map((tb) => [...tb.rows].slice(1).map((tr) => [...tr.cells].map((c) => c.innerText.trim()))),
     );
     assert.equal(claims.length, 2, 'two claims tables: the simulation and the PAM rig');
     assert.ok(claims[0].length >= 7 && claims[1].length >= 6, `rows: ${claims.map((c) => c.length)}`);
     for (const row of claims.flat()) {
-      assert.match(row[3], /^(✓ confirmed|partly: holds: .*Does not hold: |✗ not confirmed)/su, `verdict "${row[3]}"`);
+      assert.match(row[1], /^(✓ confirmed|partly: holds: .*Does not hold: |✗ not confirmed)/su, `verdict "${row[1]}"`);
       assert.ok(row[2].length > 0, `no window for "${row[0]}"`);
     }
     for (const row of claims[1]) assert.match(row[0], /on the PAM rig$/, row[0]);
     // the chattering claim: judged on both references
     const chat = claims[0].find((row) => row[0].startsWith('EAFSMC removes chattering'));
-    assert.ok(chat && /paper-steps/.test(chat[1]) && /paper-ellipse/.test(chat[1]), `chattering: ${chat}`);
+    assert.ok(chat && /paper-steps/.test(chat[3]) && /paper-ellipse/.test(chat[3]), `chattering: ${chat}`);
     const text = await page.evaluate(() => document.body.innerText);
     assert.match(text, /The paper's claims on the PAM rig model/);
     assert.match(text, /FSMC, SOFSMC and ASOFSMC give identical rows here/);
@@ -127,7 +127,8 @@ test('report.html of `pamctl reproduce --no-figures`: claims with marks and wind
       let end = h;
       while (end.nextElementSibling && end.nextElementSibling.tagName !== 'H2') end = end.nextElementSibling;
       const box = h.getBoundingClientRect(), last = end.getBoundingClientRect();
-      return { x: box.left, y: box.top + window.scrollY, w: document.body.clientWidth, h: last.bottom - box.top };
+      const w = Math.max(document.documentElement.scrollWidth, document.body.scrollWidth);
+      return { x: box.left, y: box.top + window.scrollY, w, h: last.bottom - box.top };
     });
     const clip = await section.jsonValue();
     if (top && clip.h > 0)

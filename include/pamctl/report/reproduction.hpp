@@ -49,7 +49,7 @@ FigureCaption noise_robustness_caption(const NoiseRobustnessResult& r);
 /// its caption, the table (noise_robustness_markdown) and the runs that did not complete.
 std::string noise_robustness_section(const NoiseRobustnessResult& r, const FigureCaption* figure);
 
-/// A claims table (markdown): claim, measured, window, verdict.
+/// A claims table (markdown): claim, verdict, window, measured.
 std::string claims_markdown(const std::vector<Claim>& claims);
 
 /// The note under the ellipse table when FSMC, SOFSMC and ASOFSMC give identical rows.
