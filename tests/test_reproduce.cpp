@@ -552,3 +552,23 @@ TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   EXPECT_EQ(WEXITSTATUS(std::system(both.c_str())), 2);
   EXPECT_FALSE(fs::exists(dir.string() + "-x"));
 }
+
+// The rig claims without data: each one says so (mark "–"), none is judged from nothing.
+TEST(Claims, RigClaimsWithoutDataAreNotJudged) {
+  const auto none = evaluate_rig_claims(nullptr, {}, {}, 0.05);
+  ASSERT_EQ(none.size(), 6u);
+  for (const auto& c : none) {
+    EXPECT_EQ(c.mark, kClaimNotJudged) << c.claim;
+    EXPECT_EQ(c.verdict.rfind(kClaimNotJudged, 0), 0u) << c.verdict;
+    EXPECT_NE(c.claim.find("on the PAM rig"), std::string::npos);
+  }
+  NoiseRobustnessResult empty;  // a study with no noise level: as if not run
+  EXPECT_EQ(evaluate_rig_claims(&empty, {}, {}, 0.05)[1].mark, kClaimNotJudged);
+}
+
+// The verdict text of each mark.
+TEST(Claims, VerdictStartsWithItsMark) {
+  EXPECT_EQ(claim_verdict(kClaimConfirmed, ""), "✓ confirmed");
+  EXPECT_EQ(claim_verdict(kClaimPartly, "holds: a. Does not hold: b"), "partly: holds: a. Does not hold: b");
+  EXPECT_EQ(claim_verdict(kClaimRefuted, "x"), "✗ not confirmed: x");
+}

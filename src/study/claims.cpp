@@ -264,6 +264,7 @@ namespace {
 struct NoiseView {
   const NoiseRobustnessResult* r = nullptr;
   [[nodiscard]] std::ptrdiff_t ci(const std::string& c) const {
+    if (!r) return -1;
     const auto it = std::find(r->controllers.begin(), r->controllers.end(), c);
     return it == r->controllers.end() ? -1 : it - r->controllers.begin();
   }
@@ -302,8 +303,9 @@ double share(const CampaignStats& s) {
 std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const std::vector<CampaignRow>& rows,
                                        const std::vector<CampaignStats>& stats, double tolerance) {
   std::vector<Claim> out;
+  if (noise && (noise->sigma_counts.empty() || noise->references.empty())) noise = nullptr;  // nothing measured
   const NoiseView nv{noise};
-  const bool have_noise = noise && nv.ci("eafsmc") >= 0 && !noise->sigma_counts.empty();
+  const bool have_noise = noise && nv.ci("eafsmc") >= 0;
   const CampaignStats* cs_ea = stat_of(stats, "eafsmc");
   const std::size_t k0 = 0, kmax = noise ? noise->sigma_counts.size() - 1 : 0;
   const std::string noise_win =
