@@ -49,6 +49,13 @@ double sum(const std::vector<double>& v) {
 }
 std::string pair(const std::vector<double>& v) { return v.size() >= 2 ? fmt(v[0]) + " / " + fmt(v[1]) : fmt(worst(v)); }
 
+/// "a vs b" with as many significant digits as it takes to tell them apart (3 to 6), or "both a".
+std::string vs(double a, double b) {
+  for (int d = 3; d <= 6; ++d)
+    if (format_number(a, d) != format_number(b, d)) return format_number(a, d) + " vs " + format_number(b, d);
+  return "both " + fmt(a);
+}
+
 /// "a / b" as "a / b× lower" wording: how many times x is below y.
 std::string times(double x, double y) { return fmt(y / std::max(x, 1e-300)) + "×"; }
 
@@ -149,10 +156,11 @@ std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const st
                     fmt(ratio_late) + ")";
       // On the ellipse SMC starts on the path and never leaves its boundary layer: it does not
       // chatter there, so the part is "no more input variation than SMC" (within 5 %).
-      p.add(ratio <= 1.05, "on paper-ellipse over the whole run, EAFSMC's TV no higher than SMC's (ratio " +
-                               fmt(ratio) + "; SMC's HFR " + format_share(worst(e_smc->hfr)) + ")");
+      p.add(ratio <= 1.05, "on paper-ellipse over the whole run (EAFSMC's TV " + fmt(ratio) +
+                               " × SMC's, which does not chatter there: HFR " + format_share(worst(e_smc->hfr)) +
+                               "; EAFSMC oscillates early, Figure 13 (b))");
       p.add(ratio_late <= 1.05,
-            "on paper-ellipse's last lap, EAFSMC's TV no higher than SMC's (ratio " + fmt(ratio_late) + ")");
+            "on paper-ellipse's last lap (EAFSMC's TV " + fmt(ratio_late) + " × SMC's, i.e. no more than SMC's)");
     }
     p.judge(c);
     out.push_back(c);
@@ -358,7 +366,7 @@ std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const
           if (const NoiseRun* b = nv.run(id, ref, k0)) {
             ev += std::string(", ") + name + " " + fmt(worst(b->rmse));
             p.add(worst(a->rmse) < worst(b->rmse), std::string("against ") + name + " on the " + ref_names[ref] + " (" +
-                                                       fmt(worst(a->rmse)) + " vs " + fmt(worst(b->rmse)) + " rad)");
+                                                       vs(worst(a->rmse), worst(b->rmse)) + " rad)");
           }
         c.evidence = both(c.evidence, ev + " rad");
       }
@@ -368,8 +376,8 @@ std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const
         if (const CampaignStats* b = stat_of(stats, id)) {
           ev += std::string(", ") + name + " " + fmt(b->quantiles[0][1]);
           p.add(cs_ea->quantiles[0][1] < b->quantiles[0][1],
-                std::string("against ") + name + " over the sampled rigs (p50 " + fmt(cs_ea->quantiles[0][1]) + " vs " +
-                    fmt(b->quantiles[0][1]) + " rad)");
+                std::string("against ") + name + " over the sampled rigs (p50 " +
+                    vs(cs_ea->quantiles[0][1], b->quantiles[0][1]) + " rad)");
         }
       c.evidence = both(c.evidence, ev + " rad");
     }
@@ -519,8 +527,7 @@ std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const
         for (const char* id : {"fsmc", "sofsmc", "asofsmc", "fcmac-smc", "smc"})
           if (const auto b = med(id)) {
             c.evidence += std::string("; ") + id + " " + fmt(*b) + " ns";
-            if (std::string(id) != "smc")
-              p.add(*a < *b, std::string("against ") + id + " (" + fmt(*a) + " vs " + fmt(*b) + " ns)");
+            if (std::string(id) != "smc") p.add(*a < *b, std::string("against ") + id + " (" + vs(*a, *b) + " ns)");
           }
       }
     p.judge(c);
