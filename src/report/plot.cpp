@@ -137,16 +137,18 @@ struct Style {
   const char* dash;
 };
 // Twelve colours and twelve dash patterns, each used once.
+// Colours far apart (Okabe-Ito and Tableau picks, no two of similar hue and lightness) and dash
+// patterns long enough to tell apart in a key sample: solid, long dashes, dash-dot families.
 constexpr Style kStyles[overlay_styles] = {
-    {"#1f77b4", "solid"},       {"#ff7f0e", "(8,4)"},      {"#2ca02c", "(16,4,4,4)"},    {"#d62728", "(4,3)"},
-    {"#9467bd", "(16,6)"},      {"#8c564b", "(12,3,3,3)"}, {"#e377c2", "(6,3,2,3,2,3)"}, {"#7f7f7f", "(2,3)"},
-    {"#bcbd22", "(10,3,10,8)"}, {"#17becf", "(20,4,4,4)"}, {"#000080", "(24,6,2,6)"},    {"#e6ab02", "(3,6)"},
+    {"#1f77b4", "solid"},  {"#e66100", "(10,4)"},         {"#009e73", "(18,5,4,5)"}, {"#d62728", "(5,4)"},
+    {"#7b3294", "(22,6)"}, {"#8c510a", "(12,4,3,4,3,4)"}, {"#e7298a", "(3,3)"},      {"#000000", "(26,4,6,4)"},
+    {"#a6a600", "(14,4)"}, {"#17becf", "(8,3,2,3)"},      {"#5e3c99", "(2,5)"},      {"#b15928", "(30,8)"},
 };
 }  // namespace
 
 std::string overlay_style(std::size_t i) {
   const Style& st = kStyles[i % overlay_styles];
-  return std::string("lc rgb '") + st.colour + "' dt " + st.dash + " lw 1.4";
+  return std::string("lc rgb '") + st.colour + "' dt " + st.dash + " lw 1.8";
 }
 
 std::string safe_state_marker(double t, const std::string& label, const std::string& colour, double y) {
@@ -300,11 +302,22 @@ std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& cs
     << "set view 60,30\nset pm3d at s\nset palette rgb 33,13,10\nunset key\nset hidden3d\n";
   std::vector<std::pair<std::string, std::string>> terms{{"pngcairo size 700,560 font 'Sans,10'", ".png"}};
   if (svg) terms.emplace_back("svg size 700,560 font 'Sans,10' dynamic", ".svg");
+  // z units: F̂ estimates q̈ [rad/s²]; B̂ maps the plant input to q̈ [rad/s² per input unit]; the input
+  // from the log beside the surfaces (torque [N m] or valve voltage [V]).
+  std::string input_unit = "input unit";
+  if (const auto log = csv.parent_path() / "log.csv"; std::filesystem::exists(log))
+    input_unit = log_facts(log, false).first == "u" ? "V" : "N m";
   for (const auto& out : outputs) {
+    const std::string hat = out.substr(0, 1) + "̂" + out.substr(1);
+    const std::string unit = out[0] == 'F'   ? " [rad/s²]"
+                             : out[0] == 'B' ? " [rad/s² per " + input_unit + "]"
+                             : out[0] == 'H' ? " [rad/s²]"
+                                             : "";
     for (const auto& [term, ext] : terms) {
       const auto path = out_dir / ("adapted_" + out + ext);
       g << "set terminal " << term << "\nset output " << gnuplot_quote(path) << "\nset title "
-        << gnuplot_quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel '" << out << "' rotate\n"
+        << gnuplot_quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel " << gnuplot_quote(hat + unit)
+        << " rotate noenhanced\n"
         << "splot " << gnuplot_quote(csv) << " using 's1':'s2':'" << out << "' with pm3d\nunset output\n";
       written.push_back(path);
     }
