@@ -398,9 +398,10 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
   for (std::size_t k = 0; k < journal.size(); ++k) jf << csv_row(t, k, journal[k]) << "\n";
   jf.flush();
   // From here on the staging folder is a resumable result at every instant (its journal is
-  // appended a whole row at a time): a second Ctrl-C keeps it (OutputDir::keep_on_fast_exit).
+  // appended a whole row at a time): once it holds an evaluation, a second Ctrl-C keeps it
+  // (OutputDir::keep_on_fast_exit).
   write_text_file_atomic(out.path() / kState, state_json(t, false, journal.size()).dump(2) + "\n");
-  out.keep_on_fast_exit(true);
+  if (!journal.empty()) out.keep_on_fast_exit(true);
 
   std::vector<Evaluation> evals;
   double best = INFINITY;
@@ -441,6 +442,7 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
       else {
         jf << csv_row(t, k, e) << "\n" << std::flush;
         if (!jf) throw std::runtime_error((out.path() / kJournal).string() + ": cannot write the journal");
+        out.keep_on_fast_exit(true);
       }
       if (e.feasible()) best = std::min(best, e.objective);
       values.push_back({e.objective, e.constraints});
@@ -485,6 +487,11 @@ TuneReport run_tuning(const Tuning& t, const TuneOptions& opt) {
   if (opt.progress) opt.progress->end(evals.size() >= t.max_evaluations);
   jf.close();
   rep.evaluations = evals.size();
+  if (interrupted && evals.empty()) {
+    // Interrupted before the first evaluation ended: nothing to keep (the staging folder goes,
+    // the target stays as it was), as a campaign does.
+    throw Interrupted("interrupted before the first evaluation ended");
+  }
   if (interrupted) {
     keep_incomplete();
   } else {
