@@ -7,6 +7,7 @@
 #include <fl/Headers.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -27,7 +28,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kDir = fs::temp_directory_path() / "pamctl-test-fuzzy-import-limits";
+// One folder per process: CTest runs each test of the suite in its own process, two at a time,
+// and one's TearDown must not remove the other's files.
+const fs::path kDir = fs::temp_directory_path() / ("pamctl-test-fuzzy-import-limits-" + std::to_string(::getpid()));
 
 // The paper EAFSMC's F_1 (49 rules over s1, s2), its files as an export writes them.
 class FuzzyImportLimits : public ::testing::Test {

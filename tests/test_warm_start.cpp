@@ -3,10 +3,12 @@
 // warm controller starts at the earlier run's final consequents, tracks the paper's steps better
 // in its first 5 s than a cold one, and refuses files of another rule grid, naming file and key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/error.hpp"
@@ -19,7 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kDir = fs::temp_directory_path() / "pamctl-test-warm-start";
+// One folder per process: CTest runs each test of the suite in its own process, two at a time,
+// and one's TearDown must not remove the other's files.
+const fs::path kDir = fs::temp_directory_path() / ("pamctl-test-warm-start-" + std::to_string(::getpid()));
 
 Scenario scenario(const std::string& controller_yaml, const std::string& extra = "") {
   return parse_scenario("name: warm-test\ncontroller:\n" + controller_yaml + extra, "warm-test.yaml", kDir);
