@@ -32,13 +32,13 @@ case_row() {
   rc=$?
   t1=$(date +%s.%N)
   rss=$(tail -1 "$work/time.txt" 2>/dev/null)
-  case "$rc" in 124 | 137) rss="(killed)" ;; esac
+  case "$rc" in 124 | 137) rc="$rc (stopped by the timeout)" ;; esac
   local left
   left=$(cd "$dir" && find . -mindepth 1 -maxdepth 3 \( -name '.*tmp-*' -o -name '.*.lock' \) -printf '%P ' 2>/dev/null)
   local msg
   msg=$(grep -m1 -E 'error: |interrupted' "$work/out.txt" | sed "s|$work/||g; s|$here/||g; s/|/\\//g" | cut -c1-120)
   printf '| %s | `%s` | %s | %.2f | %s | %s | %s |\n' "$name" "$(echo "$*" | sed "s|$pamctl|pamctl|g; s|$here/||g; s|$work/||g")" \
-    "$rc" "$(echo "$t1 - $t0" | bc)" "$([ "$rss" = "(killed)" ] && echo "$rss" || echo $((${rss:-0} / 1024)))" "${left:-nothing}" "$msg"
+    "$rc" "$(echo "$t1 - $t0" | bc)" "$((${rss:-0} / 1024))" "${left:-nothing}" "$msg"
 }
 
 # Inputs
