@@ -444,8 +444,11 @@ std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const
         if (const CampaignStats* b = stat_of(stats, id)) {
           ev += std::string(", ") + name + " " + pct1(share(*b)) + " (p95 " + fmt(b->quantiles[1][2]) + " rad, " +
                 std::to_string(b->ok) + " completed)";
+          // Better only where neither measure says worse: at least as large a share within the
+          // tolerance and no heavier tail (p95 max |e|), one of them strictly.
+          const bool no_worse = share(*cs_ea) >= share(*b) && cs_ea->quantiles[1][2] <= b->quantiles[1][2];
           const bool better =
-              share(*cs_ea) > share(*b) || (share(*cs_ea) == share(*b) && cs_ea->quantiles[1][2] < b->quantiles[1][2]);
+              no_worse && (share(*cs_ea) > share(*b) || cs_ea->quantiles[1][2] < b->quantiles[1][2]);
           p.add(better, std::string("against ") + name + " over the sampled rigs (within " + pct1(share(*cs_ea)) +
                             " vs " + pct1(share(*b)) + ", p95 max |e| " + fmt(cs_ea->quantiles[1][2]) + " vs " +
                             fmt(b->quantiles[1][2]) + " rad)");
