@@ -447,8 +447,7 @@ std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const
           // Better only where neither measure says worse: at least as large a share within the
           // tolerance and no heavier tail (p95 max |e|), one of them strictly.
           const bool no_worse = share(*cs_ea) >= share(*b) && cs_ea->quantiles[1][2] <= b->quantiles[1][2];
-          const bool better =
-              no_worse && (share(*cs_ea) > share(*b) || cs_ea->quantiles[1][2] < b->quantiles[1][2]);
+          const bool better = no_worse && (share(*cs_ea) > share(*b) || cs_ea->quantiles[1][2] < b->quantiles[1][2]);
           p.add(better, std::string("against ") + name + " over the sampled rigs (within " + pct1(share(*cs_ea)) +
                             " vs " + pct1(share(*b)) + ", p95 max |e| " + fmt(cs_ea->quantiles[1][2]) + " vs " +
                             fmt(b->quantiles[1][2]) + " rad)");
