@@ -15,19 +15,10 @@ sensors:
 controller:
   type: eafsmc
   drive: volts
-  # The rig set before issue 32: the re-derived defaults (tuned with the pressure-sensed inverse
-  # on flow valves) track 4.5x worse here, where the law's output is read as regulator volts
-  # (RMSE 0.104 / 0.111 rad against 0.023 / 0.047), so this configuration keeps the earlier gains.
-  lambda: [2, 2]
-  chi_f: [700, 700]
-  premise_gain: [0.25, 0.25]
-  chi_h: [0.02, 0.02]
-  adaptation: {leakage: sigma, leakage_rate: 0.01}
 controllers:
   smc: {drive: volts}
   pid: {drive: volts}
   asofsmc: {drive: volts}
   fcmac-smc: {drive: volts}
   sta: {drive: volts}
-  eafsmc: {drive: volts, lambda: [2, 2], chi_f: [700, 700], premise_gain: [0.25, 0.25], chi_h: [0.02, 0.02],
-           adaptation: {leakage: sigma, leakage_rate: 0.01}}
+  eafsmc: {drive: volts}

@@ -7,7 +7,8 @@ description: >
   3.7 bar supply; three counts, three samples of delay and pressure-sensor noise) of the summed
   per-joint RMSE plus 1e-7 x the valve commands' total variation [V] (chattering costs). Held
   out: stronger and lighter, weaker and heavier, noisier (another noise seed than the tuning
-  case's).
+  case's). Its result is not adopted as the defaults: the noise study's sinusoid at 3 counts
+  chatters with it (docs/tuning.md, "EAFSMC on the rig, again").
 controller: eafsmc
 base: ../robustness/nominal.yaml
 parameters:

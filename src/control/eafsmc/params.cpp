@@ -116,19 +116,11 @@ EafsmcConfig eafsmc_defaults(std::string_view plant) {
     // σ-modification 0.01/s bound θ over hours. From the sweep in docs/pam-model.md ("Noise and
     // the premise"): noisy sinusoid 0.0047 / 0.0129 rad (noise-free 0.0053 / 0.0130),
     // nominal steps 0.016 / 0.015 rad. Before: premise gain 1, χ_f = 500, no leakage.
-    // Issue 32 re-derived λ, χ_f, the premise gain, χ_h and the leakage rate with pamctl tune
-    // (scenarios/tuning/rig-eafsmc.yaml: its noisier case also among the tuning cases; CMA-ES,
-    // 200 evaluations, seed 21), rounded to 4 digits; adopted because it also wins held out
-    // (worst held-out case 0.0778 → 0.0419) and on the 200-rig robustness campaign (p50 RMSE
-    // 0.0212 → 0.0121 rad, within ±0.05 rad 0 % → 22.5 %): docs/tuning.md. Before: λ = 2,
-    // χ_f = 700, premise gain 0.25, χ_h = 0.02, leakage 0.01/s.
     c.parameter_set = "rig";
-    c.lambda = Eigen::Vector2d::Constant(5.380);
-    c.chi_f = Eigen::Vector2d::Constant(550.3);
-    c.premise_gain = Eigen::Vector2d::Constant(0.3745);
-    c.chi_h = Eigen::Vector2d::Constant(0.01268);
+    c.chi_f = Eigen::Vector2d::Constant(700.0);
+    c.premise_gain = Eigen::Vector2d::Constant(0.25);
     c.adaptation.leakage = LeakageMode::Sigma;
-    c.adaptation.leakage_rate = 0.01264;
+    c.adaptation.leakage_rate = 0.01;
     c.B0 = (Eigen::Matrix2d() << 20.0, 0.0, 0.0, 40.0).finished();
     c.sigma_min = 1.0;
     c.sigma_max = 1000.0;
