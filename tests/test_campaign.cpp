@@ -4,7 +4,6 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,8 +19,6 @@
 #include "pamctl/study/progress.hpp"
 #include "support/files.hpp"
 #include "support/process.hpp"
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using namespace pamctl;
@@ -321,19 +318,10 @@ TEST(Campaign, CtrlCLeavesAResumableCampaign) {
   std::ofstream(d / "rig.yaml") << "name: rig-sigint\nbase: " << PAMCTL_SOURCE_DIR
                                 << "/scenarios/robustness/nominal.yaml\ncontrollers: all\nsamples: 2\nseed: 3\n"
                                    "parameters:\n  - {path: plant.payload, uniform: [0, 0.5]}\n";
-  std::vector<std::string> args{PAMCTL_CLI,   "campaign",   (d / "rig.yaml").string(),
-                                "--no-plots", "--no-worst", "--threads",
-                                "2",          "-o",         (d / "cut").string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, (d / "log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
+  const pid_t pid = pamctl::testing::spawn_cli(
+      {"campaign", (d / "rig.yaml").string(), "--no-plots", "--no-worst", "--threads", "2", "-o", (d / "cut").string()},
+      d / "log");
+  ASSERT_GE(pid, 0);
   // Wait for the first finished runs in the staging folder's journal, then Ctrl-C.
   const auto t0 = std::chrono::steady_clock::now();
   for (bool started = false; !started && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120);) {
@@ -374,19 +362,10 @@ TEST(Campaign, DoubleCtrlCLeavesAResumableCampaignAndNoLitter) {
   std::ofstream(d / "rig.yaml") << "name: rig-double\nbase: " << PAMCTL_SOURCE_DIR
                                 << "/scenarios/robustness/nominal.yaml\ncontrollers: [smc, pid]\nsamples: 40\nseed: 3\n"
                                    "parameters:\n  - {path: plant.payload, uniform: [0, 0.5]}\n";
-  std::vector<std::string> args{PAMCTL_CLI,   "campaign",   (d / "rig.yaml").string(),
-                                "--no-plots", "--no-worst", "--threads",
-                                "2",          "-o",         (d / "cut").string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, (d / "log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
+  const pid_t pid = pamctl::testing::spawn_cli(
+      {"campaign", (d / "rig.yaml").string(), "--no-plots", "--no-worst", "--threads", "2", "-o", (d / "cut").string()},
+      d / "log");
+  ASSERT_GE(pid, 0);
   const auto t0 = std::chrono::steady_clock::now();
   for (bool started = false; !started && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120);) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

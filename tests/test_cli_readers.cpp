@@ -6,7 +6,6 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,10 +19,9 @@
 #include <vector>
 
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 namespace fs = std::filesystem;
-
-extern char** environ;
 
 namespace {
 
@@ -38,23 +36,7 @@ struct Proc {
   std::string out;
 };
 
-pid_t start(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& log) {
-  std::vector<std::string> all{PAMCTL_CLI};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
+using pamctl::testing::spawn_cli;
 
 /// Waits for `pid`; after kHangGuard it is killed and reported as hung.
 Proc finish(pid_t pid, const fs::path& log) {
@@ -105,7 +87,7 @@ class CliReaders : public testing::Test {
       EXPECT_EQ(pamctl::test::folder_entries(dir_), before) << "something was left behind";
     }
   }
-  Proc run(const std::vector<std::string>& args) { return finish(start(args, dir_, log()), log()); }
+  Proc run(const std::vector<std::string>& args) { return finish(spawn_cli(args, log(), dir_), log()); }
   fs::path log() const { return dir_.parent_path() / (dir_.filename().string() + ".log"); }
   fs::path write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name, std::ios::binary) << text;
@@ -183,7 +165,7 @@ TEST_F(CliReaders, ScopeExits130OnSigint) {
   write("log.csv", "t,q1,u1\n0,0,5\n0.001,0.1,5\n");
   for (const int sig : {SIGINT, SIGTERM}) {
     SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
-    const pid_t pid = start({"scope", (dir_ / "log.csv").string(), "--port", "0"}, dir_, log());
+    const pid_t pid = spawn_cli({"scope", (dir_ / "log.csv").string(), "--port", "0"}, log(), dir_);
     const auto end = Clock::now() + kHangGuard;
     while (slurp(log()).find("(Ctrl-C stops)") == std::string::npos && Clock::now() < end)
       std::this_thread::sleep_for(std::chrono::milliseconds(5));

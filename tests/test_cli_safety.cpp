@@ -4,7 +4,6 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,10 +16,9 @@
 #include <thread>
 
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 namespace fs = std::filesystem;
-
-extern char** environ;
 
 namespace {
 
@@ -31,24 +29,7 @@ struct Proc {
   std::string out;
 };
 
-/// Starts pamctl with `args` in `cwd`, output (stdout + stderr) into `log`.
-pid_t start(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& log) {
-  std::vector<std::string> all{PAMCTL_CLI};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
+using pamctl::testing::spawn_cli;
 
 int wait_rc(pid_t pid) {
   int st = 0;
@@ -58,7 +39,7 @@ int wait_rc(pid_t pid) {
 
 Proc run_in(const fs::path& cwd, const std::vector<std::string>& args) {
   const fs::path log = cwd / ".cli.log";
-  const pid_t pid = start(args, cwd, log);
+  const pid_t pid = spawn_cli(args, log, cwd);
   Proc p;
   p.rc = wait_rc(pid);
   p.out = slurp(log);
@@ -153,7 +134,7 @@ TEST_F(CliSafety, APreviousResultIsReplacedOnlyWithForce) {
 
 TEST_F(CliSafety, TwoWritersOfOneFolderTheSecondIsRefused) {
   // A long soak holds the folder; a run into the same folder meanwhile is refused at once.
-  const pid_t first = start({"soak", "--duration", "3600", "-o", "shared", "-q"}, dir_, dir_ / "first.log");
+  const pid_t first = spawn_cli({"soak", "--duration", "3600", "-o", "shared", "-q"}, dir_ / "first.log", dir_);
   const auto t0 = std::chrono::steady_clock::now();
   while (!fs::exists(dir_ / ".shared.lock") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -207,7 +188,7 @@ TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args[0] + " interrupted during " + c.moment);
-    const pid_t pid = start(c.args, dir_, dir_ / "run.log");
+    const pid_t pid = spawn_cli(c.args, dir_ / "run.log", dir_);
     EXPECT_TRUE(wait_for(c.at_figures ? std::function<bool()>(figures_started) : std::function<bool()>(locked)));
     std::this_thread::sleep_for(std::chrono::duration<double>(c.after_s));
     ::kill(pid, c.signal);
@@ -219,7 +200,7 @@ TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
   // An interrupted --force replacement keeps the previous result as it was.
   ASSERT_EQ(run_in(dir_, {"run", "-o", "out", "--no-plots"}).rc, 0);
   const std::string log = slurp(dir_ / "out" / "log.csv");
-  const pid_t pid = start({"reproduce", "-o", "out", "--force"}, dir_, dir_ / "run.log");
+  const pid_t pid = spawn_cli({"reproduce", "-o", "out", "--force"}, dir_ / "run.log", dir_);
   EXPECT_TRUE(wait_for(locked));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);

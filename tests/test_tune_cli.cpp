@@ -4,7 +4,6 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -63,20 +62,6 @@ std::size_t line_of(const std::string& text, const std::string& what) {
 }
 
 // `pamctl ARGS` in the background, stdout and stderr to `log`.
-pid_t spawn(std::vector<std::string> args, const fs::path& log) {
-  args.insert(args.begin(), kCli);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
 
 // The journal rows (evaluations) of the tuning being written into `out` (its staging folder,
 // `.NAME.tmp-*` beside it), 0 while there is none.
@@ -102,7 +87,8 @@ struct Cut {
 // evaluation is journaled (a loaded machine may take a while to start).
 Cut interrupt_tuning(const fs::path& file, const fs::path& out, const fs::path& log, std::chrono::milliseconds after,
                      int signals = 1) {
-  const pid_t pid = spawn({"tune", file.string(), "-o", out.string(), "--no-plots", "--threads", "2"}, log);
+  const pid_t pid =
+      pamctl::testing::spawn_cli({"tune", file.string(), "-o", out.string(), "--no-plots", "--threads", "2"}, log);
   if (pid < 0) throw std::runtime_error("cannot start " + kCli);
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
