@@ -107,35 +107,45 @@ bool copy_path(char* dst, const std::string& src, std::size_t cap) {
   return true;
 }
 
+/// Calls f(name, is_dir) for every entry of the directory `fd` but "." and ".." (getdents64
+/// into a buffer on the stack; the entry's type from d_type, or fstatat where the file system
+/// does not give it). Returns whether there was an entry. Async-signal-safe.
+template <class F>
+bool for_each_entry(int fd, F&& f) noexcept {
+  alignas(8) char buf[4096];
+  bool any = false;
+  for (;;) {
+    const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+    if (n <= 0) return any;
+    for (long off = 0; off < n;) {
+      const auto* d = reinterpret_cast<const struct dirent64*>(buf + off);
+      off += d->d_reclen;
+      const char* name = d->d_name;
+      if (name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))) continue;
+      any = true;
+      bool is_dir = d->d_type == DT_DIR;
+      if (d->d_type == DT_UNKNOWN) {
+        struct stat st {};
+        is_dir = ::fstatat(fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode);
+      }
+      f(name, is_dir);
+    }
+  }
+}
+
 /// Removes every entry of the directory `fd` refers to (closes it), `depth` levels at most.
 void remove_below_fd(int fd, int depth) noexcept {
-  alignas(8) char buf[4096];
   for (int pass = 0; pass < 4; ++pass) {  // entries created meanwhile by a worker thread
-    bool any = false;
     (void)::lseek(fd, 0, SEEK_SET);
-    for (;;) {
-      const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
-      if (n <= 0) break;
-      for (long off = 0; off < n;) {
-        const auto* d = reinterpret_cast<const struct dirent64*>(buf + off);
-        off += d->d_reclen;
-        const char* name = d->d_name;
-        if (name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))) continue;
-        any = true;
-        bool is_dir = d->d_type == DT_DIR;
-        if (d->d_type == DT_UNKNOWN) {
-          struct stat st {};
-          is_dir = ::fstatat(fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode);
-        }
-        if (is_dir && depth > 0) {
-          const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
-          if (sub >= 0) remove_below_fd(sub, depth - 1);
-          (void)::unlinkat(fd, name, AT_REMOVEDIR);
-        } else {
-          (void)::unlinkat(fd, name, 0);
-        }
+    const bool any = for_each_entry(fd, [&](const char* name, bool is_dir) {
+      if (is_dir && depth > 0) {
+        const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (sub >= 0) remove_below_fd(sub, depth - 1);
+        (void)::unlinkat(fd, name, AT_REMOVEDIR);
+      } else {
+        (void)::unlinkat(fd, name, 0);
       }
-    }
+    });
     if (!any) break;
   }
   ::close(fd);
@@ -159,48 +169,34 @@ void write_all(int fd, const char* p, std::size_t n) noexcept {
 /// Writes `"rel/name"` for every regular file below the directory `fd` (closes it). Names that
 /// would need JSON escaping are written with their bytes as \u00XX.
 void list_files_json(int out, int fd, char* rel, std::size_t rel_len, bool& first, int depth) noexcept {
-  alignas(8) char buf[4096];
-  for (;;) {
-    const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
-    if (n <= 0) break;
-    for (long off = 0; off < n;) {
-      const auto* d = reinterpret_cast<const struct dirent64*>(buf + off);
-      off += d->d_reclen;
-      const char* name = d->d_name;
-      if (name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))) continue;
-      if (depth == 0 && std::strcmp(name, kResultMarker) == 0) continue;
-      const std::size_t len = std::strlen(name);
-      if (rel_len + len + 2 > kPathMax) continue;
-      std::memcpy(rel + rel_len, name, len + 1);
-      bool is_dir = d->d_type == DT_DIR;
-      if (d->d_type == DT_UNKNOWN) {
-        struct stat st {};
-        is_dir = ::fstatat(fd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode);
-      }
-      if (is_dir) {
-        if (depth >= 16) continue;
-        const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
-        if (sub < 0) continue;
-        rel[rel_len + len] = '/';
-        rel[rel_len + len + 1] = 0;
-        list_files_json(out, sub, rel, rel_len + len + 1, first, depth + 1);
-        continue;
-      }
-      write_all(out, first ? "\n  \"" : ",\n  \"", first ? 4 : 5);
-      first = false;
-      for (const char* c = rel; *c; ++c) {
-        const auto u = static_cast<unsigned char>(*c);
-        if (u < 0x20 || u == '"' || u == '\\' || u >= 0x7f) {
-          constexpr char hex[] = "0123456789abcdef";
-          const char e[6] = {'\\', 'u', '0', '0', hex[u >> 4], hex[u & 15]};
-          write_all(out, e, 6);
-        } else {
-          write_all(out, c, 1);
-        }
-      }
-      write_all(out, "\"", 1);
+  (void)for_each_entry(fd, [&](const char* name, bool is_dir) {
+    if (depth == 0 && std::strcmp(name, kResultMarker) == 0) return;
+    const std::size_t len = std::strlen(name);
+    if (rel_len + len + 2 > kPathMax) return;
+    std::memcpy(rel + rel_len, name, len + 1);
+    if (is_dir) {
+      if (depth >= 16) return;
+      const int sub = ::openat(fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+      if (sub < 0) return;
+      rel[rel_len + len] = '/';
+      rel[rel_len + len + 1] = 0;
+      list_files_json(out, sub, rel, rel_len + len + 1, first, depth + 1);
+      return;
     }
-  }
+    write_all(out, first ? "\n  \"" : ",\n  \"", first ? 4 : 5);
+    first = false;
+    for (const char* c = rel; *c; ++c) {
+      const auto u = static_cast<unsigned char>(*c);
+      if (u < 0x20 || u == '"' || u == '\\' || u >= 0x7f) {
+        constexpr char hex[] = "0123456789abcdef";
+        const char e[6] = {'\\', 'u', '0', '0', hex[u >> 4], hex[u & 15]};
+        write_all(out, e, 6);
+      } else {
+        write_all(out, c, 1);
+      }
+    }
+    write_all(out, "\"", 1);
+  });
   ::close(fd);
 }
 
