@@ -80,6 +80,17 @@ std::string utc_now() {
   return b;
 }
 
+/// The marker's fields but its file list (commit() adds "files"; the fast path writes them).
+nlohmann::ordered_json marker_head(const std::string& command, const std::string& label) {
+  nlohmann::ordered_json m;
+  m["pamctl"] = version_string();
+  m["command"] = command;
+  m["label"] = label;
+  m["created_utc"] = utc_now();
+  m["note"] = "pamctl replaces this folder (with --force) only while it holds nothing but these files";
+  return m;
+}
+
 }  // namespace
 
 // ---- the second signal's fast path --------------------------------------------------------
@@ -373,13 +384,7 @@ void OutputDir::arm_fast_path() noexcept {
     StagingSlot& sl = g_slots[i];
     try {
       std::error_code ec;
-      nlohmann::ordered_json m;
-      m["pamctl"] = version_string();
-      m["command"] = command_;
-      m["label"] = label_;
-      m["created_utc"] = utc_now();
-      m["note"] = "pamctl replaces this folder (with --force) only while it holds nothing but these files";
-      std::string prefix = m.dump(1);
+      std::string prefix = marker_head(command_, label_).dump(1);
       prefix.resize(prefix.size() - 2);  // "\n}"
       prefix += ",\n \"files\": [";
       const bool ok = copy_path(sl.tmp, fs::absolute(tmp_, ec).string(), kPathMax) &&
@@ -437,12 +442,7 @@ OutputDir::~OutputDir() {
 }
 
 void OutputDir::commit() {
-  nlohmann::ordered_json m;
-  m["pamctl"] = version_string();
-  m["command"] = command_;
-  m["label"] = label_;
-  m["created_utc"] = utc_now();
-  m["note"] = "pamctl replaces this folder (with --force) only while it holds nothing but these files";
+  nlohmann::ordered_json m = marker_head(command_, label_);
   m["files"] = files_below(tmp_);
   {
     std::ofstream f(tmp_ / kResultMarker, std::ios::binary);
