@@ -30,6 +30,7 @@
 #include "pamctl/live/feed.hpp"
 #include "pamctl/live/run_files.hpp"
 #include "pamctl/live/scope.hpp"
+#include "pamctl/params.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
@@ -128,16 +129,6 @@ void install_signal_handlers() {
   sa.sa_flags = 0;
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
-}
-
-/// The shortest decimal text that reads back as `x` (0.2, not 0.20000000000000001).
-std::string shortest_text(double x) {
-  char b[32];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(b, sizeof b, "%.*g", digits, x);
-    if (std::strtod(b, nullptr) == x) break;
-  }
-  return b;
 }
 
 /// A command-line number checked like a file value: finite, in range, named in the message.
@@ -384,7 +375,7 @@ std::pair<long, long> memory_kb() {
 int cmd_soak(const std::string& file, double duration, const Common& c) {
   Scenario s = scenario_from(file.empty() ? "scenarios/soak/eafsmc-rig-1h.yaml" : file);
   if (duration > 0) {
-    const std::string v = shortest_text(duration);
+    const std::string v = number_text(duration);  // 0.2, not 0.20000000000000001
     if (!(duration > s.metrics.t_from))
       throw InputError("--duration " + v + ": must be longer than the scenario's metrics.from (" +
                        std::to_string(s.metrics.t_from) + " s, " + s.source + ")");
@@ -451,7 +442,7 @@ struct RtArgs {
 // --duration: simulation.duration (and metrics.to when it covers the metrics window).
 Scenario with_duration(Scenario s, double duration) {
   if (!(duration > 0)) return s;
-  const std::string v = shortest_text(duration);
+  const std::string v = number_text(duration);  // 0.2, not 0.20000000000000001
   return duration > s.metrics.t_from
              ? with_settings(s, {{"simulation.duration", v}, {"metrics.to", v}}, "--duration " + v)
              : with_settings(s, {{"simulation.duration", v}}, "--duration " + v);
