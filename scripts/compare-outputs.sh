@@ -5,7 +5,11 @@
 # metrics.json without its timing keys (wall_time_s, controller_median_ns); comparison.csv, which
 # repeats the metrics with the step timing, is left out.
 #
-#   bash scripts/compare-outputs.sh [REV] [--allow-config] [--keep DIR]
+#   bash scripts/compare-outputs.sh [REV] [--allow-config] [--keep DIR] [--old-bin PAMCTL]
+#
+# --old-bin PAMCTL uses that binary (built at REV) instead of building REV again. Beside the runs
+# and comparisons, the cases cover the whole reproduction (its figures' data, Table 2, the FIS/FLL
+# exports), a campaign, a tuning and an identification (their tables and reports).
 #
 # --allow-config reports config.yaml differences without failing (for a commit that renames or
 # adds config keys: list them in the commit message). --keep DIR copies both output trees to
@@ -16,12 +20,17 @@ cd "$(dirname "$0")/.."
 rev=HEAD~1
 allow_config=0
 keep=
+old_bin=
 while [ $# -gt 0 ]; do
   case "$1" in
     --allow-config) allow_config=1 ;;
     --keep)
       [ $# -ge 2 ] || { echo "compare-outputs: --keep needs a folder" >&2; exit 2; }
       keep=$2
+      shift ;;
+    --old-bin)
+      [ $# -ge 2 ] || { echo "compare-outputs: --old-bin needs a binary" >&2; exit 2; }
+      old_bin=$(readlink -f "$2")
       shift ;;
     *) rev="$1" ;;
   esac
@@ -33,11 +42,15 @@ new="$root/build/pamctl"
 [ -x "$new" ] || { echo "compare-outputs: build ./build/pamctl first" >&2; exit 2; }
 work=$(mktemp -d /tmp/pamctl-compare.XXXXXX)
 trap 'git -C "$root" worktree remove --force "$work/src" >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
-git worktree add --detach "$work/src" "$rev" >/dev/null 2>&1
-cmake -S "$work/src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPAMCTL_BUILD_TESTS=OFF \
-  -DPAMCTL_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$work/build" --target pamctl_cli >/dev/null
-old="$work/build/pamctl"
+if [ -n "$old_bin" ]; then
+  old=$old_bin
+else
+  git worktree add --detach "$work/src" "$rev" >/dev/null 2>&1
+  cmake -S "$work/src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPAMCTL_BUILD_TESTS=OFF \
+    -DPAMCTL_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build "$work/build" --target pamctl_cli >/dev/null
+  old="$work/build/pamctl"
+fi
 
 # name | arguments (run from the repository root). REV must know every controller named here
 # (sta exists from f95bb0b on; compare an older REV with the list of its time).
@@ -52,19 +65,40 @@ cases=(
   "fault-stuck|run scenarios/faults/encoder-stuck.yaml --no-plots"
   "rig-nominal|compare scenarios/robustness/nominal.yaml --controllers smc,eafsmc,fsmc,sofsmc,asofsmc,fcmac-smc,pid,ctc,sta --no-plots"
   "steps-compare|compare paper-steps --controllers smc,fsmc,asofsmc,pid,ctc,eafsmc --no-plots"
+  "rig-observer|run scenarios/rig-paper-observer.yaml --no-plots"
+  "rig-pressure|run scenarios/rig-pressure-volts.yaml --no-plots"
+  "reproduce|reproduce --quiet"
+  "campaign|campaign scenarios/campaigns/smoke.yaml --threads 2 --quiet --no-plots"
+  "tune|tune scenarios/tuning/smoke.yaml --threads 2 --quiet"
+  "ident-train|run scenarios/identification/multisine.yaml --no-plots"
+  "identify|identify @ident-train/log.csv --params scenarios/identification/params.yaml --columns scenarios/identification/columns.yaml --no-plots"
 )
 status=0
+# Timing is the one thing two runs of one binary do not repeat: JSON keys wall_time_s and *_ns
+# (controller_median_ns, step_median_ns) are dropped at any depth, and CSV columns named *_ns
+# (table2.csv's step_median_ns). The Markdown pages that print step times beside the data
+# (report.md, table2*.md, comparison.md) are left out: their numbers come from table2.csv,
+# comparison data and metrics.json, which are compared.
 strip_timing() { python3 -c 'import json,sys
-d=json.load(open(sys.argv[1]))
-for k in ("wall_time_s","controller_median_ns"): d.pop(k,None)
-print(json.dumps(d,indent=1,sort_keys=True))' "$1"; }
+def drop(v):
+    if isinstance(v,dict): return {k:drop(x) for k,x in v.items() if k!="wall_time_s" and not k.endswith("_ns")}
+    if isinstance(v,list): return [drop(x) for x in v]
+    return v
+print(json.dumps(drop(json.load(open(sys.argv[1]))),indent=1,sort_keys=True))' "$1"; }
+strip_csv_timing() { python3 -c 'import csv,sys
+rows=list(csv.reader(open(sys.argv[1],newline="")))
+keep=[i for i,h in enumerate(rows[0]) if not h.endswith("_ns")] if rows else []
+w=csv.writer(sys.stdout,lineterminator="\n")
+for r in rows: w.writerow([r[i] for i in keep if i < len(r)])' "$1"; }
 for c in "${cases[@]}"; do
   name=${c%%|*}
   args=${c#*|}
   for side in old new; do
     bin=$old; [ $side = new ] && bin=$new
+    # @CASE/ names an earlier case's output, the old side's for both (one input, one path)
+    a=${args//@/$work/out/old/}
     # shellcheck disable=SC2086
-    "$bin" $args -o "$work/out/$side/$name" >/dev/null 2>&1 || true
+    "$bin" $a -o "$work/out/$side/$name" >/dev/null 2>&1 || true
   done
   n=0
   while IFS= read -r f; do
@@ -73,7 +107,10 @@ for c in "${cases[@]}"; do
     n=$((n + 1))
     if [ ! -f "$other" ]; then echo "MISSING  $name/$rel"; status=1; continue; fi
     case "$rel" in
-      *metrics.json | *aborted.json)
+      *report.md | *table2*.md | *comparison.md) n=$((n - 1)) ;;
+      *table2*.csv)
+        if ! cmp -s <(strip_csv_timing "$f") <(strip_csv_timing "$other"); then echo "DIFFERS  $name/$rel"; status=1; fi ;;
+      *.json)
         if ! cmp -s <(strip_timing "$f") <(strip_timing "$other"); then echo "DIFFERS  $name/$rel"; status=1; fi ;;
       *config.yaml)
         if ! cmp -s "$f" "$other"; then
@@ -83,7 +120,8 @@ for c in "${cases[@]}"; do
       *)
         if ! cmp -s "$f" "$other"; then echo "DIFFERS  $name/$rel"; status=1; fi ;;
     esac
-  done < <(find "$work/out/old/$name" -type f \( -name '*.csv' -o -name '*.json' -o -name 'config.yaml' \) \
+  done < <(find "$work/out/old/$name" -type f \( -name '*.csv' -o -name '*.json' -o -name '*.yaml' \
+             -o -name '*.fis' -o -name '*.fll' -o -name '*.md' -o -name '*.dat' \) \
              ! -name '.pamctl-result.json' ! -name 'comparison.csv' | sort)
   echo "checked  $name: $n files"
   [ "$n" -gt 0 ] || { echo "NO OUTPUT $name"; status=1; }

@@ -10,6 +10,8 @@
 #include <memory>
 #include <random>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/fsmc.hpp"
@@ -233,4 +235,26 @@ TEST(FuzzyExport, SystemsAboveTheRuleLimitAreNotWrittenAndSaySo) {
   big.consequents.resize(fuzzy::kMaxExportRules);
   EXPECT_TRUE(fuzzy::exportable({big}));
   fs::remove_all(d);
+}
+
+// fuzzylite keeps its number format in process-wide globals, which the export sets to full
+// precision while it writes: exports on several threads at once (pamctl reproduce runs its runs
+// in parallel) each write the same full-precision text a lone export writes. Before the export
+// took a lock, a thread restoring fuzzylite's 3 decimals left another's file at 3 decimals.
+TEST(FuzzyExport, ExportsOnSeveralThreadsAreEachTheLoneExport) {
+  const auto c = make_controller(with_controller(builtin_scenario("paper-steps"), "fsmc"));
+  const auto systems = c->fuzzy_systems();
+  ASSERT_FALSE(systems.empty());
+  const std::string fis = fuzzy::to_fis(systems[0]), fll = fuzzy::to_fll(systems[0]);
+  ASSERT_NE(fis.find("e-01"), std::string::npos) << fis;  // scientific, 16 decimals
+  constexpr int kThreads = 4, kRounds = 200;
+  std::vector<int> wrong(kThreads, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kRounds; ++i)
+        if (fuzzy::to_fis(systems[0]) != fis || fuzzy::to_fll(systems[0]) != fll) ++wrong[static_cast<std::size_t>(t)];
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) EXPECT_EQ(wrong[static_cast<std::size_t>(t)], 0) << "thread " << t;
 }

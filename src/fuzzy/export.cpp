@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <string_view>
 
@@ -51,10 +52,12 @@ fl::Term* term(const MembershipFunction& mf, double g) {
 // fuzzylite writes numbers in fixed notation with fl::fuzzylite::decimals() digits (3 by
 // default), which keeps only a few significant digits of a small consequent: while exporting,
 // scientific notation with 16 decimals (17 significant digits), so every constant reads back as
-// the same double.
+// the same double. fuzzylite keeps that setting in process-wide globals, so the exports of runs on
+// several threads (pamctl reproduce, campaigns) take turns: one lock for as long as the setting is
+// changed (a run's export while another thread restored 3 decimals wrote 3-decimal files).
 class FullPrecision {
  public:
-  FullPrecision() : decimals_(fl::fuzzylite::decimals()), format_(fl::fuzzylite::scalarFormat()) {
+  FullPrecision() : lock_(mutex()), decimals_(fl::fuzzylite::decimals()), format_(fl::fuzzylite::scalarFormat()) {
     fl::fuzzylite::setDecimals(16);
     fl::fuzzylite::setScalarFormat(std::ios_base::scientific);
   }
@@ -66,6 +69,11 @@ class FullPrecision {
   FullPrecision& operator=(const FullPrecision&) = delete;
 
  private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
   int decimals_;
   std::ios_base::fmtflags format_;
 };
