@@ -47,11 +47,11 @@ set(PAMCTL_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-
 #  - what the parsers execute, instrumented: io/, reference/, and the modules whose constructors
 #    and validate() functions parse_scenario() calls to check a configuration (fuzzy/, model/,
 #    control/: "probe" objects);
-#  - sim/ and analysis/, which scenario.cpp's make_* and the simulator types reference but the
+#  - sim/ (with loop/) and analysis/, which scenario.cpp's make_* and the simulator types reference but the
 #    fuzz targets never run: compiled at -O0 without instrumentation, for the link only.
 # study/ and report/ sit above io/ and are not needed.
 set(PAMCTL_FUZZ_RUN_DIRS io reference fuzzy model control)
-set(PAMCTL_FUZZ_LINK_DIRS sim analysis)
+set(PAMCTL_FUZZ_LINK_DIRS sim loop analysis)
 set(PAMCTL_FUZZ_LIB_SOURCES)
 foreach(d ${PAMCTL_FUZZ_RUN_DIRS})
   file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/${d}/*.cpp)
@@ -61,6 +61,8 @@ endforeach()
 list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${PAMCTL_FUZZ_ROOT}/src/params.cpp)
 # src/text_hints.cpp: the readers' "did you mean" and look-alike notes (run).
 list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${PAMCTL_FUZZ_ROOT}/src/text_hints.cpp)
+# src/input_file.cpp: every reader's bounded file access (run).
+list(APPEND PAMCTL_FUZZ_LIB_SOURCES ${PAMCTL_FUZZ_ROOT}/src/input_file.cpp)
 # src/interrupt.cpp: the simulation loop polls the interrupt flag (link only).
 set(PAMCTL_FUZZ_LINK_SOURCES ${PAMCTL_FUZZ_ROOT}/src/interrupt.cpp)
 foreach(d ${PAMCTL_FUZZ_LINK_DIRS})

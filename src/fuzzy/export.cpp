@@ -16,7 +16,7 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/membership.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 
 namespace pamctl::fuzzy {
 

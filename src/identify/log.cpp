@@ -14,7 +14,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 
 namespace pamctl::identify {
 

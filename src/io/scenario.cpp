@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "sections.hpp"
 

@@ -12,7 +12,7 @@
 #include <string_view>
 
 #include "pamctl/error.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 
 namespace pamctl::live {
 

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/live/log_reader.hpp"
 
 namespace pamctl::live {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "pamctl/error.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 
 namespace pamctl {
 

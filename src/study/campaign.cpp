@@ -19,7 +19,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "pamctl/params.hpp"
 

@@ -16,7 +16,7 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/campaign.hpp"

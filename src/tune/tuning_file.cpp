@@ -15,7 +15,7 @@
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "pamctl/params.hpp"
 #include "pamctl/study/campaign.hpp"

@@ -1,4 +1,4 @@
-/// @file mat_log.cpp
+/// @file mat.cpp
 /// log.mat through matio (include/pamctl/io/mat.hpp). matio copies the data it is given
 /// (no MAT_F_DONT_COPY_DATA), and freeing a struct or cell frees its fields.
 

@@ -1,4 +1,4 @@
-#include "pamctl/io/input_file.hpp"
+#include "pamctl/input_file.hpp"
 
 #include <fstream>
 #include <sstream>
