@@ -535,7 +535,8 @@ TEST(Reproduce, NoiseStudyAlone) {
 TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   const auto dir = fs::temp_directory_path() / "pamctl_reproduce_cli";
   fs::remove_all(dir);
-  const std::string cmd = std::string(PAMCTL_CLI) + " reproduce --no-figures --no-noise -o " + dir.string() + " 2>&1";
+  const std::string cmd =
+      std::string(PAMCTL_CLI) + " reproduce --no-figures --no-noise --no-campaign -o " + dir.string() + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
