@@ -43,6 +43,10 @@ if(PAMCTL_WERROR)
 endif()
 if(PAMCTL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Line tables only (-g1, after the build type's -g): a sanitizer report's stack trace needs file
+  # and line, not the variables' locations; the full -g cost a quarter of each file's compile time
+  # (fsmc.cpp 20.6 -> 14.6 s, study/run.cpp 27.9 -> 22.1 s of CPU at -O2 with ASan + UBSan).
+  add_compile_options(-g1)
   # Eigen switches to its hand-made aligned allocator under ASan (__SANITIZE_ADDRESS__), while the
   # prebuilt liborocos-kdl uses plain malloc: memory allocated on one side and freed on the other
   # then crashes. ASan's malloc is 16-byte aligned like glibc's, so keep Eigen on malloc.
