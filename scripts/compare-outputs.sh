@@ -75,16 +75,28 @@ cases=(
 )
 status=0
 # Timing is the one thing two runs of one binary do not repeat: JSON keys wall_time_s and *_ns
-# (controller_median_ns, step_median_ns) are dropped at any depth, and CSV columns named *_ns
-# (table2.csv's step_median_ns). The Markdown pages that print step times beside the data
-# (report.md, table2*.md, comparison.md) are left out: their numbers come from table2.csv,
-# comparison data and metrics.json, which are compared.
+# (controller_median_ns, step_median_ns) are dropped at any depth, CSV columns named *_ns
+# (table2.csv's step_median_ns), and in Markdown the table columns headed "[ns]" and every line
+# that quotes a time in ns (the claims on time cost, whose verdict follows the timing) or the
+# study's wall times (report.md's "Simulations, metrics and data files: 5.31 s; ...").
 strip_timing() { python3 -c 'import json,sys
 def drop(v):
     if isinstance(v,dict): return {k:drop(x) for k,x in v.items() if k!="wall_time_s" and not k.endswith("_ns")}
     if isinstance(v,list): return [drop(x) for x in v]
     return v
 print(json.dumps(drop(json.load(open(sys.argv[1]))),indent=1,sort_keys=True))' "$1"; }
+strip_md_timing() { python3 -c 'import re,sys
+cols=None
+for line in open(sys.argv[1],encoding="utf-8"):
+    line=line.rstrip("\n")
+    if line.startswith("|"):
+        cells=re.split(r"(?<!\\)\|",line)
+        if cols is None: cols=[i for i,c in enumerate(cells) if "[ns]" in c]
+        line="|".join(c for i,c in enumerate(cells) if i not in cols)
+    else:
+        cols=None
+    if re.search(r"[0-9] ns\b",line) or line.startswith("Simulations, metrics and data files:"): continue
+    print(line)' "$1"; }
 strip_csv_timing() { python3 -c 'import csv,sys
 rows=list(csv.reader(open(sys.argv[1],newline="")))
 keep=[i for i,h in enumerate(rows[0]) if not h.endswith("_ns")] if rows else []
@@ -107,7 +119,8 @@ for c in "${cases[@]}"; do
     n=$((n + 1))
     if [ ! -f "$other" ]; then echo "MISSING  $name/$rel"; status=1; continue; fi
     case "$rel" in
-      *report.md | *table2*.md | *comparison.md) n=$((n - 1)) ;;
+      *.md)
+        if ! cmp -s <(strip_md_timing "$f") <(strip_md_timing "$other"); then echo "DIFFERS  $name/$rel"; status=1; fi ;;
       *table2*.csv)
         if ! cmp -s <(strip_csv_timing "$f") <(strip_csv_timing "$other"); then echo "DIFFERS  $name/$rel"; status=1; fi ;;
       *.json)
@@ -127,5 +140,6 @@ for c in "${cases[@]}"; do
   [ "$n" -gt 0 ] || { echo "NO OUTPUT $name"; status=1; }
 done
 [ -z "$keep" ] || { mkdir -p "$keep" && cp -r "$work/out/old" "$work/out/new" "$keep/"; }
-[ $status = 0 ] && echo "compare-outputs: identical to $rev" || echo "compare-outputs: differences against $rev"
+against=${old_bin:-$rev}
+[ $status = 0 ] && echo "compare-outputs: identical to $against" || echo "compare-outputs: differences against $against"
 exit $status
