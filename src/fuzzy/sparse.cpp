@@ -86,15 +86,11 @@ SparseBasis make_sparse_basis(const GridBasis& g, std::size_t capacity) {
 
 namespace {
 
-/// Steps 1–4 of eval_sparse: memberships, K_i, cap, ν'_i, δ_i, D, suffix maxima. Returns the
-/// total firing, 0 (with out.count = 0) when no rule fires.
-double select_inputs(const GridBasis& g, std::span<const double> x, double threshold, SparseBasis& out,
-                     GridWorkspace& ws) noexcept {
+/// Step 1 of eval_sparse: all memberships and their sums S_i (parked in out.dropped_input), exactly
+/// as GridBasis::eval (same order of operations). Returns the total firing Π S_i; when no rule
+/// fires, normalises what there is, sets out.count = 0 and returns 0.
+double memberships(const GridBasis& g, std::span<const double> x, SparseBasis& out, GridWorkspace& ws) noexcept {
   const std::size_t m = g.inputs();
-  assert(x.size() == m && out.inputs() == m && out.kept_mf.size() == ws.mu.size());
-  if (!(threshold > 0.0)) threshold = 0.0;
-
-  // 1. All memberships and their sums, exactly as GridBasis::eval (same order of operations).
   double total = 1.0;
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t k = g.partition(i).size();
@@ -120,8 +116,13 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
     out.count = 0;
     return 0.0;
   }
+  return total;
+}
 
-  // 2. Per input: K_i = {μ > 0, μ ≥ τ S_i} ∪ {argmax} in increasing MF order (all S_i > 0 here).
+/// Step 2: per input, K_i = {μ > 0, μ ≥ τ S_i} ∪ {argmax} in increasing MF order (all S_i > 0
+/// here). Returns Π |K_i|.
+std::size_t keep_sets(const GridBasis& g, double threshold, SparseBasis& out, const GridWorkspace& ws) noexcept {
+  const std::size_t m = g.inputs();
   std::size_t product = 1;
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t k = g.partition(i).size();
@@ -137,8 +138,12 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
     out.kept_count[i] = n;
     product *= n;
   }
+  return product;
+}
 
-  // 3. Capacity cap: drop the smallest kept MF (over inputs with ≥ 2 kept) until Π |K_i| fits.
+/// Step 3, the capacity cap: drops the smallest kept MF (over inputs with ≥ 2 kept) until
+/// Π |K_i| fits.
+void cap_to_capacity(std::size_t m, std::size_t product, SparseBasis& out, const GridWorkspace& ws) noexcept {
   while (product > out.capacity()) {
     std::size_t bi = m, bt = 0;
     double best = 0.0;
@@ -163,9 +168,12 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
     product = product / n * (n - 1);
     out.kept_count[bi] = n - 1;
   }
+}
 
-  // 4. Renormalise the kept MFs (ν' = μ / Σ_kept μ, summed in MF order so that with nothing but
-  //    zeros dropped the divisor is bitwise S_i), dropped mass δ_i, dense ν_i into ws.mu.
+/// Step 4: renormalises the kept MFs (ν' = μ / Σ_kept μ, summed in MF order so that with nothing
+/// but zeros dropped the divisor is bitwise S_i), the dropped mass δ_i, dense ν_i into ws.mu.
+void renormalise(const GridBasis& g, SparseBasis& out, GridWorkspace& ws) noexcept {
+  const std::size_t m = g.inputs();
   double keep_all = 1.0;  // Π (1 − δ_i), accumulated as D ← D + δ (1 − D) to avoid cancellation
   double D = 0.0;
   for (std::size_t i = m; i-- > 0;) {
@@ -198,6 +206,18 @@ double select_inputs(const GridBasis& g, std::span<const double> x, double thres
   }
   out.suffix_max[m] = 1.0;
   out.dropped = D;
+}
+
+/// Steps 1–4 of eval_sparse: memberships, K_i, cap, ν'_i, δ_i, D, suffix maxima. Returns the
+/// total firing, 0 (with out.count = 0) when no rule fires.
+double select_inputs(const GridBasis& g, std::span<const double> x, double threshold, SparseBasis& out,
+                     GridWorkspace& ws) noexcept {
+  assert(x.size() == g.inputs() && out.inputs() == g.inputs() && out.kept_mf.size() == ws.mu.size());
+  if (!(threshold > 0.0)) threshold = 0.0;
+  const double total = memberships(g, x, out, ws);
+  if (total == 0.0) return 0.0;
+  cap_to_capacity(g.inputs(), keep_sets(g, threshold, out, ws), out, ws);
+  renormalise(g, out, ws);
   return total;
 }
 

@@ -210,6 +210,56 @@ std::vector<double> spline_m(const std::vector<double>& t, const std::vector<dou
 }
 }  // namespace
 
+namespace {
+
+/// The cells of one comma-separated line.
+std::vector<std::string> split_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) cells.push_back(cell);
+  return cells;
+}
+
+/// The first non-comment line: the header's column count (t, q [, dq [, ddq]]), or an error.
+std::size_t header_columns(const std::filesystem::path& file, std::size_t lineno, const std::vector<std::string>& cells,
+                           std::size_t n) {
+  // A header line starts with a non-numeric first cell ("t", "time").
+  char* end = nullptr;
+  const std::string first = cells.empty() ? "" : cells[0];
+  std::strtod(first.c_str(), &end);
+  if (end != first.c_str()) csv_fail(file, lineno, "missing header line (e.g. 't,q1,q2')");
+  const std::size_t ncols = cells.size();
+  if (ncols != 1 + n && ncols != 1 + 2 * n && ncols != 1 + 3 * n)
+    csv_fail(file, lineno,
+             "header has " + std::to_string(ncols) + " columns; expected " + std::to_string(1 + n) + " (t, q), " +
+                 std::to_string(1 + 2 * n) + " (t, q, dq) or " + std::to_string(1 + 3 * n) + " (t, q, dq, ddq)");
+  return ncols;
+}
+
+/// A data row's cells as finite numbers, or an error naming the line and the column.
+std::vector<double> row_values(const std::filesystem::path& file, std::size_t lineno,
+                               const std::vector<std::string>& cells, std::size_t ncols) {
+  if (cells.size() != ncols)
+    csv_fail(file, lineno, "has " + std::to_string(cells.size()) + " cells, header has " + std::to_string(ncols));
+  std::vector<double> v(ncols);
+  for (std::size_t k = 0; k < ncols; ++k) {
+    const std::string& s = cells[k];
+    if (s.find('\0') != std::string::npos)
+      csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": contains a NUL byte (not a text file?)");
+    char* end = nullptr;
+    v[k] = std::strtod(s.c_str(), &end);
+    while (end && (*end == ' ' || *end == '\t')) ++end;
+    if (s.empty() || end == s.c_str() || (end && *end != '\0'))
+      csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": '" + s + "' is not a number");
+    if (!std::isfinite(v[k]))
+      csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": value must be finite (got '" + s + "')");
+  }
+  return v;
+}
+
+}  // namespace
+
 CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof, const CsvLimits& limits) : n_(dof) {
   check_input_file(file, "reference CSV file", limits.max_bytes);  // a FIFO, /dev/zero, a directory: refused
   std::ifstream in(file);
@@ -233,42 +283,13 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof, c
           "line longer than " + std::to_string(limits.max_line) + " characters (the limit of a reference CSV line)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    const std::vector<std::string> cells = split_cells(line);
     if (!header_seen) {
       header_seen = true;
-      // A header line starts with a non-numeric first cell ("t", "time").
-      char* end = nullptr;
-      const std::string first = cells.empty() ? "" : cells[0];
-      std::strtod(first.c_str(), &end);
-      if (end == first.c_str()) {
-        ncols = cells.size();
-        if (ncols != 1 + n_ && ncols != 1 + 2 * n_ && ncols != 1 + 3 * n_)
-          csv_fail(file, lineno,
-                   "header has " + std::to_string(ncols) + " columns; expected " + std::to_string(1 + n_) +
-                       " (t, q), " + std::to_string(1 + 2 * n_) + " (t, q, dq) or " + std::to_string(1 + 3 * n_) +
-                       " (t, q, dq, ddq)");
-        continue;
-      }
-      csv_fail(file, lineno, "missing header line (e.g. 't,q1,q2')");
+      ncols = header_columns(file, lineno, cells, n_);
+      continue;
     }
-    if (cells.size() != ncols)
-      csv_fail(file, lineno, "has " + std::to_string(cells.size()) + " cells, header has " + std::to_string(ncols));
-    std::vector<double> v(ncols);
-    for (std::size_t k = 0; k < ncols; ++k) {
-      const std::string& s = cells[k];
-      if (s.find('\0') != std::string::npos)
-        csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": contains a NUL byte (not a text file?)");
-      char* end = nullptr;
-      v[k] = std::strtod(s.c_str(), &end);
-      while (end && (*end == ' ' || *end == '\t')) ++end;
-      if (s.empty() || end == s.c_str() || (end && *end != '\0'))
-        csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": '" + s + "' is not a number");
-      if (!std::isfinite(v[k]))
-        csv_fail(file, lineno, "column " + std::to_string(k + 1) + ": value must be finite (got '" + s + "')");
-    }
+    const std::vector<double> v = row_values(file, lineno, cells, ncols);
     if (!t_.empty() && !(v[0] > t_.back()))
       csv_fail(file, lineno,
                "time " + cells[0] + " is not greater than the previous row's; time must increase strictly");
@@ -291,6 +312,11 @@ CsvReference::CsvReference(const std::filesystem::path& file, std::size_t dof, c
     m_.resize(n_);
     for (std::size_t j = 0; j < n_; ++j) m_[j] = spline_m(t_, q_[j]);
   }
+  check_between_rows(file, row_line);
+}
+
+void CsvReference::check_between_rows(const std::filesystem::path& file,
+                                      const std::vector<std::size_t>& row_line) const {
   // q_d, q̇_d and q̈_d must stay finite between the rows, not only at them (fuzz/fuzz_csv: q = -1e308
   // 0.1 s after q = 0 gave q̇_d = -inf): bound every term sample() adds up, per segment.
   constexpr double kLimit = 1e300;

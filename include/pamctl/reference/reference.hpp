@@ -130,6 +130,10 @@ class CsvReference final : public Reference {
   [[nodiscard]] double duration() const noexcept { return t_.empty() ? 0.0 : t_.back(); }
 
  private:
+  /// Refuses rows between which the interpolated q_d, q̇_d or q̈_d would overflow (error at the
+  /// later row's file line, `row_line`).
+  void check_between_rows(const std::filesystem::path& file, const std::vector<std::size_t>& row_line) const;
+
   std::size_t n_;
   bool has_dq_ = false, has_ddq_ = false;
   std::vector<double> t_;
