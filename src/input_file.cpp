@@ -68,10 +68,15 @@ LineRead read_line(std::istream& in, std::string& line, std::size_t max_chars) {
   }
 }
 
-std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+std::ifstream open_input_file(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
   check_input_file(path, what, max_bytes);  // a FIFO, /dev/zero, a directory: refused unopened
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open " + what);
+  return in;
+}
+
+std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+  std::ifstream in = open_input_file(path, what, max_bytes);
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();

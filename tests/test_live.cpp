@@ -30,7 +30,7 @@
 #include "pamctl/live/log_reader.hpp"
 #include "pamctl/live/run_files.hpp"
 #include "pamctl/live/scope.hpp"
-#include "pamctl/live/spsc_queue.hpp"
+#include "pamctl/spsc_rows.hpp"
 #include "support/files.hpp"
 #include "support/process.hpp"
 
@@ -188,7 +188,7 @@ std::vector<double> all_t(const std::vector<Event>& events) {
 
 TEST(LiveQueue, KeepsOrderAndLosesNothingUnderAConcurrentProducer) {
   constexpr std::uint64_t kRows = 1'000'000;
-  SpscQueue q(3, 1024);
+  SpscRows q(3, 1024);
   std::uint64_t refused = 0;
   std::thread producer([&] {
     for (std::uint64_t i = 0; i < kRows; ++i) {
@@ -215,7 +215,7 @@ TEST(LiveQueue, KeepsOrderAndLosesNothingUnderAConcurrentProducer) {
 }
 
 TEST(LiveQueue, CountsDropsWhenFullAndNeverOverwrites) {
-  SpscQueue q(2, 5);  // rounded up to 8 rows
+  SpscRows q(2, 8);
   EXPECT_EQ(q.capacity(), 8u);
   for (int i = 0; i < 8; ++i) {
     const double r[2] = {static_cast<double>(i), 0};
@@ -237,6 +237,46 @@ TEST(LiveQueue, CountsDropsWhenFullAndNeverOverwrites) {
   EXPECT_EQ(r[0], 99.0);
   EXPECT_FALSE(q.try_pop(r));
   EXPECT_EQ(q.dropped(), 2u);
+}
+
+// After construction the ring neither allocates nor locks: boost's indices are lock-free atomics.
+TEST(LiveQueue, PushAndPopAllocateNothing) {
+  SpscRows q(4, 16);
+  std::size_t allocations = 0;
+  {
+    pamctl::testing::AllocationCounter c;
+    double row[4] = {1, 2, 3, 4}, out[4];
+    for (int i = 0; i < 100; ++i) {  // through every slot, over the wrap, and into a full ring
+      row[0] = i;
+      for (int k = 0; k < 20; ++k) (void)q.try_push(row);
+      while (q.try_pop(out)) {
+      }
+    }
+    allocations = c.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(q.dropped(), 400u);  // 4 of every 20 pushes found the 16 rows full
+  EXPECT_TRUE(boost::lockfree::spsc_queue<double>(1).is_lock_free());
+}
+
+// Rows of another length through the span overloads: cut, or padded with NaN; a short pop
+// takes the whole row off the ring.
+TEST(LiveQueue, SpanRowsAreCutOrPadded) {
+  SpscRows q(3, 4);
+  const std::vector<double> longer{1, 2, 3, 4}, shorter{5};
+  ASSERT_TRUE(q.try_push(longer));
+  ASSERT_TRUE(q.try_push(shorter));
+  ASSERT_TRUE(q.try_push(longer));
+  std::vector<double> out(3), two(2);
+  ASSERT_TRUE(q.try_pop(out));
+  EXPECT_EQ(out, (std::vector<double>{1, 2, 3}));
+  ASSERT_TRUE(q.try_pop(out));
+  EXPECT_EQ(out[0], 5.0);
+  EXPECT_TRUE(std::isnan(out[1]) && std::isnan(out[2]));
+  ASSERT_TRUE(q.try_pop(two));
+  EXPECT_EQ(two, (std::vector<double>{1, 2}));
+  EXPECT_FALSE(q.try_pop(out));
+  EXPECT_THROW(SpscRows(0, 4), std::invalid_argument);
 }
 
 // ---- the control thread's side ----------------------------------------------------------------

@@ -1,5 +1,5 @@
 // The real-time loop (hw/rt_loop.hpp), the hardware interface (hw/hardware.hpp), the sim backend
-// (hw/sim_hardware.hpp) and the log ring (hw/spsc_ring.hpp). No timing number is ever asserted:
+// (hw/sim_hardware.hpp) and the log ring (spsc_rows.hpp). No timing number is ever asserted:
 // only counts, orders and values.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -19,11 +19,11 @@
 #include "pamctl/hw/hardware.hpp"
 #include "pamctl/hw/rt_loop.hpp"
 #include "pamctl/hw/sim_hardware.hpp"
-#include "pamctl/hw/spsc_ring.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/live/scope.hpp"
 #include "pamctl/sim/simulator.hpp"
+#include "pamctl/spsc_rows.hpp"
 #include "support/process.hpp"
 
 // Last: glibc's <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
@@ -369,7 +369,7 @@ TEST(RtLoop, OverrunCatchUpKeepsEveryDeadline) {
 
 // (f) The SPSC ring.
 TEST(RtSpscRing, PreservesOrderAcrossThreads) {
-  SpscRing ring(64, 2);
+  SpscRows ring(2, 64);
   constexpr std::size_t kRows = 200000;
   std::thread producer([&] {
     for (std::size_t i = 0; i < kRows; ++i) {
@@ -391,7 +391,7 @@ TEST(RtSpscRing, PreservesOrderAcrossThreads) {
 }
 
 TEST(RtSpscRing, FullRingCountsDropsWithoutBlocking) {
-  SpscRing ring(4, 1);
+  SpscRows ring(1, 4);
   for (int i = 0; i < 4; ++i) {
     const double v = i;
     EXPECT_TRUE(ring.try_push(std::span<const double>(&v, 1)));

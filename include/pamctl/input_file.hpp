@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <istream>
 #include <string>
 
@@ -21,6 +22,10 @@ std::uintmax_t check_input_file(const std::filesystem::path& path, const std::st
 /// The whole text of a user input file: check_input_file, then read; InputError when it cannot be
 /// opened ("PATH: cannot open WHAT") or holds NUL bytes ("PATH: not a text file").
 std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
+
+/// A user input file opened to be read in bounded pieces (read_line): check_input_file, then
+/// open (binary); InputError when it cannot be opened ("PATH: cannot open WHAT").
+std::ifstream open_input_file(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
 
 enum class LineRead {
   Ok,      ///< `line` holds the next line (without its '\n')

@@ -11,13 +11,13 @@
 #include "pamctl/error.hpp"
 #include "pamctl/hw/clock.hpp"
 #include "pamctl/hw/rt_settings.hpp"
-#include "pamctl/hw/spsc_ring.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/live/feed.hpp"
 #include "pamctl/live/scope.hpp"
 #include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
 #include "pamctl/loop/velocity.hpp"
+#include "pamctl/spsc_rows.hpp"
 
 namespace pamctl::hw {
 
@@ -66,7 +66,7 @@ namespace {
 // log.csv (if any), polling every 2 ms; drains the ring after done is set.
 class LogWriter {
  public:
-  LogWriter(SpscRing& ring, SignalLog& log, const std::filesystem::path& csv)
+  LogWriter(SpscRows& ring, SignalLog& log, const std::filesystem::path& csv)
       : ring_(ring), log_(log), row_(ring.width()) {
     if (!csv.empty()) {
       f_ = std::fopen(csv.c_str(), "wb");
@@ -114,7 +114,7 @@ class LogWriter {
     drain();  // everything pushed before done
   }
 
-  SpscRing& ring_;
+  SpscRows& ring_;
   SignalLog& log_;
   std::vector<double> row_;
   std::FILE* f_ = nullptr;
@@ -203,7 +203,7 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
   // The live scope's side (allocated here, before the cycle).
   std::unique_ptr<live::ScopeStatus> live_status;
   if (opt.scope) live_status = std::make_unique<live::ScopeStatus>(opt.scope);
-  SpscRing ring(opt.ring_rows, names.size());
+  SpscRows ring(names.size(), opt.ring_rows);
   res.log = SignalLog(names);
   res.log.reserve((steps + 1) / every + 2);
   const auto states = hw.states();

@@ -9,12 +9,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 
 #include "pamctl/error.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/input_file.hpp"
 
 namespace pamctl::identify {
 
@@ -331,9 +330,7 @@ RunLog parse_run_log(std::string_view text, const ColumnMap& m, const std::strin
 
 RunLog read_run_log(const std::string& path, const ColumnMap& m, double atmospheric) {
   // Streamed: only the current line (at most kMaxLogLineChars) and the mapped columns are held.
-  (void)check_input_file(path, "log file", kMaxLogBytes);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open log file");
+  std::ifstream in = open_input_file(path, "log file", kMaxLogBytes);
   LogReader reader(m, path, atmospheric);
   std::string line;
   std::size_t line_no = 0;

@@ -16,25 +16,10 @@
 #include <vector>
 
 #include "pamctl/error.hpp"
+#include "pamctl/io/key_hints.hpp"
 #include "pamctl/params.hpp"
 
 namespace pamctl {
-
-/// Every key path a family of documents can hold ("simulation.duration", list entries as
-/// "plant.disturbances[].start"), for "did you mean 'simulation.duration'?" on a key given in
-/// the wrong section. Gathered once, on first use, by running `probe` (which must read valid
-/// documents that together reach every reader) and recording each key the getters read.
-class KeyCatalogue {
- public:
-  explicit KeyCatalogue(std::function<void()> probe) : probe_(std::move(probe)) {}
-  /// Sorted, without duplicates. Throws what the probe throws (a bug: probes are valid).
-  [[nodiscard]] const std::vector<std::string>& paths() const;
-
- private:
-  std::function<void()> probe_;
-  mutable std::once_flag once_;
-  mutable std::vector<std::string> paths_;
-};
 
 class ConfigSection {
  public:
@@ -86,7 +71,6 @@ class ConfigSection {
   std::vector<double> read_list(const std::string& key, const std::vector<double>& def, std::size_t size, Range r,
                                 bool per_joint);
   void mark(const std::string& key);  ///< key read (or allowed) here
-  [[nodiscard]] std::string unknown_key_hint(const std::string& key, const std::vector<std::string>& known) const;
   YAML::Node node_;
   std::string path_, file_;
   YAML::Node eff_;

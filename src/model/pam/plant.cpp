@@ -1,0 +1,271 @@
+/// @file plant.cpp
+/// PamArmPlant (model/pam/plant.hpp): the initial state, the derivative and the logged signals.
+
+#include "pamctl/model/pam/plant.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "local.hpp"
+
+namespace pamctl {
+
+using pam::local::bad;
+
+PamArmPlant::PamArmPlant(PamRigConfig cfg) : cfg_(std::move(cfg)) {
+  if (cfg_.joints.size() != 2) bad("joints", "the TwoLinkArm needs exactly 2 joints");
+  cfg_.validate();
+  TwoLinkParams ap = cfg_.arm;
+  ap.P2 += cfg_.payload * ap.length * ap.length;  // point mass at the tip of link 2
+  arm_ = std::make_unique<TwoLinkArm>(ap);
+  init();
+}
+
+PamArmPlant::PamArmPlant(PamRigConfig cfg, std::unique_ptr<RigidArm> arm) : cfg_(std::move(cfg)), arm_(std::move(arm)) {
+  cfg_.validate();
+  if (!arm_) throw std::invalid_argument("PamArmPlant: no arm");
+  if (arm_->dof() != cfg_.joints.size()) bad("joints", "needs one entry per arm joint");
+  init();
+}
+
+void PamArmPlant::init() {
+  n_ = cfg_.joints.size();
+  gas_ = {cfg_.reference_density, cfg_.reference_temperature, cfg_.temperature};
+  jd_.resize(n_);
+  std::size_t off = 2 * n_;
+  for (std::size_t j = 0; j < n_; ++j) {
+    const auto& J = cfg_.joints[j];
+    auto& d = jd_[j];
+    d.mc = pam::muscle_constants(J.muscle);
+    if (J.hysteresis.enabled) d.slip = pam::MaxwellSlip(J.hysteresis);
+    d.offset = off;
+    d.p_range = pam::regulator_range(J.valve, cfg_.supply_at(0.0));
+    d.mf = pam::kernel::muscle_factors(d.mc);
+    d.flow = pam::kernel::flow_shape(J.valve.critical_ratio, J.valve.laminar_ratio);
+    d.open = pam::kernel::opening(J.valve.dead_band, J.valve.blend);
+    d.spool_rate = 2.0 * std::numbers::pi * J.valve.bandwidth_hz;
+    d.sqrt_temp = std::sqrt(gas_.T0 / gas_.T);
+    off += 3 + 2 * d.slip.size();
+  }
+  size_ = off;
+
+  // Initial pressures: at rest at q0 (hysteresis states 0, valve centred).
+  Eigen::VectorXd G = Eigen::VectorXd::Zero(idx(n_));
+  Eigen::VectorXd q0(idx(n_));
+  for (std::size_t j = 0; j < n_; ++j) q0[idx(j)] = cfg_.q0[j];
+  arm_->gravity(q0, G);
+  const double ps = cfg_.supply_at(0.0), pm = cfg_.initial_pressure, patm = cfg_.atmospheric_pressure;
+  for (std::size_t j = 0; j < n_; ++j) {
+    const auto& J = cfg_.joints[j];
+    auto& d = jd_[j];
+    if (cfg_.initial_mode == InitialPressure::Equal) {
+      d.p0_ag = d.p0_an = patm + pm;
+      continue;
+    }
+    const double th = cfg_.q0[j] - J.neutral_angle, R = J.pulley_radius;
+    const double e_ag = J.kappa0 + R * th / d.mc.l0, e_an = J.kappa0 - R * th / d.mc.l0;
+    // F = A P_g with A = π r0² [a (1 − k ε)² − b] ≥ 0; A_ag P_ag − A_an P_an = G_j / R, P_ag + P_an = 2 P_m.
+    const double A_ag = pam::tondu_lopez_force(d.mc, 1.0, e_ag), A_an = pam::tondu_lopez_force(d.mc, 1.0, e_an);
+    const std::string field = "initial_pressure (joint " + std::to_string(j) + ")";
+    if (!(A_ag + A_an > 0.0)) bad(field, "both muscles slack at q0: no balancing pressure");
+    const double pg_ag = (G[idx(j)] / R + 2.0 * pm * A_an) / (A_ag + A_an);
+    const double pg_an = 2.0 * pm - pg_ag;
+    if (pg_ag < 0.0 || pg_an < 0.0 || pg_ag > ps || pg_an > ps)
+      bad(field, "the torque balance at q0 needs gauge pressures outside [0, supply] (" + std::to_string(pg_ag) + ", " +
+                     std::to_string(pg_an) + " Pa)");
+    d.p0_ag = patm + pg_ag;
+    d.p0_an = patm + pg_an;
+  }
+  // Pressure regulators: ξ starts at the command whose setpoints differ as the initial pressures do.
+  for (std::size_t j = 0; j < n_; ++j) {
+    const auto& V = cfg_.joints[j].valve;
+    auto& d = jd_[j];
+    d.xi0 = V.type == ValveType::Pressure
+                ? pam::local::regulator_command_for(V.regulator.dead_band, d.p_range, d.p0_ag - d.p0_an)
+                : 0.0;
+  }
+}
+
+void PamArmPlant::initial_state(std::span<double> x) const {
+  std::fill(x.begin(), x.end(), 0.0);
+  for (std::size_t j = 0; j < n_; ++j) {
+    x[j] = cfg_.q0[j];
+    x[n_ + j] = cfg_.dq0[j];
+    const auto& d = jd_[j];
+    x[d.offset] = d.p0_ag;
+    x[d.offset + 1] = d.p0_an;
+    x[d.offset + 2] = d.xi0;  // flow: spool centred (0); hysteresis elements relaxed (z = 0)
+  }
+}
+
+namespace {
+
+// PamArmPlant::force() as a local inline function, for derivative() (see pam::local).
+inline double muscle_tension(const pam::MuscleConstants& mc, const pam::kernel::MuscleFactors& mf,
+                             const pam::MaxwellSlip& slip, double patm, double p_abs, double eps, double deps,
+                             const double* z, const HysteresisParams& h) noexcept {
+  const double pg = p_abs - patm;
+  double f = pam::kernel::tondu_lopez_force(mc, mf, pg, eps);
+  if (slip.size() > 0) f -= std::max(0.0, pg) / h.p_ref * pam::local::slip_force(slip, z);
+  return std::max(0.0, f) + pam::local::wall_force(mc, eps, deps);
+}
+
+}  // namespace
+
+double PamArmPlant::force(const JointData& d, double p_abs, double eps, double deps, const double* z,
+                          const HysteresisParams& h) const noexcept {
+  return muscle_tension(d.mc, d.mf, d.slip, cfg_.atmospheric_pressure, p_abs, eps, deps, z, h);
+}
+
+void PamArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
+                             std::span<double> dx) const noexcept {
+  const std::size_t n = n_;
+  const double patm = cfg_.atmospheric_pressure;
+  const double ps = patm + cfg_.supply_at(t);
+  const double npoly = cfg_.polytropic_index, RT = cfg_.gas_constant * cfg_.temperature;
+  std::array<double, kMaxJoints> tau{};
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto& J = cfg_.joints[j];
+    const auto& d = jd_[j];
+    const auto& V = J.valve;
+    const std::size_t o = d.offset, N = d.slip.size();
+    const double R = J.pulley_radius, l0 = d.mc.l0;
+    const double th = x[j] - J.neutral_angle, dth = x[n + j];
+    const double e_ag = J.kappa0 + R * th / l0, e_an = J.kappa0 - R * th / l0;
+    const double de_ag = R * dth / l0, de_an = -de_ag;
+    const double p_ag = std::max(x[o], 1.0), p_an = std::max(x[o + 1], 1.0), xi = x[o + 2];
+    const double* z_ag = x.data() + o + 3;
+    const double* z_an = z_ag + N;
+
+    if (V.type == ValveType::Pressure) {
+      // One regulator per muscle: setpoint from the (lagged) command, lag τ1 with a hysteresis band.
+      const auto& G = V.regulator;
+      const double xc = pam::local::regulator_command(V, u[j]);
+      dx[o + 2] = G.order == 2 ? (xc - xi) / G.command_time_constant : 0.0;
+      const double c = G.order == 2 ? xi : xc;
+      const double cap = std::max(0.0, ps - patm), pr = d.p_range;
+      const double set_ag = std::min(pr * pam::local::regulator_shape(c, G.dead_band), cap);
+      const double set_an = std::min(pr * pam::local::regulator_shape(1.0 - c, G.dead_band), cap);
+      const double half = 0.5 * G.hysteresis * pr, w = G.blend * pr;
+      const double V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e_ag) + d.mc.dead_volume;
+      const double V_an = pam::kernel::muscle_volume(d.mc, d.mf, e_an) + d.mc.dead_volume;
+      const double Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_ag) * de_ag;
+      const double Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_an) * de_an;
+      dx[o] = pam::smooth_dead_zone(set_ag - (p_ag - patm), half, w) / G.time_constant - npoly * p_ag * Vd_ag / V_ag;
+      dx[o + 1] =
+          pam::smooth_dead_zone(set_an - (p_an - patm), half, w) / G.time_constant - npoly * p_an * Vd_an / V_an;
+    } else {
+      // Spool: first order towards the normalised command.
+      const double uc = std::clamp(u[j], V.u_min, V.u_max) - V.u_centre;
+      double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
+      if (V.invert) s = -s;
+      dx[o + 2] = d.spool_rate * (s - xi);
+
+      // Metering edges: ξ > 0 opens supply → agonist and antagonist → exhaust, ξ < 0 the others.
+      const double op = pam::kernel::valve_opening(xi, d.open);
+      const double on = pam::kernel::valve_opening(-xi, d.open);
+      const double Cm = V.sonic_conductance, Cl = V.leakage_conductance, rho0 = gas_.rho0, sq = d.sqrt_temp;
+      const double sc_p = (Cm * op + Cl) * rho0 * sq, sc_n = (Cm * on + Cl) * rho0 * sq;  // C ρ0 sqrt(T0/T)
+      const double md_ag =
+          pam::kernel::mass_flow(sc_p, ps, p_ag, d.flow) - pam::kernel::mass_flow(sc_n, p_ag, patm, d.flow);
+      const double md_an =
+          pam::kernel::mass_flow(sc_n, ps, p_an, d.flow) - pam::kernel::mass_flow(sc_p, p_an, patm, d.flow);
+
+      const double V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e_ag) + d.mc.dead_volume;
+      const double V_an = pam::kernel::muscle_volume(d.mc, d.mf, e_an) + d.mc.dead_volume;
+      const double Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_ag) * de_ag;
+      const double Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_an) * de_an;
+      dx[o] = npoly / V_ag * (RT * md_ag - p_ag * Vd_ag);  // pam::pressure_rate with R_gas T prepared
+      dx[o + 1] = npoly / V_an * (RT * md_an - p_an * Vd_an);
+    }
+
+    if (N > 0) {
+      pam::local::slip_rates(d.slip, z_ag, de_ag, dx.data() + o + 3);
+      pam::local::slip_rates(d.slip, z_an, de_an, dx.data() + o + 3 + N);
+    }
+    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
+    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an, J.hysteresis);
+    tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, dth);
+    if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
+    dx[j] = dth;
+  }
+  const auto ni = idx(n);
+  const Eigen::Map<const Eigen::VectorXd> q(x.data(), ni), dq(x.data() + n, ni), tv(tau.data(), ni);
+  Eigen::Map<Eigen::VectorXd> ddq(dx.data() + n, ni);
+  arm_->forward_dynamics(q, dq, tv, ddq);
+}
+
+void PamArmPlant::joints(std::span<const double> x, Measurement& m) const noexcept {
+  for (std::size_t i = 0; i < n_; ++i) {
+    m.q[idx(i)] = x[i];
+    m.dq[idx(i)] = x[n_ + i];
+  }
+}
+
+void PamArmPlant::sense_pressures(std::span<const double> x, double* out) const noexcept {
+  for (std::size_t j = 0; j < n_; ++j) {
+    out[2 * j] = x[jd_[j].offset];
+    out[2 * j + 1] = x[jd_[j].offset + 1];
+  }
+}
+
+PamArmPlant::Pair PamArmPlant::pressures(std::span<const double> x, std::size_t j) const noexcept {
+  return {x[jd_[j].offset], x[jd_[j].offset + 1]};
+}
+
+PamArmPlant::Pair PamArmPlant::contractions(std::span<const double> x, std::size_t j) const noexcept {
+  const auto& J = cfg_.joints[j];
+  const double r = J.pulley_radius * (x[j] - J.neutral_angle) / jd_[j].mc.l0;
+  return {J.kappa0 + r, J.kappa0 - r};
+}
+
+PamArmPlant::Pair PamArmPlant::volumes(std::span<const double> x, std::size_t j) const noexcept {
+  const auto e = contractions(x, j);
+  const auto& mc = jd_[j].mc;
+  return {pam::muscle_volume(mc, e.ag) + mc.dead_volume, pam::muscle_volume(mc, e.an) + mc.dead_volume};
+}
+
+PamArmPlant::Pair PamArmPlant::muscle_forces(std::span<const double> x, std::size_t j) const noexcept {
+  const auto& J = cfg_.joints[j];
+  const auto& d = jd_[j];
+  const auto e = contractions(x, j);
+  const double de = J.pulley_radius * x[n_ + j] / d.mc.l0;
+  const double* z = x.data() + d.offset + 3;
+  return {force(d, std::max(x[d.offset], 1.0), e.ag, de, z, J.hysteresis),
+          force(d, std::max(x[d.offset + 1], 1.0), e.an, -de, z + d.slip.size(), J.hysteresis)};
+}
+
+double PamArmPlant::muscle_torque(std::span<const double> x, std::size_t j) const noexcept {
+  const auto f = muscle_forces(x, j);
+  return cfg_.joints[j].pulley_radius * (f.ag - f.an);
+}
+
+std::vector<std::string> PamArmPlant::internal_names() const {
+  std::vector<std::string> names;
+  for (const char* base : {"P_ag", "P_an", "xi", "eps_ag", "eps_an", "F_ag", "F_an", "tau_m", "tau_f"})
+    for (std::size_t j = 0; j < n_; ++j) names.push_back(base + std::to_string(j + 1));
+  return names;
+}
+
+void PamArmPlant::internals(std::span<const double> x, double* out) const noexcept {
+  const std::size_t n = n_;
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto p = pressures(x, j);
+    const auto e = contractions(x, j);
+    const auto f = muscle_forces(x, j);
+    out[0 * n + j] = p.ag;
+    out[1 * n + j] = p.an;
+    out[2 * n + j] = x[jd_[j].offset + 2];
+    out[3 * n + j] = e.ag;
+    out[4 * n + j] = e.an;
+    out[5 * n + j] = f.ag;
+    out[6 * n + j] = f.an;
+    out[7 * n + j] = cfg_.joints[j].pulley_radius * (f.ag - f.an);
+    out[8 * n + j] = pam::joint_friction(cfg_.joints[j].friction, x[n + j]);
+  }
+}
+
+}  // namespace pamctl
