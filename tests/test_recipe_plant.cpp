@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <numbers>
 #include <span>
 
 #include "pamctl/control/baselines.hpp"
@@ -66,9 +68,10 @@ PidConfig one_joint_pid() {
 
 }  // namespace
 
-// The bound: after a 1 s transient, a PID on the toy tracks a 0.5 rad, 0.5 Hz sinusoid within
-// 0.01 rad (the steady error of this loop is about 2 mrad; a broken plant, a wrong sign or a
-// state the simulator does not integrate misses it by orders of magnitude).
+// The bound: after a 1 s transient, the PID on the toy tracks a 0.5 rad, 0.5 Hz sinusoid with
+// the error the linear loop predicts, A |E/R(jω)| with E/R = (m s³ + c s²) / (m s³ + (c + Kd) s²
+// + Kp s + Ki) = 0.0247 rad here, within 10 % (sampling and the transient's remains). A broken
+// plant, a wrong sign or a state the simulator does not integrate misses it by far.
 TEST(RecipePlant, AToyPlantIsDrivenByAControllerThroughTheSimulatorAndTracks) {
   const DampedMass plant(2.0, 0.5, 0.0);
   const SinusoidReference ref(SinusoidConfig{{0.0}, {0.5}, {0.5}, {0.0}});
@@ -85,8 +88,11 @@ TEST(RecipePlant, AToyPlantIsDrivenByAControllerThroughTheSimulatorAndTracks) {
     largest_u = std::max(largest_u, std::abs(r.log.at(k, u)));
     if (r.log.at(k, t) >= 1.0) worst = std::max(worst, std::abs(r.log.at(k, q) - r.log.at(k, qd)));
   }
-  EXPECT_LT(worst, 0.01);
-  EXPECT_GT(worst, 0.0);       // it is the plant that moves, not a copy of the reference
+  const double m = 2.0, c = 0.5, Kp = 400.0, Ki = 200.0, Kd = 60.0, A = 0.5;
+  const std::complex<double> s(0.0, 2.0 * std::numbers::pi * 0.5);
+  const double predicted = A * std::abs((m * s * s * s + c * s * s) / (m * s * s * s + (c + Kd) * s * s + Kp * s + Ki));
+  EXPECT_NEAR(predicted, 0.0247, 5e-4);
+  EXPECT_NEAR(worst, predicted, 0.1 * predicted);
   EXPECT_LE(largest_u, 50.0);  // the plant's input range is applied
   for (const auto& name : r.log.names()) EXPECT_NE(name.rfind("plant.", 0), 0u) << name;  // no internals declared
 }
