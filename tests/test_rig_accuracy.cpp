@@ -86,7 +86,7 @@ TEST(RigAccuracy, ObserverDriveDefaultSubstepsWithinBoundOfX40Reference) {
   expect_within_bound("rig-paper-observer.yaml");
 }
 
-// The friction's tanh(v) is evaluated as sign(v) (1 − e)/(1 + e), e = exp(−2|v|) (pam.cpp): it
+// The friction's tanh(v) is evaluated as sign(v) (1 − e)/(1 + e), e = exp(−2|v|) (src/model/pam/local.hpp): it
 // stays within a few ulp of 1 of std::tanh (absolute), i.e. the friction torque within
 // 4 ε (|τ_s| + |τ_c|) of the std::tanh formula over stiction, Stribeck and sliding velocities.
 TEST(RigAccuracy, FrictionWithTwoExponentialsIsTheTanhFormula) {
