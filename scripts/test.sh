@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# The test job (also CI's, through .ci/run): install dependencies, check formatting, build
-# everything (library, CLI, tests, benchmarks) with warnings as errors and with
-# AddressSanitizer + UndefinedBehaviorSanitizer, run the whole CTest suite, build and run an
-# external CMake project against the installed tree (tests/consumer/), run the browser tests
-# in headless chromium (tests/browser/: report.html, the live scope), then build the
-# libFuzzer targets (clang) and fuzz the scenario and CSV readers for PAMCTL_FUZZ_SECONDS
-# (default 60) per target (fuzz/run.sh; 0 skips).
+# The test job (also CI's, through .ci/run): install dependencies (`install-deps.sh test`: the
+# main job's and the tests'), check formatting, build everything (library, CLI, tests,
+# benchmarks) with warnings as errors and with AddressSanitizer + UndefinedBehaviorSanitizer,
+# run the whole CTest suite, build and run an external CMake project against the installed tree
+# (tests/consumer/), run the browser tests in headless chromium (tests/browser/: report.html,
+# the live scope), then build the libFuzzer targets (clang) and fuzz the scenario and CSV
+# readers for PAMCTL_FUZZ_SECONDS (default 60) per target (fuzz/run.sh; 0 skips).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
+bash scripts/install-deps.sh test
 
 echo "== clang-format check [${SECONDS} s]"
 mapfile -t sources < <(git ls-files '*.cpp' '*.hpp' 2>/dev/null || find include src apps tests bench -name '*.[ch]pp')
