@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPAMCTL_BUILD_TESTS=OFF -DPAMCTL_BUILD_PYTHON=ON >/dev/null
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPAMCTL_BUILD_TESTS=OFF -DPAMCTL_BUILD_BENCHMARKS=ON \
+  -DPAMCTL_BUILD_PYTHON=ON >/dev/null
 cmake --build build --target pamctl_cli pamctl_bench pamctl_py
 ./build/pamctl reproduce -o results/reproduce --force "$@"
