@@ -1,6 +1,6 @@
 // Simulation throughput of the PAM rig (issue 6/7): 20 s of the nominal rig scenario with
 // logging on, per controller; the counter "x_real_time" is simulated seconds per CPU second.
-// substeps 0 = the rig scenario's default (what `pamctl run` uses; docs/pam-model.md
+// substeps 0 = the rig scenario's default (what `pamctl run` uses; docs/pam-accuracy.md
 // "Simulation speed"), the other captures fix the RK4 substeps per 1 ms period.
 #include <benchmark/benchmark.h>
 

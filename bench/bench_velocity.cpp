@@ -4,7 +4,7 @@
 // max of q̇_est − q̇ [rad/s] from t = 10 s, gain and lag_ms of the fundamental (sinusoids), then
 // the time of one update of two joints. Run:
 //   build/bench/pamctl_bench --benchmark_filter=Velocity
-// The numbers are in docs/pam-model.md, "Velocity estimators".
+// The numbers are in docs/rig-loop.md, "Velocity estimators".
 #include <benchmark/benchmark.h>
 
 #include <memory>

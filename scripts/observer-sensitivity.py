@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """What a wrong valve conductance does to the encoders-only observer drive (issue 18;
-docs/pam-model.md "Encoders only, volts out"): scenarios/rig-paper-observer.yaml with the
+docs/rig-volts.md "Encoders only, volts out"): scenarios/rig-paper-observer.yaml with the
 simulated rig's sonic conductance at k x the model's, while the observer keeps believing the
 model's (observer_conductance_scale = 1/k), for each controller type and momentum-residual gain.
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """RMSE of every controller on the rig's robustness and fault scenarios and on the noisy rig
-sinusoid of issue 16, with one pamctl binary: the table docs/pam-model.md quotes, and the
+sinusoid of issue 16, with one pamctl binary: the table docs/rig-robustness.md quotes, and the
 before/after check of a change (run it with the old and the new build, then --diff).
 
   python3 scripts/robustness-table.py [--pamctl BIN] [--jobs N] [--drive MODE] [--types A,B] --json OUT.json

@@ -102,7 +102,7 @@ TEST(ChamberObserver, AnInitialErrorDecays) {
 
 // Closed loop on the paper's steps: encoders only through the observer tracks as well as the
 // inverse on measured pressures (within 15 % + 1 mrad), and 4 times better than reading the law's
-// output as volts (the paper's way, which the model does not support: docs/pam-model.md).
+// output as volts (the paper's way, which the model does not support: docs/rig-volts.md).
 TEST(ChamberObserver, EncodersOnlyTracksLikeThePressureSensedInverse) {
   for (const char* type : {"eafsmc", "smc"}) {
     const Scenario obs = with_controller(load_scenario(kScenarios / "rig-paper-observer.yaml"), type);

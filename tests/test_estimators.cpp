@@ -4,7 +4,7 @@
 // and 0.13 Hz, issue 16's table) and a fast one (0.25 rad at 1 Hz, |q̈| ≤ 9.9 rad/s², the step
 // reference's range), exact, quantised to 14400 counts/rev, and with seeded Gaussian angle noise
 // σ = 5e-4 rad before the encoder. The bounds are the measured values (Ts = 1 ms, defaults:
-// f_c = 20 Hz, L = 10 rad/s², q_a = 1 rad²/s³; docs/pam-model.md, "Velocity estimators") with a
+// f_c = 20 Hz, L = 10 rad/s², q_a = 1 rad²/s³; docs/rig-loop.md, "Velocity estimators") with a
 // margin. Then missing readings, no allocation in update(), and the scenario keys.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The rig model's open-loop responses (issue 18, item 1; docs/pam-model.md "Open-loop
+// The rig model's open-loop responses (issue 18, item 1; docs/rig-volts.md "Open-loop
 // responses"): valve volts steps into blocked and free joints, with the pressure time
 // constants, the pressure rate per volt around the centre (the integrator between volts and
 // torque), the centred-valve drift and the joint-angle response. Each test prints its

@@ -1,4 +1,4 @@
-// The PAM rig with proportional pressure regulators (valve.type pressure, docs/pam-model.md
+// The PAM rig with proportional pressure regulators (valve.type pressure, docs/pam-pneumatics.md
 // "Valve types"): the static map and its inverse, the first- and second-order step response, the
 // dead band, the hysteresis band, volume changes of the muscles, the configuration checks.
 #include <gtest/gtest.h>

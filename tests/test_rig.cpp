@@ -201,7 +201,7 @@ TEST(RigScenario, BadRigInputNamesTheKey) {
 }
 
 // Every controller keeps the nominal rig stable on the paper's step sequence (10 s: the first
-// step and back). Bound stated in docs/pam-model.md: no abort, no safe state, max|e| < 0.5 rad
+// step and back). Bound stated in docs/rig-robustness.md: no abort, no safe state, max|e| < 0.5 rad
 // for t >= 2 s (the rig's fuzzy and switching laws are far from the rigid-arm precision).
 class RigEveryController : public ::testing::TestWithParam<std::string> {};
 

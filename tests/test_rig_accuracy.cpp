@@ -1,5 +1,5 @@
 // The rig's default integration against a ×40 reference (issue 19, part 5): the rig scenarios
-// run RK4 with 3 substeps per 1 ms period (h = 333 µs); docs/pam-model.md "Simulation speed"
+// run RK4 with 3 substeps per 1 ms period (h = 333 µs); docs/pam-accuracy.md "Simulation speed"
 // states how close that stays to 200 substeps (40 × the former default of 5), and these tests
 // hold it to that bound. The closed loop (encoder and D/A quantisation, adaptation) amplifies
 // any difference in the plant's arithmetic, so the trajectories do not converge with h.
@@ -23,7 +23,7 @@ namespace {
 
 const std::filesystem::path kScenarios = PAMCTL_SOURCE_DIR "/scenarios";
 
-// The documented bound (docs/pam-model.md "Simulation speed").
+// The documented bound (docs/pam-accuracy.md "Simulation speed").
 constexpr int kReferenceSubsteps = 200;
 constexpr double kRmseTolerance = 0.01;      // per-joint RMSE, relative to the reference's
 constexpr double kMaxErrorTolerance = 0.02;  // per-joint max|e|, relative to the reference's
@@ -55,7 +55,7 @@ void expect_within_bound(const std::string& file) {
   ASSERT_FALSE(ref.aborted) << ref.abort_reason;
   ASSERT_EQ(fast.log.rows(), ref.log.rows());
   const Metrics mf = compute_metrics(fast.log, s.metrics, "u"), mr = compute_metrics(ref.log, s.metrics, "u");
-  // The measured differences, one line per joint (docs/pam-model.md "Simulation speed" quotes them).
+  // The measured differences, one line per joint (docs/pam-accuracy.md "Simulation speed" quotes them).
   for (std::size_t j = 0; j < 2; ++j) {
     SCOPED_TRACE("joint " + std::to_string(j + 1));
     const std::string J = std::to_string(j + 1);

@@ -131,7 +131,7 @@ ControlStatus FuzzySlidingModeController::update(double /*t*/, double dt_period,
   const double dt = started_ ? dt_period : 0.0;  // no previous s at the first sample
   // ṡ: backward difference through a first-order low-pass, discretised by backward Euler:
   // a = dt/(τ + dt) (fuzzy-CMAC uses the exact ZOH factor 1 − e^{−dt/τ}; at 1 kHz and 20 Hz they
-  // are 0.112 and 0.118). Kept: the FSMC family's documented results (Table 2, pam-model.md) use it.
+  // are 0.112 and 0.118). Kept: the FSMC family's documented results (Table 2, rig-robustness.md) use it.
   if (dt > 0) {
     const double tau = 1.0 / (2.0 * std::numbers::pi * c_.ds_cutoff_hz);
     const double a = dt / (tau + dt);

@@ -120,7 +120,7 @@ ControllerConfig default_controller_config(std::string_view type, std::string_vi
   ControllerConfig c;
   c.type = row.name;
   c.params = row.defaults(plant);
-  // On the rig: k_tau = 1.2 V/(N m), a ≈ 30 Hz torque loop (docs/pam-model.md "Controllers in volts").
+  // On the rig: k_tau = 1.2 V/(N m), a ≈ 30 Hz torque loop (docs/rig-volts.md "Controllers in volts").
   if (plant == "pam-rig") c.drive_config.torque_gain = Eigen::Vector2d(1.2, 1.2);
   JointBroadcast b(n);  // the defaults are written for two joints
   row.visit(b, c.params);

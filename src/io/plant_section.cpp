@@ -100,7 +100,7 @@ void read_hysteresis(ConfigSection sec, HysteresisParams& h) {
 /// The rig's own arm: the paper's arm scaled by 1/20 (P1 = 0.05, P2 = 0.1 kg m², l = 0.25 m,
 /// i.e. m1 = 0.8 kg, m2 = 1.6 kg at the link tips), horizontal like the paper's study (G = 0).
 /// The paper's P1 = 1, P2 = 2 kg m² would need ≈ 36 N m at its step accelerations; the muscle
-/// pairs give ≈ 4–9 N m at 4 bar. docs/pam-model.md "The rig scenario".
+/// pairs give ≈ 4–9 N m at 4 bar. docs/rig-loop.md "The rig scenario".
 PamRigConfig rig_defaults() {
   PamRigConfig r;
   r.arm = TwoLinkParams{0.05, 0.1, 0.25, false, 9.81};

@@ -129,7 +129,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     s.simulation.sensors.pressure = true;
     s.simulation.supervisor.tracking_limit = 0.75;  // deviation watchdog [rad] (1 s)
     s.simulation.actuator.dac_bits = 12;
-    s.simulation.substeps = 3;  // RK4 h = 333 µs: stable, as close to 200 substeps as 5 (pam-model.md)
+    s.simulation.substeps = 3;  // RK4 h = 333 µs: stable, as close to 200 substeps as 5 (pam-accuracy.md)
   }
   io::read_reference(top.section("reference"), s.reference, n, base_dir);
   io::read_controller(top.section("controller"), s.controller, n, s.controller_defaults, s.plant.type, base_dir);

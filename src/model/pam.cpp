@@ -193,7 +193,7 @@ inline double wall_force(const MuscleConstants& c, double eps, double deps) noex
   return std::max(0.0, c.wall_stiffness * d + c.wall_damping * d * dd);
 }
 
-// Joint friction (docs/pam-model.md "Joint friction"):
+// Joint friction (docs/pam-friction-hysteresis.md "Joint friction"):
 //   τ_f = (F_c + (F_s − F_c) exp(−w²)) tanh(v) + b q̇,  w = q̇ / v_s,  v = q̇ / v_ε,
 // with tanh(v) = sign(v) (1 − e)/(1 + e), e = exp(−2|v|): two calls of glibc's exp instead of
 // exp and tanh (whose expm1 costs more), within 4 ulp of 1 of std::tanh (absolute; tests/test_rig_accuracy.cpp). The
@@ -259,7 +259,7 @@ inline double slip_force(const MaxwellSlip& m, const double* z) noexcept {
 
 // ---- prepared kernels -------------------------------------------------------------
 // The formulas of the public functions below with their configuration-only sub-expressions
-// passed in precomputed (docs/pam-model.md "Simulation speed"). Each kernel performs the public
+// passed in precomputed (docs/pam-accuracy.md "Simulation speed"). Each kernel performs the public
 // function's floating-point operations in the same order, and a precomputed constant is the
 // value the plain formula computes on the fly, so PamArmPlant::derivative(), which calls the
 // kernels with constants prepared once in init(), gives bit for bit the plain formulas' results.

@@ -1,7 +1,7 @@
 #pragma once
 /// @file chamber_observer.hpp
 /// An estimate of the PAM rig's chamber pressures from what an encoders-only rig knows: the
-/// valve command it sent and the joint angles it measured (issue 18; docs/pam-model.md
+/// valve command it sent and the joint angles it measured (issue 18; docs/rig-volts.md
 /// "Encoders only, volts out").
 ///
 /// @system ChamberObserver

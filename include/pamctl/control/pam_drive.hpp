@@ -1,6 +1,6 @@
 #pragma once
 /// @file pam_drive.hpp
-/// How a controller drives the PAM rig in volts (SPEC §7, docs/pam-model.md "Controllers in volts").
+/// How a controller drives the PAM rig in volts (SPEC §7, docs/rig-volts.md "Controllers in volts").
 ///
 /// `PamDrive` wraps any torque-level controller (the inner law) and turns its output into the
 /// valve voltages u_j ∈ [0, 10] V (the simulator saturates and D/A-quantises them):
@@ -22,7 +22,7 @@
 ///   pam::regulator_volts; the measured pressures are then only logged (τ̂).
 /// * **observer** — the same torque loop on pressures estimated by a ChamberObserver (the
 ///   nominal rig's pneumatics run open loop on the sent command and the measured angles):
-///   what an encoders-only rig can do (docs/pam-model.md "Encoders only, volts out"). No
+///   what an encoders-only rig can do (docs/rig-volts.md "Encoders only, volts out"). No
 ///   pressure sensors are needed.
 ///
 /// The inner controller is frozen whenever the drive is (freeze_adaptation is forwarded).
@@ -55,7 +55,7 @@ struct PamDriveConfig {
   /// arm's measured momentum says it misses (a biased pressure estimate, force error, friction).
   /// 0: none, the torque loop trusts the chamber observer alone. Default 5 1/s: with the rig's
   /// valve conductance 4.4 times off it cuts SMC's RMSE 7-fold, and costs little at the right one
-  /// (docs/pam-model.md "Encoders only, volts out", scripts/observer-sensitivity.py).
+  /// (docs/rig-volts.md "Encoders only, volts out", scripts/observer-sensitivity.py).
   double observer_momentum_gain = 5.0;
 };
 

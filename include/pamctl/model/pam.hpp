@@ -85,7 +85,7 @@ enum class ValveType {
 /// Output: Ṗ = −n P V̇/V + dz(P_set − P_g)/τ1, dz = 0 within ±h/2 (the regulator's valve is
 /// closed there: the chamber is closed), C¹ quadratic over `blend`, then slope 1. The regulator
 /// compensates the muscle's volume changes through its own loop (the −n P V̇/V term is what its
-/// lag lets through); its output flow limit is not modelled. docs/pam-model.md "Valve types".
+/// lag lets through); its output flow limit is not modelled. docs/pam-pneumatics.md "Valve types".
 struct PressureRegulatorParams {
   /// Setpoint at full command, gauge [Pa]; 0 = the supply pressure at t = 0. The setpoint is
   /// always capped at the supply pressure P_s(t).
@@ -288,7 +288,7 @@ class MaxwellSlip {
   int p_ = 8;
 };
 
-/// The plant's prepared kernels (docs/pam-model.md "Simulation speed"): the formulas of the
+/// The plant's prepared kernels (docs/pam-accuracy.md "Simulation speed"): the formulas of the
 /// functions above with their configuration-only factors computed once. Every kernel performs
 /// the plain function's floating-point operations in the same order, so its result is bit for
 /// bit the plain function's (the public functions call the kernels with freshly computed factors).

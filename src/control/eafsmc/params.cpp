@@ -113,7 +113,7 @@ EafsmcConfig eafsmc_defaults(std::string_view plant) {
     // through the premise the noise teaches F̂(s) a slope that grows until the loop chatters
     // (0.19 / 0.22 rad on the noisy sinusoid). The premise gain 0.25 keeps that noise to a
     // small part of an eq-46 set (g σ_s ≈ 0.016 against their spacing 0.5), χ_f = 700 and the
-    // σ-modification 0.01/s bound θ over hours. From the sweep in docs/pam-model.md ("Noise and
+    // σ-modification 0.01/s bound θ over hours. From the sweep in docs/rig-robustness.md ("Noise and
     // the premise"): noisy sinusoid 0.0047 / 0.0129 rad (noise-free 0.0053 / 0.0130),
     // nominal steps 0.016 / 0.015 rad. Before: premise gain 1, χ_f = 500, no leakage.
     c.parameter_set = "rig";
