@@ -13,7 +13,7 @@ namespace pamctl::pam {
 
 // ---- prepared kernels -------------------------------------------------------------
 // The formulas of the public functions below with their configuration-only sub-expressions
-// passed in precomputed (docs/pam-model.md "Simulation speed"). Each kernel performs the public
+// passed in precomputed (docs/pam-accuracy.md "Simulation speed"). Each kernel performs the public
 // function's floating-point operations in the same order, and a precomputed constant is the
 // value the plain formula computes on the fly, so PamArmPlant::derivative(), which calls the
 // kernels with constants prepared once in init(), gives bit for bit the plain formulas' results.

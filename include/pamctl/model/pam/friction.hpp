@@ -1,6 +1,6 @@
 #pragma once
 /// @file friction.hpp
-/// The joint friction of the PAM rig (docs/pam-model.md "Joint friction"): Coulomb, Stribeck and
+/// The joint friction of the PAM rig (docs/pam-friction-hysteresis.md "Joint friction"): Coulomb, Stribeck and
 /// viscous terms, smoothed through zero velocity.
 
 namespace pamctl {

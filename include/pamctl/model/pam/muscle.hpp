@@ -97,7 +97,7 @@ class MaxwellSlip {
   int p_ = 8;
 };
 
-/// The plant's prepared kernels (docs/pam-model.md "Simulation speed"): the formulas of the
+/// The plant's prepared kernels (docs/pam-accuracy.md "Simulation speed"): the formulas of the
 /// functions above with their configuration-only factors computed once. Every kernel performs
 /// the plain function's floating-point operations in the same order, so its result is bit for
 /// bit the plain function's (the public functions call the kernels with freshly computed factors).
