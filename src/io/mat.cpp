@@ -2,13 +2,13 @@
 /// log.mat through matio (include/pamctl/io/mat.hpp). matio copies the data it is given
 /// (no MAT_F_DONT_COPY_DATA), and freeing a struct or cell frees its fields.
 
+#include "pamctl/io/mat.hpp"
+
 #include <matio.h>
 
 #include <algorithm>
 #include <memory>
 #include <stdexcept>
-
-#include "pamctl/io/mat.hpp"
 
 namespace pamctl {
 

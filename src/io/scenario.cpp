@@ -9,8 +9,8 @@
 #include <limits>
 #include <sstream>
 
-#include "pamctl/io/config_reader.hpp"
 #include "pamctl/input_file.hpp"
+#include "pamctl/io/config_reader.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "sections.hpp"
 

@@ -17,9 +17,9 @@
 #include "../io/csv_fields.hpp"
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/input_file.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/input_file.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "pamctl/params.hpp"
 

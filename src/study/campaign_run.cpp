@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "pamctl/error.hpp"
-#include "pamctl/interrupt.hpp"
 #include "pamctl/input_file.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/campaign.hpp"

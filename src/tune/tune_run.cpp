@@ -15,8 +15,8 @@
 
 #include "../io/csv_fields.hpp"
 #include "pamctl/error.hpp"
-#include "pamctl/interrupt.hpp"
 #include "pamctl/input_file.hpp"
+#include "pamctl/interrupt.hpp"
 #include "pamctl/params.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
