@@ -27,6 +27,12 @@ std::string number_text(double v) {
   return {buf, r.ptr};
 }
 
+std::string Range::bound_text() const {
+  const std::string d = describe();
+  constexpr std::string_view prefix = "a number ";
+  return d.rfind(prefix, 0) == 0 ? d.substr(prefix.size()) : d;
+}
+
 std::string Range::describe() const {
   const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
   if (lo_inf && hi_inf) return "a finite number";
@@ -46,6 +52,42 @@ void JointBroadcast::joint_matrix(const Param&, Eigen::MatrixXd& m) {
   Eigen::MatrixXd out = Eigen::MatrixXd::Constant(n, n, m.size() > 1 ? m(0, 1) : 0.0);
   out.diagonal().setConstant(m.size() ? m(0, 0) : 0.0);
   m = out;
+}
+
+std::string DeclaredRangeCheck::path(const Param& p) const {
+  std::string key;
+  for (const auto& s : sections_) key += s + ".";
+  return key + std::string(p.key);
+}
+
+void DeclaredRangeCheck::fail_range(const Param& p) const {
+  throw ParamError(path(p), who_ + ": " + std::string(p.key) + " must be " + p.range.bound_text());
+}
+
+void DeclaredRangeCheck::number(const Param& p, double& v) {
+  if (!std::isfinite(v) || !p.range.contains(v)) fail_range(p);
+}
+
+void DeclaredRangeCheck::joint_vector(const Param& p, Eigen::VectorXd& v) {
+  if (n_ > 0 && v.size() != static_cast<Eigen::Index>(n_))
+    throw ParamError(path(p),
+                     who_ + ": " + std::string(p.key) + " needs one entry per joint (" + std::to_string(n_) + ")");
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]) || !p.range.contains(v[i])) fail_range(p);
+}
+
+void DeclaredRangeCheck::joint_matrix(const Param& p, Eigen::MatrixXd& m) {
+  if (n_ > 0 && (m.rows() != static_cast<Eigen::Index>(n_) || m.cols() != static_cast<Eigen::Index>(n_)))
+    throw ParamError(path(p),
+                     who_ + ": " + std::string(p.key) + " must be " + std::to_string(n_) + " x " + std::to_string(n_));
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    if (!std::isfinite(m.data()[i]) || !p.range.contains(m.data()[i])) fail_range(p);
+}
+
+void DeclaredRangeCheck::begin_section(std::string_view key, std::string_view) { sections_.emplace_back(key); }
+
+void DeclaredRangeCheck::end_section() {
+  if (!sections_.empty()) sections_.pop_back();
 }
 
 void ParamTable::add(const Param& p, std::string kind, std::string value, std::string allowed) {

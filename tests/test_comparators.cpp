@@ -160,8 +160,8 @@ TEST(Comparators, FcmacSmcParametersComeFromTheScenario) {
   EXPECT_EQ(s.controller.get<FcmacSmcConfig>().law, FcmacLaw::Lyapunov);
   auto c = make_controller(s);
   EXPECT_EQ(c->name(), "fcmac-smc");
-  EXPECT_EQ(c->rule_count(), 3u * 5u * 5u);  // n_l · n_e² cells per joint
-  EXPECT_EQ(c->rules_total(), 2u * 75u);
+  EXPECT_EQ(introspect(*c).rule_count(), 3u * 5u * 5u);  // n_l · n_e² cells per joint
+  EXPECT_EQ(introspect(*c).rules_total(), 2u * 75u);
   try {
     (void)parse_scenario("controller: {type: fcmac-smc, law: hebbian}\n", "f.yaml");
     FAIL();

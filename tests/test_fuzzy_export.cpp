@@ -144,7 +144,7 @@ TEST(FuzzyExport, FsmcRuleTablesRoundTripThroughFuzzylite) {
     const FsmcConfig& c = fsmc.config();
     EXPECT_EQ(systems[0].inputs.size(), c.inputs == FsmcInputs::SurfacePair ? 2u : 4u);
     // Learning moved the table off its initial one: the export carries the learned values.
-    EXPECT_NE(make_controller(s)->fuzzy_systems()[0].consequents, systems[0].consequents);
+    EXPECT_NE(introspect(*make_controller(s)).fuzzy_systems()[0].consequents, systems[0].consequents);
     std::mt19937_64 rng(22);
     std::uniform_real_distribution<double> u(-1.5, 1.5);  // beyond ±1: the saturated shoulders
     double worst = 0;
@@ -221,7 +221,7 @@ TEST(FuzzyExport, SnapshotsAreTheSystemsAtThoseTimes) {
 TEST(FuzzyExport, SystemsAboveTheRuleLimitAreNotWrittenAndSaySo) {
   const fs::path d = fs::temp_directory_path() / "pamctl-test-fuzzy-export-limit";
   fs::remove_all(d);
-  Controller::FuzzySystem big;
+  fuzzy::FuzzySystem big;
   big.name = "F_1";
   big.consequents.assign(fuzzy::kMaxExportRules + 1, 0.0);
   std::string why;
@@ -243,7 +243,7 @@ TEST(FuzzyExport, SystemsAboveTheRuleLimitAreNotWrittenAndSaySo) {
 // took a lock, a thread restoring fuzzylite's 3 decimals left another's file at 3 decimals.
 TEST(FuzzyExport, ExportsOnSeveralThreadsAreEachTheLoneExport) {
   const auto c = make_controller(with_controller(builtin_scenario("paper-steps"), "fsmc"));
-  const auto systems = c->fuzzy_systems();
+  const auto systems = introspect(*c).fuzzy_systems();
   ASSERT_FALSE(systems.empty());
   const std::string fis = fuzzy::to_fis(systems[0]), fll = fuzzy::to_fll(systems[0]);
   ASSERT_NE(fis.find("e-01"), std::string::npos) << fis;  // scientific, 16 decimals

@@ -42,7 +42,7 @@ class FuzzyImportLimits : public ::testing::Test {
     (void)fuzzy::write_fuzzy_systems(systems_, kDir / "ok");
   }
   void TearDown() override { fs::remove_all(kDir); }
-  const Controller::FuzzySystem& f1() const { return systems_.front(); }
+  const fuzzy::FuzzySystem& f1() const { return systems_.front(); }
   std::string fll() const { return pamctl::test::slurp(kDir / "ok/F_1.fll"); }
   std::string fis() const { return pamctl::test::slurp(kDir / "ok/F_1.fis"); }
   // The message read_consequents refuses `text` with, as F_1<ext>.
@@ -57,7 +57,7 @@ class FuzzyImportLimits : public ::testing::Test {
     return "(accepted)";
   }
   Eafsmc controller_{EafsmcConfig{}};
-  std::vector<Controller::FuzzySystem> systems_;
+  std::vector<fuzzy::FuzzySystem> systems_;
 };
 
 TEST_F(FuzzyImportLimits, TheExportReadsBack) {
@@ -189,7 +189,7 @@ TEST_F(FuzzyImportLimits, MessagesQuoteTheFilePrintableAndNameItsLine) {
 // whose shoulder falls to 0 inside the range is refused although it agrees over the partition.
 TEST_F(FuzzyImportLimits, FsmcShouldersAreFiniteInTheFilesAndReadBackAsShoulders) {
   const auto fsmc = make_controller(with_controller(builtin_scenario("paper-steps"), "fsmc"));
-  const auto systems = fsmc->fuzzy_systems();
+  const auto systems = introspect(*fsmc).fuzzy_systems();
   const auto& u1 = systems.front();
   (void)fuzzy::write_fuzzy_systems(systems, kDir / "fsmc");
   const std::string fll = pamctl::test::slurp(kDir / "fsmc/U_1.fll"), fis = pamctl::test::slurp(kDir / "fsmc/U_1.fis");

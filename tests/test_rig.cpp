@@ -330,29 +330,30 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
   Eigen::VectorXd u(2);
   ctrl->reset(m, r);
   for (int k = 0; k < 20; ++k) ASSERT_EQ(ctrl->update(0.001 * k, 0.001, m, r, u), ControlStatus::Ok);
-  EXPECT_EQ(ctrl->rule_count(), 3 * ea.grid_rules() + ea.single_rules());
-  EXPECT_EQ(ctrl->rule_breakdown(), "(m+1) x " + std::to_string(ea.grid_rules()) +
+  EXPECT_EQ(ctrl->introspection(), ea.introspection());  // the drive forwards one pointer, the law's
+  EXPECT_EQ(introspect(*ctrl).rule_count(), 3 * ea.grid_rules() + ea.single_rules());
+  EXPECT_EQ(introspect(*ctrl).rule_breakdown(), "(m+1) x " + std::to_string(ea.grid_rules()) +
                                         " (grid over s: F^_j, b^_j1..b^_jm) + " + std::to_string(ea.single_rules()) +
                                         " (single-input h^_j)");
-  const auto summary = ctrl->adapted_state_summary();
+  const auto summary = introspect(*ctrl).adapted_state_summary();
   EXPECT_EQ(summary.what, "final consequents");
   ASSERT_EQ(summary.values.size(), 2u);
   EXPECT_EQ(summary.values[0].first, "max |theta_grid|");
   EXPECT_EQ(summary.values[0].second, ea.state().grid.cwiseAbs().maxCoeff());
   EXPECT_EQ(summary.values[1].second, ea.state().theta_h.cwiseAbs().maxCoeff());
-  const auto mfs = ctrl->membership_figures();
+  const auto mfs = introspect(*ctrl).membership_figures();
   ASSERT_EQ(mfs.size(), 2u);
   EXPECT_EQ(mfs[0].stem, "membership_grid");
   EXPECT_EQ(mfs[0].partition, &ea.config().mf_grid);
   EXPECT_EQ(mfs[1].partition, &ea.config().mf_single);
   const std::vector<std::string> outs{"F1", "F2", "B11", "B12", "B21", "B22"};
-  EXPECT_EQ(ctrl->adapted_surface_names(), outs);
+  EXPECT_EQ(introspect(*ctrl).adapted_surface_names(), outs);
   Eigen::VectorXd sv(2), F, H;
   Eigen::MatrixXd B;
   sv << 0.3, -0.2;
   ea.evaluate(sv, F, B, H);
   double v[6] = {};
-  ctrl->adapted_surface(sv, v);
+  introspect(*ctrl).adapted_surface(sv, v);
   EXPECT_EQ(v[0], F[0]);
   EXPECT_EQ(v[1], F[1]);
   EXPECT_EQ(v[2], B(0, 0));
@@ -361,7 +362,7 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
   EXPECT_EQ(v[5], B(1, 1));
   // The Lyapunov re-run: the inner law's repeat inside a drive like this one (volts, same
   // gains), so the repeat drives the rig like the first run and the check runs on the rig.
-  const auto wrapped = ctrl->lyapunov_rerun();
+  const auto wrapped = lyapunov_rerun_of(*ctrl);
   ASSERT_NE(wrapped.controller.get(), nullptr);
   ASSERT_NE(dynamic_cast<const PamDrive*>(wrapped.controller.get()), nullptr);
   EXPECT_EQ(wrapped.controller->name(), "eafsmc");
@@ -370,7 +371,7 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
   ASSERT_NE(again.controller.get(), nullptr);
   EXPECT_EQ(again.controller->name(), "eafsmc");
   EXPECT_EQ(again.s_bound, ea.config().lyapunov_s_bound);
-  EXPECT_FALSE(again.controller->ended_at_lyapunov_reference());  // θ(0) ≠ θ* before its run
+  EXPECT_FALSE(introspect(*again.controller).ended_at_lyapunov_reference());  // θ(0) ≠ θ* before its run
   const auto run = simulate_scenario(s, true);
   ASSERT_FALSE(run.sim.aborted) << run.sim.abort_reason;
   EXPECT_TRUE(run.lyapunov.available);  // the repeat reproduced the first run exactly (else it throws)
@@ -380,11 +381,11 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
 
 TEST(StudyHooks, FixedGainLawHasNothingToReport) {
   auto ctrl = make_controller(parse_scenario("controller: {type: smc}\n", "<smc>"));
-  EXPECT_TRUE(ctrl->rule_breakdown().empty());
-  EXPECT_TRUE(ctrl->adapted_state_summary().values.empty());
-  EXPECT_EQ(ctrl->lyapunov_rerun().controller.get(), nullptr);
-  EXPECT_TRUE(ctrl->membership_figures().empty());
-  EXPECT_TRUE(ctrl->adapted_surface_names().empty());
+  EXPECT_TRUE(introspect(*ctrl).rule_breakdown().empty());
+  EXPECT_TRUE(introspect(*ctrl).adapted_state_summary().values.empty());
+  EXPECT_EQ(lyapunov_rerun_of(*ctrl).controller.get(), nullptr);
+  EXPECT_TRUE(introspect(*ctrl).membership_figures().empty());
+  EXPECT_TRUE(introspect(*ctrl).adapted_surface_names().empty());
   const auto dir = std::filesystem::temp_directory_path() / "pamctl_hooks_smc_figures";
   std::filesystem::remove_all(dir);
   EXPECT_TRUE(write_controller_figures(*ctrl, dir, "SMC", false).empty());

@@ -266,7 +266,7 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   opt.force = c.force;
   opt.fuzzy_snapshots = c.fuzzy_snapshots;
   if (!c.fuzzy_snapshots.empty()) {
-    const auto systems = make_controller(s)->fuzzy_systems();
+    const auto systems = introspect(*make_controller(s)).fuzzy_systems();
     if (systems.empty())
       throw InputError("--fuzzy-snapshots: controller '" + s.controller.type +
                        "' has no fuzzy systems to write (eafsmc, fsmc, sofsmc and asofsmc have)");
@@ -333,14 +333,14 @@ int cmd_run(const std::string& file, const std::string& controller, const Common
   else if (!r.sim.fault_reason.empty())
     std::printf("fault detected (safe state disabled): %s\n", r.sim.fault_reason.c_str());
   // "adaptation frozen" only for a law that adapts (PID, CTC and the fixed-table FSMC do not).
-  const bool adapts = r.final_controller->adapts().rfind("nothing", 0) != 0;
+  const bool adapts = introspect(*r.final_controller).adapts().rfind("nothing", 0) != 0;
   if (adapts && (r.sim.saturated_samples > 0 || r.sim.frozen_samples > 0))
     std::printf("command saturated in %zu samples, adaptation frozen in %zu samples\n", r.sim.saturated_samples,
                 r.sim.frozen_samples);
   else if (r.sim.saturated_samples > 0)
     std::printf("command saturated in %zu samples\n", r.sim.saturated_samples);
-  if (const std::string rules = r.final_controller->rule_breakdown(); !rules.empty())
-    std::printf("fuzzy rules per joint: %zu = %s\n", r.final_controller->rule_count(), rules.c_str());
+  if (const std::string rules = introspect(*r.final_controller).rule_breakdown(); !rules.empty())
+    std::printf("fuzzy rules per joint: %zu = %s\n", introspect(*r.final_controller).rule_count(), rules.c_str());
   if (r.lyapunov.available) {
     std::printf("Lyapunov check (eq 38, theta* = final theta): V_j increases with |s_j| > %.3g on", r.lyapunov.s_bound);
     for (std::size_t j = 0; j < r.lyapunov.violation_fraction.size(); ++j)
@@ -419,7 +419,7 @@ int cmd_soak(const std::string& file, double duration, const Common& c) {
     for (std::size_t k = rows - tenth; k < rows; ++k) b = std::max(b, std::abs(log.at(k, c)));
     std::printf("  %-12s %10.4g  %10.4g\n", name.c_str(), a, b);
   }
-  if (const auto summary = r.final_controller->adapted_state_summary(); !summary.values.empty()) {
+  if (const auto summary = introspect(*r.final_controller).adapted_state_summary(); !summary.values.empty()) {
     std::printf("%s:", summary.what.c_str());
     for (std::size_t i = 0; i < summary.values.size(); ++i)
       std::printf("%s %s = %.4g", i ? "," : "", summary.values[i].first.c_str(), summary.values[i].second);

@@ -38,6 +38,8 @@ struct Range {
     return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
   }
   [[nodiscard]] std::string describe() const;  ///< "a number > 0", "a number in [0, 1]"
+  /// The bound alone: "> 0", ">= 0", "in [0, 1]", "a finite number" (what a value "must be").
+  [[nodiscard]] std::string bound_text() const;
   static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
   static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
   static Range any() { return {}; }
@@ -127,6 +129,44 @@ class JointBroadcast final : public ParamVisitor {
  private:
   std::size_t n_;
 };
+
+/// A constructor's range check by the declaration (what the reader checks, for a Config built in
+/// code): every number, per-joint value and n × n matrix the visit declares must be finite and in
+/// its Range, and with joints() > 0 a per-joint value needs that many entries. Throws ParamError
+/// at the key path for the first that does not: "<who>: <key> needs one entry per joint (<n>)" or
+/// "<who>: <key> must be > 0" (the Range as Range::bound_text says it). check_declared() visits
+/// a Config with it.
+class DeclaredRangeCheck final : public ParamVisitor {
+ public:
+  DeclaredRangeCheck(std::string who, std::size_t joints) : who_(std::move(who)), n_(joints) {}
+  void number(const Param& p, double& v) override;
+  void integer(const Param&, int&, int, int) override {}
+  void boolean(const Param&, bool&) override {}
+  void choice(const Param&, std::string&, const std::vector<std::string>&) override {}
+  using ParamVisitor::choice;
+  void joint_vector(const Param& p, Eigen::VectorXd& v) override;
+  void joint_matrix(const Param& p, Eigen::MatrixXd& m) override;
+  void membership_functions(const Param&, fuzzy::InputPartition&, std::string_view) override {}
+  void begin_section(std::string_view key, std::string_view help) override;
+  void end_section() override;
+  [[nodiscard]] std::size_t joints() const noexcept override { return n_; }
+
+ private:
+  [[noreturn]] void fail_range(const Param& p) const;
+  [[nodiscard]] std::string path(const Param& p) const;
+  std::string who_;
+  std::size_t n_;
+  std::vector<std::string> sections_;
+};
+
+/// Runs DeclaredRangeCheck over c's declaration (its visit_params), on a copy: a visit may
+/// rewrite values (a preset key), the constructor's Config stays as given.
+template <class Config>
+void check_declared(const Config& c, std::string who, std::size_t joints) {
+  Config copy = c;
+  DeclaredRangeCheck check(std::move(who), joints);
+  visit_params(check, copy);
+}
 
 /// Every parameter as a row: key path, kind, default, unit, allowed values, help.
 struct ParamRow {

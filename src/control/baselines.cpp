@@ -6,21 +6,10 @@
 
 namespace pamctl {
 
-namespace {
-void check_sizes(Eigen::Index n, std::initializer_list<const Eigen::VectorXd*> vs, const char* who) {
-  for (const auto* v : vs)
-    if (v->size() != n) throw std::invalid_argument(std::string(who) + ": every gain needs one entry per joint");
-}
-}  // namespace
-
 PidController::PidController(const PidConfig& c) : Controller(static_cast<std::size_t>(c.Kp.size()), {}), c_(c) {
   const Eigen::Index n = c_.Kp.size();
   if (n < 1) throw std::invalid_argument("pid: needs at least one joint (Kp is empty)");
-  check_sizes(n, {&c_.Kp, &c_.Ki, &c_.Kd, &c_.u_max}, "pid");
-  if ((c_.Kp.array() < 0).any() || (c_.Ki.array() < 0).any() || (c_.Kd.array() < 0).any())
-    throw std::invalid_argument("pid: gains must be >= 0");
-  if ((c_.u_max.array() <= 0).any()) throw std::invalid_argument("pid: u_max must be > 0");
-  if (!(c_.Tf > 0)) throw std::invalid_argument("pid: Tf must be > 0");
+  check_declared(c_, "pid", static_cast<std::size_t>(n));  // sizes and ranges as visit_params declares them
   for (auto* v : {&e_, &de_, &integ_, &dfilt_, &e_prev_, &u_}) *v = Eigen::VectorXd::Zero(n);
   for (Eigen::Index i = 0; i < n; ++i) internal_names_.push_back("integral" + std::to_string(i + 1));
   for (Eigen::Index i = 0; i < n; ++i) internal_names_.push_back("deriv" + std::to_string(i + 1));
@@ -78,8 +67,7 @@ ComputedTorqueController::ComputedTorqueController(const CtcConfig& c, std::uniq
     : Controller(estimate ? estimate->dof() : 0, {}), c_(c), est_(std::move(estimate)) {
   if (!est_) throw std::invalid_argument("ctc: no estimated model");
   const auto n = static_cast<Eigen::Index>(est_->dof());
-  check_sizes(n, {&c_.Kp, &c_.Kd}, "ctc");
-  if ((c_.Kp.array() < 0).any() || (c_.Kd.array() < 0).any()) throw std::invalid_argument("ctc: gains must be >= 0");
+  check_declared(c_, "ctc", static_cast<std::size_t>(n));  // sizes and ranges as visit_params declares them
   for (auto* v : {&e_, &de_, &v_, &g_, &tmp_}) *v = Eigen::VectorXd::Zero(n);
   M_ = Eigen::MatrixXd::Zero(n, n);
   C_ = Eigen::MatrixXd::Zero(n, n);

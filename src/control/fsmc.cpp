@@ -197,11 +197,11 @@ double FuzzySlidingModeController::input_gain(std::size_t i) const noexcept {
   return i % 2 == 0 ? c_.G_e : c_.G_de;
 }
 
-std::vector<Controller::FuzzySystem> FuzzySlidingModeController::fuzzy_systems() const {
-  std::vector<FuzzySystem> out;
+std::vector<fuzzy::FuzzySystem> FuzzySlidingModeController::fuzzy_systems() const {
+  std::vector<fuzzy::FuzzySystem> out;
   const auto n = static_cast<std::size_t>(lambda_.size());
   for (std::size_t j = 0; j < n; ++j) {
-    FuzzySystem f;
+    fuzzy::FuzzySystem f;
     f.name = "U_" + std::to_string(j + 1);
     if (c_.inputs == FsmcInputs::SurfacePair) {
       f.inputs = {"s" + std::to_string(j + 1), "ds" + std::to_string(j + 1)};

@@ -79,10 +79,8 @@ double PamDrive::pressure_volts(std::size_t j, double q, double tau) const noexc
   return pam::regulator_volts(valve_[j], p_range_[j], dp);
 }
 
-Controller::LyapunovRerun PamDrive::lyapunov_rerun() const {
-  LyapunovRerun in = inner_->lyapunov_rerun();
-  if (!in.controller) return {};
-  return {std::make_unique<PamDrive>(std::move(in.controller), c_, model_), in.s_bound};
+std::unique_ptr<Controller> PamDrive::rewrap(std::unique_ptr<Controller> law) const {
+  return std::make_unique<PamDrive>(inner_->rewrap(std::move(law)), c_, model_);
 }
 
 void PamDrive::reset(const Measurement& m, const ReferenceSample& r) {

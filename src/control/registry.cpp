@@ -3,6 +3,8 @@
 
 #include "pamctl/control/registry.hpp"
 
+#include <stdexcept>
+
 #include "pamctl/control/baselines.hpp"
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/excitation.hpp"
@@ -17,82 +19,95 @@ namespace pamctl {
 
 namespace {
 
-template <class Config>
-void visit_any(ParamVisitor& v, std::any& p) {
-  visit_params(v, std::any_cast<Config&>(p));
-}
-
-template <class Config>
-const Config& as(const std::any& p) {
-  return std::any_cast<const Config&>(p);
-}
-
-using Ptr = std::unique_ptr<Controller>;
-
 // fsmc, sofsmc and asofsmc: one class, the mode set by each row's defaults.
-Ptr make_fsmc(const std::any& a) { return std::make_unique<FuzzySlidingModeController>(as<FsmcConfig>(a)); }
+FsmcConfig fsmc_static(std::string_view plant) { return fsmc_defaults(FsmcMode::Static, plant); }
+FsmcConfig fsmc_self_organizing(std::string_view plant) { return fsmc_defaults(FsmcMode::SelfOrganizing, plant); }
+FsmcConfig fsmc_adaptive(std::string_view plant) { return fsmc_defaults(FsmcMode::Adaptive, plant); }
 
 std::vector<ControllerType> rows() {
+  using T = ControllerType;
   return {
-      {"smc", "classical sliding mode control: model-based equivalent term + switching (paper eq 7-19)", true,
-       [](std::string_view p) -> std::any { return smc_defaults(p); }, visit_any<SmcConfig>,
-       [](const std::any& a) -> Ptr {
-         return std::make_unique<SlidingModeController>(as<SmcConfig>(a),
-                                                        std::make_unique<TwoLinkArm>(as<SmcConfig>(a).estimate));
-       }},
-      {"eafsmc",
-       "the paper's enhanced adaptive fuzzy SMC: F, B, H learnt online (eq 22-31; errata E3, E4 and gap G1 of "
-       "docs/paper.md)",
-       false, [](std::string_view p) -> std::any { return eafsmc_defaults(p); }, visit_any<EafsmcConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<Eafsmc>(as<EafsmcConfig>(a)); }, true,
-       [](std::any& a, const std::filesystem::path& dir) { eafsmc_warm_start(std::any_cast<EafsmcConfig&>(a), dir); }},
-      {"fsmc", "fuzzy SMC with a fixed rule table (Chang's line; a reconstruction: docs/paper.md, Comparators)", false,
-       [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Static, p); }, visit_any<FsmcConfig>,
-       make_fsmc},
-      {"sofsmc", "self-organising fuzzy SMC: the rule table learns (a reconstruction: docs/paper.md, Comparators)",
-       false, [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::SelfOrganizing, p); },
-       visit_any<FsmcConfig>, make_fsmc},
-      {"asofsmc", "adaptive self-organising FSMC: table, learning rate and weighting adapt (a reconstruction)", false,
-       [](std::string_view p) -> std::any { return fsmc_defaults(FsmcMode::Adaptive, p); }, visit_any<FsmcConfig>,
-       make_fsmc},
-      {"fcmac-smc", "fuzzy-CMAC + SMC hybrid (Shi & Shen's comparator; a reconstruction: docs/paper.md, Comparators)",
-       false, [](std::string_view p) -> std::any { return fcmac_smc_defaults(p); }, visit_any<FcmacSmcConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<FcmacSmc>(as<FcmacSmcConfig>(a)); }},
-      {"pid", "PID with conditional-integration anti-windup (baseline)", false,
-       [](std::string_view p) -> std::any { return pid_defaults(p); }, visit_any<PidConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<PidController>(as<PidConfig>(a)); }},
-      {"ctc", "computed-torque control with the SMC's estimated model (baseline)", true,
-       [](std::string_view p) -> std::any { return ctc_defaults(p); }, visit_any<CtcConfig>,
-       [](const std::any& a) -> Ptr {
-         return std::make_unique<ComputedTorqueController>(as<CtcConfig>(a),
-                                                           std::make_unique<TwoLinkArm>(as<CtcConfig>(a).estimate));
-       }},
-      {"sta", "super-twisting (second-order) sliding mode with the SMC's model term; not in the paper", true,
-       [](std::string_view p) -> std::any { return sta_defaults(p); }, visit_any<StaConfig>,
-       [](const std::any& a) -> Ptr {
-         return std::make_unique<SuperTwistingController>(as<StaConfig>(a),
-                                                          std::make_unique<TwoLinkArm>(as<StaConfig>(a).estimate));
-       }},
-      {"excitation", "open-loop excitation for identification: multisine / chirp / steps, safe angle band (volts)",
-       false, [](std::string_view p) -> std::any { return excitation_defaults(p); }, visit_any<ExcitationConfig>,
-       [](const std::any& a) -> Ptr { return std::make_unique<ExcitationSource>(as<ExcitationConfig>(a)); }, false},
+      T::of<SlidingModeController, SmcConfig>(
+          "smc", {.summary = "classical sliding mode control: model-based equivalent term + switching (paper eq 7-19)",
+                  .defaults = smc_defaults}),
+      T::of<Eafsmc, EafsmcConfig>(
+          "eafsmc", {.summary = "the paper's enhanced adaptive fuzzy SMC: F, B, H learnt online (eq 22-31; errata E3, "
+                                "E4 and gap G1 of docs/paper.md)",
+                     .defaults = eafsmc_defaults,
+                     .warm_start = eafsmc_warm_start}),
+      T::of<FuzzySlidingModeController, FsmcConfig>(
+          "fsmc", {.summary = "fuzzy SMC with a fixed rule table (Chang's line; a reconstruction: docs/paper.md, "
+                              "Comparators)",
+                   .defaults = fsmc_static}),
+      T::of<FuzzySlidingModeController, FsmcConfig>(
+          "sofsmc", {.summary = "self-organising fuzzy SMC: the rule table learns (a reconstruction: docs/paper.md, "
+                                "Comparators)",
+                     .defaults = fsmc_self_organizing}),
+      T::of<FuzzySlidingModeController, FsmcConfig>(
+          "asofsmc",
+          {.summary = "adaptive self-organising FSMC: table, learning rate and weighting adapt (a reconstruction)",
+           .defaults = fsmc_adaptive}),
+      T::of<FcmacSmc, FcmacSmcConfig>("fcmac-smc",
+                                      {.summary = "fuzzy-CMAC + SMC hybrid (Shi & Shen's comparator; a reconstruction: "
+                                                  "docs/paper.md, Comparators)",
+                                       .defaults = fcmac_smc_defaults}),
+      T::of<PidController, PidConfig>(
+          "pid", {.summary = "PID with conditional-integration anti-windup (baseline)", .defaults = pid_defaults}),
+      T::of<ComputedTorqueController, CtcConfig>(
+          "ctc",
+          {.summary = "computed-torque control with the SMC's estimated model (baseline)", .defaults = ctc_defaults}),
+      T::of<SuperTwistingController, StaConfig>(
+          "sta", {.summary = "super-twisting (second-order) sliding mode with the SMC's model term; not in the paper",
+                  .defaults = sta_defaults}),
+      T::of<ExcitationSource, ExcitationConfig>(
+          "excitation",
+          {.summary = "open-loop excitation for identification: multisine / chirp / steps, safe angle band (volts)",
+           .defaults = excitation_defaults,
+           .tracks = false}),
   };
+}
+
+/// The table: the rows above, then any register_controller_type added.
+std::vector<ControllerType>& table() {
+  static std::vector<ControllerType> t = rows();
+  return t;
+}
+
+std::vector<std::string>& names() {
+  static std::vector<std::string> n = [] {
+    std::vector<std::string> out;
+    for (const auto& r : table()) out.push_back(r.name);
+    return out;
+  }();
+  return n;
 }
 
 }  // namespace
 
-const std::vector<ControllerType>& controller_registry() {
-  static const std::vector<ControllerType> table = rows();
-  return table;
+const std::vector<ControllerType>& controller_registry() { return table(); }
+
+const std::vector<std::string>& controller_types() { return names(); }
+
+void register_controller_type(ControllerType row) {
+  for (const auto& r : table())
+    if (r.name == row.name) throw std::invalid_argument("controller type '" + row.name + "' is registered already");
+  names().push_back(row.name);
+  table().push_back(std::move(row));
 }
 
-const std::vector<std::string>& controller_types() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> out;
-    for (const auto& r : controller_registry()) out.push_back(r.name);
-    return out;
-  }();
-  return names;
+void unregister_controller_type(std::string_view name) {
+  auto& t = table();
+  for (auto it = t.begin(); it != t.end(); ++it)
+    if (it->name == name) {
+      t.erase(it);
+      break;
+    }
+  auto& n = names();
+  for (auto it = n.begin(); it != n.end(); ++it)
+    if (*it == name) {
+      n.erase(it);
+      break;
+    }
 }
 
 std::string controller_type_list() {

@@ -11,13 +11,7 @@ SlidingModeController::SlidingModeController(const SmcConfig& c, std::unique_ptr
     : Controller(c.lambda), c_(c), est_(std::move(estimate)) {
   if (!est_) throw std::invalid_argument("smc: no estimated model");
   const auto n = static_cast<Eigen::Index>(est_->dof());
-  if (c_.lambda.size() != n || c_.A.size() != n || c_.K.size() != n || c_.phi.size() != n)
-    throw std::invalid_argument("smc: lambda, A, K and boundary_layer need one entry per joint (" + std::to_string(n) +
-                                ")");
-  if ((c_.lambda.array() <= 0).any()) throw std::invalid_argument("smc: lambda must be > 0");
-  if ((c_.A.array() < 0).any() || (c_.K.array() < 0).any()) throw std::invalid_argument("smc: A and K must be >= 0");
-  if (c_.switching == Switching::Saturation && (c_.phi.array() <= 0).any())
-    throw std::invalid_argument("smc: boundary_layer must be > 0");
+  check_declared(c_, "smc", static_cast<std::size_t>(n));  // sizes and ranges as visit_params declares them
   for (auto* v : {&e_, &de_, &qr_dot_, &qr_ddot_, &sw_, &g_, &tmp_}) *v = Eigen::VectorXd::Zero(n);
   M_ = Eigen::MatrixXd::Zero(n, n);
   C_ = Eigen::MatrixXd::Zero(n, n);

@@ -17,16 +17,7 @@ SuperTwistingController::SuperTwistingController(const StaConfig& c, std::unique
     : Controller(c.lambda), c_(c), est_(std::move(estimate)) {
   if (!est_) throw ParamError("estimate", "sta: no estimated model");
   const auto n = static_cast<Eigen::Index>(est_->dof());
-  const std::string joints = " needs one entry per joint (" + std::to_string(n) + ")";
-  for (const auto& [key, v] : {std::pair<const char*, const Eigen::VectorXd*>{"lambda", &c_.lambda},
-                               {"A", &c_.A},
-                               {"k1", &c_.k1},
-                               {"k2", &c_.k2},
-                               {"v_max", &c_.v_max}}) {
-    if (v->size() != n) throw ParamError(key, std::string("sta: ") + key + joints);
-    if (!v->allFinite() || (v->array() < 0).any()) throw ParamError(key, std::string("sta: ") + key + " must be >= 0");
-  }
-  if ((c_.lambda.array() <= 0).any()) throw ParamError("lambda", "sta: lambda must be > 0");
+  check_declared(c_, "sta", static_cast<std::size_t>(n));  // sizes and ranges as visit_params declares them
   for (auto* v : {&e_, &de_, &qr_dot_, &qr_ddot_, &g_, &v_, &twist_, &tau_}) *v = Eigen::VectorXd::Zero(n);
   M_ = Eigen::MatrixXd::Zero(n, n);
   C_ = Eigen::MatrixXd::Zero(n, n);

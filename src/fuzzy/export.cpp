@@ -80,7 +80,7 @@ class FullPrecision {
 
 }  // namespace
 
-std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s) {
+std::unique_ptr<fl::Engine> to_fuzzylite_engine(const FuzzySystem& s) {
   auto engine = std::make_unique<fl::Engine>(s.name);
   std::vector<std::size_t> k;
   for (std::size_t i = 0; i < s.inputs.size(); ++i) {
@@ -183,11 +183,11 @@ std::string fis_text(const fl::Engine& e) {
 }
 }  // namespace
 
-std::string to_fll(const Controller::FuzzySystem& s) { return fll_text(*to_fuzzylite_engine(s)); }
+std::string to_fll(const FuzzySystem& s) { return fll_text(*to_fuzzylite_engine(s)); }
 
-std::string to_fis(const Controller::FuzzySystem& s) { return fis_text(*to_fuzzylite_engine(s)); }
+std::string to_fis(const FuzzySystem& s) { return fis_text(*to_fuzzylite_engine(s)); }
 
-bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string* why) {
+bool exportable(const std::vector<FuzzySystem>& systems, std::string* why) {
   for (const auto& s : systems)
     if (s.consequents.size() > kMaxExportRules) {
       if (why)
@@ -198,7 +198,7 @@ bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string
   return true;
 }
 
-std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
+std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<FuzzySystem>& systems,
                                                        const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> written;
   if (systems.empty()) return written;
@@ -309,239 +309,308 @@ struct FisTerms : fl::FisImporter {
 
 }  // namespace
 
-std::vector<double> read_consequents(const std::filesystem::path& file, const Controller::FuzzySystem& expected) {
-  const std::string name = file.string();
-  // A message naming the file, and the line when known (0: none).
-  const auto fail = [&](std::size_t line, const std::string& what) -> void {
-    throw InputError(name + (line ? ":" + std::to_string(line) : std::string()) + ": " + what);
-  };
-  const std::string ext = file.extension().string();
-  if (ext != ".fll" && ext != ".fis") fail(0, "not an FLL or FIS file (allowed extensions: .fll, .fis)");
-  // A regular file within the size cap, checked from its status before it is opened.
-  const std::string text = read_text_input(file, "the " + expected.name + " system's file", kMaxFuzzyFileBytes);
-  const bool fll = ext == ".fll";
-  const std::size_t rules_expected = expected.consequents.size(), inputs_expected = expected.inputs.size();
+namespace {
 
-  // The outline, with the caps: never more inputs, terms or rules than the expected system has
-  // (such a file is refused later anyway), so fuzzylite never allocates for more.
+/// The warm-start reader's message: the file, the line when known (0: none), what is wrong.
+[[noreturn]] void fail_at(const std::string& file, std::size_t line, const std::string& what) {
+  throw InputError(file + (line ? ":" + std::to_string(line) : std::string()) + ": " + what);
+}
+
+enum class Section { None, Input, Output, Rules, Other };
+
+/// One line of the file as fuzzylite's importers split it: its key ("InputVariable",
+/// "OutputVariable", "RuleBlock", "MF" for a term, "rule") and value, with the section it opens or
+/// lies in. False for a line with nothing to read (blank, a comment).
+bool split_line(std::string_view raw, bool fll, Section& section, std::string_view& key, std::string_view& value,
+                const std::string& name, std::size_t n) {
+  std::string_view line = trim(raw);
+  if (fll) {  // FllImporter: '#' starts a comment; "key: value"
+    line = trim(line.substr(0, line.find('#')));
+    if (line.empty()) return false;
+    const std::size_t colon = line.find(':');
+    if (colon == std::string_view::npos) fail_at(name, n, "expected 'key: value', found '" + printable(line) + "'");
+    key = trim(line.substr(0, colon));
+    value = trim(line.substr(colon + 1));
+    if (key == "InputVariable") section = Section::Input;
+    if (key == "OutputVariable") section = Section::Output;
+    if (key == "RuleBlock") section = Section::Rules;
+    if (key == "term") key = "MF";  // as FIS calls a term
+  } else {  // FisImporter: lines starting with '#' or '%' are comments; "[Section]", "key=value"
+    if (line.empty() || line.front() == '#' || line.front() == '%') return false;
+    if (line.front() == '[') {
+      key = line.starts_with("[Input") ? "InputVariable" : line.starts_with("[Output") ? "OutputVariable" : "";
+      if (line.starts_with("[Rules]")) key = "RuleBlock";
+      section = key == "InputVariable"    ? Section::Input
+                : key == "OutputVariable" ? Section::Output
+                : key == "RuleBlock"      ? Section::Rules
+                                          : Section::Other;
+    } else if (section == Section::Rules) {
+      key = "rule";
+    } else {
+      const std::size_t eq = line.find('=');
+      key = trim(line.substr(0, eq));
+      if (key.starts_with("MF")) key = "MF";
+      value = eq == std::string_view::npos ? std::string_view() : trim(line.substr(eq + 1));
+    }
+  }
+  return true;
+}
+
+/// A term's text through fuzzylite's own parser, here where its line is known.
+void check_term_text(std::string_view value, bool fll, const std::string& name, std::size_t n) {
+  try {
+    fl::Engine scratch;
+    std::string v(value);
+    if (!fll) v.erase(std::remove(v.begin(), v.end(), '\''), v.end());
+    const std::unique_ptr<fl::Term> parsed(fll ? FllTerms().parseTerm(v, &scratch) : FisTerms().parseTerm(v, &scratch));
+    if (!parsed) fail_at(name, n, "not a term: '" + printable(value) + "'");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail_at(name, n, "not a valid term: " + fuzzylite_message(e));
+  }
+}
+
+/// Records line n's part in the outline, refusing one more input, output, rule block, term or
+/// rule than `expected` has.
+void count_part(Outline& o, std::string_view key, std::string_view value, Section section, bool fll,
+                const FuzzySystem& expected, const std::string& name, std::size_t n) {
+  const std::size_t rules_expected = expected.consequents.size(), inputs_expected = expected.inputs.size();
+  if (key == "InputVariable") {
+    if (o.input_line.size() == inputs_expected)
+      fail_at(name, n,
+              "more than " + std::to_string(inputs_expected) + " inputs: the " + expected.name + " system has " +
+                  std::to_string(inputs_expected));
+    o.input_line.push_back(n);
+    o.term_line.emplace_back();
+  } else if (key == "OutputVariable") {
+    if (++o.outputs > 1) fail_at(name, n, "a second output (the " + expected.name + " system has one, y)");
+  } else if (key == "RuleBlock") {
+    if (++o.blocks > 1) fail_at(name, n, "a second rule block (the " + expected.name + " system has one)");
+  } else if (key == "MF" && section == Section::Input && !o.term_line.empty()) {
+    const std::size_t i = o.term_line.size() - 1, k = expected.partitions[i]->size();
+    if (o.term_line[i].size() == k)
+      fail_at(name, n,
+              "input " + std::to_string(i + 1) + " has more than " + std::to_string(k) + " terms, the " +
+                  expected.name + " system " + std::to_string(k));
+    o.term_line[i].push_back(n);
+  } else if (key == "MF" && section == Section::Output) {
+    if (o.output_terms++ == rules_expected)
+      fail_at(name, n,
+              "more than " + std::to_string(rules_expected) + " output terms (the " + expected.name +
+                  " system has one Constant per rule)");
+    // FLL "NAME Class …"; FIS "'NAME':'constant',[…]" (fuzzylite drops the quotes)
+    std::string_view term_name = value.substr(0, value.find_first_of(fll ? " \t" : ":"));
+    if (!fll) {
+      std::string unquoted;
+      for (const char c : term_name)
+        if (c != '\'') unquoted += c;
+      o.output_term_line.emplace(trim(unquoted), n);
+    } else {
+      o.output_term_line.emplace(term_name, n);
+    }
+  } else if (key == "rule" && section == Section::Rules) {
+    if (o.rule_line.size() == rules_expected)
+      fail_at(name, n,
+              "more than " + std::to_string(rules_expected) + " rules, the " + expected.name + " system " +
+                  std::to_string(rules_expected));
+    o.rule_line.push_back(n);
+  }
+}
+
+/// The outline, with the caps: never more inputs, terms or rules than the expected system has
+/// (such a file is refused later anyway), so fuzzylite never allocates for more.
+Outline outline_of(const std::string& text, bool fll, const FuzzySystem& expected, const std::string& name) {
   Outline o;
-  {
-    enum class Section { None, Input, Output, Rules, Other } section = Section::None;
+  Section section = Section::None;
+  std::size_t n = 0;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    std::string_view raw(text.data() + at, end - at);
+    at = end + 1;
+    ++n;
+    if (raw.size() > kMaxFuzzyFileLine)
+      fail_at(name, n,
+              "line longer than " + std::to_string(kMaxFuzzyFileLine) + " characters ('" + printable(raw, 60) + "')");
+    std::string_view key, value;
+    if (!split_line(raw, fll, section, key, value, name, n)) continue;
+    if (key == "MF" && (section == Section::Input || section == Section::Output)) check_term_text(value, fll, name, n);
+    count_part(o, key, value, section, fll, expected, name, n);
+  }
+  return o;
+}
+
+/// The line of the file fuzzylite's message `what` points at: the first that holds a text it
+/// quotes between < and > (compared without blanks and quotes: fuzzylite quotes "key:value"), the
+/// longest first; 0 when none does.
+std::size_t line_quoted(const std::string& text, const std::string& what) {
+  std::vector<std::string> quoted;
+  for (std::size_t lt = what.find('<'); lt != std::string::npos; lt = what.find('<', lt + 1))
+    if (const std::size_t gt = what.find('>', lt + 1); gt != std::string::npos)
+      if (std::string q = without_space(std::string_view(what).substr(lt + 1, gt - lt - 1)); q.size() >= 2)
+        quoted.push_back(std::move(q));
+  std::sort(quoted.begin(), quoted.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  std::size_t line = 0;
+  for (const auto& q : quoted) {
     std::size_t n = 0;
-    for (std::size_t at = 0; at < text.size();) {
+    for (std::size_t at = 0; at < text.size() && line == 0;) {
       const std::size_t end = std::min(text.find('\n', at), text.size());
-      std::string_view raw(text.data() + at, end - at);
+      const std::string candidate = without_space(std::string_view(text.data() + at, end - at));
       at = end + 1;
       ++n;
-      if (raw.size() > kMaxFuzzyFileLine)
-        fail(n, "line longer than " + std::to_string(kMaxFuzzyFileLine) + " characters ('" + printable(raw, 60) + "')");
-      std::string_view line = trim(raw), key, value;
-      if (fll) {  // FllImporter: '#' starts a comment; "key: value"
-        line = trim(line.substr(0, line.find('#')));
-        if (line.empty()) continue;
-        const std::size_t colon = line.find(':');
-        if (colon == std::string_view::npos) fail(n, "expected 'key: value', found '" + printable(line) + "'");
-        key = trim(line.substr(0, colon));
-        value = trim(line.substr(colon + 1));
-        if (key == "InputVariable") section = Section::Input;
-        if (key == "OutputVariable") section = Section::Output;
-        if (key == "RuleBlock") section = Section::Rules;
-        if (key == "term") key = "MF";  // as FIS calls a term
-      } else {  // FisImporter: lines starting with '#' or '%' are comments; "[Section]", "key=value"
-        if (line.empty() || line.front() == '#' || line.front() == '%') continue;
-        if (line.front() == '[') {
-          key = line.starts_with("[Input") ? "InputVariable" : line.starts_with("[Output") ? "OutputVariable" : "";
-          if (line.starts_with("[Rules]")) key = "RuleBlock";
-          section = key == "InputVariable"    ? Section::Input
-                    : key == "OutputVariable" ? Section::Output
-                    : key == "RuleBlock"      ? Section::Rules
-                                              : Section::Other;
-        } else if (section == Section::Rules) {
-          key = "rule";
-        } else {
-          const std::size_t eq = line.find('=');
-          key = trim(line.substr(0, eq));
-          if (key.starts_with("MF")) key = "MF";
-          value = eq == std::string_view::npos ? std::string_view() : trim(line.substr(eq + 1));
-        }
-      }
-      if (key == "MF" && (section == Section::Input || section == Section::Output)) {
-        // Each term through fuzzylite's own parser here, where its line is known.
-        try {
-          fl::Engine scratch;
-          std::string v(value);
-          if (!fll) v.erase(std::remove(v.begin(), v.end(), '\''), v.end());
-          const std::unique_ptr<fl::Term> parsed(fll ? FllTerms().parseTerm(v, &scratch)
-                                                     : FisTerms().parseTerm(v, &scratch));
-          if (!parsed) fail(n, "not a term: '" + printable(value) + "'");
-        } catch (const InputError&) {
-          throw;
-        } catch (const std::exception& e) {
-          fail(n, "not a valid term: " + fuzzylite_message(e));
-        }
-      }
-      if (key == "InputVariable") {
-        if (o.input_line.size() == inputs_expected)
-          fail(n, "more than " + std::to_string(inputs_expected) + " inputs: the " + expected.name + " system has " +
-                      std::to_string(inputs_expected));
-        o.input_line.push_back(n);
-        o.term_line.emplace_back();
-      } else if (key == "OutputVariable") {
-        if (++o.outputs > 1) fail(n, "a second output (the " + expected.name + " system has one, y)");
-      } else if (key == "RuleBlock") {
-        if (++o.blocks > 1) fail(n, "a second rule block (the " + expected.name + " system has one)");
-      } else if (key == "MF" && section == Section::Input && !o.term_line.empty()) {
-        const std::size_t i = o.term_line.size() - 1, k = expected.partitions[i]->size();
-        if (o.term_line[i].size() == k)
-          fail(n, "input " + std::to_string(i + 1) + " has more than " + std::to_string(k) + " terms, the " +
-                      expected.name + " system " + std::to_string(k));
-        o.term_line[i].push_back(n);
-      } else if (key == "MF" && section == Section::Output) {
-        if (o.output_terms++ == rules_expected)
-          fail(n, "more than " + std::to_string(rules_expected) + " output terms (the " + expected.name +
-                      " system has one Constant per rule)");
-        // FLL "NAME Class …"; FIS "'NAME':'constant',[…]" (fuzzylite drops the quotes)
-        std::string_view term_name = value.substr(0, value.find_first_of(fll ? " \t" : ":"));
-        if (!fll) {
-          std::string unquoted;
-          for (const char c : term_name)
-            if (c != '\'') unquoted += c;
-          o.output_term_line.emplace(trim(unquoted), n);
-        } else {
-          o.output_term_line.emplace(term_name, n);
-        }
-      } else if (key == "rule" && section == Section::Rules) {
-        if (o.rule_line.size() == rules_expected)
-          fail(n, "more than " + std::to_string(rules_expected) + " rules, the " + expected.name + " system " +
-                      std::to_string(rules_expected));
-        o.rule_line.push_back(n);
-      }
+      if (candidate.find(q) != std::string::npos) line = n;
     }
+    if (line) break;
   }
+  return line;
+}
 
+/// The engine fuzzylite's importer reads from the text (its logging off: it would print the text).
+std::unique_ptr<fl::Engine> import_engine(const std::string& text, bool fll, const std::string& name) {
   std::unique_ptr<fl::Engine> got;
-  {
-    const bool logging = fl::fuzzylite::isLogging();  // fuzzylite would print the file's text
-    fl::fuzzylite::setLogging(false);
-    try {
-      got.reset(fll ? fl::FllImporter().fromString(text) : fl::FisImporter().fromString(text));
-    } catch (const std::exception& e) {
-      fl::fuzzylite::setLogging(logging);
-      const std::string what = fuzzylite_message(e);
-      // The line: the first of the file's that holds a text fuzzylite quotes between < and >
-      // (compared without blanks and quotes: fuzzylite quotes "key:value"), the longest first.
-      std::vector<std::string> quoted;
-      for (std::size_t lt = what.find('<'); lt != std::string::npos; lt = what.find('<', lt + 1))
-        if (const std::size_t gt = what.find('>', lt + 1); gt != std::string::npos)
-          if (std::string q = without_space(std::string_view(what).substr(lt + 1, gt - lt - 1)); q.size() >= 2)
-            quoted.push_back(std::move(q));
-      std::sort(quoted.begin(), quoted.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
-      std::size_t line = 0;
-      for (const auto& q : quoted) {
-        std::size_t n = 0;
-        for (std::size_t at = 0; at < text.size() && line == 0;) {
-          const std::size_t end = std::min(text.find('\n', at), text.size());
-          const std::string candidate = without_space(std::string_view(text.data() + at, end - at));
-          at = end + 1;
-          ++n;
-          if (candidate.find(q) != std::string::npos) line = n;
-        }
-        if (line) break;
-      }
-      fail(line, "not a valid " + std::string(fll ? "FLL" : "FIS") + " file: fuzzylite cannot read it: " + what);
-    }
+  const bool logging = fl::fuzzylite::isLogging();
+  fl::fuzzylite::setLogging(false);
+  try {
+    got.reset(fll ? fl::FllImporter().fromString(text) : fl::FisImporter().fromString(text));
+  } catch (const std::exception& e) {
     fl::fuzzylite::setLogging(logging);
+    const std::string what = fuzzylite_message(e);
+    fail_at(name, line_quoted(text, what),
+            "not a valid " + std::string(fll ? "FLL" : "FIS") + " file: fuzzylite cannot read it: " + what);
   }
-  auto want = to_fuzzylite_engine(expected);
-  restore_shoulders(*want);
-  restore_shoulders(*got);
-  if (got->numberOfInputVariables() != want->numberOfInputVariables())
-    fail(0, "has " + std::to_string(got->numberOfInputVariables()) + " inputs, the " + expected.name + " system " +
-                std::to_string(want->numberOfInputVariables()));
-  for (std::size_t i = 0; i < want->numberOfInputVariables(); ++i) {
-    const fl::InputVariable* w = want->getInputVariable(i);
-    const fl::InputVariable* g = got->getInputVariable(i);
+  fl::fuzzylite::setLogging(logging);
+  return got;
+}
+
+/// Input i's terms in the file against this controller's: name, class, shoulders, and the
+/// memberships over the span the partition covers.
+void compare_terms(const fl::InputVariable& g, const fl::InputVariable& w, std::size_t i, const Outline& o,
+                   const FuzzySystem& expected, const std::string& name) {
+  // The span the partition covers: the terms' centres ± the largest spacing.
+  const auto& mfs = expected.partitions[i]->mfs();
+  const double g_i = expected.gains[i];
+  double lo = mfs.front().p[0], hi = mfs.front().p[0];
+  for (const auto& mf : mfs) {
+    lo = std::min(lo, mf.p[0]);
+    hi = std::max(hi, mf.p[0]);
+  }
+  const double pad = hi > lo ? hi - lo : 1.0;
+  lo = (lo - pad) / g_i;
+  hi = (hi + pad) / g_i;
+  if (lo > hi) std::swap(lo, hi);
+  for (std::size_t t = 0; t < w.numberOfTerms(); ++t) {
+    const fl::Term* tw = w.getTerm(t);
+    const fl::Term* tg = g.getTerm(t);
+    const std::size_t line = i < o.term_line.size() ? line_of(o.term_line[i], t) : 0;
+    if (tg->getName() != tw->getName() || tg->className() != tw->className())
+      fail_at(name, line,
+              "input '" + w.getName() + "' term " + std::to_string(t + 1) + " is " + printable(tg->getName()) + " " +
+                  tg->className() + ", this controller has " + tw->getName() + " " + tw->className());
+    // A shoulder must be one (its outer vertices beyond the input's range): equal memberships
+    // over the span alone would let a trapezoid that falls to 0 just beyond it through.
+    if (const auto* zw = dynamic_cast<const fl::Trapezoid*>(tw)) {
+      const auto& zg = dynamic_cast<const fl::Trapezoid&>(*tg);
+      if ((std::isinf(zw->getVertexA()) != std::isinf(zg.getVertexA())) ||
+          (std::isinf(zw->getVertexD()) != std::isinf(zg.getVertexD())))
+        fail_at(name, line,
+                "input '" + w.getName() + "' term " + tw->getName() +
+                    (std::isinf(zw->getVertexA()) || std::isinf(zw->getVertexD())
+                         ? " is not a shoulder: this controller's is (its outer vertices must lie beyond the "
+                           "input's range)"
+                         : " is a shoulder (outer vertices beyond the input's range): this controller's is not"));
+    }
+    if (const double d = term_difference(*tg, *tw, lo, hi); !(d <= 1e-9))
+      fail_at(name, line,
+              "input '" + w.getName() + "' term " + tw->getName() + ": membership differs from this controller's by " +
+                  std::to_string(d) + " (other membership functions or premise gains)");
+  }
+}
+
+/// The file's inputs against this controller's: their number, names and terms.
+void compare_inputs(const fl::Engine& got, const fl::Engine& want, const Outline& o, const FuzzySystem& expected,
+                    const std::string& name) {
+  if (got.numberOfInputVariables() != want.numberOfInputVariables())
+    fail_at(name, 0,
+            "has " + std::to_string(got.numberOfInputVariables()) + " inputs, the " + expected.name + " system " +
+                std::to_string(want.numberOfInputVariables()));
+  for (std::size_t i = 0; i < want.numberOfInputVariables(); ++i) {
+    const fl::InputVariable* w = want.getInputVariable(i);
+    const fl::InputVariable* g = got.getInputVariable(i);
     if (g->getName() != w->getName())
-      fail(line_of(o.input_line, i),
-           "input " + std::to_string(i + 1) + " is '" + printable(g->getName()) + "', expected '" + w->getName() + "'");
+      fail_at(
+          name, line_of(o.input_line, i),
+          "input " + std::to_string(i + 1) + " is '" + printable(g->getName()) + "', expected '" + w->getName() + "'");
     if (g->numberOfTerms() != w->numberOfTerms())
-      fail(line_of(o.input_line, i), "input '" + w->getName() + "' has " + std::to_string(g->numberOfTerms()) +
-                                         " terms, this controller " + std::to_string(w->numberOfTerms()));
-    // The span the partition covers: the terms' centres ± the largest spacing.
-    const auto& mfs = expected.partitions[i]->mfs();
-    const double g_i = expected.gains[i];
-    double lo = mfs.front().p[0], hi = mfs.front().p[0];
-    for (const auto& mf : mfs) {
-      lo = std::min(lo, mf.p[0]);
-      hi = std::max(hi, mf.p[0]);
-    }
-    const double pad = hi > lo ? hi - lo : 1.0;
-    lo = (lo - pad) / g_i;
-    hi = (hi + pad) / g_i;
-    if (lo > hi) std::swap(lo, hi);
-    for (std::size_t t = 0; t < w->numberOfTerms(); ++t) {
-      const fl::Term* tw = w->getTerm(t);
-      const fl::Term* tg = g->getTerm(t);
-      const std::size_t line = i < o.term_line.size() ? line_of(o.term_line[i], t) : 0;
-      if (tg->getName() != tw->getName() || tg->className() != tw->className())
-        fail(line, "input '" + w->getName() + "' term " + std::to_string(t + 1) + " is " + printable(tg->getName()) +
-                       " " + tg->className() + ", this controller has " + tw->getName() + " " + tw->className());
-      // A shoulder must be one (its outer vertices beyond the input's range): equal memberships
-      // over the span alone would let a trapezoid that falls to 0 just beyond it through.
-      if (const auto* zw = dynamic_cast<const fl::Trapezoid*>(tw)) {
-        const auto& zg = dynamic_cast<const fl::Trapezoid&>(*tg);
-        if ((std::isinf(zw->getVertexA()) != std::isinf(zg.getVertexA())) ||
-            (std::isinf(zw->getVertexD()) != std::isinf(zg.getVertexD())))
-          fail(line, "input '" + w->getName() + "' term " + tw->getName() +
-                         (std::isinf(zw->getVertexA()) || std::isinf(zw->getVertexD())
-                              ? " is not a shoulder: this controller's is (its outer vertices must lie beyond the "
-                                "input's range)"
-                              : " is a shoulder (outer vertices beyond the input's range): this controller's is not"));
-      }
-      if (const double d = term_difference(*tg, *tw, lo, hi); !(d <= 1e-9))
-        fail(line, "input '" + w->getName() + "' term " + tw->getName() +
-                       ": membership differs from this controller's by " + std::to_string(d) +
-                       " (other membership functions or premise gains)");
-    }
+      fail_at(name, line_of(o.input_line, i),
+              "input '" + w->getName() + "' has " + std::to_string(g->numberOfTerms()) + " terms, this controller " +
+                  std::to_string(w->numberOfTerms()));
+    compare_terms(*g, *w, i, o, expected, name);
   }
-  if (got->numberOfOutputVariables() != 1)
-    fail(0, "has " + std::to_string(got->numberOfOutputVariables()) + " outputs, expected 1");
-  if (got->numberOfRuleBlocks() != 1)
-    fail(0, "has " + std::to_string(got->numberOfRuleBlocks()) + " rule blocks, expected 1");
-  const fl::RuleBlock* rg = got->getRuleBlock(0);
-  const fl::RuleBlock* rw = want->getRuleBlock(0);
+}
+
+/// The rules against this controller's, in order, and their Constant consequents: θ.
+std::vector<double> consequents_of(const fl::Engine& got, const fl::Engine& want, const Outline& o,
+                                   const FuzzySystem& expected, const std::string& name) {
+  if (got.numberOfOutputVariables() != 1)
+    fail_at(name, 0, "has " + std::to_string(got.numberOfOutputVariables()) + " outputs, expected 1");
+  if (got.numberOfRuleBlocks() != 1)
+    fail_at(name, 0, "has " + std::to_string(got.numberOfRuleBlocks()) + " rule blocks, expected 1");
+  const fl::RuleBlock* rg = got.getRuleBlock(0);
+  const fl::RuleBlock* rw = want.getRuleBlock(0);
   if (rg->numberOfRules() != rw->numberOfRules())
-    fail(0, "has " + std::to_string(rg->numberOfRules()) + " rules, the " + expected.name + " system " +
+    fail_at(name, 0,
+            "has " + std::to_string(rg->numberOfRules()) + " rules, the " + expected.name + " system " +
                 std::to_string(rw->numberOfRules()));
-  const fl::OutputVariable* y = got->getOutputVariable(0);
+  const fl::OutputVariable* y = got.getOutputVariable(0);
   std::vector<double> theta(rw->numberOfRules());
   for (std::size_t l = 0; l < theta.size(); ++l) {
     const fl::Rule* r = rg->getRule(l);
     const std::size_t line = line_of(o.rule_line, l);
     if (antecedent(*r) != antecedent(*rw->getRule(l)))
-      fail(line, "rule " + std::to_string(l + 1) + " is '" + printable(r->getText()) + "', expected '" +
-                     antecedent(*rw->getRule(l)) + " then ...'");
+      fail_at(name, line,
+              "rule " + std::to_string(l + 1) + " is '" + printable(r->getText()) + "', expected '" +
+                  antecedent(*rw->getRule(l)) + " then ...'");
     // The consequent "y is C<l>" (a FIS rule may add "with <weight>", which must be 1).
     std::istringstream consequent(r->getText().substr(r->getText().find(" then ") + 6));
     std::string variable, is, term_name;
     consequent >> variable >> is >> term_name;
     if (r->getWeight() != 1.0)
-      fail(line, "rule " + std::to_string(l + 1) + " has weight " + std::to_string(r->getWeight()) + ", expected 1");
+      fail_at(name, line,
+              "rule " + std::to_string(l + 1) + " has weight " + std::to_string(r->getWeight()) + ", expected 1");
     const auto* c = dynamic_cast<const fl::Constant*>(y->hasTerm(term_name) ? y->getTerm(term_name) : nullptr);
     if (c == nullptr)
-      fail(line,
-           "rule " + std::to_string(l + 1) + ": its consequent '" + printable(term_name) + "' is not a Constant term");
+      fail_at(
+          name, line,
+          "rule " + std::to_string(l + 1) + ": its consequent '" + printable(term_name) + "' is not a Constant term");
     theta[l] = c->getValue();
     if (!(std::abs(theta[l]) <= kMaxConsequent)) {  // also NaN
       const auto it = o.output_term_line.find(term_name);
       char v[32];
       std::snprintf(v, sizeof v, "%.17g", theta[l]);
-      fail(it != o.output_term_line.end() ? it->second : line,
-           "rule " + std::to_string(l + 1) + ": consequent " + term_name + " = " + v +
-               (std::isfinite(theta[l]) ? " is beyond the largest magnitude accepted (1e12)" : " is not finite"));
+      fail_at(name, it != o.output_term_line.end() ? it->second : line,
+              "rule " + std::to_string(l + 1) + ": consequent " + term_name + " = " + v +
+                  (std::isfinite(theta[l]) ? " is beyond the largest magnitude accepted (1e12)" : " is not finite"));
     }
   }
   return theta;
+}
+
+}  // namespace
+
+std::vector<double> read_consequents(const std::filesystem::path& file, const FuzzySystem& expected) {
+  const std::string name = file.string();
+  const std::string ext = file.extension().string();
+  if (ext != ".fll" && ext != ".fis") fail_at(name, 0, "not an FLL or FIS file (allowed extensions: .fll, .fis)");
+  // A regular file within the size cap, checked from its status before it is opened.
+  const std::string text = read_text_input(file, "the " + expected.name + " system's file", kMaxFuzzyFileBytes);
+  const bool fll = ext == ".fll";
+  const Outline o = outline_of(text, fll, expected, name);
+  const std::unique_ptr<fl::Engine> got = import_engine(text, fll, name);
+  auto want = to_fuzzylite_engine(expected);
+  restore_shoulders(*want);
+  restore_shoulders(*got);
+  compare_inputs(*got, *want, o, expected, name);
+  return consequents_of(*got, *want, o, expected, name);
 }
 
 }  // namespace pamctl::fuzzy

@@ -96,7 +96,7 @@ RtRunOutcome run_rt_scenario(const Scenario& s, const std::filesystem::path& dir
   r.sim.saturated_samples = o.rt.saturated_samples;
   r.sim.frozen_samples = o.rt.frozen_samples;
   r.controller = o.controller;
-  r.rule_count = ctrl->rule_count();
+  r.rule_count = introspect(*ctrl).rule_count();
   if (!r.sim.aborted) {
     try {
       r.metrics = compute_metrics(o.rt.log, s.metrics, plant->input_name());

@@ -265,7 +265,7 @@ std::vector<fs::path> draw_figures(const FigureRuns& runs, Progress* progress) {
   // Figure 8 and the adapted surfaces, from the adapted EAFSMC object (its study hooks).
   const Controller* ea = steps_out.at("eafsmc").final_controller.get();
   if (!ea) throw std::runtime_error("reproduce: EAFSMC run did not produce a controller");
-  const auto memberships = ea->membership_figures();
+  const auto memberships = introspect(*ea).membership_figures();
   for (const auto& f : write_controller_figures(*ea, root / "runs/paper-steps/eafsmc", "EAFSMC, paper-steps", true)) {
     const std::string stem = f.stem().string();
     const bool fig8 = !memberships.empty() && stem == memberships.front().stem;  // the grid systems' MFs
@@ -319,7 +319,7 @@ std::vector<FigureCaption> report_figures(const Controller& eafsmc) {
   out.push_back({"fig13b_ellipse_error", "Figure 13 (b)",
                  "not in the paper: end-effector position error |p − p_d| [m] over time on paper-ellipse, log scale, "
                  "same controllers and line styles as Figure 13."});
-  for (const std::string& e : eafsmc.adapted_surface_names()) {  // F1, F2, B11, B12, B21, B22
+  for (const std::string& e : introspect(eafsmc).adapted_surface_names()) {  // F1, F2, B11, B12, B21, B22
     const std::string hat = e.substr(0, 1) + "̂" + e.substr(1);
     out.push_back({"adapted_" + e, "Adapted " + hat,
                    "not in the paper: the tuned EAFSMC's estimate " + hat +

@@ -74,9 +74,9 @@ Table2Row make_row(const StudyController& sc, const std::string& reference, cons
   row.label = sc.label;
   row.source = sc.source;
   row.reference = reference;
-  row.adapts = o.final_controller ? std::string(o.final_controller->adapts()) : "";
+  row.adapts = o.final_controller ? std::string(introspect(*o.final_controller).adapts()) : "";
   row.rules_per_joint = o.rule_count;
-  row.rules_total = o.final_controller ? o.final_controller->rules_total() : 0;
+  row.rules_total = o.final_controller ? introspect(*o.final_controller).rules_total() : 0;
   row.step_ns = o.sim.controller_median_ns;
   if (o.sim.aborted) {
     row.status = "aborted";
@@ -125,7 +125,7 @@ FsmcFamilyNote fsmc_family_note(const std::vector<Table2Row>& rows, const std::m
     std::vector<double> t;
     const auto it = outs.find(label);
     if (it == outs.end() || !it->second.final_controller) return t;
-    for (const auto& fs : it->second.final_controller->fuzzy_systems())
+    for (const auto& fs : introspect(*it->second.final_controller).fuzzy_systems())
       t.insert(t.end(), fs.consequents.begin(), fs.consequents.end());
     return t;
   };

@@ -28,9 +28,9 @@ RunOutcome simulate_scenario(const Scenario& s, bool lyapunov, SimObserver* obse
   if (lyapunov && !r.sim.aborted) {
     // Lyapunov monitor (eq 38) a posteriori: θ* is the final θ, so the run is repeated with
     // θ* known. The loop is deterministic: the second run is the same trajectory.
-    if (Controller::LyapunovRerun again = ctrl->lyapunov_rerun(); again.controller) {
+    if (LyapunovRerun again = lyapunov_rerun_of(*ctrl); again.controller) {
       r.sim = simulate(*plant, *ref, *again.controller, s.simulation, observer);
-      if (!again.controller->ended_at_lyapunov_reference())
+      if (!introspect(*again.controller).ended_at_lyapunov_reference())
         throw NumericalError("Lyapunov monitor: the repeated run is not identical (non-deterministic loop)");
       r.lyapunov = check_lyapunov(r.sim.log, again.s_bound);
       ctrl = std::move(again.controller);
@@ -38,7 +38,7 @@ RunOutcome simulate_scenario(const Scenario& s, bool lyapunov, SimObserver* obse
   }
   r.final_controller = ctrl;
   r.controller = std::string(ctrl->name());
-  r.rule_count = ctrl->rule_count();
+  r.rule_count = introspect(*ctrl).rule_count();
   if (!r.sim.aborted) {
     MetricsConfig mc = s.metrics;
     r.metrics = compute_metrics(r.sim.log, mc, plant->input_name());
@@ -112,8 +112,8 @@ void write_text_file_atomic(const std::filesystem::path& p, const std::string& t
 
 std::vector<std::filesystem::path> write_controller_figures(const Controller& ctrl, const std::filesystem::path& dir,
                                                             const std::string& title, bool svg) {
-  const auto memberships = ctrl.membership_figures();
-  const auto outs = ctrl.dof() == 2 ? ctrl.adapted_surface_names() : std::vector<std::string>{};
+  const auto memberships = introspect(ctrl).membership_figures();
+  const auto outs = ctrl.dof() == 2 ? introspect(ctrl).adapted_surface_names() : std::vector<std::string>{};
   std::vector<std::filesystem::path> written;
   if (memberships.empty() && outs.empty()) return written;
   const auto plots = dir / "plots";
@@ -154,7 +154,7 @@ std::vector<std::filesystem::path> write_controller_figures(const Controller& ct
     for (int i = 0; i <= 40; ++i) {
       for (int k = 0; k <= 40; ++k) {
         sv << -2.0 + 0.1 * i, -2.0 + 0.1 * k;
-        ctrl.adapted_surface(sv, v.data());
+        introspect(ctrl).adapted_surface(sv, v.data());
         f << sv[0] << "," << sv[1];
         for (const double x : v) f << "," << x;
         f << "\n";
@@ -225,7 +225,7 @@ class RunObserver final : public SimObserver {
   }
   [[nodiscard]] std::vector<std::size_t> snapshot_samples() const override { return samples_; }
   void on_snapshot(std::size_t k, double /*t*/, const Controller& c) override {
-    taken_[k] = c.fuzzy_systems();  // the Lyapunov repeat takes the same ones again
+    taken_[k] = introspect(c).fuzzy_systems();  // the Lyapunov repeat takes the same ones again
   }
   /// Writes DIR/fuzzy/at-<T>s/ for every snapshot; returns the files.
   std::vector<std::filesystem::path> write_snapshots(const std::filesystem::path& dir) const {
@@ -243,7 +243,7 @@ class RunObserver final : public SimObserver {
   SimObserver* progress_;
   SimObserver* live_;
   int runs_ = 0;
-  std::map<std::size_t, std::vector<Controller::FuzzySystem>> taken_;
+  std::map<std::size_t, std::vector<fuzzy::FuzzySystem>> taken_;
 };
 
 }  // namespace
@@ -285,7 +285,7 @@ RunOutcome run_scenario_in(const Scenario& s, const std::filesystem::path& dir, 
       write_controller_figures(*r.final_controller, dir, ps.title, opt.svg);
     }
     // The adapted fuzzy systems as FLL and FIS (EAFSMC: F̂_j, b̂_jk, ĥ_j at the end of the run).
-    (void)fuzzy::write_fuzzy_systems(r.final_controller->fuzzy_systems(), dir / "fuzzy");
+    (void)fuzzy::write_fuzzy_systems(introspect(*r.final_controller).fuzzy_systems(), dir / "fuzzy");
     (void)observer.write_snapshots(dir);
   }
   r.dir = dir;

@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
     if (const auto* drive = dynamic_cast<const PamDrive*>(law)) law = &drive->inner();  // the rig drives in volts
     const auto* eaf = dynamic_cast<const Eafsmc*>(law);
     const auto* fsmc = dynamic_cast<const FuzzySlidingModeController*>(law);
-    const auto systems = law->fuzzy_systems();
+    const auto systems = introspect(*law).fuzzy_systems();
     fs::create_directories(out / c.name / "points");
     double worst = 0.0;
     for (std::size_t k = 0; k < systems.size(); ++k) {

@@ -14,6 +14,9 @@
 /// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
 /// the command u keeps its last finite value when the status is not Ok.
 ///
+/// The study hooks (rule counts, summaries, fuzzy systems, figures) are apart, in
+/// control/introspection.hpp: nothing in this header is for the studies only.
+///
 /// This header needs no model: a law that uses an estimated arm (SMC, CTC) includes
 /// pamctl/model/rigid_arm.hpp itself.
 
@@ -28,9 +31,7 @@
 
 namespace pamctl {
 
-namespace fuzzy {
-class InputPartition;  // study hooks: membership_figures()
-}
+class ControllerIntrospection;  // the study hooks (introspection.hpp)
 
 enum class ControlStatus : std::uint8_t {
   Ok = 0,
@@ -81,13 +82,6 @@ class Controller {
   /// Writes internal_names().size() values of the last update into out.
   virtual void internals(double* out) const noexcept { (void)out; }
 
-  /// Fuzzy rules (or CMAC memory cells) per joint, as Table 2 counts them; 0 for crisp laws.
-  [[nodiscard]] virtual std::size_t rule_count() const noexcept { return 0; }
-  /// All rules (or cells) the controller holds, over every joint.
-  [[nodiscard]] virtual std::size_t rules_total() const noexcept { return rule_count() * dof(); }
-  /// What the controller tunes online (Table 2's "availability of tuning method").
-  [[nodiscard]] virtual std::string_view adapts() const noexcept { return "nothing (fixed gains)"; }
-
   /// Freezes (true) or releases (false) online adaptation: while frozen, an adaptive
   /// controller still computes its command from its current parameters but does not change
   /// them. The loop freezes adaptation while the actuator saturates or a fault is active
@@ -100,68 +94,14 @@ class Controller {
   void set_sensing_noise(const SensingNoise& n) { sensing_noise_ = n; }
   [[nodiscard]] const SensingNoise& sensing_noise() const noexcept { return sensing_noise_; }
 
-  // --- study hooks ---
-  // What the generic layers (study/run, study/reproduce, the CLI) may ask of any controller
-  // without knowing its type; none of it is on the real-time path. The defaults say "nothing to
-  // report"; PamDrive forwards every hook to its inner law except lyapunov_rerun (see there).
-
-  /// The rule count broken down by fuzzy system, for people (e.g. EAFSMC: "(m+1) x 25 (grid over
-  /// s: ...) + 5 (single-input h^_j)"); empty when there is nothing to explain.
-  [[nodiscard]] virtual std::string rule_breakdown() const { return {}; }
-
-  /// A summary of the final adapted state: what it describes and (key, value) pairs, ready for
-  /// "what: key = value, ..." lines or a JSON object. Empty `values` for fixed-gain laws.
-  struct StateSummary {
-    std::string what;                                    ///< e.g. "final consequents"
-    std::vector<std::pair<std::string, double>> values;  ///< e.g. {"max |theta_grid|", 3.2}
-  };
-  [[nodiscard]] virtual StateSummary adapted_state_summary() const { return {}; }
-
-  /// The a-posteriori Lyapunov check (analysis/lyapunov.hpp) needs θ*, known only after a run:
-  /// a fresh controller of this configuration whose monitor takes this controller's adapted
-  /// parameters as θ*, so that the (deterministic) run can be repeated with V_j logged against
-  /// them; `s_bound` is the |s_j| above which an increase of V_j counts as a violation.
-  /// `controller` is null when this controller has no such monitor (or logs no V_j).
-  struct LyapunovRerun {
-    std::unique_ptr<Controller> controller;
-    double s_bound = 0.0;  ///< [rad/s]
-  };
-  [[nodiscard]] virtual LyapunovRerun lyapunov_rerun() const { return {}; }
-  /// On the controller of lyapunov_rerun(), after the repeated run: true when it ended exactly
-  /// at its θ*, i.e. the repeat was the same trajectory.
-  [[nodiscard]] virtual bool ended_at_lyapunov_reference() const noexcept { return false; }
-
-  /// A membership-function family of the controller's fuzzy systems, for a figure (EAFSMC's
-  /// Figure 8): file stem, figure title and the partition (owned by the controller).
-  struct MembershipFigure {
-    std::string stem, title;
-    const fuzzy::InputPartition* partition = nullptr;
-  };
-  [[nodiscard]] virtual std::vector<MembershipFigure> membership_figures() const { return {}; }
-
-  /// One of the controller's fuzzy systems as it stands (zero-order Takagi–Sugeno on a grid of
-  /// input partitions, product conjunction, weighted average), for export (docs/interop.md):
-  /// y(x) = Σ_l θ_l Π_i μ_{a_i(l)}(g_i x_i) / Σ_l Π_i μ_{a_i(l)}(g_i x_i), rule l's digits a(l)
-  /// over the inputs with the first input slowest.
-  struct FuzzySystem {
-    std::string name;                                      ///< file stem: "F_1", "B_12", "H_2"
-    std::vector<std::string> inputs;                       ///< "s1", "s2"
-    std::vector<const fuzzy::InputPartition*> partitions;  ///< one per input (owned by the controller)
-    std::vector<double> gains;                             ///< g_i: the partition sees g_i x_i
-    std::vector<double> consequents;                       ///< θ_l, one per grid rule
-  };
-  [[nodiscard]] virtual std::vector<FuzzySystem> fuzzy_systems() const { return {}; }
-
-  /// Adapted estimates to draw over the plane of the sliding surfaces (s1, s2) (2-joint laws):
-  /// their names (e.g. F1, B11); empty when the controller has none.
-  [[nodiscard]] virtual std::vector<std::string> adapted_surface_names() const { return {}; }
-  /// The adapted estimates named by adapted_surface_names() at the surface value s (size dof()),
-  /// into out (one value per name).
-  virtual void adapted_surface(const Eigen::VectorXd& s, double* out) const {
-    (void)s;
-    (void)out;
-  }
-  // --- end of study hooks ---
+  /// The study hooks (control/introspection.hpp; callers write introspect(c).hook()): null when
+  /// the controller has nothing to report, and the hooks' defaults apply. A law that answers them
+  /// implements ControllerIntrospection too and returns itself; a wrapper returns its inner law's.
+  [[nodiscard]] virtual const ControllerIntrospection* introspection() const noexcept { return nullptr; }
+  /// A wrapper (PamDrive) returns a new wrapper configured like this one around `law`; a law
+  /// returns `law` itself. What lyapunov_rerun_of() (introspection.hpp) uses so that the repeat
+  /// of the Lyapunov monitor drives the plant like the first run. Not real-time.
+  [[nodiscard]] virtual std::unique_ptr<Controller> rewrap(std::unique_ptr<Controller> law) const { return law; }
 
  protected:
   /// A law on the sliding surface s = ė + λ e, one λ per joint.

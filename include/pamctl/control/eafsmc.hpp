@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/introspection.hpp"
 #include "pamctl/control/robust_adaptation.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/fuzzy/membership.hpp"
@@ -139,19 +140,22 @@ struct EafsmcState {
   [[nodiscard]] auto theta_b(Eigen::Index j, Eigen::Index k, Eigen::Index m) const { return grid.col(m + j * m + k); }
 };
 
-class Eafsmc final : public Controller {
+class Eafsmc final : public Controller, public ControllerIntrospection {
  public:
   explicit Eafsmc(const EafsmcConfig& c);  ///< validates and allocates; throws std::invalid_argument
   [[nodiscard]] std::string_view name() const noexcept override { return "eafsmc"; }
   void reset(const Measurement& m, const ReferenceSample& r) override;
   ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
+  /// The study hooks are this law's own (introspection.hpp).
+  [[nodiscard]] const ControllerIntrospection* introspection() const noexcept override { return this; }
   /// Rules per joint, counted from the fuzzy systems: F̂_j + b̂_j1..b̂_jm (grid) + ĥ_j (single).
   [[nodiscard]] std::size_t rule_count() const noexcept override;
+  [[nodiscard]] std::size_t rules_total() const noexcept override { return rule_count() * dof(); }
   [[nodiscard]] std::string_view adapts() const noexcept override {
     return "consequents of F, B, H (the paper gives no premise law: docs/paper.md, gap G2)";
   }
-  // Study hooks (controller.hpp; src/control/eafsmc/hooks.cpp).
+  // Study hooks (introspection.hpp; src/control/eafsmc/hooks.cpp).
   [[nodiscard]] std::string rule_breakdown() const override;
   [[nodiscard]] StateSummary adapted_state_summary() const override;
   /// A fresh EAFSMC of this configuration with θ* = this θ for the monitor of eq 38 (null when
@@ -161,7 +165,7 @@ class Eafsmc final : public Controller {
   /// Figure 8: the MFs of the grid systems F̂, B̂ (eq 46) and of the single-input systems ĥ_j.
   [[nodiscard]] std::vector<MembershipFigure> membership_figures() const override;
   /// F̂_j, b̂_jk (over s_1..s_m) and ĥ_j (over s_j) as they stand (hooks.cpp).
-  [[nodiscard]] std::vector<FuzzySystem> fuzzy_systems() const override;
+  [[nodiscard]] std::vector<fuzzy::FuzzySystem> fuzzy_systems() const override;
   /// F̂_j(s) and b̂_jk(s) (eq 27–29) over (s1, s2): F1, F2, B11, B12, B21, B22 (2 joints only).
   [[nodiscard]] std::vector<std::string> adapted_surface_names() const override;
   void adapted_surface(const Eigen::VectorXd& s, double* out) const override;
@@ -206,8 +210,27 @@ class Eafsmc final : public Controller {
   void use_fma(bool on) noexcept;
 
  private:
+  // ---- construction, in steps (src/control/eafsmc/eafsmc.cpp) -------------------------------
+  void check_config();                                          ///< the values alone, before allocating
+  void allocate_state(Eigen::Index R, Eigen::Index k);          ///< θ, margins, rates, estimates
+  void check_warm_start(Eigen::Index R, Eigen::Index k) const;  ///< the warm start's shape and box
+  void allocate_workspace(Eigen::Index R, Eigen::Index k);      ///< the update's vectors, kernels, sparse bases
+  void name_internals();
+
   // ---- the law (src/control/eafsmc/eafsmc.cpp) ------------------------------------------------
+  /// update(), general path, step 1: the adaptation rates (gain_) and θ_h; false when non-finite.
+  bool adapt_rates(double dt) noexcept;
+  /// Step 2: the fuzzy bases at t_k from s_; false when no rule fires (the pending sparse update
+  /// then applied alone).
+  bool evaluate_bases(bool sparse_pending) noexcept;
+  /// Step 3: the estimates F̂, B̂, Ĥ and the law τ (eq 26) into u.
+  ControlStatus estimate_and_control(bool sparse_pending, const ReferenceSample& r, VecRef u) noexcept;
   ControlStatus update_two(double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept;
+  /// update_two(), step 1: the rates and θ_h for m = 2; false when non-finite.
+  bool adapt_two(double dt) noexcept;
+  /// update_two(), the law (eq 26) from the estimates est (F̂, vec B̂) and Ĥ = Hv.
+  ControlStatus control_two(const ReferenceSample& r, double de1, double de2, double s1, double s2, const double* est,
+                            const double* Hv, VecRef u) noexcept;
   void reset_state();
   void dense_adapt() noexcept;  ///< the dense grid update with ξ(t_{k−1}), projection and box
   void sparse_adapt(const fuzzy::SparseBasis& prev) noexcept;

@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/introspection.hpp"
 #include "pamctl/params.hpp"
 
 namespace pamctl {
@@ -74,7 +75,7 @@ struct ExcitationConfig {
 void visit_params(ParamVisitor& v, ExcitationConfig& c);  ///< params.hpp
 [[nodiscard]] ExcitationConfig excitation_defaults(std::string_view plant);
 
-class ExcitationSource final : public Controller {
+class ExcitationSource final : public Controller, public ControllerIntrospection {
  public:
   /// Throws ParamError naming the key for inconsistent values (f_min ≥ f_max, sizes).
   explicit ExcitationSource(const ExcitationConfig& c);
@@ -82,6 +83,8 @@ class ExcitationSource final : public Controller {
   void reset(const Measurement& m, const ReferenceSample& r) override;
   ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
+  /// The study hooks are this law's own (introspection.hpp).
+  [[nodiscard]] const ControllerIntrospection* introspection() const noexcept override { return this; }
   [[nodiscard]] std::string_view adapts() const noexcept override { return "nothing (open-loop excitation)"; }
 
   /// s_j(t): the excitation signal alone (without bias, centring or the band). No allocation.

@@ -75,6 +75,7 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/introspection.hpp"
 #include "pamctl/control/robust_adaptation.hpp"
 #include "pamctl/params.hpp"
 
@@ -132,7 +133,7 @@ void visit_params(ParamVisitor& v, FcmacSmcConfig& c);  ///< params.hpp
 /// The defaults on a plant type ("two-link", "serial", "pam-rig"), with where they come from.
 [[nodiscard]] FcmacSmcConfig fcmac_smc_defaults(std::string_view plant);
 
-class FcmacSmc final : public Controller {
+class FcmacSmc final : public Controller, public ControllerIntrospection {
  public:
   /// Validates and preallocates; throws std::invalid_argument naming the offending field.
   explicit FcmacSmc(const FcmacSmcConfig& c);
@@ -142,9 +143,12 @@ class FcmacSmc final : public Controller {
   ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   /// Per joint: u_fcmac, u_smc, ds (filtered ṡ), sn, dsn (FCMAC inputs), wabs (max |w|).
   void internals(double* out) const noexcept override;
+  /// The study hooks are this law's own (introspection.hpp).
+  [[nodiscard]] const ControllerIntrospection* introspection() const noexcept override { return this; }
   /// Memory cells per joint, n_l · n_e² (the contract's per-joint count, as Table 2 counts
   /// rules); rules_total() = n_l · n_e² · m.
   [[nodiscard]] std::size_t rule_count() const noexcept override { return cells_; }
+  [[nodiscard]] std::size_t rules_total() const noexcept override { return rule_count() * dof(); }
   [[nodiscard]] std::string_view adapts() const noexcept override;
   [[nodiscard]] std::size_t cells_per_joint() const noexcept { return cells_; }
 

@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/introspection.hpp"
 #include "pamctl/control/robust_adaptation.hpp"
 #include "pamctl/fuzzy/basis.hpp"
 #include "pamctl/params.hpp"
@@ -81,14 +82,17 @@ void visit_params(ParamVisitor& v, FsmcConfig& c);
 /// The defaults of a mode on a plant type ("two-link", "serial", "pam-rig"), with their sources.
 [[nodiscard]] FsmcConfig fsmc_defaults(FsmcMode mode, std::string_view plant);
 
-class FuzzySlidingModeController final : public Controller {
+class FuzzySlidingModeController final : public Controller, public ControllerIntrospection {
  public:
   explicit FuzzySlidingModeController(const FsmcConfig& c);  ///< validates, allocates; throws
   [[nodiscard]] std::string_view name() const noexcept override;
   void reset(const Measurement& m, const ReferenceSample& r) override;
   ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
+  /// The study hooks are this law's own (introspection.hpp).
+  [[nodiscard]] const ControllerIntrospection* introspection() const noexcept override { return this; }
   [[nodiscard]] std::size_t rule_count() const noexcept override { return basis_.rule_count(); }
+  [[nodiscard]] std::size_t rules_total() const noexcept override { return rule_count() * dof(); }
   [[nodiscard]] std::string_view adapts() const noexcept override {
     return c_.mode == FsmcMode::Static           ? "nothing (fixed rule table)"
            : c_.mode == FsmcMode::SelfOrganizing ? "consequents (self-organising table)"
@@ -103,7 +107,7 @@ class FuzzySlidingModeController final : public Controller {
   /// (s_j, ṡ_j) with gains (G_s, G_ds), or (e_1, ė_1, …, e_m, ė_m) with (G_e, G_de); consequents
   /// G_u,j U_l, so the system's output is τ_j [N m]. The saturation sat(G x) is the shoulders'
   /// flat outer sides, so the exported system needs none.
-  [[nodiscard]] std::vector<FuzzySystem> fuzzy_systems() const override;
+  [[nodiscard]] std::vector<fuzzy::FuzzySystem> fuzzy_systems() const override;
   /// τ_j of rule table j at raw inputs x (s_j, ṡ_j; or e_1, ė_1, …): the saturation, memberships
   /// and centre average update() applies to them (not on the real-time path: it allocates).
   [[nodiscard]] double table_output(std::size_t j, std::span<const double> x) const;

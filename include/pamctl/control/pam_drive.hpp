@@ -73,27 +73,13 @@ class PamDrive final : public Controller {
   void reset(const Measurement& m, const ReferenceSample& r) override;
   ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
-  [[nodiscard]] std::size_t rule_count() const noexcept override { return inner_->rule_count(); }
-  [[nodiscard]] std::size_t rules_total() const noexcept override { return inner_->rules_total(); }
-  [[nodiscard]] std::string_view adapts() const noexcept override { return inner_->adapts(); }
-
-  // Study hooks: the inner law's, so that no caller needs to unwrap the drive.
-  [[nodiscard]] std::string rule_breakdown() const override { return inner_->rule_breakdown(); }
-  [[nodiscard]] StateSummary adapted_state_summary() const override { return inner_->adapted_state_summary(); }
-  [[nodiscard]] std::vector<MembershipFigure> membership_figures() const override {
-    return inner_->membership_figures();
+  /// The study hooks are the inner law's (one pointer), so that no caller needs to unwrap the drive.
+  [[nodiscard]] const ControllerIntrospection* introspection() const noexcept override {
+    return inner_->introspection();
   }
-  [[nodiscard]] std::vector<std::string> adapted_surface_names() const override {
-    return inner_->adapted_surface_names();
-  }
-  [[nodiscard]] std::vector<FuzzySystem> fuzzy_systems() const override { return inner_->fuzzy_systems(); }
-  void adapted_surface(const Eigen::VectorXd& s, double* out) const override { inner_->adapted_surface(s, out); }
-  /// The inner law's repeat for the Lyapunov monitor, wrapped in a drive like this one (the
-  /// repeat must drive the rig in volts like the first run).
-  [[nodiscard]] LyapunovRerun lyapunov_rerun() const override;
-  [[nodiscard]] bool ended_at_lyapunov_reference() const noexcept override {
-    return inner_->ended_at_lyapunov_reference();
-  }
+  /// A drive like this one around `law` (the inner's own rewrap first): the Lyapunov monitor's
+  /// repeat (lyapunov_rerun_of) must drive the rig in volts like the first run.
+  [[nodiscard]] std::unique_ptr<Controller> rewrap(std::unique_ptr<Controller> law) const override;
 
   [[nodiscard]] const Controller& inner() const noexcept { return *inner_; }
   [[nodiscard]] Controller& inner() noexcept { return *inner_; }
@@ -109,7 +95,7 @@ class PamDrive final : public Controller {
  private:
   std::unique_ptr<Controller> inner_;
   PamDriveConfig c_;
-  PamRigConfig model_;  ///< for lyapunov_rerun()
+  PamRigConfig model_;  ///< for rewrap()
   std::vector<pam::MuscleConstants> mc_;
   std::vector<double> R_, kappa0_, neutral_, centre_;
   std::vector<ValveParams> valve_;

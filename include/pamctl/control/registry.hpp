@@ -12,13 +12,18 @@
 
 #include <any>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/control/introspection.hpp"
 #include "pamctl/control/pam_drive.hpp"
+#include "pamctl/model/rigid_arm.hpp"
 #include "pamctl/params.hpp"
 
 namespace pamctl {
@@ -45,26 +50,71 @@ struct ControllerConfig {
   }
 };
 
+/// A row as it is written (src/control/registry.cpp), with designated initialisers naming every
+/// field: `ControllerType::of<Law, Config>("name", {.summary = "...", .defaults = law_defaults})`.
+template <class Config>
+struct ControllerRow {
+  std::string summary;  ///< one line for `pamctl controllers`
+  /// The Config with this plant type's defaults ("two-link", "serial", "pam-rig"), for two joints.
+  Config (*defaults)(std::string_view plant) = nullptr;
+  /// A feedback law that tracks the reference (false: an open-loop source, ControllerType::tracks).
+  bool tracks = true;
+  /// `controller.warm_start: DIR` (ControllerType::warm_start); null = the type has none.
+  void (*warm_start)(Config& c, const std::filesystem::path& dir) = nullptr;
+};
+
 struct ControllerType {
   std::string name;     ///< controller.type in a scenario
   std::string summary;  ///< one line for `pamctl controllers`
   /// Uses an estimated two-link model (its equivalent control): two-link and PAM-rig plants only.
   bool needs_two_link_model = false;
   /// The Config with this plant type's defaults ("two-link", "serial", "pam-rig"), for two joints.
-  std::any (*defaults)(std::string_view plant) = nullptr;
+  std::function<std::any(std::string_view plant)> defaults;
   /// Visits the Config's parameters (params.hpp).
-  void (*visit)(ParamVisitor& v, std::any& params) = nullptr;
+  std::function<void(ParamVisitor& v, std::any& params)> visit;
   /// Builds the controller; throws std::invalid_argument (ParamError naming a key) when the
   /// values do not fit together.
-  std::unique_ptr<Controller> (*make)(const std::any& params) = nullptr;
+  std::function<std::unique_ptr<Controller>(const std::any& params)> make;
   /// A feedback law that tracks the reference. false for an open-loop source (excitation): the
   /// studies that compare tracking (noise robustness) skip it, and on the PAM rig its output is
   /// valve volts, never the torque inverse.
   bool tracks = true;
   /// `controller.warm_start: DIR`: initialises the Config's adaptive state from the fuzzy-system
-  /// files of an earlier run (throws InputError naming the file); null = the type has none.
-  void (*warm_start)(std::any& params, const std::filesystem::path& dir) = nullptr;
+  /// files of an earlier run (throws InputError naming the file); empty = the type has none.
+  std::function<void(std::any& params, const std::filesystem::path& dir)> warm_start;
+
+  /// The row of law `Law` with parameters `Config` (which has `visit_params(ParamVisitor&,
+  /// Config&)`): the std::any of the scenario's section holds a Config. A Law constructed from
+  /// (const Config&, std::unique_ptr<RigidArm>) gets a TwoLinkArm built from Config::estimate
+  /// (its estimated model) and runs on the two-link plants only (needs_two_link_model); any
+  /// other Law is constructed from the Config alone.
+  template <class Law, class Config>
+  [[nodiscard]] static ControllerType of(std::string name, ControllerRow<Config> row);
 };
+
+template <class Law, class Config>
+ControllerType ControllerType::of(std::string name, ControllerRow<Config> row) {
+  constexpr bool with_model = std::is_constructible_v<Law, const Config&, std::unique_ptr<RigidArm>>;
+  ControllerType t;
+  t.name = std::move(name);
+  t.summary = std::move(row.summary);
+  t.needs_two_link_model = with_model;
+  t.defaults = [d = row.defaults](std::string_view plant) -> std::any { return d(plant); };
+  t.visit = [](ParamVisitor& v, std::any& p) { visit_params(v, std::any_cast<Config&>(p)); };
+  t.make = [](const std::any& p) -> std::unique_ptr<Controller> {
+    const Config& c = std::any_cast<const Config&>(p);
+    if constexpr (with_model)
+      return std::make_unique<Law>(c, std::make_unique<TwoLinkArm>(c.estimate));
+    else
+      return std::make_unique<Law>(c);
+  };
+  t.tracks = row.tracks;
+  if (row.warm_start)
+    t.warm_start = [w = row.warm_start](std::any& p, const std::filesystem::path& dir) {
+      w(std::any_cast<Config&>(p), dir);
+    };
+  return t;
+}
 
 /// Every row, in the order `pamctl controllers` lists them.
 [[nodiscard]] const std::vector<ControllerType>& controller_registry();
@@ -77,6 +127,13 @@ struct ControllerType {
 
 /// A type's defaults on a plant type, sized for n joints (joint 1's values repeated).
 [[nodiscard]] ControllerConfig default_controller_config(std::string_view type, std::string_view plant, std::size_t n);
+
+/// Adds a row from outside the library (a plug-in, a test's toy law) at the end of the table;
+/// throws std::invalid_argument when the name is taken. Not thread-safe: register at start-up,
+/// before anything looks a type up (references into the table do not survive a registration).
+void register_controller_type(ControllerType row);
+/// Removes a row register_controller_type added (no effect for other names).
+void unregister_controller_type(std::string_view name);
 
 /// The bare (torque-level) controller of a config.
 [[nodiscard]] std::unique_ptr<Controller> make_controller(const ControllerConfig& c);

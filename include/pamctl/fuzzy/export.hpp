@@ -1,7 +1,8 @@
 #pragma once
 /// @file export.hpp
-/// A controller's fuzzy systems (Controller::fuzzy_systems()) as fuzzylite engines and as FLL and
-/// MATLAB FIS text through fuzzylite's own exporters (docs/interop.md, "Fuzzy systems").
+/// A controller's fuzzy systems (fuzzy/system.hpp; ControllerIntrospection::fuzzy_systems()) as
+/// fuzzylite engines and as FLL and MATLAB FIS text through fuzzylite's own exporters
+/// (docs/interop.md, "Fuzzy systems").
 ///
 /// Each system is a zero-order Takagi–Sugeno engine: one input variable per input (range
 /// ±kExportRange, not locked), its terms the partition's membership functions in the input's own
@@ -28,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "pamctl/control/controller.hpp"
+#include "pamctl/fuzzy/system.hpp"
 
 namespace fl {
 class Engine;
@@ -40,19 +41,19 @@ namespace pamctl::fuzzy {
 inline constexpr double kExportRange = 1e6;
 
 /// The engine of one system, as the files hold it (finite shoulders).
-[[nodiscard]] std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s);
+[[nodiscard]] std::unique_ptr<fl::Engine> to_fuzzylite_engine(const FuzzySystem& s);
 /// FLL and FIS text of one system (fuzzylite's FllExporter and FisExporter).
-[[nodiscard]] std::string to_fll(const Controller::FuzzySystem& s);
-[[nodiscard]] std::string to_fis(const Controller::FuzzySystem& s);
+[[nodiscard]] std::string to_fll(const FuzzySystem& s);
+[[nodiscard]] std::string to_fis(const FuzzySystem& s);
 /// The most rules a system may have to be exported. fuzzylite builds and parses every rule's
 /// text: EAFSMC on the 6-link arm (7^6 = 117 649 rules in each of 48 systems) would write about
 /// 1 GB and take minutes, so a controller with a larger system is not exported.
 inline constexpr std::size_t kMaxExportRules = 20000;
 /// Whether every system has at most kMaxExportRules rules; otherwise `why` says which does not.
-[[nodiscard]] bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string* why = nullptr);
+[[nodiscard]] bool exportable(const std::vector<FuzzySystem>& systems, std::string* why = nullptr);
 /// Writes <dir>/<name>.fll and <dir>/<name>.fis for every system; returns the paths. When the
 /// systems are not exportable(), writes only <dir>/NOT-EXPORTED.txt saying why.
-std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
+std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<FuzzySystem>& systems,
                                                        const std::filesystem::path& dir);
 
 /// The shoulders of an engine read from a file back to infinite vertices: every Trapezoid of an
@@ -78,7 +79,6 @@ inline constexpr double kMaxConsequent = 1e12;
 /// with more inputs, terms, outputs or rules than `expected` is refused before fuzzylite
 /// allocates them. Throws InputError naming the file, the line where it can tell, and what
 /// differs; text of the file in a message is quoted with other bytes than printable ASCII as \xNN.
-[[nodiscard]] std::vector<double> read_consequents(const std::filesystem::path& file,
-                                                   const Controller::FuzzySystem& expected);
+[[nodiscard]] std::vector<double> read_consequents(const std::filesystem::path& file, const FuzzySystem& expected);
 
 }  // namespace pamctl::fuzzy

@@ -33,6 +33,10 @@ namespace {
 fuzzy::GridBasis make_grid(const fuzzy::InputPartition& p, std::size_t m) {
   return fuzzy::GridBasis(std::vector<fuzzy::InputPartition>(m, p));
 }
+
+void need(bool ok, const char* key, const std::string& what) {  // key: where the reader reports it
+  if (!ok) throw ParamError(key, "eafsmc: " + what);
+}
 }  // namespace
 
 Eafsmc::Eafsmc(const EafsmcConfig& c)
@@ -42,12 +46,24 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
       single_(make_grid(c.mf_single, 1)),
       ws_grid_(grid_.make_workspace()),
       ws_single_(single_.make_workspace()) {
-  const Eigen::Index m = c_.lambda.size();
   const auto R = static_cast<Eigen::Index>(grid_.rule_count());
   const auto k = static_cast<Eigen::Index>(single_.rule_count());
-  auto need = [&](bool ok, const char* key, const std::string& what) {  // key: where the reader reports it
-    if (!ok) throw ParamError(key, "eafsmc: " + what);
-  };
+  check_config();
+  allocate_state(R, k);
+  check_warm_start(R, k);
+  reset_state();
+  if (c_.projection && c_.warm_grid.size() > 0)
+    for (Eigen::Index l = 0; l < R; ++l)
+      need(margin_[l] >= -margin_slack_, "warm_start",
+           "rule " + std::to_string(l + 1) +
+               "'s warm-start B lies outside the projection set P (sigma_min, "
+               "sigma_max, skew_max)");
+  allocate_workspace(R, k);
+  name_internals();
+}
+
+void Eafsmc::check_config() {
+  const Eigen::Index m = c_.lambda.size();
   need(m >= 1, "lambda", "needs at least one joint");
   need((c_.lambda.array() > 0).all(), "lambda", "lambda must be > 0");
   need(c_.chi_f.size() == m && c_.chi_h.size() == m, "chi_f", "chi_f and chi_h need one entry per joint");
@@ -81,6 +97,10 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
     need(es.eigenvalues().minCoeff() >= c_.sigma_min - 1e-12 && es.eigenvalues().maxCoeff() <= c_.sigma_max + 1e-12,
          "B0", "B0's symmetric part must have eigenvalues in [sigma_min, sigma_max]");
   }
+}
+
+void Eafsmc::allocate_state(Eigen::Index R, Eigen::Index k) {
+  const Eigen::Index m = c_.lambda.size();
   st_.grid = ThetaMatrix::Zero(R, m + m * m);
   st_.theta_h = Eigen::MatrixXd::Zero(k, m);
   margin_ = Eigen::VectorXd::Zero(R);
@@ -106,6 +126,10 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
   est_ = Eigen::VectorXd::Zero(m + m * m);
   est_chains_ = Eigen::VectorXd::Zero(3 * (m + m * m));
   gain_ = Eigen::VectorXd::Zero(m + m * m);
+}
+
+void Eafsmc::check_warm_start(Eigen::Index R, Eigen::Index k) const {
+  const Eigen::Index m = c_.lambda.size();
   if (c_.warm_grid.size() > 0 || c_.warm_h.size() > 0) {
     need(c_.warm_grid.rows() == R && c_.warm_grid.cols() == m + m * m && c_.warm_h.rows() == k && c_.warm_h.cols() == m,
          "warm_start", "the warm-start consequents do not fit this controller's rule grid");
@@ -115,13 +139,10 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
     need(c_.theta_h_max == 0 || c_.warm_h.cwiseAbs().maxCoeff() <= c_.theta_h_max, "warm_start",
          "a warm-start H consequent lies outside [-theta_h_max, theta_h_max]");
   }
-  reset_state();
-  if (c_.projection && c_.warm_grid.size() > 0)
-    for (Eigen::Index l = 0; l < R; ++l)
-      need(margin_[l] >= -margin_slack_, "warm_start",
-           "rule " + std::to_string(l + 1) +
-               "'s warm-start B lies outside the projection set P (sigma_min, "
-               "sigma_max, skew_max)");
+}
+
+void Eafsmc::allocate_workspace(Eigen::Index R, Eigen::Index k) {
+  const Eigen::Index m = c_.lambda.size();
   ref_ = st_;
   for (auto* v : {&e_, &de_, &F_, &H_, &rhs_, &tau_, &s_prev_, &sg_, &leak_a_}) *v = Eigen::VectorXd::Zero(m);
   b0_row_ = Eigen::VectorXd::Zero(m + m * m);
@@ -145,6 +166,10 @@ Eafsmc::Eafsmc(const EafsmcConfig& c)
     sxi_next_ = fuzzy::make_sparse_basis(grid_);
   }
   fixed_two_ = m == 2 && !sparse_;
+}
+
+void Eafsmc::name_internals() {
+  const Eigen::Index m = c_.lambda.size();
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("F" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j) internal_names_.push_back("H" + std::to_string(j + 1));
   for (Eigen::Index j = 0; j < m; ++j)
@@ -198,7 +223,7 @@ void Eafsmc::reset(const Measurement& m, const ReferenceSample& r) {
   dead_zone_samples_ = 0;
 }
 
-// Inlined into update() and update_two() (a call per step costs more than the loop).
+// Inlined into the update steps (a call per step costs more than the loop).
 [[gnu::always_inline]] inline void Eafsmc::prepare_margin_step() noexcept {
   const Eigen::Index m = lambda_.size();
   // ‖G_b‖_F rounded up (the relative 1e-12 covers the rounding of the norm and of ξ_l · it).
@@ -222,28 +247,12 @@ inline detail::eafsmc::RuleSettle Eafsmc::rule_settle() noexcept {
 ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, const ReferenceSample& r,
                              VecRef u) noexcept {
   if (fixed_two_) return update_two(dt, m, r, u);
-  const Eigen::Index n = lambda_.size();
   bool sparse_pending = false;  // sparse: the grid update of this step is still to be applied
   // 1. Adaptation (eq 31, corrected E3/E4) over the last period with the rates sampled at the
   //    previous step (forward Euler, dt = the control period): θ_k = θ_{k−1} + dt · θ̇(t_{k−1}), i.e.
   //    θ_fj += dt χ_fj s_j ξ(s), θ_bjk += dt χ_bjk s_j τ_k ξ(s), θ_hj += dt χ_hj s_j ξ_j(s_j).
   if (started_ && !adaptation_frozen()) {
-    const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
-    // Robust modifications (off in the paper): leakage toward θ_0 first, then the law with the
-    // dead-zoned s_Δ (s itself without a dead zone).
-    if (robust_.leaks()) leak(dt);
-    bool in_zone = false;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      in_zone |= robust_.inside(j, s_prev_[j]);
-      const double sj = robust_.dead_zone(j, s_prev_[j]);
-      gain_[j] = g * chi_grid_[j] * sj;
-      for (Eigen::Index q = 0; q < n; ++q)
-        gain_[n + j * n + q] = g * chi_grid_[n + j * n + q] * sj * (c_.tau_in_b_law ? tau_[q] : 1.0);
-      st_.theta_h.col(j) += (g * c_.chi_h[j] * sj) * xis_.col(j);
-    }
-    dead_zone_samples_ += in_zone ? 1 : 0;
-    if (c_.theta_h_max > 0.0) st_.theta_h = st_.theta_h.cwiseMax(-c_.theta_h_max).cwiseMin(c_.theta_h_max);
-    if (!gain_.allFinite() || !st_.theta_h.allFinite()) return ControlStatus::NonFinite;
+    if (!adapt_rates(dt)) return ControlStatus::NonFinite;
     if (sparse_) {
       // Only the rules listed at t_{k−1} change; done below in one pass with the estimates.
       if (c_.projection) prepare_margin_step();
@@ -257,6 +266,36 @@ ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, cons
   // 2. Surface s = ė + λ e (eq 23) and the fuzzy bases at t_k: ξ(s) over the grid of all m
   //    surfaces (eq 27, 29) and ξ_j(s_j) per joint (eq 30).
   compute_surface(m, r, e_, de_);
+  if (!evaluate_bases(sparse_pending)) return ControlStatus::InputOutOfRange;
+
+  // 3. Estimates F̂_j = θ_fjᵀ ξ, b̂_jk = θ_bjkᵀ ξ, ĥ_j = θ_hjᵀ ξ_j (eq 27–30, one product Θᵀ ξ)
+  //    and the control law τ = B̂⁻¹ (q̈_d − F̂ − λ ė − Ĥ) − K_r sat(s/Φ_r) (eq 26; eq 24–25's
+  //    ideal τ* with F, B, H replaced by their estimates; K_r = 0 in the paper).
+  return estimate_and_control(sparse_pending, r, u);
+}
+
+bool Eafsmc::adapt_rates(double dt) noexcept {
+  const Eigen::Index n = lambda_.size();
+  const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
+  // Robust modifications (off in the paper): leakage toward θ_0 first, then the law with the
+  // dead-zoned s_Δ (s itself without a dead zone).
+  if (robust_.leaks()) leak(dt);
+  bool in_zone = false;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    in_zone |= robust_.inside(j, s_prev_[j]);
+    const double sj = robust_.dead_zone(j, s_prev_[j]);
+    gain_[j] = g * chi_grid_[j] * sj;
+    for (Eigen::Index q = 0; q < n; ++q)
+      gain_[n + j * n + q] = g * chi_grid_[n + j * n + q] * sj * (c_.tau_in_b_law ? tau_[q] : 1.0);
+    st_.theta_h.col(j) += (g * c_.chi_h[j] * sj) * xis_.col(j);
+  }
+  dead_zone_samples_ += in_zone ? 1 : 0;
+  if (c_.theta_h_max > 0.0) st_.theta_h = st_.theta_h.cwiseMax(-c_.theta_h_max).cwiseMin(c_.theta_h_max);
+  return gain_.allFinite() && st_.theta_h.allFinite();
+}
+
+bool Eafsmc::evaluate_bases(bool sparse_pending) noexcept {
+  const Eigen::Index n = lambda_.size();
   sg_ = c_.premise_gain.cwiseProduct(s_);  // the premise sees g ∘ s
   const std::span<const double> sspan(sg_.data(), static_cast<std::size_t>(n));
   // Sparse: ξ'(t_k) goes to sxi_next_ while sxi_ still holds ξ'(t_{k−1}) for the pending update.
@@ -274,7 +313,7 @@ ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, cons
   };
   if (!(fired > 0.0)) {
     if (sparse_) finish_sparse();
-    return ControlStatus::InputOutOfRange;
+    return false;
   }
   if (share_single_) {
     // Same partition for ĥ_j as for the grid: ξ_j(s_j) is input j's normalised membership
@@ -291,14 +330,15 @@ ControlStatus Eafsmc::update(double /*t*/, double dt, const Measurement& m, cons
                        std::span<double>(xis_.col(j).data(), static_cast<std::size_t>(xis_.rows())), ws_single_);
       if (!(f1 > 0.0)) {
         if (sparse_) finish_sparse();
-        return ControlStatus::InputOutOfRange;
+        return false;
       }
     }
   }
+  return true;
+}
 
-  // 3. Estimates F̂_j = θ_fjᵀ ξ, b̂_jk = θ_bjkᵀ ξ, ĥ_j = θ_hjᵀ ξ_j (eq 27–30, one product Θᵀ ξ)
-  //    and the control law τ = B̂⁻¹ (q̈_d − F̂ − λ ė − Ĥ) − K_r sat(s/Φ_r) (eq 26; eq 24–25's
-  //    ideal τ* with F, B, H replaced by their estimates; K_r = 0 in the paper).
+ControlStatus Eafsmc::estimate_and_control(bool sparse_pending, const ReferenceSample& r, VecRef u) noexcept {
+  const Eigen::Index n = lambda_.size();
   if (sparse_) {
     sparse_adapt_and_estimate(sxi_, sparse_pending, sxi_next_);
     std::swap(sxi_, sxi_next_);
@@ -382,24 +422,7 @@ ControlStatus Eafsmc::update_two(double dt, const Measurement& m, const Referenc
   // 1. Adaptation (eq 31) over the last period (θ_h now, the grid below).
   bool adapt = false;
   if (started_ && !adaptation_frozen()) {
-    const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
-    if (robust_.leaks()) leak(dt);
-    dead_zone_samples_ += robust_.inside(0, s_prev_[0]) || robust_.inside(1, s_prev_[1]) ? 1 : 0;
-    const double s1 = robust_.dead_zone(0, s_prev_[0]), s2 = robust_.dead_zone(1, s_prev_[1]);
-    const double t1 = c_.tau_in_b_law ? tau_[0] : 1.0, t2 = c_.tau_in_b_law ? tau_[1] : 1.0;
-    const double* const chi = chi_grid_.data();
-    double* const gn = gain_.data();
-    gn[0] = g * chi[0] * s1;
-    gn[1] = g * chi[1] * s2;
-    gn[2] = g * chi[2] * s1 * t1;
-    gn[3] = g * chi[3] * s1 * t2;
-    gn[4] = g * chi[4] * s2 * t1;
-    gn[5] = g * chi[5] * s2 * t2;
-    const double h1 = g * c_.chi_h[0] * s1, h2 = g * c_.chi_h[1] * s2;
-    bool finite = kernels_->theta_h_step2(th, xis, k, h1, h2);
-    for (int c = 0; c < 6; ++c) finite &= std::isfinite(gn[c]);
-    if (!finite) return ControlStatus::NonFinite;
-    if (c_.projection) prepare_margin_step();
+    if (!adapt_two(dt)) return ControlStatus::NonFinite;
     adapt = true;
   }
   // The grid update alone (dense_adapt) with the box clamp, or on an early return below.
@@ -461,6 +484,37 @@ ControlStatus Eafsmc::update_two(double dt, const Measurement& m, const Referenc
                                    project_hook()};
   kernels_->pass2(pass, est, Hv);
   xi_.swap(xi_next_);
+  return control_two(r, de1, de2, s1, s2, est, Hv, u);
+}
+
+bool Eafsmc::adapt_two(double dt) noexcept {
+  const Eigen::Index k = xis_.rows();
+  const double* const xis = xis_.data();
+  double* const th = st_.theta_h.data();
+  const double g = (c_.printed_sign ? -1.0 : 1.0) * dt;
+  if (robust_.leaks()) leak(dt);
+  dead_zone_samples_ += robust_.inside(0, s_prev_[0]) || robust_.inside(1, s_prev_[1]) ? 1 : 0;
+  const double s1 = robust_.dead_zone(0, s_prev_[0]), s2 = robust_.dead_zone(1, s_prev_[1]);
+  const double t1 = c_.tau_in_b_law ? tau_[0] : 1.0, t2 = c_.tau_in_b_law ? tau_[1] : 1.0;
+  const double* const chi = chi_grid_.data();
+  double* const gn = gain_.data();
+  gn[0] = g * chi[0] * s1;
+  gn[1] = g * chi[1] * s2;
+  gn[2] = g * chi[2] * s1 * t1;
+  gn[3] = g * chi[3] * s1 * t2;
+  gn[4] = g * chi[4] * s2 * t1;
+  gn[5] = g * chi[5] * s2 * t2;
+  const double h1 = g * c_.chi_h[0] * s1, h2 = g * c_.chi_h[1] * s2;
+  bool finite = kernels_->theta_h_step2(th, xis, k, h1, h2);
+  for (int c = 0; c < 6; ++c) finite &= std::isfinite(gn[c]);
+  if (!finite) return false;
+  if (c_.projection) prepare_margin_step();
+  return true;
+}
+
+ControlStatus Eafsmc::control_two(const ReferenceSample& r, double de1, double de2, double s1, double s2,
+                                  const double* est, const double* Hv, VecRef u) noexcept {
+  const double l1 = lambda_[0], l2 = lambda_[1];
   const double H1 = Hv[0], H2 = Hv[1];
   for (int c = 0; c < 6; ++c) est_[c] = est[c];
   F_[0] = est[0];

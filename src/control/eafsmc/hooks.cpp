@@ -1,5 +1,5 @@
 /// @file hooks.cpp
-/// EAFSMC's answers to the study hooks of the Controller base (controller.hpp): the rule count
+/// EAFSMC's answers to the study hooks (control/introspection.hpp): the rule count
 /// by fuzzy system, the final consequents, the repeat for the a-posteriori Lyapunov monitor of
 /// eq 38, and what Figure 8 and the adapted-surface figures draw.
 
@@ -17,12 +17,12 @@ std::string Eafsmc::rule_breakdown() const {
   return b;
 }
 
-Controller::StateSummary Eafsmc::adapted_state_summary() const {
+StateSummary Eafsmc::adapted_state_summary() const {
   return {"final consequents",
           {{"max |theta_grid|", st_.grid.cwiseAbs().maxCoeff()}, {"max |theta_h|", st_.theta_h.cwiseAbs().maxCoeff()}}};
 }
 
-Controller::LyapunovRerun Eafsmc::lyapunov_rerun() const {
+LyapunovRerun Eafsmc::lyapunov_rerun() const {
   if (!c_.log_lyapunov) return {};
   auto again = std::make_unique<Eafsmc>(c_);
   again->set_lyapunov_reference(st_);  // θ* = the final θ of this run
@@ -35,15 +35,15 @@ bool Eafsmc::ended_at_lyapunov_reference() const noexcept {
   return (st_.grid - ref_.grid).cwiseAbs().maxCoeff() == 0.0;
 }
 
-std::vector<Controller::MembershipFigure> Eafsmc::membership_figures() const {
+std::vector<MembershipFigure> Eafsmc::membership_figures() const {
   return {{"membership_grid", "membership functions of s_j (grid systems F, B; eq 46)", &c_.mf_grid},
           {"membership_single", "membership functions of s_j (single-input H_j)", &c_.mf_single}};
 }
 
-std::vector<Controller::FuzzySystem> Eafsmc::fuzzy_systems() const {
+std::vector<fuzzy::FuzzySystem> Eafsmc::fuzzy_systems() const {
   const Eigen::Index m = lambda_.size();
-  std::vector<FuzzySystem> out;
-  FuzzySystem grid;
+  std::vector<fuzzy::FuzzySystem> out;
+  fuzzy::FuzzySystem grid;
   for (Eigen::Index i = 0; i < m; ++i) {
     grid.inputs.push_back("s" + std::to_string(i + 1));
     grid.partitions.push_back(&grid_.partition(static_cast<std::size_t>(i)));
@@ -55,20 +55,20 @@ std::vector<Controller::FuzzySystem> Eafsmc::fuzzy_systems() const {
     return v;
   };
   for (Eigen::Index j = 0; j < m; ++j) {
-    FuzzySystem f = grid;
+    fuzzy::FuzzySystem f = grid;
     f.name = "F_" + std::to_string(j + 1);
     f.consequents = column(j);
     out.push_back(std::move(f));
   }
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index k = 0; k < m; ++k) {
-      FuzzySystem b = grid;
+      fuzzy::FuzzySystem b = grid;
       b.name = "B_" + std::to_string(j + 1) + std::to_string(k + 1);
       b.consequents = column(m + j * m + k);
       out.push_back(std::move(b));
     }
   for (Eigen::Index j = 0; j < m; ++j) {
-    FuzzySystem h;
+    fuzzy::FuzzySystem h;
     h.name = "H_" + std::to_string(j + 1);
     h.inputs = {"s" + std::to_string(j + 1)};
     h.partitions = {&single_.partition(0)};
