@@ -1,5 +1,5 @@
 // libFuzzer target: arbitrary bytes as an FLL or FIS file (the first byte chooses) read by the
-// warm-start reader (fuzzy/export.hpp: read_consequents, behind `controller.warm_start`), against
+// warm-start reader (fuzzy/import.hpp: read_consequents, behind `controller.warm_start`), against
 // the paper EAFSMC's F_1 (49 rules over s1, s2) and H_1 (7 rules over s1). Every rejection must be
 // a pamctl::InputError; an accepted file must give one finite consequent per rule.
 #include <unistd.h>
@@ -17,7 +17,7 @@
 
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/error.hpp"
-#include "pamctl/fuzzy/export.hpp"
+#include "pamctl/fuzzy/import.hpp"
 
 namespace {
 void check(bool ok, const char* what) {

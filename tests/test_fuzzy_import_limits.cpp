@@ -20,6 +20,7 @@
 #include "pamctl/control/fsmc.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/export.hpp"
+#include "pamctl/fuzzy/import.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "support/files.hpp"
 

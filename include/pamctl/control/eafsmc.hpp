@@ -103,7 +103,7 @@ struct EafsmcConfig {
   /// (fuzzy::eval_sparse_pruned; the dropped mass D is exact but has no a-priori bound).
   double sparse_rule_threshold = 0.0;
   /// Warm start (`controller.warm_start: DIR`, docs/interop.md): initial consequents read from the
-  /// FLL/FIS files of an earlier run (fuzzy/export.hpp: read_consequents) instead of theta_f0, B0
+  /// FLL/FIS files of an earlier run (fuzzy/import.hpp: read_consequents) instead of theta_f0, B0
   /// and theta_h0: warm_grid is R × (m + m²) in the layout of EafsmcState::grid, warm_h k × m.
   /// Empty = cold. Leakage still pulls toward theta_f0, B0, theta_h0. warm_start is the folder
   /// as given (for the effective configuration).
@@ -210,7 +210,7 @@ class Eafsmc final : public Controller, public ControllerIntrospection {
   void use_fma(bool on) noexcept;
 
  private:
-  // ---- construction, in steps (src/control/eafsmc/eafsmc.cpp) -------------------------------
+  // ---- construction, in steps (src/control/eafsmc/construct.cpp) ----------------------------
   void check_config();                                          ///< the values alone, before allocating
   void allocate_state(Eigen::Index R, Eigen::Index k);          ///< θ, margins, rates, estimates
   void check_warm_start(Eigen::Index R, Eigen::Index k) const;  ///< the warm start's shape and box

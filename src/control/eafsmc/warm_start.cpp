@@ -7,7 +7,7 @@
 
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/error.hpp"
-#include "pamctl/fuzzy/export.hpp"
+#include "pamctl/fuzzy/import.hpp"
 
 namespace pamctl {
 
