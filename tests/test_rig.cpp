@@ -333,8 +333,8 @@ TEST(StudyHooks, DriveForwardsThemToItsInnerLaw) {
   EXPECT_EQ(ctrl->introspection(), ea.introspection());  // the drive forwards one pointer, the law's
   EXPECT_EQ(introspect(*ctrl).rule_count(), 3 * ea.grid_rules() + ea.single_rules());
   EXPECT_EQ(introspect(*ctrl).rule_breakdown(), "(m+1) x " + std::to_string(ea.grid_rules()) +
-                                        " (grid over s: F^_j, b^_j1..b^_jm) + " + std::to_string(ea.single_rules()) +
-                                        " (single-input h^_j)");
+                                                    " (grid over s: F^_j, b^_j1..b^_jm) + " +
+                                                    std::to_string(ea.single_rules()) + " (single-input h^_j)");
   const auto summary = introspect(*ctrl).adapted_state_summary();
   EXPECT_EQ(summary.what, "final consequents");
   ASSERT_EQ(summary.values.size(), 2u);
