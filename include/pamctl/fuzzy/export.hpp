@@ -1,7 +1,8 @@
 #pragma once
 /// @file export.hpp
-/// A controller's fuzzy systems (Controller::fuzzy_systems()) as fuzzylite engines and as FLL and
-/// MATLAB FIS text through fuzzylite's own exporters (docs/interop.md, "Fuzzy systems").
+/// A controller's fuzzy systems (fuzzy/system.hpp; ControllerIntrospection::fuzzy_systems()) as
+/// fuzzylite engines and as FLL and MATLAB FIS text through fuzzylite's own exporters
+/// (docs/interop.md, "Fuzzy systems").
 ///
 /// Each system is a zero-order Takagi–Sugeno engine: one input variable per input (range
 /// ±kExportRange, not locked), its terms the partition's membership functions in the input's own
@@ -22,13 +23,12 @@
 /// fuzzylite skips a rule whose firing is not above its machine epsilon (1e-6 by default):
 /// evaluate with fl::fuzzylite::setMachEps(0) (what the round-trip test does) to keep every rule.
 
-#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "pamctl/control/controller.hpp"
+#include "pamctl/fuzzy/system.hpp"
 
 namespace fl {
 class Engine;
@@ -40,45 +40,24 @@ namespace pamctl::fuzzy {
 inline constexpr double kExportRange = 1e6;
 
 /// The engine of one system, as the files hold it (finite shoulders).
-[[nodiscard]] std::unique_ptr<fl::Engine> to_fuzzylite_engine(const Controller::FuzzySystem& s);
+[[nodiscard]] std::unique_ptr<fl::Engine> to_fuzzylite_engine(const FuzzySystem& s);
 /// FLL and FIS text of one system (fuzzylite's FllExporter and FisExporter).
-[[nodiscard]] std::string to_fll(const Controller::FuzzySystem& s);
-[[nodiscard]] std::string to_fis(const Controller::FuzzySystem& s);
+[[nodiscard]] std::string to_fll(const FuzzySystem& s);
+[[nodiscard]] std::string to_fis(const FuzzySystem& s);
 /// The most rules a system may have to be exported. fuzzylite builds and parses every rule's
 /// text: EAFSMC on the 6-link arm (7^6 = 117 649 rules in each of 48 systems) would write about
 /// 1 GB and take minutes, so a controller with a larger system is not exported.
 inline constexpr std::size_t kMaxExportRules = 20000;
 /// Whether every system has at most kMaxExportRules rules; otherwise `why` says which does not.
-[[nodiscard]] bool exportable(const std::vector<Controller::FuzzySystem>& systems, std::string* why = nullptr);
+[[nodiscard]] bool exportable(const std::vector<FuzzySystem>& systems, std::string* why = nullptr);
 /// Writes <dir>/<name>.fll and <dir>/<name>.fis for every system; returns the paths. When the
 /// systems are not exportable(), writes only <dir>/NOT-EXPORTED.txt saying why.
-std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<Controller::FuzzySystem>& systems,
+std::vector<std::filesystem::path> write_fuzzy_systems(const std::vector<FuzzySystem>& systems,
                                                        const std::filesystem::path& dir);
 
 /// The shoulders of an engine read from a file back to infinite vertices: every Trapezoid of an
 /// input whose two outer vertices (A and B, or C and D) both lie beyond that input's range gets
 /// −inf (or +inf) there, which changes no membership inside the range. Returns how many.
 std::size_t restore_shoulders(fl::Engine& e);
-
-/// The warm-start reader's limits: the file's size (16 MiB; the largest exportable system, 20 000
-/// rules over 9 inputs, would be about 6 MB of FIS, scaled from the 2401-rule e-de-all table's
-/// 475 kB), a line's length (characters), and the magnitude of a consequent (a larger one is no
-/// adapted estimate and would overflow the controller).
-inline constexpr std::uintmax_t kMaxFuzzyFileBytes = 16u << 20;
-inline constexpr std::size_t kMaxFuzzyFileLine = 4096;
-inline constexpr double kMaxConsequent = 1e12;
-
-/// The other way (a warm start: `controller.warm_start`): the consequents of `expected`'s rules
-/// read from an FLL or FIS file (by its extension) through fuzzylite's importers. The file must be
-/// a regular file of at most kMaxFuzzyFileBytes (checked before it is opened) with lines of at
-/// most kMaxFuzzyFileLine characters, and the same system: the same inputs, the same terms (class,
-/// memberships equal to 1e-9 over the partitions' span, shoulders where `expected` has them) and
-/// the same rules in the same order; only the Constant consequents may differ, each finite and at
-/// most kMaxConsequent in magnitude. The text is outlined before fuzzylite reads it, so a file
-/// with more inputs, terms, outputs or rules than `expected` is refused before fuzzylite
-/// allocates them. Throws InputError naming the file, the line where it can tell, and what
-/// differs; text of the file in a message is quoted with other bytes than printable ASCII as \xNN.
-[[nodiscard]] std::vector<double> read_consequents(const std::filesystem::path& file,
-                                                   const Controller::FuzzySystem& expected);
 
 }  // namespace pamctl::fuzzy
