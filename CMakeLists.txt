@@ -89,8 +89,7 @@ if(PAMCTL_HAVE_MVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_link_libraries(pamctl PUBLIC mvec)
 endif()
 set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
-set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
-  "PAMCTL_VERSION=\"${PROJECT_VERSION}\";PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS "PAMCTL_VERSION=\"${PROJECT_VERSION}\"")
 
 # The live scope (src/live/, issue 22): cpp-httplib (Debian libcpp-httplib-dev ships a compiled
 # library whose pkg-config file carries the feature macros its ABI depends on) and the page in
@@ -132,23 +131,40 @@ target_compile_options(pamctl_tune PRIVATE ${PAMCTL_WARNINGS})
 set_target_properties(pamctl_tune PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- command-line tool -----------------------------------------------------
-add_executable(pamctl_cli apps/pamctl/main.cpp)
+# The verbs (apps/pamctl/commands/, one file each; command.hpp: how to add one) and --version's
+# facts, compiled once for pamctl, pamctl-mpi and the test binary (tests/test_cli_command_table.cpp).
+file(GLOB PAMCTL_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/pamctl/commands/*.cpp)
+add_library(pamctl_commands STATIC ${PAMCTL_COMMAND_SOURCES} apps/pamctl/build_info.cpp)
+target_include_directories(pamctl_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/pamctl)
+target_link_libraries(pamctl_commands PUBLIC pamctl pamctl_identify pamctl_tune CLI11::CLI11
+  PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(pamctl_commands PRIVATE ${PAMCTL_WARNINGS})
+set_source_files_properties(apps/pamctl/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+# main(): the SIGINT/SIGTERM handler and the exit-code mapping, compiled once for both executables;
+# each executable brings its start_tool (apps/pamctl/start.hpp).
+add_library(pamctl_main OBJECT apps/pamctl/main.cpp)
+target_link_libraries(pamctl_main PRIVATE pamctl_commands)
+target_compile_options(pamctl_main PRIVATE ${PAMCTL_WARNINGS})
+
+add_executable(pamctl_cli apps/pamctl/start_plain.cpp)
 set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl)
-target_link_libraries(pamctl_cli PRIVATE pamctl pamctl_identify pamctl_tune CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(pamctl_cli PRIVATE pamctl_main pamctl_commands)
 target_compile_options(pamctl_cli PRIVATE ${PAMCTL_WARNINGS})
 
-# The MPI campaign runner (docs/campaigns.md): the same tool as pamctl, built again with the
-# campaign's runs handed out over MPI (apps/pamctl/campaign_mpi.cpp). Only this executable links
-# MPI; the library and `pamctl` stay MPI-free. Built when CMake finds MPI (Debian libopenmpi-dev).
+# The MPI campaign runner (docs/campaigns.md): the same tool as pamctl, whose start_tool
+# (apps/pamctl/start_mpi.cpp) opens MPI's session and hands the campaign's runs out over MPI
+# (apps/pamctl/campaign_mpi.cpp); only these two files are compiled for it alone. Only this
+# executable links MPI; the library and `pamctl` stay MPI-free. Built when CMake finds MPI
+# (Debian libopenmpi-dev).
 option(PAMCTL_WITH_MPI "Build pamctl-mpi (campaigns over MPI) when MPI is found" ON)
 if(PAMCTL_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 if(MPI_CXX_FOUND)
-  add_executable(pamctl_mpi apps/pamctl/main.cpp apps/pamctl/campaign_mpi.cpp)
+  add_executable(pamctl_mpi apps/pamctl/start_mpi.cpp apps/pamctl/campaign_mpi.cpp)
   set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi)
-  target_compile_definitions(pamctl_mpi PRIVATE PAMCTL_MPI=1)
-  target_link_libraries(pamctl_mpi PRIVATE pamctl pamctl_identify pamctl_tune CLI11::CLI11 nlohmann_json::nlohmann_json MPI::MPI_CXX)
+  target_link_libraries(pamctl_mpi PRIVATE pamctl_main pamctl_commands MPI::MPI_CXX)
   target_compile_options(pamctl_mpi PRIVATE ${PAMCTL_WARNINGS})
 endif()
 

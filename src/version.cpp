@@ -1,38 +1,20 @@
 #include "pamctl/version.hpp"
 
-#include <cstdlib>
 #include <sstream>
+#include <utility>
 
 #include "cpu_features.hpp"
-#include "pamctl/hw/comedi_hardware.hpp"
-#include "pamctl/report/plot.hpp"
 
 #ifndef PAMCTL_VERSION
 #define PAMCTL_VERSION "unknown"
-#endif
-#ifndef PAMCTL_BUILD_TYPE
-#define PAMCTL_BUILD_TYPE "unknown"
 #endif
 
 namespace pamctl {
 
 std::string version_string() { return std::string("pamctl ") + PAMCTL_VERSION; }
 
-std::string build_info() {
+std::string kernel_info() {
   std::ostringstream o;
-  o << version_string() << "\n";
-#if defined(__clang__)
-  o << "compiler: clang " << __clang_major__ << "." << __clang_minor__ << "." << __clang_patchlevel__;
-#elif defined(__GNUC__)
-  o << "compiler: GCC " << __GNUC__ << "." << __GNUC_MINOR__ << "." << __GNUC_PATCHLEVEL__;
-#else
-  o << "compiler: unknown";
-#endif
-  o << ", C++ " << __cplusplus << ", build type " << PAMCTL_BUILD_TYPE;
-#if defined(__SANITIZE_ADDRESS__)
-  o << ", AddressSanitizer";
-#endif
-  o << "\n";
   const auto& f = detail::cpu_features();
   o << "CPU features used by the SIMD kernels (chosen at run time):";
   bool any = false;
@@ -53,9 +35,6 @@ std::string build_info() {
 #else
   o << "vector exp for memberships: not built (scalar exp)\n";
 #endif
-  o << "hardware backends: sim, udp"
-    << (hw::comedi_built() ? ", comedi (comedilib)" : " (comedi: not built, no comedilib)") << "\n";
-  o << "figures: gnuplot " << (gnuplot_available() ? "found" : "NOT found (runs work, figures are skipped)") << "\n";
   return o.str();
 }
 

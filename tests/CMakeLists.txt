@@ -8,7 +8,7 @@ include(GoogleTest)
 # Every tests/test_*.cpp goes into one binary; CTest sees each TEST as its own case.
 file(GLOB PAMCTL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(pamctl_tests ${PAMCTL_TEST_SOURCES})
-target_link_libraries(pamctl_tests PRIVATE pamctl pamctl_identify pamctl_tune GTest::gtest GTest::gtest_main Boost::boost yaml-cpp nlohmann_json::nlohmann_json
+target_link_libraries(pamctl_tests PRIVATE pamctl pamctl_identify pamctl_tune pamctl_commands GTest::gtest GTest::gtest_main Boost::boost yaml-cpp nlohmann_json::nlohmann_json
   PkgConfig::FUZZYLITE PkgConfig::MATIO PkgConfig::HTTPLIB ${orocos_kdl_LIBRARIES})
 target_include_directories(pamctl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_options(pamctl_tests PRIVATE ${PAMCTL_WARNINGS})

@@ -1,6 +1,7 @@
 #pragma once
 /// @file version.hpp
-/// The build's facts, for `pamctl --version` and the result markers.
+/// The library's build facts, for the result markers, the Python module and `pamctl --version`
+/// (whose whole text, with the hardware backends and gnuplot, is apps/pamctl/build_info.cpp).
 
 #include <string>
 
@@ -8,8 +9,8 @@ namespace pamctl {
 
 /// "pamctl 0.1.0".
 [[nodiscard]] std::string version_string();
-/// Several lines: version, compiler, build type, the SIMD kernels this CPU gets, and the
-/// optional components found at build and run time.
-[[nodiscard]] std::string build_info();
+/// Three lines: the SIMD features of this CPU the kernels use (chosen at run time), the EAFSMC
+/// dense kernel they select, and whether the memberships' batched exp is glibc's libmvec.
+[[nodiscard]] std::string kernel_info();
 
 }  // namespace pamctl
