@@ -140,7 +140,11 @@ target_link_libraries(pamctl_commands PUBLIC pamctl pamctl_identify pamctl_tune 
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(pamctl_commands PRIVATE ${PAMCTL_WARNINGS})
 set_source_files_properties(apps/pamctl/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
-  "PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+  "PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"" SKIP_UNITY_BUILD_INCLUSION ON)
+# Every verb includes CLI11 (header-only) and the library's headers: compiled one by one, they
+# would cost ~10 s of CPU each (16 of them: ~150 s, the old single main.cpp ~20 s). Compiled in
+# batches of 8 (CMake's unity build: each batch one translation unit), they cost ~10 s a batch.
+set_target_properties(pamctl_commands PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 # main(): the SIGINT/SIGTERM handler and the exit-code mapping, compiled once for both executables;
 # each executable brings its start_tool (apps/pamctl/start.hpp).
 add_library(pamctl_main OBJECT apps/pamctl/main.cpp)
