@@ -671,7 +671,7 @@ TEST(Comedi, RtLoopDrivesTheFakeAndEndsInTheSafeState) {
   o.pace = false;
   o.priority = 0;
   o.lock_memory = false;
-  const RtResult r = run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, o);
+  const RtResult r = run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
   EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   EXPECT_GT(r.steps, 10u);
   EXPECT_GE(rig.cards->reads, 2 * (r.steps - 1));  // both encoders, every cycle
@@ -696,7 +696,7 @@ TEST(Comedi, RtLoopStopsOnAFailingCounterAndReportsTheError) {
   o.priority = 0;
   o.lock_memory = false;
   rig.cards->fail_reads = true;
-  const RtResult r = run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, o);
+  const RtResult r = run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
   EXPECT_EQ(r.stop, RtStop::HardwareError);
   EXPECT_EQ(hw->lifecycle(), Lifecycle::Error);
   EXPECT_EQ(rig.cards->last_code(0), 2048);

@@ -12,8 +12,8 @@
 #include "pamctl/error.hpp"
 #include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
-#include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/noise_robustness.hpp"
+#include "pamctl/study/reproduction_report.hpp"
 #include "pamctl/study/run.hpp"
 
 using namespace pamctl;

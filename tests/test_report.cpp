@@ -9,7 +9,7 @@
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/report/html.hpp"
 #include "pamctl/report/markdown.hpp"
-#include "pamctl/report/reproduction.hpp"
+#include "pamctl/study/reproduction_report.hpp"
 
 using namespace pamctl;
 namespace fs = std::filesystem;
@@ -75,7 +75,7 @@ TEST(Report, HtmlRendersTablesAndEmbedsImages) {
   EXPECT_THROW((void)markdown_to_html("![x](missing.png)\n", dir, "t"), std::runtime_error);
 }
 
-// The reproduction's report writer (report/reproduction.hpp), from values alone: the Setup line
+// The reproduction's report writer (study/reproduction_report.hpp), from values alone: the Setup line
 // states the initial angles as q(0) from the scenario (it once read "gnuplot_quote(0) = 0.5 rad",
 // a find-and-replace accident), and a caption must match a drawn figure.
 TEST(Report, ReproductionReportSetupLineSaysQ0) {

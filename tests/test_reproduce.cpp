@@ -14,9 +14,9 @@
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/report/markdown.hpp"
-#include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/reproduce.hpp"
+#include "pamctl/study/reproduction_report.hpp"
 
 using namespace pamctl;
 namespace fs = std::filesystem;

@@ -124,7 +124,7 @@ std::size_t count_cycle_allocations(const std::string& scenario_name, double dur
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
   CountingSimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, test_options());
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, test_options());
   EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   EXPECT_GE(r.steps, 10000u);
   EXPECT_GT(hw.reads, 10000u);
@@ -175,7 +175,7 @@ TEST(RtLoop, NoAllocationInTheCycleWithALiveScopeThroughTheSafeState) {
   while (!connected) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the history frame came
   RtOptions o = test_options();
   o.scope = &scope;
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, o);
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, o);
   scope.finish("safe state");
   browser.join();
   EXPECT_TRUE(r.safe_state);
@@ -198,7 +198,7 @@ void expect_lockstep_equals_simulate(const std::string& name, double duration) {
   ASSERT_FALSE(sim.aborted) << sim.abort_reason;
   auto ctrl_rt = make_controller(s);
   SimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
-  const RtResult rt = run_rt_loop(hw, *plant, *ref, *ctrl_rt, s.simulation, test_options());
+  const RtResult rt = run_rt_loop(hw, *plant, *ref, *ctrl_rt, s.simulation, s.simulation.duration, test_options());
   ASSERT_EQ(rt.stop, RtStop::Completed) << rt.stop_reason;
   ASSERT_EQ(rt.log.rows(), sim.log.rows());
   ASSERT_EQ(rt.log.cols(), sim.log.cols() + rt_timing_names().size());
@@ -247,7 +247,7 @@ TEST(RtLoop, InterruptWritesSafeCommandDeactivatesAndClosesTheLog) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     request_interrupt();
   });
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, o);
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, o);
   interrupter.join();
   clear_interrupt();
   EXPECT_EQ(r.stop, RtStop::Interrupted);
@@ -333,7 +333,7 @@ RtResult run_slow(OverrunPolicy policy, RecordingHardware& hw) {
   RtOptions o = test_options();
   o.pace = true;
   o.overrun = policy;
-  return run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, o);
+  return run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, o);
 }
 
 TEST(RtLoop, OverrunSkipDropsPassedDeadlines) {

@@ -18,12 +18,12 @@
 #include "pamctl/analysis/metrics.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/hw/link_faults.hpp"
-#include "pamctl/hw/plant_server.hpp"
 #include "pamctl/hw/protocol.hpp"
 #include "pamctl/hw/rt_loop.hpp"
 #include "pamctl/hw/udp_hardware.hpp"
 #include "pamctl/hw/udp_socket.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/rig/plant_server.hpp"
 #include "pamctl/sim/simulator.hpp"
 #include "support/process.hpp"
 
@@ -52,7 +52,7 @@ RtOptions free_running() {
 
 // A plant server on a thread, on an ephemeral loopback port.
 struct ServerThread {
-  PlantServer server;
+  rig::PlantServer server;
   std::atomic<bool> stop{false};
   PlantServerReport report;
   std::thread thread;
@@ -92,7 +92,7 @@ SilRun run_sil(const Scenario& s, bool lockstep) {
   auto ctrl = make_controller(s);
   UdpHardware hw(*plant, s.simulation, u, {lockstep, 100000});
   SilRun r;
-  r.rt = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, free_running());
+  r.rt = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, free_running());
   r.link = hw.stats();
   srv.join();
   r.server = srv.report;
@@ -453,7 +453,7 @@ TEST(Sil, NoAllocationInTheCycleOverUdp) {
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
   CountingUdpHardware hw(*plant, s.simulation, u, {true, 20000});
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, free_running());
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, free_running());
   srv.join();
   ASSERT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   EXPECT_GE(r.steps, 10000u);

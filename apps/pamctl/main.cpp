@@ -22,8 +22,6 @@
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/export.hpp"
-#include "pamctl/hw/plant_server.hpp"
-#include "pamctl/hw/rt_run.hpp"
 #include "pamctl/identify/identify.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/scenario.hpp"
@@ -31,6 +29,8 @@
 #include "pamctl/live/run_files.hpp"
 #include "pamctl/live/scope.hpp"
 #include "pamctl/params.hpp"
+#include "pamctl/rig/plant_server.hpp"
+#include "pamctl/rig/rt_run.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/compare.hpp"
 #include "pamctl/study/k_selection.hpp"
@@ -477,7 +477,7 @@ int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const Live
   const Scenario s = with_duration(scenario_from(file), a.duration);
   const std::filesystem::path dir =
       c.out.empty() ? std::filesystem::path("results") / (s.name + "-rt") : std::filesystem::path(c.out);
-  hw::RtRunOptions opt;
+  rig::RtRunOptions opt;
   opt.hardware = a.hardware;
   opt.lockstep = a.lockstep;
   opt.port = a.port;
@@ -494,7 +494,7 @@ int cmd_rt(const std::string& file, const RtArgs& a, const Common& c, const Live
     opt.live = spelled.options();
     opt.on_live = [](const std::string& url) { std::fprintf(stderr, "live scope: %s\n", url.c_str()); };
   }
-  const hw::RtRunOutcome o = hw::run_rt_scenario(s, dir, opt);
+  const rig::RtRunOutcome o = rig::run_rt_scenario(s, dir, opt);
   const hw::RtTiming& t = o.rt.timing;
   std::printf("rt %s, controller %s, hardware %s%s: %zu cycles at %.0f Hz, %s\n", s.name.c_str(), o.controller.c_str(),
               a.hardware.c_str(), a.lockstep ? " (lockstep)" : "", t.cycles, 1.0 / s.simulation.period,
@@ -565,7 +565,7 @@ int cmd_plant_server(const std::string& file, const ServerArgs& a) {
   o.lockstep = a.lockstep;
   o.idle_timeout = a.idle_timeout;
   o.priority = a.priority;
-  hw::PlantServer server(s, o);
+  rig::PlantServer server(s, o);
   std::fprintf(stderr, "pamctl plant-server: %s (%s) listening on %s:%d, %s, period %g s\n", s.name.c_str(),
                s.plant.type.c_str(), a.bind.c_str(), server.port(), a.lockstep ? "lockstep" : "wall clock",
                s.simulation.period);

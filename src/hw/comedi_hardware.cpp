@@ -22,13 +22,13 @@ bool comedi_built() noexcept {
 std::unique_ptr<ComediLink> make_comedilib_link() { return nullptr; }
 #endif
 
-std::unique_ptr<HardwareInterface> make_comedi_hardware(const Plant& model, const SimulationConfig& sim,
+std::unique_ptr<HardwareInterface> make_comedi_hardware(const Plant& model, const LoopConfig& loop,
                                                         const ComediConfig& cfg) {
   if (!comedi_built())
     throw InputError(
         "--hardware comedi: this build has no comedi backend (comedilib was not found when it was configured: "
         "install libcomedi-dev and re-run cmake)");
-  auto hw = std::make_unique<ComediHardware>(model, sim, cfg, make_comedilib_link());
+  auto hw = std::make_unique<ComediHardware>(model, loop, cfg, make_comedilib_link());
   if (hw->configure() != CallbackReturn::Success) throw InputError("--hardware comedi: " + hw->problem());
   return hw;
 }
@@ -51,9 +51,9 @@ std::int64_t signed_count(std::uint32_t v, std::uint32_t mask) noexcept {
 
 }  // namespace
 
-ComediHardware::ComediHardware(const Plant& model, const SimulationConfig& sim, const ComediConfig& cfg,
+ComediHardware::ComediHardware(const Plant& model, const LoopConfig& loop, const ComediConfig& cfg,
                                std::unique_ptr<ComediLink> link)
-    : model_(model), sim_(sim), cfg_(cfg), link_(std::move(link)) {
+    : model_(model), loop_(loop), cfg_(cfg), link_(std::move(link)) {
   trouble_.reserve(256);
 }
 
@@ -112,73 +112,78 @@ bool ComediHardware::configure_outputs() {
     return false;
   }
   out_.clear();
-  for (std::size_t j = 0; j < cfg_.ao_channels.size(); ++j) {
-    const int ch = cfg_.ao_channels[j];
-    const std::string joint = "joint " + std::to_string(j + 1);
-    if (ch >= nch) {
-      problem_ = key("ao_channels") + ": " + joint + " on channel " + std::to_string(ch) + ", but analog-output " +
-                 "subdevice " + std::to_string(ao_subd_) + " of '" + cfg_.device + "' has " + std::to_string(nch) +
-                 " channel" + (nch == 1 ? "" : "s") + " (0.." + std::to_string(nch - 1) + ")";
-      return false;
-    }
-    Output o;
-    o.channel = static_cast<unsigned>(ch);
-    o.maxdata = L.maxdata(ao_dev_, ao_subd_, o.channel);
-    if (o.maxdata == 0) {
-      problem_ = key("ao_channels") + ": maxdata of channel " + std::to_string(ch) + ": " + L.error();
-      return false;
-    }
-    const int nr = L.n_ranges(ao_dev_, ao_subd_, o.channel);
-    if (nr <= 0) {
-      problem_ = key("ao_range") + ": range count of channel " + std::to_string(ch) + ": " + L.error();
-      return false;
-    }
-    std::vector<ComediRange> ranges(static_cast<std::size_t>(nr));
-    std::string listed;
-    for (int r = 0; r < nr; ++r) {
-      if (!L.range(ao_dev_, ao_subd_, o.channel, static_cast<unsigned>(r), ranges[static_cast<std::size_t>(r)])) {
-        problem_ =
-            key("ao_range") + ": range " + std::to_string(r) + " of channel " + std::to_string(ch) + ": " + L.error();
-        return false;
-      }
-      const ComediRange& g = ranges[static_cast<std::size_t>(r)];
-      listed += (r ? ", " : "") + std::to_string(r) + ": [" + number_text(g.min) + ", " + number_text(g.max) + "]" +
-                (g.unit == ComediUnit::Volt          ? " V"
-                 : g.unit == ComediUnit::MilliAmpere ? " mA"
-                                                     : "");
-    }
-    int pick = cfg_.ao_range;
-    if (pick < 0) {
-      for (int r = 0; r < nr && pick < 0; ++r) {
-        const ComediRange& g = ranges[static_cast<std::size_t>(r)];
-        if (g.unit == ComediUnit::Volt && std::abs(g.min) < 1e-6 && std::abs(g.max - 10.0) < 1e-6) pick = r;
-      }
-      if (pick < 0) {
-        problem_ = key("ao_range") + ": channel " + std::to_string(ch) + " (" + joint +
-                   ") has no 0..10 V range (its ranges: " + listed +
-                   "); the valves take 0..10 V: check the card's jumpers / driver options, or name a range "
-                   "that holds volt_limits";
-        return false;
-      }
-    } else if (pick >= nr) {
-      problem_ = key("ao_range") + ": range " + std::to_string(pick) + ", but channel " + std::to_string(ch) + " has " +
-                 std::to_string(nr) + " (" + listed + ")";
-      return false;
-    }
-    const ComediRange& g = ranges[static_cast<std::size_t>(pick)];
-    if (g.unit != ComediUnit::Volt || !(g.max > g.min) || g.min > cfg_.volt_min + 1e-9 ||
-        g.max < cfg_.volt_max - 1e-9) {
-      problem_ = key("ao_range") + ": range " + std::to_string(pick) + " of channel " + std::to_string(ch) + " is [" +
-                 number_text(g.min) + ", " + number_text(g.max) + "]" + (g.unit == ComediUnit::Volt ? " V" : "") +
-                 ", which does not hold volt_limits [" + volts_text(cfg_.volt_min) + ", " + volts_text(cfg_.volt_max) +
-                 "] (its ranges: " + listed + ")";
-      return false;
-    }
-    o.range = static_cast<unsigned>(pick);
-    o.min = g.min;
-    o.max = g.max;
-    out_.push_back(o);
+  for (std::size_t j = 0; j < cfg_.ao_channels.size(); ++j)
+    if (!configure_output(j, nch)) return false;
+  return true;
+}
+
+// Joint j's analog output (channel, maxdata, range) into out_; false with problem_ set.
+bool ComediHardware::configure_output(std::size_t j, int nch) {
+  ComediLink& L = *link_;
+  const int ch = cfg_.ao_channels[j];
+  const std::string joint = "joint " + std::to_string(j + 1);
+  if (ch >= nch) {
+    problem_ = key("ao_channels") + ": " + joint + " on channel " + std::to_string(ch) + ", but analog-output " +
+               "subdevice " + std::to_string(ao_subd_) + " of '" + cfg_.device + "' has " + std::to_string(nch) +
+               " channel" + (nch == 1 ? "" : "s") + " (0.." + std::to_string(nch - 1) + ")";
+    return false;
   }
+  Output o;
+  o.channel = static_cast<unsigned>(ch);
+  o.maxdata = L.maxdata(ao_dev_, ao_subd_, o.channel);
+  if (o.maxdata == 0) {
+    problem_ = key("ao_channels") + ": maxdata of channel " + std::to_string(ch) + ": " + L.error();
+    return false;
+  }
+  const int nr = L.n_ranges(ao_dev_, ao_subd_, o.channel);
+  if (nr <= 0) {
+    problem_ = key("ao_range") + ": range count of channel " + std::to_string(ch) + ": " + L.error();
+    return false;
+  }
+  std::vector<ComediRange> ranges(static_cast<std::size_t>(nr));
+  std::string listed;
+  for (int r = 0; r < nr; ++r) {
+    if (!L.range(ao_dev_, ao_subd_, o.channel, static_cast<unsigned>(r), ranges[static_cast<std::size_t>(r)])) {
+      problem_ =
+          key("ao_range") + ": range " + std::to_string(r) + " of channel " + std::to_string(ch) + ": " + L.error();
+      return false;
+    }
+    const ComediRange& g = ranges[static_cast<std::size_t>(r)];
+    listed += (r ? ", " : "") + std::to_string(r) + ": [" + number_text(g.min) + ", " + number_text(g.max) + "]" +
+              (g.unit == ComediUnit::Volt          ? " V"
+               : g.unit == ComediUnit::MilliAmpere ? " mA"
+                                                   : "");
+  }
+  int pick = cfg_.ao_range;
+  if (pick < 0) {
+    for (int r = 0; r < nr && pick < 0; ++r) {
+      const ComediRange& g = ranges[static_cast<std::size_t>(r)];
+      if (g.unit == ComediUnit::Volt && std::abs(g.min) < 1e-6 && std::abs(g.max - 10.0) < 1e-6) pick = r;
+    }
+    if (pick < 0) {
+      problem_ = key("ao_range") + ": channel " + std::to_string(ch) + " (" + joint +
+                 ") has no 0..10 V range (its ranges: " + listed +
+                 "); the valves take 0..10 V: check the card's jumpers / driver options, or name a range "
+                 "that holds volt_limits";
+      return false;
+    }
+  } else if (pick >= nr) {
+    problem_ = key("ao_range") + ": range " + std::to_string(pick) + ", but channel " + std::to_string(ch) + " has " +
+               std::to_string(nr) + " (" + listed + ")";
+    return false;
+  }
+  const ComediRange& g = ranges[static_cast<std::size_t>(pick)];
+  if (g.unit != ComediUnit::Volt || !(g.max > g.min) || g.min > cfg_.volt_min + 1e-9 || g.max < cfg_.volt_max - 1e-9) {
+    problem_ = key("ao_range") + ": range " + std::to_string(pick) + " of channel " + std::to_string(ch) + " is [" +
+               number_text(g.min) + ", " + number_text(g.max) + "]" + (g.unit == ComediUnit::Volt ? " V" : "") +
+               ", which does not hold volt_limits [" + volts_text(cfg_.volt_min) + ", " + volts_text(cfg_.volt_max) +
+               "] (its ranges: " + listed + ")";
+    return false;
+  }
+  o.range = static_cast<unsigned>(pick);
+  o.min = g.min;
+  o.max = g.max;
+  out_.push_back(o);
   return true;
 }
 
@@ -250,7 +255,7 @@ CallbackReturn ComediHardware::on_configure(InterfaceSpec& spec) {
   if (model_.input_size() != n)
     return refuse("the comedi backend drives one valve per joint; the plant has " + std::to_string(n) + " joints and " +
                   std::to_string(model_.input_size()) + " inputs");
-  if (sim_.sensors.pressure)
+  if (loop_.sensors.pressure)
     return refuse(
         "sensors.pressure: the comedi backend reads no pressure sensors (encoders and valves only); set "
         "sensors.pressure: false");

@@ -16,7 +16,7 @@
 namespace pamctl::hw {
 
 struct PlantServer::Impl {
-  const Scenario& s;
+  SimulationConfig sim;  // the sim backend's settings (it keeps a reference)
   PlantServerOptions opt;
   UdpConfig udp;
   std::unique_ptr<Plant> plant;
@@ -37,17 +37,17 @@ struct PlantServer::Impl {
   std::int64_t arrival_ns = 0;   // the datagram being handled
   std::uint64_t run = 0;         // periods since the last new command
 
-  Impl(const Scenario& sc, PlantServerOptions o)
-      : s(sc),
+  Impl(std::unique_ptr<Plant> p, const SimulationConfig& sc, const UdpConfig& u, PlantServerOptions o)
+      : sim(sc),
         opt(std::move(o)),
-        udp(sc.hardware.udp),
-        plant(make_plant(sc)),
+        udp(u),
+        plant(std::move(p)),
         truth(plant->dof()),
-        faults_in(sc.hardware.udp.faults, 0),
-        faults_out(sc.hardware.udp.faults, 1) {
+        faults_in(udp.faults, 0),
+        faults_out(udp.faults, 1) {
     SimHardwareOptions so;
     so.lockstep = true;  // every read after the first advances exactly one period
-    hw = std::make_unique<SimHardware>(*plant, s.simulation, so);
+    hw = std::make_unique<SimHardware>(*plant, sim, so);
     if (hw->configure() != CallbackReturn::Success) throw std::runtime_error("plant-server: configure failed");
     n_states = hw->state_interfaces().size();  // the layout the udp backend declares too
     n_commands = hw->command_interfaces().size();
@@ -77,7 +77,7 @@ struct PlantServer::Impl {
     out.flags = wire::kStateTruth | (rep.safe_state ? wire::kStateSafe : 0u);
     const std::int64_t hold = have_cmd ? (realtime_ns() - last_cmd_ns) / 1000 : 0;
     out.hold_us = static_cast<std::uint32_t>(std::clamp<std::int64_t>(hold, 0, 0xFFFFFFFF));
-    out.t = static_cast<double>(m) * s.simulation.period;
+    out.t = static_cast<double>(m) * sim.period;
     out.count = static_cast<std::uint16_t>(n_states + n_truth);
     std::copy(st.begin(), st.end(), out.values.begin());
     (void)hw->ground_truth(truth, internals);
@@ -134,7 +134,7 @@ struct PlantServer::Impl {
   void enter_safe(std::uint64_t m) noexcept {
     if (rep.safe_state) return;
     rep.safe_state = true;
-    rep.safe_state_time = static_cast<double>(m) * s.simulation.period;
+    rep.safe_state_time = static_cast<double>(m) * sim.period;
     const auto safe = hw->safe_command();
     std::copy(safe.begin(), safe.end(), cmd.begin());
   }
@@ -143,9 +143,8 @@ struct PlantServer::Impl {
   bool step(std::uint64_t m) noexcept {
     auto c = hw->commands();
     std::copy(cmd.begin(), cmd.end(), c.begin());
-    if (hw->write(static_cast<double>(m - 1) * s.simulation.period, s.simulation.period) != ReturnType::Ok)
-      return false;
-    if (hw->read(static_cast<double>(m) * s.simulation.period, s.simulation.period) != ReturnType::Ok) return false;
+    if (hw->write(static_cast<double>(m - 1) * sim.period, sim.period) != ReturnType::Ok) return false;
+    if (hw->read(static_cast<double>(m) * sim.period, sim.period) != ReturnType::Ok) return false;
     rep.steps = m;
     return true;
   }
@@ -173,7 +172,7 @@ struct PlantServer::Impl {
       if (in.values[2] != static_cast<double>(n_states) || in.values[3] != static_cast<double>(n_commands) ||
           in.values[1] != static_cast<double>(plant->dof()))
         reply.values[0] = static_cast<double>(wire::RefuseReason::Layout);
-      else if (in.values[0] != s.simulation.period)
+      else if (in.values[0] != sim.period)
         reply.values[0] = static_cast<double>(wire::RefuseReason::Period);
       else if (lockstep != opt.lockstep)
         reply.values[0] = static_cast<double>(wire::RefuseReason::Mode);
@@ -215,10 +214,9 @@ struct PlantServer::Impl {
     rep.warnings = granted.warnings;
     rep.sched_fifo = granted.fifo_granted;
     if (hw->activate() != CallbackReturn::Success) throw std::runtime_error("plant-server: activate failed");
-    if (hw->read(0.0, s.simulation.period) != ReturnType::Ok)
-      throw std::runtime_error("plant-server: first read failed");
+    if (hw->read(0.0, sim.period) != ReturnType::Ok) throw std::runtime_error("plant-server: first read failed");
     send_state(0, false);
-    const double Ts = s.simulation.period;
+    const double Ts = sim.period;
     const auto idle_periods = static_cast<std::uint64_t>(std::ceil(opt.idle_timeout / Ts));
     bool trouble = false;
     if (!opt.lockstep) {
@@ -307,8 +305,9 @@ struct PlantServer::Impl {
   }
 };
 
-PlantServer::PlantServer(const Scenario& s, PlantServerOptions opt)
-    : impl_(std::make_unique<Impl>(s, std::move(opt))) {}
+PlantServer::PlantServer(std::unique_ptr<Plant> plant, const SimulationConfig& sim, const UdpConfig& udp,
+                         PlantServerOptions opt)
+    : impl_(std::make_unique<Impl>(std::move(plant), sim, udp, std::move(opt))) {}
 PlantServer::~PlantServer() = default;
 int PlantServer::port() const noexcept { return impl_->sock.port(); }
 PlantServerReport PlantServer::serve() { return impl_->serve(); }

@@ -17,6 +17,7 @@
 #include "pamctl/live/scope.hpp"
 #include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
+#include "pamctl/loop/loop_parts.hpp"
 #include "pamctl/loop/velocity.hpp"
 
 namespace pamctl::hw {
@@ -39,7 +40,7 @@ const char* to_string(RtStop s) noexcept {
 
 std::vector<std::string> rt_timing_names() { return {"rt.latency", "rt.compute", "rt.overrun", "rt.missing"}; }
 
-std::vector<std::string> rt_log_names(const Plant& model, const Controller& ctrl, const SimulationConfig& cfg) {
+std::vector<std::string> rt_log_names(const Plant& model, const Controller& ctrl, const LoopConfig& cfg) {
   std::vector<std::string> names = log_signal_names(model, ctrl, log_columns(model, cfg));
   for (auto& t : rt_timing_names()) names.push_back(std::move(t));
   return names;
@@ -144,11 +145,34 @@ std::size_t required_state(const HardwareInterface& hw, std::size_t j, const cha
   return i;
 }
 
-}  // namespace
+// The interfaces the loop reads and writes, by index (throws InputError for a missing one).
+struct Interfaces {
+  std::vector<std::size_t> pos, vel, pres;
+};
 
-RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference& ref, Controller& ctrl,
-                     const SimulationConfig& cfg, const RtOptions& opt) {
-  if (!(cfg.period > 0.0) || !(cfg.duration > 0.0)) throw InputError("rt: period and duration must be > 0");
+Interfaces bind_interfaces(const HardwareInterface& hw, const Plant& model, const LoopConfig& cfg) {
+  const std::size_t n = model.dof(), np = cfg.sensors.pressure ? model.pressure_count() : 0;
+  Interfaces io{std::vector<std::size_t>(n), std::vector<std::size_t>(n, HardwareInterface::npos),
+                std::vector<std::size_t>(np)};
+  for (std::size_t j = 0; j < n; ++j) {
+    io.pos[j] = required_state(hw, j, "position");
+    io.vel[j] = hw.state_index(joint_interface(j, "velocity"));
+    if (io.vel[j] == HardwareInterface::npos && cfg.sensors.velocity == VelocitySource::True)
+      throw InputError("sensors.velocity: 'true' needs a velocity state interface, and the hardware has no '" +
+                       joint_interface(j, "velocity") + "' (choose difference, levant or kalman)");
+  }
+  for (std::size_t i = 0; i < np; ++i)
+    io.pres[i] = required_state(hw, i / 2, i % 2 == 0 ? "pressure_agonist" : "pressure_antagonist");
+  if (hw.command_interfaces().size() != model.input_size())
+    throw InputError("hardware: " + std::to_string(hw.command_interfaces().size()) +
+                     " command interfaces for a plant with " + std::to_string(model.input_size()) + " inputs");
+  return io;
+}
+
+// The checks before anything is allocated; configures the hardware (Unconfigured → Inactive).
+void check_start(HardwareInterface& hw, const Plant& model, const Reference& ref, const Controller& ctrl,
+                 const LoopConfig& cfg, double duration) {
+  if (!(cfg.period > 0.0) || !(duration > 0.0)) throw InputError("rt: period and duration must be > 0");
   const std::size_t n = model.dof();
   if (ref.dof() != n || ctrl.dof() != n || model.input_size() != n)
     throw InputError("rt: the plant, reference and controller disagree on the joint count");
@@ -156,69 +180,256 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
     throw std::runtime_error("hardware: configure failed");
   if (hw.lifecycle() != Lifecycle::Inactive)
     throw std::runtime_error(std::string("hardware: cannot start from state ") + to_string(hw.lifecycle()));
+}
 
-  // Interfaces.
-  const std::size_t np = cfg.sensors.pressure ? model.pressure_count() : 0;
-  std::vector<std::size_t> pos(n), vel(n, HardwareInterface::npos), pres(np);
-  for (std::size_t j = 0; j < n; ++j) {
-    pos[j] = required_state(hw, j, "position");
-    vel[j] = hw.state_index(joint_interface(j, "velocity"));
-    if (vel[j] == HardwareInterface::npos && cfg.sensors.velocity == VelocitySource::True)
-      throw InputError("sensors.velocity: 'true' needs a velocity state interface, and the hardware has no '" +
-                       joint_interface(j, "velocity") + "' (choose difference, levant or kalman)");
+// One run of run_rt_loop(): the loop's parts (LoopParts, loop/loop_parts.hpp) with what the
+// real-time loop adds (the interfaces, the velocity estimator, the clock, the timing arrays, the
+// log row with its rt.* columns), all allocated in the constructor. start() is sample 0, cycle()
+// one period; from start() to the end of the loop nothing allocates, locks, throws or does I/O.
+class RtLoop {
+ public:
+  RtLoop(HardwareInterface& hw, const Plant& model, const Reference& ref, Controller& ctrl, const LoopConfig& cfg,
+         double duration, const RtOptions& opt)
+      : hw_(hw),
+        ref_(ref),
+        ctrl_(ctrl),
+        cfg_(cfg),
+        opt_(opt),
+        steps_(static_cast<std::size_t>(std::llround(duration / cfg.period))),
+        every_(static_cast<std::size_t>(std::max(1, cfg.log_every))),
+        io_(bind_interfaces(hw, model, cfg)),
+        parts_(model, ctrl, cfg),
+        velocity_(parts_.n, cfg.sensors.velocity, cfg.sensors.velocity_cutoff_hz, cfg.period,
+                  cfg.sensors.velocity_options()),
+        rest_(parts_.n),
+        names_(rt_log_names(model, ctrl, cfg)),
+        base_(names_.size() - rt_timing_names().size()),
+        out_row_(names_.size(), 0.0),
+        plant_internals_(model.internal_names().size(), std::nan("")),
+        latency_(steps_ + 1),
+        compute_(steps_ + 1),
+        ctrl_ns_(steps_ + 1),
+        states_(hw.states()),
+        commands_(hw.commands()),
+        period_ns_(std::llround(cfg.period * 1e9)) {
+    // The live scope's side (allocated here, before the cycle).
+    if (opt.scope) live_status_ = std::make_unique<live::ScopeStatus>(opt.scope);
+    res_.log = SignalLog(names_);
+    res_.log.reserve((steps_ + 1) / every_ + 2);
   }
-  for (std::size_t i = 0; i < np; ++i)
-    pres[i] = required_state(hw, i / 2, i % 2 == 0 ? "pressure_agonist" : "pressure_antagonist");
-  if (hw.command_interfaces().size() != model.input_size())
-    throw InputError("hardware: " + std::to_string(hw.command_interfaces().size()) +
-                     " command interfaces for a plant with " + std::to_string(model.input_size()) + " inputs");
 
-  // The loop parts and their signals, all allocated here.
-  RtResult res;
-  Measurement meas(n), truth(n), rest(n), scratch(n);
-  if (np) meas.p = Eigen::VectorXd::Zero(idx(np));
-  ReferenceSample r(n);
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(idx(n)), u_act = Eigen::VectorXd::Zero(idx(n));
-  ActuationChain actuation = ActuationChain::for_plant(model, cfg.actuator, cfg.faults);
-  VelocityEstimator velocity(n, cfg.sensors.velocity, cfg.sensors.velocity_cutoff_hz, cfg.period,
-                             cfg.sensors.velocity_options());
-  const SensingNoise sensing_noise = measure_sensing_noise(cfg.sensors, n, cfg.period);
-  Supervisor supervisor(cfg.supervisor, cfg.period, actuation.neutral(), cfg.sensors.resolution(),
-                        cfg.sensors.noise_std);
-  const LogColumns columns = log_columns(model, cfg);
-  LogRow row(model, ctrl, columns);
-  std::vector<std::string> names = log_signal_names(model, ctrl, columns);
-  const std::size_t base = names.size();
-  for (auto& t : rt_timing_names()) names.push_back(std::move(t));
-  std::vector<double> out_row(names.size(), 0.0), plant_internals(model.internal_names().size(), std::nan(""));
-  const bool own_surface = ctrl.has_surface();
-  const Eigen::VectorXd log_lambda =
-      cfg.surface_lambda.size() == idx(n) ? cfg.surface_lambda : Eigen::VectorXd::Constant(idx(n), 2.0);
-  Eigen::VectorXd log_s = Eigen::VectorXd::Zero(idx(n));
-  auto loop_surface = [&](const Measurement& m) { log_s = (m.dq - r.dq) + log_lambda.cwiseProduct(m.q - r.q); };
-  const auto steps = static_cast<std::size_t>(std::llround(cfg.duration / cfg.period));
-  const std::size_t every = static_cast<std::size_t>(std::max(1, cfg.log_every));
-  std::vector<double> latency(steps + 1), compute(steps + 1), ctrl_ns(steps + 1);
-  std::size_t timed_updates = 0;
-  // The live scope's side (allocated here, before the cycle).
-  std::unique_ptr<live::ScopeStatus> live_status;
-  if (opt.scope) live_status = std::make_unique<live::ScopeStatus>(opt.scope);
-  SpscRing ring(opt.ring_rows, names.size());
-  res.log = SignalLog(names);
-  res.log.reserve((steps + 1) / every + 2);
-  const auto states = hw.states();
-  auto commands = hw.commands();
-  std::size_t missing = 0;  // joints whose reading is missing this sample (before the supervisor's hold)
-  auto unpack = [&] {       // the state interfaces into the measurement
-    missing = 0;
-    for (std::size_t j = 0; j < n; ++j) {
-      if (!std::isfinite(states[pos[j]])) ++missing;
-      meas.q[idx(j)] = states[pos[j]];
-      meas.dq[idx(j)] = vel[j] == HardwareInterface::npos ? 0.0 : states[vel[j]];
+  [[nodiscard]] const std::vector<std::string>& names() const noexcept { return names_; }
+  RtResult& result() noexcept { return res_; }
+  [[nodiscard]] bool running() const noexcept { return res_.stop == RtStop::Completed; }
+
+  // Sample 0: the reading every part starts from (a missing reading: the hardware's truth, else at rest).
+  void start() {
+    t0_ = monotonic_ns();
+    deadline_ = last_read_ = t0_;
+    if (hw_.read(0.0, cfg_.period) != ReturnType::Ok) {
+      res_.stop = RtStop::HardwareError;
+      return;
     }
-    for (std::size_t i = 0; i < np; ++i) meas.p[idx(i)] = states[pres[i]];
-    velocity.update(meas.q, meas.dq);
-  };
+    unpack();
+    ref_.sample(0.0, parts_.r);
+    const bool have_truth = hw_.ground_truth(parts_.truth, plant_internals_);
+    parts_.reset(ctrl_, have_truth ? parts_.truth : rest_);
+  }
+
+  // Cycle k: wake at its deadline, read, control, write, log. False when the loop ends (the last
+  // sample, or a stop: res_.stop says which). The ring is the caller's (any try_push(row) type).
+  template <class Ring>
+  bool cycle(Ring& ring) {
+    if (opt_.pace && k_ > 0) sleep_until_ns(deadline_);
+    const std::int64_t wake = monotonic_ns();
+    // Sample 0 is not a wake-up (it follows the reset at once): latency 0.
+    const double lat =
+        opt_.pace && k_ > 0 ? static_cast<double>(std::max<std::int64_t>(0, wake - deadline_)) * 1e-9 : 0.0;
+    if (stopping()) {
+      res_.stop = RtStop::Interrupted;
+      return false;
+    }
+    const double t = static_cast<double>(k_) * cfg_.period;
+    // The hardware is told the time since its last sample, skipped periods included; the
+    // controller is given the period (controller.hpp's dt contract; docs/realtime.md, Overrun).
+    const double elapsed = k_ == 0 ? cfg_.period : static_cast<double>(k_ - k_prev_) * cfg_.period;
+    if (k_ > 0 && !read(t, elapsed, wake)) return false;
+    ref_.sample(t, parts_.r);
+    const SampleOutcome o = control(t);
+    if (o.fault != SampleFault::None) {
+      res_.stop = RtStop::ControllerFault;
+      fault_outcome_ = o;
+      fault_k_ = k_;
+      return false;
+    }
+    for (std::size_t i = 0; i < parts_.n; ++i) commands_[i] = parts_.u_act[idx(i)];
+    if (hw_.write(t, elapsed) != ReturnType::Ok) {
+      res_.stop = RtStop::HardwareError;
+      return false;
+    }
+    const bool logged = k_ % every_ == 0 || k_ == steps_;
+    if (logged) fill_row(t, o.frozen);
+    const std::int64_t end = monotonic_ns();
+    const bool overrun = opt_.pace && end > deadline_ + period_ns_;
+    record(lat, static_cast<double>(end - wake) * 1e-9, overrun, logged, ring);
+    res_.last_sample = k_;
+    if (k_ >= steps_) return false;
+    advance(overrun);
+    return true;
+  }
+
+  // After the loop (may allocate): why it stopped, the timing percentiles, the supervisor's and
+  // the hardware's account.
+  void report() {
+    const double tk = static_cast<double>(fault_k_) * cfg_.period;
+    const std::string at = std::to_string(static_cast<double>(k_) * cfg_.period);
+    if (res_.stop == RtStop::ControllerFault)
+      res_.stop_reason = fault_outcome_.fault == SampleFault::Controller
+                             ? std::string("controller '") + std::string(ctrl_.name()) +
+                                   "': " + std::string(to_string(fault_outcome_.status)) +
+                                   " at t = " + std::to_string(tk) + " s (sample " + std::to_string(fault_k_) + ")"
+                             : "non-finite command at t = " + std::to_string(tk) + " s";
+    else if (res_.stop == RtStop::HardwareError)
+      res_.stop_reason = "hardware read/write failed at t = " + at + " s" +
+                         (hw_.last_error().empty() ? std::string() : ": " + std::string(hw_.last_error()));
+    else if (res_.stop == RtStop::Interrupted)
+      res_.stop_reason = "interrupted at t = " + at + " s";
+    latency_.resize(res_.timing.cycles);
+    compute_.resize(res_.timing.cycles);
+    res_.timing.latency = percentiles(std::move(latency_));
+    res_.timing.compute = percentiles(std::move(compute_));
+    ctrl_ns_.resize(timed_updates_);
+    res_.controller_median_ns = percentiles(std::move(ctrl_ns_)).p50;
+    report_supervisor(parts_.supervisor, res_);
+    res_.hardware = hw_.counters();
+  }
+
+ private:
+  bool stopping() const noexcept {
+    return interrupt_requested() || (opt_.stop && opt_.stop->load(std::memory_order_relaxed));
+  }
+
+  void unpack() noexcept {  // the state interfaces into the measurement
+    Measurement& meas = parts_.meas;
+    missing_ = 0;
+    for (std::size_t j = 0; j < parts_.n; ++j) {
+      if (!std::isfinite(states_[io_.pos[j]])) ++missing_;
+      meas.q[idx(j)] = states_[io_.pos[j]];
+      meas.dq[idx(j)] = io_.vel[j] == HardwareInterface::npos ? 0.0 : states_[io_.vel[j]];
+    }
+    for (std::size_t i = 0; i < parts_.np; ++i) meas.p[idx(i)] = states_[io_.pres[i]];
+    velocity_.update(meas.q, meas.dq);
+  }
+
+  // The reading of sample k > 0: at the wall time since t0 (paced) or the sample's time.
+  bool read(double t, double elapsed, std::int64_t wake) noexcept {
+    const double t_read = opt_.pace ? static_cast<double>(wake - t0_) * 1e-9 : t;
+    const double since = opt_.pace ? static_cast<double>(wake - last_read_) * 1e-9 : elapsed;
+    last_read_ = wake;
+    if (hw_.read(t_read, since) != ReturnType::Ok) {
+      res_.stop = RtStop::HardwareError;
+      return false;
+    }
+    unpack();
+    return true;
+  }
+
+  // The shared sample (control_sample.hpp) with the controller's update timed; dt is the period.
+  SampleOutcome control(double t) noexcept {
+    return parts_.sample(t, ctrl_, [&]() noexcept {
+      const std::int64_t c0 = monotonic_ns();
+      const ControlStatus st = ctrl_.update(t, cfg_.period, parts_.meas, parts_.r, parts_.u);
+      ctrl_ns_[timed_updates_++] = static_cast<double>(monotonic_ns() - c0);
+      return st;
+    });
+  }
+
+  // The log row: the hardware's ground truth when it has one (a simulated backend), else the readings.
+  void fill_row(double t, bool frozen) noexcept {
+    if (!hw_.ground_truth(parts_.truth, plant_internals_)) {
+      parts_.truth.q = parts_.meas.q;
+      parts_.truth.dq = parts_.meas.dq;
+    }
+    parts_.fill_row(t, ctrl_, frozen);
+    std::copy(plant_internals_.begin(), plant_internals_.end(), parts_.row.plant_internals());
+    ctrl_.internals(parts_.row.controller_internals());
+  }
+
+  // The cycle's timing, and a logged row with its rt.* columns into the ring and the live scope.
+  template <class Ring>
+  void record(double lat, double comp, bool overrun, bool logged, Ring& ring) {
+    latency_[res_.timing.cycles] = lat;
+    compute_[res_.timing.cycles] = comp;
+    ++res_.timing.cycles;
+    if (overrun) ++res_.timing.overruns;
+    if (logged) {
+      const auto v = parts_.row.values();
+      std::copy(v.begin(), v.end(), out_row_.begin());
+      out_row_[base_] = lat;
+      out_row_[base_ + 1] = comp;
+      out_row_[base_ + 2] = overrun ? 1.0 : 0.0;
+      out_row_[base_ + 3] = static_cast<double>(missing_);
+      (void)ring.try_push(out_row_);
+      if (opt_.scope) opt_.scope->publish(out_row_.data());
+    }
+    if (live_status_) {
+      if (k_ > 0 && opt_.pace) live_status_->add_latency(lat);
+      live_status_->end_cycle(parts_.supervisor, res_.timing.overruns);
+    }
+  }
+
+  // The next sample's index and deadline: k + 1, or, after an overrun under `skip`, the first
+  // deadline still ahead (the ones passed are dropped and counted; the last sample is always run).
+  void advance(bool overrun) noexcept {
+    k_prev_ = k_;
+    ++k_;
+    if (opt_.pace && overrun && opt_.overrun == OverrunPolicy::Skip) {
+      const std::int64_t late = monotonic_ns() - (t0_ + static_cast<std::int64_t>(k_) * period_ns_);
+      if (late > 0 && k_ < steps_) {
+        const auto skip = std::min(static_cast<std::size_t>(late / period_ns_) + 1, steps_ - k_);
+        res_.timing.skipped_periods += skip;
+        k_ += skip;
+      }
+    }
+    deadline_ = t0_ + static_cast<std::int64_t>(k_) * period_ns_;
+  }
+
+  HardwareInterface& hw_;
+  const Reference& ref_;
+  Controller& ctrl_;
+  const LoopConfig& cfg_;
+  const RtOptions& opt_;
+  const std::size_t steps_, every_;
+  const Interfaces io_;
+  LoopParts parts_;
+  VelocityEstimator velocity_;
+  const Measurement rest_;  // the reset's fallback without ground truth: at rest
+  const std::vector<std::string> names_;
+  const std::size_t base_;  // the first rt.* column
+  std::vector<double> out_row_, plant_internals_;
+  std::vector<double> latency_, compute_, ctrl_ns_;
+  std::size_t timed_updates_ = 0;
+  std::unique_ptr<live::ScopeStatus> live_status_;
+  RtResult res_;
+  const std::span<const double> states_;
+  const std::span<double> commands_;
+  std::size_t missing_ = 0;  // joints whose reading is missing this sample (before the supervisor's hold)
+  const std::int64_t period_ns_;
+  std::int64_t t0_ = 0, deadline_ = 0, last_read_ = 0;
+  std::size_t k_ = 0, k_prev_ = 0, fault_k_ = 0;
+  SampleOutcome fault_outcome_;
+};
+
+}  // namespace
+
+RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference& ref, Controller& ctrl,
+                     const LoopConfig& cfg, double duration, const RtOptions& opt) {
+  check_start(hw, model, ref, ctrl, cfg, duration);
+  // The loop parts and their signals, all allocated here.
+  RtLoop loop(hw, model, ref, ctrl, cfg, duration, opt);
+  RtResult& res = loop.result();
+  const std::vector<std::string>& names = loop.names();
+  SpscRing ring(opt.ring_rows, names.size());
 
   const auto wall0 = std::chrono::steady_clock::now();
   LogWriter writer(ring, res.log, opt.log_csv);
@@ -226,114 +437,9 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
   if (hw.activate() != CallbackReturn::Success) throw std::runtime_error("hardware: activate failed");
   HardwareStop hw_stop{hw};
 
-  // Sample 0: the reading every part starts from.
-  const std::int64_t period_ns = std::llround(cfg.period * 1e9);
-  const std::int64_t t0 = monotonic_ns();
-  std::size_t k = 0, k_prev = 0, fault_k = 0;
-  SampleOutcome fault_outcome;
-  std::int64_t deadline = t0, last_read = t0;
-  const auto stopping = [&] {
-    return interrupt_requested() || (opt.stop && opt.stop->load(std::memory_order_relaxed));
-  };
-  if (hw.read(0.0, cfg.period) != ReturnType::Ok) {
-    res.stop = RtStop::HardwareError;
-  } else {
-    unpack();
-    ref.sample(0.0, r);
-    supervisor.reset(meas, r);
-    const bool have_truth = hw.ground_truth(truth, plant_internals);
-    const Measurement& m0 = reset_measurement(meas, have_truth ? truth : rest, scratch);
-    ctrl.set_sensing_noise(sensing_noise);
-    ctrl.reset(m0, r);
-    if (!own_surface) loop_surface(m0);
-  }
-
+  loop.start();
   // The cycle: no allocation, lock, throw or I/O from here to the end of the loop.
-  while (res.stop == RtStop::Completed) {
-    if (opt.pace && k > 0) sleep_until_ns(deadline);
-    const std::int64_t wake = monotonic_ns();
-    // Sample 0 is not a wake-up (it follows the reset at once): latency 0.
-    const double lat = opt.pace && k > 0 ? static_cast<double>(std::max<std::int64_t>(0, wake - deadline)) * 1e-9 : 0.0;
-    if (stopping()) {
-      res.stop = RtStop::Interrupted;
-      break;
-    }
-    const double t = static_cast<double>(k) * cfg.period;
-    const double dt = k == 0 ? cfg.period : static_cast<double>(k - k_prev) * cfg.period;
-    if (k > 0) {
-      const double t_read = opt.pace ? static_cast<double>(wake - t0) * 1e-9 : t;
-      const double since = opt.pace ? static_cast<double>(wake - last_read) * 1e-9 : dt;
-      last_read = wake;
-      if (hw.read(t_read, since) != ReturnType::Ok) {
-        res.stop = RtStop::HardwareError;
-        break;
-      }
-      unpack();
-    }
-    ref.sample(t, r);
-    const SampleOutcome o = control_sample(t, meas, r, supervisor, actuation, ctrl, u, u_act, [&]() noexcept {
-      const std::int64_t c0 = monotonic_ns();
-      const ControlStatus st = ctrl.update(t, dt, meas, r, u);
-      ctrl_ns[timed_updates++] = static_cast<double>(monotonic_ns() - c0);
-      return st;
-    });
-    if (o.fault != SampleFault::None) {
-      res.stop = RtStop::ControllerFault;
-      fault_outcome = o;
-      fault_k = k;
-      break;
-    }
-    if (o.updated && !own_surface) loop_surface(meas);
-    for (std::size_t i = 0; i < n; ++i) commands[i] = u_act[idx(i)];
-    if (hw.write(t, dt) != ReturnType::Ok) {
-      res.stop = RtStop::HardwareError;
-      break;
-    }
-    const bool logged = k % every == 0 || k == steps;
-    if (logged) {
-      if (!hw.ground_truth(truth, plant_internals)) {
-        truth.q = meas.q;
-        truth.dq = meas.dq;
-      }
-      row.fill(t, truth, r, own_surface ? ctrl.surface() : log_s, u_act, meas, u, o.frozen, supervisor.safe());
-      std::copy(plant_internals.begin(), plant_internals.end(), row.plant_internals());
-      ctrl.internals(row.controller_internals());
-    }
-    const std::int64_t end = monotonic_ns();
-    const bool overrun = opt.pace && end > deadline + period_ns;
-    const double comp = static_cast<double>(end - wake) * 1e-9;
-    latency[res.timing.cycles] = lat;
-    compute[res.timing.cycles] = comp;
-    ++res.timing.cycles;
-    if (overrun) ++res.timing.overruns;
-    if (logged) {
-      const auto v = row.values();
-      std::copy(v.begin(), v.end(), out_row.begin());
-      out_row[base] = lat;
-      out_row[base + 1] = comp;
-      out_row[base + 2] = overrun ? 1.0 : 0.0;
-      out_row[base + 3] = static_cast<double>(missing);
-      (void)ring.try_push(out_row);
-      if (opt.scope) opt.scope->publish(out_row.data());
-    }
-    if (live_status) {
-      if (k > 0 && opt.pace) live_status->add_latency(lat);
-      live_status->end_cycle(supervisor, res.timing.overruns);
-    }
-    res.last_sample = k;
-    if (k >= steps) break;
-    k_prev = k;
-    ++k;
-    if (opt.pace && overrun && opt.overrun == OverrunPolicy::Skip) {
-      // The first deadline still ahead; the ones passed are dropped.
-      const std::int64_t late = monotonic_ns() - (t0 + static_cast<std::int64_t>(k) * period_ns);
-      if (late > 0 && k < steps) {  // the last sample is always run
-        const auto skip = std::min(static_cast<std::size_t>(late / period_ns) + 1, steps - k);
-        res.timing.skipped_periods += skip;
-        k += skip;
-      }
-    }
-    deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
+  while (loop.running() && loop.cycle(ring)) {
   }
   // Stop: the safe command, deactivate (or report the error), then the log.
   hw_stop.error = res.stop == RtStop::HardwareError;
@@ -342,28 +448,8 @@ RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference&
   res.steps = res.timing.cycles;
   res.timing.dropped_rows = ring.dropped();
   if (!writer.finish()) throw std::runtime_error("error writing " + opt.log_csv.string());
-
-  const double tk = static_cast<double>(fault_k) * cfg.period;
-  if (res.stop == RtStop::ControllerFault)
-    res.stop_reason = fault_outcome.fault == SampleFault::Controller
-                          ? std::string("controller '") + std::string(ctrl.name()) +
-                                "': " + std::string(to_string(fault_outcome.status)) + " at t = " + std::to_string(tk) +
-                                " s (sample " + std::to_string(fault_k) + ")"
-                          : "non-finite command at t = " + std::to_string(tk) + " s";
-  else if (res.stop == RtStop::HardwareError)
-    res.stop_reason = "hardware read/write failed at t = " + std::to_string(static_cast<double>(k) * cfg.period) +
-                      " s" + (hw.last_error().empty() ? std::string() : ": " + std::string(hw.last_error()));
-  else if (res.stop == RtStop::Interrupted)
-    res.stop_reason = "interrupted at t = " + std::to_string(static_cast<double>(k) * cfg.period) + " s";
-  latency.resize(res.timing.cycles);
-  compute.resize(res.timing.cycles);
-  res.timing.latency = percentiles(std::move(latency));
-  res.timing.compute = percentiles(std::move(compute));
-  ctrl_ns.resize(timed_updates);
-  res.controller_median_ns = percentiles(std::move(ctrl_ns)).p50;
-  report_supervisor(supervisor, res);
-  res.hardware = hw.counters();
-  return res;
+  loop.report();
+  return std::move(res);
 }
 
 std::string timing_json(const RtResult& r, const RtOptions& opt, double period, const std::string& backend) {

@@ -10,7 +10,7 @@
 
 namespace pamctl::hw {
 
-void declare_plant_interfaces(const Plant& plant, const SimulationConfig& cfg, InterfaceSpec& spec) {
+void declare_plant_interfaces(const Plant& plant, const LoopConfig& cfg, InterfaceSpec& spec) {
   const std::size_t n = plant.dof(), np = cfg.sensors.pressure ? plant.pressure_count() : 0;
   for (std::size_t j = 0; j < n; ++j) spec.states.push_back({joint_interface(j, "position"), "rad"});
   for (std::size_t j = 0; j < n; ++j) spec.states.push_back({joint_interface(j, "velocity"), "rad/s"});
@@ -31,7 +31,7 @@ constexpr std::size_t kSentRing = 4096;  // commands whose send time is kept for
 
 }  // namespace
 
-UdpHardware::UdpHardware(const Plant& plant, const SimulationConfig& cfg, const UdpConfig& udp, UdpHardwareOptions opt)
+UdpHardware::UdpHardware(const Plant& plant, const LoopConfig& cfg, const UdpConfig& udp, UdpHardwareOptions opt)
     : plant_(plant),
       cfg_(cfg),
       udp_(udp),

@@ -1,12 +1,35 @@
 #include "pamctl/loop/log_row.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "pamctl/control/controller.hpp"
 #include "pamctl/model/plant.hpp"
-#include "pamctl/sim/simulator.hpp"
 
 namespace pamctl {
+
+std::vector<std::string> standard_signal_names(std::size_t n, const std::string& input) {
+  std::vector<std::string> names{"t"};
+  auto add = [&](const std::string& p, std::size_t count) {
+    for (std::size_t i = 0; i < count; ++i) names.push_back(p + std::to_string(i + 1));
+  };
+  add("q", n);
+  add("dq", n);
+  add("qd", n);
+  add("dqd", n);
+  add("ddqd", n);
+  add("e", n);
+  add("s", n);
+  add(input, n);
+  return names;
+}
+
+std::size_t standard_column(const std::string& name, std::size_t dof, const std::string& input) {
+  const auto names = standard_signal_names(dof, input);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return i + 1;
+  throw std::out_of_range("standard_column: '" + name + "' is not a standard signal");
+}
 
 std::vector<std::string> log_signal_names(const Plant& plant, const Controller& ctrl, LogColumns x) {
   std::vector<std::string> names = standard_signal_names(plant.dof(), plant.input_name());

@@ -10,6 +10,7 @@
 #include "pamctl/interrupt.hpp"
 #include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
+#include "pamctl/loop/loop_parts.hpp"
 #include "plant_integrator.hpp"
 
 namespace pamctl {
@@ -18,36 +19,7 @@ using integration_detail::fmt_g;
 using integration_detail::PlantIntegrator;
 using integration_detail::State;
 
-std::vector<std::string> standard_signal_names(std::size_t n, const std::string& input) {
-  std::vector<std::string> names{"t"};
-  auto add = [&](const std::string& p, std::size_t count) {
-    for (std::size_t i = 0; i < count; ++i) names.push_back(p + std::to_string(i + 1));
-  };
-  add("q", n);
-  add("dq", n);
-  add("qd", n);
-  add("dqd", n);
-  add("ddqd", n);
-  add("e", n);
-  add("s", n);
-  add(input, n);
-  return names;
-}
-
-std::size_t standard_column(const std::string& name, std::size_t dof, const std::string& input) {
-  const auto names = standard_signal_names(dof, input);
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return i + 1;
-  throw std::out_of_range("standard_column: '" + name + "' is not a standard signal");
-}
-
 namespace {
-
-bool finite_range(const Plant& p) {
-  for (std::size_t i = 0; i < p.input_size(); ++i)
-    if (p.input_max(i) < 1e299 || p.input_min(i) > -1e299) return true;
-  return false;
-}
 
 std::size_t control_steps(const SimulationConfig& cfg) {
   return static_cast<std::size_t>(std::llround(cfg.duration / cfg.period));
@@ -124,15 +96,135 @@ class UpdateTimer {
   std::vector<double> ns_;
 };
 
-}  // namespace
+// One run of simulate(): the loop's parts (LoopParts, loop/loop_parts.hpp) with what only a
+// simulation adds (the plant's state and integrator, the sensing chain, the observer), all
+// allocated in the constructor; start() is sample 0, sample(k) one control sample.
+class SimLoop {
+ public:
+  SimLoop(const Plant& plant, const Reference& ref, Controller& ctrl, const SimulationConfig& cfg,
+          SimObserver* observer)
+      : plant_(plant),
+        ref_(ref),
+        ctrl_(ctrl),
+        cfg_(cfg),
+        observer_(observer),
+        steps_(control_steps(cfg)),
+        every_(static_cast<std::size_t>(std::max(1, cfg.log_every))),
+        x_(plant.state_size()),
+        parts_(plant, ctrl, cfg),
+        p_true_(parts_.np),
+        sensing_(cfg.sensors, cfg.faults, parts_.n, parts_.np, cfg.period),
+        integrator_(plant, cfg, parts_.u_act),
+        timer_(steps_ + 1),
+        snapshots_(observer ? observer->snapshot_samples() : std::vector<std::size_t>{}),
+        per_sample_(observer && observer->wants_samples()) {
+    res_.log = SignalLog(signal_names(plant, ctrl, cfg));
+    res_.log.reserve(steps_ / every_ + 2);
+    plant.initial_state(x_);
+  }
 
-LogColumns log_columns(const Plant& plant, const SimulationConfig& cfg) {
-  LogColumns x;
-  x.meas = !cfg.sensors.ideal_joints() || !cfg.faults.empty();
-  x.cmd = finite_range(plant) || cfg.actuator.torque_limit > 0.0 || cfg.actuator.dac_bits > 0 || !cfg.faults.empty();
-  x.loop = x.cmd || x.meas;
-  return x;
-}
+  SimulationResult run() {
+    const auto wall0 = std::chrono::steady_clock::now();
+    start();
+    for (std::size_t k = 0; k <= steps_; ++k)
+      if (!sample(k)) break;
+    res_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    res_.controller_median_ns = timer_.median();
+    report_supervisor(parts_.supervisor, res_);
+    return std::move(res_);
+  }
+
+ private:
+  void abort(double t, const std::string& why) {
+    res_.aborted = true;
+    res_.abort_time = t;
+    res_.abort_reason = why;
+  }
+
+  void measure(double t) {  // the true state at t through the sensing chain
+    plant_.joints(x_, parts_.truth);
+    if (parts_.np) plant_.sense_pressures(x_, p_true_.data());
+    sensing_.measure(t, parts_.truth, p_true_, parts_.meas);
+  }
+
+  // Sample 0: measured for reset(); a missing reading resets from the true state.
+  void start() {
+    measure(0.0);
+    ref_.sample(0.0, parts_.r);
+    parts_.reset(ctrl_, parts_.truth);
+  }
+
+  // Control sample k: measure, check, control, log, integrate over the period. False: the run ends.
+  bool sample(std::size_t k) {
+    const double t = static_cast<double>(k) * cfg_.period;
+    if ((k & 1023u) == 0) {  // long runs: interruptible, observable
+      throw_if_interrupted();
+      if (observer_) observer_->on_progress(t, cfg_.duration);
+    }
+    if (k > 0) measure(t);  // sample 0 was measured for reset()
+    ref_.sample(t, parts_.r);
+    if (const std::string why = plant_state_problem(parts_.truth, parts_.r, parts_.supervisor.safe(), cfg_, k, t);
+        !why.empty()) {
+      abort(t, why);
+      return false;
+    }
+    const SampleOutcome o =
+        parts_.sample(t, ctrl_, [&] { return timer_.update(ctrl_, t, cfg_.period, parts_.meas, parts_.r, parts_.u); });
+    if (o.fault == SampleFault::Controller) {
+      abort(t, std::string("controller '") + std::string(ctrl_.name()) + "': " + std::string(to_string(o.status)) +
+                   " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
+      return false;
+    }
+    if (o.fault == SampleFault::NonFiniteCommand) {
+      abort(t, "non-finite command at t = " + std::to_string(t) + " s");
+      return false;
+    }
+    for (; next_snapshot_ < snapshots_.size() && snapshots_[next_snapshot_] <= k; ++next_snapshot_)
+      if (snapshots_[next_snapshot_] == k) observer_->on_snapshot(k, t, ctrl_);
+    if (!log(k, t, o.frozen)) return false;
+    res_.steps = k + 1;
+    if (k == steps_) return false;
+    if (const std::string why = integrator_.advance(x_, t); !why.empty()) {
+      abort(t, why);
+      return false;
+    }
+    return true;
+  }
+
+  // The log row of sample k (every sample to the observer, every every_-th and the last to the log).
+  bool log(std::size_t k, double t, bool frozen) {
+    LogRow& row = parts_.row;
+    parts_.fill_row(t, ctrl_, frozen);
+    plant_.internals(x_, row.plant_internals());
+    ctrl_.internals(row.controller_internals());
+    if (!row.finite()) {
+      abort(t, "non-finite controller or plant internal signal at t = " + std::to_string(t) + " s");
+      return false;
+    }
+    if (per_sample_) observer_->on_sample(t, row.values().data(), parts_.supervisor);
+    if (k % every_ == 0 || k == steps_) res_.log.append(row.values());
+    return true;
+  }
+
+  const Plant& plant_;
+  const Reference& ref_;
+  Controller& ctrl_;
+  const SimulationConfig& cfg_;
+  SimObserver* observer_;
+  const std::size_t steps_, every_;
+  SimulationResult res_;
+  State x_;
+  LoopParts parts_;
+  std::vector<double> p_true_;
+  SensingChain sensing_;
+  PlantIntegrator integrator_;
+  UpdateTimer timer_;
+  const std::vector<std::size_t> snapshots_;
+  std::size_t next_snapshot_ = 0;
+  const bool per_sample_;
+};
+
+}  // namespace
 
 LogEstimate estimate_log(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg) {
   LogEstimate e;
@@ -172,113 +264,8 @@ SimulationResult simulate(const Plant& plant, const Reference& ref, Controller& 
                           SimObserver* observer) {
   validate(plant, ref, ctrl, cfg);
   check_log_budget(plant, ctrl, cfg);
-
-  const std::size_t n = plant.dof(), np = cfg.sensors.pressure ? plant.pressure_count() : 0;
-  const auto steps = control_steps(cfg);
-  const std::size_t every = static_cast<std::size_t>(std::max(1, cfg.log_every));
-  SimulationResult res;
-  res.log = SignalLog(signal_names(plant, ctrl, cfg));
-  res.log.reserve(steps / every + 2);
-  auto abort = [&](double t, const std::string& why) {
-    res.aborted = true;
-    res.abort_time = t;
-    res.abort_reason = why;
-  };
-
-  // The parts and their signals, all allocated here.
-  State x(plant.state_size());
-  plant.initial_state(x);
-  Measurement truth(n), meas(n);
-  if (np) meas.p = Eigen::VectorXd::Zero(idx(np));
-  std::vector<double> p_true(np);
-  ReferenceSample r(n);
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(idx(n));      // controller command
-  Eigen::VectorXd u_act = Eigen::VectorXd::Zero(idx(n));  // what the plant receives
-  ActuationChain actuation = ActuationChain::for_plant(plant, cfg.actuator, cfg.faults);
-  SensingChain sensing(cfg.sensors, cfg.faults, n, np, cfg.period);
-  // What the readings carry (for a noise-derived adaptation dead zone), measured on a test signal.
-  const SensingNoise sensing_noise = measure_sensing_noise(cfg.sensors, n, cfg.period);
-  Supervisor supervisor(cfg.supervisor, cfg.period, actuation.neutral(), cfg.sensors.resolution(),
-                        cfg.sensors.noise_std);
-  LogRow row(plant, ctrl, log_columns(plant, cfg));
-  // The log's s columns: the law's own surface, or, for a law without one, the loop's
-  // s = ė + λ e of the errors the law was given (the same arithmetic as compute_surface).
-  const bool own_surface = ctrl.has_surface();
-  const Eigen::VectorXd log_lambda =
-      cfg.surface_lambda.size() == idx(n) ? cfg.surface_lambda : Eigen::VectorXd::Constant(idx(n), 2.0);
-  Eigen::VectorXd log_s = Eigen::VectorXd::Zero(idx(n));
-  auto loop_surface = [&](const Measurement& m) { log_s = (m.dq - r.dq) + log_lambda.cwiseProduct(m.q - r.q); };
-  PlantIntegrator integrator(plant, cfg, u_act);
-  UpdateTimer timer(steps + 1);
-  auto measure = [&](double t) {  // the true state at t through the sensing chain
-    plant.joints(x, truth);
-    if (np) plant.sense_pressures(x, p_true.data());
-    sensing.measure(t, truth, p_true, meas);
-  };
-
-  const std::vector<std::size_t> snapshots = observer ? observer->snapshot_samples() : std::vector<std::size_t>{};
-  std::size_t next_snapshot = 0;
-  const bool per_sample = observer && observer->wants_samples();
-  const auto wall0 = std::chrono::steady_clock::now();
-  measure(0.0);
-  ref.sample(0.0, r);
-  supervisor.reset(meas, r);
-  {
-    Measurement scratch(n);
-    const Measurement& m0 = reset_measurement(meas, truth, scratch);
-    ctrl.set_sensing_noise(sensing_noise);
-    ctrl.reset(m0, r);
-    if (!own_surface) loop_surface(m0);
-  }
-  for (std::size_t k = 0; k <= steps; ++k) {
-    const double t = static_cast<double>(k) * cfg.period;
-    if ((k & 1023u) == 0) {  // long runs: interruptible, observable
-      throw_if_interrupted();
-      if (observer) observer->on_progress(t, cfg.duration);
-    }
-    if (k > 0) measure(t);  // sample 0 was measured for reset()
-    ref.sample(t, r);
-    if (const std::string why = plant_state_problem(truth, r, supervisor.safe(), cfg, k, t); !why.empty()) {
-      abort(t, why);
-      break;
-    }
-
-    const SampleOutcome o = control_sample(t, meas, r, supervisor, actuation, ctrl, u, u_act,
-                                           [&] { return timer.update(ctrl, t, cfg.period, meas, r, u); });
-    if (o.fault == SampleFault::Controller) {
-      abort(t, std::string("controller '") + std::string(ctrl.name()) + "': " + std::string(to_string(o.status)) +
-                   " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")");
-      break;
-    }
-    if (o.fault == SampleFault::NonFiniteCommand) {
-      abort(t, "non-finite command at t = " + std::to_string(t) + " s");
-      break;
-    }
-    if (o.updated && !own_surface) loop_surface(meas);
-    const bool frozen = o.frozen;
-    for (; next_snapshot < snapshots.size() && snapshots[next_snapshot] <= k; ++next_snapshot)
-      if (snapshots[next_snapshot] == k) observer->on_snapshot(k, t, ctrl);
-
-    row.fill(t, truth, r, own_surface ? ctrl.surface() : log_s, u_act, meas, u, frozen, supervisor.safe());
-    plant.internals(x, row.plant_internals());
-    ctrl.internals(row.controller_internals());
-    if (!row.finite()) {
-      abort(t, "non-finite controller or plant internal signal at t = " + std::to_string(t) + " s");
-      break;
-    }
-    if (per_sample) observer->on_sample(t, row.values().data(), supervisor);
-    if (k % every == 0 || k == steps) res.log.append(row.values());
-    res.steps = k + 1;
-    if (k == steps) break;
-    if (const std::string why = integrator.advance(x, t); !why.empty()) {
-      abort(t, why);
-      break;
-    }
-  }
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  res.controller_median_ns = timer.median();
-  report_supervisor(supervisor, res);
-  return res;
+  SimLoop loop(plant, ref, ctrl, cfg, observer);
+  return loop.run();
 }
 
 }  // namespace pamctl

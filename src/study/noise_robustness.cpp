@@ -1,7 +1,7 @@
 /// @file noise_robustness.cpp
 /// The noise-robustness study (study/noise_robustness.hpp): the grid of rig runs, in memory on a
 /// small thread pool, its CSV and its figure script. The table and the report section are
-/// report text (src/report/reproduction.cpp).
+/// report text (src/study/reproduction_report.cpp).
 
 #include "pamctl/study/noise_robustness.hpp"
 

@@ -1,7 +1,7 @@
 /// @file reproduce.cpp
 /// `pamctl reproduce` put together: the study list's runs (study_list.cpp) on all cores, Table 2
 /// from them, the claims (claims.cpp), the noise-robustness study (noise_robustness.cpp), the
-/// figures (figures.cpp) and the report (report/reproduction.hpp), staged in one output folder.
+/// figures (figures.cpp) and the report (study/reproduction_report.hpp), staged in one output folder.
 
 #include "pamctl/study/reproduce.hpp"
 
@@ -18,9 +18,9 @@
 #include "pamctl/report/html.hpp"
 #include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
-#include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
+#include "pamctl/study/reproduction_report.hpp"
 #include "reproduce_parts.hpp"
 
 namespace pamctl {

@@ -3,16 +3,16 @@
 /// The parts of `pamctl reproduce` that src/study/reproduce.cpp puts together (private to the
 /// library): the study list (study_list.cpp: which runs make up the reproduction), the claims
 /// (claims.cpp: evaluate_claims, declared in study/reproduce.hpp), the figures (figures.cpp);
-/// the report writer is report/reproduction.hpp.
+/// the report writer is study/reproduction_report.hpp.
 
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/reproduce.hpp"
+#include "pamctl/study/reproduction_report.hpp"
 
 namespace pamctl {
 

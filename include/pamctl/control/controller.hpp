@@ -6,9 +6,11 @@
 ///   →  update(t, dt, measurement, reference, u) once per control period.
 ///
 /// The caller owns the clock: t is the time of this sample and dt the control period the loop
-/// runs at (the simulator passes SimulationConfig::period every sample, whatever t's rounding),
-/// so no law rebuilds dt from successive t. Laws that integrate or differentiate over a period
-/// use dt from the second update after reset() on (the first has no previous sample).
+/// runs at (the simulator and the real-time loop pass LoopConfig::period every sample, whatever
+/// t's rounding, and the real-time loop also after an overrun whose skipped periods it counts:
+/// docs/realtime.md, Overrun), so no law rebuilds dt from successive t. Laws that integrate or
+/// differentiate over a period use dt from the second update after reset() on (the first has
+/// no previous sample).
 ///
 /// `update` is the real-time path: it allocates nothing, throws nothing and does no I/O
 /// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
@@ -63,8 +65,9 @@ class Controller {
   virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
 
   /// Computes the command u (size dof()) for the sample at time t [s]; dt [s] is the control
-  /// period (> 0, the same every call of a run), the time since the previous sample. Real-time
-  /// safe: noexcept, no allocation, no I/O.
+  /// period (> 0, the same every call of a run), the time since the previous sample unless the
+  /// real-time loop skipped periods (then t jumps, dt does not). Real-time safe: noexcept, no
+  /// allocation, no I/O.
   virtual ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r,
                                VecRef u) noexcept = 0;
 

@@ -31,8 +31,8 @@
 #include "pamctl/hw/comedi_config.hpp"
 #include "pamctl/hw/comedi_link.hpp"
 #include "pamctl/hw/hardware.hpp"
+#include "pamctl/loop/loop_config.hpp"
 #include "pamctl/model/plant.hpp"
-#include "pamctl/sim/simulator.hpp"
 
 namespace pamctl::hw {
 
@@ -43,14 +43,13 @@ namespace pamctl::hw {
 /// devices are open and checked and the valves centred): run_rt_loop() takes it from Inactive.
 /// Throws InputError when the backend is not built, or with problem()'s message when the
 /// configuration does not fit the card or the plant.
-std::unique_ptr<HardwareInterface> make_comedi_hardware(const Plant& model, const SimulationConfig& sim,
+std::unique_ptr<HardwareInterface> make_comedi_hardware(const Plant& model, const LoopConfig& loop,
                                                         const ComediConfig& cfg);
 
 class ComediHardware : public HardwareInterface {
  public:
-  /// `model`, `sim` and `cfg` must outlive the backend. Opens nothing yet (configure does).
-  ComediHardware(const Plant& model, const SimulationConfig& sim, const ComediConfig& cfg,
-                 std::unique_ptr<ComediLink> link);
+  /// `model`, `loop` and `cfg` must outlive the backend. Opens nothing yet (configure does).
+  ComediHardware(const Plant& model, const LoopConfig& loop, const ComediConfig& cfg, std::unique_ptr<ComediLink> link);
   ~ComediHardware() override;
   ComediHardware(const ComediHardware&) = delete;
   ComediHardware& operator=(const ComediHardware&) = delete;
@@ -81,13 +80,14 @@ class ComediHardware : public HardwareInterface {
  private:
   CallbackReturn refuse(const std::string& why);
   bool configure_outputs();
+  bool configure_output(std::size_t j, int nch);
   bool configure_counters();
   bool write_safe_volts() noexcept;
   void note(const char* what, unsigned channel) noexcept;
   void close_devices() noexcept;
 
   const Plant& model_;
-  const SimulationConfig& sim_;
+  const LoopConfig& loop_;
   const ComediConfig& cfg_;
   std::unique_ptr<ComediLink> link_;
   ComediLink::Device ao_dev_ = ComediLink::kNoDevice, enc_dev_ = ComediLink::kNoDevice;

@@ -1,8 +1,10 @@
 #pragma once
 /// @file plant_server.hpp
-/// `pamctl plant-server SCENARIO`: the scenario's plant (rigid arm or PAM rig, with its
-/// simulated sensors) as a separate process behind the UDP wire format (protocol.hpp), for
-/// software-in-the-loop runs of `pamctl rt SCENARIO --hardware udp`. It serves one session:
+/// The plant server: a plant (rigid arm or PAM rig, with its simulated sensors) as a separate
+/// process behind the UDP wire format (protocol.hpp), for software-in-the-loop runs of
+/// `pamctl rt SCENARIO --hardware udp`. `pamctl plant-server SCENARIO` builds it from a scenario
+/// (rig/plant_server.hpp); this part takes the plant and its settings and reads no scenario.
+/// It serves one session:
 ///
 ///   wait for a hello (layout, period and mode must match: else refused) → welcome, state 0
 ///   wall clock: tick m at t_w + (m − lead)·Ts (t_w: the welcome): the newest command not
@@ -27,14 +29,16 @@
 #include <string>
 #include <vector>
 
+#include "pamctl/hw/hardware_config.hpp"
 #include "pamctl/hw/link_faults.hpp"
-#include "pamctl/io/scenario.hpp"
+#include "pamctl/model/plant.hpp"
+#include "pamctl/sim/simulator.hpp"
 
 namespace pamctl::hw {
 
 struct PlantServerOptions {
   std::string bind = "127.0.0.1";  ///< the address to listen on (loopback unless told otherwise)
-  int port = -1;                   ///< -1: hardware.udp.port; 0: an ephemeral port (port())
+  int port = -1;                   ///< -1: the UdpConfig's port (hardware.udp.port); 0: an ephemeral port (port())
   bool lockstep = false;
   double idle_timeout = 2.0;          ///< a session without any command this long ends ("client lost") [s]
   double hello_timeout = 0.0;         ///< waiting for the first hello at most this long (0: forever) [s]
@@ -67,8 +71,10 @@ struct PlantServerReport {
 
 class PlantServer {
  public:
-  /// Builds the plant and binds the socket (throws InputError naming the address / the scenario key).
-  PlantServer(const Scenario& s, PlantServerOptions opt);
+  /// Serves `plant` (owned), advanced by the sim backend (sim_hardware.hpp) with the simulation's
+  /// settings `sim` (period, integrator, sensors, faults; copied), on the link `udp` (port,
+  /// lead, missed_commands, faults; copied); binds the socket (throws InputError naming the address).
+  PlantServer(std::unique_ptr<Plant> plant, const SimulationConfig& sim, const UdpConfig& udp, PlantServerOptions opt);
   ~PlantServer();
   PlantServer(const PlantServer&) = delete;
   PlantServer& operator=(const PlantServer&) = delete;

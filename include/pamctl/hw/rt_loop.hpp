@@ -1,7 +1,7 @@
 #pragma once
 /// @file rt_loop.hpp
-/// The real-time control loop: the simulator's loop parts (velocity.hpp, supervisor.hpp,
-/// control_sample.hpp, actuation.hpp, log_row.hpp) run against a HardwareInterface at
+/// The real-time control loop: the simulator's loop parts (loop_parts.hpp: supervisor.hpp,
+/// control_sample.hpp, actuation.hpp, log_row.hpp; and velocity.hpp) run against a HardwareInterface at
 /// absolute deadlines t_k = t_0 + k Ts (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME)).
 ///
 ///   setup (may allocate): configure → buffers, ring, timing arrays → mlockall, writer thread,
@@ -15,7 +15,8 @@
 ///
 /// Overrun: a cycle that ends after the next deadline. `skip` drops the deadlines already
 /// passed (the next cycle is the first future deadline, its sample index jumps; skipped
-/// periods are counted); `catch-up` keeps every deadline and runs the late cycles back to back.
+/// periods are counted, and the controller is still given dt = Ts); `catch-up` keeps every
+/// deadline and runs the late cycles back to back.
 /// The cycle allocates nothing, locks nothing, throws nothing and does no I/O.
 
 #include <atomic>
@@ -27,10 +28,10 @@
 
 #include "pamctl/control/controller.hpp"
 #include "pamctl/hw/hardware.hpp"
+#include "pamctl/loop/loop_config.hpp"
 #include "pamctl/model/plant.hpp"
 #include "pamctl/reference/reference.hpp"
 #include "pamctl/sim/log.hpp"
-#include "pamctl/sim/simulator.hpp"
 
 namespace pamctl::live {
 class Scope;
@@ -96,18 +97,19 @@ struct RtResult {
 /// The log's timing columns, after the simulator's: wake-up latency [s], compute time [s], overrun (0/1).
 [[nodiscard]] std::vector<std::string> rt_timing_names();
 /// Every column of the loop's log (the simulator's, then rt_timing_names()).
-[[nodiscard]] std::vector<std::string> rt_log_names(const Plant& model, const Controller& ctrl,
-                                                    const SimulationConfig& cfg);
+[[nodiscard]] std::vector<std::string> rt_log_names(const Plant& model, const Controller& ctrl, const LoopConfig& cfg);
 
-/// Runs `cfg.duration` of the loop on `hw` (configured and activated here, deactivated before
-/// return). `model` is the scenario's plant: input ranges, neutral inputs, pressures and the log
+/// Runs `duration` [s] of the loop on `hw` (configured and activated here, deactivated before
+/// return), with the loop's settings `cfg` (LoopConfig: a scenario's `simulation` section is
+/// one). `model` is the scenario's plant: input ranges, neutral inputs, pressures and the log
 /// layout (the hardware's readings stand for its joints). The scenario's faults are applied as
 /// in simulate(): encoder faults by a simulated backend's sensors, actuator faults by the chain
-/// (a rig scenario has none). Throws std::runtime_error / InputError for a setup problem (the
-/// hardware refuses a transition, an interface is missing); a stop in the cycle is reported
-/// in the result, never thrown.
+/// (a rig scenario has none). The controller's dt is always cfg.period, also after skipped
+/// periods (controller.hpp; the hardware's read/write are told the time that passed). Throws
+/// std::runtime_error / InputError for a setup problem (the hardware refuses a transition, an
+/// interface is missing); a stop in the cycle is reported in the result, never thrown.
 RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference& ref, Controller& ctrl,
-                     const SimulationConfig& cfg, const RtOptions& opt = {});
+                     const LoopConfig& cfg, double duration, const RtOptions& opt = {});
 
 /// timing.json's content.
 [[nodiscard]] std::string timing_json(const RtResult& r, const RtOptions& opt, double period,

@@ -28,14 +28,14 @@
 #include "pamctl/hw/hardware_config.hpp"
 #include "pamctl/hw/protocol.hpp"
 #include "pamctl/hw/udp_socket.hpp"
+#include "pamctl/loop/loop_config.hpp"
 #include "pamctl/model/plant.hpp"
-#include "pamctl/sim/simulator.hpp"
 
 namespace pamctl::hw {
 
 /// The interfaces a simulated plant exports (SimHardware, UdpHardware and the plant server
 /// share them): states, commands, safe command.
-void declare_plant_interfaces(const Plant& plant, const SimulationConfig& cfg, InterfaceSpec& spec);
+void declare_plant_interfaces(const Plant& plant, const LoopConfig& cfg, InterfaceSpec& spec);
 /// How many ground-truth values a state packet of this plant carries: q, q̇, internals.
 [[nodiscard]] std::size_t truth_values(const Plant& plant) noexcept;
 
@@ -47,7 +47,7 @@ struct UdpHardwareOptions {
 class UdpHardware : public HardwareInterface {
  public:
   /// `plant`, `cfg` must outlive the backend.
-  UdpHardware(const Plant& plant, const SimulationConfig& cfg, const UdpConfig& udp, UdpHardwareOptions opt = {});
+  UdpHardware(const Plant& plant, const LoopConfig& cfg, const UdpConfig& udp, UdpHardwareOptions opt = {});
 
   bool ground_truth(Measurement& truth, std::span<double> plant_internals) const noexcept override;
   [[nodiscard]] std::string_view last_error() const noexcept override { return error_; }
@@ -80,7 +80,7 @@ class UdpHardware : public HardwareInterface {
   void send_bye() noexcept;
 
   const Plant& plant_;
-  const SimulationConfig& cfg_;
+  const LoopConfig& cfg_;
   UdpConfig udp_;
   UdpHardwareOptions opt_;
   std::size_t n_, n_states_, n_commands_, n_truth_;

@@ -26,6 +26,14 @@ struct LogColumns {
   bool meas = false, cmd = false, loop = false;
 };
 
+/// The plant/reference part of the header (t, q, dq, qd, dqd, ddqd, e, s, <input>), which is
+/// the same for every controller; controller internals follow it.
+std::vector<std::string> standard_signal_names(std::size_t dof, const std::string& input = "tau");
+
+/// 1-based column of a standard signal in every log of a dof-joint plant (for gnuplot's fast
+/// numeric column access). Throws std::out_of_range for names outside the standard part.
+std::size_t standard_column(const std::string& name, std::size_t dof, const std::string& input = "tau");
+
 /// The header: standard_signal_names(), the optional groups, plant.* and ctrl.* internals.
 std::vector<std::string> log_signal_names(const Plant& plant, const Controller& ctrl, LogColumns columns);
 

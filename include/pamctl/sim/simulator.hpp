@@ -43,6 +43,7 @@
 #include "pamctl/loop/actuation.hpp"
 #include "pamctl/loop/faults.hpp"
 #include "pamctl/loop/log_row.hpp"
+#include "pamctl/loop/loop_config.hpp"
 #include "pamctl/loop/sensing.hpp"
 #include "pamctl/loop/supervisor.hpp"
 #include "pamctl/model/plant.hpp"
@@ -53,24 +54,20 @@ namespace pamctl {
 
 enum class Integrator { Rk4, Dopri5 };
 
-struct SimulationConfig {
+/// A simulation's settings: the loop's (LoopConfig, loop/loop_config.hpp: period, log_every,
+/// surface_lambda, sensors, actuator, faults, supervisor; shared with the real-time loop) and
+/// what only a simulation needs. The loop's part is a base, not a member, so its fields keep
+/// their names (`simulation.period`, `cfg.sensors`) and a SimulationConfig is what a LoopConfig
+/// parameter takes.
+struct SimulationConfig : LoopConfig {
   double duration = 20.0;  ///< [s]
-  double period = 1e-3;    ///< control period Ts [s]
   Integrator integrator = Integrator::Rk4;
   int substeps = 4;                        ///< RK4 steps per control period
   double abs_tol = 1e-9;                   ///< Dopri5
   double rel_tol = 1e-9;                   ///< Dopri5
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
   double error_limit = 3.141592653589793;  ///< |e| = |q − q_d| above this [rad] counts as divergence
-  int log_every = 1;                       ///< log every n-th sample (long soaks); checks still run every sample
   double max_log_mib = 2048;               ///< a run whose log would exceed this [MiB] is refused before it starts
-  /// λ of the log's s = ė + λ e (measured errors) for a law without its own surface (PID, CTC;
-  /// Controller::has_surface); empty: 2 per joint, the paper's λ. Scenario key metrics.surface_lambda.
-  Eigen::VectorXd surface_lambda;
-  SensorConfig sensors;
-  ActuatorConfig actuator;
-  std::vector<Fault> faults;
-  SupervisorConfig supervisor;
 };
 
 struct SimulationResult {
@@ -142,17 +139,7 @@ void check_log_budget(const Plant& plant, const Controller& ctrl, const Simulati
 /// and ctrl.<internal>.
 std::vector<std::string> signal_names(const Plant& plant, const Controller& ctrl, const SimulationConfig& cfg = {});
 
-/// The optional column groups of a run's log: meas.* when sensing is not ideal or faults are
-/// injected, cmd.* when the actuation chain can change the command, loop.* with either (the
-/// real-time loop lays out its log the same way).
-LogColumns log_columns(const Plant& plant, const SimulationConfig& cfg);
-
-/// The plant/reference part of the header (t, q, dq, qd, dqd, ddqd, e, s, <input>), which is
-/// the same for every controller; controller internals follow it.
-std::vector<std::string> standard_signal_names(std::size_t dof, const std::string& input = "tau");
-
-/// 1-based column of a standard signal in every log of a dof-joint plant (for gnuplot's fast
-/// numeric column access). Throws std::out_of_range for names outside the standard part.
-std::size_t standard_column(const std::string& name, std::size_t dof, const std::string& input = "tau");
+// log_columns (loop/loop_config.hpp), standard_signal_names and standard_column
+// (loop/log_row.hpp) are the loop's: included above.
 
 }  // namespace pamctl

@@ -80,7 +80,7 @@ NoiseRobustnessResult run_noise_robustness(const NoiseRobustnessOptions& opt = {
 [[nodiscard]] std::string noise_robustness_csv(const NoiseRobustnessResult& r);
 
 /// The table (markdown): one row per controller and reference, one column per σ, cells
-/// "j1 / j2" RMSE [rad], or the run's status. Defined in src/report/reproduction.cpp.
+/// "j1 / j2" RMSE [rad], or the run's status. Defined in src/study/reproduction_report.cpp.
 [[nodiscard]] std::string noise_robustness_markdown(const NoiseRobustnessResult& r);
 
 /// The figure's stem (figures/<stem>.png, .svg).

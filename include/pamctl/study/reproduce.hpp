@@ -120,7 +120,7 @@ struct ReproduceResult {
 /// when both parts are off.
 ReproduceResult reproduce(const std::filesystem::path& dir, const ReproduceOptions& opt);
 
-/// Table 2 as markdown / CSV (the report writer, src/report/reproduction.cpp).
+/// Table 2 as markdown / CSV (the report writer, src/study/reproduction_report.cpp).
 std::string table2_markdown(const std::vector<Table2Row>& rows);
 std::string table2_csv(const std::vector<Table2Row>& steps, const std::vector<Table2Row>& ellipse);
 

@@ -1,4 +1,4 @@
-#include "pamctl/report/reproduction.hpp"
+#include "pamctl/study/reproduction_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -238,6 +238,29 @@ std::string rig_claims_section(const NoiseRobustnessResult* noise, const Reprodu
   return md.str();
 }
 
+namespace {
+
+// The Figures section: every PNG drawn has a caption (the noise study's and the campaign's are
+// theirs) and every caption names a drawn figure (std::logic_error otherwise).
+void write_figures(std::ostringstream& md, const ReproductionReport& r) {
+  md << "## Figures\n\nPaper figures 4 to 13 in the paper's order, then figures the paper does not have.\n\n";
+  const auto& shown = r.captions;
+  for (const auto& f : r.drawn)  // every figure drawn is shown, with its caption
+    if (f.extension() == ".png" &&
+        std::none_of(shown.begin(), shown.end(), [&](const FigureCaption& c) { return c.stem == f.stem().string(); }) &&
+        !(r.noise && r.noise_figure && r.noise_figure->stem == f.stem().string()) &&
+        std::find(r.robustness_stems.begin(), r.robustness_stems.end(), f.stem().string()) == r.robustness_stems.end())
+      throw std::logic_error("reproduce: no caption for the figure " + f.stem().string());
+  for (const auto& f : shown) {
+    if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (f.stem + ".png")) == r.drawn.end())
+      throw std::logic_error("reproduce: the report names a figure that was not drawn: " + f.stem);
+    md << "![" << markdown_text(f.name) << "](figures/" << f.stem << ".png)\n\n*"
+       << markdown_text(f.name + ": " + f.text) << "*\n\n";
+  }
+}
+
+}  // namespace
+
 std::string reproduction_report_markdown(const ReproductionReport& r) {
   if (!r.result || !r.setup || !r.literal)
     throw std::logic_error("reproduction report: result, setup or literal run missing");
@@ -283,24 +306,7 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
   md << "The paper-literal EAFSMC (printed eq 31, printed gains, no projection): "
      << (literal.sim.aborted ? "**aborted**: " + markdown_text(literal.sim.abort_reason) : std::string("completed"))
      << ".\n\n";
-  if (r.figures) {
-    md << "## Figures\n\nPaper figures 4 to 13 in the paper's order, then figures the paper does not have.\n\n";
-    const auto& shown = r.captions;
-    for (const auto& f : r.drawn)  // every figure drawn is shown, with its caption
-      if (f.extension() == ".png" &&
-          std::none_of(shown.begin(), shown.end(),
-                       [&](const FigureCaption& c) { return c.stem == f.stem().string(); }) &&
-          !(r.noise && r.noise_figure && r.noise_figure->stem == f.stem().string()) &&
-          std::find(r.robustness_stems.begin(), r.robustness_stems.end(), f.stem().string()) ==
-              r.robustness_stems.end())
-        throw std::logic_error("reproduce: no caption for the figure " + f.stem().string());
-    for (const auto& f : shown) {
-      if (std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (f.stem + ".png")) == r.drawn.end())
-        throw std::logic_error("reproduce: the report names a figure that was not drawn: " + f.stem);
-      md << "![" << markdown_text(f.name) << "](figures/" << f.stem << ".png)\n\n*"
-         << markdown_text(f.name + ": " + f.text) << "*\n\n";
-    }
-  }
+  if (r.figures) write_figures(md, r);
   if (r.noise) {
     const FigureCaption* nf = r.figures && r.noise_figure ? &*r.noise_figure : nullptr;
     if (nf && std::find(r.drawn.begin(), r.drawn.end(), r.figures_dir / (nf->stem + ".png")) == r.drawn.end())

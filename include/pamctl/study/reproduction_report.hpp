@@ -1,9 +1,12 @@
 #pragma once
-/// @file reproduction.hpp
+/// @file reproduction_report.hpp
 /// The report of `pamctl reproduce` (report.md; report.html is markdown_to_html of it) and the
-/// regenerated Table 2 (table2_markdown and table2_csv, declared in study/reproduce.hpp, are
-/// defined in src/report/reproduction.cpp). Pure text from measured values: nothing here runs
-/// a simulation or draws a figure.
+/// regenerated Table 2 (table2_markdown and table2_csv, declared in study/reproduce.hpp, and
+/// noise_robustness_markdown, declared in study/noise_robustness.hpp, are defined in
+/// src/study/reproduction_report.cpp). Pure text from measured values: nothing here runs a
+/// simulation or draws a figure. It lives in study/ because it words the study's results
+/// (Table2Row, Claim, NoiseRobustnessResult); report/ below keeps the generic writers it uses
+/// (markdown.hpp, html.hpp, plot.hpp) and includes nothing of study/.
 
 #include <filesystem>
 #include <optional>
