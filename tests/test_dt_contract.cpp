@@ -74,14 +74,14 @@ class SlowHardware : public HardwareInterface {
   std::size_t reads_ = 0;
 };
 
-struct Run {
+struct PacedRun {
   RtResult r;
   std::vector<double> dts, write_periods;
   double period = 0.0;
 };
 
 // 0.2 s of paper-steps' SMC (201 samples) at Ts = 1 ms, paced, against the slow hardware.
-Run run_paced(OverrunPolicy policy, double read_delay_s, std::size_t slow_every) {
+PacedRun run_paced(OverrunPolicy policy, double read_delay_s, std::size_t slow_every) {
   const Scenario s =
       with_settings(builtin_scenario("paper-steps"),
                     {{"simulation.duration", "0.2"}, {"metrics.from", "0"}, {"metrics.to", "0.2"}}, "test");
@@ -96,7 +96,7 @@ Run run_paced(OverrunPolicy policy, double read_delay_s, std::size_t slow_every)
   o.lock_memory = false;
   o.pace = true;
   o.overrun = policy;
-  Run run;
+  PacedRun run;
   run.r = run_rt_loop(hw, *plant, *ref, ctrl, s.simulation, s.simulation.duration, o);
   run.dts = ctrl.dts;
   run.write_periods = hw.write_periods;
@@ -109,7 +109,7 @@ Run run_paced(OverrunPolicy policy, double read_delay_s, std::size_t slow_every)
 // (b) of issue 33: an overrun of 1–5 periods under `skip` passes dt = Ts and counts the skipped periods.
 TEST(DtContract, SkipOverrunPassesThePeriodAndCountsTheSkippedPeriods) {
   // Every 10th read stalls 1.5–5.5 periods (the sleep is at least 2.5 ms; a busy machine adds).
-  const Run run = run_paced(OverrunPolicy::Skip, 2.5e-3, 10);
+  const PacedRun run = run_paced(OverrunPolicy::Skip, 2.5e-3, 10);
   const RtResult& r = run.r;
   ASSERT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   EXPECT_GT(r.timing.overruns, 0u);
@@ -132,7 +132,7 @@ TEST(DtContract, SkipOverrunPassesThePeriodAndCountsTheSkippedPeriods) {
 }
 
 TEST(DtContract, CatchUpPassesThePeriodAndSkipsNothing) {
-  const Run run = run_paced(OverrunPolicy::CatchUp, 2.5e-3, 10);
+  const PacedRun run = run_paced(OverrunPolicy::CatchUp, 2.5e-3, 10);
   ASSERT_EQ(run.r.stop, RtStop::Completed) << run.r.stop_reason;
   EXPECT_GT(run.r.timing.overruns, 0u);
   EXPECT_EQ(run.r.timing.skipped_periods, 0u);

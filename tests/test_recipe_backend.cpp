@@ -5,7 +5,12 @@
 // clock). A backend is one class: declare the interfaces in on_configure, fill the states in
 // on_read, take the commands in on_write; the lifecycle, the safe command and the loop are the
 // library's. Stated bound: PID (the registry's defaults) tracks paper-steps' filtered steps on
-// the toy with |e| ≤ 0.05 rad once the first second is past, and RMSE ≤ 0.02 rad over the run.
+// the toy with |e| ≤ 0.02 rad once the first second is past, and RMSE ≤ 0.005 rad over the run
+// (measured: 0.0098 and 0.0016 rad). To make such a backend `pamctl rt --hardware NAME`: the
+// class in include/pamctl/hw/NAME_hardware.hpp + src/hw/NAME_hardware.cpp, one row in
+// src/rig/backends.cpp's kBackends (name, built, why not, lockstep, factory), the `--hardware`
+// help text in apps/pamctl, and, with settings of its own, a `hardware.NAME:` section
+// (hw/hardware_config.hpp, src/io/hardware_section.cpp). There is no `hardware: {type: …}` key.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -116,8 +121,8 @@ TEST(RecipeBackend, ToyDoubleIntegratorRigTracksInTheRealTimeLoop) {
     }
   }
   const double rmse = std::sqrt(sq / static_cast<double>(count));
-  EXPECT_LE(late_max, 0.05);
-  EXPECT_LE(rmse, 0.02);
+  EXPECT_LE(late_max, 0.02);
+  EXPECT_LE(rmse, 0.005);
   RecordProperty("rmse_rad", std::to_string(rmse));
   RecordProperty("max_abs_e_after_1s_rad", std::to_string(late_max));
 }
