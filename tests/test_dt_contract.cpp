@@ -1,12 +1,12 @@
-// The dt contract (controller.hpp): a law's update() is given dt = the control period every
-// call of a run. The real-time loop keeps it so after an overrun too: under `skip` the sample
-// index jumps over the deadlines already passed, the controller still gets dt = Ts (its Euler
-// steps were tuned at Ts), the hardware's read/write are told the time that passed, and the
-// skipped periods are counted (timing.skipped_periods, timing.json "skipped_periods").
-// No timing number is asserted, only counts and values.
+// The dt contract (controller.hpp) in the real-time loop: dt is the time since the previous
+// update. Under `skip` the sample index jumps over the deadlines already passed; the controller
+// and the hardware's write are then given the periods that passed, (k − k_prev)·Ts, and the
+// skipped periods are counted (timing.skipped_periods, timing.json "skipped_periods"). Under
+// `catch-up` every update gets Ts. No timing number is asserted, only counts and values.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -106,8 +106,7 @@ PacedRun run_paced(OverrunPolicy policy, double read_delay_s, std::size_t slow_e
 
 }  // namespace
 
-// (b) of issue 33: an overrun of 1–5 periods under `skip` passes dt = Ts and counts the skipped periods.
-TEST(DtContract, SkipOverrunPassesThePeriodAndCountsTheSkippedPeriods) {
+TEST(DtContract, SkipOverrunPassesTheElapsedPeriodsAndCountsTheSkippedOnes) {
   // Every 10th read stalls 1.5–5.5 periods (the sleep is at least 2.5 ms; a busy machine adds).
   const PacedRun run = run_paced(OverrunPolicy::Skip, 2.5e-3, 10);
   const RtResult& r = run.r;
@@ -116,19 +115,23 @@ TEST(DtContract, SkipOverrunPassesThePeriodAndCountsTheSkippedPeriods) {
   EXPECT_GT(r.timing.skipped_periods, 0u);
   EXPECT_EQ(r.timing.cycles + r.timing.skipped_periods, 201u);  // every sample run or skipped once
   EXPECT_EQ(r.last_sample, 200u);
-  // The controller ran once per cycle, each time with dt = Ts exactly.
+  // The controller ran once per cycle; each dt a whole number of periods, the one the hardware
+  // was told, and together they cover the run: sample 0's period + 200 periods.
   ASSERT_EQ(run.dts.size(), r.timing.cycles);
-  for (std::size_t i = 0; i < run.dts.size(); ++i) ASSERT_EQ(run.dts[i], run.period) << "update " << i;
-  // The hardware was told the time that passed: the cycles after a skip wrote over 2 or more periods.
-  double periods_written = 0.0;
+  ASSERT_EQ(run.write_periods.size(), r.timing.cycles);
+  double periods = 0.0;
   bool longer = false;
-  for (const double p : run.write_periods) {
-    periods_written += p / run.period;
-    longer = longer || p > 1.5 * run.period;
+  for (std::size_t i = 0; i < run.dts.size(); ++i) {
+    const double m = run.dts[i] / run.period;
+    ASSERT_NEAR(m, std::round(m), 1e-9) << "update " << i;
+    ASSERT_GE(std::round(m), 1.0);
+    ASSERT_EQ(run.dts[i], run.write_periods[i]) << "update " << i;
+    periods += std::round(m);
+    longer = longer || m > 1.5;
   }
   EXPECT_TRUE(longer);
-  // Sample 0 writes over one period, every later cycle over the periods since the previous one.
-  EXPECT_NEAR(periods_written, 1.0 + 200.0, 1e-6);
+  EXPECT_EQ(periods, 201.0);
+  EXPECT_EQ(static_cast<std::size_t>(periods) - r.timing.cycles, r.timing.skipped_periods);
 }
 
 TEST(DtContract, CatchUpPassesThePeriodAndSkipsNothing) {

@@ -250,12 +250,12 @@ class RtLoop {
       return false;
     }
     const double t = static_cast<double>(k_) * cfg_.period;
-    // The hardware is told the time since its last sample, skipped periods included; the
-    // controller is given the period (controller.hpp's dt contract; docs/realtime.md, Overrun).
+    // The time since the last sample, skipped periods included: the controller's dt and the
+    // hardware's period (controller.hpp; docs/realtime.md, Overrun).
     const double elapsed = k_ == 0 ? cfg_.period : static_cast<double>(k_ - k_prev_) * cfg_.period;
     if (k_ > 0 && !read(t, elapsed, wake)) return false;
     ref_.sample(t, parts_.r);
-    const SampleOutcome o = control(t);
+    const SampleOutcome o = control(t, elapsed);
     if (o.fault != SampleFault::None) {
       res_.stop = RtStop::ControllerFault;
       fault_outcome_ = o;
@@ -334,11 +334,11 @@ class RtLoop {
     return true;
   }
 
-  // The shared sample (control_sample.hpp) with the controller's update timed; dt is the period.
-  SampleOutcome control(double t) noexcept {
+  // The shared sample (control_sample.hpp) with the controller's update timed.
+  SampleOutcome control(double t, double dt) noexcept {
     return parts_.sample(t, ctrl_, [&]() noexcept {
       const std::int64_t c0 = monotonic_ns();
-      const ControlStatus st = ctrl_.update(t, cfg_.period, parts_.meas, parts_.r, parts_.u);
+      const ControlStatus st = ctrl_.update(t, dt, parts_.meas, parts_.r, parts_.u);
       ctrl_ns_[timed_updates_++] = static_cast<double>(monotonic_ns() - c0);
       return st;
     });

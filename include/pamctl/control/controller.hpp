@@ -5,12 +5,13 @@
 ///   construct (validate, allocate; may throw)  →  reset(measurement, reference)
 ///   →  update(t, dt, measurement, reference, u) once per control period.
 ///
-/// The caller owns the clock: t is the time of this sample and dt the control period the loop
-/// runs at (the simulator and the real-time loop pass LoopConfig::period every sample, whatever
-/// t's rounding, and the real-time loop also after an overrun whose skipped periods it counts:
-/// docs/realtime.md, Overrun), so no law rebuilds dt from successive t. Laws that integrate or
-/// differentiate over a period use dt from the second update after reset() on (the first has
-/// no previous sample).
+/// The caller owns the clock: t is the time of this sample and dt the time since the previous
+/// update, so no law rebuilds dt from successive t. The simulator passes LoopConfig::period every
+/// sample, whatever t's rounding; the real-time loop too, except after an overrun under `skip`,
+/// where dt is the periods that passed, (k − k_prev)·Ts (docs/realtime.md, Overrun). That every
+/// law is right for such a dt is not yet shown law by law (issue 33 item 4, open). Laws that
+/// integrate or differentiate over a period use dt from the second update after reset() on (the
+/// first has no previous sample).
 ///
 /// `update` is the real-time path: it allocates nothing, throws nothing and does no I/O
 /// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
@@ -64,10 +65,9 @@ class Controller {
   /// Prepares the controller for a run starting at the given state. Resets adaptive state.
   virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
 
-  /// Computes the command u (size dof()) for the sample at time t [s]; dt [s] is the control
-  /// period (> 0, the same every call of a run), the time since the previous sample unless the
-  /// real-time loop skipped periods (then t jumps, dt does not). Real-time safe: noexcept, no
-  /// allocation, no I/O.
+  /// Computes the command u (size dof()) for the sample at time t [s]; dt [s] (> 0) is the time
+  /// since the previous sample: the control period, or a multiple of it after periods the
+  /// real-time loop skipped. Real-time safe: noexcept, no allocation, no I/O.
   virtual ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r,
                                VecRef u) noexcept = 0;
 

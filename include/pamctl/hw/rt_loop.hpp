@@ -15,8 +15,8 @@
 ///
 /// Overrun: a cycle that ends after the next deadline. `skip` drops the deadlines already
 /// passed (the next cycle is the first future deadline, its sample index jumps; skipped
-/// periods are counted, and the controller is still given dt = Ts); `catch-up` keeps every
-/// deadline and runs the late cycles back to back.
+/// periods are counted, and the controller's dt is the time since its last update, a whole
+/// multiple of Ts); `catch-up` keeps every deadline and runs the late cycles back to back.
 /// The cycle allocates nothing, locks nothing, throws nothing and does no I/O.
 
 #include <atomic>
@@ -104,8 +104,8 @@ struct RtResult {
 /// one). `model` is the scenario's plant: input ranges, neutral inputs, pressures and the log
 /// layout (the hardware's readings stand for its joints). The scenario's faults are applied as
 /// in simulate(): encoder faults by a simulated backend's sensors, actuator faults by the chain
-/// (a rig scenario has none). The controller's dt is always cfg.period, also after skipped
-/// periods (controller.hpp; the hardware's read/write are told the time that passed). Throws
+/// (a rig scenario has none). The controller's dt and the hardware's period are the time since
+/// the previous sample (cfg.period, or a multiple of it after skipped periods). Throws
 /// std::runtime_error / InputError for a setup problem (the hardware refuses a transition, an
 /// interface is missing); a stop in the cycle is reported in the result, never thrown.
 RtResult run_rt_loop(HardwareInterface& hw, const Plant& model, const Reference& ref, Controller& ctrl,
