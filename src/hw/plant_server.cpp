@@ -197,6 +197,83 @@ struct PlantServer::Impl {
     return false;
   }
 
+  // Wall clock: tick m at t_w + (m − lead)·Ts (see the file comment). True on numerical trouble.
+  bool serve_wall_clock(double Ts, std::uint64_t idle_periods) {
+    const std::int64_t tw = monotonic_ns(), period_ns = std::llround(Ts * 1e9);
+    for (std::uint64_t m = 1; !bye && !stopping(); ++m) {
+      const std::int64_t tick =
+          tw + static_cast<std::int64_t>(m) * period_ns - std::llround(udp.lead * static_cast<double>(period_ns));
+      bool fresh = false;
+      const auto deliver = [&](std::span<const std::uint8_t> b) {
+        if (handle(b) < 0) return;
+        fresh = true;
+        if (!rep.safe_state) cmd = incoming;
+      };
+      // Until the tick: every datagram as it arrives (so a command's arrival time is known).
+      for (std::int64_t left; (left = tick - monotonic_ns()) > 0 && !stopping();) {
+        const long r = sock.receive(buf, std::max<long>(1, static_cast<long>(left / 1000)), &arrival_ns);
+        if (r >= 0 && static_cast<std::size_t>(r) <= buf.size())
+          faults_in.submit({buf.data(), static_cast<std::size_t>(r)}, m, deliver);
+      }
+      sleep_until_ns(tick);
+      for (long r; (r = sock.receive(buf, 0, &arrival_ns)) >= 0;)
+        if (static_cast<std::size_t>(r) <= buf.size())
+          faults_in.submit({buf.data(), static_cast<std::size_t>(r)}, m, deliver);
+      faults_in.release(m, deliver);
+      if (bye) break;
+      if (fresh)
+        run = 0;
+      else
+        missed(m);
+      if (!step(m)) return true;
+      send_state(m, true);
+      faults_out.release(m, [&](std::span<const std::uint8_t> b) { (void)sock.send(b); });
+      if (run >= idle_periods) {
+        rep.end = "client lost";
+        break;
+      }
+    }
+    return false;
+  }
+
+  // Lockstep: command k advances the plant to t_k, then over [t_k, t_{k+1}]. True on numerical trouble.
+  bool serve_lockstep() {
+    bool trouble = false;
+    std::uint64_t m = 0;  // the plant's sample
+    std::int64_t last_heard = monotonic_ns();
+    while (!bye && !stopping()) {
+      const long r = sock.receive(buf, 100000, &arrival_ns);
+      if (r < 0) {
+        if (static_cast<double>(monotonic_ns() - last_heard) * 1e-9 >= opt.idle_timeout) {
+          rep.end = "client lost";
+          break;
+        }
+        continue;
+      }
+      last_heard = monotonic_ns();
+      const auto deliver = [&](std::span<const std::uint8_t> b) {
+        const long k = handle(b);
+        if (k < 0 || trouble) return;
+        // Commands for the samples m .. k−1 never came: the plant holds the last one over them.
+        for (; m < static_cast<std::uint64_t>(k) && !trouble; ++m) {
+          missed(m + 1);
+          trouble = !step(m + 1);
+        }
+        if (trouble) return;
+        run = 0;
+        if (!rep.safe_state) cmd = incoming;
+        trouble = !step(++m);
+        if (!trouble) send_state(m, true);
+      };
+      if (static_cast<std::size_t>(r) <= buf.size())
+        faults_in.submit({buf.data(), static_cast<std::size_t>(r)}, m, deliver);
+      faults_in.release(m, deliver);
+      faults_out.release(m, [&](std::span<const std::uint8_t> b) { (void)sock.send(b); });
+      if (trouble) break;
+    }
+    return trouble;
+  }
+
   PlantServerReport serve() {
     rep = PlantServerReport{};
     const auto wall0 = std::chrono::steady_clock::now();
@@ -218,79 +295,7 @@ struct PlantServer::Impl {
     send_state(0, false);
     const double Ts = sim.period;
     const auto idle_periods = static_cast<std::uint64_t>(std::ceil(opt.idle_timeout / Ts));
-    bool trouble = false;
-    if (!opt.lockstep) {
-      const std::int64_t tw = monotonic_ns(), period_ns = std::llround(Ts * 1e9);
-      for (std::uint64_t m = 1; !bye && !stopping(); ++m) {
-        const std::int64_t tick =
-            tw + static_cast<std::int64_t>(m) * period_ns - std::llround(udp.lead * static_cast<double>(period_ns));
-        bool fresh = false;
-        const auto deliver = [&](std::span<const std::uint8_t> b) {
-          if (handle(b) < 0) return;
-          fresh = true;
-          if (!rep.safe_state) cmd = incoming;
-        };
-        // Until the tick: every datagram as it arrives (so a command's arrival time is known).
-        for (std::int64_t left; (left = tick - monotonic_ns()) > 0 && !stopping();) {
-          const long r = sock.receive(buf, std::max<long>(1, static_cast<long>(left / 1000)), &arrival_ns);
-          if (r >= 0 && static_cast<std::size_t>(r) <= buf.size())
-            faults_in.submit({buf.data(), static_cast<std::size_t>(r)}, m, deliver);
-        }
-        sleep_until_ns(tick);
-        for (long r; (r = sock.receive(buf, 0, &arrival_ns)) >= 0;)
-          if (static_cast<std::size_t>(r) <= buf.size())
-            faults_in.submit({buf.data(), static_cast<std::size_t>(r)}, m, deliver);
-        faults_in.release(m, deliver);
-        if (bye) break;
-        if (fresh)
-          run = 0;
-        else
-          missed(m);
-        if (!step(m)) {
-          trouble = true;
-          break;
-        }
-        send_state(m, true);
-        faults_out.release(m, [&](std::span<const std::uint8_t> b) { (void)sock.send(b); });
-        if (run >= idle_periods) {
-          rep.end = "client lost";
-          break;
-        }
-      }
-    } else {
-      std::uint64_t m = 0;  // the plant's sample
-      std::int64_t last_heard = monotonic_ns();
-      while (!bye && !stopping()) {
-        const long r = sock.receive(buf, 100000, &arrival_ns);
-        if (r < 0) {
-          if (static_cast<double>(monotonic_ns() - last_heard) * 1e-9 >= opt.idle_timeout) {
-            rep.end = "client lost";
-            break;
-          }
-          continue;
-        }
-        last_heard = monotonic_ns();
-        const auto deliver = [&](std::span<const std::uint8_t> b) {
-          const long k = handle(b);
-          if (k < 0 || trouble) return;
-          // Commands for the samples m .. k−1 never came: the plant holds the last one over them.
-          for (; m < static_cast<std::uint64_t>(k) && !trouble; ++m) {
-            missed(m + 1);
-            trouble = !step(m + 1);
-          }
-          if (trouble) return;
-          run = 0;
-          if (!rep.safe_state) cmd = incoming;
-          trouble = !step(++m);
-          if (!trouble) send_state(m, true);
-        };
-        if (static_cast<std::size_t>(r) <= buf.size())
-          faults_in.submit({buf.data(), static_cast<std::size_t>(r)}, m, deliver);
-        faults_in.release(m, deliver);
-        faults_out.release(m, [&](std::span<const std::uint8_t> b) { (void)sock.send(b); });
-        if (trouble) break;
-      }
-    }
+    const bool trouble = opt.lockstep ? serve_lockstep() : serve_wall_clock(Ts, idle_periods);
     if (trouble) {
       rep.end = "plant error";
       rep.detail = std::string(hw->last_error());
