@@ -1,8 +1,8 @@
 /// @file plant_server.cpp
 /// `pamctl plant-server [SCENARIO]`: the scenario's plant served over UDP to `pamctl rt --hardware
-/// udp` (hw/plant_server.hpp: software in the loop), the session's account on stderr (and --summary).
+/// udp` (rig/plant_server.hpp: software in the loop), the session's account on stderr (and --summary).
 
-#include "pamctl/hw/plant_server.hpp"
+#include "pamctl/rig/plant_server.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -45,7 +45,7 @@ int plant_server(const ServerArgs& a) {
   check_summary_path(a.summary, a.force);
   const Scenario s = with_duration(scenario_from(a.file), a.duration);
   const hw::PlantServerOptions& o = a.options;
-  hw::PlantServer server(s, o);
+  rig::PlantServer server(s, o);
   std::fprintf(stderr, "pamctl plant-server: %s (%s) listening on %s:%d, %s, period %g s\n", s.name.c_str(),
                s.plant.type.c_str(), o.bind.c_str(), server.port(), o.lockstep ? "lockstep" : "wall clock",
                s.simulation.period);

@@ -1,6 +1,6 @@
 /// @file rt.cpp
 /// `pamctl rt [SCENARIO] --hardware sim|udp|comedi`: the scenario's controller in the real-time
-/// loop against a hardware backend (hw/rt_run.hpp, docs/realtime.md), its timing on stdout.
+/// loop against a hardware backend (rig/rt_run.hpp, docs/realtime.md), its timing on stdout.
 
 #include <cstdio>
 #include <memory>
@@ -8,7 +8,7 @@
 #include "commands/command.hpp"
 #include "commands/common.hpp"
 #include "pamctl/error.hpp"
-#include "pamctl/hw/rt_run.hpp"
+#include "pamctl/rig/rt_run.hpp"
 
 namespace pamctl::cli {
 
@@ -20,11 +20,11 @@ struct RtArgs {
   bool quiet = false;
   std::string overrun = hw::to_string(hw::RtOptions{}.overrun);  ///< --overrun, as spelled (the loop's default)
   LiveOptions live;
-  hw::RtRunOptions options;
+  rig::RtRunOptions options;
 };
 
 /// The loop's timing, what the scheduler granted, the link and the metrics.
-void print_rt(const Scenario& s, const hw::RtRunOptions& opt, const std::string& overrun, const hw::RtRunOutcome& o) {
+void print_rt(const Scenario& s, const rig::RtRunOptions& opt, const std::string& overrun, const rig::RtRunOutcome& o) {
   const hw::RtTiming& t = o.rt.timing;
   std::printf("rt %s, controller %s, hardware %s%s: %zu cycles at %.0f Hz, %s\n", s.name.c_str(), o.controller.c_str(),
               opt.hardware.c_str(), opt.lockstep ? " (lockstep)" : "", t.cycles, 1.0 / s.simulation.period,
@@ -54,7 +54,7 @@ void print_rt(const Scenario& s, const hw::RtRunOptions& opt, const std::string&
 
 int rt(const RtArgs& a) {
   check_live_options(a.live);
-  hw::RtRunOptions opt = a.options;
+  rig::RtRunOptions opt = a.options;
   if (opt.hardware != "udp" && (opt.port > 0 || !opt.host.empty()))
     throw InputError(std::string(opt.port > 0 ? "--port" : "--host") +
                      ": the plant server's address, only with --hardware udp (this is --hardware " + opt.hardware +
@@ -68,7 +68,7 @@ int rt(const RtArgs& a) {
     opt.live->port_option = "--live-port";  // rt's scope port is --live-port (--port is the plant server's)
     opt.on_live = [](const std::string& url) { std::fprintf(stderr, "live scope: %s\n", url.c_str()); };
   }
-  const hw::RtRunOutcome o = hw::run_rt_scenario(s, dir, opt);
+  const rig::RtRunOutcome o = rig::run_rt_scenario(s, dir, opt);
   print_rt(s, opt, a.overrun, o);
   std::printf("results in %s (log.csv, metrics.json, config.yaml, timing.json)\n", dir.c_str());
   if (o.rt.stop == hw::RtStop::Interrupted) {
