@@ -120,20 +120,23 @@ target_compile_options(fuzz_scope_log PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_link_options(fuzz_scope_log PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_scope_log PRIVATE pamctl_fuzz_lib)
 
-# Campaign files and their rows (src/study/campaign.cpp alone: it reads and draws, never simulates).
-add_executable(fuzz_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_campaign.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign.cpp)
+# Campaign files and their rows (the reader, its size guards, the seeded draws and the runs table of
+# src/study/ alone: they read and draw, never simulate).
+set(PAMCTL_FUZZ_CAMPAIGN_SOURCES ${PAMCTL_FUZZ_ROOT}/src/study/campaign_file.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign_limits.cpp
+    ${PAMCTL_FUZZ_ROOT}/src/study/campaign_sampling.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign_rows.cpp)
+add_executable(fuzz_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_campaign.cpp ${PAMCTL_FUZZ_CAMPAIGN_SOURCES})
 target_compile_options(fuzz_campaign PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_link_options(fuzz_campaign PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_campaign PRIVATE pamctl_fuzz_lib yaml-cpp)
 
 # Tuning files (src/tune/tuning_file.cpp: `pamctl tune`'s reader; it parses, never optimises or
-# simulates). The reader and the campaign settings it applies (study/campaign.cpp) are compiled
-# here, instrumented, over pamctl_fuzz_lib; pamctl_tune (uninstrumented) supplies the rest of what
-# the reader references (algorithms(): the backend table in tune_run.cpp) for the link only. Only
+# simulates). The reader is compiled here, instrumented, over pamctl_fuzz_lib (which holds the
+# scenario key override it applies, io/key_override.cpp); pamctl_tune (uninstrumented) supplies the
+# rest of what the reader references (algorithms(): the backend table in backends.cpp) for the
+# link only. Only
 # in the top-level build: a stand-alone configure of this folder has no pamctl_tune.
 if(TARGET pamctl_tune)
-  add_executable(fuzz_tuning ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_tuning.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/tuning_file.cpp
-                             ${PAMCTL_FUZZ_ROOT}/src/study/campaign.cpp)
+  add_executable(fuzz_tuning ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_tuning.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/tuning_file.cpp)
   target_compile_options(fuzz_tuning PRIVATE ${PAMCTL_FUZZ_FLAGS})
   target_link_options(fuzz_tuning PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_tuning PRIVATE pamctl_fuzz_lib pamctl_tune yaml-cpp)

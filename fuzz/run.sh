@@ -50,16 +50,16 @@ printf '"t,"\n"-inf"\n"1e-310"\n"1e309"\n"plant.P_ag1,"\n' >>"$dict_dir/fuzz_sco
 {
   cat fuzz/scenario.dict
   printf '"\\x0a%%%%\\x0a"\n"uniform"\n"normal"\n"log_normal"\n"choice"\n"grid"\n"linspace"\n"logspace"\n'
-  grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/study/campaign.cpp src/io/*.cpp | sort -u
+  grep -ohE '"[A-Za-z_][A-Za-z0-9_.-]{0,39}"' src/study/campaign_file.cpp src/io/*.cpp | sort -u
 } >"$dict_dir/fuzz_campaign.dict"
 
 # Tuning files: YAML syntax, the reader's keys and choices (tuning_file.cpp), the algorithm names
-# (tune_run.cpp's backend table, "nlopt:LN_BOBYQA"), the controllers' parameter keys and the
+# (backends.cpp's table, "nlopt:LN_BOBYQA"), the controllers' parameter keys and the
 # scenario keys a case sets.
 {
   cat fuzz/scenario.dict
-  grep -ohE '"[A-Za-z_][A-Za-z0-9_.:-]{0,39}"' src/tune/tuning_file.cpp src/tune/tune_run.cpp src/control/*.cpp \
-    src/control/eafsmc/params.cpp src/study/campaign.cpp src/io/*.cpp | sort -u
+  grep -ohE '"[A-Za-z_][A-Za-z0-9_.:-]{0,39}"' src/tune/tuning_file.cpp src/tune/backends.cpp src/control/*.cpp \
+    src/control/eafsmc/params.cpp src/study/campaign_file.cpp src/io/*.cpp | sort -u
 } >"$dict_dir/fuzz_tuning.dict"
 
 seeds() {

@@ -68,13 +68,17 @@ LineRead read_line(std::istream& in, std::string& line, std::size_t max_chars) {
   }
 }
 
-std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+std::string read_input_bytes(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
   check_input_file(path, what, max_bytes);  // a FIFO, /dev/zero, a directory: refused unopened
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open " + what);
   std::stringstream ss;
   ss << in.rdbuf();
-  std::string text = ss.str();
+  return ss.str();
+}
+
+std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+  std::string text = read_input_bytes(path, what, max_bytes);
   if (text.find('\0') != std::string::npos) throw InputError(path.string() + ": not a text file (contains NUL bytes)");
   return text;
 }

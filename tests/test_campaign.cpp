@@ -7,6 +7,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,7 @@
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
+#include "pamctl/parallel.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/progress.hpp"
 #include "support/files.hpp"
@@ -731,4 +734,40 @@ TEST(CampaignHostile, TheToolPrintsTheResultTable) {
   EXPECT_EQ(q.out.find(" runs, "), std::string::npos) << "a progress line under -q: " << q.out;
   EXPECT_NE(q.out.find("results in"), std::string::npos) << q.out;
   fs::remove_all(d);
+}
+
+// The one executor of every parallel job (parallel.hpp): each index once, a worker number below
+// the thread count, the first exception rethrown once the workers have joined (and the others
+// stopped), an interrupt ending the hand-out with Interrupted.
+TEST(Campaign, ParallelForRunsEachIndexOnceAndRethrowsTheFirstError) {
+  std::vector<int> seen(1000, 0);
+  std::atomic<bool> worker_ok{true};
+  parallel_for(seen.size(), 4, [&](std::size_t i, unsigned w) {
+    if (w >= 4) worker_ok = false;
+    ++seen[i];
+  });
+  EXPECT_TRUE(worker_ok);
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), 1000);
+  std::atomic<int> ran{0};
+  try {
+    parallel_for(100000, 3, [&](std::size_t i, unsigned) {
+      ++ran;
+      if (i == 10) throw std::runtime_error("ten");
+    });
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "ten");
+  }
+  EXPECT_LT(ran.load(), 100000);
+  clear_interrupt();
+  std::atomic<int> n{0};
+  EXPECT_THROW(parallel_for(100000, 2,
+                            [&](std::size_t i, unsigned) {
+                              ++n;
+                              if (i == 5) request_interrupt();
+                            }),
+               Interrupted);
+  clear_interrupt();
+  EXPECT_LT(n.load(), 100000);
+  EXPECT_NO_THROW(parallel_for(0, 0, [](std::size_t, unsigned) {}));
 }

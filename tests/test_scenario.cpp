@@ -6,6 +6,7 @@
 #include "pamctl/control/eafsmc.hpp"
 #include "pamctl/control/smc.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/io/key_override.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "support/input_files.hpp"
 
@@ -108,4 +109,33 @@ TEST(Scenario, SerialPlantScenariosLoadWithNJoints) {
             std::string::npos);
   EXPECT_NE(error_of("plant: {type: serial, links: [{length: -1, mass: 1}]}").find("plant.links[0].length"),
             std::string::npos);
+}
+
+// The command line's overrides (with_settings) and campaigns and tunings
+// (apply_scenario_settings) set keys through the one key override (io/key_override.hpp): a list's
+// entry by name[i] too, and a path past a list's end is named.
+TEST(Scenario, KeyOverrideIsOneForEveryCaller) {
+  const Scenario s = with_controller(builtin_scenario("paper-steps"), "smc");
+  const Scenario cli = with_settings(s, {{"controller.lambda[1]", "7"}}, "test");
+  const Scenario job = apply_scenario_settings(s, {{"controller.lambda[1]", "7"}}, "test", s.name);
+  EXPECT_NE(cli.effective_yaml, s.effective_yaml);
+  EXPECT_EQ(cli.effective_yaml, job.effective_yaml);
+  for (const auto& bad : {"controller.lambda[2]", "controller.lambda[x]", "controller..lambda"}) {
+    std::string a, b;
+    try {
+      (void)with_settings(s, {{bad, "1"}}, "test");
+    } catch (const InputError& e) {
+      a = e.what();
+    }
+    try {
+      (void)apply_scenario_settings(s, {{bad, "1"}}, "test", s.name);
+    } catch (const InputError& e) {
+      b = e.what();
+    }
+    EXPECT_FALSE(a.empty()) << bad;
+    EXPECT_EQ(a, b) << bad;
+    EXPECT_NE(a.find(bad), std::string::npos) << a;
+  }
+  EXPECT_THROW(check_key_path("plant.P2[1"), InputError);
+  EXPECT_NO_THROW(check_key_path("controller.lambda[1]"));
 }

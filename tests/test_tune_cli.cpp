@@ -83,17 +83,17 @@ struct Cut {
   std::string log;
 };
 
-// Runs `pamctl tune FILE -o OUT` and sends SIGINT once at least `after` has passed and one
-// evaluation is journaled (a loaded machine may take a while to start).
+// Runs `pamctl tune FILE -o OUT` and sends SIGINT once at least `after` has passed and
+// `evaluations` evaluations are journaled (a loaded machine may take a while to start).
 Cut interrupt_tuning(const fs::path& file, const fs::path& out, const fs::path& log, std::chrono::milliseconds after,
-                     int signals = 1) {
+                     int signals = 1, std::size_t evaluations = 1) {
   const pid_t pid =
       pamctl::testing::spawn_cli({"tune", file.string(), "-o", out.string(), "--no-plots", "--threads", "2"}, log);
   if (pid < 0) throw std::runtime_error("cannot start " + kCli);
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (std::chrono::steady_clock::now() - t0 >= after && staged_evaluations(out) >= 1) break;
+    if (std::chrono::steady_clock::now() - t0 >= after && staged_evaluations(out) >= evaluations) break;
     int st = 0;
     if (::waitpid(pid, &st, WNOHANG) == pid) return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(log)};
   }
@@ -199,20 +199,25 @@ TEST(TuneCli, DoubleSigintLeavesAResumableTuningAndNoLitter) {
   fs::remove_all(d);
 }
 
+// The cut lands at a deterministic point of the tuning: once 12 evaluations are journaled, past
+// the first generation of 8 (ISRES with population 8 and a budget of 40: five generations), so the
+// resumed optimiser replays across a generation and then evaluates the rest. (It was a cut after
+// 700 ms of a 200-evaluation budget: five times the evaluations for the same assertions.)
 TEST(TuneCli, ResumeAfterSigintGivesTheUninterruptedHistory) {
   const fs::path d = scratch("resume"), file = d / "tuning.yaml";
   std::ofstream(file) << smoke_with({{"simulation.duration: 4", "simulation.duration: 20"},
-                                     {"evaluations: 30", "evaluations: 200"},
-                                     {"algorithm: nlopt:LN_BOBYQA", kRunsToBudget}});
-  const Cut cut = interrupt_tuning(file, d / "cut", d / "log", std::chrono::milliseconds(700));
+                                     {"evaluations: 30", "evaluations: 40"},
+                                     {"algorithm: nlopt:LN_BOBYQA", kRunsToBudget},
+                                     {"seed: 1", "seed: 1\npopulation: 8"}});
+  const Cut cut = interrupt_tuning(file, d / "cut", d / "log", std::chrono::milliseconds(0), 1, 12);
   if (cut.status == 0) {
     fs::remove_all(d);
     GTEST_SKIP() << "the tuning finished before the signal: nothing to resume";
   }
   ASSERT_EQ(cut.status, 130) << cut.log;
   const std::size_t kept = lines(slurp(d / "cut/journal.csv")) - 1;
-  EXPECT_GE(kept, 1u);
-  EXPECT_LT(kept, 200u);
+  EXPECT_GE(kept, 12u);
+  EXPECT_LT(kept, 40u);
   const std::string tail = " --no-plots --threads 2 -q 2>&1";
   const auto resumed =
       pamctl::testing::shell(kCli + " tune " + file.string() + " -o " + (d / "cut").string() + " --resume" + tail);

@@ -9,12 +9,14 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
+#include "pamctl/parallel.hpp"
 
 namespace pamctl::mpi {
 
@@ -141,51 +143,61 @@ WorkerPool::~WorkerPool() {
 CampaignExecutor WorkerPool::executor(unsigned local_threads) {
   return [this, local_threads](const Campaign& c, const std::vector<std::size_t>& todo,
                                const std::function<void(const CampaignRow&)>& done) {
-    CampaignQueue q(c, todo, done);  // shared by rank 0's worker threads and the other ranks
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < std::max(1u, local_threads); ++t) pool.emplace_back([&q] { q.work(); });
+    WorkQueue q(todo.size());  // shared by rank 0's worker threads and the other ranks
+    std::mutex mu;             // done: one call at a time
+    const auto run_local = [&](std::size_t k, unsigned) {
+      const CampaignRow row = run_campaign_index(c, todo[k]);
+      std::lock_guard lk(mu);
+      done(row);
+    };
     // The dispatcher: this (the main) thread is the only one that calls MPI. It polls (a blocking
     // probe would spin a core that rank 0's workers use) with a back-off from 50 µs to 2 ms: a
     // run takes tens of milliseconds, so a rank waits at most a few per cent of a run for its
     // next index, while the dispatcher's wake-ups cost rank 0's workers little (360 rig runs on 2
     // ranks, scripts/campaign-efficiency.sh: 12.65 s with a fixed 100 µs poll, 12.15 s with this).
-    auto pause = std::chrono::microseconds(50);
-    while (waiting_ > 0) {
-      int flag = 0;
-      MPI_Status st;
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-      if (!flag) {
-        std::this_thread::sleep_for(pause);
-        pause = std::min(2 * pause, std::chrono::microseconds(2000));
-        continue;
-      }
-      pause = std::chrono::microseconds(50);
-      const std::string text = recv_text(st);
-      if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {
-        --waiting_;
-        if (st.MPI_TAG == kFailed) q.fail(std::make_exception_ptr(std::runtime_error("MPI worker failed: " + text)));
-        continue;
-      }
-      if (st.MPI_TAG == kResult) {
-        try {
-          const CampaignRow row = parse_campaign_row(c, text, "the row from MPI rank " + std::to_string(st.MPI_SOURCE));
-          std::lock_guard lk(q.mu);
-          q.done(row);
-        } catch (...) {
-          q.fail(std::current_exception());
+    const auto dispatch = [&] {
+      auto pause = std::chrono::microseconds(50);
+      while (waiting_ > 0) {
+        int flag = 0;
+        MPI_Status st;
+        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+        if (!flag) {
+          std::this_thread::sleep_for(pause);
+          pause = std::min(2 * pause, std::chrono::microseconds(2000));
+          continue;
+        }
+        pause = std::chrono::microseconds(50);
+        const std::string text = recv_text(st);
+        if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {
+          --waiting_;
+          if (st.MPI_TAG == kFailed) q.fail(std::make_exception_ptr(std::runtime_error("MPI worker failed: " + text)));
+          continue;
+        }
+        if (st.MPI_TAG == kResult) {
+          try {
+            const CampaignRow row =
+                parse_campaign_row(c, text, "the row from MPI rank " + std::to_string(st.MPI_SOURCE));
+            std::lock_guard lk(mu);
+            done(row);
+          } catch (...) {
+            q.fail(std::current_exception());
+          }
+        }
+        if (const std::size_t k = q.take(); k < q.count()) {
+          const std::uint64_t index = todo[k];
+          MPI_Send(&index, 1, MPI_UINT64_T, st.MPI_SOURCE, kWork, MPI_COMM_WORLD);
+        } else {
+          const std::uint64_t none = 0;
+          MPI_Send(&none, 1, MPI_UINT64_T, st.MPI_SOURCE, kStop, MPI_COMM_WORLD);
+          --waiting_;
         }
       }
-      if (const std::size_t k = q.take(); k < todo.size()) {
-        const std::uint64_t index = todo[k];
-        MPI_Send(&index, 1, MPI_UINT64_T, st.MPI_SOURCE, kWork, MPI_COMM_WORLD);
-      } else {
-        const std::uint64_t none = 0;
-        MPI_Send(&none, 1, MPI_UINT64_T, st.MPI_SOURCE, kStop, MPI_COMM_WORLD);
-        --waiting_;
-      }
+    };
+    try {
+      run_workers(q, std::max(1u, local_threads), run_local, dispatch);
+    } catch (const Interrupted&) {
+      // An interrupt ends the work without error (the runs in progress are dropped).
     }
-    for (auto& t : pool) t.join();
-    if (q.error) std::rethrow_exception(q.error);
   };
 }
 

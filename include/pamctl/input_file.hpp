@@ -18,8 +18,13 @@ namespace pamctl {
 /// names the input ("scenario file", "reference CSV file"). Returns the size in bytes.
 std::uintmax_t check_input_file(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
 
-/// The whole text of a user input file: check_input_file, then read; InputError when it cannot be
-/// opened ("PATH: cannot open WHAT") or holds NUL bytes ("PATH: not a text file").
+/// The whole content of a file, as it is: check_input_file, then read; InputError when it
+/// cannot be opened ("PATH: cannot open WHAT"). For the files of a result that pamctl wrote (a
+/// campaign's state and journal, a run's config.yaml), whose own readers judge the content.
+std::string read_input_bytes(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
+
+/// The whole text of a user input file: read_input_bytes, and InputError when it holds NUL bytes
+/// ("PATH: not a text file").
 std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes);
 
 enum class LineRead {

@@ -10,9 +10,10 @@
 #include <sstream>
 
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/input_file.hpp"
+#include "pamctl/io/key_override.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "sections.hpp"
+#include "yaml_file.hpp"
 
 namespace pamctl {
 
@@ -99,7 +100,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
     }
     if (!docs.empty()) root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& ex) {
-    throw InputError(source + ":" + std::to_string(ex.mark.line + 1) + ": YAML syntax error: " + ex.msg);
+    io::throw_yaml_syntax(source, ex);
   }
   Scenario s;
   s.source = source;
@@ -163,7 +164,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
 
 Scenario load_scenario(const std::filesystem::path& file) {
   constexpr std::uintmax_t kMaxBytes = 16u << 20;
-  const std::string text = read_text_input(file, "scenario file", kMaxBytes);
+  const io::YamlFile yf = io::read_yaml_file(file, "scenario file", kMaxBytes);
+  const std::string& text = yf.text;
   if (text.size() > kMaxBytes) throw InputError(file.string() + ": scenario file larger than 16 MiB");
   bool content = false;  // anything but blank lines and comments?
   for (std::size_t p = 0; p < text.size() && !content;) {
@@ -178,7 +180,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
                      "for the built-in default)");
   std::string stem = file.stem().string();
   if (!result_name_problem(stem).empty()) stem = "scenario";
-  return parse_scenario(text, file.string(), file.parent_path().empty() ? "." : file.parent_path(), stem);
+  return parse_scenario(text, yf.source, yf.base_dir, stem);
 }
 
 std::vector<std::string> builtin_scenario_names() { return {"paper-steps", "paper-ellipse"}; }
@@ -290,12 +292,8 @@ Scenario with_settings(const Scenario& s, const std::vector<std::pair<std::strin
                        const std::string& origin) {
   YAML::Node root = YAML::Load(s.effective_yaml);
   for (const auto& [key, value] : settings) {
-    std::vector<YAML::Node> chain{root};
-    std::size_t a = 0;
-    for (std::size_t b; (b = key.find('.', a)) != std::string::npos; a = b + 1)
-      chain.push_back(chain.back()[key.substr(a, b - a)]);
     try {
-      chain.back()[key.substr(a)] = YAML::Load(value);
+      set_key_path(root, key, value);
     } catch (const YAML::Exception& ex) {
       throw InputError(origin + ": not a YAML value ('" + value + "'): " + ex.msg);
     }

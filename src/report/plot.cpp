@@ -1,16 +1,15 @@
 #include "pamctl/report/plot.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "child_process.hpp"
 #include "pamctl/interrupt.hpp"
+#include "pamctl/parallel.hpp"
 #include "pamctl/sim/simulator.hpp"
 
 namespace pamctl {
@@ -64,31 +63,19 @@ std::string numeric_log_columns(const std::string& script, std::size_t dof) {
 
 void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir, unsigned jobs,
                           const std::function<void()>& done) {
-  std::atomic<std::size_t> next{0};
-  std::vector<std::string> errors(scripts.size());
-  std::atomic<bool> interrupted{false};
-  auto worker = [&](unsigned id) {
-    for (std::size_t i = next++; i < scripts.size(); i = next++) {
-      try {
-        const auto sub = work_dir / (".gp" + std::to_string(id));
-        std::filesystem::create_directories(sub);
-        run_gnuplot(scripts[i], sub);
-        std::filesystem::remove_all(sub);
-        if (done) done();
-      } catch (const Interrupted&) {
-        interrupted = true;
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
+  parallel_for(scripts.size(), std::max(1u, jobs), [&](std::size_t i, unsigned id) {
+    try {
+      const auto sub = work_dir / (".gp" + std::to_string(id));
+      std::filesystem::create_directories(sub);
+      run_gnuplot(scripts[i], sub);
+      std::filesystem::remove_all(sub);
+      if (done) done();
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw std::runtime_error(e.what());
     }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < std::max(1u, jobs); ++k) pool.emplace_back(worker, k);
-  worker(0);
-  for (auto& t : pool) t.join();
-  if (interrupted) throw Interrupted("interrupted");
-  for (const auto& e : errors)
-    if (!e.empty()) throw std::runtime_error(e);
+  });
 }
 
 void run_gnuplot(const std::string& script, const std::filesystem::path& work_dir) {

@@ -6,7 +6,6 @@
 #include "pamctl/study/noise_robustness.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -14,6 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "pamctl/parallel.hpp"
 #include "pamctl/study/progress.hpp"
 #include "pamctl/study/run.hpp"
 
@@ -117,34 +117,22 @@ NoiseRobustnessResult run_noise_robustness(const NoiseRobustnessOptions& opt) {
   }
   const std::size_t n = res.controllers.size() * res.references.size() * res.sigma_counts.size();
   res.runs.resize(n);
-  std::vector<std::exception_ptr> errors(n);
   if (opt.progress) opt.progress->begin("reproduce: noise robustness", static_cast<double>(n), "runs");
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < n; i = next++) {
+  res.threads = opt.threads ? opt.threads : std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  try {
+    parallel_for(n, res.threads, [&](std::size_t i, unsigned) {
       const std::size_t k = i % res.sigma_counts.size(), cr = i / res.sigma_counts.size();
       const std::string& c = res.controllers[cr / res.references.size()];
       const std::string& ref = res.references[cr % res.references.size()];
       const double counts = res.sigma_counts[k];
-      try {
-        res.runs[i] = measure(c, ref, counts, counts * res.resolution, opt);
-        if (opt.progress) opt.progress->advance(c + " on " + ref + ", " + counts_text(counts) + " counts");
-      } catch (...) {
-        errors[i] = std::current_exception();
-        next = n;  // stop the other workers too
-      }
-    }
-  };
-  res.threads = opt.threads ? opt.threads : std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-  {
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < res.threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+      res.runs[i] = measure(c, ref, counts, counts * res.resolution, opt);
+      if (opt.progress) opt.progress->advance(c + " on " + ref + ", " + counts_text(counts) + " counts");
+    });
+  } catch (...) {
+    if (opt.progress) opt.progress->end();
+    throw;
   }
   if (opt.progress) opt.progress->end();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

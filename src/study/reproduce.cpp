@@ -6,7 +6,6 @@
 #include "pamctl/study/reproduce.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -17,6 +16,8 @@
 #include "pamctl/error.hpp"
 #include "pamctl/report/html.hpp"
 #include "pamctl/report/markdown.hpp"
+#include "pamctl/input_file.hpp"
+#include "pamctl/parallel.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/report/reproduction.hpp"
 #include "pamctl/study/output.hpp"
@@ -29,12 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+// A file of the result being written (a run's config.yaml).
+std::string read_text(const fs::path& p) { return read_input_bytes(p, "run configuration", 1u << 30); }
 
 double max_after(const SignalLog& log, const std::string& sig, double t0) {
   double m = 0;
@@ -205,37 +202,21 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
     std::string ref;
     const StudyController* sc;
     RunOutcome out;
-    std::exception_ptr error;
   };
   std::vector<Job> jobs;
   for (const std::string& ref : reproduce_detail::study_references())
-    for (const auto& sc : scs) jobs.push_back({ref, &sc, {}, nullptr});
+    for (const auto& sc : scs) jobs.push_back({ref, &sc, {}});
   const Scenario lit = reproduce_detail::literal_scenario();
   if (opt.progress) opt.progress->begin("reproduce: simulations", static_cast<double>(jobs.size() + 1), "runs");
-  {
-    std::atomic<std::size_t> next{0};
-    auto worker = [&] {
-      for (std::size_t i = next++; i < jobs.size(); i = next++) {
-        try {
-          const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
-          // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
-          // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
-          jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
-          if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
-        } catch (...) {
-          jobs[i].error = std::current_exception();
-          next = jobs.size();  // stop the other workers too
-        }
-      }
-    };
-    const unsigned n = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> pool;
-    for (unsigned k = 1; k < n; ++k) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-  }
+  parallel_for(jobs.size(), std::max(1u, std::min(4u, std::thread::hardware_concurrency())),
+               [&](std::size_t i, unsigned) {
+                 const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
+                 // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
+                 // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
+                 jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
+                 if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
+               });
   for (auto& j : jobs) {
-    if (j.error) std::rethrow_exception(j.error);
     auto& rows = j.ref == "paper-steps" ? res.steps : res.ellipse;
     auto& outs = j.ref == "paper-steps" ? steps_out : ellipse_out;
     rows.push_back(make_row(*j.sc, j.ref, j.out, late_from_of(j.ref == "paper-steps" ? steps : ellipse)));

@@ -3,17 +3,14 @@
 /// from the objective's terms, then the worst or mean cost and the constraint values.
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
-#include <thread>
 
 #include "pamctl/analysis/metrics.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
+#include "pamctl/io/key_override.hpp"
+#include "pamctl/parallel.hpp"
 #include "pamctl/params.hpp"
-#include "pamctl/study/campaign.hpp"
 #include "pamctl/study/run.hpp"
 #include "pamctl/tune/tuning.hpp"
 
@@ -160,30 +157,8 @@ Evaluation combine(const Tuning& t, std::vector<double> x, std::vector<CaseResul
 std::vector<Evaluation> evaluate(const Tuning& t, const std::vector<std::vector<double>>& points, unsigned threads) {
   const std::size_t nc = t.cases.size(), total = points.size() * nc;
   std::vector<CaseResult> results(total);
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr error;
-  std::mutex mu;
-  const auto work = [&] {
-    for (std::size_t k; !stop && !interrupt_requested() && (k = next++) < total;) {
-      try {
-        results[k] = run_case(t, t.cases[k % nc], points[k / nc]);
-      } catch (...) {
-        std::lock_guard lk(mu);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  unsigned n = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
-  n = static_cast<unsigned>(std::min<std::size_t>(n, std::max<std::size_t>(total, 1)));
-  {
-    std::vector<std::thread> pool;
-    for (unsigned i = 1; i < n; ++i) pool.emplace_back(work);
-    work();
-    for (auto& th : pool) th.join();
-  }
-  if (error) std::rethrow_exception(error);
+  parallel_for(total, threads,
+               [&](std::size_t k, unsigned) { results[k] = run_case(t, t.cases[k % nc], points[k / nc]); });
   throw_if_interrupted();
   std::vector<Evaluation> out;
   for (std::size_t p = 0; p < points.size(); ++p)

@@ -3,7 +3,7 @@
 /// The seam between `pamctl tune`'s driver (tune_run.cpp) and the optimiser backends
 /// (optimizer_nlopt.cpp, optimizer_pagmo.cpp): a backend sees the unit cube, a batch evaluator
 /// and the budget hints, never a scenario. Adding a backend: its own file and one row in
-/// tune_run.cpp's table.
+/// backends.cpp's table.
 
 #include <cstdint>
 #include <functional>
@@ -32,6 +32,9 @@ struct Problem {
   std::function<std::vector<PointValue>(const std::vector<std::vector<double>>&)> batch;
 };
 
+/// Runs the backend of `algorithm` ("nlopt:LN_BOBYQA", a row of backends.cpp). Returns why it
+/// stopped.
+std::string run_backend(const std::string& algorithm, const Problem& p);
 /// `algorithm` without its "nlopt:" prefix (LN_BOBYQA, …). Returns why it stopped.
 std::string run_nlopt(const std::string& algorithm, const Problem& p);
 /// `algorithm` without its "pagmo:" prefix (cmaes, pso). Returns why it stopped.

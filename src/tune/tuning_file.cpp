@@ -3,6 +3,8 @@
 /// declared parameters and the scenario reader, so a typo or an out-of-range bound is an input
 /// error naming the file, line and key before any run.
 
+#include "pamctl/tune/tuning_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -12,14 +14,14 @@
 #include <sstream>
 
 #include "../io/csv_fields.hpp"
+#include "../io/yaml_file.hpp"
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/config_reader.hpp"
-#include "pamctl/input_file.hpp"
+#include "pamctl/io/key_override.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "pamctl/params.hpp"
-#include "pamctl/study/campaign.hpp"
-#include "pamctl/tune/tuning.hpp"
+#include "pamctl/tune/backends.hpp"
 #include "tune_internal.hpp"
 
 namespace fs = std::filesystem;
@@ -118,64 +120,27 @@ Metric metric_named(ConfigSection& sec) {
   return Metric::Energy;
 }
 
-}  // namespace
+// Everything the reader needs while it reads (the file's tree and the base it built).
+struct TuningReader {
+  const std::string& source;
+  const YAML::Node& root;
+};
 
-std::string Variable::name() const {
-  if (joint < 0) return key;
-  return key + "[" + std::to_string(joint) + "]";
-}
-
-double Variable::value(double x) const {
-  x = std::clamp(x, 0.0, 1.0);
-  if (log) return lo * std::pow(hi / lo, x);
-  return lo + x * (hi - lo);
-}
-
-double Variable::unit(double v) const {
-  const double u = log ? std::log(v / lo) / std::log(hi / lo) : (v - lo) / (hi - lo);
-  return std::clamp(u, 0.0, 1.0);
-}
-
-std::size_t Tuning::constraint_count() const { return constraint_names().size(); }
-
-std::vector<std::string> Tuning::constraint_names() const {
-  std::vector<std::string> n;
-  if (constraints.no_abort) n.emplace_back("no_abort");
-  if (constraints.no_safe_state) n.emplace_back("no_safe_state");
-  if (constraints.max_saturated_share < 1.0) n.emplace_back("max_saturated_share");
-  return n;
-}
-
-std::string Tuning::fingerprint() const { return io::fingerprint_hex(file_text, base_yaml); }
-
-Tuning parse_tuning(const std::string& text, const std::string& source, const fs::path& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& ex) {
-    throw InputError(source + ":" + std::to_string(ex.mark.line + 1) + ": YAML syntax error: " + ex.msg);
-  }
-  if (!root.IsMap())
-    throw InputError(source + ": a tuning file is a mapping (name, controller, base, parameters, cases, objective, …)");
-  Tuning t;
-  t.source = source;
-  t.file_text = text;
-  YAML::Node eff(YAML::NodeType::Map);
-  ConfigSection top(root, "", source, eff);
-  t.name = top.text("name", "");
-  if (const std::string bad = result_name_problem(t.name); !bad.empty())
-    top.fail("name", "the tuning's name: " + bad + " (" + kResultNameRule + "; the default output is results/<name>)");
-  t.description = top.text("description", "");
-
-  // The controller.
+// The controller to tune: a registered type.
+void read_controller_type(ConfigSection& top, Tuning& t) {
   const auto known = controller_types();
   std::string known_list;
   for (const auto& k : known) known_list += (known_list.empty() ? "" : ", ") + k;
   t.controller = top.text("controller", "");
   if (std::find(known.begin(), known.end(), t.controller) == known.end())
     top.fail("controller", "the controller type to tune (got '" + t.controller + "'; allowed: " + known_list + ")");
+}
 
-  // The base scenario, with the controller switched in.
+// The base scenario (a file relative to the tuning file, a built-in name, or inline) and `set`,
+// with the controller switched in and read once more from its effective text.
+Scenario read_base(ConfigSection& top, const TuningReader& rd, const fs::path& base_dir, Tuning& t) {
+  const std::string& source = rd.source;
+  const YAML::Node& root = rd.root;
   Scenario base;
   const bool has_base = top.has("base"), has_inline = top.has("scenario");
   top.allow("scenario");
@@ -209,9 +174,79 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
   t.base_dir = base.base_dir;
   t.dof = base.plant.dof();
   t.input = base.plant.type == "pam-rig" ? "u" : "tau";
-  const YAML::Node base_root = YAML::Load(base.effective_yaml);
+  return base;
+}
 
-  // Parameters: numeric keys of the controller's declaration.
+// One entry of `parameters`: its key (a numeric parameter of the controller) and bounds.
+Variable read_variable(ConfigSection& sec, const YAML::Node& node, const std::string& where,
+                       const std::vector<ParamRow>& rows, const std::string& numeric, std::set<std::string>& seen,
+                       const TuningReader& rd, const Tuning& t, bool& per_joint_key, bool& per_joint) {
+  const std::string& source = rd.source;
+  if (!node.IsMap()) throw InputError(at_line(source, node) + where + ": a mapping {key: KEY, min: …, max: …}");
+  const std::string key = sec.text("key", "");
+  const auto row = std::find_if(rows.begin(), rows.end(), [&](const ParamRow& r) { return r.key == key; });
+  if (row == rows.end() || (row->kind != "number" && row->kind != "per joint"))
+    sec.fail("key", "'" + key + "' is not a numeric parameter of " + t.controller + " (allowed: " + numeric + ")");
+  if (!seen.insert(key).second) sec.fail("key", "'" + key + "' is tuned twice");
+  Variable v;
+  v.key = key;
+  v.line = line_of(node);
+  v.lo = sec.number("min", 0.0);
+  v.hi = sec.number("max", 1.0);
+  v.log = sec.choice("scale", "linear", {"linear", "log"}) == "log";
+  if (!(v.lo < v.hi)) sec.fail("max", "min < max (got min " + number_text(v.lo) + ", max " + number_text(v.hi) + ")");
+  if (v.log && !(v.lo > 0)) sec.fail("min", "scale: log needs min > 0 (got " + number_text(v.lo) + ")");
+  if (!std::isfinite(v.hi - v.lo) || (v.log && !(std::isfinite(v.hi / v.lo) && std::isfinite(std::log(v.hi / v.lo)))))
+    sec.fail("max", "the range [" + number_text(v.lo) + ", " + number_text(v.hi) + "] overflows (its width" +
+                        (v.log ? " or max/min" : "") + " is not a finite number)");
+  per_joint_key = row->kind == "per joint";
+  per_joint = sec.boolean("per_joint", false);
+  if (per_joint && !per_joint_key)
+    sec.fail("per_joint", "'" + key + "' is one number, not one per joint: leave per_joint out");
+  sec.finish();
+  return v;
+}
+
+// The variable's value(s) in the base (where the local algorithms start), and its bounds tried
+// on the base: they must be values the controller accepts (its declared range).
+void check_on_base(Variable& v, std::vector<double>& now, const YAML::Node& base_root, const Scenario& base,
+                   bool per_joint_key, const YAML::Node& node, const std::string& where, const TuningReader& rd,
+                   const Tuning& t) {
+  const std::string& source = rd.source;
+  const std::string& key = v.key;
+  // The base's value(s): where the local algorithms start.
+  YAML::Node cur = base_root["controller"];
+  std::stringstream ks(key);
+  for (std::string part; std::getline(ks, part, '.');) cur.reset(cur[part]);
+  if (cur.IsSequence())
+    for (const auto& e : cur) now.push_back(e.as<double>());
+  else if (cur.IsScalar())
+    now.push_back(cur.as<double>());
+  if (now.empty()) now.push_back(v.lo);
+  v.base = now;
+  v.base_list = cur.IsSequence();
+  // The bounds must be values the controller accepts (its declared range).
+  for (const double b : {v.lo, v.hi}) {
+    std::string value = number_text(b);
+    if (per_joint_key) {
+      value = "[";
+      for (std::size_t j = 0; j < t.dof; ++j) value += (j ? ", " : "") + number_text(b);
+      value += "]";
+    }
+    try {
+      (void)apply_scenario_settings(base, {{"controller." + key, value}}, "the scenario", base.name);
+    } catch (const InputError& e) {
+      throw InputError(at_line(source, node) + where + " ('" + key + "'): the bound " + number_text(b) +
+                       " is refused by " + t.controller + ": " + complaint(e.what()));
+    }
+  }
+}
+
+// `parameters`: the tuned variables (one per joint for a per-joint key tuned per joint).
+void read_variables(ConfigSection& top, const TuningReader& rd, const Scenario& base, Tuning& t) {
+  const std::string& source = rd.source;
+  const YAML::Node& root = rd.root;
+  const YAML::Node base_root = YAML::Load(base.effective_yaml);
   const auto rows = controller_parameters(t.controller, base.plant.type);
   std::string numeric;
   for (const auto& r : rows)
@@ -225,58 +260,11 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
     throw InputError(at_line(source, plist) + "key 'parameters': the list is empty; name at least one of " + numeric);
   std::set<std::string> seen;
   for (std::size_t i = 0; i < psecs.size(); ++i) {
-    auto& sec = psecs[i];
     const std::string where = "parameters[" + std::to_string(i) + "]";
-    if (!plist[i].IsMap())
-      throw InputError(at_line(source, plist[i]) + where + ": a mapping {key: KEY, min: …, max: …}");
-    const std::string key = sec.text("key", "");
-    const auto row = std::find_if(rows.begin(), rows.end(), [&](const ParamRow& r) { return r.key == key; });
-    if (row == rows.end() || (row->kind != "number" && row->kind != "per joint"))
-      sec.fail("key", "'" + key + "' is not a numeric parameter of " + t.controller + " (allowed: " + numeric + ")");
-    if (!seen.insert(key).second) sec.fail("key", "'" + key + "' is tuned twice");
-    Variable v;
-    v.key = key;
-    v.line = line_of(plist[i]);
-    v.lo = sec.number("min", 0.0);
-    v.hi = sec.number("max", 1.0);
-    v.log = sec.choice("scale", "linear", {"linear", "log"}) == "log";
-    if (!(v.lo < v.hi)) sec.fail("max", "min < max (got min " + number_text(v.lo) + ", max " + number_text(v.hi) + ")");
-    if (v.log && !(v.lo > 0)) sec.fail("min", "scale: log needs min > 0 (got " + number_text(v.lo) + ")");
-    if (!std::isfinite(v.hi - v.lo) || (v.log && !(std::isfinite(v.hi / v.lo) && std::isfinite(std::log(v.hi / v.lo)))))
-      sec.fail("max", "the range [" + number_text(v.lo) + ", " + number_text(v.hi) + "] overflows (its width" +
-                          (v.log ? " or max/min" : "") + " is not a finite number)");
-    const bool per_joint_key = row->kind == "per joint";
-    const bool per_joint = sec.boolean("per_joint", false);
-    if (per_joint && !per_joint_key)
-      sec.fail("per_joint", "'" + key + "' is one number, not one per joint: leave per_joint out");
-    sec.finish();
-    // The base's value(s): where the local algorithms start.
-    YAML::Node cur = base_root["controller"];
-    std::stringstream ks(key);
-    for (std::string part; std::getline(ks, part, '.');) cur.reset(cur[part]);
+    bool per_joint_key = false, per_joint = false;
+    Variable v = read_variable(psecs[i], plist[i], where, rows, numeric, seen, rd, t, per_joint_key, per_joint);
     std::vector<double> now;
-    if (cur.IsSequence())
-      for (const auto& e : cur) now.push_back(e.as<double>());
-    else if (cur.IsScalar())
-      now.push_back(cur.as<double>());
-    if (now.empty()) now.push_back(v.lo);
-    v.base = now;
-    v.base_list = cur.IsSequence();
-    // The bounds must be values the controller accepts (its declared range).
-    for (const double b : {v.lo, v.hi}) {
-      std::string value = number_text(b);
-      if (per_joint_key) {
-        value = "[";
-        for (std::size_t j = 0; j < t.dof; ++j) value += (j ? ", " : "") + number_text(b);
-        value += "]";
-      }
-      try {
-        (void)apply_scenario_settings(base, {{"controller." + key, value}}, "the scenario", base.name);
-      } catch (const InputError& e) {
-        throw InputError(at_line(source, plist[i]) + where + " ('" + key + "'): the bound " + number_text(b) +
-                         " is refused by " + t.controller + ": " + complaint(e.what()));
-      }
-    }
+    check_on_base(v, now, base_root, base, per_joint_key, plist[i], where, rd, t);
     if (per_joint) {
       for (std::size_t j = 0; j < t.dof; ++j) {
         Variable vj = v;
@@ -290,7 +278,12 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
       t.variables.push_back(v);
     }
   }
+}
 
+// `cases` and `held_out`: one list of names, each case tried on the base.
+void read_all_cases(ConfigSection& top, const TuningReader& rd, const Scenario& base, Tuning& t) {
+  const std::string& source = rd.source;
+  const YAML::Node& root = rd.root;
   t.cases = read_cases(top, root, "cases", source, true);
   t.held_out = read_cases(top, root, "held_out", source, false);
   {
@@ -319,7 +312,10 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
                          "' is refused by the scenario: " + complaint(e.what()));
       }
     }
+}
 
+// The objective, constraints, budget and algorithm.
+void read_goal(ConfigSection& top, Tuning& t) {
   // Objective.
   {
     ConfigSection ob = top.section("objective");
@@ -359,13 +355,65 @@ Tuning parse_tuning(const std::string& text, const std::string& source, const fs
   t.algorithm = top.choice("algorithm", "nlopt:LN_BOBYQA", names);
   t.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 1L << 31));
   t.population = static_cast<std::size_t>(top.integer("population", 0, 0, 100000));
+}
+
+}  // namespace
+
+std::string Variable::name() const {
+  if (joint < 0) return key;
+  return key + "[" + std::to_string(joint) + "]";
+}
+
+double Variable::value(double x) const {
+  x = std::clamp(x, 0.0, 1.0);
+  if (log) return lo * std::pow(hi / lo, x);
+  return lo + x * (hi - lo);
+}
+
+double Variable::unit(double v) const {
+  const double u = log ? std::log(v / lo) / std::log(hi / lo) : (v - lo) / (hi - lo);
+  return std::clamp(u, 0.0, 1.0);
+}
+
+std::size_t Tuning::constraint_count() const { return constraint_names().size(); }
+
+std::vector<std::string> Tuning::constraint_names() const {
+  std::vector<std::string> n;
+  if (constraints.no_abort) n.emplace_back("no_abort");
+  if (constraints.no_safe_state) n.emplace_back("no_safe_state");
+  if (constraints.max_saturated_share < 1.0) n.emplace_back("max_saturated_share");
+  return n;
+}
+
+std::string Tuning::fingerprint() const { return io::fingerprint_hex(file_text, base_yaml); }
+
+Tuning parse_tuning(const std::string& text, const std::string& source, const fs::path& base_dir) {
+  const YAML::Node root = io::load_yaml(text, source);
+  if (!root.IsMap())
+    throw InputError(source + ": a tuning file is a mapping (name, controller, base, parameters, cases, objective, …)");
+  Tuning t;
+  t.source = source;
+  t.file_text = text;
+  YAML::Node eff(YAML::NodeType::Map);
+  ConfigSection top(root, "", source, eff);
+  t.name = top.text("name", "");
+  if (const std::string bad = result_name_problem(t.name); !bad.empty())
+    top.fail("name", "the tuning's name: " + bad + " (" + kResultNameRule + "; the default output is results/<name>)");
+  t.description = top.text("description", "");
+
+  const TuningReader rd{source, root};
+  read_controller_type(top, t);
+  const Scenario base = read_base(top, rd, base_dir, t);
+  read_variables(top, rd, base, t);
+  read_all_cases(top, rd, base, t);
+  read_goal(top, t);
   top.finish();
   return t;
 }
 
 Tuning load_tuning(const fs::path& file) {
-  const std::string text = read_text_input(file, "tuning file", 1u << 20);
-  return parse_tuning(text, file.string(), file.parent_path().empty() ? fs::path(".") : file.parent_path());
+  const io::YamlFile f = io::read_yaml_file(file, "tuning file", 1u << 20);
+  return parse_tuning(f.text, f.source, f.base_dir);
 }
 
 }  // namespace pamctl::tune
