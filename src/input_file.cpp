@@ -75,11 +75,15 @@ std::ifstream open_input_file(const std::filesystem::path& path, const std::stri
   return in;
 }
 
-std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+std::string read_input_bytes(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
   std::ifstream in = open_input_file(path, what, max_bytes);
   std::stringstream ss;
   ss << in.rdbuf();
-  std::string text = ss.str();
+  return ss.str();
+}
+
+std::string read_text_input(const std::filesystem::path& path, const std::string& what, std::uintmax_t max_bytes) {
+  std::string text = read_input_bytes(path, what, max_bytes);
   if (text.find('\0') != std::string::npos) throw InputError(path.string() + ": not a text file (contains NUL bytes)");
   return text;
 }
