@@ -83,7 +83,7 @@ if(COMEDI_FOUND)
 endif()
 # No contraction of a·b + c into FMA (GCC's default for C++ is -ffp-contract=fast): the results
 # then do not depend on -march or on which SIMD kernel runs (AVX-512F has FMA instructions), and
-# the fixed-size kernels stay bitwise equal to the general paths (tests/test_eafsmc.cpp).
+# the fixed-size kernels stay bitwise equal to the general paths (tests/control/test_eafsmc.cpp).
 target_compile_options(pamctl PRIVATE -ffp-contract=off)
 # glibc's vector math library (libmvec, in libc6-dev): the fuzzy memberships' batched exp.
 include(CheckLibraryExists)
@@ -136,7 +136,7 @@ set_target_properties(pamctl_tune PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- command-line tool -----------------------------------------------------
 # The verbs (apps/pamctl/commands/, one file each; command.hpp: how to add one) and --version's
-# facts, compiled once for pamctl, pamctl-mpi and the test binary (tests/test_cli_command_table.cpp).
+# facts, compiled once for pamctl, pamctl-mpi and the test binary (tests/cli/test_cli_command_table.cpp).
 file(GLOB PAMCTL_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/pamctl/commands/*.cpp)
 add_library(pamctl_commands STATIC ${PAMCTL_COMMAND_SOURCES} apps/pamctl/build_info.cpp)
 target_include_directories(pamctl_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/pamctl)

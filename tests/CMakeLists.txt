@@ -5,12 +5,14 @@ if(NOT TARGET PkgConfig::FUZZYLITE)
 endif()
 find_package(orocos_kdl REQUIRED)
 include(GoogleTest)
-# Every tests/test_*.cpp goes into one binary; CTest sees each TEST as its own case.
-file(GLOB PAMCTL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Every tests/<room>/test_*.cpp (one folder per room of the library: model, fuzzy, control,
+# loop, sim, hw, live, io, report, study, identify, tune, and cli for the tool) goes into one
+# binary; CTest sees each TEST as its own case. tests/support/ holds their shared helpers.
+file(GLOB PAMCTL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 add_executable(pamctl_tests ${PAMCTL_TEST_SOURCES})
 target_link_libraries(pamctl_tests PRIVATE pamctl pamctl_identify pamctl_tune pamctl_commands GTest::gtest GTest::gtest_main Boost::boost yaml-cpp nlohmann_json::nlohmann_json
   PkgConfig::FUZZYLITE PkgConfig::MATIO PkgConfig::HTTPLIB ${orocos_kdl_LIBRARIES})
-target_include_directories(pamctl_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(pamctl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${orocos_kdl_INCLUDE_DIRS})
 target_compile_options(pamctl_tests PRIVATE ${PAMCTL_WARNINGS})
 target_compile_definitions(pamctl_tests PRIVATE
   PAMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

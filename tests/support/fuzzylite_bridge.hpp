@@ -1,6 +1,6 @@
 #pragma once
 /// @file fuzzylite_bridge.hpp
-/// What the fuzzylite cross-checks (tests/test_fuzzy.cpp) and the fuzzylite benchmark
+/// What the fuzzylite cross-checks (tests/fuzzy/test_fuzzy.cpp) and the fuzzylite benchmark
 /// (bench/bench_fuzzylite.cpp) share: pamctl membership functions as fuzzylite terms, and a guard
 /// for fuzzylite's activation threshold. Test and benchmark support only, not part of the library.
 #include <fl/Headers.h>

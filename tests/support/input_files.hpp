@@ -1,6 +1,6 @@
 #pragma once
 /// @file input_files.hpp
-/// What the input tests (tests/test_corpus.cpp, test_limits.cpp, test_scenario.cpp) share: a
+/// What the input tests (tests/io/test_corpus.cpp, test_limits.cpp, test_scenario.cpp) share: a
 /// fresh temporary folder per test with helpers to write files and FIFOs into it, and the
 /// message of the InputError a scenario text raises. Test support only.
 

@@ -1,5 +1,5 @@
 #pragma once
-// Velocity estimators on known signals (tests/test_estimators.cpp, bench/bench_velocity.cpp): a
+// Velocity estimators on known signals (tests/loop/test_estimators.cpp, bench/bench_velocity.cpp): a
 // signal q(t) with its exact q̇(t) is read through the rig's sensing (seeded Gaussian angle
 // noise, then rounding to the encoder's counts, as SimulatedSensors does) at the control period,
 // one VelocityEstimator turns the readings into q̇, and the error against the exact q̇ is

@@ -7,7 +7,7 @@
 /// builds the app from it, parses, runs the chosen verb and maps errors to the exit status.
 ///
 /// A new verb: its file commands/<verb>.cpp (defining `Command add_<verb>(CLI::App&)`) and its row
-/// in commands/table.cpp (tests/test_cli_command_table.cpp does it for a toy verb).
+/// in commands/table.cpp (tests/cli/test_cli_command_table.cpp does it for a toy verb).
 
 #include <CLI/CLI.hpp>
 #include <functional>

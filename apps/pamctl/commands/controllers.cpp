@@ -21,7 +21,7 @@ struct ControllersArgs {
   bool markdown = false;
 };
 
-/// --markdown: the README's table (tests/test_readme.cpp checks that they agree).
+/// --markdown: the README's table (tests/cli/test_readme.cpp checks that they agree).
 void print_markdown() {
   std::printf("| `controller.type` | what it is | plants |\n|---|---|---|\n");
   for (const auto& r : controller_registry())

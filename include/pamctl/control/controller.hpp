@@ -14,7 +14,7 @@
 /// first has no previous sample).
 ///
 /// `update` is the real-time path: it allocates nothing, throws nothing and does no I/O
-/// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
+/// (tests/control/test_realtime.cpp proves it with an interposed allocator). It returns a status;
 /// the command u keeps its last finite value when the status is not Ok.
 ///
 /// The study hooks (rule counts, summaries, fuzzy systems, figures) are apart, in

@@ -32,12 +32,12 @@
 ///
 /// On a flow valve the volts set a flow, so the pressure difference integrates them: a volts
 /// term in −q̇ acts as a stiffness and one in −q as integral action. The return pull therefore
-/// leans on the damping (defaults 2 V/rad, 2 V s/rad: on the rig of tests/test_identify.cpp
+/// leans on the damping (defaults 2 V/rad, 2 V s/rad: on the rig of tests/identify/test_identify.cpp
 /// (force_scale 0.8) under the default multisine, joint 1 spent 15 % of a 12 s run returning and
 /// stayed within ±0.62 rad for the 0.6 rad band; docs/identification.md).
 ///
 /// Inputs: measured q, q̇ (reference ignored). Output: y (size n). State: the returning flags.
-/// update() is noexcept and allocation-free (tests/test_excitation.cpp).
+/// update() is noexcept and allocation-free (tests/control/test_excitation.cpp).
 
 #include <cstdint>
 #include <string>

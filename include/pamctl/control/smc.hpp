@@ -13,7 +13,7 @@
 ///   The estimated model M̂, Ĉ1 is any RigidArm (the paper's: TwoLinkArm with p̂1 = 1.5, p̂2 = 3).
 ///   When it is a TwoLinkArm, update() takes a fixed-size scalar path (closed-form M̂ q̈_r + Ĉ1 q̇_r,
 ///   one sin/cos pair, no virtual calls, no dynamic-size temporaries); any other RigidArm goes
-///   through the virtual interface. Both give the same τ to rounding (tests/test_smc.cpp).
+///   through the virtual interface. Both give the same τ to rounding (tests/control/test_smc.cpp).
 /// @endsystem
 
 #include <memory>

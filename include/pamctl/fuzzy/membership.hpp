@@ -58,7 +58,7 @@ class InputPartition {
   /// i.e. 2 exp per run instead of one per MF.
   /// Every μ_k differs from eval() by a few ulp relative plus the conditioning that eval() itself
   /// has (μ = exp(−z²) or 1/(1 + e^{2z}) carries an error of ≈ z² or |z| ulp from z's rounding:
-  /// eval() is no more exact than that): tests/test_fuzzy.cpp checks ≤ (12 + 4 z_k²) ulp for every
+  /// eval() is no more exact than that): tests/fuzzy/test_fuzzy.cpp checks ≤ (12 + 4 z_k²) ulp for every
   /// shape on both paths (a partition with a triangle takes the scalar one), and < 4e-15 relative
   /// wherever μ_k ≥ 1e-3. Triangles, MFs with a subnormal width, non-finite x and runs with δ > 8
   /// (ratios near underflow) use eval().

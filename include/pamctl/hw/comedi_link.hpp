@@ -2,7 +2,7 @@
 /// @file comedi_link.hpp
 /// The seam between the `comedi` backend (comedi_hardware.hpp) and comedilib: exactly the
 /// comedilib calls the backend makes, behind an abstract class, so the backend runs against a
-/// test double (tests/test_comedi.cpp: FakeComediLink, a modelled PCI-1720 and a counter card)
+/// test double (tests/hw/test_comedi.cpp: FakeComediLink, a modelled PCI-1720 and a counter card)
 /// as well as against a card. Nothing here includes comedilib.h.
 ///
 /// ComedilibLink (src/hw/comedi/comedilib_link.cpp) is the real one, built only when

@@ -12,7 +12,7 @@
 /// What each loop adds stays with it: the simulator's sensing chain, plant integrator and
 /// divergence checks; the real-time loop's interfaces, velocity estimator, clock and log ring.
 /// Everything is allocated in the constructor; reset() may allocate, sample() and fill_row() do
-/// not (the real-time rule: tests/test_rt_loop.cpp, tests/test_realtime.cpp).
+/// not (the real-time rule: tests/hw/test_rt_loop.cpp, tests/control/test_realtime.cpp).
 
 #include <cstddef>
 #include <utility>

@@ -20,7 +20,7 @@
 ///   G_k    = Σ_i m_i g ∂y(c_i)/∂q_k
 ///   q̈      = M⁻¹ (τ − C1 q̇ − G)  by a Cholesky (LLT) factorisation
 ///
-/// Cross-checked against KDL::ChainDynParam and against TwoLinkArm (tests/test_serial_arm.cpp).
+/// Cross-checked against KDL::ChainDynParam and against TwoLinkArm (tests/model/test_serial_arm.cpp).
 ///
 /// Real-time use and threads: every RigidArm method is noexcept and allocation-free when its
 /// outputs are preallocated to dof() (n × n for matrices); the work buffers are `mutable`

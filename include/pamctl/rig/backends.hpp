@@ -5,7 +5,7 @@
 /// how it is built from the scenario and the scenario's plant). Adding a backend: its
 /// HardwareInterface (include/pamctl/hw/<name>_hardware.hpp, src/hw/<name>_hardware.cpp), a row
 /// here, and, when it has settings, a `hardware.<name>:` section (hw/hardware_config.hpp,
-/// src/io/hardware_section.cpp) — tests/test_recipe_backend.cpp does the first step for a toy.
+/// src/io/hardware_section.cpp) — tests/hw/test_recipe_backend.cpp does the first step for a toy.
 
 #include <memory>
 #include <span>

@@ -25,7 +25,7 @@ ToyArgs g_toy_seen;
 // What commands/toy.cpp would hold: the subcommand, its options bound to its arguments, its run.
 Command add_toy(CLI::App& app) {
   auto a = std::make_shared<ToyArgs>();
-  auto* sub = app.add_subcommand("toy", "a toy verb (tests/test_cli_command_table.cpp)");
+  auto* sub = app.add_subcommand("toy", "a toy verb (tests/cli/test_cli_command_table.cpp)");
   sub->footer(exit_footer(kKeepsNothing));
   sub->add_option("name", a->name, "who to greet")->required();
   sub->add_option("--times", a->times, "how often (default 1)")->check(CLI::Range(1, 10));
@@ -74,7 +74,7 @@ TEST(CliCommandTable, ToyVerbIsListedAfterTheToolsVerbs) {
   ASSERT_EQ(n.size(), command_table().size() + 1);
   EXPECT_EQ(n.back(), "toy");
   const std::string help = t.app.help();
-  EXPECT_NE(help.find("a toy verb (tests/test_cli_command_table.cpp)"), std::string::npos) << help;
+  EXPECT_NE(help.find("a toy verb (tests/cli/test_cli_command_table.cpp)"), std::string::npos) << help;
   const std::string toy_help = t.commands.back().app->help();
   EXPECT_NE(toy_help.find("--times INT:INT in [1 - 10]"), std::string::npos) << toy_help;
   EXPECT_NE(toy_help.find("130 interrupted (SIGINT/SIGTERM): nothing is written"), std::string::npos) << toy_help;
