@@ -14,6 +14,9 @@ echo "== clang-format check [${SECONDS} s]"
 mapfile -t sources < <(git ls-files '*.cpp' '*.hpp' 2>/dev/null || find include src apps tests bench -name '*.[ch]pp')
 clang-format --dry-run --Werror "${sources[@]}"
 
+echo "== the house: no file over 500 lines, no function over 80, no include up the floors [${SECONDS} s]"
+python3 scripts/structure.py --check >/dev/null || python3 scripts/structure.py --check
+
 echo "== build (Werror, ASan + UBSan) [${SECONDS} s]"
 cmake -S . -B build-test -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPAMCTL_WERROR=ON -DPAMCTL_SANITIZE=ON >/dev/null
 cmake --build build-test -j "$(nproc)"

@@ -76,8 +76,11 @@ std::vector<YAML::Mark> document_starts(const std::string& text, const std::stri
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::filesystem::path& base_dir,
-                        const std::string& default_name) {
+namespace {
+
+/// The scenario's one YAML document (null for an empty text); a second document is an error at
+/// the line of the separator that opens it.
+YAML::Node load_one_document(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     const std::vector<YAML::Mark> docs = document_starts(yaml_text, source);
@@ -102,6 +105,25 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   } catch (const YAML::Exception& ex) {
     io::throw_yaml_syntax(source, ex);
   }
+  return root;
+}
+
+/// The rig's sensing and actuation (SPEC §1): 14400-count encoders, 12-bit D/A.
+void rig_loop_defaults(SimulationConfig& sim) {
+  sim.sensors.encoder_counts = 14400;
+  sim.sensors.velocity = VelocitySource::Difference;
+  sim.sensors.velocity_cutoff_hz = 20.0;
+  sim.sensors.pressure = true;
+  sim.supervisor.tracking_limit = 0.75;  // deviation watchdog [rad] (1 s)
+  sim.actuator.dac_bits = 12;
+  sim.substeps = 3;  // RK4 h = 333 µs: stable, as close to 200 substeps as 5 (pam-accuracy.md)
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source, const std::filesystem::path& base_dir,
+                        const std::string& default_name) {
+  YAML::Node root = load_one_document(yaml_text, source);
   Scenario s;
   s.source = source;
   s.base_dir = base_dir;
@@ -123,15 +145,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   if (n != 2) s.reference.steps.initial.clear();
   for (const auto& t : controller_types()) s.controller_defaults[t] = default_controller_config(t, s.plant.type, n);
   s.controller = s.controller_defaults.at("smc");
-  if (rig) {  // the rig's sensing and actuation (SPEC §1): 14400-count encoders, 12-bit D/A
-    s.simulation.sensors.encoder_counts = 14400;
-    s.simulation.sensors.velocity = VelocitySource::Difference;
-    s.simulation.sensors.velocity_cutoff_hz = 20.0;
-    s.simulation.sensors.pressure = true;
-    s.simulation.supervisor.tracking_limit = 0.75;  // deviation watchdog [rad] (1 s)
-    s.simulation.actuator.dac_bits = 12;
-    s.simulation.substeps = 3;  // RK4 h = 333 µs: stable, as close to 200 substeps as 5 (pam-accuracy.md)
-  }
+  if (rig) rig_loop_defaults(s.simulation);
   io::read_reference(top.section("reference"), s.reference, n, base_dir);
   io::read_controller(top.section("controller"), s.controller, n, s.controller_defaults, s.plant.type, base_dir);
   if (n != 2 && s.reference.type == "ellipse")

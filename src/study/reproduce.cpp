@@ -14,10 +14,10 @@
 #include <thread>
 
 #include "pamctl/error.hpp"
-#include "pamctl/report/html.hpp"
-#include "pamctl/report/markdown.hpp"
 #include "pamctl/input_file.hpp"
 #include "pamctl/parallel.hpp"
+#include "pamctl/report/html.hpp"
+#include "pamctl/report/markdown.hpp"
 #include "pamctl/report/plot.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/progress.hpp"
@@ -176,28 +176,22 @@ void reproduce_noise_only(const fs::path& root, const ReproduceOptions& opt, Rep
 
 }  // namespace
 
-ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
-  using clock = std::chrono::steady_clock;
-  if (!opt.paper && !opt.noise_robustness)
-    throw InputError("reproduce: nothing to run (the paper study and the noise-robustness study are both off)");
-  ReproduceResult res;
-  OutputDir stage(dir, opt.force, "reproduce", opt.paper ? "paper study" : "noise robustness");
-  const fs::path root = stage.path();
-  if (!opt.paper) {
-    reproduce_noise_only(root, opt, res);
-    for (const auto& e : fs::recursive_directory_iterator(root))
-      if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
-    stage.commit();
-    return res;
-  }
-  const auto t0 = clock::now();
-  const auto scs = study_controllers();
-  const Scenario steps = builtin_scenario("paper-steps");
-  const Scenario ellipse = builtin_scenario("paper-ellipse");
-  std::map<std::string, RunOutcome> steps_out, ellipse_out;
+namespace {
+
+/// The paper study's runs: every (reference, controller) pair, in Table 2's order, and the
+/// paper-literal EAFSMC.
+struct PaperRuns {
+  std::map<std::string, RunOutcome> steps, ellipse;  // by study label
+  RunOutcome literal;
+};
+
+/// Runs every (reference, controller) pair (independent and deterministic: on all cores) and the
+/// paper-literal EAFSMC into root/runs/, and puts their Table 2 rows into res.
+PaperRuns run_paper_study(const fs::path& root, const ReproduceOptions& opt, const std::vector<StudyController>& scs,
+                          const Scenario& steps, const Scenario& ellipse, ReproduceResult& res) {
+  PaperRuns out;
   RunOptions no_plots;
   no_plots.plots = false;
-  // Every (reference, controller) run is independent and deterministic: run them on all cores.
   struct Job {
     std::string ref;
     const StudyController* sc;
@@ -218,63 +212,48 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
                });
   for (auto& j : jobs) {
     auto& rows = j.ref == "paper-steps" ? res.steps : res.ellipse;
-    auto& outs = j.ref == "paper-steps" ? steps_out : ellipse_out;
+    auto& outs = j.ref == "paper-steps" ? out.steps : out.ellipse;
     rows.push_back(make_row(*j.sc, j.ref, j.out, late_from_of(j.ref == "paper-steps" ? steps : ellipse)));
     outs[j.sc->label] = std::move(j.out);
   }
-  const RunOutcome literal =
-      run_scenario_in(lit, root / "runs" / "paper-steps" / reproduce_detail::literal_run_label(), no_plots);
+  out.literal = run_scenario_in(lit, root / "runs" / "paper-steps" / reproduce_detail::literal_run_label(), no_plots);
   if (opt.progress) {
     opt.progress->advance("paper-literal EAFSMC");
     opt.progress->end();
   }
-  res.claims = evaluate_claims(res.steps, res.ellipse, literal, steps_out["eafsmc"]);
-  res.fsmc_family_ellipse = fsmc_family_note(res.ellipse, ellipse_out);
-  write_text_file(root / "table2.md", table2_markdown(res.steps));
-  write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
-  write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
-  res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
-  if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
-  std::optional<reproduce_detail::RobustnessCampaign> campaign;
-  if (opt.campaign_samples) {
-    campaign = reproduce_detail::run_robustness_campaign(opt.campaign_samples, opt.progress);
-    write_text_file(root / "robustness_campaign.yaml", campaign->campaign.file_text);
-    std::string csv = campaign_csv_header(campaign->campaign) + "\n";
-    for (const auto& row : campaign->rows) csv += campaign_csv_row(campaign->campaign, row) + "\n";
-    write_text_file(root / "robustness_campaign.csv", csv);
-    write_text_file(root / "robustness_campaign.md", campaign_summary_markdown(campaign->campaign, campaign->stats));
-    res.campaign_runs = campaign->rows.size();
-    res.campaign_s = campaign->wall_s;
-    res.campaign_rows = campaign->rows;
-    res.campaign_stats = campaign->stats;
-    res.campaign_tolerance = campaign->campaign.tolerance;
-  }
-  if (res.noise || campaign)
-    res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
-                                         res.campaign_tolerance);
+  return out;
+}
 
-  // ---- figures
-  const auto t1 = clock::now();
-  std::vector<fs::path> figs;
-  const fs::path F = root / "figures";
-  fs::create_directories(F);
-  if (opt.figures) {
-    reproduce_detail::FigureRuns fr{root, &scs, &res, &steps_out, &ellipse_out, &ellipse, {}};
-    if (res.noise) fr.extra.push_back(noise_robustness_plot_script(*res.noise, F));
-    if (campaign)
-      fr.extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
-                                              reproduce_detail::kRobustnessFigurePrefix));
-    figs = reproduce_detail::draw_figures(fr, opt.progress);
-  }
-  res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
+/// The robustness campaign on the PAM rig (opt.campaign_samples per controller): its files and
+/// its numbers in res; nullopt when it is off.
+std::optional<reproduce_detail::RobustnessCampaign> robustness_campaign(const fs::path& root,
+                                                                        const ReproduceOptions& opt,
+                                                                        ReproduceResult& res) {
+  if (!opt.campaign_samples) return std::nullopt;
+  auto campaign = reproduce_detail::run_robustness_campaign(opt.campaign_samples, opt.progress);
+  write_text_file(root / "robustness_campaign.yaml", campaign.campaign.file_text);
+  std::string csv = campaign_csv_header(campaign.campaign) + "\n";
+  for (const auto& row : campaign.rows) csv += campaign_csv_row(campaign.campaign, row) + "\n";
+  write_text_file(root / "robustness_campaign.csv", csv);
+  write_text_file(root / "robustness_campaign.md", campaign_summary_markdown(campaign.campaign, campaign.stats));
+  res.campaign_runs = campaign.rows.size();
+  res.campaign_s = campaign.wall_s;
+  res.campaign_rows = campaign.rows;
+  res.campaign_stats = campaign.stats;
+  res.campaign_tolerance = campaign.campaign.tolerance;
+  return campaign;
+}
 
-  // ---- report
+/// report.md and report.html from the measured results, the figures drawn and the configs.
+void write_report(const fs::path& root, const ReproduceOptions& opt, ReproduceResult& res, const Scenario& steps,
+                  PaperRuns& runs, const std::optional<reproduce_detail::RobustnessCampaign>& campaign,
+                  const std::vector<fs::path>& figs, const fs::path& F) {
   ReproductionReport rep;
   rep.result = &res;
   rep.setup = &steps;
-  rep.literal = &literal;
+  rep.literal = &runs.literal;
   rep.figures = opt.figures;
-  if (opt.figures) rep.captions = reproduce_detail::report_figures(*steps_out["eafsmc"].final_controller);
+  if (opt.figures) rep.captions = reproduce_detail::report_figures(*runs.steps["eafsmc"].final_controller);
   rep.drawn = figs;
   rep.figures_dir = F;
   if (res.noise) {
@@ -292,6 +271,57 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   const std::string md = reproduction_report_markdown(rep);
   write_text_file(root / "report.md", md);
   write_text_file(root / "report.html", markdown_to_html(md, root, "pamctl reproduction"));
+}
+
+}  // namespace
+
+ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
+  using clock = std::chrono::steady_clock;
+  if (!opt.paper && !opt.noise_robustness)
+    throw InputError("reproduce: nothing to run (the paper study and the noise-robustness study are both off)");
+  ReproduceResult res;
+  OutputDir stage(dir, opt.force, "reproduce", opt.paper ? "paper study" : "noise robustness");
+  const fs::path root = stage.path();
+  if (!opt.paper) {
+    reproduce_noise_only(root, opt, res);
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
+    stage.commit();
+    return res;
+  }
+  const auto t0 = clock::now();
+  const auto scs = study_controllers();
+  const Scenario steps = builtin_scenario("paper-steps");
+  const Scenario ellipse = builtin_scenario("paper-ellipse");
+  PaperRuns runs = run_paper_study(root, opt, scs, steps, ellipse, res);
+  res.claims = evaluate_claims(res.steps, res.ellipse, runs.literal, runs.steps["eafsmc"]);
+  res.fsmc_family_ellipse = fsmc_family_note(res.ellipse, runs.ellipse);
+  write_text_file(root / "table2.md", table2_markdown(res.steps));
+  write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
+  write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
+  res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
+  if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
+  const auto campaign = robustness_campaign(root, opt, res);
+  if (res.noise || campaign)
+    res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
+                                         res.campaign_tolerance);
+
+  // ---- figures
+  const auto t1 = clock::now();
+  std::vector<fs::path> figs;
+  const fs::path F = root / "figures";
+  fs::create_directories(F);
+  if (opt.figures) {
+    reproduce_detail::FigureRuns fr{root, &scs, &res, &runs.steps, &runs.ellipse, &ellipse, {}};
+    if (res.noise) fr.extra.push_back(noise_robustness_plot_script(*res.noise, F));
+    if (campaign)
+      fr.extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
+                                              reproduce_detail::kRobustnessFigurePrefix));
+    figs = reproduce_detail::draw_figures(fr, opt.progress);
+  }
+  res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
+
+  write_report(root, opt, res, steps, runs, campaign, figs, F);
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
   stage.commit();

@@ -23,6 +23,7 @@
 #include "pamctl/control/controller.hpp"
 #include "pamctl/control/introspection.hpp"
 #include "pamctl/control/pam_drive.hpp"
+#include "pamctl/control/param_table.hpp"
 #include "pamctl/model/rigid_arm.hpp"
 #include "pamctl/params.hpp"
 
