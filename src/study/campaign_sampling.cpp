@@ -39,7 +39,6 @@ double standard_normal(std::uint64_t& state) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-
 std::string draw(const CampaignParameter& p, std::uint64_t seed) {
   std::uint64_t st = seed;
   switch (p.kind) {

@@ -54,9 +54,9 @@ inline double wall_force(const MuscleConstants& c, double eps, double deps) noex
 // Joint friction (docs/pam-friction-hysteresis.md "Joint friction"):
 //   τ_f = (F_c + (F_s − F_c) exp(−w²)) tanh(v) + b q̇,  w = q̇ / v_s,  v = q̇ / v_ε,
 // with tanh(v) = sign(v) (1 − e)/(1 + e), e = exp(−2|v|): two calls of glibc's exp instead of
-// exp and tanh (whose expm1 costs more), within 4 ulp of 1 of std::tanh (absolute; tests/model/test_rig_accuracy.cpp). The
-// exponentials are skipped where their double result is exact without them: exp(−w²) is +0 for
-// w² > 746 (underflow), tanh(v) is ±1 for |v| ≥ 22.
+// exp and tanh (whose expm1 costs more), within 4 ulp of 1 of std::tanh (absolute; tests/model/test_rig_accuracy.cpp).
+// The exponentials are skipped where their double result is exact without them: exp(−w²) is +0 for w² > 746
+// (underflow), tanh(v) is ±1 for |v| ≥ 22.
 inline double joint_friction(const FrictionParams& f, double dq) noexcept {
   const double w = dq / f.stribeck_velocity, v = dq / f.smoothing_velocity;
   const double stribeck = w * w > 746.0 ? 0.0 : std::exp(-w * w);
