@@ -10,7 +10,8 @@
 // next update gets dt = (k+1)·Ts at the same t as A's. Compared: the command at that resumed
 // sample ("first") and over the next kWindow samples ("after"). A third instance C is B given
 // dt = Ts at the resumed sample (a law that ignored dt): the self-check that the bounds assert
-// something — for the laws whose state integrates over time, C must exceed the "after" bound.
+// something — for every law that reads dt, C must exceed the "after" bound (fcmac-smc aside:
+// its learning is per sample, see below).
 //
 // The PAM rig is not used: the laws are the same classes there (PamDrive only turns their
 // torque into volts), and the two-link arm needs no pressures.
@@ -94,63 +95,67 @@ Worst worst_difference(const std::vector<Eigen::VectorXd>& a, const std::vector<
   return w;
 }
 
-// Bounds on |u_B − u_A| [the command's unit, N m or V] as functions of the skip k, per law.
-// Ts = 1 ms (SimulationConfig::period, paper-steps). Derivations:
+// Bounds on |u_B − u_A| [N m] as functions of the skip k, per law, each "first" (the resumed
+// sample) and "after" (the kWindow samples after it): c1·k + c2·k(k+1)/2. A first-order term c1·k
+// is what a law that loses or misplaces k periods of a rate shows; a law integrating over the
+// elapsed dt (forward or backward Euler) differs only by the re-sampling of its rate, Σ_{i=1..k}
+// i·Ts²·|rate'| = Ts²·|rate'|·k(k+1)/2: second order. Ts = 1 ms (SimulationConfig::period, as in
+// paper-steps). The numbers in [] are the worst measured at k = 1 and k = 5 (printed below).
 //
-// * smc, ctc, excitation: static maps of (t, measurement, reference); dt is not read, so B's
-//   command equals A's bit for bit: bound 0 (written 1e-12 for the floating-point compare only).
-//   dt-ignoring cannot differ: the self-check does not apply.
-// * pid (velocity derivative by default): integ += e_k·dt_k (the rectangle over [t_{k−1}, t_k]
+// * smc, ctc, excitation: static maps of (t, measurement, reference); dt is not read. B's command
+//   equals A's bit for bit: bound 0. A dt-ignoring law cannot differ: the self-check does not
+//   apply. [0, 0]
+// * pid (velocity derivative, the default): integ += e_k·dt_k (the rectangle over [t_{k−1}, t_k]
 //   with the value at t_k). One step of (k+1)·Ts against k+1 steps of Ts differs by
-//   Ts·Σ_i (e_k − e_i) ≈ Ts²·|ė|·k(k+1)/2: second order in Ts; times Ki. With |ė| ≤ 0.03 rad/s
-//   here and Ki ≤ 100 (defaults), ≤ 1.5e-6·k(k+1)/2 N m, which stays (integrator, no decay).
-//   A dt-ignoring integrator misses k·Ts·|e|·Ki ≈ k·1e-3·0.03·Ki: first order, ~20× larger.
-// * sta: v is integrated after the command, v += dt_k·(−k2 sgn s_k): the command at t_k holds
-//   the integral up to t_{k−1} (one sample of lag, as with a fixed period). After the skip that
-//   lag is (k+1)·Ts for one sample, so the first command misses k·Ts·k2·|sgn s| ≤ k·Ts·k2; the
-//   update then adds (k+1)·Ts·k2 and the integral is whole again: afterwards only sign changes
-//   of s inside the skipped interval (none in the smooth signals here) differ, so "after" is at
-//   rounding level. A dt-ignoring v keeps the k·Ts·k2 deficit for ever.
+//   Ts·Σ_i (e_k − e_i) ≤ Ts²·|ė|max·k(k+1)/2, times Ki: with |ė| ≤ 0.02·0.6·2π·0.7 = 0.053 rad/s
+//   here and Ki ≤ 200, c2 = 1e-6·0.053·200 = 1.06e-5 N m: bound c2 = 1.1e-5, persistent (an
+//   integrator). [5.5e-6, 8.3e-5 = 5.5e-6·15] A dt-ignoring integrator misses k·Ts·|e|·Ki,
+//   first order. [4.7e-3·k]
+// * sta: v is integrated after the command, v += dt_k·(−k2 sgn s_k): the command at t_k holds the
+//   integral up to t_{k−1} (one sample of lag, as with a fixed period). After the skip that lag
+//   is (k+1)·Ts for one sample, so the first command misses k·Ts·k2·|sgn s|: c1 = Ts·max k2 =
+//   0.1 [0.05·k: joint 1's v sits at its clamp v_max, joint 2 has k2 = 50]. The update then adds
+//   (k+1)·Ts·k2 and the integral is whole again: afterwards only a sign change of s inside the
+//   skipped interval (none in these signals) or the clamp could differ, so "after" is rounding:
+//   1e-9·k. [3.6e-15] A dt-ignoring v keeps the k·Ts·k2 deficit. [0.05·k]
 // * eafsmc: forward Euler over the elapsed interval, θ_k = θ_{k−1} + dt_k·θ̇(t_{k−1}) (eq 31).
 //   One long step uses the rate at t_{k−1} for the whole interval where k+1 steps re-sample it:
-//   |Δθ| ≈ Ts²·|θ̈|·k(k+1)/2 — second order; the command (eq 26) is smooth in θ, and the
-//   difference persists (an integrator). dt-ignoring: k·Ts·|θ̇| — first order.
+//   |Δθ| ≈ Ts²·|θ̈|·k(k+1)/2, second order, persistent; the command (eq 26) is smooth in θ. The
+//   open-loop signals drive θ far (|u| ≈ 850 N m), so c2 = 1 N m (about 1.2e-3·max|u|) [0.65,
+//   6.8 = 0.45·15; the ratio to k(k+1)/2 falls with k]. dt-ignoring: first order. [10·k]
 // * fsmc: a fixed rule table; dt enters only ṡ's filter (backward Euler, a = dt/(τ + dt), on the
-//   mean slope (s_k − s_{k−1})/dt_k). Its ramp lag τ·s̈ does not depend on the step, so one long
-//   step differs from k+1 short ones by O(k·Ts·s̈) in ṡ, decaying with τ = 8 ms; the command sees
-//   it through the saturated input sat(G_ds ṡ) (a few % of its range here).
-// * sofsmc, asofsmc: the rule table's correction U −= η p ξ(k − d) is per SAMPLE (η is a rate per
-//   sample, d a delay in samples; Chang's discrete law), only the leakage (off by default) and ṡ's
-//   filter read dt. After a skip the table has had k corrections fewer than A's: the command
-//   differs by ~k·G_u·η·|p| for ever, the size a dt-ignoring law would show: what the bound
-//   below states is this per-sample law's own behaviour, not a proof that it integrates over
-//   time (the report of issue 33 says so). The self-check does not separate them.
-// * fcmac-smc (feedback-error law by default): w += η/n_l·u_SMC·b per SAMPLE (η per sample) —
-//   the same as the FSMC family: k increments fewer after a skip; ṡ's filter (exact ZOH factor
-//   1 − e^{−dt/τ}) reads dt. Its Lyapunov law (dw/dt = Γ(−s b − σ w), forward Euler with dt) is
-//   the eafsmc case.
+//   mean slope (s_k − s_{k−1})/dt_k; τ = 8 ms). Its ramp lag τ·s̈ does not depend on the step, so
+//   one long step differs from k+1 short ones by a re-sampling term, second order; the command
+//   sees it through sat(G_ds ṡ): c2 = 1e-4. [3.6e-5, 3.9e-4 = 2.6e-5·15] dt-ignoring (the slope
+//   over (k+1)·Ts divided by Ts): first order. [2.3e-2·k]
+// * sofsmc, asofsmc: the rule table's correction U −= η p ξ(k − d) is per SAMPLE (η a rate per
+//   sample, d a delay in samples: Chang's discrete law); only the leakage (off by default) and
+//   ṡ's filter read dt. After a skip the table has had k corrections fewer than A's: the command
+//   differs by k·G_u·η·|p·ξ| for ever, first order — with G_u·η = 1 N m and |p| ≈ 0.02 on these
+//   signals, c1 = 0.03 (about 6e-4·max|u| per skipped period). [0.022·k, 0.024·k] This is the
+//   per-sample law's own behaviour, not a proof that it integrates over time. The self-check
+//   still separates the dt-ignoring variant, through ṡ's filter. [0.071·k, 0.075·k]
+// * fcmac-smc (feedback-error law, the default): w += η/n_l·u_SMC·b per SAMPLE (η per sample),
+//   as the FSMC family: k increments fewer after a skip; ṡ's filter (exact ZOH factor
+//   1 − e^{−dt/τ}) reads dt. c1 = 0.05 (about 1.8e-3·max|u| per skipped period) [0.0343·k,
+//   0.0345·k]. A dt-ignoring variant differs by the same (the learning does not read dt and the
+//   filter's share is 1e-4 of it): the self-check cannot separate them, so it is off. Its
+//   Lyapunov law (dw/dt = Γ(−s b − σ w), forward Euler with dt) would be the eafsmc case.
 struct Bound {
-  double first_per_k;  ///< |Δu| at the resumed sample ≤ first_per_k·k + first_per_k2·k(k+1)/2
-  double first_per_k2;
-  double after_per_k;  ///< |Δu| over the window ≤ after_per_k·k + after_per_k2·k(k+1)/2
-  double after_per_k2;
-  bool integrates;  ///< the dt-ignoring variant must exceed the "after" bound
-  [[nodiscard]] double first(int k) const { return first_per_k * k + first_per_k2 * k * (k + 1) / 2.0; }
-  [[nodiscard]] double after(int k) const { return after_per_k * k + after_per_k2 * k * (k + 1) / 2.0; }
+  double first_c1, first_c2;  ///< |Δu| at the resumed sample ≤ c1·k + c2·k(k+1)/2
+  double after_c1, after_c2;  ///< |Δu| over the kWindow samples after it
+  bool integrates;            ///< the dt-ignoring variant must exceed the "after" bound
+  [[nodiscard]] double first(int k) const { return first_c1 * k + first_c2 * k * (k + 1) / 2.0; }
+  [[nodiscard]] double after(int k) const { return after_c1 * k + after_c2 * k * (k + 1) / 2.0; }
 };
 
 const std::map<std::string, Bound>& bounds() {
   static const std::map<std::string, Bound> b{
-      {"smc", {1e-12, 0, 1e-12, 0, false}},
-      {"ctc", {1e-12, 0, 1e-12, 0, false}},
-      {"excitation", {1e-12, 0, 1e-12, 0, false}},
-      {"pid", {0, 1e-3, 0, 1e-3, true}},
-      {"sta", {1, 0, 0, 1e-3, true}},
-      {"eafsmc", {0, 1e-3, 0, 1e-3, true}},
-      {"fsmc", {1, 0, 1, 0, false}},
-      {"sofsmc", {1, 0, 1, 0, false}},
-      {"asofsmc", {1, 0, 1, 0, false}},
-      {"fcmac-smc", {1, 0, 1, 0, false}},
+      {"smc", {0, 0, 0, 0, false}},          {"ctc", {0, 0, 0, 0, false}},
+      {"excitation", {0, 0, 0, 0, false}},   {"pid", {0, 1.1e-5, 0, 1.1e-5, true}},
+      {"sta", {0.1, 0, 1e-9, 0, true}},      {"eafsmc", {0, 1.0, 0, 1.0, true}},
+      {"fsmc", {0, 1e-4, 0, 1e-4, true}},    {"sofsmc", {0.03, 0, 0.03, 0, true}},
+      {"asofsmc", {0.03, 0, 0.03, 0, true}}, {"fcmac-smc", {0.05, 0, 0.05, 0, false}},
   };
   return b;
 }
