@@ -5,10 +5,18 @@
 ///   construct (validate, allocate; may throw)  →  reset(measurement, reference)
 ///   →  update(t, dt, measurement, reference, u) once per control period.
 ///
-/// The caller owns the clock: t is the time of this sample and dt the control period the loop
-/// runs at (the simulator passes SimulationConfig::period every sample, whatever t's rounding),
-/// so no law rebuilds dt from successive t. Laws that integrate or differentiate over a period
-/// use dt from the second update after reset() on (the first has no previous sample).
+/// The caller owns the clock: t is the time of this sample and dt the time since the previous
+/// update — the control period (the simulator passes SimulationConfig::period every sample,
+/// whatever t's rounding), or a whole number of periods after the real-time loop skipped
+/// periods (`--overrun skip`: dt = (k − k_prev)·Ts, src/hw/rt_loop.cpp) — so no law rebuilds dt
+/// from successive t. Laws that integrate or differentiate over a period use dt from the second
+/// update after reset() on (the first has no previous sample). For every registered law, the
+/// command after an overrun of 1–5 periods stays within a bound stated per law of the command
+/// of a fixed-period run at the same t (tests/test_dt_overrun.cpp): exact for the static laws
+/// (smc, ctc, excitation), second order in Ts for those that integrate over dt (pid, eafsmc,
+/// fsmc's ṡ filter), one sample of first-order lag for sta's v; the per-sample learning of
+/// sofsmc, asofsmc and fcmac-smc (η per sample) makes k corrections fewer, a first-order
+/// difference the test bounds (≲ 2e-3·max|u| per skipped period there).
 ///
 /// `update` is the real-time path: it allocates nothing, throws nothing and does no I/O
 /// (tests/test_realtime.cpp proves it with an interposed allocator). It returns a status;
@@ -63,9 +71,9 @@ class Controller {
   /// Prepares the controller for a run starting at the given state. Resets adaptive state.
   virtual void reset(const Measurement& m, const ReferenceSample& r) = 0;
 
-  /// Computes the command u (size dof()) for the sample at time t [s]; dt [s] is the control
-  /// period (> 0, the same every call of a run), the time since the previous sample. Real-time
-  /// safe: noexcept, no allocation, no I/O.
+  /// Computes the command u (size dof()) for the sample at time t [s]; dt [s] (> 0) is the time
+  /// since the previous update: the control period, or a whole number of periods after skipped
+  /// periods (the contract above). Real-time safe: noexcept, no allocation, no I/O.
   virtual ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r,
                                VecRef u) noexcept = 0;
 
