@@ -73,18 +73,18 @@ struct RigContext {
   const std::vector<CampaignRow>& rows;
   const std::vector<CampaignStats>& stats;
   double tolerance;
+
+  // The claims, one each (in the order of evaluate_rig_claims).
+  [[nodiscard]] Claim band_claim() const;
+  [[nodiscard]] Claim precision_claim() const;
+  [[nodiscard]] Claim chattering_claim() const;
+  [[nodiscard]] Claim robustness_claim() const;
+  [[nodiscard]] Claim rules_claim() const;
+  [[nodiscard]] Claim time_cost_claim() const;
 };
 
 /// The ±0.005 rad band, on the PAM rig.
-Claim band_claim(const RigContext& x) {
-  const NoiseView& nv = x.nv;
-  const NoiseRobustnessResult* noise = x.noise;
-  const bool have_noise = x.have_noise;
-  const CampaignStats* cs_ea = x.cs_ea;
-  const std::size_t k0 = x.k0;
-  const std::string& camp_win = x.camp_win;
-  const std::string& sigma0 = x.sigma0;
-  const std::vector<CampaignRow>& rows = x.rows;
+Claim RigContext::band_claim() const {
   Claim c{"EAFSMC tracking errors stay within ±0.005 rad (Figures 9, 11), on the PAM rig", "", "", "", ""};
   c.window = both(camp_win, have_noise ? "noise study: steps " +
                                              win(noise->steps_metrics_from, noise->steps_metrics_to) + ", " + sigma0
@@ -107,18 +107,7 @@ Claim band_claim(const RigContext& x) {
 }
 
 /// Precision against SMC and FSMC, on the PAM rig.
-Claim precision_claim(const RigContext& x) {
-  const NoiseView& nv = x.nv;
-  const NoiseRobustnessResult* noise = x.noise;
-  const bool have_noise = x.have_noise;
-  const CampaignStats* cs_ea = x.cs_ea;
-  const std::size_t k0 = x.k0;
-  const std::string& noise_win = x.noise_win;
-  const std::string& camp_win = x.camp_win;
-  const std::string& sigma0 = x.sigma0;
-  const auto& rivals = x.rivals;
-  const auto& ref_names = x.ref_names;
-  const std::vector<CampaignStats>& stats = x.stats;
+Claim RigContext::precision_claim() const {
   Claim c{"EAFSMC is more precise than SMC and FSMC (Table 2 'high'), on the PAM rig", "", "", "", ""};
   c.window = both(camp_win, have_noise ? noise_win.substr(0, noise_win.find(", σ")) + ", " + sigma0 : "");
   Parts p;
@@ -152,18 +141,7 @@ Claim precision_claim(const RigContext& x) {
 }
 
 /// Chattering, on the PAM rig.
-Claim chattering_claim(const RigContext& x) {
-  const NoiseView& nv = x.nv;
-  const NoiseRobustnessResult* noise = x.noise;
-  const bool have_noise = x.have_noise;
-  const CampaignStats* cs_ea = x.cs_ea;
-  const std::size_t k0 = x.k0;
-  const std::size_t kmax = x.kmax;
-  const std::string& camp_win = x.camp_win;
-  const std::string& sigma0 = x.sigma0;
-  const std::string& sigmax = x.sigmax;
-  const auto& rivals = x.rivals;
-  const std::vector<CampaignStats>& stats = x.stats;
+Claim RigContext::chattering_claim() const {
   Claim c{"EAFSMC removes chattering (Figures 10, 12; Table 2 'strongly attenuated'), on the PAM rig", "", "", "", ""};
   c.window =
       both(camp_win, have_noise ? "noise study: steps " + win(noise->steps_metrics_from, noise->steps_metrics_to) +
@@ -212,20 +190,7 @@ Claim chattering_claim(const RigContext& x) {
 }
 
 /// Robustness, on the PAM rig.
-Claim robustness_claim(const RigContext& x) {
-  const NoiseView& nv = x.nv;
-  const NoiseRobustnessResult* noise = x.noise;
-  const bool have_noise = x.have_noise;
-  const CampaignStats* cs_ea = x.cs_ea;
-  const std::size_t k0 = x.k0;
-  const std::size_t kmax = x.kmax;
-  const std::string& noise_win = x.noise_win;
-  const std::string& camp_win = x.camp_win;
-  const std::string& sigma0 = x.sigma0;
-  const std::string& sigmax = x.sigmax;
-  const auto& rivals = x.rivals;
-  const std::vector<CampaignStats>& stats = x.stats;
-  const double tolerance = x.tolerance;
+Claim RigContext::robustness_claim() const {
   Claim c{"EAFSMC has better robustness than SMC and FSMC (abstract; Table 2), on the PAM rig", "", "", "", ""};
   c.window = both(camp_win + (cs_ea ? ", tolerance ±" + fmt(tolerance) + " rad" : ""), noise_win);
   Parts p;
@@ -284,11 +249,7 @@ Claim robustness_claim(const RigContext& x) {
 }
 
 /// Rule counts, on the PAM rig.
-Claim rules_claim(const RigContext& x) {
-  const NoiseView& nv = x.nv;
-  const bool have_noise = x.have_noise;
-  const std::size_t k0 = x.k0;
-  const std::string& sigma0 = x.sigma0;
+Claim RigContext::rules_claim() const {
   Claim c{"EAFSMC needs fewer fuzzy rules: (m+1)kᵐ + k against m k²ᵐ (Table 2), on the PAM rig", "", "", "", ""};
   c.window = "structural: the rig defaults' controller objects (noise study, " + sigma0 + ")";
   Parts p;
@@ -310,10 +271,7 @@ Claim rules_claim(const RigContext& x) {
 }
 
 /// Time cost, on the PAM rig.
-Claim time_cost_claim(const RigContext& x) {
-  const NoiseView& nv = x.nv;
-  const NoiseRobustnessResult* noise = x.noise;
-  const bool have_noise = x.have_noise;
+Claim RigContext::time_cost_claim() const {
   Claim c{"EAFSMC has a lower ('medium') time cost than the comparators ('high') (Table 2), on the PAM rig", "", "", "",
           ""};
   c.window = "noise study: median controller update of every run, median over the runs that completed";
@@ -372,8 +330,8 @@ std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const
                      rows,
                      stats,
                      tolerance};
-  std::vector<Claim> out{band_claim(x),       precision_claim(x), chattering_claim(x),
-                         robustness_claim(x), rules_claim(x),     time_cost_claim(x)};
+  std::vector<Claim> out{x.band_claim(),       x.precision_claim(), x.chattering_claim(),
+                         x.robustness_claim(), x.rules_claim(),     x.time_cost_claim()};
   for (auto& c : out)
     if (c.evidence.empty()) {
       c.evidence = "not measured (the noise study or the campaign was not run)";
