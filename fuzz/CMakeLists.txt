@@ -131,15 +131,24 @@ target_link_libraries(fuzz_campaign PRIVATE pamctl_fuzz_lib yaml-cpp)
 
 # Tuning files (src/tune/tuning_file.cpp: `pamctl tune`'s reader; it parses, never optimises or
 # simulates). The reader is compiled here, instrumented, over pamctl_fuzz_lib (which holds the
-# scenario key override it applies, io/key_override.cpp); pamctl_tune (uninstrumented) supplies the
-# rest of what the reader references (algorithms(): the backend table in backends.cpp) for the
-# link only. Only
-# in the top-level build: a stand-alone configure of this folder has no pamctl_tune.
-if(TARGET pamctl_tune)
-  add_executable(fuzz_tuning ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_tuning.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/tuning_file.cpp)
+# scenario key override it applies, io/key_override.cpp). The backend table it checks algorithm
+# names against (backends.cpp) and the two optimiser files that table points to are compiled for
+# the link only (-O0, uninstrumented), against NLopt and pagmo: linking pamctl_tune instead would
+# build the whole pamctl library a second time with clang (about 220 build steps).
+find_package(NLopt QUIET)
+find_package(Pagmo QUIET)
+if(TARGET NLopt::nlopt AND TARGET Pagmo::pagmo)
+  add_library(pamctl_fuzz_tune_link OBJECT ${PAMCTL_FUZZ_ROOT}/src/tune/backends.cpp
+              ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_nlopt.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_pagmo.cpp)
+  target_include_directories(pamctl_fuzz_tune_link PRIVATE ${PAMCTL_FUZZ_ROOT}/include)
+  target_link_libraries(pamctl_fuzz_tune_link PRIVATE Eigen3::Eigen Boost::boost NLopt::nlopt Pagmo::pagmo)
+  target_compile_options(pamctl_fuzz_tune_link PRIVATE -O0 -g0)
+  target_compile_definitions(pamctl_fuzz_tune_link PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_executable(fuzz_tuning ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_tuning.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/tuning_file.cpp
+                 $<TARGET_OBJECTS:pamctl_fuzz_tune_link>)
   target_compile_options(fuzz_tuning PRIVATE ${PAMCTL_FUZZ_FLAGS})
   target_link_options(fuzz_tuning PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_tuning PRIVATE pamctl_fuzz_lib pamctl_tune yaml-cpp)
+  target_link_libraries(fuzz_tuning PRIVATE pamctl_fuzz_lib yaml-cpp NLopt::nlopt Pagmo::pagmo)
 else()
-  message(STATUS "fuzz_tuning needs the pamctl_tune target (configure from the top-level folder): skipped")
+  message(STATUS "fuzz_tuning needs NLopt and pagmo: skipped")
 endif()
