@@ -51,7 +51,7 @@ set(PAMCTL_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-
 #    fuzz targets never run: compiled at -O0 without instrumentation, for the link only.
 # study/ and report/ sit above io/ and are not needed.
 set(PAMCTL_FUZZ_RUN_DIRS io reference fuzzy model control)
-set(PAMCTL_FUZZ_LINK_DIRS sim loop analysis)
+set(PAMCTL_FUZZ_LINK_DIRS sim loop fdi analysis)
 set(PAMCTL_FUZZ_LIB_SOURCES)
 foreach(d ${PAMCTL_FUZZ_RUN_DIRS})
   file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PAMCTL_FUZZ_ROOT}/src/${d}/*.cpp)

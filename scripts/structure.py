@@ -23,6 +23,7 @@ FLOORS = [
     ["base"],
     ["fuzzy", "reference", "model"],
     ["control"],
+    ["fdi"],
     ["loop"],
     ["sim", "analysis", "hw", "live"],
     ["io"],

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "pamctl/error.hpp"
+#include "pamctl/fdi/summary_json.hpp"
 #include "pamctl/hw/clock.hpp"
 #include "pamctl/hw/rt_settings.hpp"
 #include "pamctl/interrupt.hpp"
@@ -301,6 +302,7 @@ class RtLoop {
     ctrl_ns_.resize(timed_updates_);
     res_.controller_median_ns = percentiles(std::move(ctrl_ns_)).p50;
     report_supervisor(parts_.supervisor, res_);
+    report_diagnosis(parts_.diagnoser.get(), res_);
     res_.hardware = hw_.counters();
   }
 
@@ -476,6 +478,7 @@ std::string timing_json(const RtResult& r, const RtOptions& opt, double period, 
   j["mlockall"] = {{"requested", opt.lock_memory}, {"granted", r.timing.mlock_granted}};
   j["cpu_affinity"] = {{"requested_cpu", opt.cpu}, {"granted", r.timing.affinity_granted}};
   j["held_readings"] = r.held_samples;
+  if (r.fdi.enabled) j["fdi"] = fdi::summary_json(r.fdi);
   nlohmann::ordered_json h = nlohmann::ordered_json::object();
   h["backend"] = backend;
   for (const auto& c : r.hardware) h[c.name] = c.value;

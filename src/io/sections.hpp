@@ -30,6 +30,8 @@ void read_simulation(ConfigSection sec, SimulationConfig& s);
 void read_sensors(ConfigSection sec, SensorConfig& c, bool rig);
 void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig);
 void read_supervisor(ConfigSection sec, SupervisorConfig& v);
+/// `fdi` (only when the file has it: fdi_section.cpp).
+void read_fdi(ConfigSection& top, fdi::FdiConfig& f);
 /// `hardware` (only when the file has it: hardware_config.hpp).
 void read_hardware(ConfigSection& top, hw::HardwareConfig& h);
 void read_comedi(ConfigSection sec, hw::ComediConfig& c);

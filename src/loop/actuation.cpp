@@ -14,7 +14,8 @@ ActuationChain::ActuationChain(std::vector<double> input_min, std::vector<double
       max_(std::move(input_max)),
       neutral_(std::move(neutral)),
       dac_levels_(c.dac_bits > 0 && c.dac_bits <= 31 ? std::ldexp(1.0, c.dac_bits) - 1.0 : 0.0),
-      saturated_(neutral_.size(), 0) {
+      saturated_(neutral_.size(), 0),
+      sent_(Eigen::Map<const Eigen::VectorXd>(neutral_.data(), static_cast<Eigen::Index>(neutral_.size()))) {
   const std::size_t n = neutral_.size();
   if (min_.size() != n || max_.size() != n)
     throw std::invalid_argument("ActuationChain: input_min, input_max and neutral differ in size");
@@ -48,7 +49,14 @@ ActuationChain ActuationChain::for_plant(const Plant& plant, const ActuatorConfi
   return {std::move(lo), std::move(hi), std::move(neutral), c, faults};
 }
 
+double ActuationChain::quantise(std::size_t i, double v) const noexcept {
+  if (dac_levels_ <= 0.0) return v;
+  const double span = max_[i] - min_[i];
+  return min_[i] + std::nearbyint((v - min_[i]) / span * dac_levels_) * span / dac_levels_;
+}
+
 double ActuationChain::deliver(double t, std::size_t i, double v, bool count) noexcept {
+  sent_[idx(i)] = quantise(i, std::clamp(v, min_[i], max_[i]));
   double lo = min_[i], hi = max_[i];
   for (const auto& f : limits_)
     if (f.joint == i && f.active(t)) {
@@ -60,10 +68,7 @@ double ActuationChain::deliver(double t, std::size_t i, double v, bool count) no
     saturated_[i] = count ? 1 : 0;
     v = std::clamp(v, lo, hi);
   }
-  if (dac_levels_ > 0.0) {
-    const double span = max_[i] - min_[i];
-    v = min_[i] + std::nearbyint((v - min_[i]) / span * dac_levels_) * span / dac_levels_;
-  }
+  v = quantise(i, v);
   for (const auto& f : stuck_)
     if (f.joint == i && f.active(t)) v = f.value;
   return v;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/fdi/diagnoser.hpp"
 #include "pamctl/model/plant.hpp"
 
 namespace pamctl {
@@ -45,6 +46,8 @@ std::vector<std::string> log_signal_names(const Plant& plant, const Controller& 
     names.emplace_back("loop.frozen");
     names.emplace_back("loop.safe");
   }
+  if (x.fdi)
+    for (auto& s : fdi::FaultDiagnoser::signal_names(n, x.fdi_pressures)) names.push_back(std::move(s));
   for (const auto& s : plant.internal_names()) names.push_back("plant." + s);
   for (const auto& s : ctrl.internal_names()) names.push_back("ctrl." + s);
   return names;
@@ -58,7 +61,8 @@ LogRow::LogRow(const Plant& plant, const Controller& ctrl, LogColumns columns)
       row_(log_signal_names(plant, ctrl, columns).size()) {
   meas_begin_ = 1 + 7 * n_ + inputs_;
   meas_end_ = meas_begin_ + (columns.meas ? 2 * n_ : 0);
-  internals_ = meas_end_ + (columns.cmd ? inputs_ : 0) + (columns.loop ? 2 : 0);
+  fdi_ = meas_end_ + (columns.cmd ? inputs_ : 0) + (columns.loop ? 2 : 0);
+  internals_ = fdi_ + (columns.fdi ? fdi::FaultDiagnoser::signal_names(n_, columns.fdi_pressures).size() : 0);
 }
 
 void LogRow::fill(double t, const Measurement& truth, const ReferenceSample& r, const Eigen::VectorXd& surface,

@@ -18,7 +18,9 @@ LogColumns log_columns(const Plant& plant, const LoopConfig& cfg) {
   LogColumns x;
   x.meas = !cfg.sensors.ideal_joints() || !cfg.faults.empty();
   x.cmd = finite_range(plant) || cfg.actuator.torque_limit > 0.0 || cfg.actuator.dac_bits > 0 || !cfg.faults.empty();
-  x.loop = x.cmd || x.meas;
+  x.fdi = cfg.fdi.enabled;
+  x.fdi_pressures = x.fdi && cfg.sensors.pressure && plant.pressure_count() > 0;
+  x.loop = x.cmd || x.meas || x.fdi;
   return x;
 }
 

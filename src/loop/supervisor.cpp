@@ -140,6 +140,14 @@ void Supervisor::check_measurement(double t, const Measurement& y, const Referen
   }
 }
 
+void Supervisor::enter_diagnosis(double t, std::size_t joint, const char* detail) noexcept {
+  if (!c_.enabled || safe_) return;
+  const bool first = !first_;
+  enter_fault(SupervisorCheck::Diagnosis, joint, t);
+  fault_now_ = true;
+  if (first) std::snprintf(first_->detail.data(), first_->detail.size(), "%s", detail);
+}
+
 bool Supervisor::check_saturation(double t, std::span<const std::uint8_t> saturated) noexcept {
   const bool was_safe = safe_;
   for (std::size_t i = 0; i < saturated.size() && !safe_; ++i) {
@@ -186,6 +194,9 @@ std::size_t Supervisor::describe(const SupervisorEvent& e, char* buf, std::size_
     case SupervisorCheck::Saturation:
       n = std::snprintf(buf, size, "persistent saturation: joint %zu command saturated for %f s", j,
                         c_.saturation_time);
+      break;
+    case SupervisorCheck::Diagnosis:
+      n = std::snprintf(buf, size, "fault diagnosis: %s", e.detail.data());
       break;
   }
   const std::size_t used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size > 0 ? size - 1 : 0);

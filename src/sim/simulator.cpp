@@ -131,6 +131,7 @@ class SimLoop {
     res_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     res_.controller_median_ns = timer_.median();
     report_supervisor(parts_.supervisor, res_);
+    report_diagnosis(parts_.diagnoser.get(), res_);
     return std::move(res_);
   }
 

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "pamctl/error.hpp"
+#include "pamctl/fdi/summary_json.hpp"
 #include "pamctl/fuzzy/export.hpp"
 #include "pamctl/fuzzy/membership.hpp"
 #include "pamctl/io/mat.hpp"
@@ -61,6 +62,7 @@ std::string metrics_json(const Scenario& s, const RunOutcome& r) {
                      {"fault", r.sim.fault_reason},
                      {"saturated_samples", r.sim.saturated_samples},
                      {"frozen_samples", r.sim.frozen_samples}};
+  if (r.sim.fdi.enabled) j["fdi"] = fdi::summary_json(r.sim.fdi);
   j["rule_count"] = r.rule_count;
   j["samples"] = r.sim.steps;
   j["period_s"] = s.simulation.period;

@@ -146,13 +146,15 @@ const std::vector<Case>& scenario_cases() {
       {"scalar-document.yaml", {":1: key '<top level>': expected a mapping of keys (got 'just some text')"}, ""},
       {"list-for-text.yaml", {":1: key 'name': expected a text value (got a list)"}, ""},
       {"bad-boolean.yaml", {":2: key 'plant.gravity': expected true or false (got 'maybe')"}, ""},
+      {"fdi-bad-gain.yaml", {":3: key 'fdi.chamber_gain': expected a number in (0, 1] (got 1.5)"}, ""},
+      {"fdi-unknown-key.yaml", {":3: unknown key 'fdi.encoder_treshold'", "did you mean 'fdi.encoder_threshold'?"}, ""},
       {"fractional-integer.yaml",
        {":2: key 'simulation.substeps': expected an integer in [1, 100000] (got '2.5')"},
        ""},
       // unknown keys at several depths
       {"unknown-key-top.yaml",
        {":2: unknown key 'simulaton' (allowed here: actuator, controller, ",
-        "description, faults, hardware, metrics, name, plant, reference, sensors, "
+        "description, faults, fdi, hardware, metrics, name, plant, reference, sensors, "
         "simulation, supervisor)"},
        ""},
       {"unknown-key-depth2.yaml",

@@ -65,6 +65,16 @@ void print_run_details(const RunOutcome& r, const std::filesystem::path& dir) {
                 r.sim.fault_reason.c_str());
   else if (!r.sim.fault_reason.empty())
     std::printf("fault detected (safe state disabled): %s\n", r.sim.fault_reason.c_str());
+  if (const auto& f = r.sim.fdi; f.enabled) {
+    if (!f.component.empty() && r.sim.fault_reason.find(f.detail) == std::string::npos)
+      std::printf("fault diagnosis at t = %.4f s: %s\n", f.isolation_time, f.detail.c_str());
+    else if (f.component.empty())
+      std::printf(
+          "fault diagnosis: no fault isolated%s (largest CUSUM statistic / threshold: encoder %.1f/%.1f, "
+          "chambers %.1f/%.1f, torque %.1f/%.1f)\n",
+          f.detected ? " (an alarm cleared within the isolation window)" : "", f.peak_encoder, f.threshold_encoder,
+          f.peak_chamber, f.threshold_chamber, f.peak_torque, f.threshold_torque);
+  }
   // "adaptation frozen" only for a law that adapts (PID, CTC and the fixed-table FSMC do not).
   const bool adapts = introspect(*r.final_controller).adapts().rfind("nothing", 0) != 0;
   if (adapts && (r.sim.saturated_samples > 0 || r.sim.frozen_samples > 0))

@@ -64,6 +64,15 @@ class ChamberObserver {
   [[nodiscard]] double p_ag(std::size_t j) const noexcept { return x_[plant_->offset(j)]; }
   [[nodiscard]] double p_an(std::size_t j) const noexcept { return x_[plant_->offset(j) + 1]; }
 
+  /// The estimated spool ξ̂ of joint j (flow valves; pressure valves: the lagged command).
+  [[nodiscard]] double spool(std::size_t j) const noexcept { return x_[plant_->offset(j) + 2]; }
+  /// Overwrites joint j's estimated pressures [Pa, absolute]: a corrected estimate (the fault
+  /// diagnosis's chamber predictor, fdi/chamber_residual.hpp, feeds the measurement back).
+  void set_pressures(std::size_t j, double p_ag, double p_an) noexcept {
+    x_[plant_->offset(j)] = p_ag;
+    x_[plant_->offset(j) + 1] = p_an;
+  }
+
   [[nodiscard]] const PamArmPlant& model() const noexcept { return *plant_; }
 
  private:

@@ -90,6 +90,7 @@ struct RtResult {
   double safe_state_time = 0.0;
   std::string fault_reason;
   std::size_t saturated_samples = 0, frozen_samples = 0, held_samples = 0;
+  fdi::FdiSummary fdi;            ///< the fault diagnosis (fdi.enabled)
   std::vector<Counter> hardware;  ///< the backend's counters (HardwareInterface::counters)
   std::size_t last_sample = 0;    ///< index k of the last sample
 };

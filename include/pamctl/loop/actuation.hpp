@@ -48,17 +48,23 @@ class ActuationChain {
 
   [[nodiscard]] std::size_t size() const noexcept { return neutral_.size(); }
   [[nodiscard]] std::span<const std::uint8_t> saturated() const noexcept { return saturated_; }
+  /// What the loop sent to the actuators in the last apply()/apply_safe(): the command through
+  /// the range and the D/A, without the injected actuator faults (a rig knows the voltage its
+  /// D/A card writes, not where a stuck or limited valve's spool is). Neutral before the first call.
+  [[nodiscard]] const Eigen::VectorXd& sent() const noexcept { return sent_; }
   [[nodiscard]] const std::vector<double>& neutral() const noexcept { return neutral_; }
   [[nodiscard]] double input_min(std::size_t i) const noexcept { return min_[i]; }  ///< after the torque limit
   [[nodiscard]] double input_max(std::size_t i) const noexcept { return max_[i]; }
 
  private:
   double deliver(double t, std::size_t i, double v, bool count) noexcept;
+  [[nodiscard]] double quantise(std::size_t i, double v) const noexcept;
 
   std::vector<double> min_, max_, neutral_;
   double dac_levels_;
   std::vector<Fault> limits_, stuck_;  // command-limit and actuator-stuck faults, in scenario order
   std::vector<std::uint8_t> saturated_;
+  Eigen::VectorXd sent_;
 };
 
 }  // namespace pamctl

@@ -5,6 +5,7 @@
 ///
 ///   Supervisor::hold_missing(y_k)                   (a missing reading → the last one, if allowed)
 ///   Supervisor::check_measurement(t, y_k, r_k, u_{k−1})
+///   FaultDiagnoser::update(t, y_k, u_{k−1} sent)    (when on: an isolated fault → Supervisor::enter_diagnosis)
 ///   u_k = controller.update(...)   unless safe()    (a status other than Ok or a non-finite
 ///                                                    command ends here: the caller aborts)
 ///   ActuationChain: apply(u_k) or apply_safe()      → u_applied
@@ -17,6 +18,7 @@
 #include <cstdint>
 
 #include "pamctl/control/controller.hpp"
+#include "pamctl/fdi/diagnoser.hpp"
 #include "pamctl/loop/actuation.hpp"
 #include "pamctl/loop/supervisor.hpp"
 #include "pamctl/types.hpp"
@@ -38,13 +40,19 @@ struct SampleOutcome {
 
 /// `update()` calls the controller for this sample and returns its status (the simulator wraps
 /// it in a timer). On a fault nothing is actuated: u_applied keeps the last sample's input.
+/// `diagnoser` may be null (the fault diagnosis off).
 template <class Update>
 SampleOutcome control_sample(double t, Measurement& meas, const ReferenceSample& r, Supervisor& supervisor,
-                             ActuationChain& actuation, Controller& ctrl, const Eigen::VectorXd& u,
-                             Eigen::VectorXd& u_applied, Update&& update) noexcept(noexcept(update())) {
+                             fdi::FaultDiagnoser* diagnoser, ActuationChain& actuation, Controller& ctrl,
+                             const Eigen::VectorXd& u, Eigen::VectorXd& u_applied,
+                             Update&& update) noexcept(noexcept(update())) {
   SampleOutcome o;
   supervisor.hold_missing(meas);
   supervisor.check_measurement(t, meas, r, u_applied);
+  // The diagnosis compares with what the loop sent (ActuationChain::sent), not with u_applied,
+  // which carries the injected actuator faults a rig could not know.
+  if (diagnoser && !supervisor.safe() && diagnoser->update(t, meas, actuation.sent()) && diagnoser->acts())
+    supervisor.enter_diagnosis(t, diagnoser->isolation().joint, diagnoser->detail());
   if (!supervisor.safe()) {
     o.status = update();
     if (o.status != ControlStatus::Ok) {
@@ -79,6 +87,12 @@ void report_supervisor(const Supervisor& supervisor, Result& res) {
   res.saturated_samples = supervisor.saturated_samples();
   res.frozen_samples = supervisor.frozen_samples();
   res.held_samples = supervisor.held_samples();
+}
+
+/// The fault diagnosis's account of a run into a result (allocates: call it after the loop).
+template <class Result>
+void report_diagnosis(const fdi::FaultDiagnoser* diagnoser, Result& res) {
+  if (diagnoser) res.fdi = diagnoser->summary();
 }
 
 /// What Controller::reset() starts from: the initial measurement, or, when a reading is missing

@@ -6,6 +6,7 @@
 ///   [meas.q*, meas.dq*]                                    what the controller saw (LogColumns::meas)
 ///   [cmd.<input>*]                                         what it asked for (LogColumns::cmd)
 ///   [loop.frozen, loop.safe]                               (LogColumns::loop)
+///   [fdi.*]                                                the fault diagnosis (LogColumns::fdi)
 ///   plant.<internal>*, ctrl.<internal>*
 ///
 /// The simulator and a hardware loop fill it the same way, so their logs read alike.
@@ -24,6 +25,7 @@ class Controller;
 /// Which optional column groups a log has.
 struct LogColumns {
   bool meas = false, cmd = false, loop = false;
+  bool fdi = false, fdi_pressures = false;  ///< fdi.* (fdi::FaultDiagnoser::signal_names), with the chamber residuals
 };
 
 /// The plant/reference part of the header (t, q, dq, qd, dqd, ddqd, e, s, <input>), which is
@@ -48,6 +50,8 @@ class LogRow {
   void fill(double t, const Measurement& truth, const ReferenceSample& r, const Eigen::VectorXd& surface,
             Eigen::Ref<const Eigen::VectorXd> u_applied, const Measurement& meas,
             Eigen::Ref<const Eigen::VectorXd> u_cmd, bool frozen, bool safe) noexcept;
+  /// Where the fault diagnosis writes its columns (fdi::FaultDiagnoser::write).
+  [[nodiscard]] double* fdi_columns() noexcept { return row_.data() + fdi_; }
   /// Where Plant::internals and Controller::internals write.
   [[nodiscard]] double* plant_internals() noexcept { return row_.data() + internals_; }
   [[nodiscard]] double* controller_internals() noexcept { return row_.data() + internals_ + plant_internals_; }
@@ -56,7 +60,7 @@ class LogRow {
   [[nodiscard]] std::span<const double> values() const noexcept { return row_; }
 
  private:
-  std::size_t n_, inputs_, plant_internals_, internals_ = 0;
+  std::size_t n_, inputs_, plant_internals_, fdi_ = 0, internals_ = 0;
   LogColumns columns_;
   std::size_t meas_begin_ = 0, meas_end_ = 0;
   std::vector<double> row_;

@@ -10,6 +10,7 @@
 
 #include <vector>
 
+#include "pamctl/fdi/diagnoser.hpp"
 #include "pamctl/loop/actuation.hpp"
 #include "pamctl/loop/faults.hpp"
 #include "pamctl/loop/log_row.hpp"
@@ -31,6 +32,7 @@ struct LoopConfig {
   ActuatorConfig actuator;
   std::vector<Fault> faults;
   SupervisorConfig supervisor;
+  fdi::FdiConfig fdi;  ///< the fault diagnosis (scenario `fdi:`), off by default
 };
 
 /// The optional column groups of a run's log: meas.* when sensing is not ideal or faults are

@@ -15,6 +15,7 @@
 /// not (the real-time rule: tests/hw/test_rt_loop.cpp, tests/control/test_realtime.cpp).
 
 #include <cstddef>
+#include <memory>
 #include <utility>
 
 #include "pamctl/control/controller.hpp"
@@ -46,6 +47,8 @@ class LoopParts {
   /// What the readings carry (for a noise-derived adaptation dead zone), measured on a test signal.
   const SensingNoise sensing_noise;
   Supervisor supervisor;
+  /// The fault diagnosis (cfg.fdi.enabled; else null), run after the supervisor's checks.
+  std::unique_ptr<fdi::FaultDiagnoser> diagnoser;
   const LogColumns columns;
   LogRow row;
 
@@ -56,7 +59,7 @@ class LoopParts {
   /// The shared part of one sample (control_sample.hpp); `update` calls the controller.
   template <class Update>
   SampleOutcome sample(double t, Controller& ctrl, Update&& update) noexcept(noexcept(update())) {
-    const SampleOutcome o = control_sample(t, meas, r, supervisor, actuation, ctrl, u, u_act, update);
+    const SampleOutcome o = control_sample(t, meas, r, supervisor, diagnoser.get(), actuation, ctrl, u, u_act, update);
     if (o.updated && !own_surface_) loop_surface(meas);
     return o;
   }

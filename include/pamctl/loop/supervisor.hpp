@@ -18,6 +18,7 @@
 /// The per-sample calls allocate nothing, lock nothing, throw nothing: a fault is recorded as a
 /// SupervisorEvent (what, which joint, when, the numbers), and describe() words it afterwards.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -47,15 +48,18 @@ struct SupervisorConfig {
 };
 
 /// Which check found a fault.
-enum class SupervisorCheck : std::uint8_t { NotFinite, Jump, Stale, Tracking, Saturation };
+/// Diagnosis: the fault diagnosis (fdi/diagnoser.hpp) isolated a component.
+enum class SupervisorCheck : std::uint8_t { NotFinite, Jump, Stale, Tracking, Saturation, Diagnosis };
 
 /// A detected fault: the check, the joint (0-based), the sample time and the check's numbers
-/// (Jump: |Δy|; Stale: how far the reference moved, how much the command changed).
+/// (Jump: |Δy|; Stale: how far the reference moved, how much the command changed; Diagnosis:
+/// the diagnosis's own words, `detail`).
 struct SupervisorEvent {
   SupervisorCheck check = SupervisorCheck::NotFinite;
   std::size_t joint = 0;
   double t = 0.0;
   double value = 0.0, value2 = 0.0;
+  std::array<char, 200> detail{};
 };
 
 class Supervisor {
@@ -76,6 +80,10 @@ class Supervisor {
   /// received over the last period (u_applied). No-op (besides opening) when disabled or safe.
   void check_measurement(double t, const Measurement& y, const ReferenceSample& r,
                          Eigen::Ref<const Eigen::VectorXd> u_applied) noexcept;
+  /// The fault diagnosis named a faulty component (its words in `detail`, cut to 199 bytes):
+  /// a fault like the checks' own (the safe state unless safe_state is false). No-op when
+  /// disabled or safe.
+  void enter_diagnosis(double t, std::size_t joint, const char* detail) noexcept;
   /// The actuation chain's saturation flags of this sample (one per actuator; ignored once
   /// safe). Returns true when a persistent saturation entered the safe state just now, so the
   /// caller actuates the safe state in this very sample.

@@ -84,6 +84,7 @@ struct SimulationResult {
   std::size_t saturated_samples = 0;  ///< samples in which some command saturated
   std::size_t frozen_samples = 0;     ///< samples with adaptation frozen
   std::size_t held_samples = 0;       ///< joint readings the supervisor held (supervisor.hold_missing)
+  fdi::FdiSummary fdi;                ///< the fault diagnosis (fdi.enabled)
 };
 
 /// Observes a simulation: on_progress every 1024 control samples with the simulated time (and at

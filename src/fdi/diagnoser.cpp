@@ -1,0 +1,265 @@
+#include "pamctl/fdi/diagnoser.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "pamctl/model/pam.hpp"
+#include "pamctl/model/plant.hpp"
+
+namespace pamctl::fdi {
+
+struct FaultDiagnoser::Tests {
+  std::vector<Cusum> enc, ag, an, tau;
+  std::vector<double> z_enc, z_ag, z_an, z_tau;
+  double peak_enc = 0.0, peak_ch = 0.0, peak_tau = 0.0;
+  Tests(std::size_t n, const FdiConfig& c)
+      : enc(n, Cusum(c.encoder)),
+        ag(n, Cusum(c.chamber)),
+        an(n, Cusum(c.chamber)),
+        tau(n, Cusum(c.torque)),
+        z_enc(n, 0.0),
+        z_ag(n, 0.0),
+        z_an(n, 0.0),
+        z_tau(n, 0.0) {}
+  void reset() {
+    for (auto* v : {&enc, &ag, &an, &tau})
+      for (auto& t : *v) t.reset();
+    for (auto* v : {&z_enc, &z_ag, &z_an, &z_tau}) std::fill(v->begin(), v->end(), 0.0);
+    peak_enc = peak_ch = peak_tau = 0.0;
+  }
+};
+
+namespace {
+
+void check(const FdiConfig& c) {
+  const auto cusum_ok = [](const CusumParams& p) { return p.drift >= 0.0 && p.threshold > 0.0; };
+  if (!(c.warmup >= 0.0) || !(c.isolation_window >= 0.0) || !(c.pressure_sigma >= 0.0) || !(c.pressure_floor > 0.0) ||
+      !(c.angle_sigma >= 0.0) || !(c.angle_floor > 0.0) || !(c.torque_sigma > 0.0) || !(c.torque_relative >= 0.0) ||
+      !cusum_ok(c.encoder) || !cusum_ok(c.chamber) || !cusum_ok(c.torque))
+    throw std::invalid_argument("FaultDiagnoser: settings out of range");
+}
+
+const RigidArm& arm_of(const Plant& plant) {
+  if (const auto* rig = dynamic_cast<const PamArmPlant*>(&plant)) return rig->arm();
+  if (const auto* a = dynamic_cast<const RigidArmPlant*>(&plant)) return a->arm();
+  throw std::invalid_argument("FaultDiagnoser: no model of this plant (a PAM rig or a rigid arm)");
+}
+
+}  // namespace
+
+std::vector<std::string> FaultDiagnoser::signal_names(std::size_t n, bool pressures) {
+  std::vector<std::string> out;
+  const auto add = [&](const char* what) {
+    for (std::size_t j = 1; j <= n; ++j) out.push_back(std::string("fdi.") + what + std::to_string(j));
+  };
+  add("r_tau");
+  add("nu_q");
+  if (pressures) {
+    add("nu_ag");
+    add("nu_an");
+  }
+  add("g_q");
+  if (pressures) {
+    add("g_ag");
+    add("g_an");
+  }
+  add("g_tau");
+  out.emplace_back("fdi.alarm");
+  out.emplace_back("fdi.joint");
+  return out;
+}
+
+FaultDiagnoser::FaultDiagnoser(const Plant& plant, const FdiConfig& c, const FdiSensing& sensors, double period)
+    : c_(c), n_(plant.dof()), names_(0), pressures_(sensors.pressures && plant.pressure_count() > 0), period_(period) {
+  check(c);
+  if (!(period > 0.0)) throw std::invalid_argument("FaultDiagnoser: period must be > 0");
+  names_ = signal_names(n_, pressures_).size();
+  if (const auto* rig = dynamic_cast<const PamArmPlant*>(&plant)) {
+    chambers_ = std::make_unique<ChamberResidual>(rig->config(), c.chamber_gain);
+    rig_ = &chambers_->model();
+  }
+  motion_ = std::make_unique<MotionResidual>(rig_ ? rig_->arm() : arm_of(plant), c.motion);
+  tests_ = std::make_unique<Tests>(n_, c);
+  const double lsb = sensors.angle_resolution, noise = sensors.angle_noise;
+  sigma_q_ = c.angle_sigma > 0.0 ? c.angle_sigma : std::max(c.angle_floor, std::sqrt(lsb * lsb / 12.0 + noise * noise));
+  sigma_q_ *= motion_->sigma_factor();
+  sigma_p_ = (c.pressure_sigma > 0.0 ? c.pressure_sigma : std::max(c.pressure_floor, sensors.pressure_noise)) *
+             (chambers_ ? chambers_->sigma_factor() : 1.0);
+  xs_.assign(rig_ ? rig_->state_size() : 0, 0.0);
+  q_.assign(n_, 0.0);
+  u_.assign(n_, 0.0);
+  p_.assign(2 * n_, 0.0);
+  tau_hat_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_));
+  sig_.assign(n_, JointSignature{});
+}
+
+FaultDiagnoser::~FaultDiagnoser() = default;
+
+void FaultDiagnoser::reset(const Measurement& m) noexcept {
+  for (std::size_t j = 0; j < n_; ++j) q_[j] = m.q[idx(j)];
+  if (chambers_) {
+    const bool have = pressures_ && m.p.size() == static_cast<Eigen::Index>(2 * n_);
+    for (std::size_t c = 0; c < 2 * n_; ++c)
+      p_[c] = have ? m.p[static_cast<Eigen::Index>(c)] : std::numeric_limits<double>::quiet_NaN();
+    chambers_->reset(q_, p_);
+  }
+  motion_->reset(m.q, m.dq);
+  tests_->reset();
+  std::fill(sig_.begin(), sig_.end(), JointSignature{});
+  tau_hat_.setZero();
+  started_ = false;
+  first_alarm_ = first_ever_ = -1.0;
+  decided_ = {};
+  detail_[0] = '\0';
+}
+
+// τ̂: the nominal muscles at the measured (or estimated) pressures minus the nominal friction;
+// a torque-driven arm: the torque applied over the last period.
+void FaultDiagnoser::torque_estimate(const Measurement& y, CVecRef u) noexcept {
+  if (!rig_) {
+    tau_hat_ = u;
+    return;
+  }
+  std::fill(xs_.begin(), xs_.end(), 0.0);
+  for (std::size_t j = 0; j < n_; ++j) {
+    xs_[j] = y.q[idx(j)];
+    xs_[n_ + j] = y.dq[idx(j)];
+    const std::size_t o = rig_->offset(j);
+    xs_[o] = pressures_ ? y.p[idx(2 * j)] : chambers_->estimate(2 * j);
+    xs_[o + 1] = pressures_ ? y.p[idx(2 * j + 1)] : chambers_->estimate(2 * j + 1);
+  }
+  for (std::size_t j = 0; j < n_; ++j)
+    tau_hat_[idx(j)] =
+        rig_->muscle_torque(xs_, j) - pam::joint_friction(rig_->config().joints[j].friction, y.dq[idx(j)]);
+}
+
+bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) noexcept {
+  const double dt = started_ && t > t_prev_ ? t - t_prev_ : period_;
+  if (!started_) t0_ = t;
+  started_ = true;
+  t_prev_ = t;
+  if (!y.q.allFinite() || !y.dq.allFinite()) return false;  // the supervisor's (NotFinite)
+  for (std::size_t j = 0; j < n_; ++j) {
+    q_[j] = y.q[idx(j)];
+    u_[j] = u_applied[idx(j)];
+  }
+  const bool sensed = pressures_ && y.p.size() == static_cast<Eigen::Index>(2 * n_) && y.p.allFinite();
+  if (chambers_) {
+    for (std::size_t c = 0; sensed && c < 2 * n_; ++c) p_[c] = y.p[idx(c)];
+    chambers_->update(q_, u_, sensed ? std::span<const double>(p_) : std::span<const double>(), dt);
+  }
+  if (pressures_ && !sensed) return false;
+  torque_estimate(y, u_applied);
+  motion_->update(y.q, y.dq, tau_hat_, dt);
+
+  Tests& T = *tests_;
+  const bool armed = t - t0_ >= c_.warmup;
+  bool any = false;
+  for (std::size_t j = 0; j < n_; ++j) {
+    const auto J = idx(j);
+    T.z_enc[j] = motion_->innovation()[J] / sigma_q_;
+    T.z_tau[j] = motion_->torque_residual()[J] / (c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[J]));
+    if (chambers_ && sensed) {
+      T.z_ag[j] = chambers_->innovation(2 * j) / sigma_p_;
+      T.z_an[j] = chambers_->innovation(2 * j + 1) / sigma_p_;
+    }
+    if (!armed) continue;
+    any |= T.enc[j].update(T.z_enc[j]);
+    any |= T.tau[j].update(T.z_tau[j]);
+    if (chambers_ && sensed) {
+      any |= T.ag[j].update(T.z_ag[j]);
+      any |= T.an[j].update(T.z_an[j]);
+    }
+    T.peak_enc = std::max(T.peak_enc, T.enc[j].statistic());
+    T.peak_tau = std::max(T.peak_tau, T.tau[j].statistic());
+    T.peak_ch = std::max({T.peak_ch, T.ag[j].statistic(), T.an[j].statistic()});
+  }
+  if (isolated()) return false;  // decided: the residuals go on for the log
+  if (any && first_alarm_ < 0.0) {
+    first_alarm_ = t;
+    if (first_ever_ < 0.0) first_ever_ = t;
+    for (std::size_t j = 0; j < n_; ++j) sig_[j].supply_side = chambers_ ? chambers_->supply_side(j) : 0;
+  }
+  if (first_alarm_ < 0.0) return false;
+  for (std::size_t j = 0; chambers_ && j < n_; ++j)
+    for (std::size_t s = 0; s < 2; ++s) {
+      sig_[j].nu_sum[s] += chambers_->innovation(2 * j + s);
+      sig_[j].predicted_sum[s] += chambers_->predicted_change(2 * j + s);
+    }
+  if (t - first_alarm_ + 1e-12 < c_.isolation_window) return false;
+  decide(t);
+  return isolated();
+}
+
+void FaultDiagnoser::decide(double t) noexcept {
+  const Tests& T = *tests_;
+  const auto sign = [](const Cusum& c) { return c.alarm() ? c.sign() : 0; };
+  for (std::size_t j = 0; j < n_; ++j) {
+    sig_[j].encoder = sign(T.enc[j]);
+    sig_[j].agonist = sign(T.ag[j]);
+    sig_[j].antagonist = sign(T.an[j]);
+    sig_[j].torque = sign(T.tau[j]);
+  }
+  decided_ = isolate(sig_);
+  decided_t_ = t;
+  if (decided_.component == Component::None) {  // an alarm that cleared within the window: start over
+    first_alarm_ = -1.0;
+    std::fill(sig_.begin(), sig_.end(), JointSignature{});
+    return;
+  }
+  const std::size_t j = decided_.joint;
+  const std::string_view name = to_string(decided_.component);
+  const char* fmt = decided_.component == Component::Supply ? "%.*s (seen on joint %zu)" : "%.*s %zu";
+  const int head =
+      std::snprintf(detail_.data(), detail_.size(), fmt, static_cast<int>(name.size()), name.data(), j + 1);
+  const std::size_t used = head < 0 ? 0 : std::min(static_cast<std::size_t>(head), detail_.size() - 1);
+  std::snprintf(detail_.data() + used, detail_.size() - used,
+                ": CUSUM statistic/threshold encoder %.1f/%.1f, chambers ag %.1f an %.1f /%.1f, torque %.1f/%.1f; "
+                "first alarm at t = %.4f s",
+                T.enc[j].statistic(), c_.encoder.threshold, T.ag[j].statistic(), T.an[j].statistic(),
+                c_.chamber.threshold, T.tau[j].statistic(), c_.torque.threshold, first_alarm_);
+}
+
+void FaultDiagnoser::write(double* out) const noexcept {
+  const Tests& T = *tests_;
+  std::size_t c = 0;
+  for (std::size_t j = 0; j < n_; ++j) out[c++] = motion_->torque_residual()[idx(j)];
+  for (std::size_t j = 0; j < n_; ++j) out[c++] = motion_->innovation()[idx(j)];
+  if (pressures_) {
+    for (std::size_t j = 0; j < n_; ++j) out[c++] = chambers_->innovation(2 * j);
+    for (std::size_t j = 0; j < n_; ++j) out[c++] = chambers_->innovation(2 * j + 1);
+  }
+  for (std::size_t j = 0; j < n_; ++j) out[c++] = T.enc[j].statistic();
+  if (pressures_) {
+    for (std::size_t j = 0; j < n_; ++j) out[c++] = T.ag[j].statistic();
+    for (std::size_t j = 0; j < n_; ++j) out[c++] = T.an[j].statistic();
+  }
+  for (std::size_t j = 0; j < n_; ++j) out[c++] = T.tau[j].statistic();
+  out[c++] = static_cast<double>(decided_.component);
+  out[c++] = isolated() ? static_cast<double>(decided_.joint + 1) : 0.0;
+}
+
+FdiSummary FaultDiagnoser::summary() const {
+  FdiSummary s;
+  s.enabled = true;
+  s.detected = first_ever_ >= 0.0;
+  s.detection_time = s.detected ? first_ever_ : 0.0;
+  if (isolated()) {
+    s.isolation_time = decided_t_;
+    s.component = std::string(to_string(decided_.component));
+    s.joint = decided_.joint + 1;
+    s.detail = detail_.data();
+  }
+  s.peak_encoder = tests_->peak_enc;
+  s.peak_chamber = tests_->peak_ch;
+  s.peak_torque = tests_->peak_tau;
+  s.threshold_encoder = c_.encoder.threshold;
+  s.threshold_chamber = c_.chamber.threshold;
+  s.threshold_torque = c_.torque.threshold;
+  return s;
+}
+
+}  // namespace pamctl::fdi

@@ -1,0 +1,3 @@
+plant: {type: pam-rig}
+fdi:
+  chamber_gain: 1.5

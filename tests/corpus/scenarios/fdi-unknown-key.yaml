@@ -1,0 +1,3 @@
+plant: {type: pam-rig}
+fdi:
+  encoder_treshold: 8
