@@ -53,6 +53,18 @@ if(PAMCTL_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# In the sanitized build, the code that only drives the library (the tests, the CLI's commands,
+# the benchmarks, the Python module) is compiled at PAMCTL_SANITIZE_DRIVER_OPT: the library, whose
+# code the sanitizers are there for and where the test suite's run time goes, keeps the build
+# type's -O2. The test files were half of the sanitized build's CPU time (1255 of 2398 s);
+# test_serial_arm.cpp took 58.5 s at -O2, 23.6 s at -Og. x86-64 without FMA contraction in ISO
+# C++ mode: the optimisation level changes no floating-point result.
+set(PAMCTL_SANITIZE_DRIVER_OPT -Og CACHE STRING "Optimisation flag of the driver code in the sanitized build")
+function(pamctl_driver_code target)
+  if(PAMCTL_SANITIZE)
+    target_compile_options(${target} PRIVATE ${PAMCTL_SANITIZE_DRIVER_OPT})
+  endif()
+endfunction()
 
 # ---- library ---------------------------------------------------------------
 file(GLOB_RECURSE PAMCTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -143,6 +155,7 @@ target_include_directories(pamctl_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ap
 target_link_libraries(pamctl_commands PUBLIC pamctl pamctl_identify pamctl_tune CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(pamctl_commands PRIVATE ${PAMCTL_WARNINGS})
+pamctl_driver_code(pamctl_commands)
 set_source_files_properties(apps/pamctl/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
   "PAMCTL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"" SKIP_UNITY_BUILD_INCLUSION ON)
 # Every verb includes CLI11 (header-only) and the library's headers: compiled one by one, they
@@ -154,11 +167,13 @@ set_target_properties(pamctl_commands PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATC
 add_library(pamctl_main OBJECT apps/pamctl/main.cpp)
 target_link_libraries(pamctl_main PRIVATE pamctl_commands)
 target_compile_options(pamctl_main PRIVATE ${PAMCTL_WARNINGS})
+pamctl_driver_code(pamctl_main)
 
 add_executable(pamctl_cli apps/pamctl/start_plain.cpp)
 set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl)
 target_link_libraries(pamctl_cli PRIVATE pamctl_main pamctl_commands)
 target_compile_options(pamctl_cli PRIVATE ${PAMCTL_WARNINGS})
+pamctl_driver_code(pamctl_cli)
 
 # The MPI campaign runner (docs/campaigns.md): the same tool as pamctl, whose start_tool
 # (apps/pamctl/start_mpi.cpp) opens MPI's session and hands the campaign's runs out over MPI
@@ -174,6 +189,7 @@ if(MPI_CXX_FOUND)
   set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi)
   target_link_libraries(pamctl_mpi PRIVATE pamctl_main pamctl_commands MPI::MPI_CXX)
   target_compile_options(pamctl_mpi PRIVATE ${PAMCTL_WARNINGS})
+  pamctl_driver_code(pamctl_mpi)
 endif()
 
 # ---- tests -------------------------------------------------------------------

@@ -17,6 +17,7 @@ pybind11_add_module(pamctl_py MODULE NO_EXTRAS pamctl_py.cpp)
 set_target_properties(pamctl_py PROPERTIES OUTPUT_NAME pamctl LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(pamctl_py PRIVATE pamctl)
 target_compile_options(pamctl_py PRIVATE ${PAMCTL_WARNINGS})
+pamctl_driver_code(pamctl_py)
 
 # Installed where the interpreter looks: Debian's lib/python3/dist-packages under the prefix
 # (/usr/lib/python3/dist-packages for the prefix /usr), otherwise lib/pythonX.Y/site-packages.

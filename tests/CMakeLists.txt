@@ -14,6 +14,7 @@ target_link_libraries(pamctl_tests PRIVATE pamctl pamctl_identify pamctl_tune pa
   PkgConfig::FUZZYLITE PkgConfig::MATIO PkgConfig::HTTPLIB ${orocos_kdl_LIBRARIES})
 target_include_directories(pamctl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${orocos_kdl_INCLUDE_DIRS})
 target_compile_options(pamctl_tests PRIVATE ${PAMCTL_WARNINGS})
+pamctl_driver_code(pamctl_tests)
 target_compile_definitions(pamctl_tests PRIVATE
   PAMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PAMCTL_CLI="$<TARGET_FILE:pamctl_cli>")
@@ -43,6 +44,7 @@ if(PAMCTL_OCTAVE)
     add_executable(pamctl_fis_points octave/fis_points.cpp)
     target_link_libraries(pamctl_fis_points PRIVATE pamctl PkgConfig::FUZZYLITE)
     target_compile_options(pamctl_fis_points PRIVATE ${PAMCTL_WARNINGS})
+    pamctl_driver_code(pamctl_fis_points)
     add_dependencies(pamctl_tests pamctl_fis_points)  # built with the tests
     add_test(NAME octave.fis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/octave/fis.sh $<TARGET_FILE:pamctl_fis_points>
                                      ${CMAKE_CURRENT_BINARY_DIR}/octave-fis)
