@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "pamctl/io/config_reader.hpp"
@@ -218,6 +219,25 @@ Scenario builtin_scenario(const std::string& name) {
 
 std::unique_ptr<RigidArm> make_arm(const TwoLinkParams& p) { return std::make_unique<TwoLinkArm>(p); }
 
+namespace {
+
+// The rig's hardware fault for a scenario fault (muscle-leak, muscle-burst, valve-blockage,
+// coupling-backlash), or none.
+std::optional<PamPlantFault> plant_fault(const Fault& f) {
+  using Kind = PamPlantFault::Kind;
+  Kind kind = Kind::Leak;
+  if (f.type == FaultType::ValveBlockage)
+    kind = Kind::Blockage;
+  else if (f.type == FaultType::CouplingBacklash)
+    kind = Kind::Backlash;
+  else if (f.type != FaultType::MuscleLeak && f.type != FaultType::MuscleBurst)
+    return std::nullopt;
+  return PamPlantFault{
+      kind, f.joint, f.antagonist, f.start, f.end, f.value, f.type == FaultType::MuscleLeak ? f.ramp : 0.0};
+}
+
+}  // namespace
+
 std::unique_ptr<Plant> make_plant(const Scenario& s) {
   // Initial joint state: plant.initial_q/dq, or the reference at t = 0 (start_on_reference).
   Eigen::VectorXd q0 = io::to_eigen(s.plant.q0), dq0 = io::to_eigen(s.plant.dq0);
@@ -233,8 +253,10 @@ std::unique_ptr<Plant> make_plant(const Scenario& s) {
     cfg.q0 = io::to_std(q0);
     cfg.dq0 = io::to_std(dq0);
     std::vector<Fault> loss;
-    for (const auto& f : s.simulation.faults)
+    for (const auto& f : s.simulation.faults) {
       if (f.type == FaultType::SupplyLoss) loss.push_back(f);
+      if (const auto pf = plant_fault(f)) cfg.faults.push_back(*pf);
+    }
     if (!loss.empty()) {  // supply-loss faults override the supply (schedule) while active
       const PamRigConfig base = cfg;
       cfg.supply_hook = [base, loss](double t) {

@@ -2,9 +2,12 @@
 /// simulation, sensors, actuator, supervisor, faults and metrics.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include "sections.hpp"
 
@@ -63,6 +66,101 @@ void read_supervisor(ConfigSection sec, SupervisorConfig& v) {
   sec.finish();
 }
 
+namespace {
+
+// The scenario's fault types: the name, the type and whether it needs plant type pam-rig.
+struct FaultKind {
+  const char* name;
+  FaultType type;
+  bool rig;
+};
+constexpr std::array<FaultKind, 12> kFaultKinds{{{"encoder-dropout", FaultType::EncoderDropout, false},
+                                                 {"encoder-stuck", FaultType::EncoderStuck, false},
+                                                 {"actuator-stuck", FaultType::ActuatorStuck, false},
+                                                 {"valve-stuck", FaultType::ActuatorStuck, true},
+                                                 {"supply-loss", FaultType::SupplyLoss, true},
+                                                 {"command-limit", FaultType::CommandLimit, false},
+                                                 {"muscle-leak", FaultType::MuscleLeak, true},
+                                                 {"muscle-burst", FaultType::MuscleBurst, true},
+                                                 {"valve-blockage", FaultType::ValveBlockage, true},
+                                                 {"encoder-slip", FaultType::EncoderSlip, false},
+                                                 {"encoder-gain", FaultType::EncoderGain, false},
+                                                 {"coupling-backlash", FaultType::CouplingBacklash, true}}};
+
+const FaultKind& fault_kind(ConfigSection& item) {
+  std::vector<std::string> names;
+  for (const auto& k : kFaultKinds) names.emplace_back(k.name);
+  const std::string t = item.choice("type", "encoder-dropout", names);
+  for (const auto& k : kFaultKinds)
+    if (t == k.name) return k;
+  return kFaultKinds[0];  // (choice() allowed only these)
+}
+
+// The fault models of issue 34 (docs/rig-robustness.md "Fault models"): what `value` is, its
+// bounds and its default (NaN: required).
+struct ValueSpec {
+  const char* what;
+  Range range;
+  double def;
+};
+bool is_model(FaultType t) {
+  return t == FaultType::MuscleLeak || t == FaultType::MuscleBurst || t == FaultType::ValveBlockage ||
+         t == FaultType::EncoderSlip || t == FaultType::EncoderGain || t == FaultType::CouplingBacklash;
+}
+ValueSpec model_value(FaultType t) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  switch (t) {
+    case FaultType::MuscleLeak:
+      return {"the leak's sonic conductance in m^3/(s Pa)", {0.0, 1e-6, true, false}, nan};
+    case FaultType::MuscleBurst:
+      return {"the burst's sonic conductance in m^3/(s Pa)", {0.0, 1e-6, true, false}, 2.75e-8};
+    case FaultType::ValveBlockage:
+      return {"the fraction of the valve's conductance left", {0.0, 1.0, true, false}, nan};
+    case FaultType::EncoderSlip:
+      return {"the angle the reading loses in rad", Range::closed(-2.0 * std::numbers::pi, 2.0 * std::numbers::pi),
+              nan};
+    case FaultType::EncoderGain:
+      return {"the gain's drift rate in 1/s", Range::closed(-1.0, 1.0), nan};
+    default:
+      return {"the dead band's width in rad", {0.0, 0.5, true, false}, nan};
+  }
+}
+
+void read_model_value(ConfigSection& item, const std::string& t, Fault& f) {
+  const ValueSpec v = model_value(f.type);
+  const std::string need = v.what + std::string(", ") + v.range.bound_text();
+  if (std::isnan(v.def) && !item.has("value")) item.fail("value", "required for " + t + ": " + need);
+  f.value = item.number("value", std::isnan(v.def) ? 0.0 : v.def);
+  if (!v.range.contains(f.value)) item.fail("value", t + " needs " + need + " (got " + number_text(f.value) + ")");
+}
+
+// `muscle` (muscle-leak, muscle-burst) and `ramp` (muscle-leak): refused on the other types.
+void read_leak_keys(ConfigSection& item, const std::string& t, Fault& f) {
+  if (f.type == FaultType::MuscleLeak || f.type == FaultType::MuscleBurst)
+    f.antagonist = item.choice("muscle", "agonist", {"agonist", "antagonist"}) == "antagonist";
+  else if (item.has("muscle"))
+    item.fail("muscle", "applies only to type muscle-leak or muscle-burst (agonist or antagonist; type is " + t + ")");
+  if (f.type == FaultType::MuscleLeak)
+    f.ramp = item.number("ramp", 0.0, {0.0, 1e7, false, false});
+  else if (item.has("ramp"))
+    item.fail("ramp", "applies only to type muscle-leak (the seconds to the full leak; type is " + t + ")");
+}
+
+// `value` of the first five types (encoder-dropout ... command-limit).
+void read_classic_value(ConfigSection& item, const std::string& t, Fault& f) {
+  const bool needs_value = f.type == FaultType::ActuatorStuck || f.type == FaultType::CommandLimit;
+  if (needs_value && !item.has("value"))
+    item.fail("value", t == "command-limit" ? "required: the largest |u - neutral| the actuator delivers"
+                                            : "required: the held input (volts for a valve, N m for torque)");
+  const double def = f.type == FaultType::SupplyLoss ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+  if (item.has("value") || f.type == FaultType::SupplyLoss)
+    f.value = item.number("value", std::isnan(def) ? 0.0 : def, {-1e7, 1e7, false, false});
+  if (f.type == FaultType::CommandLimit && !(f.value >= 0.0)) item.fail("value", "must be >= 0");
+  if (f.type == FaultType::SupplyLoss && f.value < 0.0) item.fail("value", "must be >= 0 Pa (gauge)");
+}
+
+}  // namespace
+
 void read_faults(ConfigSection& top, std::vector<Fault>& faults, std::size_t n, bool rig, double duration) {
   faults.clear();
   top.allow("faults");
@@ -70,29 +168,20 @@ void read_faults(ConfigSection& top, std::vector<Fault>& faults, std::size_t n, 
   if (!top.is_list("faults")) top.fail("faults", "expected a list of {type, joint, start, end, value}");
   for (auto& item : top.section_list("faults")) {
     Fault f;
-    const std::string t = item.choice(
-        "type", "encoder-dropout",
-        {"encoder-dropout", "encoder-stuck", "actuator-stuck", "valve-stuck", "supply-loss", "command-limit"});
-    f.type = t == "encoder-dropout"                        ? FaultType::EncoderDropout
-             : t == "encoder-stuck"                        ? FaultType::EncoderStuck
-             : t == "actuator-stuck" || t == "valve-stuck" ? FaultType::ActuatorStuck
-             : t == "supply-loss"                          ? FaultType::SupplyLoss
-                                                           : FaultType::CommandLimit;
-    if (t == "valve-stuck" && !rig) item.fail("type", "valve-stuck needs plant type pam-rig (use actuator-stuck)");
-    if (f.type == FaultType::SupplyLoss && !rig) item.fail("type", "supply-loss needs plant type pam-rig");
+    const FaultKind& k = fault_kind(item);
+    const std::string t = k.name;
+    f.type = k.type;
+    if (k.rig && !rig)
+      item.fail("type", t + " needs plant type pam-rig" + (t == "valve-stuck" ? " (use actuator-stuck)" : ""));
     f.joint = static_cast<std::size_t>(item.integer("joint", 1, 1, static_cast<long>(n)) - 1);
     f.start = item.number("start", 0.0, Range::non_negative());
     f.end = item.number("end", std::max(duration, f.start) + 1.0, Range::non_negative());
     if (!(f.end > f.start)) item.fail("end", "must be greater than start (" + std::to_string(f.start) + ")");
-    const bool needs_value = f.type == FaultType::ActuatorStuck || f.type == FaultType::CommandLimit;
-    if (needs_value && !item.has("value"))
-      item.fail("value", t == "command-limit" ? "required: the largest |u - neutral| the actuator delivers"
-                                              : "required: the held input (volts for a valve, N m for torque)");
-    const double def = f.type == FaultType::SupplyLoss ? 0.0 : std::numeric_limits<double>::quiet_NaN();
-    if (item.has("value") || f.type == FaultType::SupplyLoss)
-      f.value = item.number("value", std::isnan(def) ? 0.0 : def, {-1e7, 1e7, false, false});
-    if (f.type == FaultType::CommandLimit && !(f.value >= 0.0)) item.fail("value", "must be >= 0");
-    if (f.type == FaultType::SupplyLoss && f.value < 0.0) item.fail("value", "must be >= 0 Pa (gauge)");
+    if (is_model(f.type))
+      read_model_value(item, t, f);
+    else
+      read_classic_value(item, t, f);
+    read_leak_keys(item, t, f);
     item.finish();
     faults.push_back(f);
   }

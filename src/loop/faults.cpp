@@ -14,6 +14,18 @@ std::string_view to_string(FaultType f) noexcept {
       return "supply-loss";
     case FaultType::CommandLimit:
       return "command-limit";
+    case FaultType::MuscleLeak:
+      return "muscle-leak";
+    case FaultType::MuscleBurst:
+      return "muscle-burst";
+    case FaultType::ValveBlockage:
+      return "valve-blockage";
+    case FaultType::EncoderSlip:
+      return "encoder-slip";
+    case FaultType::EncoderGain:
+      return "encoder-gain";
+    case FaultType::CouplingBacklash:
+      return "coupling-backlash";
   }
   return "unknown";
 }

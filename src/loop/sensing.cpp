@@ -23,7 +23,9 @@ SimulatedSensors::SimulatedSensors(const SensorConfig& c, const std::vector<Faul
   if (c.encoder_counts < 0 || !(c.noise_std >= 0.0) || c.delay < 0 || !(c.pressure_noise_std >= 0.0))
     throw std::invalid_argument("SimulatedSensors: sensor settings out of range");
   for (const auto& f : faults) {
-    if (f.type != FaultType::EncoderDropout && f.type != FaultType::EncoderStuck) continue;
+    if (f.type != FaultType::EncoderDropout && f.type != FaultType::EncoderStuck && f.type != FaultType::EncoderSlip &&
+        f.type != FaultType::EncoderGain)
+      continue;
     if (f.joint >= joints) throw std::invalid_argument("SimulatedSensors: encoder fault on a joint out of range");
     faults_.push_back(f);
   }
@@ -64,6 +66,8 @@ void SimulatedSensors::read(double t, const Measurement& truth, std::span<const 
       if (f.joint != i || !f.active(t)) continue;
       if (f.type == FaultType::EncoderDropout) q = std::numeric_limits<double>::quiet_NaN();
       if (f.type == FaultType::EncoderStuck) q = std::isnan(f.value) ? stuck_value_[i] : f.value;
+      if (f.type == FaultType::EncoderSlip) q -= f.value;                        // lost `value` rad
+      if (f.type == FaultType::EncoderGain) q *= 1.0 + f.value * (t - f.start);  // drifting gain
     }
     if (std::isfinite(q)) stuck_value_[i] = q;
     out.q[idx(i)] = q;

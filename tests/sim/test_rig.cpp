@@ -200,6 +200,55 @@ TEST(RigScenario, BadRigInputNamesTheKey) {
   EXPECT_NE(msg("plant: {type: pam-rig, initial_q: [1.5, 0]}\n").find("plant.type"), std::string::npos);
 }
 
+TEST(RigScenario, BadFaultModelInputNamesTheKeyAndTheAllowedValues) {
+  auto msg = [](const std::string& faults) {
+    try {
+      (void)parse_scenario("plant: {type: pam-rig}\nfaults: [" + faults + "]\n", "rig.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto has = [](const std::string& m, const std::string& part) {
+    return m.find(part) != std::string::npos && m.find("rig.yaml") != std::string::npos;
+  };
+  EXPECT_TRUE(has(msg("{type: muscle-leak}"), "faults[0].value")) << msg("{type: muscle-leak}");
+  EXPECT_TRUE(has(msg("{type: muscle-leak}"), "required for muscle-leak: the leak's sonic conductance in m^3/(s Pa)"));
+  EXPECT_TRUE(has(msg("{type: muscle-leak, value: 1.0e-3}"), "in (0, 1e-06]"));
+  EXPECT_TRUE(has(msg("{type: muscle-burst, value: -1}"), "muscle-burst needs the burst's sonic conductance"));
+  EXPECT_TRUE(has(msg("{type: muscle-leak, value: 1.0e-9, muscle: biceps}"), "faults[0].muscle"));
+  EXPECT_TRUE(has(msg("{type: muscle-leak, value: 1.0e-9, muscle: biceps}"), "agonist, antagonist"));
+  EXPECT_TRUE(has(msg("{type: encoder-slip, value: 0.01, muscle: agonist}"), "faults[0].muscle"));
+  EXPECT_TRUE(has(msg("{type: encoder-slip, value: 0.01, muscle: agonist}"), "muscle-leak or muscle-burst"));
+  EXPECT_TRUE(has(msg("{type: muscle-burst, ramp: 1}"), "faults[0].ramp"));
+  EXPECT_TRUE(has(msg("{type: muscle-burst, ramp: 1}"), "applies only to type muscle-leak"));
+  EXPECT_TRUE(has(msg("{type: muscle-leak, value: 1.0e-9, ramp: -1}"), "faults[0].ramp"));
+  EXPECT_TRUE(
+      has(msg("{type: valve-blockage, value: 1.5}"), "the fraction of the valve's conductance left, in (0, 1]"));
+  EXPECT_TRUE(has(msg("{type: valve-blockage, value: 0}"), "faults[0].value"));
+  EXPECT_TRUE(has(msg("{type: valve-blockage}"), "required for valve-blockage"));
+  EXPECT_TRUE(has(msg("{type: encoder-slip, value: 7}"), "the angle the reading loses in rad"));
+  EXPECT_TRUE(has(msg("{type: encoder-gain, value: 2}"), "the gain's drift rate in 1/s, in [-1, 1]"));
+  EXPECT_TRUE(has(msg("{type: coupling-backlash, value: 0}"), "the dead band's width in rad, in (0, 0.5]"));
+  EXPECT_TRUE(has(msg("{type: coupling-backlash, value: 0.01, joint: 3}"), "faults[0].joint"));
+  EXPECT_EQ(msg("{type: muscle-leak, value: 1.0e-9, muscle: antagonist, ramp: 2}, {type: encoder-gain, value: 0.1}"),
+            "no error");
+  // The plant faults need the PAM rig; the encoder faults do not.
+  auto torque = [](const std::string& faults) {
+    try {
+      (void)parse_scenario("faults: [" + faults + "]\n", "arm.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const char* t : {"muscle-leak", "muscle-burst", "valve-blockage", "coupling-backlash"})
+    EXPECT_NE(torque(std::string("{type: ") + t + ", value: 0.01}").find(std::string(t) + " needs plant type pam-rig"),
+              std::string::npos)
+        << t;
+  EXPECT_EQ(torque("{type: encoder-slip, value: 0.01}, {type: encoder-gain, value: 0.01}"), "no error");
+}
+
 // Every controller keeps the nominal rig stable on the paper's step sequence (10 s: the first
 // step and back). Bound stated in docs/rig-robustness.md: no abort, no safe state, max|e| < 0.5 rad
 // for t >= 2 s (the rig's fuzzy and switching laws are far from the rigid-arm precision).

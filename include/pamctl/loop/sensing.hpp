@@ -5,7 +5,9 @@
 ///
 ///   y_k  = Q_enc( q(t_{k−d}) + n_k )          d = delay samples, n_k ~ N(0, σ²) seeded,
 ///                                             Q_enc = rounding to 2π/encoder_counts;
-///                                             then the encoder faults (dropout: NaN, stuck)
+///                                             then the encoder faults, in scenario order:
+///                                             dropout: NaN, stuck: held, slip: y − value,
+///                                             gain: y (1 + value (t − start))
 ///   ẏ_k  = q̇(t_{k−d}), LPF[(y_k − y_{k−1})/Ts], Levant's differentiator or a Kalman filter
 ///          on (q, q̇) with R = lsb²/12 + σ²   (VelocityEstimator, velocity.hpp)
 ///   p_k  = P(t_{k−d}) + n_p                   pressure sensors (PAM rig, sensors.pressure)
@@ -48,7 +50,8 @@ struct SensorConfig {
 
 class SimulatedSensors {
  public:
-  /// `faults`: the encoder faults among them are applied (others are ignored). `pressures`:
+  /// `faults`: the encoder faults among them (dropout, stuck, slip, gain) are applied (others
+  /// are ignored). `pressures`:
   /// pressure sensors to read (0 = none). Throws std::invalid_argument on settings out of range.
   SimulatedSensors(const SensorConfig& c, const std::vector<Fault>& faults, std::size_t joints, std::size_t pressures);
 

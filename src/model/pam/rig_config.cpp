@@ -87,6 +87,27 @@ void check_disturbances(const PamRigConfig& c) {
   }
 }
 
+// The injected hardware faults: joint, window and value of each.
+void check_faults(const PamRigConfig& c) {
+  using Kind = PamPlantFault::Kind;
+  for (std::size_t i = 0; i < c.faults.size(); ++i) {
+    const auto& f = c.faults[i];
+    const std::string p = "faults[" + std::to_string(i) + "]";
+    require(f.joint < c.joints.size(), p + ".joint",
+            "must name one of the " + std::to_string(c.joints.size()) + " joints");
+    require(finite(f.start) && !std::isnan(f.end) && f.end > f.start, p + ".end", "must be greater than start");
+    require(f.kind == Kind::Leak || f.kind == Kind::Blockage || f.kind == Kind::Backlash, p + ".kind",
+            "must be leak, blockage or backlash");
+    if (f.kind == Kind::Leak)
+      require(finite(f.value) && f.value > 0.0, p + ".value", "must be a sonic conductance > 0 m^3/(s Pa)");
+    if (f.kind == Kind::Blockage)
+      require(finite(f.value) && f.value > 0.0 && f.value <= 1.0, p + ".value", "must lie in (0, 1]");
+    if (f.kind == Kind::Backlash)
+      require(finite(f.value) && f.value > 0.0, p + ".value", "must be a dead-band width > 0 rad");
+    require(finite(f.ramp) && f.ramp >= 0.0, p + ".ramp", "must be >= 0 s");
+  }
+}
+
 // The pulley, the muscle and the pre-contraction of joint prefix `p` ("joints[j].").
 void check_muscle(const PamJointConfig& J, const std::string& p) {
   require(finite(J.pulley_radius) && J.pulley_radius > 0.0, p + "pulley_radius", "must be > 0 m");
@@ -179,6 +200,7 @@ void check_initial_state(const PamRigConfig& c, std::size_t j) {
 void PamRigConfig::validate() const {
   check_rig(*this);
   check_disturbances(*this);
+  check_faults(*this);
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const auto& J = joints[j];
     const std::string p = "joints[" + std::to_string(j) + "].";

@@ -84,6 +84,7 @@ class PamArmPlant final : public Plant {
     // derivative()'s configuration-only factors (pam::kernel), prepared in init().
     pam::kernel::MuscleFactors mf;
     pam::kernel::FlowShape flow;
+    pam::kernel::FlowShape leak_flow;  ///< a leak orifice's (PamPlantFault::Kind::Leak): b = 0.5, r_lam = 0.999
     pam::kernel::Opening open;
     double spool_rate = 0.0;  ///< 2π · valve bandwidth [1/s]
     double sqrt_temp = 1.0;   ///< sqrt(T0/T) of the ISO 6358 mass flow C ρ0 sqrt(T0/T)

@@ -36,6 +36,26 @@ struct PiecewiseLinear {
   [[nodiscard]] double operator()(double time) const noexcept;
 };
 
+/// A fault of the rig's hardware (the scenario's `faults:` muscle-leak, muscle-burst,
+/// valve-blockage and coupling-backlash, set by make_plant; docs/rig-robustness.md "Fault
+/// models"), active for t in [start, end):
+///   Leak:      an orifice of sonic conductance C(t) = value · min(1, (t − start)/ramp) (ramp 0:
+///              C = value) from the muscle to atmosphere; ISO 6358 flow with b = 0.5 (a sharp-edged
+///              hole) and the valve's laminar_ratio, subtracted from the chamber's mass flow
+///   Blockage:  the valve's metering edges (and their leakage) conduct value · C; a pressure
+///              regulator's response rate 1/τ1 is scaled by value
+///   Backlash:  a dead band of width `value` [rad] between the muscle pulley and the joint
+/// Several faults on one joint combine: leaks add, blockage scales multiply, the widest gap wins.
+struct PamPlantFault {
+  enum class Kind { Leak, Blockage, Backlash };
+  Kind kind = Kind::Leak;
+  std::size_t joint = 0;    ///< 0-based
+  bool antagonist = false;  ///< Leak: the antagonist's muscle (else the agonist's)
+  double start = 0.0, end = 1e300;
+  double value = 0.0;  ///< Leak: C [m³/(s Pa)], Blockage: scale in (0, 1], Backlash: width [rad]
+  double ramp = 0.0;   ///< Leak: seconds from 0 to value (0: abrupt)
+};
+
 enum class InitialPressure {
   /// Mean gauge pressure `initial_pressure`, split between the two muscles so that the net
   /// muscle torque balances gravity at q0 (zero torque without gravity). Default.
@@ -64,6 +84,7 @@ struct PamRigConfig {
   InitialPressure initial_mode = InitialPressure::Balanced;
   double initial_pressure = 2.0e5;        ///< initial (mean) muscle gauge pressure [Pa]
   std::vector<TorquePulse> disturbances;  ///< external torque pulses on the joints
+  std::vector<PamPlantFault> faults;      ///< injected hardware faults (none: the healthy rig)
 
   void validate() const;
   /// P_s(t), gauge [Pa].
