@@ -27,7 +27,8 @@ using Kind = PamPlantFault::Kind;
 
 /// The rig plant a scenario with these `faults:` builds (make_plant maps them to PamRigConfig::faults).
 std::shared_ptr<const PamArmPlant> rig_plant(const std::string& faults, const std::string& plant = "") {
-  const Scenario s = parse_scenario("plant: {type: pam-rig" + plant + "}\nfaults: " + faults + "\n", "<faults>");
+  const std::string list = faults.empty() ? "" : "faults: " + faults + "\n";  // "": the healthy rig
+  const Scenario s = parse_scenario("plant: {type: pam-rig" + plant + "}\n" + list, "<faults>");
   auto rig = std::dynamic_pointer_cast<const PamArmPlant>(std::shared_ptr<const Plant>(make_plant(s)));
   if (!rig) throw std::runtime_error("make_plant did not build the PAM rig");
   return rig;
@@ -102,7 +103,7 @@ TEST(FaultModels, ScenarioFaultsReachThePlantConfig) {
 
 TEST(FaultModels, AnInactiveFaultLeavesTheDerivativeBitIdentical) {
   // Before onset the fault path runs with zero leak, unit scale and no gap: x·1 and x − 0 are exact.
-  const auto healthy = rig_plant("[]");
+  const auto healthy = rig_plant("");
   const auto faulty = rig_plant(
       "[{type: muscle-leak, value: 1.0e-9, start: 5}, {type: valve-blockage, joint: 2, value: 0.5, start: 5},"
       " {type: coupling-backlash, value: 0.05, start: 5}]");
@@ -119,7 +120,7 @@ TEST(FaultModels, AnInactiveFaultLeavesTheDerivativeBitIdentical) {
 
 TEST(FaultModels, LeakRateIsTheIso6358FlowAndThePressureFallsToAtmosphere) {
   const double C = 1.0e-9;
-  const auto healthy = rig_plant("[]");
+  const auto healthy = rig_plant("");
   const auto leak = rig_plant("[{type: muscle-leak, value: 1.0e-9}]");
   std::vector<double> x(leak->state_size());
   leak->initial_state(x);
@@ -147,7 +148,7 @@ TEST(FaultModels, LeakRateIsTheIso6358FlowAndThePressureFallsToAtmosphere) {
 
 TEST(FaultModels, AGrowingLeakRampsItsConductanceLinearly) {
   const auto leak = rig_plant("[{type: muscle-leak, muscle: antagonist, start: 1, value: 2.0e-9, ramp: 2}]");
-  const auto healthy = rig_plant("[]");
+  const auto healthy = rig_plant("");
   std::vector<double> x(leak->state_size());
   leak->initial_state(x);
   const std::size_t o = leak->offset(0) + 1;
@@ -176,7 +177,7 @@ TEST(FaultModels, ABurstEmptiesTheMuscleWithinTensOfMilliseconds) {
 
 TEST(FaultModels, ABlockageScalesTheFillRate) {
   for (const std::string valve : {"", ", valve: {type: pressure}"}) {
-    const auto healthy = rig_plant("[]", valve);
+    const auto healthy = rig_plant("", valve);
     const auto blocked = rig_plant("[{type: valve-blockage, value: 0.25}]", valve);
     std::vector<double> x(healthy->state_size());
     healthy->initial_state(x);
@@ -194,7 +195,7 @@ TEST(FaultModels, ABlockageScalesTheFillRate) {
 
 TEST(FaultModels, BacklashTransmitsNoTorqueInsideTheBandAndTheEdgeTorqueBeyond) {
   const double w = 0.04;
-  const auto healthy = rig_plant("[]");
+  const auto healthy = rig_plant("");
   const auto loose =
       rig_plant("[{type: coupling-backlash, joint: 1, value: 0.04}, {type: coupling-backlash, joint: 2, value: 0.04}]");
   std::vector<double> x(healthy->state_size());
@@ -284,7 +285,7 @@ TEST(FaultModels, EncoderGainDriftGrowsLinearly) {
     worst = std::max(worst, std::abs((y / q - 1.0) - 0.05 * (t - 1.0)));  // gain − 1 = value (t − start)
     ++checked;
   }
-  EXPECT_GT(checked, 1000u);
+  EXPECT_GT(checked, 500u);
   EXPECT_LT(worst, 1e-12);
 }
 

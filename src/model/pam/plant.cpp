@@ -181,8 +181,8 @@ bool backlash(const PamJointConfig& J, const pam::MuscleConstants& mc, const pam
 
 // Pressure regulators: setpoint from the (lagged) command, lag τ1 with a hysteresis band (rate
 // scaled by a blockage), minus a leak. out: Ṗ_ag, Ṗ_an, ξ̇.
-void regulator_rates(const ValveParams& V, double p_range, const pam::kernel::FlowShape& leak_flow, const Air& a,
-                     double u, double xi, const Chambers& c, const JointFault* f, double* out) noexcept {
+inline void regulator_rates(const ValveParams& V, double p_range, const pam::kernel::FlowShape& leak_flow, const Air& a,
+                            double u, double xi, const Chambers& c, const JointFault& f, double* out) noexcept {
   const auto& G = V.regulator;
   const double xc = pam::local::regulator_command(V, u);
   out[2] = G.order == 2 ? (xc - xi) / G.command_time_constant : 0.0;
@@ -193,10 +193,8 @@ void regulator_rates(const ValveParams& V, double p_range, const pam::kernel::Fl
   const double half = 0.5 * G.hysteresis * pr, w = G.blend * pr;
   double r_ag = pam::smooth_dead_zone(set_ag - (c.p_ag - a.patm), half, w) / G.time_constant;
   double r_an = pam::smooth_dead_zone(set_an - (c.p_an - a.patm), half, w) / G.time_constant;
-  if (f) {
-    r_ag = f->scale * r_ag - a.npoly / c.V_ag * (a.RT * pam::kernel::mass_flow(f->leak_ag, c.p_ag, a.patm, leak_flow));
-    r_an = f->scale * r_an - a.npoly / c.V_an * (a.RT * pam::kernel::mass_flow(f->leak_an, c.p_an, a.patm, leak_flow));
-  }
+  r_ag = f.scale * r_ag - a.npoly / c.V_ag * (a.RT * pam::kernel::mass_flow(f.leak_ag, c.p_ag, a.patm, leak_flow));
+  r_an = f.scale * r_an - a.npoly / c.V_an * (a.RT * pam::kernel::mass_flow(f.leak_an, c.p_an, a.patm, leak_flow));
   out[0] = r_ag - a.npoly * c.p_ag * c.Vd_ag / c.V_ag;
   out[1] = r_an - a.npoly * c.p_an * c.Vd_an / c.V_an;
 }
@@ -204,27 +202,24 @@ void regulator_rates(const ValveParams& V, double p_range, const pam::kernel::Fl
 // Flow valve: the spool (first order towards the normalised command) and the ISO 6358 flows
 // through its metering edges (ξ > 0 opens supply → agonist and antagonist → exhaust, ξ < 0 the
 // others; conductance scaled by a blockage), minus the leaks, into the polytropic chambers.
-void flow_rates(const ValveParams& V, double spool_rate, const pam::kernel::Opening& open,
-                const pam::kernel::FlowShape& flow, const pam::kernel::FlowShape& leak_flow, double sq, const Air& a,
-                double u, double xi, const Chambers& c, const JointFault* f, double* out) noexcept {
+inline void flow_rates(const ValveParams& V, double spool_rate, const pam::kernel::Opening& open,
+                       const pam::kernel::FlowShape& flow, const pam::kernel::FlowShape& leak_flow, double sq,
+                       const Air& a, double u, double xi, const Chambers& c, const JointFault& f,
+                       double* out) noexcept {
   const double uc = std::clamp(u, V.u_min, V.u_max) - V.u_centre;
   double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
   if (V.invert) s = -s;
   out[2] = spool_rate * (s - xi);
   const double op = pam::kernel::valve_opening(xi, open), on = pam::kernel::valve_opening(-xi, open);
   const double Cm = V.sonic_conductance, Cl = V.leakage_conductance, rho0 = a.rho0;
-  double sc_p = (Cm * op + Cl) * rho0 * sq, sc_n = (Cm * on + Cl) * rho0 * sq;  // C ρ0 sqrt(T0/T)
-  if (f) {
-    sc_p *= f->scale;
-    sc_n *= f->scale;
-  }
+  const double sc_p = (Cm * op + Cl) * rho0 * sq * f.scale, sc_n = (Cm * on + Cl) * rho0 * sq * f.scale;
   const double ps = a.ps, patm = a.patm;
-  double md_ag = pam::kernel::mass_flow(sc_p, ps, c.p_ag, flow) - pam::kernel::mass_flow(sc_n, c.p_ag, patm, flow);
-  double md_an = pam::kernel::mass_flow(sc_n, ps, c.p_an, flow) - pam::kernel::mass_flow(sc_p, c.p_an, patm, flow);
-  if (f) {
-    md_ag -= pam::kernel::mass_flow(f->leak_ag, c.p_ag, patm, leak_flow);
-    md_an -= pam::kernel::mass_flow(f->leak_an, c.p_an, patm, leak_flow);
-  }
+  const double md_ag = pam::kernel::mass_flow(sc_p, ps, c.p_ag, flow) -
+                       pam::kernel::mass_flow(sc_n, c.p_ag, patm, flow) -
+                       pam::kernel::mass_flow(f.leak_ag, c.p_ag, patm, leak_flow);
+  const double md_an = pam::kernel::mass_flow(sc_n, ps, c.p_an, flow) -
+                       pam::kernel::mass_flow(sc_p, c.p_an, patm, flow) -
+                       pam::kernel::mass_flow(f.leak_an, c.p_an, patm, leak_flow);
   out[0] = a.npoly / c.V_ag * (a.RT * md_ag - c.p_ag * c.Vd_ag);  // pam::pressure_rate with R_gas T prepared
   out[1] = a.npoly / c.V_an * (a.RT * md_an - c.p_an * c.Vd_an);
 }
@@ -236,14 +231,13 @@ double PamArmPlant::force(const JointData& d, double p_abs, double eps, double d
   return muscle_tension(d.mc, d.mf, d.slip, cfg_.atmospheric_pressure, p_abs, eps, deps, z, h);
 }
 
-// The faults' path (cfg_.faults not empty) adds their terms; without faults every floating-point
-// operation is the healthy rig's, in the same order.
-void PamArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
-                             std::span<double> dx) const noexcept {
+// derivative() with the plant faults of cfg_.faults (docs/rig-robustness.md "Fault models"): the
+// healthy terms with the leaks' flows, the blockage's scale and the backlash's pulley added.
+void PamArmPlant::faulty_rates(double t, std::span<const double> x, std::span<const double> u,
+                               std::span<double> dx) const noexcept {
   const std::size_t n = n_;
   const double patm = cfg_.atmospheric_pressure;
   const Air air{patm, patm + cfg_.supply_at(t), cfg_.polytropic_index, cfg_.gas_constant * cfg_.temperature, gas_.rho0};
-  const bool faulty = !cfg_.faults.empty();
   std::array<double, kMaxJoints> tau{};
   for (std::size_t j = 0; j < n; ++j) {
     const auto& J = cfg_.joints[j];
@@ -253,19 +247,18 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
     Chambers c{std::max(x[o], 1.0), std::max(x[o + 1], 1.0), 0.0, 0.0, 0.0, 0.0};
     const double* z_ag = x.data() + o + 3;
     const double* z_an = z_ag + N;
-    const JointFault f = faulty ? joint_fault(cfg_.faults, j, t, gas_.rho0 * d.sqrt_temp) : JointFault{};
     Strain e = strain(J, d.mc.l0, th, dth);
+    const JointFault f = joint_fault(cfg_.faults, j, t, gas_.rho0 * d.sqrt_temp);
     bool transmit = true;
-    if (faulty && f.gap > 0.0) transmit = backlash(J, d.mc, d.mf, d.slip, patm, f.gap, th, dth, c, z_ag, z_an, e);
+    if (f.gap > 0.0) transmit = backlash(J, d.mc, d.mf, d.slip, patm, f.gap, th, dth, c, z_ag, z_an, e);
     c.V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e.ag) + d.mc.dead_volume;
     c.V_an = pam::kernel::muscle_volume(d.mc, d.mf, e.an) + d.mc.dead_volume;
     c.Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e.ag) * e.d_ag;
     c.Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e.an) * e.d_an;
-    const JointFault* fp = faulty ? &f : nullptr;
     if (J.valve.type == ValveType::Pressure)
-      regulator_rates(J.valve, d.p_range, d.leak_flow, air, u[j], x[o + 2], c, fp, dx.data() + o);
+      regulator_rates(J.valve, d.p_range, d.leak_flow, air, u[j], x[o + 2], c, f, dx.data() + o);
     else
-      flow_rates(J.valve, d.spool_rate, d.open, d.flow, d.leak_flow, d.sqrt_temp, air, u[j], x[o + 2], c, fp,
+      flow_rates(J.valve, d.spool_rate, d.open, d.flow, d.leak_flow, d.sqrt_temp, air, u[j], x[o + 2], c, f,
                  dx.data() + o);
     if (N > 0) {
       pam::local::slip_rates(d.slip, z_ag, e.d_ag, dx.data() + o + 3);
@@ -274,6 +267,85 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
     const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, c.p_ag, e.ag, e.d_ag, z_ag, J.hysteresis);
     const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, c.p_an, e.an, e.d_an, z_an, J.hysteresis);
     tau[j] = (transmit ? J.pulley_radius * (F_ag - F_an) : 0.0) - pam::local::joint_friction(J.friction, dth);
+    if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
+    dx[j] = dth;
+  }
+  const auto ni = idx(n);
+  const Eigen::Map<const Eigen::VectorXd> q(x.data(), ni), dq(x.data() + n, ni), tv(tau.data(), ni);
+  Eigen::Map<Eigen::VectorXd> ddq(dx.data() + n, ni);
+  arm_->forward_dynamics(q, dq, tv, ddq);
+}
+
+void PamArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
+                             std::span<double> dx) const noexcept {
+  if (!cfg_.faults.empty()) return faulty_rates(t, x, u, dx);  // (the healthy rig's operations below, unchanged)
+  const std::size_t n = n_;
+  const double patm = cfg_.atmospheric_pressure;
+  const double ps = patm + cfg_.supply_at(t);
+  const double npoly = cfg_.polytropic_index, RT = cfg_.gas_constant * cfg_.temperature;
+  std::array<double, kMaxJoints> tau{};
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto& J = cfg_.joints[j];
+    const auto& d = jd_[j];
+    const auto& V = J.valve;
+    const std::size_t o = d.offset, N = d.slip.size();
+    const double R = J.pulley_radius, l0 = d.mc.l0;
+    const double th = x[j] - J.neutral_angle, dth = x[n + j];
+    const double e_ag = J.kappa0 + R * th / l0, e_an = J.kappa0 - R * th / l0;
+    const double de_ag = R * dth / l0, de_an = -de_ag;
+    const double p_ag = std::max(x[o], 1.0), p_an = std::max(x[o + 1], 1.0), xi = x[o + 2];
+    const double* z_ag = x.data() + o + 3;
+    const double* z_an = z_ag + N;
+
+    if (V.type == ValveType::Pressure) {
+      // One regulator per muscle: setpoint from the (lagged) command, lag τ1 with a hysteresis band.
+      const auto& G = V.regulator;
+      const double xc = pam::local::regulator_command(V, u[j]);
+      dx[o + 2] = G.order == 2 ? (xc - xi) / G.command_time_constant : 0.0;
+      const double c = G.order == 2 ? xi : xc;
+      const double cap = std::max(0.0, ps - patm), pr = d.p_range;
+      const double set_ag = std::min(pr * pam::local::regulator_shape(c, G.dead_band), cap);
+      const double set_an = std::min(pr * pam::local::regulator_shape(1.0 - c, G.dead_band), cap);
+      const double half = 0.5 * G.hysteresis * pr, w = G.blend * pr;
+      const double V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e_ag) + d.mc.dead_volume;
+      const double V_an = pam::kernel::muscle_volume(d.mc, d.mf, e_an) + d.mc.dead_volume;
+      const double Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_ag) * de_ag;
+      const double Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_an) * de_an;
+      dx[o] = pam::smooth_dead_zone(set_ag - (p_ag - patm), half, w) / G.time_constant - npoly * p_ag * Vd_ag / V_ag;
+      dx[o + 1] =
+          pam::smooth_dead_zone(set_an - (p_an - patm), half, w) / G.time_constant - npoly * p_an * Vd_an / V_an;
+    } else {
+      // Spool: first order towards the normalised command.
+      const double uc = std::clamp(u[j], V.u_min, V.u_max) - V.u_centre;
+      double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
+      if (V.invert) s = -s;
+      dx[o + 2] = d.spool_rate * (s - xi);
+
+      // Metering edges: ξ > 0 opens supply → agonist and antagonist → exhaust, ξ < 0 the others.
+      const double op = pam::kernel::valve_opening(xi, d.open);
+      const double on = pam::kernel::valve_opening(-xi, d.open);
+      const double Cm = V.sonic_conductance, Cl = V.leakage_conductance, rho0 = gas_.rho0, sq = d.sqrt_temp;
+      const double sc_p = (Cm * op + Cl) * rho0 * sq, sc_n = (Cm * on + Cl) * rho0 * sq;  // C ρ0 sqrt(T0/T)
+      const double md_ag =
+          pam::kernel::mass_flow(sc_p, ps, p_ag, d.flow) - pam::kernel::mass_flow(sc_n, p_ag, patm, d.flow);
+      const double md_an =
+          pam::kernel::mass_flow(sc_n, ps, p_an, d.flow) - pam::kernel::mass_flow(sc_p, p_an, patm, d.flow);
+
+      const double V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e_ag) + d.mc.dead_volume;
+      const double V_an = pam::kernel::muscle_volume(d.mc, d.mf, e_an) + d.mc.dead_volume;
+      const double Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_ag) * de_ag;
+      const double Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e_an) * de_an;
+      dx[o] = npoly / V_ag * (RT * md_ag - p_ag * Vd_ag);  // pam::pressure_rate with R_gas T prepared
+      dx[o + 1] = npoly / V_an * (RT * md_an - p_an * Vd_an);
+    }
+
+    if (N > 0) {
+      pam::local::slip_rates(d.slip, z_ag, de_ag, dx.data() + o + 3);
+      pam::local::slip_rates(d.slip, z_an, de_an, dx.data() + o + 3 + N);
+    }
+    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
+    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an, J.hysteresis);
+    tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, dth);
     if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
     dx[j] = dth;
   }

@@ -90,6 +90,9 @@ class PamArmPlant final : public Plant {
     double sqrt_temp = 1.0;   ///< sqrt(T0/T) of the ISO 6358 mass flow C ρ0 sqrt(T0/T)
   };
   void init();
+  /// derivative() with the plant faults of cfg_.faults (derivative() itself runs the healthy rig).
+  void faulty_rates(double t, std::span<const double> x, std::span<const double> u,
+                    std::span<double> dx) const noexcept;
   [[nodiscard]] double force(const JointData& d, double p_abs, double eps, double deps, const double* z,
                              const HysteresisParams& h) const noexcept;
 
