@@ -102,19 +102,26 @@ TEST(FaultModels, ScenarioFaultsReachThePlantConfig) {
 }
 
 TEST(FaultModels, AnInactiveFaultLeavesTheDerivativeBitIdentical) {
-  // Before onset the fault path runs with zero leak, unit scale and no gap: x·1 and x − 0 are exact.
-  const auto healthy = rig_plant("");
-  const auto faulty = rig_plant(
-      "[{type: muscle-leak, value: 1.0e-9, start: 5}, {type: valve-blockage, joint: 2, value: 0.5, start: 5},"
-      " {type: coupling-backlash, value: 0.05, start: 5}]");
-  std::vector<double> x(healthy->state_size());
-  healthy->initial_state(x);
-  x[2] = 0.3;
-  x[healthy->offset(0) + 2] = 0.4;  // spool open: both edges conduct
-  x[healthy->offset(1) + 2] = -0.7;
-  for (const double t : {0.0, 4.999}) {
-    const auto a = derivative(*healthy, t, x, {8.0, 2.0}), b = derivative(*faulty, t, x, {8.0, 2.0});
-    for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "state " << i << " at t = " << t;
+  // Before onset the fault path (PamArmPlant::faulty_rates) runs with zero leak, unit scale and
+  // no gap: x·1 and x − 0 are exact, so it gives the healthy derivative bit for bit, for both valve types.
+  for (const std::string valve : {"", ", valve: {type: pressure}"}) {
+    const auto healthy = rig_plant("", valve);
+    const auto faulty = rig_plant(
+        "[{type: muscle-leak, value: 1.0e-9, start: 5}, {type: valve-blockage, joint: 2, value: 0.5, start: 5},"
+        " {type: coupling-backlash, value: 0.05, start: 5}]",
+        valve);
+    std::vector<double> x(healthy->state_size());
+    healthy->initial_state(x);
+    x[2] = 0.3;
+    x[healthy->offset(0) + 2] = 0.4;  // spool open (flow) / lagged command (pressure)
+    x[healthy->offset(1) + 2] = -0.7;
+    for (const double t : {0.0, 4.999}) {
+      const auto a = derivative(*healthy, t, x, {8.0, 2.0}), b = derivative(*faulty, t, x, {8.0, 2.0});
+      for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << valve << " state " << i << " at t = " << t;
+    }
+    // and after onset it differs
+    const auto a = derivative(*healthy, 5.0, x, {8.0, 2.0}), b = derivative(*faulty, 5.0, x, {8.0, 2.0});
+    EXPECT_NE(a[healthy->offset(0)], b[healthy->offset(0)]) << valve;
   }
 }
 
