@@ -52,6 +52,10 @@ else
   old="$work/build/pamctl"
 fi
 
+# The fault scenarios turn the fault diagnosis on (fdi:, issue 34), which REVs before it do not
+# read: the stuck-encoder case runs the scenario without it, so that it keeps checking the
+# supervisor's limit checks against REV.
+grep -v -e '^fdi:' -e '^# The fault diagnosis' scenarios/faults/encoder-stuck.yaml >"$work/encoder-stuck-limit-checks.yaml"
 # name | arguments (run from the repository root). REV must know every controller named here
 # (sta exists from f95bb0b on; compare an older REV with the list of its time).
 cases=(
@@ -62,7 +66,7 @@ cases=(
   "eafsmc-literal|run scenarios/paper-eafsmc-literal.yaml --no-plots"
   "ellipse|run paper-ellipse --no-plots"
   "arm3|run scenarios/arm3-eafsmc.yaml --no-plots"
-  "fault-stuck|run scenarios/faults/encoder-stuck.yaml --no-plots"
+  "fault-stuck|run $work/encoder-stuck-limit-checks.yaml --no-plots"
   "rig-nominal|compare scenarios/robustness/nominal.yaml --controllers smc,eafsmc,fsmc,sofsmc,asofsmc,fcmac-smc,pid,ctc,sta --no-plots"
   "steps-compare|compare paper-steps --controllers smc,fsmc,asofsmc,pid,ctc,eafsmc --no-plots"
   "rig-observer|run scenarios/rig-paper-observer.yaml --no-plots"

@@ -7,5 +7,7 @@ plant:
 sensors: {noise_std: 2.0e-4, noise_seed: 3}
 controller:
   type: eafsmc
+# The fault diagnosis (docs/fault-diagnosis.md) before the supervisor's limit checks.
+fdi: {enabled: true}
 faults:
   - {type: muscle-leak, joint: 1, muscle: agonist, start: 6.0, value: 1.0e-9, ramp: 2.0}

@@ -12,7 +12,8 @@ PamRigConfig nominal(PamRigConfig c) {
   c.supply_schedule = {};
   c.supply_hook = nullptr;
   c.disturbances.clear();
-  c.payload = 0.0;  // the arm a momentum residual uses (model()) knows no payload
+  c.faults.clear();  // the injected plant faults (a simulated fault is what the model does not know)
+  c.payload = 0.0;   // the arm a momentum residual uses (model()) knows no payload
   return c;
 }
 

@@ -85,6 +85,7 @@ FaultDiagnoser::FaultDiagnoser(const Plant& plant, const FdiConfig& c, const Fdi
   tests_ = std::make_unique<Tests>(n_, c);
   const double lsb = sensors.angle_resolution, noise = sensors.angle_noise;
   sigma_q_ = c.angle_sigma > 0.0 ? c.angle_sigma : std::max(c.angle_floor, std::sqrt(lsb * lsb / 12.0 + noise * noise));
+  count_ = lsb > 0.0 ? lsb : sigma_q_;
   sigma_q_ *= motion_->sigma_factor();
   sigma_p_ = (c.pressure_sigma > 0.0 ? c.pressure_sigma : std::max(c.pressure_floor, sensors.pressure_noise)) *
              (chambers_ ? chambers_->sigma_factor() : 1.0);
@@ -93,7 +94,11 @@ FaultDiagnoser::FaultDiagnoser(const Plant& plant, const FdiConfig& c, const Fdi
   u_.assign(n_, 0.0);
   p_.assign(2 * n_, 0.0);
   tau_hat_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_));
+  delay_ = sensors.delay > 0 ? static_cast<std::size_t>(sensors.delay) : 0;
+  sent_.assign((delay_ + 1) * n_, std::numeric_limits<double>::quiet_NaN());
+  u_old_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_));
   sig_.assign(n_, JointSignature{});
+  frozen_.assign(n_, Frozen{});
 }
 
 FaultDiagnoser::~FaultDiagnoser() = default;
@@ -109,7 +114,10 @@ void FaultDiagnoser::reset(const Measurement& m) noexcept {
   motion_->reset(m.q, m.dq);
   tests_->reset();
   std::fill(sig_.begin(), sig_.end(), JointSignature{});
+  for (std::size_t j = 0; j < n_; ++j) frozen_[j] = Frozen{m.q[idx(j)], 0.0, 0, false};
   tau_hat_.setZero();
+  std::fill(sent_.begin(), sent_.end(), std::numeric_limits<double>::quiet_NaN());
+  head_ = 0;
   started_ = false;
   first_alarm_ = first_ever_ = -1.0;
   decided_ = {};
@@ -136,15 +144,63 @@ void FaultDiagnoser::torque_estimate(const Measurement& y, CVecRef u) noexcept {
         rig_->muscle_torque(xs_, j) - pam::joint_friction(rig_->config().joints[j].friction, y.dq[idx(j)]);
 }
 
+// A reading that stops changing while the arm moved: after n unchanged samples (t_f = n Ts) from
+// a velocity v0, the arm has covered at least D = |v0| t_f − ½ a_max t_f² with the fastest stop
+// the joint can make, a_max = (τ_cap + σ_τ + ρ τ_cap)/M_jj: τ_cap the largest muscle torque at
+// this angle (one muscle at the supply pressure, the other exhausted; a torque-driven arm:
+// 2 |τ̂|), M_jj the nominal inertia (a payload only adds to it). D beyond frozen_counts counts is an encoder
+// that no longer measures (a healthy encoder changes its reading within one count of motion).
+// Off unless fdi.frozen_counts > 0: the α-β velocity v0 is too noisy for it yet (see the header).
+bool FaultDiagnoser::frozen_test(std::size_t j, double q) noexcept {
+  Frozen& f = frozen_[j];
+  const double v_before = motion_->velocity()[idx(j)];  // (read before this sample's update)
+  if (q != f.q) {
+    f = Frozen{q, v_before, 0, false};
+    return false;
+  }
+  ++f.samples;
+  const double tf = static_cast<double>(f.samples) * period_;
+  const double cap = torque_cap(j);
+  const double a_max = (cap + c_.torque_sigma + c_.torque_relative * cap) / motion_->inertia(j);
+  const double covered = std::abs(f.v0) * tf - 0.5 * a_max * tf * tf;
+  f.alarm = f.alarm || (c_.frozen_counts > 0.0 && covered > c_.frozen_counts * count_);
+  return f.alarm;
+}
+
+double FaultDiagnoser::torque_cap(std::size_t j) noexcept {
+  if (!rig_) return 2.0 * std::abs(tau_hat_[idx(j)]);
+  const auto& cfg = rig_->config();
+  const double supply = cfg.supply_pressure + cfg.atmospheric_pressure, atm = cfg.atmospheric_pressure;
+  const std::size_t o = rig_->offset(j);
+  const double ag = xs_[o], an = xs_[o + 1];  // xs_ holds this sample's state (torque_estimate)
+  xs_[o] = supply;
+  xs_[o + 1] = atm;
+  const double up = std::abs(rig_->muscle_torque(xs_, j));
+  xs_[o] = atm;
+  xs_[o + 1] = supply;
+  const double down = std::abs(rig_->muscle_torque(xs_, j));
+  xs_[o] = ag;
+  xs_[o + 1] = an;
+  return std::max(up, down);
+}
+
 bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) noexcept {
   const double dt = started_ && t > t_prev_ ? t - t_prev_ : period_;
   if (!started_) t0_ = t;
   started_ = true;
   t_prev_ = t;
+  // The ring of sent inputs: push the last one, read the one the delayed reading answers.
+  for (std::size_t j = 0; j < n_; ++j) sent_[head_ * n_ + j] = u_applied[idx(j)];
+  head_ = (head_ + 1) % (delay_ + 1);
+  for (std::size_t j = 0; j < n_; ++j) u_old_[idx(j)] = sent_[head_ * n_ + j];
+  if (!u_old_.allFinite()) {  // the first delay samples: no input that old yet
+    t_prev_ = t;
+    return false;
+  }
   if (!y.q.allFinite() || !y.dq.allFinite()) return false;  // the supervisor's (NotFinite)
   for (std::size_t j = 0; j < n_; ++j) {
     q_[j] = y.q[idx(j)];
-    u_[j] = u_applied[idx(j)];
+    u_[j] = u_old_[idx(j)];
   }
   const bool sensed = pressures_ && y.p.size() == static_cast<Eigen::Index>(2 * n_) && y.p.allFinite();
   if (chambers_) {
@@ -152,7 +208,9 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
     chambers_->update(q_, u_, sensed ? std::span<const double>(p_) : std::span<const double>(), dt);
   }
   if (pressures_ && !sensed) return false;
-  torque_estimate(y, u_applied);
+  torque_estimate(y, u_old_);
+  for (std::size_t j = 0; j < n_; ++j)  // before the update: v̂ as it stood before this reading
+    frozen_test(j, q_[j]);
   motion_->update(y.q, y.dq, tau_hat_, dt);
 
   Tests& T = *tests_;
@@ -160,14 +218,18 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
   bool any = false;
   for (std::size_t j = 0; j < n_; ++j) {
     const auto J = idx(j);
-    T.z_enc[j] = motion_->innovation()[J] / sigma_q_;
-    T.z_tau[j] = motion_->torque_residual()[J] / (c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[J]));
+    // The torque the model may miss (σ_τ + ρ|τ̂|) scales both the torque residual and, through the
+    // predictor's sensitivity to it, the encoder residual's model part.
+    const double torque_scale = c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[J]);
+    T.z_enc[j] = motion_->innovation()[J] / (sigma_q_ + motion_->torque_sensitivity(j) * torque_scale);
+    T.z_tau[j] = motion_->torque_residual()[J] / torque_scale;
     if (chambers_ && sensed) {
       T.z_ag[j] = chambers_->innovation(2 * j) / sigma_p_;
       T.z_an[j] = chambers_->innovation(2 * j + 1) / sigma_p_;
     }
     if (!armed) continue;
     any |= T.enc[j].update(T.z_enc[j]);
+    any |= frozen_[j].alarm;
     any |= T.tau[j].update(T.z_tau[j]);
     if (chambers_ && sensed) {
       any |= T.ag[j].update(T.z_ag[j]);
@@ -198,7 +260,7 @@ void FaultDiagnoser::decide(double t) noexcept {
   const Tests& T = *tests_;
   const auto sign = [](const Cusum& c) { return c.alarm() ? c.sign() : 0; };
   for (std::size_t j = 0; j < n_; ++j) {
-    sig_[j].encoder = sign(T.enc[j]);
+    sig_[j].encoder = frozen_[j].alarm ? -1 : sign(T.enc[j]);
     sig_[j].agonist = sign(T.ag[j]);
     sig_[j].antagonist = sign(T.an[j]);
     sig_[j].torque = sign(T.tau[j]);

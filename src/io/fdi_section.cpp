@@ -33,6 +33,7 @@ void read_fdi(ConfigSection& top, fdi::FdiConfig& f) {
   f.angle_floor = sec.number("angle_floor", f.angle_floor, Range::positive());
   f.torque_sigma = sec.number("torque_sigma", f.torque_sigma, Range::positive());
   f.torque_relative = sec.number("torque_relative", f.torque_relative, Range::non_negative());
+  f.frozen_counts = sec.number("frozen_counts", f.frozen_counts, {0.0, 1e6, false, false});
   read_cusum(sec, "encoder", f.encoder);
   read_cusum(sec, "chamber", f.chamber);
   read_cusum(sec, "torque", f.torque);

@@ -17,6 +17,7 @@ std::unique_ptr<fdi::FaultDiagnoser> make_diagnoser(const Plant& plant, const Lo
   s.angle_resolution = cfg.sensors.resolution();
   s.angle_noise = cfg.sensors.noise_std;
   s.pressure_noise = cfg.sensors.pressure_noise_std;
+  s.delay = cfg.sensors.delay;
   return std::make_unique<fdi::FaultDiagnoser>(plant, cfg.fdi, s, cfg.period);
 }
 

@@ -211,10 +211,14 @@ struct Case {
 };
 
 TEST(FdiLoop, IsolatesEachFaultOfTheScenariosQuickly) {
+  // Onset 6 s; the supervisor alone reacts 0.5-5 s later (docs/fault-diagnosis.md, the table).
   const Case cases[] = {
-      {"{type: encoder-stuck, joint: 2, start: 6.0}", "encoder", 2, 0.1},
-      {"{type: valve-stuck, joint: 1, start: 6.0, value: 7.0}", "valve", 1, 0.02},
-      {"{type: supply-loss, joint: 1, start: 6.0, value: 0.0}", "supply", 1, 0.1},
+      {"{type: valve-stuck, joint: 1, start: 6.0, value: 7.0}", "valve", 1, 0.01},
+      {"{type: supply-loss, joint: 1, start: 6.0, value: 0.0}", "supply", 1, 0.015},
+      {"{type: muscle-burst, joint: 1, muscle: agonist, start: 6.0}", "muscle-agonist", 1, 0.01},
+      {"{type: muscle-leak, joint: 2, muscle: antagonist, start: 6.0, value: 5.0e-9}", "muscle-antagonist", 2, 0.1},
+      {"{type: valve-blockage, joint: 2, start: 6.0, value: 0.2}", "valve", 2, 0.03},
+      {"{type: encoder-slip, joint: 1, start: 6.0, value: 0.02}", "encoder", 1, 0.005},
   };
   for (const Case& c : cases) {
     const RunOutcome r = fault_run(c.fault);
@@ -228,6 +232,23 @@ TEST(FdiLoop, IsolatesEachFaultOfTheScenariosQuickly) {
     EXPECT_LE(r.sim.safe_state_time, 6.0 + c.max_delay) << c.fault << ": " << r.sim.fault_reason;
     EXPECT_NE(r.sim.fault_reason.find("fault diagnosis: "), std::string::npos) << r.sim.fault_reason;
   }
+}
+
+TEST(FdiLoop, AFrozenReadingWhileTheArmMovesIsTheEncoders) {
+  // Off by default (fdi.frozen_counts: 0): the chamber residuals then see the stuck encoder's
+  // wrong volumes first and name the valve (a known misisolation, docs/fault-diagnosis.md).
+  const char* stuck = "{type: encoder-stuck, joint: 2, start: 6.0}";
+  const RunOutcome off = fault_run(stuck);
+  EXPECT_EQ(off.sim.fdi.component, "valve") << off.sim.fdi.detail;
+  EXPECT_LE(off.sim.safe_state_time, 6.05);
+  const std::string yaml =
+      "plant: {type: pam-rig}\nsensors: {noise_std: 2.0e-4, noise_seed: 3}\ncontroller: {type: eafsmc}\n"
+      "simulation: {duration: 8}\nfdi: {enabled: true, frozen_counts: 3}\nfaults:\n  - " +
+      std::string(stuck) + "\n";
+  const RunOutcome r = simulate_scenario(parse_scenario(yaml, "fdi.yaml"), false);
+  EXPECT_EQ(r.sim.fdi.component, "encoder") << r.sim.fdi.detail;
+  EXPECT_EQ(r.sim.fdi.joint, 2u);
+  EXPECT_LE(r.sim.safe_state_time, 6.01) << r.sim.fault_reason;
 }
 
 TEST(FdiLoop, ReportOnlyKeepsTheRunGoing) {

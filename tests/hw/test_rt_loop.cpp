@@ -146,7 +146,8 @@ TEST(RtLoop, NoAllocationInTheCycleTwoLinkArm) { EXPECT_EQ(count_cycle_allocatio
 // allocates nothing, also while the supervisor enters the safe state (its reason goes to the scope
 // through a fixed buffer); the stream carries the safe state with the reason, then the end.
 TEST(RtLoop, NoAllocationInTheCycleWithALiveScopeThroughTheSafeState) {
-  const Scenario s = scenario("scenarios/faults/encoder-stuck.yaml", 8.0);
+  Scenario s = scenario("scenarios/faults/encoder-stuck.yaml", 8.0);
+  s.simulation.fdi.enabled = false;  // the supervisor's stale check (below) is this test's subject
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);

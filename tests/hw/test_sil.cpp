@@ -652,3 +652,34 @@ TEST(SilCli, SummaryFileIsNeverOverwrittenSilently) {
   EXPECT_NE(forced.out.find("--bind"), std::string::npos) << forced.out;
   EXPECT_EQ(slurp(file), "mine\n");
 }
+
+namespace pamctl {
+namespace {
+
+// The fault diagnosis in `pamctl rt --hardware udp`: the valve clogs on the plant server's side
+// (its scenario's faults); the loop's own configuration injects nothing and knows only what it
+// sent and what it reads back, and names the valve within milliseconds of the onset.
+TEST(Sil, TheDiagnosisOverUdpNamesAValveBlockedOnTheServersSide) {
+  const Scenario faulty = scenario("scenarios/faults/valve-blockage.yaml", 6.5);
+  Scenario clean = faulty;
+  clean.simulation.faults.clear();
+  ASSERT_TRUE(clean.simulation.fdi.enabled);
+  ServerThread srv(faulty, true);
+  UdpConfig u = clean.hardware.udp;
+  u.port = srv.port();
+  auto plant = make_plant(clean);
+  auto ref = make_reference(clean);
+  auto ctrl = make_controller(clean);
+  UdpHardware hw(*plant, clean.simulation, u, {true, 100000});
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, clean.simulation, clean.simulation.duration, free_running());
+  srv.join();
+  ASSERT_TRUE(r.safe_state) << r.fault_reason;
+  EXPECT_NE(r.fault_reason.find("fault diagnosis: valve 1"), std::string::npos) << r.fault_reason;
+  EXPECT_GE(r.safe_state_time, 6.0);
+  EXPECT_LE(r.safe_state_time, 6.02);  // 13 ms in simulate()
+  EXPECT_TRUE(r.fdi.enabled);
+  EXPECT_EQ(r.fdi.component, "valve");
+}
+
+}  // namespace
+}  // namespace pamctl

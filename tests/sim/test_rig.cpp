@@ -299,6 +299,7 @@ class RigFault : public ::testing::TestWithParam<FaultCase> {};
 TEST_P(RigFault, IsDetectedAndTheLoopGoesToTheSafeState) {
   const auto& fc = GetParam();
   Scenario s = load_scenario(kScenarios / "faults" / fc.file);
+  s.simulation.fdi.enabled = false;  // the limit checks, the last line (the diagnosis: tests/fdi/)
   s.simulation.duration = 15.0;
   s.metrics.t_to = 15.0;
   const auto r = simulate_scenario(s, false);
@@ -340,6 +341,7 @@ INSTANTIATE_TEST_SUITE_P(
 /// The first 8 s of a fault scenario with the supervisor reporting only (no safe state).
 RunOutcome report_only(const std::string& file) {
   Scenario s = load_scenario(kScenarios / "faults" / file);
+  s.simulation.fdi.enabled = false;  // the limit checks, the last line (the diagnosis: tests/fdi/)
   s.simulation.supervisor.safe_state = false;
   s.simulation.duration = 8.0;
   s.metrics.t_to = 8.0;

@@ -60,6 +60,10 @@ struct FdiConfig {
   double angle_floor = 1e-5;      ///< [rad]
   double torque_sigma = 1.0;      ///< σ_τ: the torque residual's absolute scale [N m] (hysteresis: ±0.8 N m healthy)
   double torque_relative = 0.35;  ///< ρ: plus this fraction of |τ̂| (the muscles' force error)
+  /// The frozen-reading test (an encoder that stops while the arm moves): counts the arm must
+  /// have covered since the reading froze. 0 = off (the default: at 3 counts it raised 635 false
+  /// alarms in the 1800 healthy runs of the rig robustness campaign; docs/fault-diagnosis.md).
+  double frozen_counts = 0.0;
   CusumParams encoder{1.5, 8.0}, chamber{1.0, 12.0}, torque{1.0, 40.0};
 };
 
@@ -69,6 +73,7 @@ struct FdiSensing {
   double angle_resolution = 0.0;  ///< encoder count [rad] (0: none)
   double angle_noise = 0.0;       ///< σ of the angle noise [rad]
   double pressure_noise = 0.0;    ///< σ of the pressure noise [Pa]
+  int delay = 0;                  ///< the readings' latency [samples]: the inputs are compared that much later
 };
 
 /// The diagnosis of a run (metrics.json "fdi", the result structs).
@@ -128,6 +133,22 @@ class FaultDiagnoser {
   std::unique_ptr<MotionResidual> motion_;
   std::unique_ptr<Tests> tests_;
   std::vector<double> xs_, q_, u_, p_;
+  // The inputs sent over the last delay + 1 periods (a ring, oldest at head_): a reading delayed
+  // by d samples is compared with the input of d periods before the last.
+  std::vector<double> sent_;
+  std::size_t delay_ = 0, head_ = 0;
+  Eigen::VectorXd u_old_;
+  // The frozen-reading test per joint: the last reading, how many samples it has not changed,
+  // the predictor's velocity when it froze, and whether the test fired.
+  struct Frozen {
+    double q = 0.0, v0 = 0.0;
+    std::size_t samples = 0;
+    bool alarm = false;
+  };
+  std::vector<Frozen> frozen_;
+  double count_ = 0.0;  ///< the smallest reading step: the encoder count, else σ_q
+  bool frozen_test(std::size_t j, double q) noexcept;
+  double torque_cap(std::size_t j) noexcept;
   Eigen::VectorXd tau_hat_;
   std::vector<JointSignature> sig_;
   double t_prev_ = 0.0, t0_ = 0.0, first_alarm_ = -1.0, first_ever_ = -1.0, decided_t_ = 0.0;
