@@ -6,7 +6,8 @@
 #   bash fuzz/run.sh [SECONDS] [TARGET...]     e.g.  bash fuzz/run.sh 1800 fuzz_scenario
 #
 # Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_CXX (default clang++-14),
-# FUZZ_FLAGS (extra libFuzzer flags, e.g. "-fork=2" or "-runs=100000").
+# FUZZ_FLAGS (extra libFuzzer flags, e.g. "-fork=2" or "-runs=100000"), FUZZ_BUILD_ONLY=1 (build
+# the targets and stop: scripts/test.sh builds them beside the browser tests).
 # Exits 1 when a target reports a crash, a sanitizer error, an input slower than 30 s or above
 # 2 GiB; the reproducer is kept in FUZZ_BUILD/artifacts/ and printed (hex) with the log's tail.
 # New inputs accumulate in FUZZ_BUILD/corpus/<target>/, so repeated runs continue where the
@@ -26,6 +27,7 @@ echo "fuzz: building ${targets[*]} with $cxx in $build"
 cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPAMCTL_BUILD_FUZZERS=ON -DPAMCTL_BUILD_TESTS=OFF -DPAMCTL_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+[ "${FUZZ_BUILD_ONLY:-0}" = 1 ] && exit 0
 
 # Dictionary for the scenario reader: YAML syntax (fuzz/scenario.dict) plus every short string
 # literal of the reader and of the parameter declarations (visit_params in src/control/,

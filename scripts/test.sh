@@ -4,7 +4,7 @@
 # benchmarks) with warnings as errors and with AddressSanitizer + UndefinedBehaviorSanitizer,
 # run the whole CTest suite, build and run an external CMake project against the installed tree
 # (tests/consumer/), run the browser tests in headless chromium (tests/browser/: report.html,
-# the live scope), then build the libFuzzer targets (clang) and fuzz the scenario and CSV
+# the live scope; the libFuzzer targets build beside them, with clang), then fuzz the scenario and CSV
 # readers for PAMCTL_FUZZ_SECONDS (default 60) per target (fuzz/run.sh; 0 skips).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,13 +36,23 @@ cmake -S tests/consumer -B "$consumer/build" -G Ninja -DCMAKE_BUILD_TYPE=RelWith
 cmake --build "$consumer/build"
 "$consumer/build/pamctl_consumer"
 
+fuzz_seconds=${PAMCTL_FUZZ_SECONDS:-60}
+# The fuzz targets build (clang, ~130 s of both cores) at the lowest priority beside the browser
+# tests, which mostly wait on chromium: the two took 125 + 131 s one after the other.
+fuzz_build=
+if [ "$fuzz_seconds" != 0 ]; then
+  FUZZ_BUILD_ONLY=1 nice -n 19 bash fuzz/run.sh >build-test/fuzz-build.log 2>&1 &
+  fuzz_build=$!
+  trap 'rm -rf "$consumer"; kill "$fuzz_build" 2>/dev/null || true' EXIT
+fi
+
 echo "== browser tests: headless chromium (tests/browser/) [${SECONDS} s]"
 PAMCTL=build-test/pamctl PAMCTL_ARTIFACTS=build-test/browser-artifacts node --test tests/browser/
 echo "   screenshots in build-test/browser-artifacts/"
 
-fuzz_seconds=${PAMCTL_FUZZ_SECONDS:-60}
 if [ "$fuzz_seconds" != 0 ]; then
   echo "== fuzz (${fuzz_seconds} s per target) [${SECONDS} s]"
+  wait "$fuzz_build" || { cat build-test/fuzz-build.log; exit 1; }
   bash fuzz/run.sh "$fuzz_seconds"
 fi
 echo "== test.sh passed [${SECONDS} s]"
