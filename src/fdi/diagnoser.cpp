@@ -151,20 +151,20 @@ void FaultDiagnoser::torque_estimate(const Measurement& y, CVecRef u) noexcept {
 // 2 |τ̂|), M_jj the nominal inertia (a payload only adds to it). D beyond frozen_counts counts is an encoder
 // that no longer measures (a healthy encoder changes its reading within one count of motion).
 // Off unless fdi.frozen_counts > 0: the α-β velocity v0 is too noisy for it yet (see the header).
-bool FaultDiagnoser::frozen_test(std::size_t j, double q) noexcept {
+void FaultDiagnoser::frozen_test(std::size_t j, double q) noexcept {
   Frozen& f = frozen_[j];
   const double v_before = motion_->velocity()[idx(j)];  // (read before this sample's update)
   if (q != f.q) {
     f = Frozen{q, v_before, 0, false};
-    return false;
+    return;
   }
   ++f.samples;
+  if (c_.frozen_counts <= 0.0 || f.alarm) return;  // off (the default), or fired already
   const double tf = static_cast<double>(f.samples) * period_;
   const double cap = torque_cap(j);
   const double a_max = (cap + c_.torque_sigma + c_.torque_relative * cap) / motion_->inertia(j);
   const double covered = std::abs(f.v0) * tf - 0.5 * a_max * tf * tf;
-  f.alarm = f.alarm || (c_.frozen_counts > 0.0 && covered > c_.frozen_counts * count_);
-  return f.alarm;
+  f.alarm = covered > c_.frozen_counts * count_;
 }
 
 double FaultDiagnoser::torque_cap(std::size_t j) noexcept {
@@ -193,10 +193,7 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
   for (std::size_t j = 0; j < n_; ++j) sent_[head_ * n_ + j] = u_applied[idx(j)];
   head_ = (head_ + 1) % (delay_ + 1);
   for (std::size_t j = 0; j < n_; ++j) u_old_[idx(j)] = sent_[head_ * n_ + j];
-  if (!u_old_.allFinite()) {  // the first delay samples: no input that old yet
-    t_prev_ = t;
-    return false;
-  }
+  if (!u_old_.allFinite()) return false;                    // the first delay samples: no input that old yet
   if (!y.q.allFinite() || !y.dq.allFinite()) return false;  // the supervisor's (NotFinite)
   for (std::size_t j = 0; j < n_; ++j) {
     q_[j] = y.q[idx(j)];

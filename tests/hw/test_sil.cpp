@@ -83,8 +83,10 @@ struct SilRun {
   UdpHardware::Stats link;
 };
 
-SilRun run_sil(const Scenario& s, bool lockstep) {
-  ServerThread srv(s, lockstep);
+// `server_side`: the plant server's scenario when it differs from the loop's (faults injected on
+// the server's side only); null: the loop's.
+SilRun run_sil(const Scenario& s, bool lockstep, const Scenario* server_side = nullptr) {
+  ServerThread srv(server_side ? *server_side : s, lockstep);
   UdpConfig u = s.hardware.udp;
   u.port = srv.port();
   auto plant = make_plant(s);
@@ -664,15 +666,7 @@ TEST(Sil, TheDiagnosisOverUdpNamesAValveBlockedOnTheServersSide) {
   Scenario clean = faulty;
   clean.simulation.faults.clear();
   ASSERT_TRUE(clean.simulation.fdi.enabled);
-  ServerThread srv(faulty, true);
-  UdpConfig u = clean.hardware.udp;
-  u.port = srv.port();
-  auto plant = make_plant(clean);
-  auto ref = make_reference(clean);
-  auto ctrl = make_controller(clean);
-  UdpHardware hw(*plant, clean.simulation, u, {true, 100000});
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, clean.simulation, clean.simulation.duration, free_running());
-  srv.join();
+  const RtResult r = run_sil(clean, true, &faulty).rt;
   ASSERT_TRUE(r.safe_state) << r.fault_reason;
   EXPECT_NE(r.fault_reason.find("fault diagnosis: valve 1"), std::string::npos) << r.fault_reason;
   EXPECT_GE(r.safe_state_time, 6.0);

@@ -147,7 +147,7 @@ class FaultDiagnoser {
   };
   std::vector<Frozen> frozen_;
   double count_ = 0.0;  ///< the smallest reading step: the encoder count, else σ_q
-  bool frozen_test(std::size_t j, double q) noexcept;
+  void frozen_test(std::size_t j, double q) noexcept;
   double torque_cap(std::size_t j) noexcept;
   Eigen::VectorXd tau_hat_;
   std::vector<JointSignature> sig_;
