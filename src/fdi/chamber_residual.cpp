@@ -63,4 +63,8 @@ bool ChamberResidual::update(std::span<const double> q, std::span<const double> 
   return true;
 }
 
+void ChamberResidual::resync(std::span<const double> p) noexcept {
+  for (std::size_t j = 0; j < n_ && p.size() == 2 * n_; ++j) obs_.set_pressures(j, p[2 * j], p[2 * j + 1]);
+}
+
 }  // namespace pamctl::fdi

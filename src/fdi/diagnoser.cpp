@@ -85,7 +85,16 @@ FaultDiagnoser::FaultDiagnoser(const Plant& plant, const FdiConfig& c, const Fdi
   tests_ = std::make_unique<Tests>(n_, c);
   const double lsb = sensors.angle_resolution, noise = sensors.angle_noise;
   sigma_q_ = c.angle_sigma > 0.0 ? c.angle_sigma : std::max(c.angle_floor, std::sqrt(lsb * lsb / 12.0 + noise * noise));
-  count_ = lsb > 0.0 ? lsb : sigma_q_;
+  frozen_speed_ = c.frozen_speed > 0.0
+                      ? c.frozen_speed
+                      : 6.0 * sigma_q_ * std::sqrt(2.0) / (static_cast<double>(kFrozenWindow) * period);
+  // A healthy encoder whose noise dithers it across counts repeats a reading with probability
+  // at most p = erf(lsb / (2√2 σ)) per sample (the true angle mid-count): after ln 10⁻⁶ / ln p
+  // samples unchanged it has stopped measuring, however slowly the arm moved.
+  if (lsb > 0.0 && noise > 0.0) {
+    const double p = std::erf(lsb / (2.0 * std::sqrt(2.0) * noise));
+    frozen_dither_ = p < 1.0 ? std::ceil(std::log(1e-6) / std::log(p)) : 0.0;
+  }
   sigma_q_ *= motion_->sigma_factor();
   sigma_p_ = (c.pressure_sigma > 0.0 ? c.pressure_sigma : std::max(c.pressure_floor, sensors.pressure_noise)) *
              (chambers_ ? chambers_->sigma_factor() : 1.0);
@@ -99,6 +108,7 @@ FaultDiagnoser::FaultDiagnoser(const Plant& plant, const FdiConfig& c, const Fdi
   u_old_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_));
   sig_.assign(n_, JointSignature{});
   frozen_.assign(n_, Frozen{});
+  readings_.assign(n_ * kFrozenWindow, 0.0);
 }
 
 FaultDiagnoser::~FaultDiagnoser() = default;
@@ -114,7 +124,11 @@ void FaultDiagnoser::reset(const Measurement& m) noexcept {
   motion_->reset(m.q, m.dq);
   tests_->reset();
   std::fill(sig_.begin(), sig_.end(), JointSignature{});
-  for (std::size_t j = 0; j < n_; ++j) frozen_[j] = Frozen{m.q[idx(j)], 0.0, 0, false};
+  for (std::size_t j = 0; j < n_; ++j) {
+    frozen_[j] = Frozen{m.q[idx(j)], 0.0, 0};
+    std::fill_n(readings_.begin() + static_cast<std::ptrdiff_t>(j * kFrozenWindow), kFrozenWindow, m.q[idx(j)]);
+  }
+  ring_ = 0;
   tau_hat_.setZero();
   std::fill(sent_.begin(), sent_.end(), std::numeric_limits<double>::quiet_NaN());
   head_ = 0;
@@ -144,44 +158,19 @@ void FaultDiagnoser::torque_estimate(const Measurement& y, CVecRef u) noexcept {
         rig_->muscle_torque(xs_, j) - pam::joint_friction(rig_->config().joints[j].friction, y.dq[idx(j)]);
 }
 
-// A reading that stops changing while the arm moved: after n unchanged samples (t_f = n Ts) from
-// a velocity v0, the arm has covered at least D = |v0| t_f − ½ a_max t_f² with the fastest stop
-// the joint can make, a_max = (τ_cap + σ_τ + ρ τ_cap)/M_jj: τ_cap the largest muscle torque at
-// this angle (one muscle at the supply pressure, the other exhausted; a torque-driven arm:
-// 2 |τ̂|), M_jj the nominal inertia (a payload only adds to it). D beyond frozen_counts counts is an encoder
-// that no longer measures (a healthy encoder changes its reading within one count of motion).
-// Off unless fdi.frozen_counts > 0: the α-β velocity v0 is too noisy for it yet (see the header).
-void FaultDiagnoser::frozen_test(std::size_t j, double q) noexcept {
-  Frozen& f = frozen_[j];
-  const double v_before = motion_->velocity()[idx(j)];  // (read before this sample's update)
-  if (q != f.q) {
-    f = Frozen{q, v_before, 0, false};
-    return;
+// The frozen reading: how long each joint's reading has not changed, and the speed over the
+// kFrozenWindow samples before it last changed, (q_k − q_{k−W}) / (W Ts).
+void FaultDiagnoser::track_readings(double dt) noexcept {
+  for (std::size_t j = 0; j < n_; ++j) {
+    Frozen& f = frozen_[j];
+    double& oldest = readings_[j * kFrozenWindow + ring_];
+    if (q_[j] != f.q)
+      f = Frozen{q_[j], (q_[j] - oldest) / (static_cast<double>(kFrozenWindow) * dt), 0};
+    else
+      ++f.samples;
+    oldest = q_[j];
   }
-  ++f.samples;
-  if (c_.frozen_counts <= 0.0 || f.alarm) return;  // off (the default), or fired already
-  const double tf = static_cast<double>(f.samples) * period_;
-  const double cap = torque_cap(j);
-  const double a_max = (cap + c_.torque_sigma + c_.torque_relative * cap) / motion_->inertia(j);
-  const double covered = std::abs(f.v0) * tf - 0.5 * a_max * tf * tf;
-  f.alarm = covered > c_.frozen_counts * count_;
-}
-
-double FaultDiagnoser::torque_cap(std::size_t j) noexcept {
-  if (!rig_) return 2.0 * std::abs(tau_hat_[idx(j)]);
-  const auto& cfg = rig_->config();
-  const double supply = cfg.supply_pressure + cfg.atmospheric_pressure, atm = cfg.atmospheric_pressure;
-  const std::size_t o = rig_->offset(j);
-  const double ag = xs_[o], an = xs_[o + 1];  // xs_ holds this sample's state (torque_estimate)
-  xs_[o] = supply;
-  xs_[o + 1] = atm;
-  const double up = std::abs(rig_->muscle_torque(xs_, j));
-  xs_[o] = atm;
-  xs_[o + 1] = supply;
-  const double down = std::abs(rig_->muscle_torque(xs_, j));
-  xs_[o] = ag;
-  xs_[o + 1] = an;
-  return std::max(up, down);
+  ring_ = (ring_ + 1) % kFrozenWindow;
 }
 
 bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) noexcept {
@@ -206,19 +195,29 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
   }
   if (pressures_ && !sensed) return false;
   torque_estimate(y, u_old_);
-  for (std::size_t j = 0; j < n_; ++j)  // before the update: v̂ as it stood before this reading
-    frozen_test(j, q_[j]);
+  track_readings(dt);
   motion_->update(y.q, y.dq, tau_hat_, dt);
 
+  // A gap (a skipped or late period: dt over 1.5 Ts) puts the one-step predictors off by more
+  // than their residuals are scaled for: they restart from the readings and the tests hold.
+  const bool gap = dt > 1.5 * period_;
+  if (gap) {
+    if (chambers_ && sensed) chambers_->resync(p_);
+    motion_->resync(y.q);
+  }
   Tests& T = *tests_;
-  const bool armed = t - t0_ >= c_.warmup;
+  const bool armed = !gap && t - t0_ >= c_.warmup;
   bool any = false;
   for (std::size_t j = 0; j < n_; ++j) {
     const auto J = idx(j);
-    // The torque the model may miss (σ_τ + ρ|τ̂|) scales both the torque residual and, through the
-    // predictor's sensitivity to it, the encoder residual's model part.
+    // The torque the model may miss (σ_τ + ρ|τ̂|) scales the torque residual and, through the
+    // predictor's sensitivity to it on every joint, the encoder residual's model part.
     const double torque_scale = c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[J]);
-    T.z_enc[j] = motion_->innovation()[J] / (sigma_q_ + motion_->torque_sensitivity(j) * torque_scale);
+    double model_part = 0.0;
+    for (std::size_t k = 0; k < n_; ++k)
+      model_part +=
+          motion_->torque_sensitivity(j, k) * (c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[idx(k)]));
+    T.z_enc[j] = motion_->innovation()[J] / (sigma_q_ + model_part);
     T.z_tau[j] = motion_->torque_residual()[J] / torque_scale;
     if (chambers_ && sensed) {
       T.z_ag[j] = chambers_->innovation(2 * j) / sigma_p_;
@@ -226,7 +225,6 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
     }
     if (!armed) continue;
     any |= T.enc[j].update(T.z_enc[j]);
-    any |= frozen_[j].alarm;
     any |= T.tau[j].update(T.z_tau[j]);
     if (chambers_ && sensed) {
       any |= T.ag[j].update(T.z_ag[j]);
@@ -257,7 +255,10 @@ void FaultDiagnoser::decide(double t) noexcept {
   const Tests& T = *tests_;
   const auto sign = [](const Cusum& c) { return c.alarm() ? c.sign() : 0; };
   for (std::size_t j = 0; j < n_; ++j) {
-    sig_[j].encoder = frozen_[j].alarm ? -1 : sign(T.enc[j]);
+    sig_[j].encoder = sign(T.enc[j]);
+    sig_[j].frozen = c_.frozen_samples > 0.0 && static_cast<double>(frozen_[j].samples) >= c_.frozen_samples &&
+                     (std::abs(frozen_[j].v0) >= frozen_speed_ ||
+                      (frozen_dither_ > 0.0 && static_cast<double>(frozen_[j].samples) >= frozen_dither_));
     sig_[j].agonist = sign(T.ag[j]);
     sig_[j].antagonist = sign(T.an[j]);
     sig_[j].torque = sign(T.tau[j]);

@@ -10,8 +10,8 @@ MotionResidual::MotionResidual(const RigidArm& arm, const MotionResidualParams& 
   if (!(p.alpha > 0.0 && p.alpha <= 1.0) || !(p.beta >= 0.0 && p.beta < 2.0))
     throw std::invalid_argument("MotionResidual: alpha must be in (0, 1], beta in [0, 2)");
   const auto n = static_cast<Eigen::Index>(arm.dof());
-  qh_ = vh_ = a_ = tau_ = nu_ = sens_ = Eigen::VectorXd::Zero(n);
-  M_ = Eigen::MatrixXd::Zero(n, n);
+  qh_ = vh_ = a_ = tau_ = nu_ = e_ = a0_ = ak_ = zero_ = Eigen::VectorXd::Zero(n);
+  sens_ = Eigen::MatrixXd::Zero(n, n);
 }
 
 double MotionResidual::sigma_factor() const noexcept {
@@ -36,9 +36,16 @@ bool MotionResidual::update(CVecRef q, CVecRef dq, CVecRef tau_hat, double dt) n
   nu_ = q - qh_;
   qh_ += p_.alpha * nu_;
   vh_ += (p_.beta / dt) * nu_;
-  arm_->mass_matrix(qh_, M_);
+  // |M⁻¹| column by column from the forward dynamics at rest: a torque error on joint k also
+  // accelerates the other joints.
   const double gain = p_.beta > 0.0 ? dt * dt / p_.beta : dt * dt;
-  for (Eigen::Index j = 0; j < sens_.size(); ++j) sens_[j] = gain / M_(j, j);
+  arm_->forward_dynamics(qh_, zero_, zero_, a0_);
+  for (Eigen::Index k = 0; k < e_.size(); ++k) {
+    e_.setZero();
+    e_[k] = 1.0;
+    arm_->forward_dynamics(qh_, zero_, e_, ak_);
+    sens_.col(k) = gain * (ak_ - a0_).cwiseAbs();
+  }
   return momentum_.update(q, dq, tau_hat, dt);
 }
 

@@ -33,7 +33,8 @@ void read_fdi(ConfigSection& top, fdi::FdiConfig& f) {
   f.angle_floor = sec.number("angle_floor", f.angle_floor, Range::positive());
   f.torque_sigma = sec.number("torque_sigma", f.torque_sigma, Range::positive());
   f.torque_relative = sec.number("torque_relative", f.torque_relative, Range::non_negative());
-  f.frozen_counts = sec.number("frozen_counts", f.frozen_counts, {0.0, 1e6, false, false});
+  f.frozen_samples = sec.number("frozen_samples", f.frozen_samples, {0.0, 1e6, false, false});
+  f.frozen_speed = sec.number("frozen_speed", f.frozen_speed, Range::non_negative());
   read_cusum(sec, "encoder", f.encoder);
   read_cusum(sec, "chamber", f.chamber);
   read_cusum(sec, "torque", f.torque);

@@ -76,6 +76,11 @@ TEST(FdiIsolation, SignatureTableNamesEachComponent) {
   s[0].agonist = 1;
   s[0].antagonist = -1;
   EXPECT_EQ(fdi::isolate(s).component, Component::Valve);
+  s[1].frozen = true;  // another joint's reading standing still: not this joint's encoder
+  EXPECT_EQ(fdi::isolate(s).component, Component::Valve);
+  s[0].frozen = true;  // this joint's reading stood still after moving: its encoder
+  EXPECT_EQ(fdi::isolate(s).component, Component::Encoder);
+  EXPECT_EQ(fdi::isolate(s).joint, 0u);
   s.assign(2, {});
   s[0].antagonist = -1;  // a lone falling chamber, valve centred: a leak
   EXPECT_EQ(fdi::isolate(s).component, Component::MuscleAntagonist);
@@ -235,20 +240,23 @@ TEST(FdiLoop, IsolatesEachFaultOfTheScenariosQuickly) {
 }
 
 TEST(FdiLoop, AFrozenReadingWhileTheArmMovesIsTheEncoders) {
-  // Off by default (fdi.frozen_counts: 0): the chamber residuals then see the stuck encoder's
-  // wrong volumes first and name the valve (a known misisolation, docs/fault-diagnosis.md).
+  // Without the frozen-reading rule (fdi.frozen_samples: 0) the chamber residuals see the stuck
+  // encoder's wrong volumes first and name the valve; with it (the default) the encoder.
   const char* stuck = "{type: encoder-stuck, joint: 2, start: 6.0}";
-  const RunOutcome off = fault_run(stuck);
+  const auto run = [&](const char* fdi) {
+    const std::string yaml =
+        "plant: {type: pam-rig}\nsensors: {noise_std: 2.0e-4, noise_seed: 3}\ncontroller: {type: eafsmc}\n"
+        "simulation: {duration: 8}\nfdi: " +
+        std::string(fdi) + "\nfaults:\n  - " + stuck + "\n";
+    return simulate_scenario(parse_scenario(yaml, "fdi.yaml"), false);
+  };
+  const RunOutcome off = run("{enabled: true, frozen_samples: 0}");
   EXPECT_EQ(off.sim.fdi.component, "valve") << off.sim.fdi.detail;
-  EXPECT_LE(off.sim.safe_state_time, 6.05);
-  const std::string yaml =
-      "plant: {type: pam-rig}\nsensors: {noise_std: 2.0e-4, noise_seed: 3}\ncontroller: {type: eafsmc}\n"
-      "simulation: {duration: 8}\nfdi: {enabled: true, frozen_counts: 3}\nfaults:\n  - " +
-      std::string(stuck) + "\n";
-  const RunOutcome r = simulate_scenario(parse_scenario(yaml, "fdi.yaml"), false);
+  const RunOutcome r = run("{enabled: true}");
   EXPECT_EQ(r.sim.fdi.component, "encoder") << r.sim.fdi.detail;
   EXPECT_EQ(r.sim.fdi.joint, 2u);
-  EXPECT_LE(r.sim.safe_state_time, 6.01) << r.sim.fault_reason;
+  EXPECT_EQ(r.sim.safe_state_time, off.sim.safe_state_time) << "the rule relabels, it does not detect";
+  EXPECT_LE(r.sim.safe_state_time, 6.05) << r.sim.fault_reason;
 }
 
 TEST(FdiLoop, ReportOnlyKeepsTheRunGoing) {

@@ -50,6 +50,8 @@ class ChamberResidual {
   /// pressures sensed, the prediction runs open loop and the innovations stay 0). Returns false
   /// (nothing changes, the innovations are 0) for a non-finite q, u or p.
   bool update(std::span<const double> q, std::span<const double> u, std::span<const double> p, double dt) noexcept;
+  /// The predictor restarts from the measured pressures (after a gap in the samples).
+  void resync(std::span<const double> p) noexcept;
 
   /// ν of chamber c (c = 2j: joint j's agonist, 2j + 1: its antagonist) [Pa].
   [[nodiscard]] double innovation(std::size_t c) const noexcept { return nu_[c]; }

@@ -60,10 +60,16 @@ struct FdiConfig {
   double angle_floor = 1e-5;      ///< [rad]
   double torque_sigma = 1.0;      ///< σ_τ: the torque residual's absolute scale [N m] (hysteresis: ±0.8 N m healthy)
   double torque_relative = 0.35;  ///< ρ: plus this fraction of |τ̂| (the muscles' force error)
-  /// The frozen-reading test (an encoder that stops while the arm moves): counts the arm must
-  /// have covered since the reading froze. 0 = off (the default: at 3 counts it raised 635 false
-  /// alarms in the 1800 healthy runs of the rig robustness campaign; docs/fault-diagnosis.md).
-  double frozen_counts = 0.0;
+  /// The frozen reading (docs/fault-diagnosis.md "Isolation"): a joint whose reading has not
+  /// changed for at least `frozen_samples` samples when an alarm of that joint is decided, after
+  /// it last changed at a speed of at least `frozen_speed` (over the 10 samples before the
+  /// change), is named its encoder's fault. It only relabels an alarm the residuals raised, so it
+  /// adds no false alarm. Also, where the angle noise dithers the reading across counts, a
+  /// reading unchanged for longer than a healthy one stays with probability 10⁻⁶, whatever the
+  /// speed. 0 = off.
+  double frozen_samples = 8.0;
+  /// [rad/s]; 0 = from the readings: 6 σ_q √2 / (10 Ts), the window speed's 6-σ noise.
+  double frozen_speed = 0.0;
   CusumParams encoder{1.5, 8.0}, chamber{1.0, 12.0}, torque{1.0, 40.0};
 };
 
@@ -138,17 +144,19 @@ class FaultDiagnoser {
   std::vector<double> sent_;
   std::size_t delay_ = 0, head_ = 0;
   Eigen::VectorXd u_old_;
-  // The frozen-reading test per joint: the last reading, how many samples it has not changed,
-  // the predictor's velocity when it froze, and whether the test fired.
+  // The frozen reading per joint: the last reading, how many samples it has not changed since,
+  // and the window speed at which it last changed; the last kFrozenWindow readings (a ring).
+  static constexpr std::size_t kFrozenWindow = 10;
   struct Frozen {
     double q = 0.0, v0 = 0.0;
     std::size_t samples = 0;
-    bool alarm = false;
   };
   std::vector<Frozen> frozen_;
-  double count_ = 0.0;  ///< the smallest reading step: the encoder count, else σ_q
-  void frozen_test(std::size_t j, double q) noexcept;
-  double torque_cap(std::size_t j) noexcept;
+  std::vector<double> readings_;  ///< n × kFrozenWindow, oldest at ring_
+  std::size_t ring_ = 0;
+  double frozen_speed_ = 0.0;   ///< [rad/s]
+  double frozen_dither_ = 0.0;  ///< samples a dithering healthy reading cannot stand still (0: no dither)
+  void track_readings(double dt) noexcept;
   Eigen::VectorXd tau_hat_;
   std::vector<JointSignature> sig_;
   double t_prev_ = 0.0, t0_ = 0.0, first_alarm_ = -1.0, first_ever_ = -1.0, decided_t_ = 0.0;

@@ -37,6 +37,7 @@ enum class Component : std::uint8_t { None, Encoder, Valve, MuscleAgonist, Muscl
 struct JointSignature {
   int encoder = 0, agonist = 0, antagonist = 0, torque = 0;
   int supply_side = 0;
+  bool frozen = false;  ///< the reading has not changed since before the alarm, after moving
   double nu_sum[2] = {0.0, 0.0}, predicted_sum[2] = {0.0, 0.0};
 };
 

@@ -51,25 +51,26 @@ class MotionResidual {
   void reset(CVecRef q, CVecRef dq) noexcept;
   /// One period dt. Returns false (the residuals keep their values, ν is 0) for non-finite input.
   bool update(CVecRef q, CVecRef dq, CVecRef tau_hat, double dt) noexcept;
+  /// The reading predictor restarts from the reading (after a gap in the samples); the momentum
+  /// observer and the velocity go on.
+  void resync(CVecRef q) noexcept { qh_ = q; }
 
   [[nodiscard]] const Eigen::VectorXd& torque_residual() const noexcept { return momentum_.residual(); }
   [[nodiscard]] const Eigen::VectorXd& innovation() const noexcept { return nu_; }
   /// The predictor's velocity v̂ after the last update [rad/s].
   [[nodiscard]] const Eigen::VectorXd& velocity() const noexcept { return vh_; }
-  /// M_jj(q̂) of the last update [kg m²].
-  [[nodiscard]] double inertia(std::size_t j) const noexcept {
-    return M_(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j));
-  }
-  /// ν's bias per N m of unmodelled torque on joint j: Ts²/β / M_jj(q̂) (the α-β predictor's
+  /// ν_j's bias per N m of unmodelled torque on joint k: Ts²/β |M⁻¹(q̂)|_jk (the α-β predictor's
   /// steady error to a constant acceleration error is Δa Ts²/β) [rad/(N m)], from the last update.
-  [[nodiscard]] double torque_sensitivity(std::size_t j) const noexcept { return sens_[static_cast<Eigen::Index>(j)]; }
+  [[nodiscard]] double torque_sensitivity(std::size_t j, std::size_t k) const noexcept {
+    return sens_(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k));
+  }
 
  private:
   std::unique_ptr<RigidArm> arm_;
   MotionResidualParams p_;
   MomentumObserver momentum_;
-  Eigen::VectorXd qh_, vh_, a_, tau_, nu_, sens_;
-  Eigen::MatrixXd M_;
+  Eigen::VectorXd qh_, vh_, a_, tau_, nu_, e_, a0_, ak_, zero_;
+  Eigen::MatrixXd sens_;
 };
 
 }  // namespace pamctl::fdi
