@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <string_view>
 
 namespace pamctl {
 
@@ -54,6 +56,19 @@ struct SensingNoise {
     return std::sqrt(std::max(0.0, sv * sv + lambda * lambda * sq * sq + 2.0 * lambda * c));
   }
 };
+
+/// What the loop does with a joint in the safe state (docs/fault-diagnosis.md "Safe actions"):
+///   Hold:     the valve at its centre (the actuation chain's neutral input: both ports closed)
+///   Vent:     both muscles exhausted to atmosphere (the joint's safety valve, or both pressure
+///             regulators' set points at 0 gauge)
+///   Equalise: both muscles at the safety line's pressure (stiff and centred)
+/// The valve gets its neutral input in all three; Vent and Equalise also switch the plant's
+/// side channel (Plant::set_safety). A torque-driven plant has Hold only.
+enum class SafeAction : std::uint8_t { Hold, Vent, Equalise };
+/// "hold", "vent", "equalise".
+[[nodiscard]] constexpr std::string_view to_string(SafeAction a) noexcept {
+  return a == SafeAction::Vent ? "vent" : a == SafeAction::Equalise ? "equalise" : "hold";
+}
 
 inline Eigen::Index idx(std::size_t i) noexcept { return static_cast<Eigen::Index>(i); }
 

@@ -33,9 +33,11 @@ struct PlantServer::Impl {
   LinkFaults faults_in, faults_out;
   bool have_cmd = false, bye = false;
   std::uint32_t last_cmd = 0;
-  std::int64_t last_cmd_ns = 0;  // CLOCK_REALTIME, as the arrival stamps
-  std::int64_t arrival_ns = 0;   // the datagram being handled
-  std::uint64_t run = 0;         // periods since the last new command
+  std::int64_t last_cmd_ns = 0;                          // CLOCK_REALTIME, as the arrival stamps
+  std::int64_t arrival_ns = 0;                           // the datagram being handled
+  std::uint64_t run = 0;                                 // periods since the last new command
+  std::array<SafeAction, wire::kSafetyJoints> safety{};  // the safety valves as the commands last set them
+  std::size_t n_joints = 0;
 
   Impl(std::unique_ptr<Plant> p, const SimulationConfig& sc, const UdpConfig& u, PlantServerOptions o)
       : sim(sc),
@@ -52,6 +54,7 @@ struct PlantServer::Impl {
     n_states = hw->state_interfaces().size();  // the layout the udp backend declares too
     n_commands = hw->command_interfaces().size();
     n_truth = truth_values(*plant);
+    n_joints = plant->dof();
     if (n_states + n_truth > wire::kMaxValues)
       throw InputError("plant-server: the plant has more values than a packet carries");
     internals.assign(plant->internal_names().size(), 0.0);
@@ -127,6 +130,12 @@ struct PlantServer::Impl {
     last_cmd_ns = arrival_ns;  // the kernel's arrival time of the datagram being handled
     ++rep.commands;
     rep.last_command_safe = (in.flags & wire::kCommandSafe) != 0;
+    // The loop's safety valves (protocol.hpp: 0 from a loop that predates them), from the next step on.
+    for (std::size_t j = 0; j < n_joints && j < wire::kSafetyJoints; ++j)
+      if (const SafeAction a = wire::safety_of(in.flags, j); a != safety[j]) {
+        safety[j] = a;
+        (void)hw->set_safety(j, a);
+      }
     std::copy(in.values.begin(), in.values.begin() + static_cast<long>(n_commands), incoming.begin());
     return static_cast<long>(in.seq);
   }
@@ -291,6 +300,7 @@ struct PlantServer::Impl {
     rep.warnings = granted.warnings;
     rep.sched_fifo = granted.fifo_granted;
     if (hw->activate() != CallbackReturn::Success) throw std::runtime_error("plant-server: activate failed");
+    safety.fill(SafeAction::Hold);  // activate() closed the plant's safety valves (initial_state)
     if (hw->read(0.0, sim.period) != ReturnType::Ok) throw std::runtime_error("plant-server: first read failed");
     send_state(0, false);
     const double Ts = sim.period;

@@ -215,8 +215,23 @@ class RtLoop {
         period_ns_(std::llround(cfg.period * 1e9)) {
     // The live scope's side (allocated here, before the cycle).
     if (opt.scope) live_status_ = std::make_unique<live::ScopeStatus>(opt.scope);
+    warn_safety(hw, cfg);
     res_.log = SignalLog(names_);
     res_.log.reserve((steps_ + 1) / every_ + 2);
+  }
+
+  // A safe action the backend cannot do (comedi without safety outputs) holds instead: said here,
+  // before the loop, in timing.json's warnings (and on stderr by the caller).
+  void warn_safety(const HardwareInterface& hw, const LoopConfig& cfg) {
+    const SafeActionConfig& a = cfg.safe_action;
+    const bool fdi = cfg.fdi.enabled && cfg.fdi.act;
+    for (const SafeAction x : {a.checks, a.encoder, a.valve, a.muscle, a.supply, a.coupling})
+      if (!hw.has_safety(fdi ? x : a.checks)) {
+        res_.timing.warnings.push_back("safe action '" + std::string(to_string(fdi ? x : a.checks)) +
+                                       "' is not available on this hardware: the joints hold instead (valves at "
+                                       "their neutral input)");
+        return;
+      }
   }
 
   [[nodiscard]] const std::vector<std::string>& names() const noexcept { return names_; }
@@ -264,6 +279,9 @@ class RtLoop {
       return false;
     }
     for (std::size_t i = 0; i < parts_.n; ++i) commands_[i] = parts_.u_act[idx(i)];
+    if (o.safety)  // the safety valves switch with this write (HardwareInterface::set_safety)
+      for (std::size_t j = 0; j < parts_.n; ++j)
+        if (!hw_.set_safety(j, parts_.safety.positions()[j])) parts_.safety.refused(j);
     if (hw_.write(t, elapsed) != ReturnType::Ok) {
       res_.stop = RtStop::HardwareError;
       return false;
@@ -302,6 +320,7 @@ class RtLoop {
     ctrl_ns_.resize(timed_updates_);
     res_.controller_median_ns = percentiles(std::move(ctrl_ns_)).p50;
     report_supervisor(parts_.supervisor, res_);
+    res_.fault_reason += parts_.safety.words();
     report_diagnosis(parts_.diagnoser.get(), res_);
     res_.hardware = hw_.counters();
   }

@@ -75,6 +75,7 @@ CallbackReturn UdpHardware::on_activate() {
   n_rtt_ = 0;
   have_reading_ = fresh_ = false;
   missing_run_ = 0;
+  safety_flags_ = 0;
   error_.clear();
   wire::Packet hello;
   hello.type = wire::PacketType::Hello;
@@ -211,12 +212,19 @@ ReturnType UdpHardware::on_write(double t, double /*period*/, std::span<const do
   out_.count = static_cast<std::uint16_t>(commands.size());
   const auto safe = safe_command();
   out_.flags = std::equal(commands.begin(), commands.end(), safe.begin(), safe.end()) ? wire::kCommandSafe : 0;
+  out_.flags |= safety_flags_;
   std::copy(commands.begin(), commands.end(), out_.values.begin());
   const std::size_t len = wire::encode(out_, buf_);
   sent_ns_[out_.seq % kSentRing] = realtime_ns();  // the clock of the arrival stamps
   ++st_.commands;
   if (!sock_.send({buf_.data(), len})) ++st_.send_failures;  // UDP: a refused send is a lost packet
   return ReturnType::Ok;
+}
+
+bool UdpHardware::set_safety(std::size_t j, SafeAction a) noexcept {
+  if (j >= wire::kSafetyJoints || j >= n_ || !plant_.has_safety(a)) return a == SafeAction::Hold;
+  safety_flags_ = (safety_flags_ & ~wire::safety_flag(j, static_cast<SafeAction>(3))) | wire::safety_flag(j, a);
+  return true;
 }
 
 void UdpHardware::send_bye() noexcept {

@@ -13,10 +13,23 @@ void read_cusum(ConfigSection& sec, const std::string& kind, fdi::CusumParams& p
   p.threshold = sec.number(kind + "_threshold", p.threshold, Range::positive());
 }
 
+// fdi.safe_action: the action per isolated component (loop/safe_action.hpp). A torque-driven
+// arm has hold only (read_fdi makes its defaults hold).
+void read_actions(ConfigSection& fdi, SafeActionConfig& a, bool rig) {
+  ConfigSection sec = fdi.section("safe_action");
+  a.encoder = read_safe_action(sec, "encoder", a.encoder, rig);
+  a.valve = read_safe_action(sec, "valve", a.valve, rig);
+  a.muscle = read_safe_action(sec, "muscle", a.muscle, rig);
+  a.supply = read_safe_action(sec, "supply", a.supply, rig);
+  a.coupling = read_safe_action(sec, "coupling", a.coupling, rig);
+  sec.finish();
+}
+
 }  // namespace
 
-void read_fdi(ConfigSection& top, fdi::FdiConfig& f) {
+void read_fdi(ConfigSection& top, fdi::FdiConfig& f, SafeActionConfig& a, bool rig) {
   top.allow("fdi");
+  if (!rig) a.encoder = a.valve = a.muscle = a.supply = a.coupling = SafeAction::Hold;
   if (!top.has("fdi")) return;
   ConfigSection sec = top.section("fdi");
   f.enabled = sec.boolean("enabled", true);
@@ -37,6 +50,7 @@ void read_fdi(ConfigSection& top, fdi::FdiConfig& f) {
   read_cusum(sec, "encoder", f.encoder);
   read_cusum(sec, "chamber", f.chamber);
   read_cusum(sec, "torque", f.torque);
+  read_actions(sec, a, rig);
   sec.finish();
 }
 

@@ -137,6 +137,20 @@ void read_rig(ConfigSection& sec, PamRigConfig& r) {
   read_friction(sec.section("friction"), j.friction);
   read_hysteresis(sec.section("hysteresis"), j.hysteresis);
   for (auto& jj : r.joints) jj = j;
+  // The joints' safety valves (the safe actions vent and equalise): read only when given, so a
+  // scenario without them keeps its effective config.
+  sec.allow("safety_valve");
+  if (sec.has("safety_valve")) {
+    ConfigSection sv = sec.section("safety_valve");
+    auto& v = r.safety_valve;
+    v.sonic_conductance = sv.number("sonic_conductance", v.sonic_conductance, {0.0, 1e-5, true, false});
+    v.critical_ratio = sv.number("critical_ratio", v.critical_ratio, {0.0, 0.99, false, false});
+    v.equalise_pressure = sv.number("equalise_pressure", v.equalise_pressure, {0.0, 1.0e6, false, false});
+    if (v.equalise_pressure > r.supply_pressure)
+      sv.fail("equalise_pressure", "must not exceed the supply pressure (" + std::to_string(r.supply_pressure) +
+                                       " Pa gauge; 0 = half of it)");
+    sv.finish();
+  }
 }
 
 }  // namespace

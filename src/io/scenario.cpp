@@ -165,8 +165,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   io::read_simulation(sim, s.simulation);
   io::read_sensors(top.section("sensors"), s.simulation.sensors, rig);
   io::read_actuator(top.section("actuator"), s.simulation.actuator, rig);
-  io::read_supervisor(top.section("supervisor"), s.simulation.supervisor);
-  io::read_fdi(top, s.simulation.fdi);
+  io::read_supervisor(top.section("supervisor"), s.simulation.supervisor, s.simulation.safe_action, rig);
+  io::read_fdi(top, s.simulation.fdi, s.simulation.safe_action, rig);
   io::read_faults(top, s.simulation.faults, n, rig, s.simulation.duration);
   io::read_hardware(top, s.hardware);
   io::read_metrics(top.section("metrics"), s.metrics, sim, s.simulation.duration, s.simulation.surface_lambda, n);

@@ -29,9 +29,12 @@ void read_controller(ConfigSection sec, ControllerConfig& c, std::size_t n,
 void read_simulation(ConfigSection sec, SimulationConfig& s);
 void read_sensors(ConfigSection sec, SensorConfig& c, bool rig);
 void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig);
-void read_supervisor(ConfigSection sec, SupervisorConfig& v);
-/// `fdi` (only when the file has it: fdi_section.cpp).
-void read_fdi(ConfigSection& top, fdi::FdiConfig& f);
+/// `supervisor`; its `safe_action` (the limit checks' safe action) only when the file has it.
+void read_supervisor(ConfigSection sec, SupervisorConfig& v, SafeActionConfig& a, bool rig);
+/// `fdi` (only when the file has it: fdi_section.cpp), with `fdi.safe_action` per component.
+void read_fdi(ConfigSection& top, fdi::FdiConfig& f, SafeActionConfig& a, bool rig);
+/// A safe action key: hold, vent or equalise (vent and equalise need plant type pam-rig).
+SafeAction read_safe_action(ConfigSection& sec, const std::string& key, SafeAction def, bool rig);
 /// `hardware` (only when the file has it: hardware_config.hpp).
 void read_hardware(ConfigSection& top, hw::HardwareConfig& h);
 void read_comedi(ConfigSection sec, hw::ComediConfig& c);

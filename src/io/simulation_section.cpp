@@ -51,7 +51,15 @@ void read_actuator(ConfigSection sec, ActuatorConfig& a, bool rig) {
   sec.finish();
 }
 
-void read_supervisor(ConfigSection sec, SupervisorConfig& v) {
+SafeAction read_safe_action(ConfigSection& sec, const std::string& key, SafeAction def, bool rig) {
+  const std::string v = sec.choice(key, std::string(to_string(def)), {"hold", "vent", "equalise"});
+  const SafeAction a = v == "vent" ? SafeAction::Vent : v == "equalise" ? SafeAction::Equalise : SafeAction::Hold;
+  if (a != SafeAction::Hold && !rig)
+    sec.fail(key, "'" + v + "' needs plant type pam-rig (its safety valves); a torque-driven arm has hold only");
+  return a;
+}
+
+void read_supervisor(ConfigSection sec, SupervisorConfig& v, SafeActionConfig& a, bool rig) {
   v.enabled = sec.boolean("enabled", v.enabled);
   v.max_velocity = sec.number("max_velocity", v.max_velocity, Range::positive());
   v.stale_time = sec.number("stale_time", v.stale_time, Range::positive());
@@ -63,6 +71,8 @@ void read_supervisor(ConfigSection sec, SupervisorConfig& v) {
   v.freeze_on_saturation = sec.boolean("freeze_on_saturation", v.freeze_on_saturation);
   v.safe_state = sec.boolean("safe_state", v.safe_state);
   v.hold_missing = static_cast<std::size_t>(sec.integer("hold_missing", static_cast<long>(v.hold_missing), 0, 1000000));
+  sec.allow("safe_action");  // read only when given: a scenario without it keeps its effective config
+  if (sec.has("safe_action")) a.checks = read_safe_action(sec, "safe_action", a.checks, rig);
   sec.finish();
 }
 

@@ -43,6 +43,8 @@ LoopParts::LoopParts(const Plant& plant, const Controller& ctrl, const LoopConfi
       diagnoser(make_diagnoser(plant, cfg)),
       columns(log_columns(plant, cfg)),
       row(plant, ctrl, columns),
+      safety(n),
+      safe_action_(cfg.safe_action),
       own_surface_(ctrl.has_surface()),
       log_lambda_(log_lambda(cfg, n)),
       log_s_(Eigen::VectorXd::Zero(idx(n))),
@@ -50,6 +52,7 @@ LoopParts::LoopParts(const Plant& plant, const Controller& ctrl, const LoopConfi
 
 void LoopParts::reset(Controller& ctrl, const Measurement& fallback) {
   supervisor.reset(meas, r);
+  safety.reset();
   const Measurement& m0 = reset_measurement(meas, fallback, scratch_);
   ctrl.set_sensing_noise(sensing_noise);
   ctrl.reset(m0, r);

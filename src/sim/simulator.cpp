@@ -131,6 +131,7 @@ class SimLoop {
     res_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     res_.controller_median_ns = timer_.median();
     report_supervisor(parts_.supervisor, res_);
+    res_.fault_reason += parts_.safety.words();
     report_diagnosis(parts_.diagnoser.get(), res_);
     return std::move(res_);
   }
@@ -180,6 +181,9 @@ class SimLoop {
       abort(t, "non-finite command at t = " + std::to_string(t) + " s");
       return false;
     }
+    if (o.safety)  // the safety valves switch for the integration from t on (Plant::set_safety)
+      for (std::size_t j = 0; j < parts_.n; ++j)
+        if (!plant_.set_safety(j, parts_.safety.positions()[j])) parts_.safety.refused(j);
     for (; next_snapshot_ < snapshots_.size() && snapshots_[next_snapshot_] <= k; ++next_snapshot_)
       if (snapshots_[next_snapshot_] == k) observer_->on_snapshot(k, t, ctrl_);
     if (!log(k, t, o.frozen)) return false;

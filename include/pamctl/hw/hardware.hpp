@@ -88,6 +88,14 @@ class HardwareInterface {
   [[nodiscard]] std::size_t command_index(std::string_view name) const noexcept;
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
 
+  /// The safe actions' side channel (types.hpp SafeAction; loop/safe_action.hpp): switches
+  /// joint j's safety valve (a digital output, a flag in the command packet, the simulated
+  /// plant's Plant::set_safety), effective with the next write. Returns false when the backend
+  /// cannot do `a` (it holds: the valves at their neutral input). No allocation.
+  virtual bool set_safety(std::size_t /*j*/, SafeAction a) noexcept { return a == SafeAction::Hold; }
+  /// Whether the backend can do `a` at all (asked before the loop, for the warning).
+  [[nodiscard]] virtual bool has_safety(SafeAction a) const noexcept { return a == SafeAction::Hold; }
+
   /// Simulated hardware only: the plant's true joint state and plant internals at the last read
   /// (like a simulator's ground truth), for the log's standard columns. Real hardware: false.
   virtual bool ground_truth(Measurement& /*truth*/, std::span<double> /*plant_internals*/) const noexcept {

@@ -12,7 +12,9 @@
 ///    8     4     seq      sample index k (command: the loop's sample; state: the plant's)
 ///   12     4     ack      command: the state seq it was computed from; state: the newest command seq received
 ///   16     4     flags    state: bit 0 the server holds the safe state, bit 1 the values carry ground truth;
-///                         command: bit 0 this is the safe command
+///                         command: bit 0 this is the safe command; bits 8 + 2j, 9 + 2j joint j's
+///                         safety valve (0 hold, 1 vent, 2 equalise; joints 0–7; a version-1 peer
+///                         that predates them sends 0: hold)
 ///   20     4     hold_us  state: µs between receiving command `ack` and sending this packet (RTT correction)
 ///   24     8     t        sample time [s] (IEEE 754 binary64)
 ///   32     8·count values  binary64 each (layouts below)
@@ -29,6 +31,8 @@
 #include <cstdint>
 #include <span>
 
+#include "pamctl/types.hpp"
+
 namespace pamctl::hw::wire {
 
 inline constexpr std::uint8_t kVersion = 1;
@@ -43,6 +47,19 @@ inline constexpr std::uint32_t kStateSafe = 1u << 0;    ///< state: the server a
 inline constexpr std::uint32_t kStateTruth = 1u << 1;   ///< state: ground truth follows the states
 inline constexpr std::uint32_t kCommandSafe = 1u << 0;  ///< command: the loop's safe command
 inline constexpr std::uint32_t kNoAck = 0xFFFFFFFFu;    ///< ack: nothing received yet
+inline constexpr std::size_t kSafetyShift = 8;          ///< command: joint j's safety valve at bits 8 + 2j
+inline constexpr std::size_t kSafetyJoints = 8;         ///< … for joints 0–7
+
+/// Command flags: joint j's safety valve position `a` (j ≥ kSafetyJoints: 0).
+[[nodiscard]] constexpr std::uint32_t safety_flag(std::size_t j, SafeAction a) noexcept {
+  return j < kSafetyJoints ? static_cast<std::uint32_t>(a) << (kSafetyShift + 2 * j) : 0u;
+}
+/// Joint j's safety valve position in command flags (the unused code 3, and j ≥ kSafetyJoints: hold).
+[[nodiscard]] constexpr SafeAction safety_of(std::uint32_t flags, std::size_t j) noexcept {
+  if (j >= kSafetyJoints) return SafeAction::Hold;
+  const std::uint32_t v = (flags >> (kSafetyShift + 2 * j)) & 3u;
+  return v == 1u ? SafeAction::Vent : v == 2u ? SafeAction::Equalise : SafeAction::Hold;
+}
 
 /// Why the server refused a hello (refused packet, values[0]).
 enum class RefuseReason : std::uint8_t { Layout = 1, Period = 2, Mode = 3, Busy = 4 };

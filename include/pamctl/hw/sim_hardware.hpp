@@ -38,6 +38,9 @@ class SimHardware : public HardwareInterface {
   SimHardware& operator=(const SimHardware&) = delete;
 
   bool ground_truth(Measurement& truth, std::span<double> plant_internals) const noexcept override;
+  /// The plant's own side channel (Plant::set_safety), from the next read's integration on.
+  bool set_safety(std::size_t j, SafeAction a) noexcept override { return plant_.set_safety(j, a); }
+  [[nodiscard]] bool has_safety(SafeAction a) const noexcept override { return plant_.has_safety(a); }
   /// The command the plant holds now (what the last write delivered).
   [[nodiscard]] const Eigen::VectorXd& held_command() const noexcept { return u_; }
   /// Numerical trouble of the last failed read ("" when none).

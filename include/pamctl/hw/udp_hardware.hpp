@@ -52,6 +52,9 @@ class UdpHardware : public HardwareInterface {
   bool ground_truth(Measurement& truth, std::span<double> plant_internals) const noexcept override;
   [[nodiscard]] std::string_view last_error() const noexcept override { return error_; }
   [[nodiscard]] std::vector<Counter> counters() const override;
+  /// Carried in every following command's flags (wire::safety_flag); the plant server applies it.
+  bool set_safety(std::size_t j, SafeAction a) noexcept override;
+  [[nodiscard]] bool has_safety(SafeAction a) const noexcept override { return plant_.has_safety(a); }
 
   struct Stats {
     std::size_t states = 0, missing = 0, stale = 0, duplicates = 0, late = 0, corrupt = 0, max_missing_run = 0;
@@ -89,6 +92,7 @@ class UdpHardware : public HardwareInterface {
   wire::Packet in_, out_, reading_;
   bool have_reading_ = false, fresh_ = false;
   std::uint32_t used_seq_ = 0, last_sent_ = 0;
+  std::uint32_t safety_flags_ = 0;  // the safety valves' bits of every command
   std::size_t missing_run_ = 0;
   std::int64_t arrival_ns_ = 0;  // the last datagram's kernel arrival time (CLOCK_REALTIME)
   std::vector<double> truth_;    // q, q̇, internals of the last reading

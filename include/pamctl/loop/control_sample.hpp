@@ -36,6 +36,7 @@ struct SampleOutcome {
   ControlStatus status = ControlStatus::Ok;
   bool updated = false;  ///< the controller ran this sample (not in the safe state)
   bool frozen = false;   ///< adaptation frozen for the next update
+  bool safety = false;   ///< LoopParts::sample: the safety valves switch now (LoopParts::safety)
 };
 
 /// `update()` calls the controller for this sample and returns its status (the simulator wraps

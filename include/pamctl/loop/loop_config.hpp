@@ -14,6 +14,7 @@
 #include "pamctl/loop/actuation.hpp"
 #include "pamctl/loop/faults.hpp"
 #include "pamctl/loop/log_row.hpp"
+#include "pamctl/loop/safe_action.hpp"
 #include "pamctl/loop/sensing.hpp"
 #include "pamctl/loop/supervisor.hpp"
 #include "pamctl/types.hpp"
@@ -33,6 +34,8 @@ struct LoopConfig {
   std::vector<Fault> faults;
   SupervisorConfig supervisor;
   fdi::FdiConfig fdi;  ///< the fault diagnosis (scenario `fdi:`), off by default
+  /// The safe action per fault (`supervisor.safe_action`, `fdi.safe_action`; loop/safe_action.hpp).
+  SafeActionConfig safe_action;
 };
 
 /// The optional column groups of a run's log: meas.* when sensing is not ideal or faults are

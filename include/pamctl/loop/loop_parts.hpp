@@ -23,6 +23,7 @@
 #include "pamctl/loop/control_sample.hpp"
 #include "pamctl/loop/log_row.hpp"
 #include "pamctl/loop/loop_config.hpp"
+#include "pamctl/loop/safe_action.hpp"
 #include "pamctl/loop/sensing.hpp"
 #include "pamctl/loop/supervisor.hpp"
 #include "pamctl/types.hpp"
@@ -51,6 +52,9 @@ class LoopParts {
   std::unique_ptr<fdi::FaultDiagnoser> diagnoser;
   const LogColumns columns;
   LogRow row;
+  /// The safety valves' positions (loop/safe_action.hpp): set in the sample the safe state
+  /// starts; sample() returns SampleOutcome::safety true then, and the loop passes them on.
+  SafetyOutputs safety;
 
   /// Sample 0, once meas and r hold it: resets the supervisor and the controller from meas, or,
   /// when a reading is missing, from `fallback`'s joints (reset_measurement), and the log's surface.
@@ -59,8 +63,9 @@ class LoopParts {
   /// The shared part of one sample (control_sample.hpp); `update` calls the controller.
   template <class Update>
   SampleOutcome sample(double t, Controller& ctrl, Update&& update) noexcept(noexcept(update())) {
-    const SampleOutcome o = control_sample(t, meas, r, supervisor, diagnoser.get(), actuation, ctrl, u, u_act, update);
+    SampleOutcome o = control_sample(t, meas, r, supervisor, diagnoser.get(), actuation, ctrl, u, u_act, update);
     if (o.updated && !own_surface_) loop_surface(meas);
+    if (o.fault == SampleFault::None) o.safety = safety.update(supervisor, diagnoser.get(), safe_action_);
     return o;
   }
 
@@ -73,6 +78,7 @@ class LoopParts {
   // s = ė + λ e of the errors the law was given (the same arithmetic as compute_surface).
   void loop_surface(const Measurement& m) noexcept;
 
+  const SafeActionConfig safe_action_;
   const bool own_surface_;
   const Eigen::VectorXd log_lambda_;
   Eigen::VectorXd log_s_;

@@ -48,6 +48,15 @@ class Plant {
   [[nodiscard]] virtual std::size_t pressure_count() const noexcept { return 0; }
   virtual void sense_pressures(std::span<const double> /*x*/, double* /*out*/) const noexcept {}
 
+  /// The safe actions' side channel (types.hpp SafeAction), outside the state x and the input
+  /// u: switches joint j's safety valve for every derivative() from the next integration step
+  /// on. It is the plant's only state besides x (a plant serves one run at a time), set by the
+  /// loop in the safe state and cleared to Hold by initial_state(). Returns false (and changes
+  /// nothing) when the plant cannot do `a` (a torque-driven arm: Hold only). No allocation.
+  virtual bool set_safety(std::size_t /*j*/, SafeAction a) const noexcept { return a == SafeAction::Hold; }
+  [[nodiscard]] virtual bool has_safety(SafeAction a) const noexcept { return a == SafeAction::Hold; }
+  [[nodiscard]] virtual SafeAction safety(std::size_t /*j*/) const noexcept { return SafeAction::Hold; }
+
   /// Internal physical signals logged every sample (names without prefix; the log adds "plant.").
   [[nodiscard]] virtual std::vector<std::string> internal_names() const { return {}; }
   virtual void internals(std::span<const double> /*x*/, double* /*out*/) const noexcept {}

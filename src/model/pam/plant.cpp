@@ -52,6 +52,10 @@ void PamArmPlant::init() {
     off += 3 + 2 * d.slip.size();
   }
   size_ = off;
+  const auto& sv = cfg_.safety_valve;
+  safety_flow_ = pam::kernel::flow_shape(sv.critical_ratio, 0.999);
+  safety_scale_ = sv.sonic_conductance * gas_.rho0 * std::sqrt(gas_.T0 / gas_.T);
+  p_equalise_ = sv.equalise_pressure > 0.0 ? sv.equalise_pressure : 0.5 * cfg_.supply_at(0.0);
 
   // Initial pressures: at rest at q0 (hysteresis states 0, valve centred).
   Eigen::VectorXd G = Eigen::VectorXd::Zero(idx(n_));
@@ -91,6 +95,8 @@ void PamArmPlant::init() {
 }
 
 void PamArmPlant::initial_state(std::span<double> x) const {
+  safety_.fill(SafeAction::Hold);  // a run starts with the safety valves closed
+  any_safety_ = false;
   std::fill(x.begin(), x.end(), 0.0);
   for (std::size_t j = 0; j < n_; ++j) {
     x[j] = cfg_.q0[j];
@@ -139,6 +145,8 @@ struct JointFault {
   double leak_ag = 0.0, leak_an = 0.0;  // C ρ0 sqrt(T0/T) of the muscles' leak orifices [kg/(s Pa)]
   double scale = 1.0;                   // valve conductance (regulator rate) scale
   double gap = 0.0;                     // backlash width [rad]
+  bool safe = false;                    // regulators: the safe action's set point replaces the command's
+  double safe_set = 0.0;                // that set point, gauge [Pa]
 };
 JointFault joint_fault(const std::vector<PamPlantFault>& faults, std::size_t j, double t, double rho0_sq) noexcept {
   JointFault f;
@@ -188,8 +196,9 @@ inline void regulator_rates(const ValveParams& V, double p_range, const pam::ker
   out[2] = G.order == 2 ? (xc - xi) / G.command_time_constant : 0.0;
   const double cmd = G.order == 2 ? xi : xc;
   const double cap = std::max(0.0, a.ps - a.patm), pr = p_range;
-  const double set_ag = std::min(pr * pam::local::regulator_shape(cmd, G.dead_band), cap);
-  const double set_an = std::min(pr * pam::local::regulator_shape(1.0 - cmd, G.dead_band), cap);
+  double set_ag = std::min(pr * pam::local::regulator_shape(cmd, G.dead_band), cap);
+  double set_an = std::min(pr * pam::local::regulator_shape(1.0 - cmd, G.dead_band), cap);
+  if (f.safe) set_ag = set_an = std::min(f.safe_set, cap);  // vent (0) or equalise (Plant::set_safety)
   const double half = 0.5 * G.hysteresis * pr, w = G.blend * pr;
   double r_ag = pam::smooth_dead_zone(set_ag - (c.p_ag - a.patm), half, w) / G.time_constant;
   double r_an = pam::smooth_dead_zone(set_an - (c.p_an - a.patm), half, w) / G.time_constant;
@@ -248,18 +257,24 @@ void PamArmPlant::faulty_rates(double t, std::span<const double> x, std::span<co
     const double* z_ag = x.data() + o + 3;
     const double* z_an = z_ag + N;
     Strain e = strain(J, d.mc.l0, th, dth);
-    const JointFault f = joint_fault(cfg_.faults, j, t, gas_.rho0 * d.sqrt_temp);
+    JointFault f = joint_fault(cfg_.faults, j, t, gas_.rho0 * d.sqrt_temp);
     bool transmit = true;
     if (f.gap > 0.0) transmit = backlash(J, d.mc, d.mf, d.slip, patm, f.gap, th, dth, c, z_ag, z_an, e);
     c.V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e.ag) + d.mc.dead_volume;
     c.V_an = pam::kernel::muscle_volume(d.mc, d.mf, e.an) + d.mc.dead_volume;
     c.Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e.ag) * e.d_ag;
     c.Vd_an = pam::kernel::muscle_volume_slope(d.mc, d.mf, e.an) * e.d_an;
-    if (J.valve.type == ValveType::Pressure)
+    const SafeAction sa = safety_[j];  // the safety valve (Plant::set_safety)
+    const double line = sa == SafeAction::Vent ? 0.0 : std::min(p_equalise_, std::max(0.0, air.ps - patm));
+    if (J.valve.type == ValveType::Pressure) {
+      f.safe = sa != SafeAction::Hold;
+      f.safe_set = line;
       regulator_rates(J.valve, d.p_range, d.leak_flow, air, u[j], x[o + 2], c, f, dx.data() + o);
-    else
+    } else {
       flow_rates(J.valve, d.spool_rate, d.open, d.flow, d.leak_flow, d.sqrt_temp, air, u[j], x[o + 2], c, f,
                  dx.data() + o);
+      if (sa != SafeAction::Hold) safety_rates(patm + line, c.p_ag, c.p_an, c.V_ag, c.V_an, dx.data() + o);
+    }
     if (N > 0) {
       pam::local::slip_rates(d.slip, z_ag, e.d_ag, dx.data() + o + 3);
       pam::local::slip_rates(d.slip, z_an, e.d_an, dx.data() + o + 3 + N);
@@ -276,9 +291,25 @@ void PamArmPlant::faulty_rates(double t, std::span<const double> x, std::span<co
   arm_->forward_dynamics(q, dq, tv, ddq);
 }
 
+void PamArmPlant::safety_rates(double p_line, double p_ag, double p_an, double V_ag, double V_an,
+                               double* dx) const noexcept {
+  const double k = cfg_.polytropic_index * cfg_.gas_constant * cfg_.temperature;  // n R T: Ṗ = n R T ṁ / V
+  dx[0] += k / V_ag * pam::kernel::mass_flow(safety_scale_, p_line, p_ag, safety_flow_);
+  dx[1] += k / V_an * pam::kernel::mass_flow(safety_scale_, p_line, p_an, safety_flow_);
+}
+
+bool PamArmPlant::set_safety(std::size_t j, SafeAction a) const noexcept {
+  if (j >= n_) return false;
+  safety_[j] = a;
+  any_safety_ = std::any_of(safety_.begin(), safety_.begin() + static_cast<std::ptrdiff_t>(n_),
+                            [](SafeAction s) { return s != SafeAction::Hold; });
+  return true;
+}
+
 void PamArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
                              std::span<double> dx) const noexcept {
-  if (!cfg_.faults.empty()) return faulty_rates(t, x, u, dx);  // (the healthy rig's operations below, unchanged)
+  // Faults or a switched safety valve: the general path (the healthy rig's operations below, unchanged).
+  if (!cfg_.faults.empty() || any_safety_) return faulty_rates(t, x, u, dx);
   const std::size_t n = n_;
   const double patm = cfg_.atmospheric_pressure;
   const double ps = patm + cfg_.supply_at(t);

@@ -195,10 +195,20 @@ void check_initial_state(const PamRigConfig& c, std::size_t j) {
   require(finite(c.dq0[j]), "dq0[" + std::to_string(j) + "]", "must be finite");
 }
 
+void check_safety_valve(const PamRigConfig& c) {
+  const auto& s = c.safety_valve;
+  require(finite(s.sonic_conductance) && s.sonic_conductance > 0.0, "safety_valve.sonic_conductance", "must be > 0");
+  require(finite(s.critical_ratio) && s.critical_ratio >= 0.0 && s.critical_ratio < 0.999,
+          "safety_valve.critical_ratio", "must lie in [0, 0.999)");
+  require(finite(s.equalise_pressure) && s.equalise_pressure >= 0.0, "safety_valve.equalise_pressure",
+          "must be >= 0 Pa");
+}
+
 }  // namespace
 
 void PamRigConfig::validate() const {
   check_rig(*this);
+  check_safety_valve(*this);
   check_disturbances(*this);
   check_faults(*this);
   for (std::size_t j = 0; j < joints.size(); ++j) {

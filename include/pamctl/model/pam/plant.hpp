@@ -8,6 +8,7 @@
 /// State x = [q (n), q̇ (n), then per joint j: P_ag, P_an (absolute, Pa), ξ, z_ag (N_j), z_an (N_j)];
 /// ξ is the spool (flow) or the lagged normalised agonist command (pressure, order 2; constant for order 1).
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -42,6 +43,13 @@ class PamArmPlant final : public Plant {
   [[nodiscard]] double input_max(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_max; }
   [[nodiscard]] double neutral_input(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_centre; }
   [[nodiscard]] std::size_t pressure_count() const noexcept override { return 2 * n_; }
+  /// The joint's safety valve (PamRigConfig::safety_valve; valve type pressure: the regulators'
+  /// set points): Hold closes it, Vent and Equalise switch it. Every action is supported.
+  bool set_safety(std::size_t j, SafeAction a) const noexcept override;
+  [[nodiscard]] bool has_safety(SafeAction /*a*/) const noexcept override { return true; }
+  [[nodiscard]] SafeAction safety(std::size_t j) const noexcept override { return safety_[j]; }
+  /// The safety line's gauge pressure for equalise at t = 0 [Pa] (before the cap at P_s(t)).
+  [[nodiscard]] double equalise_pressure() const noexcept { return p_equalise_; }
   /// out[2j] = P_ag of joint j, out[2j + 1] = P_an [Pa, absolute].
   void sense_pressures(std::span<const double> x, double* out) const noexcept override;
 
@@ -89,6 +97,9 @@ class PamArmPlant final : public Plant {
     double spool_rate = 0.0;  ///< 2π · valve bandwidth [1/s]
     double sqrt_temp = 1.0;   ///< sqrt(T0/T) of the ISO 6358 mass flow C ρ0 sqrt(T0/T)
   };
+  /// A switched safety valve's flows into a joint's chambers (flow valves), added to the pressure
+  /// rates dx[0], dx[1], from the line at p_line (absolute: atmosphere for vent).
+  void safety_rates(double p_line, double p_ag, double p_an, double V_ag, double V_an, double* dx) const noexcept;
   void init();
   /// derivative() with the plant faults of cfg_.faults (derivative() itself runs the healthy rig).
   void faulty_rates(double t, std::span<const double> x, std::span<const double> u,
@@ -101,6 +112,12 @@ class PamArmPlant final : public Plant {
   std::vector<JointData> jd_;
   std::size_t n_ = 0, size_ = 0;
   pam::GasConstants gas_;
+  pam::kernel::FlowShape safety_flow_;  ///< the safety valves' orifice (b, r_lam = 0.999)
+  double safety_scale_ = 0.0;           ///< its C ρ0 sqrt(T0/T) [kg/(s Pa)]
+  double p_equalise_ = 0.0;             ///< the safety line's gauge pressure [Pa]
+  // The side channel (Plant::set_safety): the safety valves' positions, not part of the state x.
+  mutable std::array<SafeAction, kMaxJoints> safety_{};
+  mutable bool any_safety_ = false;
 };
 
 }  // namespace pamctl

@@ -56,6 +56,21 @@ struct PamPlantFault {
   double ramp = 0.0;   ///< Leak: seconds from 0 to value (0: abrupt)
 };
 
+/// The joints' safety (dump) valves (docs/pam-pneumatics.md "Safety valves"): one per joint,
+/// normally closed, switched by the loop's safe action (Plant::set_safety) through a digital
+/// output, not through the joint's valve command. Switched, it connects each of the joint's two
+/// muscles through its own ISO 6358 orifice (C, b, the valve's laminar_ratio) to atmosphere
+/// (vent) or to a regulated line at `equalise_pressure` (equalise; the line is fed from the
+/// supply, so it is capped at P_s(t)). With valve type pressure the regulators do it instead:
+/// vent sets both set points to 0 gauge, equalise to the line's pressure; C and b are unused.
+struct SafetyValveParams {
+  /// C of each chamber's path, fully open [m³/(s Pa)] (assumption: 1 dm³/(s bar), a 1/8"
+  /// 3/2 solenoid valve of about 250 l/min standard nominal flow; the MPYE edge is 2.75e-8).
+  double sonic_conductance = 1.0e-8;
+  double critical_ratio = 0.3;     ///< b [-] (assumption: a solenoid valve's seat, 0.2–0.45)
+  double equalise_pressure = 0.0;  ///< the line's gauge pressure [Pa]; 0 = half the supply at t = 0
+};
+
 enum class InitialPressure {
   /// Mean gauge pressure `initial_pressure`, split between the two muscles so that the net
   /// muscle torque balances gravity at q0 (zero torque without gravity). Default.
@@ -85,6 +100,7 @@ struct PamRigConfig {
   double initial_pressure = 2.0e5;        ///< initial (mean) muscle gauge pressure [Pa]
   std::vector<TorquePulse> disturbances;  ///< external torque pulses on the joints
   std::vector<PamPlantFault> faults;      ///< injected hardware faults (none: the healthy rig)
+  SafetyValveParams safety_valve;         ///< the joints' safety valves (closed unless the loop switches them)
 
   void validate() const;
   /// P_s(t), gauge [Pa].

@@ -1,0 +1,72 @@
+#pragma once
+/// @file safe_action.hpp
+/// The safe action per fault (docs/fault-diagnosis.md "Safe actions"): once the supervisor is in
+/// the safe state, what the joints' safety valves do (types.hpp SafeAction: hold, vent,
+/// equalise), chosen by what caught the fault: the supervisor's limit checks
+/// (`supervisor.safe_action`, hold by default) or the component the fault diagnosis isolated
+/// (`fdi.safe_action`, defaults measured on the rig model). The valves get their neutral input
+/// in every case (ActuationChain::apply_safe); vent and equalise also switch the plant's side
+/// channel (Plant::set_safety; on hardware HardwareInterface::set_safety).
+///
+/// Which joints: a component of one joint (encoder, valve, muscle, coupling) gets the action on
+/// that joint and hold on the others; the supply and the limit checks on every joint.
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+
+#include "pamctl/fdi/isolation.hpp"
+#include "pamctl/types.hpp"
+
+namespace pamctl {
+
+namespace fdi {
+class FaultDiagnoser;
+}
+class Supervisor;
+
+struct SafeActionConfig {
+  SafeAction checks = SafeAction::Hold;  ///< the limit checks (`supervisor.safe_action`)
+  // Per isolated component (`fdi.safe_action`): the action that kept the joints closest to where
+  // they were at detection on the rig model (docs/fault-diagnosis.md "Safe actions").
+  SafeAction encoder = SafeAction::Hold;
+  SafeAction valve = SafeAction::Hold;
+  SafeAction muscle = SafeAction::Hold;  ///< agonist and antagonist alike
+  SafeAction supply = SafeAction::Hold;
+  SafeAction coupling = SafeAction::Hold;
+  [[nodiscard]] SafeAction for_component(fdi::Component c) const noexcept;
+};
+
+/// The safety valves' positions of a run, one per joint: all Hold until the safe state, then
+/// set once, in the sample the safe state starts.
+class SafetyOutputs {
+ public:
+  static constexpr std::size_t kMaxJoints = 16;
+  explicit SafetyOutputs(std::size_t joints) noexcept : n_(joints < kMaxJoints ? joints : kMaxJoints) {}
+
+  void reset() noexcept;
+  /// After the sample's control_sample: when the supervisor is safe and the positions are not
+  /// yet set, sets them from what caught the fault. Returns true in that sample only (the loop
+  /// passes positions() to the plant or the hardware). No allocation.
+  bool update(const Supervisor& supervisor, const fdi::FaultDiagnoser* diagnoser, const SafeActionConfig& c) noexcept;
+
+  [[nodiscard]] std::span<const SafeAction> positions() const noexcept { return {pos_.data(), n_}; }
+  [[nodiscard]] SafeAction action() const noexcept { return action_; }  ///< the action chosen (Hold before)
+  [[nodiscard]] bool all_joints() const noexcept { return all_; }
+  [[nodiscard]] std::size_t joint() const noexcept { return joint_; }  ///< 0-based, when !all_joints()
+  /// Marks joint j's action as refused (the plant or hardware cannot do it: it holds).
+  void refused(std::size_t j) noexcept;
+  [[nodiscard]] bool any_refused() const noexcept { return refused_; }
+  /// "; safe action: vent on joint 1 (safety valve)" or "" for hold (for the fault's words; allocates).
+  [[nodiscard]] std::string words() const;
+
+ private:
+  std::size_t n_;
+  std::array<SafeAction, kMaxJoints> pos_{};
+  SafeAction action_ = SafeAction::Hold;
+  bool set_ = false, all_ = true, refused_ = false;
+  std::size_t joint_ = 0;
+};
+
+}  // namespace pamctl

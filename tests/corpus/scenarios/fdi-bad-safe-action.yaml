@@ -1,0 +1,3 @@
+plant: {type: pam-rig}
+fdi:
+  safe_action: {valve: dump}

@@ -1,0 +1,3 @@
+plant:
+  type: pam-rig
+  safety_valve: {sonic_conductance: -1.0e-8}

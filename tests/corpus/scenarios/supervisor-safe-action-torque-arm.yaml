@@ -1,0 +1,3 @@
+plant: {type: two-link}
+supervisor:
+  safe_action: vent
