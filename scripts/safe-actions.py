@@ -92,15 +92,16 @@ def main():
                 if "peak_mrad" in r and comp in COMPONENTS:
                     worst.setdefault(comp, {}).setdefault(act, []).append(r["peak_mrad"])
         print(f"| {stem} | {named} | " + " | ".join(vals) + " |")
-    print("\nper isolated component: the worst case [mrad] over its runs, per action")
+    print("\nper isolated component: the worst case [mrad] over its runs (and the mean), per action")
     for comp in COMPONENTS:
         if comp not in worst:
             print(f"  {comp}: never isolated")
             continue
         w = {act: max(v) for act, v in worst[comp].items()}
+        mean = {act: sum(v) / len(v) for act, v in worst[comp].items()}
         best = min(ACTIONS, key=lambda act: (w.get(act, float("inf")), ACTIONS.index(act)))
-        print(f"  {comp}: " + ", ".join(f"{act} {w[act]:.1f} ({len(worst[comp][act])} runs)" for act in ACTIONS
-                                         if act in w) + f" -> {best}")
+        print(f"  {comp} ({len(worst[comp]['hold'])} runs): " +
+              ", ".join(f"{act} {w[act]:.1f} (mean {mean[act]:.1f})" for act in ACTIONS if act in w) + f" -> {best}")
 
 
 if __name__ == "__main__":

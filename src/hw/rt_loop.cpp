@@ -215,23 +215,13 @@ class RtLoop {
         period_ns_(std::llround(cfg.period * 1e9)) {
     // The live scope's side (allocated here, before the cycle).
     if (opt.scope) live_status_ = std::make_unique<live::ScopeStatus>(opt.scope);
-    warn_safety(hw, cfg);
+    // A safe action the backend cannot do (comedi: no safety outputs) holds: said before the loop.
+    const SafeAction x = first_unavailable(cfg.safe_action, cfg.fdi.enabled && cfg.fdi.act,
+                                           [&](SafeAction a) { return hw.has_safety(a); });
+    if (x != SafeAction::Hold)
+      std::fprintf(stderr, "pamctl: warning: %s\n", res_.timing.warnings.emplace_back(unavailable_warning(x)).c_str());
     res_.log = SignalLog(names_);
     res_.log.reserve((steps_ + 1) / every_ + 2);
-  }
-
-  // A safe action the backend cannot do (comedi without safety outputs) holds instead: said here,
-  // before the loop, in timing.json's warnings (and on stderr by the caller).
-  void warn_safety(const HardwareInterface& hw, const LoopConfig& cfg) {
-    const SafeActionConfig& a = cfg.safe_action;
-    const bool fdi = cfg.fdi.enabled && cfg.fdi.act;
-    for (const SafeAction x : {a.checks, a.encoder, a.valve, a.muscle, a.supply, a.coupling})
-      if (!hw.has_safety(fdi ? x : a.checks)) {
-        res_.timing.warnings.push_back("safe action '" + std::string(to_string(fdi ? x : a.checks)) +
-                                       "' is not available on this hardware: the joints hold instead (valves at "
-                                       "their neutral input)");
-        return;
-      }
   }
 
   [[nodiscard]] const std::vector<std::string>& names() const noexcept { return names_; }

@@ -61,6 +61,11 @@ void SafetyOutputs::refused(std::size_t j) noexcept {
   }
 }
 
+std::string unavailable_warning(SafeAction a) {
+  return "safe action '" + std::string(to_string(a)) +
+         "' is not available on this hardware: the joints hold instead (valves at their neutral input)";
+}
+
 std::string SafetyOutputs::words() const {
   if (action_ == SafeAction::Hold) return {};
   std::string w = "; safe action: " + std::string(to_string(action_)) +

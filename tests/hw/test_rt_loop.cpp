@@ -142,6 +142,55 @@ TEST(RtLoop, NoAllocationInTheCyclePamRigEafsmc) {
 
 TEST(RtLoop, NoAllocationInTheCycleTwoLinkArm) { EXPECT_EQ(count_cycle_allocations("paper-steps", 10.1), 0u); }
 
+// (a'') Through a safe state that switches the safety valves (the diagnosis names valve 1 of the
+// stuck-valve scenario; vent): the sim backend's plant vents joint 1 only, the cycle allocates
+// nothing, and the run's words say what was done; lockstep: the same as simulate().
+TEST(RtLoop, NoAllocationInTheCycleThroughAVentingSafeAction) {
+  Scenario s = scenario("scenarios/faults/valve-stuck.yaml", 7.0);
+  s.simulation.safe_action.valve = SafeAction::Vent;
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  auto ctrl = make_controller(s);
+  CountingSimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, test_options());
+  EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
+  ASSERT_TRUE(r.safe_state);
+  EXPECT_NE(r.fault_reason.find("; safe action: vent on joint 1"), std::string::npos) << r.fault_reason;
+  EXPECT_EQ(plant->safety(0), SafeAction::Vent);
+  EXPECT_EQ(plant->safety(1), SafeAction::Hold);
+  EXPECT_EQ(hw.allocations, 0u);
+  auto plant2 = make_plant(s);
+  auto ctrl2 = make_controller(s);
+  const SimulationResult sim = simulate(*plant2, *ref, *ctrl2, s.simulation);
+  EXPECT_EQ(sim.safe_state_time, r.safe_state_time);
+  EXPECT_EQ(sim.fault_reason, r.fault_reason);
+  const std::size_t q1 = 1;  // t, q1, ...
+  ASSERT_EQ(sim.log.names()[q1], "q1");
+  EXPECT_EQ(sim.log.at(sim.log.rows() - 1, q1), r.log.at(r.log.rows() - 1, q1));
+}
+
+// A backend without safety outputs holds instead, and says so before the loop.
+TEST(RtLoop, ABackendWithoutSafetyOutputsHoldsAndWarns) {
+  Scenario s = scenario("scenarios/faults/valve-stuck.yaml", 6.5);
+  s.simulation.safe_action.valve = SafeAction::Vent;
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  auto ctrl = make_controller(s);
+  struct NoSafety : CountingSimHardware {
+    using CountingSimHardware::CountingSimHardware;
+    bool set_safety(std::size_t, SafeAction a) noexcept override { return a == SafeAction::Hold; }
+    [[nodiscard]] bool has_safety(SafeAction a) const noexcept override { return a == SafeAction::Hold; }
+  } hw(*plant, s.simulation, SimHardwareOptions{true});
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, test_options());
+  ASSERT_TRUE(r.safe_state);
+  EXPECT_EQ(plant->safety(0), SafeAction::Hold);
+  EXPECT_NE(r.fault_reason.find("vent on joint 1 (not available here: held instead)"), std::string::npos)
+      << r.fault_reason;
+  bool warned = false;
+  for (const auto& w : r.timing.warnings) warned = warned || w.find("safe action 'vent' is not available") == 0;
+  EXPECT_TRUE(warned);
+}
+
 // (a') With a live scope (`rt --live`) and a browser reading its stream, the cycle still
 // allocates nothing, also while the supervisor enters the safe state (its reason goes to the scope
 // through a fixed buffer); the stream carries the safe state with the reason, then the end.

@@ -275,6 +275,29 @@ TEST(Sil, LockstepReproducesSimulateWithAnEncoderDropout) {
   expect_sil_equals_simulate("scenarios/faults/encoder-dropout.yaml", 4.0);
 }
 
+// A safe action over udp: the command packets carry the safety valves (protocol.hpp), the plant
+// server switches its plant's, and lockstep stays bitwise the simulation through the vent.
+TEST(Sil, LockstepReproducesSimulateThroughAVentingSafeAction) {
+  Scenario s = scenario("scenarios/faults/muscle-burst.yaml", 6.5);
+  s.simulation.safe_action.muscle = SafeAction::Vent;
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  auto ctrl = make_controller(s);
+  const SimulationResult sim = simulate(*plant, *ref, *ctrl, s.simulation);
+  ASSERT_TRUE(sim.safe_state) << sim.abort_reason;
+  ASSERT_NE(sim.fault_reason.find("; safe action: vent on joint 1"), std::string::npos) << sim.fault_reason;
+  const SilRun sil = run_sil(s, true);
+  ASSERT_EQ(sil.rt.stop, RtStop::Completed) << sil.rt.stop_reason;
+  EXPECT_EQ(sil.rt.fault_reason, sim.fault_reason);
+  ASSERT_EQ(sil.rt.log.rows(), sim.log.rows());
+  for (std::size_t c = 0; c < sim.log.cols(); ++c)
+    for (std::size_t k = 0; k < sim.log.rows(); ++k) {
+      const double a = sim.log.at(k, c), b = sil.rt.log.at(k, c);
+      if (std::isnan(a) && std::isnan(b)) continue;
+      ASSERT_EQ(a, b) << sim.log.names()[c] << " row " << k;
+    }
+}
+
 // 10 % seeded loss each way: the loop survives; missing readings are counted and the supervisor
 // reacts as configured: hold_missing 10 rides through them (in lockstep a lost command costs the
 // loop its next reading too: ≈ 19 % of the readings are missing, runs of 4 and more occur), the
@@ -600,9 +623,34 @@ TEST(SilProtocol, PacketsWrittenByAnIndependentEncoderDecode) {
       ASSERT_EQ(p.count, 12);
       EXPECT_EQ(p.values[4], 3e5);
     }
+    // A loop that predates the safety valves sends their bits as 0: hold.
+    if (e.path().filename() == "command-safe.bin") {
+      EXPECT_EQ(wire::safety_of(p.flags, 0), SafeAction::Hold);
+      EXPECT_EQ(wire::safety_of(p.flags, 1), SafeAction::Hold);
+    }
+    if (e.path().filename() == "command-safety.bin") {
+      EXPECT_EQ(p.flags & wire::kCommandSafe, wire::kCommandSafe);
+      EXPECT_EQ(wire::safety_of(p.flags, 0), SafeAction::Vent);
+      EXPECT_EQ(wire::safety_of(p.flags, 1), SafeAction::Equalise);
+      EXPECT_EQ(wire::safety_of(p.flags, 2), SafeAction::Hold);
+    }
     ++n;
   }
-  EXPECT_GE(n, 7u);
+  EXPECT_GE(n, 8u);
+}
+
+TEST(SilProtocol, SafetyValveBitsRoundTripAndIgnoreTheUnusedCode) {
+  std::uint32_t f = wire::kCommandSafe;
+  for (std::size_t j = 0; j < wire::kSafetyJoints; ++j)
+    f |= wire::safety_flag(j, j % 3 == 0 ? SafeAction::Hold : j % 3 == 1 ? SafeAction::Vent : SafeAction::Equalise);
+  for (std::size_t j = 0; j < wire::kSafetyJoints; ++j)
+    EXPECT_EQ(wire::safety_of(f, j), j % 3 == 0   ? SafeAction::Hold
+                                     : j % 3 == 1 ? SafeAction::Vent
+                                                  : SafeAction::Equalise);
+  EXPECT_EQ(f & 0xFFu, wire::kCommandSafe);  // bits 0-7 untouched
+  EXPECT_EQ(wire::safety_flag(8, SafeAction::Vent), 0u);
+  EXPECT_EQ(wire::safety_of(0xFFFFFFFFu, 8), SafeAction::Hold);
+  EXPECT_EQ(wire::safety_of(3u << 8, 0), SafeAction::Hold);  // code 3: unused
 }
 
 // The loop stops when the server reports its watchdog safe state: the plant no longer follows

@@ -149,7 +149,7 @@ const std::vector<Case>& scenario_cases() {
       {"fdi-bad-gain.yaml", {":3: key 'fdi.chamber_gain': expected a number in (0, 1] (got 1.5)"}, ""},
       {"fdi-unknown-key.yaml", {":3: unknown key 'fdi.encoder_treshold'", "did you mean 'fdi.encoder_threshold'?"}, ""},
       {"fdi-bad-safe-action.yaml",
-       {":3: key 'fdi.safe_action.valve': expected one of hold, vent, equalise (got dump)"},
+       {":3: key 'fdi.safe_action.valve': expected one of hold, vent, equalise (got 'dump')"},
        ""},
       {"fdi-safe-action-unknown-component.yaml",
        {":3: unknown key 'fdi.safe_action.valves'", "did you mean 'fdi.safe_action.valve'?"},

@@ -146,7 +146,7 @@ std::string rejection(const std::string& yaml) {
 
 TEST(SafeAction, BadKeysNameTheKeyAndTheAllowedValues) {
   EXPECT_NE(rejection("plant: {type: pam-rig}\nfdi: {safe_action: {valve: dump}}\n")
-                .find("key 'fdi.safe_action.valve': expected one of hold, vent, equalise (got dump)"),
+                .find("key 'fdi.safe_action.valve': expected one of hold, vent, equalise (got 'dump')"),
             std::string::npos);
   EXPECT_NE(rejection("plant: {type: pam-rig}\nfdi: {safe_action: {valves: vent}}\n")
                 .find("unknown key 'fdi.safe_action.valves'"),
@@ -155,7 +155,7 @@ TEST(SafeAction, BadKeysNameTheKeyAndTheAllowedValues) {
                 .find("key 'supervisor.safe_action': 'vent' needs plant type pam-rig"),
             std::string::npos);
   EXPECT_NE(rejection("plant: {type: pam-rig}\nsupervisor: {safe_action: stop}\n")
-                .find("key 'supervisor.safe_action': expected one of hold, vent, equalise (got stop)"),
+                .find("key 'supervisor.safe_action': expected one of hold, vent, equalise (got 'stop')"),
             std::string::npos);
   EXPECT_NE(rejection("plant: {type: pam-rig, safety_valve: {sonic_conductance: 0}}\n")
                 .find("key 'plant.safety_valve.sonic_conductance'"),

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstddef>
+#include <iterator>
 #include <span>
 #include <string>
 
@@ -29,14 +30,27 @@ class Supervisor;
 struct SafeActionConfig {
   SafeAction checks = SafeAction::Hold;  ///< the limit checks (`supervisor.safe_action`)
   // Per isolated component (`fdi.safe_action`): the action that kept the joints closest to where
-  // they were at detection on the rig model (docs/fault-diagnosis.md "Safe actions").
-  SafeAction encoder = SafeAction::Hold;
-  SafeAction valve = SafeAction::Hold;
-  SafeAction muscle = SafeAction::Hold;  ///< agonist and antagonist alike
-  SafeAction supply = SafeAction::Hold;
-  SafeAction coupling = SafeAction::Hold;
+  // they were at detection on the rig model, worst case over the fault scenarios and controllers
+  // that isolated the component (docs/fault-diagnosis.md "Safe actions", scripts/safe-actions.py).
+  SafeAction encoder = SafeAction::Hold;   ///< hold 223 mrad, vent 293, equalise 548
+  SafeAction valve = SafeAction::Hold;     ///< hold 1217, vent 2864, equalise 2160
+  SafeAction muscle = SafeAction::Vent;    ///< agonist and antagonist alike: vent 749, hold 1900, equalise 1868
+  SafeAction supply = SafeAction::Vent;    ///< vent 676, hold 1895, equalise 1872
+  SafeAction coupling = SafeAction::Hold;  ///< never isolated on the fault scenarios: hold, unmeasured
   [[nodiscard]] SafeAction for_component(fdi::Component c) const noexcept;
 };
+
+/// The first action of `c` that `available(action)` refuses: the limit checks', and every
+/// component's when the diagnosis acts (`diagnosis`). Hold when there is none.
+template <class Available>
+[[nodiscard]] SafeAction first_unavailable(const SafeActionConfig& c, bool diagnosis, Available&& available) {
+  const SafeAction all[] = {c.checks, c.encoder, c.valve, c.muscle, c.supply, c.coupling};
+  for (std::size_t i = 0; i < (diagnosis ? std::size(all) : 1); ++i)
+    if (!available(all[i])) return all[i];
+  return SafeAction::Hold;
+}
+/// "safe action 'vent' is not available on this hardware: the joints hold instead (…)".
+[[nodiscard]] std::string unavailable_warning(SafeAction a);
 
 /// The safety valves' positions of a run, one per joint: all Hold until the safe state, then
 /// set once, in the sample the safe state starts.
