@@ -27,14 +27,14 @@ std::string actions_venting(const std::string& c) {
   return "{" + m + "}";
 }
 
-struct Run {
+struct SafeRun {
   SimulationResult sim;
   SafeAction joint[2];
 };
 
 // A rig run with the diagnosis on, `fault` at 6 s, `extra` keys, to 6.5 s; the plant's safety
 // valves at the end.
-Run fault_run(const std::string& fault, const std::string& fdi_extra, const std::string& extra = "") {
+SafeRun fault_run(const std::string& fault, const std::string& fdi_extra, const std::string& extra = "") {
   const std::string yaml =
       "plant: {type: pam-rig}\nsensors: {noise_std: 2.0e-4, noise_seed: 3}\ncontroller: {type: eafsmc}\n"
       "simulation: {duration: 6.5}\nfdi: {enabled: true" +
@@ -43,7 +43,7 @@ Run fault_run(const std::string& fault, const std::string& fdi_extra, const std:
   const auto plant = make_plant(s);
   const auto ref = make_reference(s);
   const auto ctrl = make_controller(s);
-  Run r{simulate(*plant, *ref, *ctrl, s.simulation), {plant->safety(0), plant->safety(1)}};
+  SafeRun r{simulate(*plant, *ref, *ctrl, s.simulation), {plant->safety(0), plant->safety(1)}};
   return r;
 }
 
@@ -80,7 +80,7 @@ TEST(SafeAction, TheConfiguredActionIsAppliedForEachIsolatedComponent) {
       {"{type: encoder-slip, joint: 1, start: 6.0, value: 0.02}", "encoder", "encoder", 0},
   };
   for (const Case& c : cases) {
-    const Run r = fault_run(c.fault, ", safe_action: " + actions_venting(c.key));
+    const SafeRun r = fault_run(c.fault, ", safe_action: " + actions_venting(c.key));
     ASSERT_FALSE(r.sim.aborted) << c.fault << ": " << r.sim.abort_reason;
     ASSERT_TRUE(r.sim.safe_state) << c.fault;
     EXPECT_EQ(r.sim.fdi.component, c.component) << c.fault << ": " << r.sim.fdi.detail;
@@ -96,13 +96,13 @@ TEST(SafeAction, TheConfiguredActionIsAppliedForEachIsolatedComponent) {
 TEST(SafeAction, TheLimitChecksHoldUnlessToldOtherwise) {
   // An encoder dropout is the supervisor's (a reading not finite), not the diagnosis's.
   const char* dropout = "{type: encoder-dropout, joint: 1, start: 6.0}";
-  const Run hold = fault_run(dropout, ", safe_action: " + actions_venting("encoder"));
+  const SafeRun hold = fault_run(dropout, ", safe_action: " + actions_venting("encoder"));
   ASSERT_TRUE(hold.sim.safe_state);
   EXPECT_NE(hold.sim.fault_reason.find("not finite"), std::string::npos) << hold.sim.fault_reason;
   EXPECT_EQ(hold.joint[0], SafeAction::Hold);
   EXPECT_EQ(hold.joint[1], SafeAction::Hold);
   EXPECT_EQ(hold.sim.fault_reason.find("safe action"), std::string::npos) << hold.sim.fault_reason;
-  const Run eq = fault_run(dropout, "", "supervisor: {safe_action: equalise}\n");
+  const SafeRun eq = fault_run(dropout, "", "supervisor: {safe_action: equalise}\n");
   EXPECT_EQ(eq.joint[0], SafeAction::Equalise);
   EXPECT_EQ(eq.joint[1], SafeAction::Equalise);
   EXPECT_NE(eq.sim.fault_reason.find("; safe action: equalise on every joint"), std::string::npos)

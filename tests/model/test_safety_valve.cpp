@@ -193,7 +193,7 @@ TEST(SafetyValve, InitialStateClosesThemAndTheSideChannelAllocatesNothing) {
   State x(p.state_size()), dx(p.state_size());
   const std::vector<double> u(2, 5.0);
   {
-    testing::AllocationCounter count;
+    pamctl::testing::AllocationCounter count;
     EXPECT_TRUE(p.set_safety(0, SafeAction::Vent));
     EXPECT_TRUE(p.set_safety(1, SafeAction::Equalise));
     EXPECT_FALSE(p.set_safety(2, SafeAction::Vent));  // no such joint
