@@ -215,6 +215,11 @@ class RtLoop {
         period_ns_(std::llround(cfg.period * 1e9)) {
     // The live scope's side (allocated here, before the cycle).
     if (opt.scope) live_status_ = std::make_unique<live::ScopeStatus>(opt.scope);
+    // A safe action the backend cannot do (comedi: no safety outputs) holds: said before the loop.
+    const SafeAction x = first_unavailable(cfg.safe_action, cfg.fdi.enabled && cfg.fdi.act,
+                                           [&](SafeAction a) { return hw.has_safety(a); });
+    if (x != SafeAction::Hold)
+      std::fprintf(stderr, "pamctl: warning: %s\n", res_.timing.warnings.emplace_back(unavailable_warning(x)).c_str());
     res_.log = SignalLog(names_);
     res_.log.reserve((steps_ + 1) / every_ + 2);
   }
@@ -264,6 +269,9 @@ class RtLoop {
       return false;
     }
     for (std::size_t i = 0; i < parts_.n; ++i) commands_[i] = parts_.u_act[idx(i)];
+    if (o.safety)  // the safety valves switch with this write (HardwareInterface::set_safety)
+      for (std::size_t j = 0; j < parts_.n; ++j)
+        if (!hw_.set_safety(j, parts_.safety.positions()[j])) parts_.safety.refused(j);
     if (hw_.write(t, elapsed) != ReturnType::Ok) {
       res_.stop = RtStop::HardwareError;
       return false;
@@ -302,6 +310,7 @@ class RtLoop {
     ctrl_ns_.resize(timed_updates_);
     res_.controller_median_ns = percentiles(std::move(ctrl_ns_)).p50;
     report_supervisor(parts_.supervisor, res_);
+    res_.fault_reason += parts_.safety.words();
     report_diagnosis(parts_.diagnoser.get(), res_);
     res_.hardware = hw_.counters();
   }
