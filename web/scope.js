@@ -35,6 +35,7 @@
     finishing: null, // live: what the run does between its last row and the end ("writing results")
     over: false, // live: the run is over (the end event, or pamctl is gone): no reconnecting
     history: [], // the badge's states in turn: live, finishing, ended
+    fdi: null, // with the fault diagnosis: {columns: {fdi.g_*: threshold}, isolation: null | {code, component, joint, t}}
   });
 
   // The panels as drawn, for the tests: id, series labels, x range, points per series.
@@ -46,6 +47,21 @@
       xMax: p.plot ? p.plot.scales.x.max : null,
       points: p.plot && p.plot.data ? p.plot.data[0].length : 0,
     }));
+
+  // The residual panel, for the tests: each CUSUM column's threshold and its largest
+  // statistic / threshold over the rows held, and the isolation as labelled.
+  window.scopeFdi = () => {
+    if (!state.fdi || !buf) return null;
+    const peaks = {};
+    for (const [c, h] of Object.entries(state.fdi.columns)) {
+      if (!colIndex.has(c)) continue;
+      const col = buf.cols[colIndex.get(c)];
+      let m = -Infinity;
+      for (let i = 0; i < buf.len; i++) if (col[i] > m) m = col[i];
+      peaks[c] = { threshold: h, peak: buf.len ? m / h : null };
+    }
+    return { peaks, isolation: state.fdi.isolation, label: $('fdi-isolation') ? $('fdi-isolation').textContent : null };
+  };
 
   // t of every buffered row, for the tests
   window.scopeTimes = () => (buf ? Array.from(buf.cols[0].subarray(0, buf.len)) : []);
@@ -65,6 +81,11 @@
   let units = {}; // column -> unit (from /meta, else signalUnits())
   let cmdPairs = []; // [cmd column index, command column index, cmd name] not (yet) known to differ
   let cmdDiffers = new Set(); // cmd.* columns that differ from the command somewhere: drawn
+  // The fault diagnosis (/meta's "fdi": the run's thresholds, the component names): the residual
+  // panel plots each CUSUM statistic over its threshold, so 1 is the alarm line.
+  let fdiMeta = null; // {columns: {name: threshold}, components: [name by code]}
+  let fdiAlarm = -1; // fdi.alarm's column index (the component's code, latched once isolated)
+  let fdiJoint = -1; // fdi.joint's (1-based)
   let needRebuild = false;
   const CMD_SAME = 0.005; // cmd.* within 0.5 % (at least 0.005) of the command is the same line
   const FULL_ROWS = 8000; // a window of at most this many rows is drawn row by row
@@ -192,6 +213,21 @@
     });
     defs.push({ id: 'pressures', title: 'pressures', series: columns.filter((c) => c.startsWith('plant.P_')) });
     for (const d of defs) if (!d.id.startsWith('joint-')) d.title += unitOf(d.series.filter((c) => !c.startsWith('cmd.')));
+    if (fdiMeta) {
+      // encoder, chambers, torque per joint, as the diagnosis logs them; each over its threshold
+      const series = columns.filter((c) => c in fdiMeta.columns);
+      const scale = {};
+      for (const c of series) scale[c] = 1 / fdiMeta.columns[c];
+      const h = fdiMeta.threshold || {};
+      const hs = ['encoder', 'chamber', 'torque'].filter((k) => Number.isFinite(h[k])).map((k) => `${k} ${fmt(h[k])}`);
+      defs.push({
+        id: 'fdi',
+        title: `fault diagnosis: CUSUM statistic / threshold <span class="k">(1 = alarm; thresholds ${hs.join(', ')})</span>`,
+        series,
+        scale,
+        fdi: true,
+      });
+    }
     const out = defs.filter((d) => d.series.length);
     panelOf = new Map();
     for (const d of out) for (const c of d.series) panelOf.set(c, d.id);
@@ -222,10 +258,46 @@
     zoom = null;
     zoomBuf = null;
     offlineStride = 1;
+    setupFdi(meta);
     const defs = definePanels(meta);
     picked = new Set(defaults);
     buildPicker();
     buildPanels(defs);
+  }
+
+  // The residual panel exists when /meta gives thresholds for CUSUM columns the log has.
+  function setupFdi(meta) {
+    const f = meta && meta.fdi && typeof meta.fdi === 'object' ? meta.fdi : null;
+    const cols = {};
+    if (f && f.columns && typeof f.columns === 'object')
+      for (const [c, h] of Object.entries(f.columns)) if (colIndex.has(c) && Number.isFinite(h) && h > 0) cols[c] = h;
+    fdiMeta = Object.keys(cols).length
+      ? { columns: cols, threshold: f.threshold || {}, components: Array.isArray(f.components) ? f.components : [] }
+      : null;
+    fdiAlarm = fdiMeta && colIndex.has('fdi.alarm') ? colIndex.get('fdi.alarm') : -1;
+    fdiJoint = fdiMeta && colIndex.has('fdi.joint') ? colIndex.get('fdi.joint') : -1;
+    state.fdi = fdiMeta ? { columns: { ...cols }, isolation: null } : null;
+  }
+
+  // The diagnosis' decision, from the first row whose fdi.alarm names a component (it stays set).
+  function checkIsolation(r) {
+    const code = Math.round(+r[fdiAlarm]);
+    if (!(code > 0)) return;
+    const joint = fdiJoint >= 0 ? Math.round(+r[fdiJoint]) : 0;
+    const component = fdiMeta.components[code] || `component ${code}`;
+    state.fdi.isolation = { code, component, joint, t: +r[0] };
+    showIsolation();
+    dirty = true;
+  }
+
+  function showIsolation() {
+    const el = $('fdi-isolation');
+    if (!el || !state.fdi) return;
+    const iso = state.fdi.isolation;
+    el.classList.toggle('alarm', !!iso);
+    el.textContent = iso
+      ? `isolated: ${iso.component}${iso.joint > 0 ? ` ${iso.joint}` : ''} (first row with it: t = ${iso.t.toFixed(3)} s)`
+      : 'no fault isolated';
   }
 
   function buildPicker() {
@@ -304,6 +376,14 @@
       const h = document.createElement('h2');
       h.innerHTML = d.title; // titles are ours (joint numbers only), never a column name
       el.appendChild(h);
+      if (d.fdi) {
+        const iso = document.createElement('div');
+        iso.className = 'fdi-isolation';
+        iso.id = 'fdi-isolation';
+        iso.dataset.testid = 'fdi-isolation';
+        iso.setAttribute('role', 'status');
+        el.appendChild(iso);
+      }
       const plotEl = document.createElement('div');
       plotEl.className = 'plot';
       el.appendChild(plotEl);
@@ -311,6 +391,7 @@
       panels.push({ ...d, el, plotEl, plot: null });
     }
     state.panels = panels.map((p) => p.id);
+    showIsolation();
     updatePickedCount();
     for (const p of panels) createPlot(p);
     dirty = true;
@@ -326,7 +407,7 @@
     p.series.forEach((c, k) => {
       const ref = /^qd\d+$/.test(c) || /^dqd\d+$/.test(c);
       series.push({
-        label: c,
+        label: p.scale && p.scale[c] ? `${c} / ${fmt(1 / p.scale[c])}` : c,
         stroke: COLORS[k % COLORS.length],
         width: ref ? 1.5 : 1.75,
         dash: ref ? [7, 4] : undefined,
@@ -348,6 +429,7 @@
       cursor: { sync: { key: 'pamctl-scope' }, drag: { x: true, y: false, setScale: false } },
       legend: { live: true },
       hooks: {
+        draw: p.fdi ? [drawAlarmLine] : [],
         setSelect: [
           (u) => {
             if (!(u.select.width > 2)) return;
@@ -359,6 +441,8 @@
         ],
       },
     };
+    // the residual panel: from 0, the alarm line (1) always in view
+    if (p.fdi) opts.scales.y = { range: (u, mn, mx) => [0, Math.max(1.25, Number.isFinite(mx) ? mx * 1.05 : 0)] };
     const data = [new Float64Array(0), ...p.series.map(() => new Float64Array(0))];
     p.plot = new uPlot(opts, data, p.plotEl);
     // a double click undoes the zoom: live, back to the run (as Resume); else the whole log
@@ -368,6 +452,40 @@
       else unzoom();
     });
     p.plot.root.dataset.testid = `plot-${p.id}`;
+  }
+
+  // The residual panel's alarm line at 1 and, once isolated, a mark at the first row that says so.
+  function drawAlarmLine(u) {
+    const ctx = u.ctx;
+    const { left, top, width, height } = u.bbox;
+    const y = Math.round(u.valToPos(1, 'y', true));
+    ctx.save();
+    ctx.lineWidth = Math.max(1, devicePixelRatio);
+    ctx.strokeStyle = '#b3261e';
+    ctx.setLineDash([8 * devicePixelRatio, 5 * devicePixelRatio]);
+    if (y >= top && y <= top + height) {
+      ctx.beginPath();
+      ctx.moveTo(left, y);
+      ctx.lineTo(left + width, y);
+      ctx.stroke();
+    }
+    const iso = state.fdi && state.fdi.isolation;
+    if (iso) {
+      const x = Math.round(u.valToPos(iso.t, 'x', true));
+      if (x >= left && x <= left + width) {
+        ctx.setLineDash([]);
+        ctx.beginPath();
+        ctx.moveTo(x, top);
+        ctx.lineTo(x, top + height);
+        ctx.stroke();
+        ctx.fillStyle = '#b3261e';
+        ctx.font = `${12 * devicePixelRatio}px sans-serif`;
+        const label = `${iso.component}${iso.joint > 0 ? ` ${iso.joint}` : ''}`;
+        const w = ctx.measureText(label).width;
+        ctx.fillText(label, x + 4 * devicePixelRatio + w > left + width ? x - w - 4 * devicePixelRatio : x + 4 * devicePixelRatio, top + 14 * devicePixelRatio);
+      }
+    }
+    ctx.restore();
   }
 
   // live, a window of windowS: [t1 - W, t1], or [t0, t0 + W] until W has passed; else the data's
@@ -410,17 +528,18 @@
 
   // For [i0, i1): either every row, or min/max per bucket of rows (two points per bucket, in time order),
   // so that a spike stays visible however long the window.
-  function extract(buf, i0, i1, cols, BUCKETS) {
+  function extract(buf, i0, i1, cols, BUCKETS, scales) {
     const n = i1 - i0;
     const T = buf.cols[0];
     if (n <= Math.max(2 * BUCKETS, zoom ? FULL_ROWS : 0)) {
       const x = T.slice(i0, i1);
-      const ys = cols.map((c) => {
+      const ys = cols.map((c, k) => {
         const src = buf.cols[c];
+        const f = scales ? scales[k] : 1;
         const y = new Array(n);
         for (let i = 0; i < n; i++) {
           const v = src[i0 + i];
-          y[i] = Number.isFinite(v) ? v : null;
+          y[i] = Number.isFinite(v) ? v * f : null;
         }
         return y;
       });
@@ -446,6 +565,7 @@
           if (v > mx) { mx = v; imx = i; }
         }
         const y = ys[k];
+        if (scales) { mn *= scales[k]; mx *= scales[k]; } // a positive factor: the order stays
         if (imn < 0) { y[2 * b] = null; y[2 * b + 1] = null; }
         else if (imn <= imx) { y[2 * b] = mn; y[2 * b + 1] = mx; }
         else { y[2 * b] = mx; y[2 * b + 1] = mn; }
@@ -465,7 +585,7 @@
     for (const p of panels) {
       if (!p.plot) continue;
       const buckets = Math.max(200, Math.round(p.plot.bbox.width / devicePixelRatio)); // one per pixel column
-      const data = extract(src, i0, i1, p.series.map((c) => colIndex.get(c)), buckets);
+      const data = extract(src, i0, i1, p.series.map((c) => colIndex.get(c)), buckets, p.scale ? p.series.map((c) => p.scale[c] || 1) : null);
       p.plot.setData(data, true);
       if (range) p.plot.setScale('x', range);
     }
@@ -690,6 +810,7 @@
         buf.push(rr);
       } else buf.push(r);
       if (cmdPairs.length) checkCmd(r);
+      if (fdiAlarm >= 0 && !state.fdi.isolation) checkIsolation(r);
       state.lastT = t;
       accepted++;
     }
@@ -809,6 +930,7 @@
       const f = line.split(',');
       if (k < 2) firstT.push(+f[0]);
       if (safeCol >= 0 && safeT == null && +f[safeCol] >= 0.5) safeT = +f[0];
+      if (fdiAlarm >= 0 && !state.fdi.isolation && +f[fdiAlarm] >= 1) checkIsolation(f); // every row, as the safe state
       if (k++ % stride !== 0) {
         last = f;
         continue;
@@ -839,6 +961,7 @@
     if (!Number.isFinite(t) || (state.lastT != null && t <= state.lastT)) return;
     buf.push(row);
     if (cmdPairs.length) checkCmd(row);
+    if (fdiAlarm >= 0 && !state.fdi.isolation) checkIsolation(row);
     state.lastT = t;
     state.rows++;
   }

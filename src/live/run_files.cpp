@@ -82,6 +82,19 @@ void from_metrics(const std::string& text, ScopeMeta& m) {
                         : std::nan("");
     }
   }
+  // The fault diagnosis' thresholds (fdi::summary_json): the residual panel's alarm lines.
+  if (!m.fdi.enabled && j.contains("fdi") && j["fdi"].is_object() && j["fdi"].contains("threshold")) {
+    const auto& h = j["fdi"]["threshold"];
+    auto positive = [&](const char* k, double& out) {
+      if (!h.is_object() || !h.contains(k) || !h[k].is_number()) return false;
+      out = h[k].get<double>();
+      return out > 0 && std::isfinite(out);
+    };
+    ScopeFdi f;
+    f.enabled = positive("encoder", f.encoder_threshold) && positive("chamber", f.chamber_threshold) &&
+                positive("torque", f.torque_threshold);
+    if (f.enabled) m.fdi = f;
+  }
 }
 
 /// The time of a log line (its first field), or NaN.

@@ -252,4 +252,23 @@ std::map<std::string, std::string> signal_units(const std::vector<std::string>& 
   return out;
 }
 
+std::map<std::string, double> fdi_column_thresholds(const ScopeFdi& fdi, const std::vector<std::string>& signals) {
+  std::map<std::string, double> out;
+  if (!fdi.enabled) return out;
+  auto indexed = [](std::string_view name, std::string_view prefix) {  // prefix + digits
+    return name.size() > prefix.size() && name.substr(0, prefix.size()) == prefix &&
+           std::all_of(name.begin() + static_cast<std::ptrdiff_t>(prefix.size()), name.end(),
+                       [](char c) { return c >= '0' && c <= '9'; });
+  };
+  for (const std::string& c : signals) {
+    if (indexed(c, "fdi.g_q"))
+      out[c] = fdi.encoder_threshold;
+    else if (indexed(c, "fdi.g_ag") || indexed(c, "fdi.g_an"))
+      out[c] = fdi.chamber_threshold;
+    else if (indexed(c, "fdi.g_tau"))
+      out[c] = fdi.torque_threshold;
+  }
+  return out;
+}
+
 }  // namespace pamctl::live

@@ -7,6 +7,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/io/mat.hpp"
+#include "pamctl/live/fdi_meta.hpp"
 #include "pamctl/study/output.hpp"
 #include "pamctl/study/run.hpp"
 
@@ -27,6 +28,7 @@ std::unique_ptr<live::Scope> make_scope(const Scenario& s, const Plant& plant, c
   meta.dof = plant.dof();
   meta.period = s.simulation.period * std::max(1, s.simulation.log_every);  // one published row per logged sample
   meta.signals = rt_log_names(plant, ctrl, s.simulation);
+  meta.fdi = live::scope_fdi(s.simulation.fdi);  // the residual panel's thresholds
   return std::make_unique<live::Scope>(std::move(meta), *opt.live);
 }
 

@@ -15,6 +15,7 @@
 #include "pamctl/control/introspection.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/fuzzy/export.hpp"
+#include "pamctl/live/fdi_meta.hpp"
 #include "pamctl/live/feed.hpp"
 
 namespace pamctl::cli {
@@ -50,6 +51,7 @@ std::unique_ptr<live::Scope> open_scope(const Scenario& s, const LiveOptions& a)
   meta.dof = plant->dof();
   meta.period = s.simulation.period;
   meta.signals = signal_names(*plant, *ctrl, s.simulation);
+  meta.fdi = live::scope_fdi(s.simulation.fdi);  // the residual panel's thresholds
   // SimFeed publishes every sample: after the last, the page says "finishing: writing results".
   meta.samples = static_cast<std::uint64_t>(std::llround(s.simulation.duration / s.simulation.period)) + 1;
   warn_if_open(a.scope.bind);

@@ -13,7 +13,10 @@
 /// Protocol (the page in web/ is written against it):
 ///   GET /meta    {"mode":"live"|"offline","scenario","controller","dof","period","rate_hz",
 ///                 "frame_hz","signals":["t",...],"units":{"q1":"rad",...},
-///                 "safe":{"reason","time"} (offline, when metrics.json holds a safe state)}
+///                 "safe":{"reason","time"} (offline, when metrics.json holds a safe state),
+///                 "fdi":{"threshold":{"encoder","chamber","torque"},"columns":{"fdi.g_q1":h,...},
+///                 "components":["none","encoder",...]} (with the fault diagnosis: ScopeFdi; the
+///                 components in fdi::Component's order, so fdi.alarm indexes them)}
 ///   GET /stream  text/event-stream: `event: frame` with data {"seq":N,"rows":[[t,...],...],
 ///                 "loop":{"latency_p99_us","latency_max_us","overruns","dropped_rows",
 ///                 "dropped_frames"},"supervisor":{"safe","reason","time"},"finishing":null|"writing results"}
@@ -42,6 +45,15 @@
 
 namespace pamctl::live {
 
+/// The fault diagnosis' thresholds (fdi::FdiConfig's CUSUM thresholds, in the residuals' σ) for
+/// the page's residual panel: fdi.g_q<j> against the encoder's, fdi.g_ag<j> and fdi.g_an<j>
+/// against the chamber's, fdi.g_tau<j> against the torque's (live/fdi_meta.hpp fills it from the
+/// run's FdiConfig, read_run_meta from metrics.json's "fdi" block).
+struct ScopeFdi {
+  bool enabled = false;  ///< false: no residual panel
+  double encoder_threshold = 0, chamber_threshold = 0, torque_threshold = 0;
+};
+
 /// What the page shows about the run.
 struct ScopeMeta {
   std::string scenario, controller;
@@ -58,6 +70,8 @@ struct ScopeMeta {
   /// Offline: the supervisor's safe state as metrics.json records it (reason empty: none known).
   std::string safe_reason;
   double safe_time = 0;
+  /// The fault diagnosis' thresholds: /meta's "fdi" when enabled and the log has fdi.g_* columns.
+  ScopeFdi fdi;
 };
 struct ScopeOptions {
   std::string bind = "127.0.0.1";      ///< listen address: loopback unless asked otherwise
@@ -134,5 +148,9 @@ class Scope {
 /// meas.dq → rad/s; u, cmd.u → V (valve voltage); tau, cmd.tau → N m; plant.P_* → Pa. Others
 /// are left out (unknown).
 std::map<std::string, std::string> signal_units(const std::vector<std::string>& signals);
+
+/// The threshold of every CUSUM column among `signals` (fdi.g_q<j>: the encoder's, fdi.g_ag<j>,
+/// fdi.g_an<j>: the chamber's, fdi.g_tau<j>: the torque's); empty when `fdi` is not enabled.
+std::map<std::string, double> fdi_column_thresholds(const ScopeFdi& fdi, const std::vector<std::string>& signals);
 
 }  // namespace pamctl::live

@@ -18,6 +18,7 @@
 #include "../assets.hpp"
 #include "impl.hpp"
 #include "pamctl/error.hpp"
+#include "pamctl/fdi/isolation.hpp"
 
 namespace pamctl::live {
 
@@ -138,6 +139,18 @@ std::string Scope::Impl::meta_json() const {
          {"dof", meta.dof},          {"period", meta.period},     {"rate_hz", opt.rate_hz},
          {"frame_hz", opt.frame_hz}, {"signals", meta.signals},   {"units", meta.units}};
   if (!live && !meta.safe_reason.empty()) j["safe"] = {{"reason", meta.safe_reason}, {"time", meta.safe_time}};
+  if (const auto columns = fdi_column_thresholds(meta.fdi, meta.signals); !columns.empty()) {
+    json components = json::array();  // in fdi::Component's order: fdi.alarm is the index
+    for (auto c = fdi::Component::None; c <= fdi::Component::Coupling;
+         c = static_cast<fdi::Component>(static_cast<int>(c) + 1))
+      components.push_back(fdi::to_string(c));
+    j["fdi"] = {{"threshold",
+                 {{"encoder", meta.fdi.encoder_threshold},
+                  {"chamber", meta.fdi.chamber_threshold},
+                  {"torque", meta.fdi.torque_threshold}}},
+                {"columns", columns},
+                {"components", std::move(components)}};
+  }
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
