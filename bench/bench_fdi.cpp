@@ -1,7 +1,8 @@
 // The fault diagnosis' cost per sample (issue 34, docs/performance.md "Fault diagnosis"), beside
 // what a sample costs anyway, in one run so that the ratios come from the same machine state:
 //   BM_FdiUpdate/pressures      FaultDiagnoser::update, chamber pressures sensed (sensors.pressure)
-//   BM_FdiUpdate/no_pressures   the same without them (no chamber residuals: the predictor alone)
+//   BM_FdiUpdate/no_pressures   the same without them (no chamber residuals: the chamber predictor
+//                               runs open loop for τ̂; recorded with EAFSMC's observer drive)
 //   BM_FdiWrite                 FaultDiagnoser::write, the sample's fdi.* log columns (pressures)
 //   BM_EafsmcControlSample      one EAFSMC control update on the rig (the rig's default set)
 //   BM_RigModelStep             one control period of the rig model (RK4, the rig scenario's 3 substeps)
@@ -29,15 +30,17 @@ namespace {
 
 constexpr double kRecordSeconds = 10.0;
 
+// Without pressure sensors EAFSMC drives the rig through its chamber observer (its default
+// actuator inverse needs the pressures): the recording's law differs, the diagnosis does not.
 Scenario rig_scenario(bool pressures) {
   return parse_scenario(std::string(R"(
 plant: {type: pam-rig}
 reference: {type: sinusoid, offset: [0, 0], amplitude: [0.6, 0.6], frequency: [0.1, 0.13], phase: [1.5708, 0]}
-sensors: {noise_std: 5.0e-4, pressure_noise_std: 1000, noise_seed: 2026, pressure: )") +
-                            (pressures ? "true" : "false") + R"(}
-controller: {type: eafsmc}
 fdi: {enabled: true, act: false}
-)",
+)") + (pressures ? "sensors: {noise_std: 5.0e-4, pressure_noise_std: 1000, noise_seed: 2026, pressure: true}\n"
+                   "controller: {type: eafsmc}\n"
+                 : "sensors: {noise_std: 5.0e-4, noise_seed: 2026, pressure: false}\n"
+                   "controller: {type: eafsmc, drive: observer}\n"),
                         "<bench fdi rig>");
 }
 

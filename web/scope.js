@@ -222,7 +222,7 @@
       const hs = ['encoder', 'chamber', 'torque'].filter((k) => Number.isFinite(h[k])).map((k) => `${k} ${fmt(h[k])}`);
       defs.push({
         id: 'fdi',
-        title: `fault diagnosis: CUSUM statistic / threshold <span class="k">(1 = alarm; thresholds ${hs.join(', ')})</span>`,
+        title: `fault diagnosis: CUSUM statistic / threshold <span class="k">(1 = alarm; thresholds ${hs.join(', ')}; asinh axis: linear below 1)</span>`,
         series,
         scale,
         fdi: true,
@@ -441,8 +441,10 @@
         ],
       },
     };
-    // the residual panel: from 0, the alarm line (1) always in view
-    if (p.fdi) opts.scales.y = { range: (u, mn, mx) => [0, Math.max(1.25, Number.isFinite(mx) ? mx * 1.05 : 0)] };
+    // the residual panel: from 0, the alarm line (1) always in view; an asinh axis (linear below 1,
+    // logarithmic above) keeps a healthy run's statistics legible next to a fault's hundredfold
+    if (p.fdi)
+      opts.scales.y = { distr: 4, asinh: 1, range: (u, mn, mx) => [0, Math.max(1.25, Number.isFinite(mx) ? mx * 1.1 : 0)] };
     const data = [new Float64Array(0), ...p.series.map(() => new Float64Array(0))];
     p.plot = new uPlot(opts, data, p.plotEl);
     // a double click undoes the zoom: live, back to the run (as Resume); else the whole log
@@ -478,11 +480,16 @@
         ctx.moveTo(x, top);
         ctx.lineTo(x, top + height);
         ctx.stroke();
-        ctx.fillStyle = '#b3261e';
-        ctx.font = `${12 * devicePixelRatio}px sans-serif`;
+        const d = devicePixelRatio;
+        ctx.font = `bold ${12 * d}px sans-serif`;
         const label = `${iso.component}${iso.joint > 0 ? ` ${iso.joint}` : ''}`;
         const w = ctx.measureText(label).width;
-        ctx.fillText(label, x + 4 * devicePixelRatio + w > left + width ? x - w - 4 * devicePixelRatio : x + 4 * devicePixelRatio, top + 14 * devicePixelRatio);
+        const tx = x + 6 * d + w > left + width ? x - w - 6 * d : x + 6 * d;
+        const ty = y - 6 * d > top + 16 * d ? y - 6 * d : top + 16 * d; // just above the alarm line
+        ctx.fillStyle = 'rgba(255, 255, 255, 0.85)';
+        ctx.fillRect(tx - 2 * d, ty - 12 * d, w + 4 * d, 16 * d);
+        ctx.fillStyle = '#b3261e';
+        ctx.fillText(label, tx, ty);
       }
     }
     ctx.restore();

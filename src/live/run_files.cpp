@@ -59,6 +59,22 @@ void from_config(const std::string& text, ScopeMeta& m) {
   }
 }
 
+/// The fault diagnosis' thresholds (fdi::summary_json: metrics.json's "fdi", or timing.json's
+/// for `pamctl rt`): the residual panel's alarm lines. All three positive, or nothing.
+void from_fdi(const nlohmann::json& j, ScopeMeta& m) {
+  if (m.fdi.enabled || !j.contains("fdi") || !j["fdi"].is_object() || !j["fdi"].contains("threshold")) return;
+  const auto& h = j["fdi"]["threshold"];
+  auto positive = [&](const char* k, double& out) {
+    if (!h.is_object() || !h.contains(k) || !h[k].is_number()) return false;
+    out = h[k].get<double>();
+    return out > 0 && std::isfinite(out);
+  };
+  ScopeFdi f;
+  f.enabled = positive("encoder", f.encoder_threshold) && positive("chamber", f.chamber_threshold) &&
+              positive("torque", f.torque_threshold);
+  if (f.enabled) m.fdi = f;
+}
+
 void from_metrics(const std::string& text, ScopeMeta& m) {
   if (text.empty()) return;
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
@@ -82,19 +98,7 @@ void from_metrics(const std::string& text, ScopeMeta& m) {
                         : std::nan("");
     }
   }
-  // The fault diagnosis' thresholds (fdi::summary_json): the residual panel's alarm lines.
-  if (!m.fdi.enabled && j.contains("fdi") && j["fdi"].is_object() && j["fdi"].contains("threshold")) {
-    const auto& h = j["fdi"]["threshold"];
-    auto positive = [&](const char* k, double& out) {
-      if (!h.is_object() || !h.contains(k) || !h[k].is_number()) return false;
-      out = h[k].get<double>();
-      return out > 0 && std::isfinite(out);
-    };
-    ScopeFdi f;
-    f.enabled = positive("encoder", f.encoder_threshold) && positive("chamber", f.chamber_threshold) &&
-                positive("torque", f.torque_threshold);
-    if (f.enabled) m.fdi = f;
-  }
+  from_fdi(j, m);
 }
 
 /// The time of a log line (its first field), or NaN.
@@ -114,6 +118,11 @@ ScopeMeta read_run_meta(const std::filesystem::path& log_csv, ScopeMeta meta) {
   from_metrics(side_file(dir / "metrics.json", kScopeMetricsMaxBytes), meta);
   if (log_csv.filename() == "log.aborted.csv")
     from_metrics(side_file(dir / "aborted.json", kScopeMetricsMaxBytes), meta);
+  if (!meta.fdi.enabled) {  // `pamctl rt` writes the diagnosis into timing.json
+    const std::string timing = side_file(dir / "timing.json", kScopeMetricsMaxBytes);
+    const nlohmann::json j = timing.empty() ? nlohmann::json() : nlohmann::json::parse(timing, nullptr, false);
+    if (j.is_object()) from_fdi(j, meta);
+  }
   return meta;
 }
 

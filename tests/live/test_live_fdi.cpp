@@ -1,9 +1,8 @@
 // The live scope's residual panel, server side (issue 34 item 7): /meta carries the fault
 // diagnosis' CUSUM thresholds per fdi.g_* column and the component names in fdi::Component's
-// order, from the run's FdiConfig (live) or metrics.json's "fdi" block (offline); without the
-// diagnosis, or without fdi.g_* columns, /meta has no "fdi".
+// order, from the run's FdiConfig (live) or metrics.json's (timing.json's for `pamctl rt`) "fdi"
+// block (offline); without the diagnosis, or without fdi.g_* columns, /meta has no "fdi".
 #include <gtest/gtest.h>
-#include <httplib.h>
 
 #include <filesystem>
 #include <fstream>
@@ -16,6 +15,10 @@
 #include "pamctl/live/fdi_meta.hpp"
 #include "pamctl/live/run_files.hpp"
 #include "pamctl/live/scope.hpp"
+
+// After Eigen (through the fdi headers): httplib pulls in <resolv.h>, whose `_res` macro breaks
+// Eigen's product kernels when it comes first.
+#include <httplib.h>
 
 using namespace pamctl;
 using namespace pamctl::live;
@@ -128,5 +131,12 @@ TEST(LiveFdi, OfflineTakesTheThresholdsFromMetricsJson) {
     std::ofstream(dir / "metrics.json") << bad;
     EXPECT_FALSE(read_run_meta(csv, {}).fdi.enabled) << bad;
   }
+  // `pamctl rt` writes the diagnosis into timing.json, not metrics.json
+  std::ofstream(dir / "metrics.json") << R"({"scenario":"rt-run"})";
+  std::ofstream(dir / "timing.json") << R"({"fdi":{"threshold":{"encoder":7,"chamber":11,"torque":30}}})";
+  const ScopeMeta rt = read_run_meta(csv, {});
+  EXPECT_TRUE(rt.fdi.enabled);
+  EXPECT_DOUBLE_EQ(rt.fdi.encoder_threshold, 7.0);
+  EXPECT_DOUBLE_EQ(rt.fdi.torque_threshold, 30.0);
   std::filesystem::remove_all(dir);
 }

@@ -25,7 +25,8 @@ inline constexpr std::size_t kScopeWindowMaxBytes = std::size_t{64} << 20;      
 
 /// `meta` with what config.yaml (name, controller.type, simulation.period) and metrics.json or
 /// aborted.json (scenario, controller, period_s, supervisor.fault and safe_state_time_s,
-/// abort_reason, fdi.threshold: the residual panel's) beside `log_csv` say, where `meta` has nothing. Never throws for
+/// abort_reason, fdi.threshold: the residual panel's; else timing.json's fdi.threshold, where
+/// `pamctl rt` writes it) beside `log_csv` say, where `meta` has nothing. Never throws for
 /// those files.
 ScopeMeta read_run_meta(const std::filesystem::path& log_csv, ScopeMeta meta);
 
