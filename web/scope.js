@@ -222,7 +222,7 @@
       const hs = ['encoder', 'chamber', 'torque'].filter((k) => Number.isFinite(h[k])).map((k) => `${k} ${fmt(h[k])}`);
       defs.push({
         id: 'fdi',
-        title: `fault diagnosis: CUSUM statistic / threshold <span class="k">(1 = alarm; thresholds ${hs.join(', ')}; asinh axis: linear below 1)</span>`,
+        title: `fault diagnosis: CUSUM statistic / threshold <span class="k">(1 = alarm; thresholds ${hs.join(', ')})</span>`,
         series,
         scale,
         fdi: true,
@@ -441,10 +441,8 @@
         ],
       },
     };
-    // the residual panel: from 0, the alarm line (1) always in view; an asinh axis (linear below 1,
-    // logarithmic above) keeps a healthy run's statistics legible next to a fault's hundredfold
-    if (p.fdi)
-      opts.scales.y = { distr: 4, asinh: 1, range: (u, mn, mx) => [0, Math.max(1.25, Number.isFinite(mx) ? mx * 1.1 : 0)] };
+    // the residual panel: from 0, the alarm line (1) always in view
+    if (p.fdi) opts.scales.y = { range: (u, mn, mx) => [0, Math.max(1.25, Number.isFinite(mx) ? mx * 1.05 : 0)] };
     const data = [new Float64Array(0), ...p.series.map(() => new Float64Array(0))];
     p.plot = new uPlot(opts, data, p.plotEl);
     // a double click undoes the zoom: live, back to the run (as Resume); else the whole log
@@ -482,6 +480,8 @@
         ctx.stroke();
         const d = devicePixelRatio;
         ctx.font = `bold ${12 * d}px sans-serif`;
+        ctx.textAlign = 'left'; // uPlot's axes leave theirs set
+        ctx.textBaseline = 'alphabetic';
         const label = `${iso.component}${iso.joint > 0 ? ` ${iso.joint}` : ''}`;
         const w = ctx.measureText(label).width;
         const tx = x + 6 * d + w > left + width ? x - w - 6 * d : x + 6 * d;
