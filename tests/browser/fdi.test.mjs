@@ -84,13 +84,19 @@ async function checkValvePanel(page, meta, t, { live }) {
   }
   await waitFor(async () => (await scopeState(page)).panels.includes('fdi'), { timeout: 30000, what: 'the residual panel' });
   const label = () => page.$eval('[data-testid="fdi-isolation"]', (el) => el.textContent);
-  // a page that connects after the fault gets the rows before it too (the stream's history)
-  const early = await waitFor(async () => {
-    const st = await scopeState(page);
-    return st.rows > 0 ? st : null;
-  }, { timeout: 30000, what: 'rows' });
-  if (live && early.lastT != null && early.lastT < 5.9) assert.match(await label(), /no fault isolated/, 'before the fault: nothing isolated');
-  else t.diagnostic(`the page had rows up to t = ${early.lastT} when the panel appeared: the label before the fault not checked`);
+  // a page that connects after the fault gets the rows before it too (the stream's history); the
+  // label and the newest row read together, since frames keep coming between two reads
+  const early = await waitFor(
+    () =>
+      page.evaluate(() => {
+        const st = window.scopeState;
+        const el = document.querySelector('[data-testid="fdi-isolation"]');
+        return st.rows > 0 && el ? { lastT: st.lastT, label: el.textContent } : null;
+      }),
+    { timeout: 30000, what: 'rows' },
+  );
+  if (live && early.lastT < 6.0) assert.match(early.label, /no fault isolated/, `before the fault (t = ${early.lastT}): nothing isolated`);
+  else t.diagnostic(`the page's first rows reached t = ${early.lastT}: the label before the fault not checked`);
   await waitFor(async () => /isolated: valve 1\b/.test(await label()), {
     timeout: (DURATION + 50) * 1000,
     what: 'the isolation label "valve 1"',
