@@ -1,7 +1,8 @@
 // libFuzzer target: arbitrary bytes as a campaign file and rows of its journal / runs.csv
 // (study/campaign.hpp). The input is "CAMPAIGN\n%%\nROWS" (the rows one per line), or a campaign
 // alone. Every rejection must be a pamctl::InputError. An accepted campaign must have runs whose
-// settings can be drawn (first and last run); an accepted row must read back as itself.
+// settings can be drawn (first and last run; with a faults: section their faults too); an
+// accepted row must read back as itself (with the fault and diagnosis columns of such a campaign).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -34,6 +35,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto last = pamctl::campaign_settings(c, c.run_count() - 1);
     check(first.size() == last.size(), "runs vary different keys");
     check(pamctl::campaign_run_id(c, c.run_count() - 1).controller == c.controllers.size() - 1, "run order");
+    // A fault campaign (faults:): the last run is the last fault point's, and each run's fault
+    // is drawn without a simulation.
+    check(pamctl::campaign_run_id(c, c.run_count() - 1).fault == c.fault_points() - 1, "fault order");
+    if (c.fdi) {
+      const auto fp = pamctl::campaign_fault_point(c, c.run_count() - 1);
+      check(c.faults.empty() || fp.fault == &c.faults.back(), "last fault case");
+      check(fp.type == "none" || fp.type == "base" || !fp.scenario_faults.empty(), "fault scenario");
+    }
     if (sep == std::string_view::npos) return 0;
     std::istringstream rows{std::string(in.substr(sep + 4))};
     std::string line;

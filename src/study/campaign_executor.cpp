@@ -10,6 +10,7 @@
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/parallel.hpp"
+#include "pamctl/study/campaign_fdi.hpp"
 #include "pamctl/study/campaign_sampling.hpp"
 #include "pamctl/study/progress.hpp"
 #include "pamctl/study/run.hpp"
@@ -37,6 +38,7 @@ CampaignRow run_campaign_index(const Campaign& c, std::size_t index) {
     }
     row.saturated_share =
         r.sim.steps ? static_cast<double>(r.sim.saturated_samples) / static_cast<double>(r.sim.steps) : 0.0;
+    if (c.fdi) campaign_fill_fdi(c, index, &r, row);
   } catch (const Interrupted&) {
     throw;
   } catch (const InputError& e) {  // a drawn value the scenario refuses: a result, kept
@@ -46,6 +48,7 @@ CampaignRow run_campaign_index(const Campaign& c, std::size_t index) {
     row.status = "aborted";
     row.reason = e.what();
   }
+  if (c.fdi && row.fault.empty()) campaign_fill_fdi(c, index, nullptr, row);  // aborted, refused: the fault texts
   for (char& ch : row.reason)
     if (ch == '\n' || ch == '\r') ch = ' ';
   return row;

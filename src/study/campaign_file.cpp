@@ -14,6 +14,7 @@
 
 #include "../io/csv_fields.hpp"
 #include "../io/yaml_file.hpp"
+#include "campaign_faults.hpp"
 #include "campaign_limits.hpp"
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
@@ -108,9 +109,11 @@ std::vector<std::string> list_values(ConfigSection& sec, const YAML::Node& node,
   return out;
 }
 
+}  // namespace
+
 // The distribution `k` (one of the kinds) of parameter `p`: its numbers or its values.
-void read_distribution(ConfigSection& sec, const YAML::Node& node, const std::string& k, CampaignParameter& p,
-                       std::size_t& words) {
+void campaign_detail::read_distribution(ConfigSection& sec, const YAML::Node& node, const std::string& k,
+                                        CampaignParameter& p, std::size_t& words) {
   if (k == "uniform") {
     p.kind = CampaignParameter::Kind::Uniform;
     const auto ab = sec.list("uniform", 2, Range::closed(-kMaxMagnitude, kMaxMagnitude));
@@ -157,6 +160,8 @@ void read_distribution(ConfigSection& sec, const YAML::Node& node, const std::st
     }
   }
 }
+
+namespace {
 
 CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std::size_t i, const Reader& rd,
                                  std::size_t& words) {
@@ -478,9 +483,12 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
 
   read_fixed(top, rd, c);
   read_parameters(top, rd, c);
+  top.allow("faults");  // read once every other key is checked (campaign_faults.cpp)
   top.finish();
   check_totals(top, c);
   check_schema(c, base, rd);
+  read_campaign_faults(rd.root, c, base);
+  check_totals(top, c);
   return c;
 }
 

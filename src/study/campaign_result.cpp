@@ -150,7 +150,7 @@ std::string write_complete(const Campaign& c, std::vector<CampaignRow> rows, con
                   " | [" + folder + "](" + folder + "/) | " + same + " |\n";
     }
   }
-  std::string md = campaign_summary_markdown(c, stats);
+  std::string md = campaign_summary_markdown(c, stats) + (c.fdi ? campaign_fdi_markdown(c, rows) : std::string());
   if (opt.plots && gnuplot_available()) {
     fs::create_directories(dir / "figures");
     const PlotScript ps = campaign_plot_script(c, rows, stats, dir / "figures");
@@ -159,7 +159,10 @@ std::string write_complete(const Campaign& c, std::vector<CampaignRow> rows, con
   }
   write_text_file(dir / "summary.md", md + worst_md);
   write_text_file(dir / "summary.csv", campaign_summary_csv(c, stats));
-  return campaign_summary_table(c, stats);
+  if (!c.fdi) return campaign_summary_table(c, stats);
+  write_text_file(dir / "summary_faults.csv", campaign_fdi_csv(c, rows));
+  write_text_file(dir / "summary_false_alarms.csv", campaign_false_alarms_csv(c, rows));
+  return campaign_summary_table(c, stats) + "\n" + campaign_fdi_table(c, rows);
 }
 
 void write_inputs(const Campaign& c, const fs::path& dir) {

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "../io/csv_fields.hpp"
+#include "campaign_rows_fdi.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/study/campaign_sampling.hpp"
 
@@ -23,27 +24,36 @@ std::string campaign_csv_header(const Campaign& c) {
   for (const auto& p : c.random) h += "," + csv_field(p.path);
   for (const auto& p : c.grid) h += "," + csv_field(p.path);
   if (c.per_sample_noise_seed) h += ",sensors.noise_seed";
+  if (c.fdi) h += ",fault,fault_joint,fault_muscle,magnitude,onset";
   h += ",status,reason";
   for (const char* m : {"rmse", "max_abs_e", "tv", "energy"})
     for (std::size_t j = 1; j <= c.dof; ++j) h += std::string(",") + m + "_j" + std::to_string(j);
-  return h + ",saturated_share";
+  h += ",saturated_share";
+  if (c.fdi)
+    for (const char* f : campaign_detail::kFdiColumns) h += std::string(",") + f;
+  return h;
 }
 
 std::string campaign_csv_row(const Campaign& c, const CampaignRow& r) {
   std::string s = std::to_string(r.index) + "," + std::to_string(r.grid) + "," + std::to_string(r.sample) + "," +
                   csv_field(r.controller);
   for (const auto& v : r.values) s += "," + csv_field(v);
+  if (c.fdi)
+    for (const auto* v : {&r.fault, &r.fault_joint, &r.fault_muscle, &r.magnitude, &r.onset}) s += "," + csv_field(*v);
   s += "," + csv_field(r.status) + "," + csv_field(r.reason);
   for (const auto* m : {&r.rmse, &r.max_abs_e, &r.total_variation, &r.energy})
     for (std::size_t j = 0; j < c.dof; ++j) s += "," + (j < m->size() ? exact((*m)[j]) : std::string());
-  return s + "," + exact(r.saturated_share);
+  s += "," + exact(r.saturated_share);
+  if (c.fdi) campaign_detail::append_fdi_fields(s, r.fdi, r.has_metrics());
+  return s;
 }
 
 CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const std::string& where) {
   bool ok = true;
   const std::vector<std::string> f = csv_split(line, ok);
   const std::size_t nv = c.random.size() + c.grid.size() + (c.per_sample_noise_seed ? 1 : 0);
-  const std::size_t want = 4 + nv + 2 + 4 * c.dof + 1;
+  const std::size_t nf = c.fdi ? 5 : 0, nd = c.fdi ? std::size(campaign_detail::kFdiColumns) : 0;
+  const std::size_t want = 4 + nv + nf + 2 + 4 * c.dof + 1 + nd;
   if (!ok) throw InputError(where + ": a malformed CSV row (unbalanced quotes)");
   if (f.size() != want)
     throw InputError(where + ": " + std::to_string(f.size()) + " fields, the campaign's rows have " +
@@ -91,6 +101,17 @@ CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const
                        " in this campaign (got '" + f[k] + "')");
     r.values.push_back(f[k]);
   }
+  const CampaignFaultPoint fp = c.fdi ? campaign_fault_point(c, r.index) : CampaignFaultPoint{};
+  if (c.fdi) {
+    const std::string* want_f[] = {&fp.type, &fp.joint, &fp.muscle, &fp.magnitude, &fp.onset};
+    std::string* got[] = {&r.fault, &r.fault_joint, &r.fault_muscle, &r.magnitude, &r.onset};
+    for (std::size_t q = 0; q < 5; ++q, ++k) {
+      if (f[k] != *want_f[q])
+        throw InputError(where + ": " + column(k) + ": run " + f[0] + " has '" + *want_f[q] +
+                         "' in this campaign (got '" + f[k] + "')");
+      *got[q] = f[k];
+    }
+  }
   r.status = f[k++];
   r.reason = f[k++];
   static const std::set<std::string> statuses{"ok", "safe state", "aborted", "error"};
@@ -105,7 +126,8 @@ CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const
         throw InputError(where + ": " + column(k) + ": a run with status " + r.status + " has no metrics (got '" +
                          f[k] + "')");
     }
-  r.saturated_share = number(k, true);
+  r.saturated_share = number(k++, true);
+  if (c.fdi) campaign_detail::parse_fdi_fields(f, k, r, fp, c.dof, column, where);
   return r;
 }
 

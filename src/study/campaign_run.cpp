@@ -102,7 +102,8 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
 
   // Interrupted (or the last run was cut short): keep what is done as a resumable result.
   const auto keep_incomplete = [&] {
-    for (const char* f : {kRuns, "summary.md", "summary.csv"}) fs::remove(job.path() / f);
+    for (const char* f : {kRuns, "summary.md", "summary.csv", "summary_faults.csv", "summary_false_alarms.csv"})
+      fs::remove(job.path() / f);
     for (const char* d : {"figures", "worst"}) fs::remove_all(job.path() / d);
     job.keep_incomplete(state_text(c, opt, false, rows.size()));
     rep.complete = false;

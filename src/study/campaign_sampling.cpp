@@ -77,8 +77,53 @@ CampaignRunId campaign_run_id(const Campaign& c, std::size_t index) {
   id.controller = index % c.controllers.size();
   const std::size_t gs = index / c.controllers.size();
   id.sample = gs % c.samples;
-  id.grid = gs / c.samples;
+  const std::size_t gf = gs / c.samples;  // without faults: the grid point
+  id.fault = gf % c.fault_points();
+  id.grid = gf / c.fault_points();
   return id;
+}
+
+std::string campaign_expected_component(const std::string& type, const std::string& muscle) {
+  if (type.rfind("encoder-", 0) == 0) return "encoder";
+  if (type == "valve-stuck" || type == "actuator-stuck" || type == "valve-blockage" || type == "command-limit")
+    return "valve";
+  if (type == "muscle-leak" || type == "muscle-burst")
+    return muscle == "antagonist" ? "muscle-antagonist" : "muscle-agonist";
+  if (type == "supply-loss") return "supply";
+  if (type == "coupling-backlash") return "coupling";
+  return "";
+}
+
+CampaignFaultPoint campaign_fault_point(const Campaign& c, std::size_t index) {
+  CampaignFaultPoint p;
+  if (c.faults.empty()) {
+    if (c.base_faults) p.type = "base";
+    return p;
+  }
+  const CampaignRunId id = campaign_run_id(c, index);
+  std::size_t f = id.fault, i = 0;
+  while (f >= c.faults[i].points()) f -= c.faults[i++].points();
+  const CampaignFault& k = c.faults[i];
+  p.fault = &k;
+  p.type = k.type;
+  p.scenario_faults = "[]";  // a healthy run: the base's own faults are dropped too
+  if (k.type == "none") return p;
+  p.joint = std::to_string(k.joint);
+  p.muscle = k.muscle;
+  p.magnitude = k.values.empty() ? std::string() : k.values[f];
+  p.onset = draw(k.onset, derive_seed(derive_seed(c.seed, id.sample), kOnsetStream + i));
+  p.onset_s = std::strtod(p.onset.c_str(), nullptr);
+  p.expected = campaign_expected_component(k.type, k.muscle);
+  p.scenario_faults = campaign_fault_yaml(k, p.magnitude, p.onset);
+  return p;
+}
+
+std::string campaign_fault_yaml(const CampaignFault& f, const std::string& magnitude, const std::string& onset) {
+  std::string y = "[{type: " + f.type + ", joint: " + std::to_string(f.joint) + ", start: " + onset;
+  if (!magnitude.empty()) y += ", value: " + magnitude;
+  if (!f.muscle.empty()) y += ", muscle: " + f.muscle;
+  if (f.ramp >= 0) y += ", ramp: " + number_text(f.ramp);
+  return y + "}]";
 }
 
 std::vector<std::pair<std::string, std::string>> campaign_settings(const Campaign& c, std::size_t index) {
@@ -103,6 +148,8 @@ Scenario campaign_scenario(const Campaign& c, std::size_t index) {
   const CampaignRunId id = campaign_run_id(c, index);
   auto settings = c.fixed;
   for (auto& kv : campaign_settings(c, index)) settings.push_back(std::move(kv));
+  if (const CampaignFaultPoint f = campaign_fault_point(c, index); !f.scenario_faults.empty())
+    settings.emplace_back("faults", f.scenario_faults);
   const Scenario sc = with_controller(base_scenario(c), c.controllers[id.controller]);
   // The source names the campaign, not its file: a row's reason then reads the same whichever
   // copy of the campaign (file, shard, MPI message) the run was made from.

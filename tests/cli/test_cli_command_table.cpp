@@ -64,8 +64,9 @@ TEST(CliCommandTable, TheToolsVerbsInHelpsOrder) {
   CLI::App app{"pamctl"};
   const auto commands = add_commands(app, command_table());
   EXPECT_EQ(commands.size(), command_table().size());
-  EXPECT_EQ(names(app), (std::vector<std::string>{"run", "select-k", "compare", "soak", "controllers", "reproduce",
-                                                  "rt", "scope", "plant-server", "identify", "campaign", "tune"}));
+  EXPECT_EQ(names(app),
+            (std::vector<std::string>{"run", "select-k", "compare", "soak", "controllers", "reproduce", "rt", "scope",
+                                      "plant-server", "identify", "campaign", "tune", "fdi"}));
 }
 
 TEST(CliCommandTable, ToyVerbIsListedAfterTheToolsVerbs) {

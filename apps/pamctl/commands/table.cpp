@@ -18,6 +18,7 @@ Command add_plant_server(CLI::App&);  // commands/plant_server.cpp
 Command add_identify(CLI::App&);      // commands/identify.cpp
 Command add_campaign(CLI::App&);      // commands/campaign.cpp (and its merge)
 Command add_tune(CLI::App&);          // commands/tune.cpp
+Command add_fdi(CLI::App&);           // commands/fdi.cpp (calibrate)
 
 std::span<const AddCommand> command_table() {
   // clang-format off
@@ -34,6 +35,7 @@ std::span<const AddCommand> command_table() {
       add_identify,
       add_campaign,
       add_tune,
+      add_fdi,
   };
   // clang-format on
   return kTable;

@@ -6,7 +6,8 @@
 /// A campaign file names a base scenario, the controllers, fixed settings (`set`), random
 /// parameters (uniform, normal, log-normal, choice) and grid parameters over scenario key paths,
 /// the number of samples and one seed. Run `index` is (grid point, sample, controller) in that
-/// order, controller fastest. Sample k's draws come from a generator seeded by
+/// order, controller fastest (with a `faults:` section: grid point, fault point, sample,
+/// controller). Sample k's draws come from a generator seeded by
 /// derive_seed(seed, k) alone, so a run's values (and its result) do not depend on how the
 /// campaign is split; every controller and every grid point of sample k sees the same draws and
 /// the same sensor noise (common random numbers: differences between controllers are the
@@ -37,6 +38,20 @@ struct CampaignParameter {
   int line = 0;                     ///< in the campaign file
 };
 
+/// One case of a fault campaign's `faults:` section (docs/campaigns.md "Fault campaigns"): a
+/// scenario fault (loop/faults.hpp; the scenario's `faults:` keys) at each of its magnitudes, with
+/// its onset drawn per sample, or `none` (a healthy run).
+struct CampaignFault {
+  std::string type;                 ///< a scenario fault type ("valve-stuck", …) or "none"
+  std::size_t joint = 1;            ///< 1-based
+  std::string muscle;               ///< muscle-leak / muscle-burst: agonist | antagonist; else empty
+  std::vector<std::string> values;  ///< the magnitudes (the scenario's `value`); empty: the type's default
+  double ramp = -1.0;               ///< muscle-leak: seconds to the full leak (< 0: not given)
+  CampaignParameter onset;          ///< the onset's distribution (path "onset"; none: unused)
+  int line = 0;                     ///< in the campaign file
+  [[nodiscard]] std::size_t points() const { return values.empty() ? 1 : values.size(); }
+};
+
 struct Campaign {
   std::string name, description;
   std::string source;                    ///< the campaign file (messages)
@@ -52,10 +67,17 @@ struct Campaign {
   bool per_sample_noise_seed = true;  ///< sensors.noise_seed = derived seed of the sample
   double tolerance = 0.01;            ///< [rad] a run is within tolerance when every joint's max |e| ≤ this
   std::size_t dof = 2;
-  std::string input;  ///< the plant's command name ("tau", "u"): TV and energy are of it
+  std::string input;                  ///< the plant's command name ("tau", "u"): TV and energy are of it
+  std::vector<CampaignFault> faults;  ///< the `faults:` section (an extra run axis); empty: none
+  /// runs.csv has the fault and diagnosis columns: a `faults:` section, or fdi.enabled in the
+  /// base or `set` (campaign_rows.hpp).
+  bool fdi = false;
+  bool base_faults = false;  ///< no `faults:` section, and the base (with `set`) injects faults of its own
 
   [[nodiscard]] std::size_t grid_points() const;
-  [[nodiscard]] std::size_t run_count() const { return grid_points() * samples * controllers.size(); }
+  /// The fault axis: the magnitudes of every case summed (1 without a `faults:` section).
+  [[nodiscard]] std::size_t fault_points() const;
+  [[nodiscard]] std::size_t run_count() const { return grid_points() * fault_points() * samples * controllers.size(); }
   /// Identifies the campaign for resume and merge: FNV-1a of the file text and the base.
   [[nodiscard]] std::string fingerprint() const;
 };

@@ -20,8 +20,38 @@ namespace pamctl {
 
 struct CampaignRunId {
   std::size_t index = 0, grid = 0, sample = 0, controller = 0;
+  std::size_t fault = 0;  ///< the fault point (0 without a `faults:` section)
 };
+/// index = ((grid × fault_points + fault) × samples + sample) × controllers + controller.
 [[nodiscard]] CampaignRunId campaign_run_id(const Campaign& c, std::size_t index);
+
+/// The fault of run `index` (a campaign with fault columns, Campaign::fdi): its case, its texts
+/// in runs.csv and the onset. Fault point f is case i's magnitude v, the cases in file order, the
+/// magnitudes in list order. Case i's onset in sample k is drawn from the stream
+/// derive_seed(derive_seed(seed, k), kOnsetStream + i): the same for every magnitude, controller
+/// and grid point of the sample (common random numbers), and apart from the parameters' streams.
+struct CampaignFaultPoint {
+  const CampaignFault* fault = nullptr;         ///< null: no `faults:` section
+  std::string type = "none";                    ///< the case's type, "none", or "base" (the base's own faults)
+  std::string joint, muscle, magnitude, onset;  ///< runs.csv's texts (empty where they do not apply)
+  double onset_s = 0.0;                         ///< [s]; 0 for none and base
+  /// The component the diagnosis should name (encoder, valve, muscle-agonist, muscle-antagonist,
+  /// supply, coupling); empty for none and base.
+  std::string expected;
+  /// The scenario's `faults:` value for this run (YAML flow text); empty: the base's is kept.
+  std::string scenario_faults;
+};
+inline constexpr std::uint64_t kOnsetStream = 0x4641554C54ULL << 16;
+[[nodiscard]] CampaignFaultPoint campaign_fault_point(const Campaign& c, std::size_t index);
+/// The component a fault of `type` should be isolated as (docs/campaigns.md "Fault campaigns"):
+/// encoder-* → encoder; valve-stuck, actuator-stuck, valve-blockage, command-limit → valve;
+/// muscle-leak / muscle-burst → muscle-agonist or muscle-antagonist; supply-loss → supply;
+/// coupling-backlash → coupling; "" for anything else (none).
+/// The scenario's `faults:` list (flow YAML) of case `f` at `magnitude` (empty: the type's
+/// default) starting at `onset` [s].
+[[nodiscard]] std::string campaign_fault_yaml(const CampaignFault& f, const std::string& magnitude,
+                                              const std::string& onset);
+[[nodiscard]] std::string campaign_expected_component(const std::string& type, const std::string& muscle);
 
 /// The values (YAML text) run `index` gives each varied key: random parameters then grid
 /// parameters, in file order (then sensors.noise_seed when per-sample).

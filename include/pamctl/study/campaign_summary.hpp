@@ -36,6 +36,15 @@ inline constexpr const char* kCampaignMetricNames[] = {"rmse", "max_abs_e", "tv"
 [[nodiscard]] double campaign_worst_joint(const std::vector<double>& v);
 /// "sta", or "sta @ plant.P2 = 3" with a grid: a group's name in the tables and figures.
 [[nodiscard]] std::string campaign_group_name(const Campaign& c, std::size_t grid, const std::string& controller);
+/// A campaign with fault columns (Campaign::fdi; docs/campaigns.md "Fault campaigns"):
+/// summary.md's section "Fault diagnosis" (campaign_fdi_markdown), its two tables alone (per fault
+/// case and magnitude; false alarms per controller over the healthy time: what `pamctl campaign`
+/// prints), summary_faults.csv (the same per fault point, over all controllers and per
+/// controller) and summary_false_alarms.csv.
+[[nodiscard]] std::string campaign_fdi_markdown(const Campaign& c, const std::vector<CampaignRow>& rows);
+[[nodiscard]] std::string campaign_fdi_table(const Campaign& c, const std::vector<CampaignRow>& rows);
+[[nodiscard]] std::string campaign_fdi_csv(const Campaign& c, const std::vector<CampaignRow>& rows);
+[[nodiscard]] std::string campaign_false_alarms_csv(const Campaign& c, const std::vector<CampaignRow>& rows);
 /// Linear-interpolation quantile (type 7) of a sorted, non-empty sample.
 [[nodiscard]] double sorted_quantile(const std::vector<double>& sorted, double p);
 
