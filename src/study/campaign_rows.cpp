@@ -102,16 +102,7 @@ CampaignRow parse_campaign_row(const Campaign& c, const std::string& line, const
     r.values.push_back(f[k]);
   }
   const CampaignFaultPoint fp = c.fdi ? campaign_fault_point(c, r.index) : CampaignFaultPoint{};
-  if (c.fdi) {
-    const std::string* want_f[] = {&fp.type, &fp.joint, &fp.muscle, &fp.magnitude, &fp.onset};
-    std::string* got[] = {&r.fault, &r.fault_joint, &r.fault_muscle, &r.magnitude, &r.onset};
-    for (std::size_t q = 0; q < 5; ++q, ++k) {
-      if (f[k] != *want_f[q])
-        throw InputError(where + ": " + column(k) + ": run " + f[0] + " has '" + *want_f[q] +
-                         "' in this campaign (got '" + f[k] + "')");
-      *got[q] = f[k];
-    }
-  }
+  if (c.fdi) campaign_detail::parse_fault_fields(f, k, r, fp, column, where);  // k += 5
   r.status = f[k++];
   r.reason = f[k++];
   static const std::set<std::string> statuses{"ok", "safe state", "aborted", "error"};

@@ -51,6 +51,18 @@ void append_fdi_fields(std::string& s, const CampaignFdiResult& d, bool metrics)
     s += "," + io::csv_field(v);
 }
 
+void parse_fault_fields(const std::vector<std::string>& f, std::size_t& k, CampaignRow& r, const CampaignFaultPoint& p,
+                        const std::function<std::string(std::size_t)>& column, const std::string& where) {
+  const std::string* want[] = {&p.type, &p.joint, &p.muscle, &p.magnitude, &p.onset};
+  std::string* got[] = {&r.fault, &r.fault_joint, &r.fault_muscle, &r.magnitude, &r.onset};
+  for (std::size_t q = 0; q < 5; ++q, ++k) {
+    if (f[k] != *want[q])
+      throw InputError(where + ": " + column(k) + ": run " + f[0] + " has '" + *want[q] + "' in this campaign (got '" +
+                       f[k] + "')");
+    *got[q] = f[k];
+  }
+}
+
 void parse_fdi_fields(const std::vector<std::string>& f, std::size_t k, CampaignRow& r, const CampaignFaultPoint& p,
                       std::size_t dof, const std::function<std::string(std::size_t)>& column,
                       const std::string& where) {

@@ -24,6 +24,10 @@ inline constexpr const char* kFdiComponents[] = {"encoder",           "valve",  
 
 /// Appends ",…" for the kFdiColumns (all empty for a run without metrics).
 void append_fdi_fields(std::string& s, const CampaignFdiResult& d, bool metrics);
+/// Reads the 5 fault columns (fault, fault_joint, fault_muscle, magnitude, onset) from f[k…]
+/// into r, each checked against the run's fault point `p`; advances k past them.
+void parse_fault_fields(const std::vector<std::string>& f, std::size_t& k, CampaignRow& r, const CampaignFaultPoint& p,
+                        const std::function<std::string(std::size_t)>& column, const std::string& where);
 /// Reads the kFdiColumns from f[k…] into r.fdi, checked (r.status set; `column(k)` names a
 /// column in messages): InputError naming `where`, the column and what a run writes there.
 void parse_fdi_fields(const std::vector<std::string>& f, std::size_t k, CampaignRow& r, const CampaignFaultPoint& p,
