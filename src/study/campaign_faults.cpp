@@ -198,6 +198,10 @@ void read_campaign_faults(const YAML::Node& root, Campaign& c, const Scenario& b
   c.fdi = true;
   YAML::Node eff(YAML::NodeType::Map);
   ConfigSection top(root, "", c.source, eff);
+  if (!fixed.front().simulation.faults.empty())
+    top.fail("faults",
+             "the base scenario injects faults of its own (its faults: list); a campaign's faults: cases "
+             "replace them run by run, and a healthy case could not: remove them from the base");
   if (!fn.IsSequence() || fn.size() == 0)
     top.fail("faults",
              "a non-empty list of fault cases {type, joint, muscle, values: [m1, m2, m3], onset: {uniform: "

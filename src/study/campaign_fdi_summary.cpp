@@ -27,7 +27,8 @@ struct FaultGroup {
   std::string label, joint, muscle, magnitude, controller;
   bool incipient = false;
   std::size_t point = 0;
-  std::size_t runs = 0, failed = 0, detected = 0, missed = 0, early = 0, correct = 0, before_doubling = 0;
+  std::size_t runs = 0, failed = 0, detected = 0, missed = 0, early = 0, correct = 0;
+  std::size_t before_doubling = 0, undecided = 0;  // detected before |e| doubled; neither detected nor doubled
   std::vector<double> delay_ms, safe_ms, excursion_mrad;
   std::map<std::string, std::size_t> named;  // "valve 1" → runs (detected runs)
 };
@@ -55,10 +56,13 @@ void add(FaultGroup& g, const CampaignRow& r) {
     ++g.detected;
     g.delay_ms.push_back(1e3 * (d.detection_s - onset));
     g.correct += d.isolation_correct == 1 ? 1 : 0;
-    ++g.named[d.component.empty() ? std::string("nothing") : d.component + " " + std::to_string(d.joint)];
+    ++g.named[d.component.empty()       ? std::string("nothing")
+              : d.component == "supply" ? d.component
+                                        : d.component + " " + std::to_string(d.joint)];
     if (std::isnan(d.doubling_s) || d.detection_s < d.doubling_s) ++g.before_doubling;
   } else {
     ++g.missed;
+    if (std::isnan(d.doubling_s)) ++g.undecided;  // the run ended first
   }
   if (!std::isnan(d.safe_state_s) && d.safe_state_s >= onset) g.safe_ms.push_back(1e3 * (d.safe_state_s - onset));
   g.excursion_mrad.push_back(1e3 * d.excursion_rad);
@@ -144,6 +148,12 @@ std::string fault_label(const FaultGroup& g) {
          (g.muscle.empty() ? "" : " " + g.muscle);
 }
 
+// Of the runs decided (detected, or |e| doubled), the share detected first; and the runs neither.
+std::string doubling_text(const FaultGroup& g) {
+  const std::size_t decided = g.detected + g.missed - g.undecided;
+  return share(g.before_doubling, decided) + (g.undecided ? " (" + std::to_string(g.undecided) + " neither)" : "");
+}
+
 double per_hour(std::size_t n, double s) { return s > 0 ? static_cast<double>(n) / (s / 3600.0) : 0.0; }
 
 }  // namespace
@@ -158,7 +168,7 @@ std::string campaign_fdi_table(const Campaign& c, const std::vector<CampaignRow>
       << (g.failed ? " (" + std::to_string(g.failed) + " failed)" : "") << " | " << g.detected << " | " << g.missed
       << " | " << g.early << " | " << quantiles(g.delay_ms) << " | " << share(g.correct, g.detected) << " | "
       << named_text(g) << " | " << quantiles(g.safe_ms) << " | " << quantiles(g.excursion_mrad) << " | "
-      << (g.incipient ? share(g.before_doubling, g.detected + g.missed) : std::string("—")) << " |\n";
+      << (g.incipient ? doubling_text(g) : std::string("—")) << " |\n";
   const auto h = healthy_time(rows);
   m << "\n| controller | healthy runs | false alarms | healthy time before onsets [h] | false alarms before onsets | "
        "healthy time [h] | false alarms / h |\n|---|---:|---:|---:|---:|---:|---:|\n";
@@ -186,7 +196,8 @@ std::string campaign_fdi_markdown(const Campaign& c, const std::vector<CampaignR
        "share that named the fault's component and joint (named: what was named, most often first). Safe state: "
        "from the onset (the diagnosis or the supervisor's limit checks). Excursion: beyond the joint's pre-fault "
        "tracking envelope until the safe state, then from where the safe state found it. Before doubling "
-       "(incipient faults: a growing leak, a gain drift): detected before |e| reached twice its envelope.\n\n"
+       "(incipient faults: a growing leak, a gain drift): of the runs in which the fault was detected or |e| "
+       "reached twice its envelope, the share detected first (neither: runs that ended with neither).\n\n"
     << campaign_fdi_table(c, rows)
     << "\nHealthy time: the healthy runs (fault none) whole, and the fault runs up to their onset. False alarms "
        "/ h: all false alarms over all healthy time.\n";
@@ -197,7 +208,7 @@ std::string campaign_fdi_csv(const Campaign& c, const std::vector<CampaignRow>& 
   std::ostringstream o;
   o << "fault,joint,muscle,magnitude,controller,runs,failed,detected,missed,alarm_before_onset,delay_ms_p50,"
        "delay_ms_p95,delay_ms_max,isolation_correct,isolation_share,safe_ms_p50,safe_ms_p95,safe_ms_max,"
-       "excursion_mrad_p50,excursion_mrad_p95,excursion_mrad_max,before_doubling_share\n";
+       "excursion_mrad_p50,excursion_mrad_p95,excursion_mrad_max,before_doubling_share,neither_detected_nor_doubled\n";
   const auto q = [](const std::vector<double>& v) {
     if (v.empty()) return std::string(",,");
     return exact(sorted_quantile(v, 0.5)) + "," + exact(sorted_quantile(v, 0.95)) + "," + exact(v.back());
@@ -209,7 +220,8 @@ std::string campaign_fdi_csv(const Campaign& c, const std::vector<CampaignRow>& 
     o << g.label << "," << g.joint << "," << g.muscle << "," << io::csv_field(g.magnitude) << "," << g.controller << ","
       << g.runs << "," << g.failed << "," << g.detected << "," << g.missed << "," << g.early << "," << q(g.delay_ms)
       << "," << g.correct << "," << ratio(g.correct, g.detected) << "," << q(g.safe_ms) << "," << q(g.excursion_mrad)
-      << "," << (g.incipient ? ratio(g.before_doubling, g.detected + g.missed) : std::string()) << "\n";
+      << "," << (g.incipient ? ratio(g.before_doubling, g.detected + g.missed - g.undecided) : std::string()) << ","
+      << (g.incipient ? std::to_string(g.undecided) : std::string()) << "\n";
   return o.str();
 }
 

@@ -106,8 +106,7 @@ CampaignFaultPoint campaign_fault_point(const Campaign& c, std::size_t index) {
   const CampaignFault& k = c.faults[i];
   p.fault = &k;
   p.type = k.type;
-  p.scenario_faults = "[]";  // a healthy run: the base's own faults are dropped too
-  if (k.type == "none") return p;
+  if (k.type == "none") return p;  // a healthy run (the base has no faults of its own: campaign_faults.cpp)
   p.joint = std::to_string(k.joint);
   p.muscle = k.muscle;
   p.magnitude = k.values.empty() ? std::string() : k.values[f];

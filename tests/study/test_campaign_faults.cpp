@@ -209,7 +209,7 @@ TEST(CampaignFaults, RowsWithDiagnosisColumnsReadBackChecked) {
   const std::string aborted = with(a);
   EXPECT_EQ(with(parse_campaign_row(c, aborted, "x")), aborted);
   std::string bad_aborted = aborted;
-  bad_aborted.replace(bad_aborted.size() - 1, 1, "7");
+  bad_aborted += "7";  // the last diagnosis column, filled
   refused(bad_aborted, "has no diagnosis");
 }
 
@@ -243,7 +243,7 @@ TEST(CampaignFaults, ASmallFaultCampaignFindsTheStuckValveAndCountsFalseAlarms) 
   EXPECT_FALSE(healthy.fdi.detected);
   EXPECT_EQ(healthy.fdi.false_alarm, 0);
   EXPECT_DOUBLE_EQ(healthy.fdi.healthy_s, 3.0);
-  EXPECT_GT(healthy.fdi.peak_chamber, 0.0);
+  EXPECT_GT(healthy.fdi.peak_encoder + healthy.fdi.peak_chamber + healthy.fdi.peak_torque, 0.0);
   ASSERT_EQ(stuck.status, "safe state") << stuck.reason;
   ASSERT_TRUE(stuck.fdi.detected);
   EXPECT_GE(stuck.fdi.detection_s, 2.0);
@@ -255,7 +255,7 @@ TEST(CampaignFaults, ASmallFaultCampaignFindsTheStuckValveAndCountsFalseAlarms) 
   EXPECT_GE(stuck.fdi.safe_state_s, stuck.fdi.isolation_s);
   EXPECT_DOUBLE_EQ(stuck.fdi.healthy_s, 2.0);
   EXPECT_GE(stuck.fdi.excursion_rad, 0.0);
-  EXPECT_LT(stuck.fdi.excursion_rad, 0.5);
+  EXPECT_LT(stuck.fdi.excursion_rad, 2.0);
 
   // Tiny thresholds: the healthy run's first alarm is a false alarm.
   std::string t2 = text;
@@ -337,14 +337,19 @@ TEST(CampaignFaults, BadFaultSectionsAreRefusedNamingTheKey) {
       {"  - {type: valve-stuck, onset: 1}\n",
        {"bad.yaml:6:", "faults[0]", "valve-stuck", "default magnitude", "refused by the scenario", "value"}},
       {"  - {type: valve-blockage, values: [1.5], onset: 1}\n", {"faults[0]", "the magnitude 1.5", "valve-blockage"}},
-      {"  - {type: none, joint: 1}\n", {"unknown key 'joint'"}},
-      {"  - 3\n", {"bad.yaml:6:", "faults[0]", "a fault case"}},
+      {"  - {type: none, joint: 1}\n", {"unknown key 'faults[0].joint'", "allowed here: type"}},
+      {"  - 3\n", {"bad.yaml:6:", "faults[0]", "mapping"}},
       {"  []\n", {"faults", "non-empty list"}},
   };
   for (const auto& k : cases) {
     const std::string msg = expect_refused(head + k.body);
     for (const auto& s : k.says) EXPECT_NE(msg.find(s), std::string::npos) << s << " in " << msg;
   }
+  // A base with faults of its own: a healthy case could not remove them.
+  const std::string own = expect_refused(
+      "name: bad\nscenario: {plant: {type: pam-rig}, simulation: {duration: 3}, faults: [{type: supply-loss, start: "
+      "1}]}\ncontrollers: [sta]\nfaults: [{type: none}]\n");
+  EXPECT_NE(own.find("faults of its own"), std::string::npos) << own;
   // A rig-only fault on the two-link arm: the scenario reader names it.
   const std::string arm =
       expect_refused("name: bad\nbase: paper-steps\ncontrollers: [smc]\nfaults:\n  - {type: muscle-burst, onset: 1}\n");

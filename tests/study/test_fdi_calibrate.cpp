@@ -149,14 +149,20 @@ TEST(FdiCalibrate, BadInputIsNamedWithExit2AndNothingWritten) {
   // A campaign without the diagnosis's columns.
   fs::create_directories(d / "plain");
   write_result(d / "plain",
-               "name: plain\nscenario: {plant: {type: pam-rig}, simulation: {duration: 2}}\ncontrollers: [sta]\n", {});
-  refused(d / "plain", "has no fault-diagnosis columns");
-  // Fault runs only: no healthy runs.
-  fs::create_directories(d / "faulty");
-  write_result(d / "faulty",
-               "name: faulty\nscenario: {plant: {type: pam-rig}, simulation: {duration: 2}}\ncontrollers: [sta]\n"
-               "faults: [{type: valve-stuck, values: [7], onset: 1}]\n",
+               "name: plain\nscenario: {plant: {type: pam-rig}, simulation: {duration: 3}, metrics: {from: "
+               "0.5}}\ncontrollers: [sta]\n",
                {});
+  refused(d / "plain", "has no fault-diagnosis columns");
+  // Fault runs only, the diagnosis off: its statistics are zero.
+  const std::string faulty =
+      "name: faulty\nscenario: {plant: {type: pam-rig}, simulation: {duration: 3}, metrics: {from: 0.5}}\n"
+      "controllers: [sta]\nfaults: [{type: valve-stuck, values: [7], onset: 1}]\n";
+  fs::create_directories(d / "off");
+  write_result(d / "off", faulty, {});
+  refused(d / "off", "the fault diagnosis was off");
+  // With the diagnosis on: no healthy runs.
+  fs::create_directories(d / "faulty");
+  write_result(d / "faulty", faulty + "set: {fdi.enabled: true}\n", {});
   refused(d / "faulty", "no healthy runs");
   // runs.csv gone: an interrupted campaign.
   fs::create_directories(d / "cut");
@@ -179,9 +185,10 @@ TEST(FdiCalibrate, BadInputIsNamedWithExit2AndNothingWritten) {
 TEST(FdiCalibrate, TheToolWritesTheBlockFromARealCampaign) {
   // Two healthy rig runs with the diagnosis watching (act: false), run by the tool.
   const fs::path d = scratch("tool");
-  std::ofstream(d / "h.yaml") << "name: h\nscenario: {plant: {type: pam-rig}, simulation: {duration: 2}}\n"
-                                 "controllers: [sta]\nsamples: 2\nset: {fdi.enabled: true, fdi.act: false}\n"
-                                 "faults: [{type: none}]\n";
+  std::ofstream(d / "h.yaml")
+      << "name: h\nscenario: {plant: {type: pam-rig}, simulation: {duration: 3}, metrics: {from: 0.5}}\n"
+         "controllers: [sta]\nsamples: 2\nset: {fdi.enabled: true, fdi.act: false}\n"
+         "faults: [{type: none}]\n";
   const std::string cli = PAMCTL_CLI;
   const auto run = pamctl::testing::shell(cli + " campaign " + (d / "h.yaml").string() +
                                           " --no-plots --no-worst -q -o " + (d / "out").string() + " 2>&1");

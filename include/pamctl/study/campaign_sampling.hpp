@@ -38,7 +38,8 @@ struct CampaignFaultPoint {
   /// The component the diagnosis should name (encoder, valve, muscle-agonist, muscle-antagonist,
   /// supply, coupling); empty for none and base.
   std::string expected;
-  /// The scenario's `faults:` value for this run (YAML flow text); empty: the base's is kept.
+  /// The scenario's `faults:` value for this run (YAML flow text); empty: none (the base has no
+  /// faults of its own when the campaign has a `faults:` section).
   std::string scenario_faults;
 };
 inline constexpr std::uint64_t kOnsetStream = 0x4641554C54ULL << 16;
