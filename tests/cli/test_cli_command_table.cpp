@@ -117,7 +117,7 @@ TEST(CliCommandTable, ToyVerbsOptionsAreChecked) {
   } catch (const CLI::ParseError& e) {
     const std::string what = parse_error_text(unknown.app, e, "tyo");
     EXPECT_EQ(what.rfind("unknown subcommand 'tyo' (allowed: run select-k", 0), 0u) << what;
-    EXPECT_NE(what.find(" tune toy)"), std::string::npos) << what;
+    EXPECT_NE(what.find(" tune fdi toy)"), std::string::npos) << what;
   }
   EXPECT_EQ(g_toy_runs, 0);
 }
