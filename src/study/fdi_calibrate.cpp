@@ -76,7 +76,8 @@ TailFit fit_threshold(std::vector<double> peaks, double p, const FdiCalibrationO
   f.largest = peaks.back();
   const auto k =
       std::max(o.min_exceedances, static_cast<std::size_t>(std::ceil(o.tail_share * static_cast<double>(n))));
-  if (n >= 2 * o.min_exceedances && k < n) {
+  // A tail: at most tail_share of the peaks and at least min_exceedances of them (100 runs by default).
+  if (static_cast<double>(n) * o.tail_share >= static_cast<double>(o.min_exceedances) && k < n) {
     f.u = peaks[n - k - 1];
     double excess = 0;
     for (std::size_t i = n - k; i < n; ++i) excess += peaks[i] - f.u;

@@ -39,7 +39,7 @@ struct TailFit {
 };
 
 /// The threshold for the peaks at per-run false-alarm probability `p`; with fewer than
-/// 2 × min_exceedances peaks, no tail is fitted and h = margin × largest.
+/// min_exceedances / tail_share peaks (100), no tail is fitted and h = margin × largest.
 [[nodiscard]] TailFit fit_threshold(std::vector<double> peaks, double p, const FdiCalibrationOptions& o);
 
 struct FdiCalibration {
