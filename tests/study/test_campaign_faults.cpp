@@ -289,6 +289,19 @@ TEST(CampaignFaults, ASmallFaultCampaignFindsTheStuckValveAndCountsFalseAlarms) 
   EXPECT_NE(faults_csv.find("\nvalve-stuck,1,,7,sta,1,0,1,0,0,"), std::string::npos) << faults_csv;
   EXPECT_NE(slurp(d / "out/summary_false_alarms.csv").find("\nall,1,0,1,0,3,2,0\n"), std::string::npos)
       << slurp(d / "out/summary_false_alarms.csv");
+  // As shards merged: the same bytes (the onsets are the run's, not the thread's).
+  for (std::size_t k = 0; k < 2; ++k) {
+    CampaignOptions so = o;
+    so.out = d / ("shard" + std::to_string(k));
+    so.shard = k;
+    so.shards = 2;
+    ASSERT_TRUE(run_campaign(load_campaign(d / "small.yaml"), so, thread_executor(1)).complete);
+  }
+  CampaignOptions mo = o;
+  mo.out = d / "merged";
+  (void)merge_campaign({d / "shard0", d / "shard1"}, mo);
+  for (const char* f : {"runs.csv", "summary.md", "summary_faults.csv", "summary_false_alarms.csv"})
+    EXPECT_EQ(slurp(d / "merged" / f), slurp(d / "out" / f)) << f;
   fs::remove_all(d);
 }
 
