@@ -115,8 +115,9 @@ TEST(CliMessages, SummaryLinesSayWhatWasAskedForAndWhatHappened) {
 }
 
 TEST(CliMessages, EverySubcommandsHelpSaysWhatAnInterruptKeeps) {
-  for (const std::string sub : {"run", "compare", "soak", "reproduce", "identify", "select-k", "campaign",
-                                "campaign merge", "tune", "rt", "scope", "plant-server", "controllers"}) {
+  for (const std::string sub :
+       {"run", "compare", "soak", "reproduce", "identify", "select-k", "campaign", "campaign merge", "tune", "rt",
+        "scope", "plant-server", "controllers", "fdi calibrate"}) {
     const Proc p = cli(sub + " --help");
     EXPECT_EQ(p.rc, 0) << sub << ": " << p.out;
     EXPECT_TRUE(has(p, "130 interrupted (SIGINT/SIGTERM): ")) << sub << ": " << p.out;

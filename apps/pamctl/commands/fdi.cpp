@@ -47,11 +47,11 @@ int calibrate(const FdiArgs& a) {
 Command add_fdi(CLI::App& app) {
   auto a = std::make_shared<FdiArgs>();
   auto* sub = app.add_subcommand("fdi", "the fault diagnosis: calibrate its thresholds (docs/fault-diagnosis.md)");
-  sub->footer(exit_footer(kKeepsNothing));
+  sub->footer(exit_footer("nothing is written."));
   sub->require_subcommand(1);
   auto* cal = sub->add_subcommand(
       "calibrate", "CUSUM thresholds from a campaign's healthy runs for a false-alarm rate; writes a YAML fdi: block");
-  cal->footer(exit_footer(kKeepsNothing));
+  cal->footer(exit_footer("nothing is written (the -o file is written whole at the end: the old one or the new one)."));
   cal->add_option("result", a->result, "a campaign result folder with fault-diagnosis columns")->required();
   cal->add_option("--rate", a->options.rate_per_hour,
                   "target false alarms per hour, all residuals together (default 0.01)")
