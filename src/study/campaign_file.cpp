@@ -162,7 +162,6 @@ void campaign_detail::read_distribution(ConfigSection& sec, const YAML::Node& no
 }
 
 namespace {
-
 CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std::size_t i, const Reader& rd,
                                  std::size_t& words) {
   CampaignParameter p;
@@ -404,11 +403,12 @@ void check_totals(ConfigSection& top, const Campaign& c) {
                "is per-sample (each sample's own noise seed), so sensors.noise_seed cannot also be set "
                "or varied: give noise_seed: base to set it yourself");
   }
-  // grid points ≤ 10⁶ and samples ≤ 10⁷: the product is far inside std::size_t.
+  // grid points ≤ 10⁶, fault points ≤ 10³, samples ≤ 10⁷: the product is inside std::size_t.
   if (c.run_count() > kMaxRuns)
     top.fail("samples", "the campaign has " + count_text(c.run_count()) + " runs (" + count_text(c.grid_points()) +
-                            " grid points × " + count_text(c.samples) + " samples × " +
-                            count_text(c.controllers.size()) + " controllers); at most " + count_text(kMaxRuns));
+                            " grid points × " + count_text(c.fault_points()) + " fault points × " +
+                            count_text(c.samples) + " samples × " + count_text(c.controllers.size()) +
+                            " controllers); at most " + count_text(kMaxRuns));
 }
 
 // Schema check: every path, over its support (support_probes: a few values per parameter, not

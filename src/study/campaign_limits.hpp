@@ -10,7 +10,7 @@ namespace pamctl::campaign_detail {
 
 // Counts larger than these are typos, not plans; each is checked before anything of that size
 // is made.
-inline constexpr std::size_t kMaxRuns = 10'000'000;       // grid points × samples × controllers
+inline constexpr std::size_t kMaxRuns = 10'000'000;       // grid points × fault points × samples × controllers
 inline constexpr std::size_t kMaxGridPoints = 1'000'000;  // the product of the grid parameters' counts
 inline constexpr std::size_t kMaxPoints = 100'000;        // points of a linspace / logspace
 inline constexpr std::size_t kMaxListValues = 10'000;     // values listed in one choice / grid (any list of the file)
