@@ -64,8 +64,9 @@ TEST(CliCommandTable, TheToolsVerbsInHelpsOrder) {
   CLI::App app{"pamctl"};
   const auto commands = add_commands(app, command_table());
   EXPECT_EQ(commands.size(), command_table().size());
-  EXPECT_EQ(names(app), (std::vector<std::string>{"run", "select-k", "compare", "soak", "controllers", "reproduce",
-                                                  "rt", "scope", "plant-server", "identify", "campaign", "tune"}));
+  EXPECT_EQ(names(app),
+            (std::vector<std::string>{"run", "select-k", "compare", "soak", "controllers", "reproduce", "rt", "scope",
+                                      "plant-server", "identify", "campaign", "tune", "fdi"}));
 }
 
 TEST(CliCommandTable, ToyVerbIsListedAfterTheToolsVerbs) {
@@ -116,7 +117,7 @@ TEST(CliCommandTable, ToyVerbsOptionsAreChecked) {
   } catch (const CLI::ParseError& e) {
     const std::string what = parse_error_text(unknown.app, e, "tyo");
     EXPECT_EQ(what.rfind("unknown subcommand 'tyo' (allowed: run select-k", 0), 0u) << what;
-    EXPECT_NE(what.find(" tune toy)"), std::string::npos) << what;
+    EXPECT_NE(what.find(" tune fdi toy)"), std::string::npos) << what;
   }
   EXPECT_EQ(g_toy_runs, 0);
 }
