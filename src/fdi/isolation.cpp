@@ -46,12 +46,13 @@ Isolation chambers(const JointSignature& s, std::size_t j) noexcept {
 Isolation isolate(std::span<const JointSignature> joints) noexcept {
   for (std::size_t j = 0; j < joints.size(); ++j)
     if (joints[j].encoder != 0) return {Component::Encoder, j};
-  // A joint whose own residuals alarm while its reading stands still after moving: the encoder
-  // (the chambers see the frozen angle's wrong volumes first, with a valve's signature).
-  for (std::size_t j = 0; j < joints.size(); ++j) {
-    const JointSignature& s = joints[j];
-    if (s.frozen && (s.agonist != 0 || s.antagonist != 0 || s.torque != 0)) return {Component::Encoder, j};
-  }
+  // Any alarm while a joint's reading stands still after moving: that joint's encoder (its
+  // chambers see the frozen angle's wrong volumes first, with a valve's signature, and through
+  // the coupling the other joint's torque residual may move first).
+  bool any = false;
+  for (const JointSignature& s : joints) any |= s.agonist != 0 || s.antagonist != 0 || s.torque != 0;
+  for (std::size_t j = 0; any && j < joints.size(); ++j)
+    if (joints[j].frozen) return {Component::Encoder, j};
   std::size_t supply = 0, first = joints.size();
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const JointSignature& s = joints[j];

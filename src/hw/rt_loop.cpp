@@ -334,7 +334,7 @@ class RtLoop {
 
   // The reading of sample k > 0: at the wall time since t0 (paced) or the sample's time.
   bool read(double t, double elapsed, std::int64_t wake) noexcept {
-    const double t_read = opt_.pace ? static_cast<double>(wake - t0_) * 1e-9 : t;
+    const double t_read = parts_.read_time = opt_.pace ? static_cast<double>(wake - t0_) * 1e-9 : t;
     const double since = opt_.pace ? static_cast<double>(wake - last_read_) * 1e-9 : elapsed;
     last_read_ = wake;
     if (hw_.read(t_read, since) != ReturnType::Ok) {

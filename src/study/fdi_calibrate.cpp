@@ -163,7 +163,8 @@ std::string fdi_calibration_yaml(const FdiCalibration& c, const FdiCalibrationOp
     y << "# " << kKinds[k] << ": largest peak " << num(f.largest) << " (threshold as run " << num(c.threshold_before[k])
       << ", exceeded in " << c.alarms_before[k] << " runs); ";
     if (f.largest <= 0)
-      y << "no statistic (the residual is not computed on this plant): threshold kept\n";
+      y << "no statistic above 0 (the residual never passed its drift, or is not computed on this plant): "
+           "threshold kept\n";
     else if (f.exceedances == 0)
       y << "too few runs to fit a tail: h = margin x largest = " << num(f.h) << "\n";
     else

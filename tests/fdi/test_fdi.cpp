@@ -76,11 +76,13 @@ TEST(FdiIsolation, SignatureTableNamesEachComponent) {
   s[0].agonist = 1;
   s[0].antagonist = -1;
   EXPECT_EQ(fdi::isolate(s).component, Component::Valve);
-  s[1].frozen = true;  // another joint's reading standing still: not this joint's encoder
-  EXPECT_EQ(fdi::isolate(s).component, Component::Valve);
-  s[0].frozen = true;  // this joint's reading stood still after moving: its encoder
+  s[1].frozen = true;  // joint 2's reading stood still after moving: its encoder, whoever alarmed
   EXPECT_EQ(fdi::isolate(s).component, Component::Encoder);
-  EXPECT_EQ(fdi::isolate(s).joint, 0u);
+  EXPECT_EQ(fdi::isolate(s).joint, 1u);
+  s[1] = {};
+  s[1].frozen = true;  // ... but a frozen reading alone is no alarm
+  s[0] = {};
+  EXPECT_EQ(fdi::isolate(s).component, Component::None);
   s.assign(2, {});
   s[0].antagonist = -1;  // a lone falling chamber, valve centred: a leak
   EXPECT_EQ(fdi::isolate(s).component, Component::MuscleAntagonist);

@@ -41,18 +41,19 @@ struct SampleOutcome {
 
 /// `update()` calls the controller for this sample and returns its status (the simulator wraps
 /// it in a timer). On a fault nothing is actuated: u_applied keeps the last sample's input.
-/// `diagnoser` may be null (the fault diagnosis off).
+/// `diagnoser` may be null (the fault diagnosis off); it gets the time the reading was taken,
+/// `t_read` (t, or later in a late real-time sample).
 template <class Update>
 SampleOutcome control_sample(double t, Measurement& meas, const ReferenceSample& r, Supervisor& supervisor,
                              fdi::FaultDiagnoser* diagnoser, ActuationChain& actuation, Controller& ctrl,
-                             const Eigen::VectorXd& u, Eigen::VectorXd& u_applied,
-                             Update&& update) noexcept(noexcept(update())) {
+                             const Eigen::VectorXd& u, Eigen::VectorXd& u_applied, Update&& update,
+                             double t_read) noexcept(noexcept(update())) {
   SampleOutcome o;
   supervisor.hold_missing(meas);
   supervisor.check_measurement(t, meas, r, u_applied);
   // The diagnosis compares with what the loop sent (ActuationChain::sent), not with u_applied,
   // which carries the injected actuator faults a rig could not know.
-  if (diagnoser && !supervisor.safe() && diagnoser->update(t, meas, actuation.sent()) && diagnoser->acts())
+  if (diagnoser && !supervisor.safe() && diagnoser->update(t_read, meas, actuation.sent()) && diagnoser->acts())
     supervisor.enter_diagnosis(t, diagnoser->isolation().joint, diagnoser->detail());
   if (!supervisor.safe()) {
     o.status = update();

@@ -55,6 +55,10 @@ class LoopParts {
   /// The safety valves' positions (loop/safe_action.hpp): set in the sample the safe state
   /// starts; sample() returns SampleOutcome::safety true then, and the loop passes them on.
   SafetyOutputs safety;
+  /// When the hardware took this sample's reading [s] (the real-time loop: its wake-up, which may
+  /// be late); < 0: at the sample's time t. The fault diagnosis's one-step predictors run over
+  /// the true interval between readings.
+  double read_time = -1.0;
 
   /// Sample 0, once meas and r hold it: resets the supervisor and the controller from meas, or,
   /// when a reading is missing, from `fallback`'s joints (reset_measurement), and the log's surface.
@@ -63,7 +67,8 @@ class LoopParts {
   /// The shared part of one sample (control_sample.hpp); `update` calls the controller.
   template <class Update>
   SampleOutcome sample(double t, Controller& ctrl, Update&& update) noexcept(noexcept(update())) {
-    SampleOutcome o = control_sample(t, meas, r, supervisor, diagnoser.get(), actuation, ctrl, u, u_act, update);
+    SampleOutcome o = control_sample(t, meas, r, supervisor, diagnoser.get(), actuation, ctrl, u, u_act, update,
+                                     read_time >= 0.0 ? read_time : t);
     if (o.updated && !own_surface_) loop_surface(meas);
     if (o.fault == SampleFault::None) o.safety = safety.update(supervisor, diagnoser.get(), safe_action_);
     return o;
