@@ -30,8 +30,8 @@ fs::path scratch(const std::string& name) {
 
 // A 3 s rig run: the faults start at 2 s (the envelope is measured over [0.5, 2) s).
 const std::string kRig =
-    "scenario: {plant: {type: pam-rig}, sensors: {noise_std: 2.0e-4, pressure_noise_std: 2000},\n"
-    "  simulation: {duration: 3}, metrics: {from: 0.5}}\n"
+    "scenario: {plant: {type: pam-rig}, sensors: {noise_std: 2.0e-4, pressure_noise_std: 2000}, "
+    "simulation: {duration: 3}, metrics: {from: 0.5}}\n"
     "set: {fdi.enabled: true}\n";
 
 std::string expect_refused(const std::string& text) {

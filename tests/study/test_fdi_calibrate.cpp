@@ -155,8 +155,8 @@ TEST(FdiCalibrate, BadInputIsNamedWithExit2AndNothingWritten) {
   refused(d / "plain", "has no fault-diagnosis columns");
   // Fault runs only, the diagnosis off: its statistics are zero.
   const std::string faulty =
-      "name: faulty\nscenario: {plant: {type: pam-rig}, sensors: {noise_std: 2.0e-4, pressure_noise_std: 2000},\n"
-      "  simulation: {duration: 3}, metrics: {from: 0.5}}\n"
+      "name: faulty\nscenario: {plant: {type: pam-rig}, sensors: {noise_std: 2.0e-4, pressure_noise_std: 2000}, "
+      "simulation: {duration: 3}, metrics: {from: 0.5}}\n"
       "controllers: [sta]\nfaults: [{type: valve-stuck, values: [7], onset: 1}]\n";
   fs::create_directories(d / "off");
   write_result(d / "off", faulty, {});
@@ -187,8 +187,8 @@ TEST(FdiCalibrate, TheToolWritesTheBlockFromARealCampaign) {
   // Two healthy rig runs with the diagnosis watching (act: false), run by the tool.
   const fs::path d = scratch("tool");
   std::ofstream(d / "h.yaml")
-      << "name: h\nscenario: {plant: {type: pam-rig}, sensors: {noise_std: 2.0e-4, pressure_noise_std: 2000},\n"
-         "  simulation: {duration: 3}, metrics: {from: 0.5}}\n"
+      << "name: h\nscenario: {plant: {type: pam-rig}, sensors: {noise_std: 2.0e-4, pressure_noise_std: 2000}, "
+         "simulation: {duration: 3}, metrics: {from: 0.5}}\n"
          "controllers: [sta]\nsamples: 2\nset: {fdi.enabled: true, fdi.act: false}\n"
          "faults: [{type: none}]\n";
   const std::string cli = PAMCTL_CLI;
