@@ -100,6 +100,7 @@ FaultDiagnoser::FaultDiagnoser(const Plant& plant, const FdiConfig& c, const Fdi
              (chambers_ ? chambers_->sigma_factor() : 1.0);
   xs_.assign(rig_ ? rig_->state_size() : 0, 0.0);
   q_.assign(n_, 0.0);
+  tau_scale_.assign(n_, 0.0);
   u_.assign(n_, 0.0);
   p_.assign(2 * n_, 0.0);
   tau_hat_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n_));
@@ -208,15 +209,15 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
   Tests& T = *tests_;
   const bool armed = !gap && t - t0_ >= c_.warmup;
   bool any = false;
+  // The torque the model may miss, σ_τ + ρ|τ̂_k|, scales the torque residual and, through the
+  // predictor's sensitivity to it on every joint, the encoder residual's model part.
+  for (std::size_t k = 0; k < n_; ++k)
+    tau_scale_[k] = c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[idx(k)]);
   for (std::size_t j = 0; j < n_; ++j) {
     const auto J = idx(j);
-    // The torque the model may miss (σ_τ + ρ|τ̂|) scales the torque residual and, through the
-    // predictor's sensitivity to it on every joint, the encoder residual's model part.
-    const double torque_scale = c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[J]);
+    const double torque_scale = tau_scale_[j];
     double model_part = 0.0;
-    for (std::size_t k = 0; k < n_; ++k)
-      model_part +=
-          motion_->torque_sensitivity(j, k) * (c_.torque_sigma + c_.torque_relative * std::abs(tau_hat_[idx(k)]));
+    for (std::size_t k = 0; k < n_; ++k) model_part += motion_->torque_sensitivity(j, k) * tau_scale_[k];
     T.z_enc[j] = motion_->innovation()[J] / (sigma_q_ + model_part);
     T.z_tau[j] = motion_->torque_residual()[J] / torque_scale;
     if (chambers_ && sensed) {

@@ -30,7 +30,7 @@ SafeAction SafeActionConfig::for_component(fdi::Component c) const noexcept {
 }
 
 void SafetyOutputs::reset() noexcept {
-  pos_.fill(SafeAction::Hold);
+  std::fill(pos_.begin(), pos_.end(), SafeAction::Hold);
   action_ = SafeAction::Hold;
   set_ = refused_ = false;
   all_ = true;

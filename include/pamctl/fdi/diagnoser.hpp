@@ -139,6 +139,7 @@ class FaultDiagnoser {
   std::unique_ptr<MotionResidual> motion_;
   std::unique_ptr<Tests> tests_;
   std::vector<double> xs_, q_, u_, p_;
+  std::vector<double> tau_scale_;  ///< σ_τ + ρ |τ̂_k| per joint, this sample
   // The inputs sent over the last delay + 1 periods (a ring, oldest at head_): a reading delayed
   // by d samples is compared with the input of d periods before the last.
   std::vector<double> sent_;

@@ -11,11 +11,11 @@
 /// Which joints: a component of one joint (encoder, valve, muscle, coupling) gets the action on
 /// that joint and hold on the others; the supply and the limit checks on every joint.
 
-#include <array>
 #include <cstddef>
 #include <iterator>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "pamctl/fdi/isolation.hpp"
 #include "pamctl/types.hpp"
@@ -56,8 +56,8 @@ template <class Available>
 /// set once, in the sample the safe state starts.
 class SafetyOutputs {
  public:
-  static constexpr std::size_t kMaxJoints = 16;
-  explicit SafetyOutputs(std::size_t joints) noexcept : n_(joints < kMaxJoints ? joints : kMaxJoints) {}
+  /// One position per joint (allocated here, not per sample).
+  explicit SafetyOutputs(std::size_t joints) : n_(joints), pos_(joints, SafeAction::Hold) {}
 
   void reset() noexcept;
   /// After the sample's control_sample: when the supervisor is safe and the positions are not
@@ -77,7 +77,7 @@ class SafetyOutputs {
 
  private:
   std::size_t n_;
-  std::array<SafeAction, kMaxJoints> pos_{};
+  std::vector<SafeAction> pos_;
   SafeAction action_ = SafeAction::Hold;
   bool set_ = false, all_ = true, refused_ = false;
   std::size_t joint_ = 0;
