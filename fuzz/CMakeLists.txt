@@ -99,12 +99,13 @@ foreach(target fuzz_scenario fuzz_csv fuzz_fll)
 endforeach()
 
 # The wire format of `pamctl rt --hardware udp` / `pamctl plant-server`: protocol.cpp alone,
-# instrumented (it depends on Boost.CRC only).
+# instrumented (it depends on Boost.CRC, and on Eigen through types.hpp's SafeAction).
 add_executable(fuzz_packet ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_packet.cpp ${PAMCTL_FUZZ_ROOT}/src/hw/protocol.cpp)
 target_include_directories(fuzz_packet PRIVATE ${PAMCTL_FUZZ_ROOT}/include)
 target_compile_options(fuzz_packet PRIVATE ${PAMCTL_FUZZ_FLAGS})
+target_compile_definitions(fuzz_packet PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 target_link_options(fuzz_packet PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(fuzz_packet PRIVATE Boost::boost)
+target_link_libraries(fuzz_packet PRIVATE Boost::boost Eigen3::Eigen)
 
 # The log + column-map reader of `pamctl identify` (src/identify/log.cpp alone: the fit needs Ceres,
 # the reader does not), over the instrumented io/ sources of pamctl_fuzz_lib.
