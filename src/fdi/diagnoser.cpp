@@ -36,7 +36,8 @@ namespace {
 
 void check(const FdiConfig& c) {
   const auto cusum_ok = [](const CusumParams& p) { return p.drift >= 0.0 && p.threshold > 0.0; };
-  if (!(c.warmup >= 0.0) || !(c.isolation_window >= 0.0) || !(c.pressure_sigma >= 0.0) || !(c.pressure_floor > 0.0) ||
+  if (!(c.warmup >= 0.0) || !(c.isolation_window >= 0.0) || !(c.isolation_window_max >= c.isolation_window) ||
+      !(c.isolation_margin >= 0.0) || !(c.pressure_sigma >= 0.0) || !(c.pressure_floor > 0.0) ||
       !(c.angle_sigma >= 0.0) || !(c.angle_floor > 0.0) || !(c.torque_sigma > 0.0) || !(c.torque_relative >= 0.0) ||
       !cusum_ok(c.encoder) || !cusum_ok(c.chamber) || !cusum_ok(c.torque))
     throw std::invalid_argument("FaultDiagnoser: settings out of range");
@@ -121,6 +122,7 @@ void FaultDiagnoser::reset(const Measurement& m) noexcept {
     for (std::size_t c = 0; c < 2 * n_; ++c)
       p_[c] = have ? m.p[static_cast<Eigen::Index>(c)] : std::numeric_limits<double>::quiet_NaN();
     chambers_->reset(q_, p_);
+    chambers_->set_hypotheses(false);
   }
   motion_->reset(m.q, m.dq);
   tests_->reset();
@@ -241,7 +243,9 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
     if (first_ever_ < 0.0) first_ever_ = t;
     for (std::size_t j = 0; j < n_; ++j) sig_[j].supply_side = chambers_ ? chambers_->supply_side(j) : 0;
   }
+  if (chambers_) collect_evidence(armed);
   if (first_alarm_ < 0.0) return false;
+  latch_alarms(chambers_ && sensed);
   for (std::size_t j = 0; chambers_ && j < n_; ++j)
     for (std::size_t s = 0; s < 2; ++s) {
       sig_[j].nu_sum[s] += chambers_->innovation(2 * j + s);
@@ -252,20 +256,66 @@ bool FaultDiagnoser::update(double t, const Measurement& y, CVecRef u_applied) n
   return isolated();
 }
 
+// The isolation's one-step hypotheses (ChamberResidual::set_hypotheses) run from the sample
+// after a chamber's CUSUM passes half its threshold, or after any alarm, until the decision; their
+// evidence is summed over those samples and dropped when the statistics fall back with no alarm.
+void FaultDiagnoser::collect_evidence(bool armed) noexcept {
+  const Tests& T = *tests_;
+  // In units of the raw residual's σ (two readings' noise, √2 σ_P): the fits' sums of squares
+  // are then χ²-like, and the isolation's margin is a number of σ².
+  const double w = 1.0 / (std::sqrt(2.0) * sigma_p_);
+  if (chambers_->hypotheses_valid())
+    for (std::size_t j = 0; j < n_; ++j)
+      for (std::size_t s = 0; s < 2; ++s) {
+        const std::size_t c = 2 * j + s;
+        double lost[kSupplyHypotheses];
+        chambers_->lost_deltas(c, lost);
+        for (double& h : lost) h *= w;
+        sig_[j].evidence[s].add(w * chambers_->raw(c), lost, w * chambers_->valve_delta(c));
+      }
+  bool near = first_alarm_ >= 0.0;
+  const double half = 0.5 * c_.chamber.threshold;
+  for (std::size_t j = 0; j < n_; ++j) near |= T.ag[j].statistic() > half || T.an[j].statistic() > half;
+  const bool on = armed && near;
+  if (!on && first_alarm_ < 0.0)
+    for (JointSignature& s : sig_) s.evidence[0] = s.evidence[1] = ChamberEvidence{};
+  chambers_->set_hypotheses(on);
+}
+
+// Each test's first alarm in the window stays in the signature (a jump's alarm may clear).
+void FaultDiagnoser::latch_alarms(bool chambers) noexcept {
+  const Tests& T = *tests_;
+  const auto latch = [](int& seen, const Cusum& c) {
+    if (seen == 0 && c.alarm()) seen = c.sign();
+  };
+  for (std::size_t j = 0; j < n_; ++j) {
+    latch(sig_[j].encoder, T.enc[j]);
+    latch(sig_[j].torque, T.tau[j]);
+    if (chambers) {
+      latch(sig_[j].agonist, T.ag[j]);
+      latch(sig_[j].antagonist, T.an[j]);
+    }
+  }
+}
+
 void FaultDiagnoser::decide(double t) noexcept {
   const Tests& T = *tests_;
   const auto sign = [](const Cusum& c) { return c.alarm() ? c.sign() : 0; };
   for (std::size_t j = 0; j < n_; ++j) {
-    sig_[j].encoder = sign(T.enc[j]);
+    if (sig_[j].encoder == 0) sig_[j].encoder = sign(T.enc[j]);
     sig_[j].frozen = c_.frozen_samples > 0.0 && static_cast<double>(frozen_[j].samples) >= c_.frozen_samples &&
                      (std::abs(frozen_[j].v0) >= frozen_speed_ ||
                       (frozen_dither_ > 0.0 && static_cast<double>(frozen_[j].samples) >= frozen_dither_));
-    sig_[j].agonist = sign(T.ag[j]);
-    sig_[j].antagonist = sign(T.an[j]);
-    sig_[j].torque = sign(T.tau[j]);
+    if (sig_[j].agonist == 0) sig_[j].agonist = sign(T.ag[j]);
+    if (sig_[j].antagonist == 0) sig_[j].antagonist = sign(T.an[j]);
+    if (sig_[j].torque == 0) sig_[j].torque = sign(T.tau[j]);
   }
-  decided_ = isolate(sig_);
+  const Isolation iso = isolate(sig_, c_.isolation_margin);
+  // Two explanations within the margin: more samples, up to isolation_window_max.
+  if (!iso.settled && t - first_alarm_ + 1e-12 < c_.isolation_window_max) return;
+  decided_ = iso;
   decided_t_ = t;
+  if (chambers_ && isolated()) chambers_->set_hypotheses(false);
   if (decided_.component == Component::None) {  // an alarm that cleared within the window: start over
     first_alarm_ = -1.0;
     std::fill(sig_.begin(), sig_.end(), JointSignature{});

@@ -1,5 +1,8 @@
 #include "pamctl/fdi/isolation.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace pamctl::fdi {
 
 std::string_view to_string(Component c) noexcept {
@@ -31,19 +34,58 @@ bool supply_like(const JointSignature& s, std::size_t chamber) noexcept {
   return s.supply_side == open && s.predicted_sum[chamber] > 0.0 && s.nu_sum[chamber] + s.predicted_sum[chamber] < 0.0;
 }
 
-// One joint whose chamber alarms are set (encoder and torque aside).
-Isolation chambers(const JointSignature& s, std::size_t j) noexcept {
-  if (s.agonist != 0 && s.antagonist != 0) return {Component::Valve, j};
+// One joint whose chamber alarms are set (encoder and torque aside). With the hypotheses'
+// evidence: a rising chamber is the valve's (nothing else fills one), a lone falling chamber the
+// hypothesis that explains every chamber best (the muscle where none explains better), two
+// falling chambers the valve or the supply. Without it: a valve when both chambers or a rising
+// one alarmed, else the supply if the chamber fell although the model fills it, else the muscle.
+Isolation chambers(std::span<const JointSignature> joints, std::size_t j, double margin) noexcept {
+  const JointSignature& s = joints[j];
+  const bool both = s.agonist != 0 && s.antagonist != 0;
   const std::size_t c = s.agonist != 0 ? 0 : 1;
-  const int sign = c == 0 ? s.agonist : s.antagonist;
-  if (sign > 0) return {Component::Valve, j};
+  const Component muscle = c == 0 ? Component::MuscleAgonist : Component::MuscleAntagonist;
+  if (s.agonist > 0 || s.antagonist > 0) return {Component::Valve, j};
+  const HypothesisFit h = hypothesis_fit(joints, j, c);
+  if (h.samples > 0) {
+    const Component other = h.supply < h.valve ? Component::Supply : Component::Valve;
+    if (both) return {other, j, std::abs(h.supply - h.valve) >= margin};
+    const double best = std::min(h.supply, h.valve);
+    if (best < h.muscle - margin) return {other, j};
+    return {muscle, j, best > h.muscle + margin};
+  }
+  if (both) return {Component::Valve, j};
   if (supply_like(s, c)) return {Component::Supply, j};
-  return {c == 0 ? Component::MuscleAgonist : Component::MuscleAntagonist, j};
+  return {muscle, j};
 }
 
 }  // namespace
 
-Isolation isolate(std::span<const JointSignature> joints) noexcept {
+HypothesisFit hypothesis_fit(std::span<const JointSignature> joints, std::size_t jf, std::size_t sf) noexcept {
+  HypothesisFit h;
+  double rr = 0.0, rs[kSupplyHypotheses] = {}, ss[kSupplyHypotheses] = {};
+  for (const JointSignature& k : joints)
+    for (const ChamberEvidence& e : k.evidence) {
+      rr += e.rr;
+      for (std::size_t i = 0; i < kSupplyHypotheses; ++i) {
+        rs[i] += e.rs[i];
+        ss[i] += e.ss[i];
+      }
+      h.samples = std::max(h.samples, e.samples);
+    }
+  h.supply = rr;
+  for (std::size_t i = 0; i < kSupplyHypotheses; ++i) {
+    const double alpha = ss[i] > 0.0 ? std::clamp(rs[i] / ss[i], kSupplyShareMin, 1.0) : 0.0;
+    h.supply = std::min(h.supply, rr - 2.0 * alpha * rs[i] + alpha * alpha * ss[i]);
+  }
+  const ChamberEvidence &ag = joints[jf].evidence[0], &an = joints[jf].evidence[1];
+  const double rv = ag.rv + an.rv, vv = ag.vv + an.vv;
+  h.valve = vv > 0.0 && rv > 0.0 ? rr - rv * rv / vv : rr;  // β = rv / vv ≥ 0
+  const ChamberEvidence& f = joints[jf].evidence[sf];
+  h.muscle = f.samples > 0 && f.r < 0.0 ? rr - f.r * f.r / static_cast<double>(f.samples) : rr;
+  return h;
+}
+
+Isolation isolate(std::span<const JointSignature> joints, double margin) noexcept {
   for (std::size_t j = 0; j < joints.size(); ++j)
     if (joints[j].encoder != 0) return {Component::Encoder, j};
   // Any alarm while a joint's reading stands still after moving: that joint's encoder (its
@@ -61,7 +103,7 @@ Isolation isolate(std::span<const JointSignature> joints) noexcept {
     if ((s.agonist < 0 && supply_like(s, 0)) || (s.antagonist < 0 && supply_like(s, 1))) ++supply;
   }
   if (supply >= 2) return {Component::Supply, first};
-  if (first < joints.size()) return chambers(joints[first], first);
+  if (first < joints.size()) return chambers(joints, first, margin);
   for (std::size_t j = 0; j < joints.size(); ++j)
     if (joints[j].torque != 0) return {Component::Coupling, j};
   return {};

@@ -2,6 +2,8 @@
 /// The scenario's `fdi:` section (the fault diagnosis, fdi/diagnoser.hpp; docs/fault-diagnosis.md),
 /// read only when the file has it, so that a scenario without it keeps its effective config.
 
+#include <algorithm>
+
 #include "sections.hpp"
 
 namespace pamctl::io {
@@ -36,6 +38,10 @@ void read_fdi(ConfigSection& top, fdi::FdiConfig& f, SafeActionConfig& a, bool r
   f.act = sec.boolean("act", f.act);
   f.warmup = sec.number("warmup", f.warmup, Range::non_negative());
   f.isolation_window = sec.number("isolation_window", f.isolation_window, {0.0, 1.0, false, false});
+  f.isolation_window_max = std::max(f.isolation_window_max, f.isolation_window);
+  f.isolation_window_max =
+      sec.number("isolation_window_max", f.isolation_window_max, {f.isolation_window, 1.0, false, false});
+  f.isolation_margin = sec.number("isolation_margin", f.isolation_margin, {0.0, 1e6, false, false});
   f.chamber_gain = sec.number("chamber_gain", f.chamber_gain, {0.0, 1.0, true, false});
   f.motion.momentum_gain = sec.number("momentum_gain", f.motion.momentum_gain, {0.0, 1e5, true, false});
   f.motion.alpha = sec.number("encoder_alpha", f.motion.alpha, {0.0, 1.0, true, false});

@@ -101,6 +101,64 @@ TEST(FdiIsolation, SignatureTableNamesEachComponent) {
   EXPECT_EQ(fdi::isolate(s).component, Component::Coupling);
 }
 
+// Ten samples of evidence on chamber c (2 j + side) of the signatures: the raw residual, the supply
+// hypotheses' deltas (every level the same here) and the valve-shut delta, in σ units.
+void evidence(std::vector<fdi::JointSignature>& s, std::size_t c, double raw, double lost, double valve) {
+  const double l[fdi::kSupplyHypotheses] = {lost, lost, lost, lost};
+  for (int k = 0; k < 10; ++k) s[c / 2].evidence[c % 2].add(raw, l, valve);
+}
+
+TEST(FdiIsolation, TheHypothesesTellALostSupplyAShutValveAndAHoleApart) {
+  // Joint 1's agonist alone falls (alarm −); joint 2's antagonist is open to the supply too.
+  const auto lone = [] {
+    std::vector<fdi::JointSignature> s(2);
+    s[0].agonist = -1;
+    return s;
+  };
+  std::vector<fdi::JointSignature> s = lone();  // every chamber open to the supply falls as a lost one would
+  evidence(s, 0, -3.0, -3.0, -1.0);
+  evidence(s, 1, 0.0, 0.0, 1.0);
+  evidence(s, 3, -2.0, -2.0, 0.0);
+  fdi::Isolation i = fdi::isolate(s, 2.0);
+  EXPECT_EQ(i.component, Component::Supply);
+  EXPECT_TRUE(i.settled);
+  s = lone();  // joint 1's two chambers move as a valve passing less would; joint 2 as nominal
+  evidence(s, 0, -3.0, -1.0, -3.0);
+  evidence(s, 1, 1.0, 0.0, 1.0);
+  evidence(s, 3, 0.0, -2.0, 0.0);
+  i = fdi::isolate(s, 2.0);
+  EXPECT_EQ(i.component, Component::Valve);
+  EXPECT_EQ(i.joint, 0u);
+  s = lone();  // the agonist alone: neither the supply nor the valve explains the rest
+  evidence(s, 0, -3.0, -1.0, -1.0);
+  evidence(s, 1, 0.0, 0.0, 1.5);
+  evidence(s, 3, 0.0, -2.0, 0.0);
+  i = fdi::isolate(s, 2.0);
+  EXPECT_EQ(i.component, Component::MuscleAgonist);
+  EXPECT_TRUE(i.settled);
+  s = lone();  // falls faster than even a total loss of the supply would empty it: a hole
+  evidence(s, 0, -6.0, -2.0, 0.0);
+  EXPECT_EQ(fdi::isolate(s, 2.0).component, Component::MuscleAgonist);
+  s = lone();  // nothing but the falling chamber, which a lost supply explains as well as a hole
+  evidence(s, 0, -3.0, -3.0, 0.0);
+  i = fdi::isolate(s, 2.0);
+  EXPECT_EQ(i.component, Component::MuscleAgonist);
+  EXPECT_FALSE(i.settled);  // the diagnoser waits for more samples (isolation_window_max)
+  const fdi::HypothesisFit h = fdi::hypothesis_fit(s, 0, 0);
+  EXPECT_NEAR(h.supply, 0.0, 1e-9);
+  EXPECT_NEAR(h.muscle, 0.0, 1e-9);
+  EXPECT_EQ(h.samples, 10u);
+  s = lone();  // a lost supply's fall that is too small for its level (α < kSupplyShareMin): not it
+  evidence(s, 0, -1.0, -4.0, 0.0);
+  evidence(s, 3, -1.0, -4.0, 0.0);
+  EXPECT_NE(fdi::isolate(s, 2.0).component, Component::Supply);
+  s = lone();  // two falling chambers of one joint: the supply or the valve, never a muscle
+  s[0].antagonist = -1;
+  evidence(s, 0, -3.0, -3.0, -1.0);
+  evidence(s, 1, -2.0, -2.0, 1.0);
+  EXPECT_EQ(fdi::isolate(s, 2.0).component, Component::Supply);
+}
+
 // The rig model driven open loop by a command sequence; exact pressures and angles sampled at 1 kHz.
 struct RigRun {
   std::vector<std::vector<double>> q, p, u;
@@ -159,6 +217,42 @@ TEST(FdiChamberResidual, ZeroToNoiseOnTheNominalRig) {
   EXPECT_LT(std::sqrt(sq / static_cast<double>(count)), 30.0);
   EXPECT_LT(worst, 600.0);  // measured 419 Pa, while the valve opens fast: two floors
   EXPECT_FALSE(r.update(run.q[1], run.u[0], std::vector<double>(4, std::nan("")), 1e-3));
+}
+
+TEST(FdiChamberResidual, TheHypothesesExplainALostSupplyAndStayQuietOnTheNominalRig) {
+  PamRigConfig cfg = rig_config();
+  cfg.initial_pressure = 0.5e5;  // below every supply level here
+  PamRigConfig lost = cfg;
+  lost.supply_pressure *= fdi::kSupplyLevels[1];  // the plant's supply at a quarter
+  for (const PamRigConfig* plant_cfg : {&cfg, &lost}) {
+    const PamArmPlant plant(*plant_cfg);
+    const RigRun run = run_rig(plant, 1.0);
+    fdi::ChamberResidual r(cfg, 0.1);  // the nominal model either way
+    r.reset(run.q[0], run.p[0]);
+    r.set_hypotheses(true);
+    double raw = 0.0, left = 0.0, worst = 0.0;
+    for (std::size_t k = 1; k < run.q.size(); ++k) {
+      ASSERT_TRUE(r.update(run.q[k], run.u[k - 1], run.p[k], 1e-3));
+      ASSERT_TRUE(r.hypotheses_valid());
+      for (std::size_t c = 0; c < 4; ++c) {
+        raw += r.raw(c) * r.raw(c);
+        left += std::pow(r.raw(c) - r.lost_delta(c, 1), 2);
+        worst = std::max(worst, std::abs(r.raw(c)));
+      }
+    }
+    if (plant_cfg == &cfg) {
+      EXPECT_LT(worst, 600.0);  // the one-step prediction from the readings: tens to hundreds of Pa
+    } else {
+      EXPECT_GT(std::sqrt(raw / 4000.0), 1000.0);  // the lost supply moves the raw residuals
+      EXPECT_LT(left, 0.05 * raw);                 // and its quarter-level hypothesis explains them
+    }
+  }
+  fdi::ChamberResidual off(cfg, 0.1);  // off (the default): nothing computed
+  const PamArmPlant plant(cfg);
+  const RigRun run = run_rig(plant, 0.01);
+  off.reset(run.q[0], run.p[0]);
+  ASSERT_TRUE(off.update(run.q[1], run.u[0], run.p[1], 1e-3));
+  EXPECT_FALSE(off.hypotheses_valid());
 }
 
 TEST(FdiMotionResidual, ZeroOnTheExactArmAndTheExternalTorqueWhenOneActs) {
@@ -235,8 +329,12 @@ TEST(FdiLoop, IsolatesEachFaultOfTheScenariosQuickly) {
       EXPECT_EQ(r.sim.fdi.joint, c.joint) << c.fault;
     }
     EXPECT_TRUE(r.sim.safe_state) << c.fault;
-    EXPECT_GE(r.sim.safe_state_time, 6.0) << c.fault << ": " << r.sim.fault_reason;
-    EXPECT_LE(r.sim.safe_state_time, 6.0 + c.max_delay) << c.fault << ": " << r.sim.fault_reason;
+    // Detected within max_delay; named and acted on within the isolation window after it (10 ms,
+    // up to 50 ms while two explanations are within the margin).
+    EXPECT_GE(r.sim.fdi.detection_time, 6.0) << c.fault << ": " << r.sim.fault_reason;
+    EXPECT_LE(r.sim.fdi.detection_time, 6.0 + c.max_delay) << c.fault << ": " << r.sim.fault_reason;
+    EXPECT_GE(r.sim.safe_state_time, r.sim.fdi.detection_time + 0.01 - 1e-9) << c.fault;
+    EXPECT_LE(r.sim.safe_state_time, r.sim.fdi.detection_time + 0.05 + 1e-9) << c.fault << ": " << r.sim.fault_reason;
     EXPECT_NE(r.sim.fault_reason.find("fault diagnosis: "), std::string::npos) << r.sim.fault_reason;
   }
 }

@@ -717,8 +717,9 @@ TEST(Sil, TheDiagnosisOverUdpNamesAValveBlockedOnTheServersSide) {
   const RtResult r = run_sil(clean, true, &faulty).rt;
   ASSERT_TRUE(r.safe_state) << r.fault_reason;
   EXPECT_NE(r.fault_reason.find("fault diagnosis: valve 1"), std::string::npos) << r.fault_reason;
-  EXPECT_GE(r.safe_state_time, 6.0);
-  EXPECT_LE(r.safe_state_time, 6.02);  // 13 ms in simulate()
+  EXPECT_GE(r.fdi.detection_time, 6.0);
+  EXPECT_LE(r.fdi.detection_time, 6.02);                             // 10 ms in simulate()
+  EXPECT_LE(r.safe_state_time, r.fdi.detection_time + 0.05 + 1e-9);  // the isolation window at most
   EXPECT_TRUE(r.fdi.enabled);
   EXPECT_EQ(r.fdi.component, "valve");
 }

@@ -32,6 +32,7 @@
 /// ≈ −3600 1/s, inside RK4's real-axis stability bound 2.78/h = 11 100 1/s.
 /// advance() is noexcept and allocation-free (the real-time path).
 
+#include <algorithm>
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -74,6 +75,16 @@ class ChamberObserver {
   }
 
   [[nodiscard]] const PamArmPlant& model() const noexcept { return *plant_; }
+
+  /// Takes over o's whole state (pressures, spool, hysteresis, the last angles and the clock):
+  /// o must observe a rig of the same layout (the same joints and valve types; its supply or
+  /// conductances may differ). Allocation-free: the fault diagnosis's one-step hypotheses
+  /// (fdi/chamber_residual.hpp) start from the predictor's state every sample they run.
+  void copy_state_from(const ChamberObserver& o) noexcept {
+    std::copy(o.x_.begin(), o.x_.end(), x_.begin());
+    std::copy(o.q_prev_.begin(), o.q_prev_.end(), q_prev_.begin());
+    t_ = o.t_;
+  }
 
  private:
   std::unique_ptr<PamArmPlant> plant_;

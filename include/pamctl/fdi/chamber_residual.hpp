@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "pamctl/control/chamber_observer.hpp"
+#include "pamctl/fdi/isolation.hpp"
 #include "pamctl/model/pam.hpp"
 
 namespace pamctl::fdi {
@@ -65,12 +66,46 @@ class ChamberResidual {
   /// agonist, −1 the antagonist, 0 neither (spool within the overlap, or pressure regulators).
   [[nodiscard]] int supply_side(std::size_t j) const noexcept { return side_[j]; }
 
+  /// The one-step hypotheses of the isolation (docs/fault-diagnosis.md "Isolation"). While on,
+  /// each update() with pressures also predicts every chamber one period on from the pressures
+  /// *measured* at the last sample (not the filtered estimate: no lag, whatever L is), from the
+  /// predictor's spool and angles, under three models:
+  ///
+  ///   Φ_nom   the nominal rig                      r_c  = P_k,c − Φ_nom,c        (raw())
+  ///   Φ_lost  the supply at a share of its gauge   h^s_c = Φ_lost,c − Φ_nom,c    (lost_delta(c, i):
+  ///           pressure (isolation.hpp kSupplyLevels)                               level i)
+  ///   Φ_v,j   joint j's valve shut (command at     h^v_c = Φ_v,c − Φ_nom,c       (valve_delta(): the
+  ///           its centre; flow valves only)                                          chambers of j)
+  ///
+  /// so a lost supply shows as r ≈ α h^s on every chamber (α ≤ 1 for a partial loss), a valve
+  /// passing a share of its flow as r ≈ β h^v on its joint's two chambers, a hole in a muscle as
+  /// r < 0 on that chamber alone. Off by default: n + 2 more predictions per sample.
+  void set_hypotheses(bool on) noexcept { hyp_on_ = on; }
+  /// Whether the last update() computed them (on, pressures sensed now and at the last sample).
+  [[nodiscard]] bool hypotheses_valid() const noexcept { return hyp_valid_; }
+  [[nodiscard]] double raw(std::size_t c) const noexcept { return raw_[c]; }
+  [[nodiscard]] double lost_delta(std::size_t c, std::size_t i) const noexcept { return h_lost_[i * 2 * n_ + c]; }
+  /// The kSupplyHypotheses deltas of chamber c, in a row (ChamberEvidence::add).
+  void lost_deltas(std::size_t c, double* out) const noexcept {
+    for (std::size_t i = 0; i < kSupplyHypotheses; ++i) out[i] = lost_delta(c, i);
+  }
+  [[nodiscard]] double valve_delta(std::size_t c) const noexcept { return h_valve_[c]; }
+
  private:
-  ChamberObserver obs_;
+  // One hypothesis: o takes the predictor's state and the last measured pressures, advances with
+  // u over dt; its chambers' pressures into out (2 n). False when the advance fails.
+  bool predict(ChamberObserver& o, std::span<const double> q, std::span<const double> u, double dt,
+               std::vector<double>& out) noexcept;
+  void hypotheses(std::span<const double> q, std::span<const double> u, double dt) noexcept;
+
+  ChamberObserver obs_, hyp_;
+  std::vector<ChamberObserver> lost_;  // one per kSupplyLevels
   std::size_t n_;
   double L_;
   std::vector<double> nu_, dp_, before_;
   std::vector<int> side_;
+  bool hyp_on_ = false, hyp_valid_ = false, have_prev_ = false;
+  std::vector<double> p_prev_, p_nom_, p_lost_, p_valve_, p_tmp_, u_mod_, raw_, h_lost_, h_valve_;
 };
 
 }  // namespace pamctl::fdi

@@ -46,11 +46,15 @@ class PamArmPlant;
 namespace fdi {
 
 struct FdiConfig {
-  bool enabled = false;             ///< run the diagnosis (scenario `fdi.enabled`)
-  bool act = true;                  ///< an isolated fault enters the safe state (false: logged and reported only)
-  double warmup = 0.05;             ///< the CUSUMs start after this long [s] (the predictors settle)
-  double isolation_window = 0.003;  ///< from the first alarm to the decision [s]
-  double chamber_gain = 0.1;        ///< L of the chamber predictor
+  bool enabled = false;            ///< run the diagnosis (scenario `fdi.enabled`)
+  bool act = true;                 ///< an isolated fault enters the safe state (false: logged and reported only)
+  double warmup = 0.05;            ///< the CUSUMs start after this long [s] (the predictors settle)
+  double isolation_window = 0.01;  ///< from the first alarm to the decision [s]
+  /// While the two best explanations of the chambers' evidence lie within isolation_margin
+  /// (σ², fdi::hypothesis_fit), the decision waits for more samples, up to this long [s].
+  double isolation_window_max = 0.05;
+  double isolation_margin = 2.0;  ///< [σ²] (docs/fault-diagnosis.md "Isolation")
+  double chamber_gain = 0.1;      ///< L of the chamber predictor
   MotionResidualParams motion;
   /// σ of the pressure readings [Pa]: 0 = the sensors' pressure_noise_std, at least pressure_floor.
   double pressure_sigma = 0.0;
@@ -129,6 +133,8 @@ class FaultDiagnoser {
   struct Tests;  // the CUSUMs, one per residual
   void torque_estimate(const Measurement& y, CVecRef u) noexcept;
   void decide(double t) noexcept;
+  void collect_evidence(bool armed) noexcept;
+  void latch_alarms(bool chambers) noexcept;
 
   FdiConfig c_;
   std::size_t n_, names_;
