@@ -64,9 +64,10 @@ ComediHardware::~ComediHardware() {
 
 void ComediHardware::close_devices() noexcept {
   if (!link_) return;
+  if (dio_dev_ != ComediLink::kNoDevice && dio_dev_ != ao_dev_ && dio_dev_ != enc_dev_) link_->close(dio_dev_);
   if (enc_dev_ != ComediLink::kNoDevice && enc_dev_ != ao_dev_) link_->close(enc_dev_);
   if (ao_dev_ != ComediLink::kNoDevice) link_->close(ao_dev_);
-  enc_dev_ = ao_dev_ = ComediLink::kNoDevice;
+  dio_dev_ = enc_dev_ = ao_dev_ = ComediLink::kNoDevice;
 }
 
 CallbackReturn ComediHardware::refuse(const std::string& why) {
@@ -272,7 +273,7 @@ CallbackReturn ComediHardware::on_configure(InterfaceSpec& spec) {
   if (cfg_.counts_per_rev <= 0 || cfg_.counter_bits < 2 || cfg_.counter_bits > 32)
     return refuse(key("counts_per_rev") + " / counter_bits out of range");
   if (!link_) return refuse("no comedi link (this build has no comedilib)");
-  if (!configure_outputs() || !configure_counters()) {
+  if (!configure_outputs() || !configure_counters() || !configure_safety()) {
     close_devices();
     return CallbackReturn::Failure;
   }
@@ -290,6 +291,14 @@ CallbackReturn ComediHardware::on_configure(InterfaceSpec& spec) {
     close_devices();
     return CallbackReturn::Failure;
   }
+  // The safety valves closed (hold): whatever a previous run left them at.
+  if (dio_mask_ != 0 && !write_safety()) {
+    note("digital-output write", dio_first_);
+    problem_ = key(cfg_.vent_channels.empty() ? "equalise_channels" : "vent_channels") +
+               ": writing the safety outputs (hold: all off) failed: " + trouble_;
+    close_devices();
+    return CallbackReturn::Failure;
+  }
   return CallbackReturn::Success;
 }
 
@@ -300,13 +309,23 @@ CallbackReturn ComediHardware::on_activate() {
     problem_ = "activate: writing the safe " + volts_text(cfg_.safe_volts) + " failed: " + trouble_;
     return CallbackReturn::Failure;
   }
+  dio_bits_ = 0;  // a new run starts with the safety valves closed (hold)
+  if (dio_mask_ != 0 && !write_safety()) {
+    note("digital-output write", dio_first_);
+    problem_ = "activate: writing the safety outputs (hold: all off) failed: " + trouble_;
+    return CallbackReturn::Failure;
+  }
   return CallbackReturn::Success;
 }
 
 CallbackReturn ComediHardware::on_error() noexcept {
   // report_error() has already tried the safe command through on_write; try each channel once
-  // more (a transient failure, or one channel failing must not leave the others driven).
-  return write_safe_volts() ? CallbackReturn::Success : CallbackReturn::Error;
+  // more (a transient failure, or one channel failing must not leave the others driven), and
+  // the safety outputs as they were last commanded (a vent stays a vent).
+  const bool volts = write_safe_volts();
+  const bool lines = dio_mask_ == 0 || write_safety();
+  if (volts && !lines) note("safe-state digital-output write", dio_first_);
+  return volts && lines ? CallbackReturn::Success : CallbackReturn::Error;
 }
 
 bool ComediHardware::write_safe_volts() noexcept {
@@ -343,6 +362,11 @@ ReturnType ComediHardware::on_write(double /*t*/, double /*period*/, std::span<c
       if (ok) note("analog-output write", o.channel);
       ok = false;
     }
+  }
+  // The safety lines as latched by set_safety, after the D/A values (also when one failed).
+  if (dio_mask_ != 0 && !write_safety()) {
+    if (ok) note("digital-output write", dio_first_);
+    ok = false;
   }
   return ok ? ReturnType::Ok : ReturnType::Error;
 }

@@ -26,6 +26,41 @@ std::vector<int> read_channels(ConfigSection& sec, const std::string& key, const
   return out;
 }
 
+// The safety valves' digital outputs: read (and recorded) only when the file names a line, so a
+// section without them is read as before.
+void read_safety_outputs(ConfigSection& sec, hw::ComediConfig& c, std::size_t n) {
+  const char* dio_keys[] = {"dio_device", "dio_subdevice", "dio_active_low"};
+  if (!sec.has("vent_channels") && !sec.has("equalise_channels")) {
+    for (const char* k : dio_keys)
+      if (sec.has(k)) sec.fail(k, "needs vent_channels or equalise_channels (the safety valves' digital outputs)");
+    for (const char* k : dio_keys) sec.allow(k);
+    sec.allow("vent_channels");
+    sec.allow("equalise_channels");
+    return;
+  }
+  if (sec.has("vent_channels"))
+    c.vent_channels = read_channels(sec, "vent_channels", c.vent_channels, n);
+  else
+    sec.allow("vent_channels");
+  if (sec.has("equalise_channels")) {
+    c.equalise_channels = read_channels(sec, "equalise_channels", c.equalise_channels, n);
+    for (std::size_t j = 0; j < c.equalise_channels.size(); ++j) {
+      const auto v = std::find(c.vent_channels.begin(), c.vent_channels.end(), c.equalise_channels[j]);
+      if (v != c.vent_channels.end())
+        sec.fail("equalise_channels", "entry " + std::to_string(j + 1) + ": channel " +
+                                          std::to_string(c.equalise_channels[j]) + " is also joint " +
+                                          std::to_string(v - c.vent_channels.begin() + 1) +
+                                          "'s vent channel (one safety valve per line)");
+    }
+  } else {
+    sec.allow("equalise_channels");
+  }
+  c.dio_device = sec.text("dio_device", c.dio_node());
+  if (c.dio_device.empty()) sec.fail("dio_device", "expected a device node such as /dev/comedi1 (got '')");
+  c.dio_subdevice = static_cast<int>(sec.integer("dio_subdevice", c.dio_subdevice, -1, 255));
+  c.dio_active_low = sec.boolean("dio_active_low", c.dio_active_low);
+}
+
 }  // namespace
 
 void read_comedi(ConfigSection sec, hw::ComediConfig& c) {
@@ -70,6 +105,7 @@ void read_comedi(ConfigSection sec, hw::ComediConfig& c) {
   if (c.zero_offset.size() == n) offset = c.zero_offset;
   c.zero_offset = sec.vector("zero_offset", offset, n, Range::closed(-1.0e3, 1.0e3));
   c.counter_bits = static_cast<int>(sec.integer("counter_bits", c.counter_bits, 2, 32));
+  read_safety_outputs(sec, c, n);
   sec.finish();
 }
 

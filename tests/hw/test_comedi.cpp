@@ -1,8 +1,10 @@
 // The comedi backend (hw/comedi_hardware.hpp) against FakeComediLink, a test double of the
 // comedilib seam (hw/comedi_link.hpp) that models an Advantech PCI-1720 (4 analog outputs,
 // 12 bits, ranges 0..5, 0..10, ±5, ±10 V) and a counter subdevice, records every data_write
-// and serves scripted counter values; and the scenario's hardware.comedi section. No card is
-// touched and no timing is asserted.
+// and serves scripted counter values, and a digital I/O card for the safety valves' outputs
+// (an 8255-style DIO subdevice and a DO subdevice: every dio_bitfield and dio_config_output
+// recorded); and the scenario's hardware.comedi section. No card is touched and no timing is
+// asserted.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,7 +37,7 @@ struct FakeSubdevice {
   ComediSubdeviceType type = ComediSubdeviceType::AnalogOutput;
   int channels = 0;
   std::uint32_t maxdata = 0;
-  std::vector<ComediRange> ranges;  // the same for every channel
+  std::vector<ComediRange> ranges;  // the same for every channel (none on a digital subdevice)
 };
 
 // One board behind one device node.
@@ -73,10 +75,35 @@ FakeBoard pci1720(bool with_counter = true, int counter_bits = 32) {
   return b;
 }
 
+// A digital I/O card as the fake models it: subdevice 0 a 24-line DIO (an 8255: lines are
+// inputs until configured, and configuring one clears every output line), subdevice 1 a
+// 48-line DO (isolated outputs, no direction to set).
+FakeBoard dio_board() {
+  FakeBoard b;
+  FakeSubdevice dio;
+  dio.type = ComediSubdeviceType::DigitalIO;
+  dio.channels = 24;
+  dio.maxdata = 1;
+  b.subdevices.push_back(dio);
+  FakeSubdevice d_o = dio;
+  d_o.type = ComediSubdeviceType::DigitalOutput;
+  d_o.channels = 48;
+  b.subdevices.push_back(d_o);
+  return b;
+}
+
 struct Write {
   int device;
   unsigned subdevice, channel, range;
   std::uint32_t raw;
+};
+
+struct DioWrite {
+  int device;
+  unsigned subdevice;
+  std::uint32_t mask, bits;
+  unsigned base;
+  std::size_t ao_writes_before;  // writes.size() when it was made (the D/A values went out first)
 };
 
 // What the fake cards hold, shared between the test and the link the backend owns (so the
@@ -86,6 +113,11 @@ struct FakeCards {
   std::vector<std::string> opened;         // device index → node
   std::vector<bool> closed;
   std::vector<Write> writes;
+  std::vector<DioWrite> dio_writes;
+  std::vector<unsigned> dio_outputs;  // lines dio_config_output made outputs (DIO subdevice)
+  std::uint64_t lines = 0;            // the digital lines' levels (bit = channel) as last written
+  int fail_dio_writes = 0;            // the next this many dio_bitfield calls fail
+  bool fail_dio_config = false;
   std::map<unsigned, std::deque<std::uint32_t>> script;  // counter channel → values to serve, in order
   std::map<unsigned, std::uint32_t> counter;             // counter channel → value once the script is used up
   int fail_writes = 0;                                   // the next this many data_writes fail
@@ -112,7 +144,10 @@ struct FakeCards {
 
 class FakeComediLink final : public ComediLink {
  public:
-  explicit FakeComediLink(std::shared_ptr<FakeCards> cards) : c_(std::move(cards)) { c_->writes.reserve(1 << 16); }
+  explicit FakeComediLink(std::shared_ptr<FakeCards> cards) : c_(std::move(cards)) {
+    c_->writes.reserve(1 << 16);
+    c_->dio_writes.reserve(1 << 14);
+  }
 
   Device open(const std::string& node) override {
     if (!c_->nodes.count(node)) {
@@ -186,6 +221,45 @@ class FakeComediLink final : public ComediLink {
     raw = c_->counter[chan] & s->maxdata;
     return true;
   }
+  bool dio_config_output(Device dev, unsigned subd, unsigned chan) override {
+    const FakeSubdevice* s = subdevice(dev, subd);
+    if (c_->fail_dio_config || !s || s->type != ComediSubdeviceType::DigitalIO ||
+        static_cast<int>(chan) >= s->channels) {
+      err_ = "Invalid argument";
+      return false;
+    }
+    c_->dio_outputs.push_back(chan);
+    c_->lines = 0;  // an 8255's mode set clears its output latches
+    return true;
+  }
+  bool dio_bitfield(Device dev, unsigned subd, std::uint32_t mask, std::uint32_t bits,
+                    unsigned base) noexcept override {
+    const FakeSubdevice* s = subdevice(dev, subd);
+    bool ok = s && (s->type == ComediSubdeviceType::DigitalOutput || s->type == ComediSubdeviceType::DigitalIO);
+    for (unsigned i = 0; ok && i < 32; ++i) {
+      if (!(mask >> i & 1u)) continue;
+      const unsigned ch = base + i;
+      ok = static_cast<int>(ch) < s->channels;
+      if (ok && s->type == ComediSubdeviceType::DigitalIO) {  // an input line is not driven
+        bool out = false;
+        for (const unsigned o : c_->dio_outputs) out = out || o == ch;
+        ok = out;
+      }
+    }
+    if (!ok) {
+      err_ = "Invalid argument";
+      return false;
+    }
+    if (c_->fail_dio_writes > 0) {
+      --c_->fail_dio_writes;
+      err_ = "Input/output error";
+      return false;
+    }
+    c_->dio_writes.push_back({dev, subd, mask, bits, base, c_->writes.size()});
+    const std::uint64_t m = std::uint64_t{mask} << base;
+    c_->lines = (c_->lines & ~m) | ((std::uint64_t{bits} << base) & m);
+    return true;
+  }
   const char* error() const noexcept override { return err_; }
 
  private:
@@ -234,6 +308,21 @@ struct Rig {
     EXPECT_EQ(hw->configure(), CallbackReturn::Failure);
     EXPECT_EQ(hw->lifecycle(), Lifecycle::Unconfigured);
     return hw->problem();
+  }
+};
+
+// The rig with its safety valves on a digital I/O card at /dev/comedi1 (dio_board): joint j's
+// vent valve on line j, its equalise valve on line 2 + j, of the first digital subdevice (the DIO).
+struct SafetyRig : Rig {
+  SafetyRig() {
+    cards->nodes["/dev/comedi1"] = dio_board();
+    cfg.dio_device = "/dev/comedi1";
+    cfg.vent_channels = {0, 1};
+    cfg.equalise_channels = {2, 3};
+  }
+  [[nodiscard]] std::uint32_t last_bits() const {
+    EXPECT_FALSE(cards->dio_writes.empty());
+    return cards->dio_writes.empty() ? 0xDEADu : cards->dio_writes.back().bits;
   }
 };
 
@@ -657,6 +746,284 @@ TEST(Comedi, ReadAndWriteAllocateNothingEvenWhenTheyFail) {
   EXPECT_EQ(rig.cards->last_code(0), 2048);
 }
 
+// ---- the safety valves' digital outputs -------------------------------------------------------
+
+TEST(ComediSafety, WithoutTheKeysThereIsNoDigitalIoAndOnlyHold) {
+  Rig rig;
+  rig.cards->nodes["/dev/comedi1"] = dio_board();
+  auto hw = rig.active();
+  EXPECT_TRUE(hw->has_safety(SafeAction::Hold));
+  EXPECT_FALSE(hw->has_safety(SafeAction::Vent));
+  EXPECT_FALSE(hw->has_safety(SafeAction::Equalise));
+  EXPECT_TRUE(hw->set_safety(0, SafeAction::Hold));
+  EXPECT_FALSE(hw->set_safety(0, SafeAction::Vent));
+  EXPECT_FALSE(hw->set_safety(1, SafeAction::Equalise));
+  set_valves(*hw, 6.0, 4.0);
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  ASSERT_EQ(hw->deactivate(), CallbackReturn::Success);
+  EXPECT_EQ(hw->safety_bits(), 0u);
+  EXPECT_TRUE(rig.cards->dio_writes.empty());
+  EXPECT_TRUE(rig.cards->dio_outputs.empty());
+  EXPECT_EQ(rig.cards->opened.size(), 1u);  // /dev/comedi1 not opened
+}
+
+TEST(ComediSafety, ConfigureMakesTheLinesOutputsAndWritesHold) {
+  SafetyRig rig;
+  auto hw = rig.make();
+  ASSERT_EQ(hw->configure(), CallbackReturn::Success) << hw->problem();
+  ASSERT_EQ(rig.cards->opened.size(), 2u);
+  EXPECT_EQ(rig.cards->opened[1], "/dev/comedi1");
+  EXPECT_EQ(rig.cards->dio_outputs, (std::vector<unsigned>{0, 1, 2, 3}));  // the DIO subdevice (0) was found first
+  ASSERT_EQ(rig.cards->dio_writes.size(), 1u);
+  const DioWrite& w = rig.cards->dio_writes[0];
+  EXPECT_EQ(w.device, 1);
+  EXPECT_EQ(w.subdevice, 0u);
+  EXPECT_EQ(w.mask, 0b1111u);
+  EXPECT_EQ(w.bits, 0u);  // hold: every safety valve closed
+  EXPECT_EQ(w.base, 0u);
+  EXPECT_TRUE(hw->has_safety(SafeAction::Vent));
+  EXPECT_TRUE(hw->has_safety(SafeAction::Equalise));
+  hw.reset();
+  EXPECT_TRUE(rig.cards->closed[1]);
+}
+
+TEST(ComediSafety, EachActionLatchesItsLineAndTheNextWriteSendsIt) {
+  SafetyRig rig;
+  auto hw = rig.active();
+  const std::size_t after_activate = rig.cards->dio_writes.size();
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Vent));
+  EXPECT_EQ(rig.cards->dio_writes.size(), after_activate);  // latched only: no I/O in set_safety
+  EXPECT_EQ(hw->safety_bits(), 0b0001u);
+  set_valves(*hw, 5.0, 5.0);
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  ASSERT_EQ(rig.cards->dio_writes.size(), after_activate + 1);  // one digital write per write()
+  EXPECT_EQ(rig.last_bits(), 0b0001u);                          // line 0: joint 1's vent
+  EXPECT_EQ(rig.cards->dio_writes.back().mask, 0b1111u);
+  EXPECT_EQ(rig.cards->dio_writes.back().ao_writes_before, rig.cards->writes.size());  // after the D/A values
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Equalise));
+  ASSERT_EQ(hw->write(0.01, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.last_bits(), 0b1001u);  // + line 3: joint 2's equalise
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Vent));
+  ASSERT_EQ(hw->write(0.02, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.last_bits(), 0b0011u);  // joint 2 from equalise to vent: never both lines
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Equalise));
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Hold));
+  ASSERT_EQ(hw->write(0.03, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.last_bits(), 0b0100u);
+  EXPECT_FALSE(hw->set_safety(2, SafeAction::Vent));  // no such joint
+  EXPECT_TRUE(hw->set_safety(2, SafeAction::Hold));
+  EXPECT_EQ(hw->safety_bits(), 0b0100u);
+  EXPECT_EQ(rig.cards->lines, 0b0100u);
+}
+
+TEST(ComediSafety, ActiveLowInvertsEveryLine) {
+  SafetyRig rig;
+  rig.cfg.dio_active_low = true;
+  auto hw = rig.active();
+  EXPECT_EQ(rig.last_bits(), 0b1111u);  // hold: every line high, no valve energised
+  EXPECT_EQ(rig.cards->lines, 0b1111u);
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Vent));
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.last_bits(), 0b1101u);  // line 1 low: joint 2's vent valve energised
+  EXPECT_EQ(hw->safety_bits(), 0b0010u);
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Equalise));
+  ASSERT_EQ(hw->write(0.01, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.last_bits(), 0b1001u);
+}
+
+TEST(ComediSafety, VentOnlyRefusesEqualiseAndHoldsTheJoint) {
+  SafetyRig rig;
+  rig.cfg.equalise_channels.clear();
+  rig.cfg.vent_channels = {5, 7};
+  auto hw = rig.active();
+  EXPECT_EQ(rig.cards->dio_writes.back().mask, 0b1010'0000u);
+  EXPECT_TRUE(hw->has_safety(SafeAction::Vent));
+  EXPECT_FALSE(hw->has_safety(SafeAction::Equalise));
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Vent));
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Vent));
+  EXPECT_FALSE(hw->set_safety(0, SafeAction::Equalise));  // refused: joint 1 holds (its vent line off)
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.last_bits(), 0b1000'0000u);
+}
+
+TEST(ComediSafety, ADoSubdeviceNeedsNoDirectionAndHighLinesShareOneWrite) {
+  SafetyRig rig;
+  rig.cfg.dio_subdevice = 1;  // the 48-line DO
+  rig.cfg.vent_channels = {33, 40};
+  rig.cfg.equalise_channels = {47, 32};
+  auto hw = rig.active();
+  EXPECT_TRUE(rig.cards->dio_outputs.empty());
+  const DioWrite& w = rig.cards->dio_writes.back();
+  EXPECT_EQ(w.subdevice, 1u);
+  EXPECT_EQ(w.base, 32u);
+  EXPECT_EQ(w.mask, (1u << 1) | (1u << 8) | (1u << 15) | 1u);
+  EXPECT_EQ(hw->dio_base(), 32u);
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Vent));
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Equalise));
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  EXPECT_EQ(rig.cards->lines, (std::uint64_t{1} << 40) | (std::uint64_t{1} << 47));
+}
+
+TEST(ComediSafety, TheLinesShareTheAnalogCardOrTheCounterCardNode) {
+  SafetyRig rig;
+  rig.cards->nodes["/dev/comedi0"].subdevices.push_back(dio_board().subdevices[1]);  // subdevice 2: DO
+  rig.cfg.dio_device = "";                                                           // the AO card's node
+  auto hw = rig.active();
+  EXPECT_EQ(rig.cards->opened.size(), 1u);
+  EXPECT_EQ(rig.cards->dio_writes.back().subdevice, 2u);
+  SafetyRig rig2;
+  rig2.cards->nodes["/dev/comedi0"] = pci1720(false);
+  rig2.cfg.encoder_device = "/dev/comedi1";
+  rig2.cards->nodes["/dev/comedi1"].subdevices.push_back(counter_board().subdevices[0]);
+  auto hw2 = rig2.active();
+  EXPECT_EQ(rig2.cards->opened.size(), 2u);  // the encoders' node, opened once for both
+  EXPECT_EQ(rig2.cards->dio_writes.back().device, 1);
+}
+
+TEST(ComediSafety, TheSafeStateKeepsTheCommandedLines) {
+  SafetyRig rig;
+  auto hw = rig.active();
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Vent));
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Equalise));
+  set_valves(*hw, 9.0, 1.0);
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  ASSERT_EQ(hw->deactivate(), CallbackReturn::Success);
+  EXPECT_EQ(rig.last_bits(), 0b1001u);  // the safe command's write repeats the lines: still venting
+  EXPECT_EQ(rig.cards->last_code(0), 2048);
+  ASSERT_EQ(hw->activate(), CallbackReturn::Success);  // a new run starts closed
+  EXPECT_EQ(rig.last_bits(), 0u);
+  ASSERT_TRUE(hw->set_safety(1, SafeAction::Vent));
+  ASSERT_EQ(hw->write(0.0, 0.01), ReturnType::Ok);
+  const std::size_t before = rig.cards->dio_writes.size();
+  EXPECT_EQ(hw->report_error(), CallbackReturn::Success);
+  EXPECT_EQ(rig.cards->dio_writes.size(), before + 2);  // the safe command's write and on_error's
+  EXPECT_EQ(rig.last_bits(), 0b0010u);
+  SafetyRig rig2;
+  auto hw2 = rig2.active();
+  ASSERT_TRUE(hw2->set_safety(0, SafeAction::Vent));
+  hw2.reset();  // destroyed while Active, the latched vent not yet written: written now
+  EXPECT_EQ(rig2.last_bits(), 0b0001u);
+  EXPECT_EQ(rig2.cards->last_code(0), 2048);
+  EXPECT_TRUE(rig2.cards->closed[1]);
+}
+
+TEST(ComediSafety, AFailingDigitalWriteIsAnErrorAndTheValvesAreStillWritten) {
+  SafetyRig rig;
+  auto hw = rig.active();
+  ASSERT_TRUE(hw->set_safety(0, SafeAction::Vent));
+  rig.cards->fail_dio_writes = 1;
+  set_valves(*hw, 6.0, 7.0);
+  EXPECT_EQ(hw->write(0.0, 0.01), ReturnType::Error);
+  EXPECT_NE(hw->trouble().find("digital-output write on channel 0 failed: Input/output error"), std::string::npos)
+      << hw->trouble();
+  EXPECT_EQ(rig.cards->last_code(1), 2867);
+  EXPECT_EQ(hw->report_error(), CallbackReturn::Success);  // the next writes go through: vent
+  EXPECT_EQ(rig.last_bits(), 0b0001u);
+  SafetyRig dead;
+  auto hw2 = dead.active();
+  ASSERT_TRUE(hw2->set_safety(1, SafeAction::Vent));
+  dead.cards->fail_dio_writes = 2;  // the safe command's and on_error's
+  EXPECT_EQ(hw2->report_error(), CallbackReturn::Error);
+  EXPECT_NE(hw2->trouble().find("digital-output write"), std::string::npos) << hw2->trouble();
+  EXPECT_EQ(dead.cards->last_code(0), 2048);
+  EXPECT_EQ(dead.cards->last_code(1), 2048);
+}
+
+TEST(ComediSafety, RefusesMissingOrUnfitDigitalOutputs) {
+  SafetyRig rig;
+  rig.cfg.dio_device = "";  // the PCI-1720's node: no digital subdevice
+  std::string why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.dio_subdevice: '/dev/comedi0' has no digital-output or digital-I/O"),
+            std::string::npos)
+      << why;
+  EXPECT_TRUE(rig.cards->dio_writes.empty());
+  rig.cfg.dio_device = "/dev/comedi5";
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.dio_device: cannot open '/dev/comedi5'"), std::string::npos) << why;
+  rig.cfg.dio_device = "/dev/comedi1";
+  rig.cfg.dio_subdevice = 2;
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.dio_subdevice: subdevice 2 of '/dev/comedi1' is not a digital"),
+            std::string::npos)
+      << why;
+  rig.cfg.dio_subdevice = -1;
+  rig.cfg.vent_channels = {0, 24};
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.vent_channels: joint 2 on channel 24, but digital subdevice 0 of "
+                     "'/dev/comedi1' has 24 channels (0..23)"),
+            std::string::npos)
+      << why;
+  rig.cfg.vent_channels = {0, 1};
+  rig.cfg.equalise_channels = {2, 1};
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.equalise_channels: joint 2 on channel 1, which is already in use"),
+            std::string::npos)
+      << why;
+  rig.cfg.equalise_channels = {2, 2};
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.equalise_channels: joint 2 on channel 2, which is already in use"),
+            std::string::npos)
+      << why;
+  rig.cfg.equalise_channels = {2};
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.equalise_channels: 1 line for a plant with 2 joints"), std::string::npos) << why;
+  rig.cfg.equalise_channels = {2, 3};
+  rig.cfg.dio_subdevice = 1;
+  rig.cfg.vent_channels = {30, 33};
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.vent_channels: the safety lines span channels 2..33"), std::string::npos) << why;
+  rig.cfg.dio_subdevice = -1;
+  rig.cfg.vent_channels = {0, 1};
+  rig.cards->fail_dio_config = true;
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.dio_subdevice: making channel 0 of subdevice 0 an output failed"),
+            std::string::npos)
+      << why;
+  rig.cards->fail_dio_config = false;
+  rig.cards->fail_dio_writes = 1;
+  why = rig.refusal();
+  EXPECT_NE(why.find("hardware.comedi.vent_channels: writing the safety outputs (hold: all off) failed"),
+            std::string::npos)
+      << why;
+  for (bool c : rig.cards->closed) EXPECT_TRUE(c);
+}
+
+TEST(ComediSafety, ReadWriteAndSetSafetyAllocateNothingWithTheOutputsConfigured) {
+  SafetyRig rig;
+  rig.cfg.counter_bits = 16;
+  rig.cfg.dio_active_low = true;
+  rig.cards->nodes["/dev/comedi0"] = pci1720(true, 16);
+  rig.cards->counter[0] = 0;  // the fake's own maps filled first: only the backend is counted
+  rig.cards->counter[1] = 0;
+  rig.cards->script[0];
+  rig.cards->script[1];
+  rig.cards->follow_valves = true;
+  auto hw = rig.active();
+  const SafeAction actions[] = {SafeAction::Hold, SafeAction::Vent, SafeAction::Equalise};
+  std::size_t allocations = 0;
+  {
+    pamctl::testing::AllocationCounter counter;
+    for (int k = 0; k < 1000; ++k) {
+      hw->commands()[0] = 5.0 + 4.0 * std::sin(0.01 * k);
+      hw->commands()[1] = 12.0 - 0.02 * k;
+      if (k % 100 == 0)
+        for (std::size_t j = 0; j < 2; ++j) (void)hw->set_safety(j, actions[(k / 100 + j) % 3]);
+      (void)hw->read(0.001 * k, 0.001);
+      (void)hw->write(0.001 * k, 0.001);
+    }
+    (void)hw->set_safety(0, SafeAction::Vent);
+    (void)hw->set_safety(1, SafeAction::Equalise);
+    rig.cards->fail_dio_writes = 3;
+    (void)hw->write(1.0, 0.001);
+    (void)hw->report_error();
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_NE(hw->trouble().find("digital-output write"), std::string::npos) << hw->trouble();
+  EXPECT_EQ(rig.cards->dio_writes.size(), 2u + 1000u);  // configure, activate, one per write (the failed ones not)
+  EXPECT_EQ(hw->safety_bits(), 0b1001u);
+}
+
 // ---- the loop ---------------------------------------------------------------------------------
 
 TEST(Comedi, RtLoopDrivesTheFakeAndEndsInTheSafeState) {
@@ -703,6 +1070,62 @@ TEST(Comedi, RtLoopStopsOnAFailingCounterAndReportsTheError) {
   EXPECT_EQ(rig.cards->last_code(1), 2048);
 }
 
+// The limit checks trip (joint 1's encoder jumps 20000 counts, 8.7 rad, between two samples) with
+// supervisor.safe_action vent: the loop latches vent on both joints in the sample the safe state
+// starts and the same cycle's write sends it; the lines stay vented to the end, nothing is
+// refused and nothing warned. The same run without the keys holds and warns (as before).
+TEST(ComediSafety, RtLoopVentsThroughTheDigitalOutputsWhenTheLimitChecksTrip) {
+  const auto run = [](SafetyRig& rig) {
+    rig.s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
+    rig.s.simulation.safe_action.checks = SafeAction::Vent;
+    rig.plant = make_plant(rig.s);
+    rig.cards->script[0] = std::deque<std::uint32_t>(50, 0u);
+    rig.cards->script[0].push_back(20000u);
+    auto hw = rig.make();
+    auto ref = make_reference(rig.s);
+    auto ctrl = make_controller(rig.s);
+    RtOptions o;
+    o.pace = false;
+    o.priority = 0;
+    o.lock_memory = false;
+    return run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
+  };
+  const auto warned = [](const RtResult& r) {
+    bool w = false;
+    for (const auto& x : r.timing.warnings) w = w || x.find("safe action 'vent' is not available") == 0;
+    return w;
+  };
+  SafetyRig rig;
+  const RtResult r = run(rig);
+  EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
+  ASSERT_TRUE(r.safe_state);
+  EXPECT_NEAR(r.safe_state_time, 0.05, 1e-9);  // the 51st reading (sample 50)
+  EXPECT_NE(r.fault_reason.find("safe action: vent"), std::string::npos) << r.fault_reason;
+  EXPECT_EQ(r.fault_reason.find("not available"), std::string::npos) << r.fault_reason;
+  EXPECT_FALSE(warned(r));
+  const auto& w = rig.cards->dio_writes;
+  ASSERT_GT(w.size(), r.steps);  // configure, activate, every cycle, the stop
+  std::size_t first_vent = w.size();
+  for (std::size_t i = 0; i < w.size() && first_vent == w.size(); ++i)
+    if (w[i].bits != 0) first_vent = i;
+  ASSERT_LT(first_vent, w.size());
+  EXPECT_EQ(first_vent, 2u + 50u);  // configure, activate, samples 0..49 held; sample 50's write vents
+  for (std::size_t i = first_vent; i < w.size(); ++i) EXPECT_EQ(w[i].bits, 0b0011u) << "write " << i;
+  EXPECT_EQ(rig.cards->lines, 0b0011u);  // left venting after the run
+  EXPECT_EQ(rig.cards->last_code(0), 2048);
+  EXPECT_EQ(rig.cards->last_code(1), 2048);
+
+  SafetyRig bare;  // no safety outputs
+  bare.cfg.vent_channels.clear();
+  bare.cfg.equalise_channels.clear();
+  const RtResult h = run(bare);
+  ASSERT_TRUE(h.safe_state);
+  EXPECT_EQ(h.safe_state_time, r.safe_state_time);
+  EXPECT_NE(h.fault_reason.find("(not available here: held instead)"), std::string::npos) << h.fault_reason;
+  EXPECT_TRUE(warned(h));
+  EXPECT_TRUE(bare.cards->dio_writes.empty());
+}
+
 // ---- the scenario's hardware.comedi section -----------------------------------------------------
 
 TEST(ComediScenario, SectionIsReadWithDefaultsAndRecorded) {
@@ -747,6 +1170,34 @@ TEST(ComediScenario, EmptySectionGivesTheDefaultsAndNoSectionEmitsNothing) {
   EXPECT_EQ(rig_scenario("hardware: {udp: {}}\n").effective_yaml.find("comedi"), std::string::npos);
 }
 
+TEST(ComediScenario, SafetyOutputKeysAreReadAndRecordedOnlyWhenGiven) {
+  const Scenario s = rig_scenario(
+      "hardware:\n  comedi:\n    vent_channels: [4, 5]\n    equalise_channels: [6, 7]\n    dio_device: /dev/comedi1\n"
+      "    dio_subdevice: 2\n    dio_active_low: true\n");
+  const ComediConfig& c = s.hardware.comedi;
+  EXPECT_EQ(c.vent_channels, (std::vector<int>{4, 5}));
+  EXPECT_EQ(c.equalise_channels, (std::vector<int>{6, 7}));
+  EXPECT_EQ(c.dio_node(), "/dev/comedi1");
+  EXPECT_EQ(c.dio_subdevice, 2);
+  EXPECT_TRUE(c.dio_active_low);
+  const Scenario again = parse_scenario(s.effective_yaml, "config.yaml");
+  EXPECT_EQ(again.hardware.comedi.vent_channels, c.vent_channels);
+  EXPECT_EQ(again.hardware.comedi.equalise_channels, c.equalise_channels);
+  EXPECT_TRUE(again.hardware.comedi.dio_active_low);
+  // Vent only: the other digital keys get their defaults, and are recorded.
+  const Scenario v = rig_scenario("hardware: {comedi: {vent_channels: [0, 1]}}\n");
+  EXPECT_TRUE(v.hardware.comedi.equalise_channels.empty());
+  EXPECT_EQ(v.hardware.comedi.dio_node(), "/dev/comedi0");
+  EXPECT_FALSE(v.hardware.comedi.dio_active_low);
+  EXPECT_NE(v.effective_yaml.find("dio_active_low: false"), std::string::npos) << v.effective_yaml;
+  EXPECT_EQ(v.effective_yaml.find("equalise_channels"), std::string::npos) << v.effective_yaml;
+  // Without them: no safety outputs, and config.yaml as before (none of the keys).
+  const Scenario none = rig_scenario("hardware: {comedi: {}}\n");
+  EXPECT_FALSE(none.hardware.comedi.has_safety_outputs());
+  for (const char* k : {"vent_channels", "equalise_channels", "dio_device", "dio_subdevice", "dio_active_low"})
+    EXPECT_EQ(none.effective_yaml.find(k), std::string::npos) << k << " in " << none.effective_yaml;
+}
+
 TEST(ComediScenario, OneJointListsSizeTheOtherDefaults) {
   const Scenario s = rig_scenario("hardware: {comedi: {ao_channels: [2]}}\n");
   EXPECT_EQ(s.hardware.comedi.counter_channels, (std::vector<int>{0}));
@@ -785,6 +1236,20 @@ TEST(ComediScenario, BadKeysAndValuesAreNamed) {
       {"{counter_subdevice: x}", "key 'hardware.comedi.counter_subdevice'", "integer"},
       {"{device: ''}", "key 'hardware.comedi.device'", "device node"},
       {"{encoder_device: ''}", "key 'hardware.comedi.encoder_device'", "device node"},
+      {"{vent_channels: [0]}", "key 'hardware.comedi.vent_channels'", "2 numbers"},
+      {"{vent_channels: [0, 0]}", "key 'hardware.comedi.vent_channels'", "given twice"},
+      {"{vent_channels: [0, 256]}", "key 'hardware.comedi.vent_channels'", "[0, 255]"},
+      {"{vent_channels: [0, 1.5]}", "key 'hardware.comedi.vent_channels'", "integer"},
+      {"{equalise_channels: [2, 3, 4]}", "key 'hardware.comedi.equalise_channels'", "2 numbers"},
+      {"{vent_channels: [0, 1], equalise_channels: [2, 0]}", "key 'hardware.comedi.equalise_channels'",
+       "also joint 1's vent channel"},
+      {"{dio_subdevice: 3}", "key 'hardware.comedi.dio_subdevice'", "needs vent_channels or equalise_channels"},
+      {"{dio_active_low: true}", "key 'hardware.comedi.dio_active_low'", "needs vent_channels"},
+      {"{dio_device: /dev/comedi1}", "key 'hardware.comedi.dio_device'", "needs vent_channels"},
+      {"{vent_channels: [0, 1], dio_subdevice: -2}", "key 'hardware.comedi.dio_subdevice'", "[-1, 255]"},
+      {"{vent_channels: [0, 1], dio_active_low: 2}", "key 'hardware.comedi.dio_active_low'", "true or false"},
+      {"{vent_channels: [0, 1], dio_device: ''}", "key 'hardware.comedi.dio_device'", "device node"},
+      {"{vent_channel: [0, 1]}", "vent_channel", "vent_channels"},
   };
   for (const auto& c : cases) {
     const std::string e = err(c.comedi);

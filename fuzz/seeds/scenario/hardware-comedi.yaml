@@ -19,3 +19,8 @@ hardware:
     sign: [1, -1]
     zero_offset: [0, 0.5]
     counter_bits: 32
+    vent_channels: [0, 1]
+    equalise_channels: [2, 3]
+    dio_device: /dev/comedi2
+    dio_subdevice: -1
+    dio_active_low: false

@@ -18,10 +18,22 @@
 ///   on_read       raw count (masked to counter_bits) → unwrapped count (the first reading
 ///                 after activate as a counter_bits two's-complement value, then the shortest
 ///                 step modulo 2^counter_bits) → angle = zero_offset + sign·2π·count/counts_per_rev
-///   on_error      the safe volts once more on every channel, whatever failed before
+///   on_error      the safe volts once more on every channel, whatever failed before (and the
+///                 safety outputs as commanded)
 ///   destructor    the safe volts when still Active, then the devices are closed
 ///
-/// on_read / on_write / on_error allocate nothing and throw nothing.
+/// Safety outputs (optional: hardware.comedi.vent_channels / equalise_channels): one digital
+/// output per joint and action on a DO or DIO subdevice (src/hw/comedi_safety.cpp). configure
+/// checks the subdevice and the lines, makes a DIO subdevice's lines outputs and writes hold (all
+/// off); set_safety only latches the joint's bits (hold: both off, vent: the vent line on,
+/// equalise: the equalise line on); every on_write sends the latched lines in one
+/// comedi_dio_bitfield2 call after the D/A values (so they switch in the write of the sample the
+/// safe state starts, and every later write, the safe-state ones included, repeats them);
+/// activate writes hold again. Nothing turns them off at deactivate, on error or on close: the
+/// lines stay as last commanded until the next configure / activate (or the card loses power).
+/// Without the keys: hold only, no digital I/O at all (as before).
+///
+/// on_read / on_write / on_error / set_safety allocate nothing and throw nothing.
 
 #include <cstdint>
 #include <memory>
@@ -70,6 +82,16 @@ class ComediHardware : public HardwareInterface {
   /// The raw D/A code for `volts` on joint j's channel (clamp, scale, round, clamp).
   [[nodiscard]] std::uint32_t volts_to_raw(std::size_t j, double volts) const noexcept;
 
+  /// Latches joint j's safety outputs for the next write (no I/O here). False when `a` has no
+  /// line (no such key, or j out of range): the joint's lines are off then (hold).
+  bool set_safety(std::size_t j, SafeAction a) noexcept override;
+  /// Hold always; vent / equalise when vent_channels / equalise_channels are configured.
+  [[nodiscard]] bool has_safety(SafeAction a) const noexcept override;
+  /// The latched safety lines, bit i = line dio_base() + i energised (before dio_active_low
+  /// inverts them on the wire); 0 without safety outputs.
+  [[nodiscard]] std::uint32_t safety_bits() const noexcept { return dio_bits_; }
+  [[nodiscard]] unsigned dio_base() const noexcept { return dio_base_; }
+
  protected:
   CallbackReturn on_configure(InterfaceSpec& spec) override;
   CallbackReturn on_activate() override;
@@ -82,7 +104,11 @@ class ComediHardware : public HardwareInterface {
   bool configure_outputs();
   bool configure_output(std::size_t j, int nch);
   bool configure_counters();
+  bool configure_safety();
+  bool find_dio_subdevice();
+  bool check_safety_lines(const std::vector<int>& lines, const std::vector<int>& taken, const char* name, int nch);
   bool write_safe_volts() noexcept;
+  bool write_safety() noexcept;
   void note(const char* what, unsigned channel) noexcept;
   void close_devices() noexcept;
 
@@ -90,8 +116,12 @@ class ComediHardware : public HardwareInterface {
   const LoopConfig& loop_;
   const ComediConfig& cfg_;
   std::unique_ptr<ComediLink> link_;
-  ComediLink::Device ao_dev_ = ComediLink::kNoDevice, enc_dev_ = ComediLink::kNoDevice;
-  unsigned ao_subd_ = 0, counter_subd_ = 0;
+  ComediLink::Device ao_dev_ = ComediLink::kNoDevice, enc_dev_ = ComediLink::kNoDevice,
+                     dio_dev_ = ComediLink::kNoDevice;
+  unsigned ao_subd_ = 0, counter_subd_ = 0, dio_subd_ = 0, dio_base_ = 0, dio_first_ = 0;
+  bool dio_is_io_ = false;                     // a DIO subdevice (its lines' direction configured), not a DO one
+  std::uint32_t dio_mask_ = 0, dio_bits_ = 0;  // the safety lines (0: none), the latched ones
+  std::vector<std::uint32_t> vent_bit_, equalise_bit_;  // per joint, relative to dio_base_ (0: none)
   std::vector<Output> out_;
   std::uint32_t counter_mask_ = 0;
   std::vector<std::uint32_t> last_raw_;

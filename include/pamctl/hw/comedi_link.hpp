@@ -2,23 +2,26 @@
 /// @file comedi_link.hpp
 /// The seam between the `comedi` backend (comedi_hardware.hpp) and comedilib: exactly the
 /// comedilib calls the backend makes, behind an abstract class, so the backend runs against a
-/// test double (tests/hw/test_comedi.cpp: FakeComediLink, a modelled PCI-1720 and a counter card)
-/// as well as against a card. Nothing here includes comedilib.h.
+/// test double (tests/hw/test_comedi.cpp: FakeComediLink, a modelled PCI-1720, a counter card
+/// and a digital I/O card) as well as against a card. Nothing here includes comedilib.h.
 ///
 /// ComedilibLink (src/hw/comedi/comedilib_link.cpp) is the real one, built only when
 /// pkg-config finds comedilib (comedi_built()). Each call maps onto one comedilib function:
 ///
 ///   open / close                comedi_open / comedi_close
-///   find_subdevice_by_type      comedi_find_subdevice_by_type (AO: COMEDI_SUBD_AO, counter: COMEDI_SUBD_COUNTER)
+///   find_subdevice_by_type      comedi_find_subdevice_by_type (AO: COMEDI_SUBD_AO, counter: COMEDI_SUBD_COUNTER,
+///                               digital output: COMEDI_SUBD_DO, digital I/O: COMEDI_SUBD_DIO)
 ///   n_channels                  comedi_get_n_channels
 ///   maxdata                     comedi_get_maxdata
 ///   n_ranges / range            comedi_get_n_ranges / comedi_get_range
 ///   data_write / data_read      comedi_data_write / comedi_data_read (aref AREF_GROUND)
+///   dio_config_output           comedi_dio_config(…, COMEDI_OUTPUT) (a DIO subdevice's line)
+///   dio_bitfield                comedi_dio_bitfield2 (the lines base..base+31 under a write mask)
 ///   error                       comedi_strerror(comedi_errno())
 ///   (constructor)               comedi_loglevel(0): failed calls are reported by the backend,
 ///                               not printed by comedilib (the cycle does no I/O)
 ///
-/// data_write, data_read and error are called in the real-time cycle: they allocate nothing
+/// data_write, data_read, dio_bitfield and error are called in the real-time cycle: they allocate nothing
 /// and throw nothing. The configure-time calls may allocate.
 
 #include <cstdint>
@@ -27,7 +30,7 @@
 
 namespace pamctl::hw {
 
-enum class ComediSubdeviceType { AnalogOutput, Counter };
+enum class ComediSubdeviceType { AnalogOutput, Counter, DigitalOutput, DigitalIO };
 
 /// comedi_range's unit (UNIT_volt, UNIT_mA, UNIT_none).
 enum class ComediUnit { Volt, MilliAmpere, None };
@@ -65,6 +68,13 @@ class ComediLink {
   /// Reads one raw sample (a counter's count); false on error.
   virtual bool data_read(Device dev, unsigned subdevice, unsigned channel, unsigned range,
                          std::uint32_t& raw) noexcept = 0;
+  /// Makes line `channel` of a digital-I/O subdevice an output; false on error. (On an 8255 the
+  /// direction is per port and setting it clears the port's outputs: write the lines after.)
+  virtual bool dio_config_output(Device dev, unsigned subdevice, unsigned channel) = 0;
+  /// Writes the lines base_channel + i for every bit i of write_mask to bit i of `bits`, all in
+  /// one call; false on error.
+  virtual bool dio_bitfield(Device dev, unsigned subdevice, std::uint32_t write_mask, std::uint32_t bits,
+                            unsigned base_channel) noexcept = 0;
   /// What the last failed call reported (static text: the cycle may keep the pointer).
   [[nodiscard]] virtual const char* error() const noexcept = 0;
 };

@@ -38,7 +38,10 @@ class ComedilibLink final : public ComediLink {
   int find_subdevice_by_type(Device dev, ComediSubdeviceType type, unsigned start) override {
     comedi_t* it = get(dev);
     if (it == nullptr) return -1;
-    const int t = type == ComediSubdeviceType::AnalogOutput ? COMEDI_SUBD_AO : COMEDI_SUBD_COUNTER;
+    const int t = type == ComediSubdeviceType::AnalogOutput    ? COMEDI_SUBD_AO
+                  : type == ComediSubdeviceType::Counter       ? COMEDI_SUBD_COUNTER
+                  : type == ComediSubdeviceType::DigitalOutput ? COMEDI_SUBD_DO
+                                                               : COMEDI_SUBD_DIO;
     return comedi_find_subdevice_by_type(it, t, start);
   }
   int n_channels(Device dev, unsigned subdevice) override {
@@ -76,6 +79,16 @@ class ComedilibLink final : public ComediLink {
     if (!it || comedi_data_read(it, subdevice, channel, range, AREF_GROUND, &v) < 0) return false;
     raw = v;
     return true;
+  }
+  bool dio_config_output(Device dev, unsigned subdevice, unsigned channel) override {
+    comedi_t* it = get(dev);
+    return it && comedi_dio_config(it, subdevice, channel, COMEDI_OUTPUT) >= 0;
+  }
+  bool dio_bitfield(Device dev, unsigned subdevice, std::uint32_t write_mask, std::uint32_t bits,
+                    unsigned base_channel) noexcept override {
+    comedi_t* it = get(dev);
+    unsigned int b = bits;  // in: the bits to write; out: the lines read back (unused)
+    return it && comedi_dio_bitfield2(it, subdevice, write_mask, &b, base_channel) >= 0;
   }
   const char* error() const noexcept override { return comedi_strerror(comedi_errno()); }
 
