@@ -215,7 +215,7 @@ class RtLoop {
         period_ns_(std::llround(cfg.period * 1e9)) {
     // The live scope's side (allocated here, before the cycle).
     if (opt.scope) live_status_ = std::make_unique<live::ScopeStatus>(opt.scope);
-    // A safe action the backend cannot do (comedi: no safety outputs) holds: said before the loop.
+    // A safe action the backend cannot do (comedi without its safety-output keys) holds: said before the loop.
     const SafeAction x = first_unavailable(cfg.safe_action, cfg.fdi.enabled && cfg.fdi.act,
                                            [&](SafeAction a) { return hw.has_safety(a); });
     if (x != SafeAction::Hold)
