@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -324,6 +325,34 @@ struct SafetyRig : Rig {
     EXPECT_FALSE(cards->dio_writes.empty());
     return cards->dio_writes.empty() ? 0xDEADu : cards->dio_writes.back().bits;
   }
+};
+
+// The backend with an allocation count over the loop's cycle: from the 11th read (sample 10, both
+// joints) to the loop's stop (its safe-command write, period 0), as RtLoop's counting backend.
+class CountingComediHardware : public ComediHardware {
+ public:
+  using ComediHardware::ComediHardware;
+  std::size_t allocations = 0;
+  bool counted = false;
+
+ protected:
+  ReturnType on_read(double t, double period, std::span<double> states) noexcept override {
+    if (++reads_ == 11) counter_.emplace();
+    return ComediHardware::on_read(t, period, states);
+  }
+  ReturnType on_write(double t, double period, std::span<const double> commands) noexcept override {
+    const ReturnType r = ComediHardware::on_write(t, period, commands);
+    if (period == 0.0 && counter_) {
+      allocations = counter_->count();
+      counted = true;
+      counter_.reset();
+    }
+    return r;
+  }
+
+ private:
+  std::size_t reads_ = 0;
+  std::optional<pamctl::testing::AllocationCounter> counter_;
 };
 
 void set_valves(ComediHardware& hw, double v1, double v2) {
@@ -1068,6 +1097,32 @@ TEST(Comedi, RtLoopStopsOnAFailingCounterAndReportsTheError) {
   EXPECT_EQ(hw->lifecycle(), Lifecycle::Error);
   EXPECT_EQ(rig.cards->last_code(0), 2048);
   EXPECT_EQ(rig.cards->last_code(1), 2048);
+}
+
+// The loop's cycle allocates nothing with the safety outputs configured, through a safe state
+// that vents (the limit checks trip on an encoder jump: set_safety on both joints, the lines
+// written), counted from sample 10 to the stop.
+TEST(ComediSafety, RtLoopCycleAllocatesNothingThroughAVentingSafeState) {
+  SafetyRig rig;
+  rig.s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
+  rig.s.simulation.safe_action.checks = SafeAction::Vent;
+  rig.plant = make_plant(rig.s);
+  rig.cards->script[0] = std::deque<std::uint32_t>(50, 0u);
+  rig.cards->script[0].push_back(20000u);
+  rig.cards->script[1];
+  CountingComediHardware hw(*rig.plant, rig.s.simulation, rig.cfg, std::make_unique<FakeComediLink>(rig.cards));
+  auto ref = make_reference(rig.s);
+  auto ctrl = make_controller(rig.s);
+  RtOptions o;
+  o.pace = false;
+  o.priority = 0;
+  o.lock_memory = false;
+  const RtResult r = run_rt_loop(hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
+  EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
+  ASSERT_TRUE(r.safe_state);
+  ASSERT_TRUE(hw.counted);
+  EXPECT_EQ(hw.allocations, 0u);
+  EXPECT_EQ(rig.cards->lines, 0b0011u);
 }
 
 // The limit checks trip (joint 1's encoder jumps 20000 counts, 8.7 rad, between two samples) with
