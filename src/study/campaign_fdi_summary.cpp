@@ -10,33 +10,20 @@
 #include <sstream>
 
 #include "../io/csv_fields.hpp"
+#include "campaign_fdi_stats.hpp"
 #include "pamctl/report/markdown.hpp"
 #include "pamctl/study/campaign_sampling.hpp"
 #include "pamctl/study/campaign_summary.hpp"
 
 namespace pamctl {
 
+namespace campaign_detail {
+
 namespace {
 
 using io::exact;
 
 std::string g3(double v) { return format_number(v, 3); }
-
-// The runs of one fault case at one magnitude (one controller or all).
-struct FaultGroup {
-  std::string label, joint, muscle, magnitude, controller;
-  bool incipient = false;
-  std::size_t point = 0;
-  std::size_t runs = 0, failed = 0, detected = 0, missed = 0, early = 0, correct = 0;
-  std::size_t before_doubling = 0, undecided = 0;  // detected before |e| doubled; neither detected nor doubled
-  std::vector<double> delay_ms, safe_ms, excursion_mrad;
-  std::map<std::string, std::size_t> named;  // "valve 1" → runs (detected runs)
-};
-
-struct Healthy {
-  std::size_t runs = 0, alarms = 0, fault_runs = 0, early = 0;
-  double healthy_s = 0, pre_onset_s = 0;
-};
 
 bool is_fault(const CampaignRow& r) { return r.fault != "none" && r.fault != "base"; }
 
@@ -67,6 +54,8 @@ void add(FaultGroup& g, const CampaignRow& r) {
   if (!std::isnan(d.safe_state_s) && d.safe_state_s >= onset) g.safe_ms.push_back(1e3 * (d.safe_state_s - onset));
   g.excursion_mrad.push_back(1e3 * d.excursion_rad);
 }
+
+}  // namespace
 
 std::vector<FaultGroup> fault_groups(const Campaign& c, const std::vector<CampaignRow>& rows, bool per_controller) {
   std::map<std::pair<std::size_t, std::string>, FaultGroup> by;  // (fault point, controller)
@@ -124,6 +113,13 @@ std::map<std::string, Healthy> healthy_time(const std::vector<CampaignRow>& rows
   return h;
 }
 
+std::string fault_label(const FaultGroup& g) {
+  return g.label + (g.label == "supply-loss" ? std::string() : " j" + g.joint) +
+         (g.muscle.empty() ? "" : " " + g.muscle);
+}
+
+namespace {
+
 std::string quantiles(const std::vector<double>& v) {
   if (v.empty()) return "—";
   return g3(sorted_quantile(v, 0.5)) + " / " + g3(sorted_quantile(v, 0.95)) + " / " + g3(v.back());
@@ -143,11 +139,6 @@ std::string named_text(const FaultGroup& g) {
   return s.empty() ? "—" : s;
 }
 
-std::string fault_label(const FaultGroup& g) {
-  return g.label + (g.label == "supply-loss" ? std::string() : " j" + g.joint) +
-         (g.muscle.empty() ? "" : " " + g.muscle);
-}
-
 // Of the runs decided (detected, or |e| doubled), the share detected first; and the runs neither.
 std::string doubling_text(const FaultGroup& g) {
   const std::size_t decided = g.detected + g.missed - g.undecided;
@@ -157,6 +148,10 @@ std::string doubling_text(const FaultGroup& g) {
 double per_hour(std::size_t n, double s) { return s > 0 ? static_cast<double>(n) / (s / 3600.0) : 0.0; }
 
 }  // namespace
+
+}  // namespace campaign_detail
+
+using namespace campaign_detail;
 
 std::string campaign_fdi_table(const Campaign& c, const std::vector<CampaignRow>& rows) {
   std::ostringstream m;

@@ -1,7 +1,8 @@
 /// @file reproduce.cpp
 /// `pamctl reproduce` put together: the study list's runs (study_list.cpp) on all cores, Table 2
 /// from them, the claims (claims.cpp), the noise-robustness study (noise_robustness.cpp), the
-/// figures (figures.cpp) and the report (study/reproduction_report.hpp), staged in one output folder.
+/// figures (figures.cpp), the robustness and fault campaigns (reproduce_campaign.cpp,
+/// reproduce_faults.cpp) and the report (study/reproduction_report.hpp), staged in one output folder.
 
 #include "pamctl/study/reproduce.hpp"
 
@@ -244,10 +245,33 @@ std::optional<reproduce_detail::RobustnessCampaign> robustness_campaign(const fs
   return campaign;
 }
 
+/// The fault campaign on the PAM rig (opt.fault_samples per fault kind and controller): its files
+/// (the campaign file, the runs, the summary with its fault tables, the per-fault table and the
+/// false alarms as CSV), its verdicts and rows in res; nullopt when it is off.
+std::optional<reproduce_detail::FaultCampaign> fault_campaign(const fs::path& root, const ReproduceOptions& opt,
+                                                              ReproduceResult& res) {
+  if (!opt.fault_samples) return std::nullopt;
+  auto fc = reproduce_detail::run_fault_campaign(opt.fault_samples, opt.progress);
+  const Campaign& c = fc.campaign;
+  write_text_file(root / "fault_campaign.yaml", c.file_text);
+  std::string csv = campaign_csv_header(c) + "\n";
+  for (const auto& row : fc.rows) csv += campaign_csv_row(c, row) + "\n";
+  write_text_file(root / "fault_campaign.csv", csv);
+  write_text_file(root / "fault_campaign.md",
+                  campaign_summary_markdown(c, campaign_stats(c, fc.rows)) + campaign_fdi_markdown(c, fc.rows));
+  write_text_file(root / "fault_campaign_faults.csv", campaign_fdi_csv(c, fc.rows));
+  write_text_file(root / "fault_campaign_false_alarms.csv", campaign_false_alarms_csv(c, fc.rows));
+  res.fault_claims = evaluate_fault_claims(c, fc.rows);
+  res.fault_rows = fc.rows;
+  res.fault_s = fc.wall_s;
+  return fc;
+}
+
 /// report.md and report.html from the measured results, the figures drawn and the configs.
 void write_report(const fs::path& root, const ReproduceOptions& opt, ReproduceResult& res, const Scenario& steps,
                   PaperRuns& runs, const std::optional<reproduce_detail::RobustnessCampaign>& campaign,
-                  const std::vector<fs::path>& figs, const fs::path& F) {
+                  const std::optional<reproduce_detail::FaultCampaign>& faults, const std::vector<fs::path>& figs,
+                  const fs::path& F) {
   ReproductionReport rep;
   rep.result = &res;
   rep.setup = &steps;
@@ -266,6 +290,7 @@ void write_report(const fs::path& root, const ReproduceOptions& opt, ReproduceRe
       for (const char* f : {"boxplots", "ecdf_max_abs_e"})
         rep.robustness_stems.push_back(std::string(reproduce_detail::kRobustnessFigurePrefix) + f);
   }
+  if (faults) rep.fault_section = reproduce_detail::fault_campaign_section(*faults, res.fault_claims);
   for (const auto& c : reproduce_detail::report_configs())
     rep.configs.push_back({c.heading, read_text(root / "runs" / c.reference / c.label / "config.yaml")});
   const std::string md = reproduction_report_markdown(rep);
@@ -302,6 +327,7 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
   if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
   const auto campaign = robustness_campaign(root, opt, res);
+  const auto faults = fault_campaign(root, opt, res);
   if (res.noise || campaign)
     res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
                                          res.campaign_tolerance);
@@ -321,7 +347,7 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   }
   res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
 
-  write_report(root, opt, res, steps, runs, campaign, figs, F);
+  write_report(root, opt, res, steps, runs, campaign, faults, figs, F);
   for (const auto& e : fs::recursive_directory_iterator(root))
     if (e.is_regular_file()) res.files.push_back(fs::relative(e.path(), root));
   stage.commit();

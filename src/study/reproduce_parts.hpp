@@ -3,7 +3,8 @@
 /// The parts of `pamctl reproduce` that src/study/reproduce.cpp puts together (private to the
 /// library): the study list (study_list.cpp: which runs make up the reproduction), the claims
 /// (claims.cpp: evaluate_claims, declared in study/reproduce.hpp), the figures (figures.cpp);
-/// the report writer is study/reproduction_report.hpp.
+/// the report writer is study/reproduction_report.hpp; the robustness campaign
+/// (reproduce_campaign.cpp), the fault campaign (reproduce_faults.cpp) and its targets (fault_claims.cpp).
 
 #include <filesystem>
 #include <map>
@@ -17,6 +18,10 @@
 namespace pamctl {
 
 class Progress;
+
+namespace campaign_detail {
+struct FaultGroup;  // campaign_fdi_stats.hpp
+}
 
 namespace reproduce_detail {
 
@@ -73,6 +78,36 @@ RobustnessCampaign run_robustness_campaign(std::size_t samples, Progress* progre
 inline constexpr const char* kRobustnessFigurePrefix = "robustness_campaign_";
 /// The report section (markdown), with its figures when drawn.
 std::string robustness_campaign_section(const RobustnessCampaign& r, bool figures);
+
+// ---- the fault campaign (reproduce_faults.cpp) and its targets (fault_claims.cpp) ---------------
+
+/// The campaign file: the first `samples` samples of scenarios/campaigns/faults-small.yaml.
+std::string fault_campaign_text(std::size_t samples);
+struct FaultCampaign {
+  Campaign campaign;
+  std::vector<CampaignRow> rows;
+  double wall_s = 0;
+  unsigned threads = 1;
+};
+FaultCampaign run_fault_campaign(std::size_t samples, Progress* progress);
+/// The report section (markdown): the per-fault table, the false alarms, the verdicts `claims`
+/// (evaluate_fault_claims of the same rows).
+std::string fault_campaign_section(const FaultCampaign& r, const std::vector<Claim>& claims);
+
+/// The diagnosis's targets (docs/fault-diagnosis.md): per abrupt fault kind the detection delay's
+/// p95 [ms] (and no run missed), the share isolated right of the detected runs, the excursion's
+/// p95 [rad]; the incipient kinds detected before |e| doubles; no false alarm.
+inline constexpr double kFaultDelayP95Ms = 20;
+inline constexpr double kFaultIsolationShare = 0.95;
+inline constexpr double kFaultExcursionP95Rad = 0.05;
+/// Which targets a fault point's runs meet (a run that failed or alarmed before its onset fails
+/// the delay, excursion and doubling targets).
+struct FaultTargets {
+  bool delay = false, isolation = false, excursion = false, before_doubling = false;
+};
+FaultTargets fault_targets(const campaign_detail::FaultGroup& g);
+double fault_delay_p95_ms(const campaign_detail::FaultGroup& g);       ///< 0 when never detected
+double fault_excursion_p95_rad(const campaign_detail::FaultGroup& g);  ///< 0 when no run completed
 
 }  // namespace reproduce_detail
 }  // namespace pamctl

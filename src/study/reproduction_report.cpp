@@ -318,6 +318,7 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
       throw std::logic_error("reproduce: the report names a figure that was not drawn: " + stem);
   md << r.robustness_section;
   if (!res.rig_claims.empty()) md << rig_claims_section(r.noise, res);
+  md << r.fault_section;
   md << "## Effective configurations\n\n";
   for (const auto& c : r.configs) md << "### " << c.heading << "\n\n```yaml\n" << c.yaml << "```\n\n";
   md << "Every run's configuration is in runs/<reference>/<controller>/config.yaml.\n\n";
@@ -328,6 +329,8 @@ std::string reproduction_report_markdown(const ReproductionReport& r) {
        << r.noise->threads << " threads)";
   if (res.campaign_runs)
     md << "; robustness campaign: " << fmt(res.campaign_s) << " s (" << res.campaign_runs << " runs)";
+  if (!res.fault_rows.empty())
+    md << "; fault campaign: " << fmt(res.fault_s) << " s (" << res.fault_rows.size() << " runs)";
   md << ".\n";
   return md.str();
 }

@@ -176,8 +176,12 @@ TEST_F(CliSafety, InterruptsLeaveNothingBehind) {
   const std::vector<Case> cases{
       {{"reproduce", "-o", "out"}, false, 0.0, SIGINT, "first runs"},
       {{"reproduce", "-o", "out"}, false, 0.5, SIGTERM, "simulations"},
-      // (without the campaign, which would come first and take most of the time to the figures)
-      {{"reproduce", "-o", "out", "--no-noise", "--no-campaign"}, true, 0.3, SIGINT, "figures (gnuplot children)"},
+      // (without the campaigns, which would come first and take most of the time to the figures)
+      {{"reproduce", "-o", "out", "--no-noise", "--no-campaign", "--no-faults"},
+       true,
+       0.3,
+       SIGINT,
+       "figures (gnuplot children)"},
       {{"reproduce", "-o", "out", "--noise-only"}, false, 0.5, SIGTERM, "noise-robustness runs"},
       {{"compare", "scenarios/soak/eafsmc-rig-1h.yaml", "--controllers", "smc,pid", "-o", "out"},
        false,

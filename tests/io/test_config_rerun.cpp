@@ -60,6 +60,7 @@ TEST_F(ConfigRerun, EveryReproduceConfigGivesTheSameLog) {
   opt.figures = false;
   opt.noise_robustness = false;  // writes no run folders (test_noise_robustness.cpp)
   opt.campaign_samples = 0;      // nor does the robustness campaign (3/4 of the study's time)
+  opt.fault_samples = 0;         // nor the fault campaign
   (void)reproduce(dir_ / "study", opt);
   // Each study run's config names its own controller (not the scenario's smc).
   EXPECT_NE(slurp(dir_ / "study/runs/paper-steps/eafsmc/config.yaml").find("  type: eafsmc\n"), std::string::npos);

@@ -162,6 +162,7 @@ TEST_F(Determinism, ReproduceParallelRunsMatchSequentialRuns) {
   opt.figures = false;
   opt.noise_robustness = false;  // writes no run folders (test_noise_robustness.cpp)
   opt.campaign_samples = 0;      // nor does the robustness campaign (3/4 of the study's time)
+  opt.fault_samples = 0;         // nor the fault campaign
   (void)reproduce(dir_ / "study", opt);
   const std::vector<std::pair<std::string, std::string>> picks{
       {"paper-steps", "eafsmc"}, {"paper-ellipse", "fcmac-smc"}, {"paper-ellipse", "smc"}};

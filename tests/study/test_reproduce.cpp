@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -52,8 +54,18 @@ const ReproduceResult* result_ = nullptr;
 }  // namespace
 
 static void EveryPromisedFileExistsAndIsNonEmpty() {
-  std::vector<std::string> files{"report.md",         "report.html",          "table2.md",          "table2.csv",
-                                 "table2-ellipse.md", "noise_robustness.csv", "noise_robustness.md"};
+  std::vector<std::string> files{"report.md",
+                                 "report.html",
+                                 "table2.md",
+                                 "table2.csv",
+                                 "table2-ellipse.md",
+                                 "noise_robustness.csv",
+                                 "noise_robustness.md",
+                                 "fault_campaign.yaml",
+                                 "fault_campaign.csv",
+                                 "fault_campaign.md",
+                                 "fault_campaign_faults.csv",
+                                 "fault_campaign_false_alarms.csv"};
   for (const char* stem :
        {"noise_robustness", "fig04_smc_tracking_joint1", "fig05_smc_control_joint1", "fig06_smc_tracking_joint2",
         "fig07_smc_control_joint2", "fig08_membership", "fig09_eafsmc_tracking_joint1", "fig10_eafsmc_control_joint1",
@@ -342,8 +354,8 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
       EXPECT_EQ(pipes, header) << line;
     }
     // claims, Table 2 on both references; noise robustness, the campaign's keys and its summary
-    // + the rig claims at the top and the rig section's table
-    EXPECT_EQ(tables, noise ? 8u : 3u);
+    // + the rig claims at the top and the rig section's table, the fault campaign's per-fault table
+    EXPECT_EQ(tables, noise ? 9u : 3u);
   }
   std::size_t tables = 0;
   for (auto a = html.find("<table>"); a != std::string::npos; a = html.find("<table>", a + 1)) {
@@ -356,11 +368,12 @@ static void ReportRendersRight(const fs::path& dir, bool figures, bool noise) {
       EXPECT_EQ(n, header) << row;
     }
     EXPECT_GE(header, 2u);  // the campaign's key table has two columns
-    // header + 7 claims, header + 10 controllers, header + 2 × 9 controller types, header + 6 keys
+    // header + 7 claims, header + 10 controllers, header + 2 × 9 controller types, header + 6 keys,
+    // header + 11 fault kinds
     EXPECT_GE(rows, 7u);
     ++tables;
   }
-  EXPECT_EQ(tables, noise ? 8u : 3u);
+  EXPECT_EQ(tables, noise ? 9u : 3u);
   EXPECT_EQ(md.find("## Noise robustness on the PAM rig") != std::string::npos, noise);
   // The visible text: no style sheet, no configuration listings (they are the files as written),
   // no image data.
@@ -416,6 +429,7 @@ ReproduceOptions with_reduced_noise_grid() {
   opt.noise.sinusoid_duration = 4;
   opt.noise.sinusoid_metrics_from = 1;
   opt.campaign_samples = 1;  // one rig per controller (the main job runs 8)
+  opt.fault_samples = 1;     // one draw per fault kind and controller (the main job runs 3)
   return opt;
 }
 }  // namespace
@@ -436,6 +450,193 @@ static void RobustnessCampaignIsTheRigCampaignsFirstSamples() {
   EXPECT_NE(md.find("## Robustness campaign on the PAM rig (not in the paper)"), std::string::npos);
   EXPECT_NE(md.find("figures/robustness_campaign_boxplots.png"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir_ / "figures/robustness_campaign_ecdf_max_abs_e.png"));
+}
+
+namespace {
+/// A CSV file's rows (no quoted commas in the fault tables: the magnitudes are plain numbers).
+std::vector<std::map<std::string, std::string>> csv_rows(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line;
+  std::vector<std::string> head;
+  std::vector<std::map<std::string, std::string>> out;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> v;
+    std::string cur;
+    for (char ch : l)
+      if (ch == ',') {
+        v.push_back(cur);
+        cur.clear();
+      } else {
+        cur += ch;
+      }
+    v.push_back(cur);
+    return v;
+  };
+  while (std::getline(in, line)) {
+    if (head.empty()) {
+      head = split(line);
+      continue;
+    }
+    const auto v = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < head.size() && i < v.size(); ++i) row[head[i]] = v[i];
+    out.push_back(row);
+  }
+  return out;
+}
+double num(const std::map<std::string, std::string>& row, const std::string& key) {
+  const auto it = row.find(key);
+  return it == row.end() || it->second.empty() ? NAN : std::strtod(it->second.c_str(), nullptr);
+}
+/// The label the tables give a fault row of summary_faults.csv.
+std::string fault_label(const std::map<std::string, std::string>& r) {
+  return r.at("fault") + (r.at("fault") == "supply-loss" ? std::string() : " j" + r.at("joint")) +
+         (r.at("muscle").empty() ? "" : " " + r.at("muscle"));
+}
+/// Whether the verdict says `label` holds (in its "holds" part, or a ✓), does not (its "Does not
+/// hold" part, or a ✗), or names it nowhere (-1).
+int verdict_of(const Claim& c, const std::string& label) {
+  const std::string key = label + " (";
+  const auto at = c.verdict.find(key);
+  if (at == std::string::npos) return -1;
+  if (c.mark == kClaimConfirmed) return 1;
+  if (c.mark == kClaimRefuted) return 0;
+  const auto no = c.verdict.find("Does not hold: ");
+  return at < no ? 1 : 0;
+}
+}  // namespace
+
+static void FaultVerdictsFollowTheFalseAlarms(const std::string& md, std::size_t section);
+
+/// The fault campaign is faults-small.yaml's first samples: the same runs.
+static void FaultCampaignIsFaultsSmallsFirstSamples() {
+  const Campaign small = load_campaign(dir_ / "fault_campaign.yaml");
+  const Campaign full = load_campaign(fs::path(PAMCTL_SOURCE_DIR) / "scenarios/campaigns/faults-small.yaml");
+  ASSERT_EQ(small.controllers, full.controllers);
+  ASSERT_EQ(small.fault_points(), full.fault_points());
+  ASSERT_EQ(campaign_csv_header(small), campaign_csv_header(full));
+  EXPECT_EQ(result_->fault_rows.size(), small.run_count());
+  // Run (fault f, sample k, controller c) is faults-small's run of the same fault, sample and controller.
+  for (std::size_t i = 0; i < small.run_count(); ++i) {
+    const CampaignRunId id = campaign_run_id(small, i);
+    const std::size_t j = (id.fault * full.samples + id.sample) * full.controllers.size() + id.controller;
+    EXPECT_EQ(campaign_settings(small, i), campaign_settings(full, j)) << i;
+    EXPECT_EQ(campaign_fault_point(small, i).scenario_faults, campaign_fault_point(full, j).scenario_faults) << i;
+  }
+  const std::string runs = slurp(dir_ / "fault_campaign.csv");
+  const std::size_t a = runs.find('\n') + 1;
+  EXPECT_EQ(runs.substr(a, runs.find('\n', a) - a), campaign_csv_row(full, run_campaign_index(full, 0)));
+  EXPECT_EQ(slurp(dir_ / "fault_campaign_faults.csv"), campaign_fdi_csv(small, result_->fault_rows));
+}
+
+/// The fault-diagnosis section: a row per fault kind with the per-fault table's numbers
+/// (fault_campaign_faults.csv), and verdicts that follow them kind by kind.
+static void FaultSectionFollowsItsTable() {
+  const Campaign small = load_campaign(dir_ / "fault_campaign.yaml");
+  std::vector<std::map<std::string, std::string>> kinds;
+  for (const auto& r : csv_rows(dir_ / "fault_campaign_faults.csv"))
+    if (r.at("controller") == "all") kinds.push_back(r);
+  std::size_t cases = 0;
+  for (const auto& f : small.faults) cases += f.type == "none" ? 0 : 1;
+  ASSERT_EQ(kinds.size(), cases);
+  const std::string md = slurp(dir_ / "report.md");
+  const auto section = md.find("## Fault diagnosis on the PAM rig (not in the paper)");
+  ASSERT_NE(section, std::string::npos);
+  EXPECT_GT(section, md.find("## The paper's claims on the PAM rig model"));
+  EXPECT_LT(section, md.find("## Effective configurations"));
+  for (const auto& k : kinds) {
+    const auto row = md.find("\n| " + fault_label(k) + " | ", section);
+    ASSERT_NE(row, std::string::npos) << fault_label(k);
+    const auto c = cells(md.substr(row + 1, md.find('\n', row + 1) - row - 1));
+    ASSERT_EQ(c.size(), 7u);
+    EXPECT_EQ(c[2].substr(0, c[2].find(' ')), k.at("runs"));
+    EXPECT_EQ(c[3].substr(0, c[3].find(' ')), k.at("detected"));
+    const std::string delay =
+        k.at("delay_ms_p95").empty() ? "—" : g3(num(k, "delay_ms_p50")) + " / " + g3(num(k, "delay_ms_p95"));
+    EXPECT_EQ(c[4], delay);
+    if (!k.at("excursion_mrad_p95").empty()) {
+      EXPECT_EQ(c[6], g3(1e-3 * num(k, "excursion_mrad_p50")) + " / " + g3(1e-3 * num(k, "excursion_mrad_p95")));
+    }
+  }
+
+  // The verdicts, kind by kind, against the table's numbers.
+  const auto& claims = result_->fault_claims;
+  ASSERT_EQ(claims.size(), 5u);
+  std::size_t judged = 0;
+  for (const auto& k : kinds) {
+    const bool incipient = !k.at("before_doubling_share").empty() || !k.at("neither_detected_nor_doubled").empty();
+    const bool clean = k.at("failed") == "0" && k.at("alarm_before_onset") == "0";
+    const std::string label = fault_label(k);
+    if (incipient) {
+      const int v = verdict_of(claims[3], label);
+      ASSERT_NE(v, -1) << label << ": " << claims[3].verdict;
+      EXPECT_EQ(v == 1, clean && num(k, "before_doubling_share") == 1.0 && k.at("neither_detected_nor_doubled") == "0")
+          << claims[3].verdict;
+      for (std::size_t t = 0; t < 3; ++t) EXPECT_EQ(verdict_of(claims[t], label), -1) << claims[t].verdict;
+      ++judged;
+      continue;
+    }
+    const bool delay = clean && k.at("missed") == "0" && num(k, "detected") > 0 && num(k, "delay_ms_p95") <= 20.0;
+    const bool isolation = num(k, "detected") > 0 && num(k, "isolation_share") >= 0.95;
+    const bool excursion = clean && num(k, "excursion_mrad_p95") <= 50.0;
+    const int v0 = verdict_of(claims[0], label), v1 = verdict_of(claims[1], label), v2 = verdict_of(claims[2], label);
+    ASSERT_TRUE(v0 != -1 && v1 != -1 && v2 != -1) << label;
+    EXPECT_EQ(v0 == 1, delay) << label << ": " << claims[0].verdict;
+    EXPECT_EQ(v1 == 1, isolation) << label << ": " << claims[1].verdict;
+    EXPECT_EQ(v2 == 1, excursion) << label << ": " << claims[2].verdict;
+    ++judged;
+  }
+  EXPECT_EQ(judged, kinds.size());
+  FaultVerdictsFollowTheFalseAlarms(md, section);
+}
+
+/// The false alarms: the CSV's count and the claim's mark; the section lists every verdict; a
+/// doctored campaign gets other verdicts.
+static void FaultVerdictsFollowTheFalseAlarms(const std::string& md, std::size_t section) {
+  const Campaign small = load_campaign(dir_ / "fault_campaign.yaml");
+  const auto& claims = result_->fault_claims;
+  // The false alarms: the CSV's count over all controllers, and the claim's mark with it.
+  const auto fa = csv_rows(dir_ / "fault_campaign_false_alarms.csv");
+  ASSERT_FALSE(fa.empty());
+  ASSERT_EQ(fa[0].at("controller"), "all");
+  const double alarms = num(fa[0], "false_alarms") + num(fa[0], "false_alarms_before_onset");
+  EXPECT_EQ(claims[4].mark, alarms == 0 ? kClaimConfirmed : kClaimRefuted) << claims[4].verdict;
+  const double hours = (num(fa[0], "healthy_s") + num(fa[0], "pre_onset_s")) / 3600.0;
+  EXPECT_NE(md.find("False alarms: " + g3(alarms) + " in " + g3(hours) + " h of healthy time", section),
+            std::string::npos);
+  // Each verdict in the section, as computed; marks and windows as the paper's claims have them.
+  for (const auto& c : claims) {
+    EXPECT_NE(md.find("- " + markdown_text(c.claim + ": " + c.verdict), section), std::string::npos) << c.claim;
+    EXPECT_EQ(c.verdict.rfind(c.mark, 0), 0u) << c.verdict;
+    EXPECT_FALSE(c.window.empty());
+    EXPECT_FALSE(c.evidence.empty());
+  }
+
+  // Doctored rows: every fault found 1 ms after its onset, named right, no excursion: the three
+  // abrupt targets hold for every kind; one false alarm in a healthy run refutes the last.
+  auto rows = result_->fault_rows;
+  for (auto& r : rows) {
+    const CampaignFaultPoint p = campaign_fault_point(small, r.index);
+    if (!r.has_metrics() || p.type == "none") continue;
+    r.fdi.detected = true;
+    r.fdi.detection_s = p.onset_s + 1e-3;
+    r.fdi.isolation_correct = 1;
+    r.fdi.false_alarm = 0;
+    r.fdi.excursion_rad = 1e-3;
+  }
+  for (auto& r : rows)
+    if (r.has_metrics() && r.fault == "none") {
+      r.fdi.detected = true;
+      r.fdi.false_alarm = 1;
+      break;
+    }
+  const auto doctored = evaluate_fault_claims(small, rows);
+  ASSERT_EQ(doctored.size(), 5u);
+  bool all_completed = true;
+  for (const auto& r : result_->fault_rows) all_completed = all_completed && r.has_metrics();
+  for (std::size_t t = 0; t < 3 && all_completed; ++t)
+    EXPECT_EQ(doctored[t].mark, kClaimConfirmed) << doctored[t].verdict;
+  EXPECT_EQ(doctored[4].mark, kClaimRefuted) << doctored[4].verdict;
 }
 
 static void NoiseFilesMatchTheReport() {
@@ -485,6 +686,14 @@ TEST(Reproduce, WholeStudy) {
     RigClaimsUseTheRunsNumbers();
   }
   {
+    SCOPED_TRACE("FaultCampaignIsFaultsSmallsFirstSamples");
+    FaultCampaignIsFaultsSmallsFirstSamples();
+  }
+  {
+    SCOPED_TRACE("FaultSectionFollowsItsTable");
+    FaultSectionFollowsItsTable();
+  }
+  {
     SCOPED_TRACE("ErrorFiguresDrawTheBandPanel");
     ErrorFiguresDrawTheBandPanel();
   }
@@ -501,12 +710,17 @@ TEST(Reproduce, ReportRendersRightWithoutFigures) {
   ReproduceOptions opt;
   opt.figures = false;
   opt.noise_robustness = false;  // the study skipped: no section, no files
-  opt.campaign_samples = 0;      // and the campaign
-  (void)reproduce(dir, opt);
+  opt.campaign_samples = 0;      // and the campaigns
+  opt.fault_samples = 0;
+  const ReproduceResult r = reproduce(dir, opt);
   ReportRendersRight(dir, false, false);
   EXPECT_FALSE(fs::exists(dir / "noise_robustness.csv"));
   EXPECT_FALSE(fs::exists(dir / "robustness_campaign.csv"));
+  EXPECT_FALSE(fs::exists(dir / "fault_campaign.csv"));
+  EXPECT_FALSE(fs::exists(dir / "fault_campaign_faults.csv"));
+  EXPECT_TRUE(r.fault_claims.empty());
   EXPECT_EQ(slurp(dir / "report.md").find("Robustness campaign"), std::string::npos);
+  EXPECT_EQ(slurp(dir / "report.md").find("Fault diagnosis"), std::string::npos);
 }
 
 TEST(Reproduce, NoiseStudyAlone) {
@@ -535,8 +749,8 @@ TEST(Reproduce, NoiseStudyAlone) {
 TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   const auto dir = fs::temp_directory_path() / "pamctl_reproduce_cli";
   fs::remove_all(dir);
-  const std::string cmd =
-      std::string(PAMCTL_CLI) + " reproduce --no-figures --no-noise --no-campaign -o " + dir.string() + " 2>&1";
+  const std::string cmd = std::string(PAMCTL_CLI) + " reproduce --no-figures --no-noise --no-campaign --no-faults -o " +
+                          dir.string() + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -547,6 +761,8 @@ TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   EXPECT_NE(out.find((dir / "report.md").string()), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "report.html"));
   EXPECT_FALSE(fs::exists(dir / "noise_robustness.csv"));  // --no-noise
+  EXPECT_FALSE(fs::exists(dir / "fault_campaign.csv"));    // --no-faults
+  EXPECT_EQ(out.find("Fault diagnosis against its targets"), std::string::npos) << out;
   // --noise-only and --no-noise together: a usage error.
   const std::string both =
       std::string(PAMCTL_CLI) + " reproduce --noise-only --no-noise -o " + dir.string() + "-x 2>&1";

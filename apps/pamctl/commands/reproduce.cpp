@@ -1,6 +1,6 @@
 /// @file reproduce.cpp
 /// `pamctl reproduce`: the paper's whole simulation study (study/reproduce.hpp): figures, Table 2,
-/// claims, the noise-robustness study and the robustness campaign, and the report.
+/// claims, the noise-robustness study, the robustness and fault campaigns, and the report.
 
 #include "pamctl/study/reproduce.hpp"
 
@@ -30,6 +30,9 @@ void print_paper(const ReproduceResult& r) {
     for (const auto& c : *list)
       std::printf("  [%s] %s\n      %s\n      verdict: %s (window: %s)\n", c.mark.c_str(), c.claim.c_str(),
                   c.evidence.c_str(), c.verdict.c_str(), c.window.c_str());
+  if (!r.fault_claims.empty()) std::printf("Fault diagnosis against its targets:\n");
+  for (const auto& c : r.fault_claims)
+    std::printf("  [%s] %s\n      verdict: %s\n", c.mark.c_str(), c.claim.c_str(), c.verdict.c_str());
 }
 
 int reproduce(const ReproduceArgs& a) {
@@ -47,6 +50,9 @@ int reproduce(const ReproduceArgs& a) {
   if (r.campaign_runs)
     std::printf("robustness campaign: %.3f s (%zu runs; robustness_campaign.csv, robustness_campaign.md)\n",
                 r.campaign_s, r.campaign_runs);
+  if (!r.fault_rows.empty())
+    std::printf("fault campaign: %.3f s (%zu runs; fault_campaign_faults.csv, fault_campaign.md)\n", r.fault_s,
+                r.fault_rows.size());
   if (opt.paper)
     std::printf("\nreproduction: %.3f s without figures (simulations, metrics, data), %.3f s figures, %.3f s total\n",
                 r.compute_s, r.figures_s, wall);
@@ -69,6 +75,9 @@ Command add_reproduce(CLI::App& app) {
   sub->add_flag_callback(
       "--no-campaign", [&o] { o.campaign_samples = 0; },
       "skip the robustness campaign on the PAM rig (its report section)");
+  sub->add_flag_callback(
+      "--no-faults", [&o] { o.fault_samples = 0; },
+      "skip the fault campaign on the PAM rig (its report section \"Fault diagnosis\")");
   auto* no_noise =
       add_off_flag(*sub, "--no-noise", o.noise_robustness, "skip the noise-robustness study on the PAM rig");
   add_off_flag(*sub, "--noise-only", o.paper,

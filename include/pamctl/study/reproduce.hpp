@@ -27,6 +27,10 @@ struct ReproduceOptions {
   /// With `paper`: the robustness campaign on the PAM rig (study/campaign.hpp) of this many samples
   /// per controller (the first samples of scenarios/campaigns/rig-robustness.yaml); 0: none.
   std::size_t campaign_samples = 8;
+  /// With `paper`: the fault campaign on the PAM rig (docs/campaigns.md "Fault campaigns") of this
+  /// many samples per fault kind and controller (the first samples of
+  /// scenarios/campaigns/faults-small.yaml) and its section "Fault diagnosis"; 0: none.
+  std::size_t fault_samples = 3;
   Progress* progress = nullptr;  ///< runs and figures done / total
 };
 
@@ -89,6 +93,15 @@ std::vector<Claim> evaluate_claims(const std::vector<Table2Row>& steps, const st
 std::vector<Claim> evaluate_rig_claims(const NoiseRobustnessResult* noise, const std::vector<CampaignRow>& rows,
                                        const std::vector<CampaignStats>& stats, double tolerance);
 
+/// The fault diagnosis's targets (docs/fault-diagnosis.md), judged from a fault campaign's rows
+/// (a campaign with a `faults:` section): for every abrupt fault kind detection delay p95 ≤ 20 ms
+/// with no run missed, isolation correct in ≥ 95 % of the detected runs, excursion beyond the
+/// pre-fault envelope p95 ≤ 0.05 rad; the incipient kinds (encoder-gain, a muscle-leak with a ramp)
+/// detected before the tracking error doubles; zero false alarms over the healthy time. One part
+/// per fault kind (claim_verdict: which kinds hold, which do not). Pure function
+/// (src/study/fault_claims.cpp).
+std::vector<Claim> evaluate_fault_claims(const Campaign& c, const std::vector<CampaignRow>& rows);
+
 /// Why FSMC, SOFSMC and ASOFSMC give identical rows on a reference (empty when they differ):
 /// from the runs' final controllers (no rule consequent changed) and the largest |s_j| of the logs.
 /// Defined in src/study/reproduce.cpp.
@@ -109,6 +122,9 @@ struct ReproduceResult {
   std::optional<NoiseRobustnessResult> noise;  ///< the noise-robustness study (when run)
   std::size_t campaign_runs = 0;               ///< the robustness campaign's runs (0: not run)
   double campaign_s = 0;                       ///< its wall time
+  std::vector<CampaignRow> fault_rows;         ///< the fault campaign's rows (empty: not run)
+  std::vector<Claim> fault_claims;             ///< the diagnosis's targets judged on them (evaluate_fault_claims)
+  double fault_s = 0;                          ///< its wall time
   double compute_s = 0;                        ///< the paper study's simulations + metrics + data files, no figures
   double figures_s = 0;                        ///< figure rendering
   std::vector<std::filesystem::path> files;    ///< every file written (relative to the folder)

@@ -43,6 +43,7 @@ struct ReproductionReport {
   std::optional<FigureCaption> noise_figure;     ///< its figure (drawn into figures_dir with the others)
   std::string robustness_section;                ///< the robustness campaign's section (markdown; empty: none)
   std::vector<std::string> robustness_stems;     ///< its figures (drawn into figures_dir with the others)
+  std::string fault_section;                     ///< the fault campaign's section (markdown; empty: none)
 };
 
 /// The caption of the noise-robustness figure (stem kNoiseFigureStem).
