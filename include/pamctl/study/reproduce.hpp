@@ -3,7 +3,8 @@
 /// `pamctl reproduce`: the paper's whole simulation study (SPEC §8) in one call — every figure
 /// (4–13), Table 2 with measured numbers, the paper's claims checked against the measurements,
 /// and a self-contained report (report.md, report.html); and, not in the paper, the
-/// noise-robustness study on the PAM rig (study/noise_robustness.hpp).
+/// noise-robustness study on the PAM rig (study/noise_robustness.hpp), a robustness campaign and a
+/// fault campaign on the rig with the diagnosis's targets judged (evaluate_fault_claims).
 
 #include <filesystem>
 #include <optional>
@@ -132,8 +133,10 @@ struct ReproduceResult {
 
 /// Runs the study and writes DIR (staged; replaced when complete): with the noise-robustness
 /// study also noise_robustness.csv, noise_robustness.md, figures/noise_robustness.{png,svg} and
-/// its report section; with `paper` false only those (and a report of that section). InputError
-/// when both parts are off.
+/// its report section; with the campaigns robustness_campaign.{yaml,csv,md} and
+/// fault_campaign.{yaml,csv,md}, fault_campaign_faults.csv, fault_campaign_false_alarms.csv and
+/// their sections; with `paper` false only the noise study's (and a report of that section).
+/// InputError when both parts are off.
 ReproduceResult reproduce(const std::filesystem::path& dir, const ReproduceOptions& opt);
 
 /// Table 2 as markdown / CSV (the report writer, src/study/reproduction_report.cpp).
