@@ -1,0 +1,3 @@
+plant: {type: pam-rig}
+fdi:
+  isolation_margin: -1
