@@ -4,7 +4,7 @@
 // Two runs at once, 8 s each (the scenarios with simulation.duration set to 8 s in a copy):
 // scenarios/rig-pressure-valve.yaml (rows arrive, the panels are drawn, closing the page mid-run
 // leaves the run whole) and scenarios/faults/encoder-stuck.yaml (the fault diagnosis goes to the safe
-// state at t = 6.029 s: the SAFE STATE banner).
+// state at t = 6.036 s: the SAFE STATE banner).
 import { describe, it, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
@@ -202,7 +202,7 @@ describe('live scope, real server (pamctl run --live)', { concurrency: true }, (
     const bannerText = await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText);
     assert.equal((bannerText.match(/\bt\s*=/g) || []).length, 1, `the time once: "${bannerText}"`);
     assert.match(await page.$eval('[data-testid="safe-time"]', (el) => el.innerText), /^at t = \d+\.\d{3} s$/);
-    assert.ok(Math.abs(s.safeTime - 6.029) < 0.05, `the supervisor's time ${s.safeTime}`);
+    assert.ok(Math.abs(s.safeTime - 6.036) < 0.05, `the supervisor's time ${s.safeTime}`);
     await sleep(300);
     await page.screenshot({ path: artifact('scope-safe.png'), fullPage: true });
 

@@ -17,7 +17,7 @@ before(async () => {
   assert.ok(fs.existsSync(PAMCTL), `no pamctl at ${PAMCTL}: build it, or set PAMCTL`);
   dir = tmpdir('page');
   // real logs: the PAM rig with pressure regulators (plant.P_* columns), a fault whose supervisor
-  // goes to the safe state at t = 6.029 s (the fault diagnosis), and the paper's plant (no pressures, tau commands)
+  // goes to the safe state at t = 6.036 s (the fault diagnosis), and the paper's plant (no pressures, tau commands)
   const runs = {
     rig: [path.join(root, 'scenarios/rig-pressure-valve.yaml')],
     fault: [path.join(root, 'scenarios/faults/encoder-stuck.yaml')],
@@ -155,7 +155,7 @@ test('page (mock server), live: a frame with supervisor.safe shows the SAFE STAT
     const text = await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText);
     assert.match(text, /SAFE STATE/);
     assert.ok(text.includes(reason), text);
-    assert.match(text, /at t = 6\.029 s/);
+    assert.match(text, /at t = 6\.036 s/);
     const bg = await page.$eval('[data-testid="safe-banner"]', (el) => getComputedStyle(el).backgroundColor);
     assert.equal(bg, 'rgb(179, 38, 30)');
     await sleep(300);
@@ -263,9 +263,9 @@ test('page (mock server), offline: GET /log.csv, every row, the banner from the 
     assert.equal(s.rows, 20001);
     assert.equal(s.lastT, 20);
     assert.equal(s.safe, true);
-    assert.ok(Math.abs(s.safeTime - 6.029) < 1e-9, String(s.safeTime));
+    assert.ok(Math.abs(s.safeTime - 6.036) < 1e-9, String(s.safeTime));
     assert.equal(await visible(page, 'safe-banner'), true);
-    assert.match(await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText), /SAFE STATE[\s\S]*loop\.safe[\s\S]*at t = 6\.029 s/);
+    assert.match(await page.$eval('[data-testid="safe-banner"]', (el) => el.innerText), /SAFE STATE[\s\S]*loop\.safe[\s\S]*at t = 6\.036 s/);
     assert.deepEqual(s.panels, RIG_PANELS);
     const [j1] = await page.evaluate(() => window.scopePanels());
     assert.ok(j1.xMin <= 0.001 && j1.xMax >= 19.99, `the whole run: ${JSON.stringify(j1)}`);

@@ -79,7 +79,8 @@ class ChamberResidual {
   ///
   /// so a lost supply shows as r ≈ α h^s on every chamber (α ≤ 1 for a partial loss), a valve
   /// passing a share of its flow as r ≈ β h^v on its joint's two chambers, a hole in a muscle as
-  /// r < 0 on that chamber alone. Off by default: n + 2 more predictions per sample.
+  /// r < 0 on that chamber alone. Off by default: n + 5 more predictions per sample (the nominal,
+  /// kSupplyHypotheses supplies, n valves).
   void set_hypotheses(bool on) noexcept { hyp_on_ = on; }
   /// Whether the last update() computed them (on, pressures sensed now and at the last sample).
   [[nodiscard]] bool hypotheses_valid() const noexcept { return hyp_valid_; }

@@ -32,13 +32,14 @@ enum class Component : std::uint8_t { None, Encoder, Valve, MuscleAgonist, Muscl
 /// "encoder", "valve", "muscle-agonist", "muscle-antagonist", "supply", "coupling" ("none").
 [[nodiscard]] std::string_view to_string(Component c) noexcept;
 
-/// The one-step hypotheses' sums for one chamber over the samples they ran (ChamberResidual::
-/// raw(), lost_delta(), valve_delta(): r, h^s, h^v), what the least-squares comparison of the
-/// lost supply, the joint's valve and the chamber's muscle reads (hypothesis_fit()).
 /// The lost supply's hypotheses: the supply at these shares of its nominal gauge pressure.
 inline constexpr double kSupplyLevels[] = {0.0, 0.25, 0.5, 0.75};
 inline constexpr std::size_t kSupplyHypotheses = std::size(kSupplyLevels);
 
+/// The one-step hypotheses' sums for one chamber over the samples they ran (ChamberResidual::
+/// raw(), lost_delta(), valve_delta(): r, h^s, h^v, in units of the raw residual's σ), what the
+/// least-squares comparison of the lost supply, the joint's valve and the chamber's muscle reads
+/// (hypothesis_fit()).
 struct ChamberEvidence {
   double r = 0.0, rr = 0.0, rv = 0.0, vv = 0.0;
   double rs[kSupplyHypotheses] = {}, ss[kSupplyHypotheses] = {};
