@@ -300,16 +300,11 @@ void FaultDiagnoser::latch_alarms(bool chambers) noexcept {
 
 void FaultDiagnoser::decide(double t) noexcept {
   const Tests& T = *tests_;
-  const auto sign = [](const Cusum& c) { return c.alarm() ? c.sign() : 0; };
-  for (std::size_t j = 0; j < n_; ++j) {
-    if (sig_[j].encoder == 0) sig_[j].encoder = sign(T.enc[j]);
+  // The alarms' signs are latch_alarms()'s, of this sample included.
+  for (std::size_t j = 0; j < n_; ++j)
     sig_[j].frozen = c_.frozen_samples > 0.0 && static_cast<double>(frozen_[j].samples) >= c_.frozen_samples &&
                      (std::abs(frozen_[j].v0) >= frozen_speed_ ||
                       (frozen_dither_ > 0.0 && static_cast<double>(frozen_[j].samples) >= frozen_dither_));
-    if (sig_[j].agonist == 0) sig_[j].agonist = sign(T.ag[j]);
-    if (sig_[j].antagonist == 0) sig_[j].antagonist = sign(T.an[j]);
-    if (sig_[j].torque == 0) sig_[j].torque = sign(T.tau[j]);
-  }
   const Isolation iso = isolate(sig_, c_.isolation_margin);
   // Two explanations within the margin: more samples, up to isolation_window_max.
   if (!iso.settled && t - first_alarm_ + 1e-12 < c_.isolation_window_max) return;

@@ -24,6 +24,7 @@
 #include "pamctl/hw/rt_loop.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "support/input_files.hpp"
+#include "support/rt_options.hpp"
 
 using namespace pamctl;
 using namespace pamctl::hw;
@@ -310,6 +311,28 @@ struct Rig {
     EXPECT_EQ(hw->lifecycle(), Lifecycle::Unconfigured);
     return hw->problem();
   }
+  // The rt-loop tests' scenario: 0.3 s, metrics from the start; its plant.
+  void loop_scenario() {
+    s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
+    plant = make_plant(s);
+  }
+  // run_rt_loop over hw with the scenario's reference and controller, free-running.
+  RtResult run_loop(HardwareInterface& hw) {
+    auto ref = make_reference(s);
+    auto ctrl = make_controller(s);
+    return run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, pamctl::test::free_running());
+  }
+  // 16-bit counters on the analog card, and the fake's own maps filled first, before an
+  // allocation count: only the backend is counted.
+  void counting_cards() {
+    cfg.counter_bits = 16;
+    cards->nodes["/dev/comedi0"] = pci1720(true, 16);
+    cards->counter[0] = 0;
+    cards->counter[1] = 0;
+    cards->script[0];
+    cards->script[1];
+    cards->follow_valves = true;
+  }
 };
 
 // The rig with its safety valves on a digital I/O card at /dev/comedi1 (dio_board): joint j's
@@ -324,6 +347,15 @@ struct SafetyRig : Rig {
   [[nodiscard]] std::uint32_t last_bits() const {
     EXPECT_FALSE(cards->dio_writes.empty());
     return cards->dio_writes.empty() ? 0xDEADu : cards->dio_writes.back().bits;
+  }
+  // The loop scenario with supervisor.safe_action vent, and joint 1's encoder jumping 20000
+  // counts (8.7 rad) at the 51st reading (sample 50): the limit checks trip.
+  void vent_on_an_encoder_jump() {
+    loop_scenario();
+    s.simulation.safe_action.checks = SafeAction::Vent;
+    plant = make_plant(s);
+    cards->script[0] = std::deque<std::uint32_t>(50, 0u);
+    cards->script[0].push_back(20000u);
   }
 };
 
@@ -744,13 +776,7 @@ TEST(Comedi, AFailingWriteOrReadInTheCycleReturnsError) {
 
 TEST(Comedi, ReadAndWriteAllocateNothingEvenWhenTheyFail) {
   Rig rig;
-  rig.cfg.counter_bits = 16;
-  rig.cards->nodes["/dev/comedi0"] = pci1720(true, 16);
-  rig.cards->counter[0] = 0;  // the fake's own maps filled first: only the backend is counted
-  rig.cards->counter[1] = 0;
-  rig.cards->script[0];
-  rig.cards->script[1];
-  rig.cards->follow_valves = true;
+  rig.counting_cards();
   auto hw = rig.active();
   std::size_t allocations = 0;
   {
@@ -1019,14 +1045,8 @@ TEST(ComediSafety, RefusesMissingOrUnfitDigitalOutputs) {
 
 TEST(ComediSafety, ReadWriteAndSetSafetyAllocateNothingWithTheOutputsConfigured) {
   SafetyRig rig;
-  rig.cfg.counter_bits = 16;
+  rig.counting_cards();
   rig.cfg.dio_active_low = true;
-  rig.cards->nodes["/dev/comedi0"] = pci1720(true, 16);
-  rig.cards->counter[0] = 0;  // the fake's own maps filled first: only the backend is counted
-  rig.cards->counter[1] = 0;
-  rig.cards->script[0];
-  rig.cards->script[1];
-  rig.cards->follow_valves = true;
   auto hw = rig.active();
   const SafeAction actions[] = {SafeAction::Hold, SafeAction::Vent, SafeAction::Equalise};
   std::size_t allocations = 0;
@@ -1057,17 +1077,10 @@ TEST(ComediSafety, ReadWriteAndSetSafetyAllocateNothingWithTheOutputsConfigured)
 
 TEST(Comedi, RtLoopDrivesTheFakeAndEndsInTheSafeState) {
   Rig rig;
-  rig.s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
-  rig.plant = make_plant(rig.s);
+  rig.loop_scenario();
   rig.cards->follow_valves = true;
   auto hw = rig.make();
-  auto ref = make_reference(rig.s);
-  auto ctrl = make_controller(rig.s);
-  RtOptions o;
-  o.pace = false;
-  o.priority = 0;
-  o.lock_memory = false;
-  const RtResult r = run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
+  const RtResult r = rig.run_loop(*hw);
   EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   EXPECT_GT(r.steps, 10u);
   EXPECT_GE(rig.cards->reads, 2 * (r.steps - 1));  // both encoders, every cycle
@@ -1082,17 +1095,10 @@ TEST(Comedi, RtLoopDrivesTheFakeAndEndsInTheSafeState) {
 
 TEST(Comedi, RtLoopStopsOnAFailingCounterAndReportsTheError) {
   Rig rig;
-  rig.s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
-  rig.plant = make_plant(rig.s);
+  rig.loop_scenario();
   auto hw = rig.make();
-  auto ref = make_reference(rig.s);
-  auto ctrl = make_controller(rig.s);
-  RtOptions o;
-  o.pace = false;
-  o.priority = 0;
-  o.lock_memory = false;
   rig.cards->fail_reads = true;
-  const RtResult r = run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
+  const RtResult r = rig.run_loop(*hw);
   EXPECT_EQ(r.stop, RtStop::HardwareError);
   EXPECT_EQ(hw->lifecycle(), Lifecycle::Error);
   EXPECT_EQ(rig.cards->last_code(0), 2048);
@@ -1104,20 +1110,10 @@ TEST(Comedi, RtLoopStopsOnAFailingCounterAndReportsTheError) {
 // written), counted from sample 10 to the stop.
 TEST(ComediSafety, RtLoopCycleAllocatesNothingThroughAVentingSafeState) {
   SafetyRig rig;
-  rig.s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
-  rig.s.simulation.safe_action.checks = SafeAction::Vent;
-  rig.plant = make_plant(rig.s);
-  rig.cards->script[0] = std::deque<std::uint32_t>(50, 0u);
-  rig.cards->script[0].push_back(20000u);
+  rig.vent_on_an_encoder_jump();
   rig.cards->script[1];
   CountingComediHardware hw(*rig.plant, rig.s.simulation, rig.cfg, std::make_unique<FakeComediLink>(rig.cards));
-  auto ref = make_reference(rig.s);
-  auto ctrl = make_controller(rig.s);
-  RtOptions o;
-  o.pace = false;
-  o.priority = 0;
-  o.lock_memory = false;
-  const RtResult r = run_rt_loop(hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
+  const RtResult r = rig.run_loop(hw);
   EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   ASSERT_TRUE(r.safe_state);
   ASSERT_TRUE(hw.counted);
@@ -1131,19 +1127,9 @@ TEST(ComediSafety, RtLoopCycleAllocatesNothingThroughAVentingSafeState) {
 // refused and nothing warned. The same run without the keys holds and warns (as before).
 TEST(ComediSafety, RtLoopVentsThroughTheDigitalOutputsWhenTheLimitChecksTrip) {
   const auto run = [](SafetyRig& rig) {
-    rig.s = with_settings(rig_scenario(), {{"simulation.duration", "0.3"}, {"metrics.from", "0"}}, "comedi-loop");
-    rig.s.simulation.safe_action.checks = SafeAction::Vent;
-    rig.plant = make_plant(rig.s);
-    rig.cards->script[0] = std::deque<std::uint32_t>(50, 0u);
-    rig.cards->script[0].push_back(20000u);
+    rig.vent_on_an_encoder_jump();
     auto hw = rig.make();
-    auto ref = make_reference(rig.s);
-    auto ctrl = make_controller(rig.s);
-    RtOptions o;
-    o.pace = false;
-    o.priority = 0;
-    o.lock_memory = false;
-    return run_rt_loop(*hw, *rig.plant, *ref, *ctrl, rig.s.simulation, rig.s.simulation.duration, o);
+    return rig.run_loop(*hw);
   };
   const auto warned = [](const RtResult& r) {
     bool w = false;

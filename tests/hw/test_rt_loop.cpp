@@ -25,6 +25,7 @@
 #include "pamctl/sim/simulator.hpp"
 #include "pamctl/spsc_rows.hpp"
 #include "support/process.hpp"
+#include "support/rt_options.hpp"
 
 // Last: glibc's <resolv.h>, which httplib includes, defines _res, a name Eigen's headers use.
 #include <httplib.h>
@@ -42,13 +43,7 @@ Scenario scenario(const std::string& file_or_builtin, double duration) {
   return with_settings(s, {{"simulation.duration", d}, {"metrics.from", "0"}, {"metrics.to", d}}, "test");
 }
 
-RtOptions test_options() {  // no real-time privileges asked for, free-running
-  RtOptions o;
-  o.priority = 0;
-  o.lock_memory = false;
-  o.pace = false;
-  return o;
-}
+using pamctl::test::free_running;
 
 // The sim backend with a window of counted allocations (reads 100 .. the safe command) and a
 // record of the last write.
@@ -124,7 +119,7 @@ std::size_t count_cycle_allocations(const std::string& scenario_name, double dur
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
   CountingSimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, test_options());
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, free_running());
   EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   EXPECT_GE(r.steps, 10000u);
   EXPECT_GT(hw.reads, 10000u);
@@ -152,7 +147,7 @@ TEST(RtLoop, NoAllocationInTheCycleThroughAVentingSafeAction) {
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
   CountingSimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, test_options());
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, free_running());
   EXPECT_EQ(r.stop, RtStop::Completed) << r.stop_reason;
   ASSERT_TRUE(r.safe_state);
   EXPECT_NE(r.fault_reason.find("; safe action: vent on joint 1"), std::string::npos) << r.fault_reason;
@@ -181,7 +176,7 @@ TEST(RtLoop, ABackendWithoutSafetyOutputsHoldsAndWarns) {
     bool set_safety(std::size_t, SafeAction a) noexcept override { return a == SafeAction::Hold; }
     [[nodiscard]] bool has_safety(SafeAction a) const noexcept override { return a == SafeAction::Hold; }
   } hw(*plant, s.simulation, SimHardwareOptions{true});
-  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, test_options());
+  const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, free_running());
   ASSERT_TRUE(r.safe_state);
   EXPECT_EQ(plant->safety(0), SafeAction::Hold);
   EXPECT_NE(r.fault_reason.find("vent on joint 1 (not available here: held instead)"), std::string::npos)
@@ -223,7 +218,7 @@ TEST(RtLoop, NoAllocationInTheCycleWithALiveScopeThroughTheSafeState) {
     });
   });
   while (!connected) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // the history frame came
-  RtOptions o = test_options();
+  RtOptions o = free_running();
   o.scope = &scope;
   const RtResult r = run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, o);
   scope.finish("safe state");
@@ -248,7 +243,7 @@ void expect_lockstep_equals_simulate(const std::string& name, double duration) {
   ASSERT_FALSE(sim.aborted) << sim.abort_reason;
   auto ctrl_rt = make_controller(s);
   SimHardware hw(*plant, s.simulation, SimHardwareOptions{true});
-  const RtResult rt = run_rt_loop(hw, *plant, *ref, *ctrl_rt, s.simulation, s.simulation.duration, test_options());
+  const RtResult rt = run_rt_loop(hw, *plant, *ref, *ctrl_rt, s.simulation, s.simulation.duration, free_running());
   ASSERT_EQ(rt.stop, RtStop::Completed) << rt.stop_reason;
   ASSERT_EQ(rt.log.rows(), sim.log.rows());
   ASSERT_EQ(rt.log.cols(), sim.log.cols() + rt_timing_names().size());
@@ -289,7 +284,7 @@ TEST(RtLoop, InterruptWritesSafeCommandDeactivatesAndClosesTheLog) {
   CountingSimHardware hw(*plant, s.simulation);
   const auto dir = std::filesystem::temp_directory_path() / ("pamctl-rt-test-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  RtOptions o = test_options();
+  RtOptions o = free_running();
   o.pace = true;
   o.log_csv = dir / "log.csv";
   clear_interrupt();
@@ -380,7 +375,7 @@ RtResult run_slow(OverrunPolicy policy, RecordingHardware& hw) {
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
   hw.read_delay_s = 2.5e-3;
-  RtOptions o = test_options();
+  RtOptions o = free_running();
   o.pace = true;
   o.overrun = policy;
   return run_rt_loop(hw, *plant, *ref, *ctrl, s.simulation, s.simulation.duration, o);

@@ -26,6 +26,7 @@
 #include "pamctl/rig/plant_server.hpp"
 #include "pamctl/sim/simulator.hpp"
 #include "support/process.hpp"
+#include "support/rt_options.hpp"
 
 using namespace pamctl;
 using namespace pamctl::hw;
@@ -42,13 +43,7 @@ Scenario scenario(const std::string& file_or_builtin, double duration,
   return with_settings(s, extra, "test");
 }
 
-RtOptions free_running() {
-  RtOptions o;
-  o.priority = 0;
-  o.lock_memory = false;
-  o.pace = false;
-  return o;
-}
+using pamctl::test::free_running;
 
 // A plant server on a thread, on an ephemeral loopback port.
 struct ServerThread {
