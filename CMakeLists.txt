@@ -105,6 +105,12 @@ if(PAMCTL_HAVE_MVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_link_libraries(pamctl PUBLIC mvec)
 endif()
 set_target_properties(pamctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -fPIC makes every function of default visibility interposable, so GCC would not inline one into
+# another of the same file (PamArmPlant::internals into its callers' loops, the public model
+# functions into the loop's parts); nothing interposes them (docs/performance.md "Rig model").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(pamctl PRIVATE -fno-semantic-interposition)
+endif()
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS "PAMCTL_VERSION=\"${PROJECT_VERSION}\"")
 
 # The live scope (src/live/, issue 22): cpp-httplib (Debian libcpp-httplib-dev ships a compiled

@@ -18,14 +18,16 @@ void BM_SimulateRigNominal(benchmark::State& state, const std::string& controlle
   if (substeps > 0) s.simulation.substeps = substeps;
   const auto plant = make_plant(s);
   const auto ref = make_reference(s);
-  double simulated = 0.0;
+  double simulated = 0.0, stiff = 0.0;
   for (auto _ : state) {
     auto ctrl = make_controller(s);
     const SimulationResult r = simulate(*plant, *ref, *ctrl, s.simulation);
     benchmark::DoNotOptimize(r.log.rows());
     if (r.aborted) state.SkipWithError(r.abort_reason.c_str());
     simulated += s.simulation.duration;
+    stiff = static_cast<double>(r.stiff_periods);
   }
+  state.counters["stiff_periods"] = stiff;
   state.counters["x_real_time"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 

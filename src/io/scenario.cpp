@@ -117,7 +117,10 @@ void rig_loop_defaults(SimulationConfig& sim) {
   sim.sensors.pressure = true;
   sim.supervisor.tracking_limit = 0.75;  // deviation watchdog [rad] (1 s)
   sim.actuator.dac_bits = 12;
-  sim.substeps = 3;  // RK4 h = 333 µs: stable, as close to 200 substeps as 5 (pam-accuracy.md)
+  // RK4 h = 1 ms, retaken in up to 10 steps where the stages find a period stiff: within the
+  // bound of 200 substeps (docs/pam-accuracy.md "Simulation speed").
+  sim.substeps = 1;
+  sim.max_substeps = 10;
 }
 
 }  // namespace

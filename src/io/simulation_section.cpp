@@ -205,6 +205,9 @@ void read_simulation(ConfigSection sec, SimulationConfig& s) {
           ? Integrator::Rk4
           : Integrator::Dopri5;
   s.substeps = static_cast<int>(sec.integer("substeps", s.substeps, 1, 100000));
+  sec.allow("max_substeps");  // in the effective config when given or set by the plant's defaults
+  if (sec.has("max_substeps") || s.max_substeps > 0)
+    s.max_substeps = static_cast<int>(sec.integer("max_substeps", s.max_substeps, 0, 100000));
   // Below these, dopri5's error estimate is rounding noise (double precision: 2.2e-16) and no step passes.
   s.abs_tol = sec.number("abs_tol", s.abs_tol, {1e-14, std::numeric_limits<double>::infinity(), false, false});
   s.rel_tol = sec.number("rel_tol", s.rel_tol, Range::closed(1e-12, 1.0));

@@ -90,10 +90,19 @@ void LogRow::fill(double t, const Measurement& truth, const ReferenceSample& r, 
   }
 }
 
+// v − v is 0 for a finite v and NaN for ±inf and NaN: summed in four lanes, no branch, so the
+// compiler vectorises the two ranges (the measurement columns may hold NaN: a dropped reading).
 bool LogRow::finite() const noexcept {
-  for (std::size_t i = 0; i < row_.size(); ++i)
-    if ((i < meas_begin_ || i >= meas_end_) && !std::isfinite(row_[i])) return false;
-  return true;
+  const auto all_finite = [](const double* v, std::size_t n) {
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};  // 0 while every v − v is 0, NaN after any non-finite v
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4)
+      for (std::size_t k = 0; k < 4; ++k) acc[k] += v[i + k] - v[i + k];
+    for (; i < n; ++i) acc[0] += v[i] - v[i];
+    return (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0;
+  };
+  const double* r = row_.data();
+  return all_finite(r, meas_begin_) && all_finite(r + meas_end_, row_.size() - meas_end_);
 }
 
 }  // namespace pamctl

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace pamctl {
@@ -200,8 +201,17 @@ std::size_t Supervisor::describe(const SupervisorEvent& e, char* buf, std::size_
       break;
   }
   const std::size_t used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size > 0 ? size - 1 : 0);
-  const int m = std::snprintf(buf + used, size - used, " at t = %.4f s", e.t);
-  return used + (m < 0 ? 0 : static_cast<std::size_t>(m));
+  // The time through its own buffer (a run's t has at most 8 digits before the point), copied as
+  // far as it fits: GCC's truncation check cannot follow `used` when describe() is inlined.
+  char tail[48];
+  const int m = std::snprintf(tail, sizeof tail, " at t = %.4f s", e.t);
+  const std::size_t len = m < 0 ? 0 : std::min(static_cast<std::size_t>(m), sizeof tail - 1);
+  if (size > used) {
+    const std::size_t fits = std::min(len, size - used - 1);
+    std::memcpy(buf + used, tail, fits);
+    buf[used + fits] = '\0';
+  }
+  return used + len;
 }
 
 std::string Supervisor::describe(const SupervisorEvent& e) const {

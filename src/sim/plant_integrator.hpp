@@ -60,20 +60,91 @@ std::string integrate_period(Stepper stepper, System& system, State& x, double t
   return "";
 }
 
+// Classical RK4, step for step odeint::runge_kutta4<State>'s arithmetic (the same stage sums
+// with their zero terms, the same coefficients a·h, the same stage times t + c·h: the same
+// results bit for bit, tests/sim/test_rk4_stiffness.cpp), written out so that a step can look
+// at its stages: stiff() estimates |hλ| from them before the last stage is spent.
+class Rk4 {
+ public:
+  explicit Rk4(std::size_t n) : k1_(n), k2_(n), k3_(n), k4_(n), xt_(n) {}
+  template <class System>
+  void step(System& f, State& x, double t, double h) {
+    first_stages(f, x, t, h);
+    last_stage(f, x, t, h);
+  }
+  // |hλ| of the step of length h just begun by first_stages(x, ...): k2 − k1 = f(x + h/2 k1) − f(x)
+  // and k3 − k2 = f(x + h/2 k2) − f(x + h/2 k1) ≈ J (h/2)(k2 − k1), so along a state whose rate
+  // changes by more than 1e-3 of itself over the half step, |hλ_i| ≈ 2 |k3_i − k2_i| / |k2_i − k1_i|
+  // (Hairer and Wanner's stiffness detection, componentwise: the states have different units).
+  // Only states whose half-step change (h/2)|k2_i − k1_i| exceeds 1e-5 |x_i| + 1e-12 count: a stiff
+  // mode too small to matter (an unstable one grows until it counts) and a state at rest moved by
+  // its neighbours only (k1_i = 0, a ratio of coupling terms) are left out.
+  [[nodiscard]] double stiffness(const State& x, double h) const noexcept {
+    double rho = 0.0;
+    for (std::size_t i = 0; i < k1_.size(); ++i) {
+      const double d1 = std::abs(k2_[i] - k1_[i]), d2 = std::abs(k3_[i] - k2_[i]);
+      if (!(d1 > 1e-3 * std::max(std::abs(k1_[i]), std::abs(k2_[i])))) continue;
+      if (!(0.5 * h * d1 > 1e-5 * std::abs(x[i]) + 1e-12)) continue;
+      rho = std::max(rho, 2.0 * d2 / d1);
+    }
+    return rho;
+  }
+  template <class System>
+  void first_stages(System& f, const State& x, double t, double h) {
+    f(x, k1_, t);
+    stages_after_k1(f, x, t, h);
+  }
+  // A step from the same x and t as the stages just taken (their k1 = f(x, t) is kept).
+  template <class System>
+  void step_after_k1(System& f, State& x, double t, double h) {
+    stages_after_k1(f, x, t, h);
+    last_stage(f, x, t, h);
+  }
+  template <class System>
+  void stages_after_k1(System& f, const State& x, double t, double h) {
+    const std::size_t n = x.size();
+    const double a = 0.5 * h, zero = 0.0 * h;  // odeint: a_ij · dt
+    for (std::size_t i = 0; i < n; ++i) xt_[i] = 1.0 * x[i] + a * k1_[i];
+    f(xt_, k2_, t + 0.5 * h);
+    for (std::size_t i = 0; i < n; ++i) xt_[i] = 1.0 * x[i] + zero * k1_[i] + a * k2_[i];
+    f(xt_, k3_, t + 0.5 * h);
+  }
+  template <class System>
+  void last_stage(System& f, State& x, double t, double h) {
+    const std::size_t n = x.size();
+    const double zero = 0.0 * h, one = 1.0 * h;
+    for (std::size_t i = 0; i < n; ++i) xt_[i] = 1.0 * x[i] + zero * k1_[i] + zero * k2_[i] + one * k3_[i];
+    f(xt_, k4_, t + 1.0 * h);
+    const double b0 = (1.0 / 6.0) * h, b1 = (1.0 / 3.0) * h, b2 = (1.0 / 3.0) * h, b3 = (1.0 / 6.0) * h;
+    for (std::size_t i = 0; i < n; ++i) x[i] = 1.0 * x[i] + b0 * k1_[i] + b1 * k2_[i] + b2 * k3_[i] + b3 * k4_[i];
+  }
+
+ private:
+  State k1_, k2_, k3_, k4_, xt_;
+};
+
+// RK4's stability bound on the negative real axis is |hλ| < 2.785: a step whose stages estimate
+// more than kStiffLimit is retaken in substeps of |hλ| ≤ kStiffTarget each (estimated at the
+// try's h: the same Jacobian, h/m).
+constexpr double kStiffLimit = 2.5;
+constexpr double kStiffTarget = 2.5;
+
 // The plant over one control period with its input held (zero-order hold): fixed-step RK4 with
-// `substeps` steps, or dopri5 through integrate_period (a fresh copy of the stepper each period).
+// `substeps` steps, or, with max_substeps above substeps, those steps retaken as up to
+// max_substeps where the stages find the period stiff (Rk4::stiffness()); or dopri5 through
+// integrate_period (a fresh copy of the stepper each period).
 class PlantIntegrator {
  public:
   PlantIntegrator(const Plant& plant, const SimulationConfig& cfg, const Eigen::VectorXd& u)
       : cfg_(cfg),
         system_{&plant, &u},
+        rk4_(plant.state_size()),
         dopri_(odeint::make_controlled<odeint::runge_kutta_dopri5<State>>(cfg.abs_tol, cfg.rel_tol)),
         dt_adapt_(cfg.period / static_cast<double>(cfg.substeps)) {}
   // From t to t + period; returns "" or what went wrong.
   std::string advance(State& x, double t) {
     if (cfg_.integrator == Integrator::Rk4) {
-      const double h = cfg_.period / static_cast<double>(cfg_.substeps);
-      for (int s = 0; s < cfg_.substeps; ++s) rk4_.do_step(system_, x, t + s * h, h);
+      rk4_span(x, t, cfg_.period, cfg_.substeps);
       return {};
     }
     return integrate_period(dopri_, system_, x, t, cfg_.period, dt_adapt_);
@@ -85,15 +156,37 @@ class PlantIntegrator {
     if (!(span > 0.0)) return {};
     if (cfg_.integrator == Integrator::Rk4) {
       const double h0 = cfg_.period / static_cast<double>(cfg_.substeps);
-      const long steps = std::max(1L, std::lround(span / h0));
-      const double h = span / static_cast<double>(steps);
-      for (long s = 0; s < steps; ++s) rk4_.do_step(system_, x, t + static_cast<double>(s) * h, h);
+      rk4_span(x, t, span, static_cast<int>(std::max(1L, std::lround(span / h0))));
       return {};
     }
     return integrate_period(dopri_, system_, x, t, span, dt_adapt_);
   }
+  /// Periods (or spans) retaken in more substeps because they were stiff.
+  [[nodiscard]] std::size_t stiff_periods() const noexcept { return stiff_periods_; }
 
  private:
+  // `steps` RK4 steps over [t, t + span]; with cfg.max_substeps > steps, the first step's
+  // stages decide whether the span is retaken in more.
+  void rk4_span(State& x, double t, double span, int steps) {
+    const double h = span / static_cast<double>(steps);
+    int s = 0;
+    if (cfg_.max_substeps > steps) {
+      rk4_.first_stages(system_, x, t, h);
+      const double rho = rk4_.stiffness(x, h);
+      if (rho > kStiffLimit) {
+        ++stiff_periods_;
+        const double more = std::ceil(static_cast<double>(steps) * rho / kStiffTarget);  // rho may be huge
+        steps = static_cast<int>(std::min(static_cast<double>(cfg_.max_substeps), more));
+        const double hs = span / static_cast<double>(steps);
+        rk4_.step_after_k1(system_, x, t, hs);  // k1 = f(x, t) is the try's
+        for (int k = 1; k < steps; ++k) rk4_.step(system_, x, t + k * hs, hs);
+        return;
+      }
+      rk4_.last_stage(system_, x, t, h);
+      s = 1;
+    }
+    for (; s < steps; ++s) rk4_.step(system_, x, t + s * h, h);
+  }
   struct System {
     const Plant* plant;
     const Eigen::VectorXd* u;
@@ -103,9 +196,10 @@ class PlantIntegrator {
   };
   const SimulationConfig& cfg_;
   System system_;
-  odeint::runge_kutta4<State> rk4_;
+  Rk4 rk4_;
   decltype(odeint::make_controlled<odeint::runge_kutta_dopri5<State>>(1.0, 1.0)) dopri_;
   double dt_adapt_;  // the first try of every period
+  std::size_t stiff_periods_ = 0;
 };
 
 }  // namespace pamctl::integration_detail

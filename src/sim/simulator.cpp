@@ -75,13 +75,14 @@ std::string plant_state_problem(const Measurement& truth, const ReferenceSample&
 // Wall time of the controller updates; the median uses the first 2^20.
 class UpdateTimer {
  public:
-  explicit UpdateTimer(std::size_t updates) { ns_.reserve(std::min(updates, kMaxTimed)); }
+  explicit UpdateTimer(std::size_t updates) { ns_.reserve(std::min(updates / kEvery + 1, kMaxTimed)); }
   ControlStatus update(Controller& ctrl, double t, double dt, const Measurement& m, const ReferenceSample& r,
                        VecRef u) {
+    if (calls_++ % kEvery != 0 || ns_.size() == kMaxTimed) return ctrl.update(t, dt, m, r, u);
     const auto c0 = std::chrono::steady_clock::now();
     const ControlStatus st = ctrl.update(t, dt, m, r, u);
     const auto c1 = std::chrono::steady_clock::now();
-    if (ns_.size() < kMaxTimed) ns_.push_back(std::chrono::duration<double, std::nano>(c1 - c0).count());
+    ns_.push_back(std::chrono::duration<double, std::nano>(c1 - c0).count());
     return st;
   }
   double median() {
@@ -93,7 +94,9 @@ class UpdateTimer {
 
  private:
   static constexpr std::size_t kMaxTimed = 1u << 20;
+  static constexpr std::size_t kEvery = 16;  // every 16th update is timed: two clock reads cost ≈ 40 ns
   std::vector<double> ns_;
+  std::size_t calls_ = 0;
 };
 
 // One run of simulate(): the loop's parts (LoopParts, loop/loop_parts.hpp) with what only a
@@ -130,6 +133,7 @@ class SimLoop {
       if (!sample(k)) break;
     res_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     res_.controller_median_ns = timer_.median();
+    res_.stiff_periods = integrator_.stiff_periods();
     report_supervisor(parts_.supervisor, res_);
     res_.fault_reason += parts_.safety.words();
     report_diagnosis(parts_.diagnoser.get(), res_);

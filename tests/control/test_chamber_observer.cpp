@@ -46,10 +46,15 @@ class Swing final : public Controller {
 }  // namespace
 
 // With the plant's own model, the estimate follows the plant's chamber pressures within a few
-// hundred pascal (of ≈ 3e5) along a closed-loop EAFSMC run on encoders only.
+// hundred pascal (of ≈ 3e5) along a closed-loop EAFSMC run on encoders only. The plant is
+// integrated about as finely as the observer integrates its copy (3 RK4 steps per period,
+// h = 333 µs; the observer's is ≤ 250 µs): at the rig's default (one step per period, issue 35) the plant's own
+// integration error adds up to 1.1 kPa (docs/pam-accuracy.md "Integrator"), which is not the observer's.
 TEST(ChamberObserver, FollowsThePlantsPressuresWithTheExactModel) {
   Scenario s = load_scenario(kScenarios / "rig-paper-observer.yaml");
   s.simulation.duration = 10.0;
+  s.simulation.substeps = 3;
+  s.simulation.max_substeps = 0;
   const RunOutcome r = simulate_scenario(s, false);
   ASSERT_FALSE(r.sim.aborted) << r.sim.abort_reason;
   const auto& log = r.sim.log;

@@ -1,7 +1,8 @@
-// The rig's default integration against a ×40 reference (issue 19, part 5): the rig scenarios
-// run RK4 with 3 substeps per 1 ms period (h = 333 µs); docs/pam-accuracy.md "Simulation speed"
-// states how close that stays to 200 substeps (40 × the former default of 5), and these tests
-// hold it to that bound. The closed loop (encoder and D/A quantisation, adaptation) amplifies
+// The rig's default integration against a ×200 reference (issue 19, part 5; issue 35): the rig
+// scenarios run RK4 with one step per 1 ms period, retaken in up to 10 where its stages find the
+// period stiff (simulation.max_substeps; 3 fixed substeps before issue 35); docs/pam-accuracy.md
+// "Simulation speed" states how close that stays to 200 substeps, and these tests hold it to
+// that bound (the same bounds since issue 19). The closed loop (encoder and D/A quantisation, adaptation) amplifies
 // any difference in the plant's arithmetic, so the trajectories do not converge with h.
 #include <gtest/gtest.h>
 
@@ -49,7 +50,8 @@ double max_difference(const SignalLog& a, const SignalLog& b, const std::string&
 void expect_within_bound(const std::string& file) {
   SCOPED_TRACE(file);
   const Scenario s = load_scenario(kScenarios / file);
-  ASSERT_EQ(s.simulation.substeps, 3) << "the rig default the bound was measured for";
+  ASSERT_EQ(s.simulation.substeps, 1) << "the rig default the bound was measured for";
+  ASSERT_EQ(s.simulation.max_substeps, 10) << "the rig default the bound was measured for";
   const SimulationResult fast = run(s, 0), ref = run(s, kReferenceSubsteps);
   ASSERT_FALSE(fast.aborted) << fast.abort_reason;
   ASSERT_FALSE(ref.aborted) << ref.abort_reason;

@@ -62,7 +62,10 @@ enum class Integrator { Rk4, Dopri5 };
 struct SimulationConfig : LoopConfig {
   double duration = 20.0;  ///< [s]
   Integrator integrator = Integrator::Rk4;
-  int substeps = 4;                        ///< RK4 steps per control period
+  int substeps = 4;  ///< RK4 steps per control period
+  /// RK4: above `substeps`, a period whose first step's stages find it stiff (|hλ| > 2.5, RK4's
+  /// bound is 2.785) is retaken in up to this many steps (|hλ| ≤ 2.5 each); 0: fixed steps.
+  int max_substeps = 0;
   double abs_tol = 1e-9;                   ///< Dopri5
   double rel_tol = 1e-9;                   ///< Dopri5
   double divergence_limit = 1e3;           ///< |q|, |q̇| above this [rad, rad/s] count as divergence
@@ -76,8 +79,9 @@ struct SimulationResult {
   double abort_time = 0.0;            ///< [s]
   std::string abort_reason;           ///< which signal, which sample
   double wall_time_s = 0.0;           ///< wall time of the whole loop
-  double controller_median_ns = 0.0;  ///< median wall time of one controller update
+  double controller_median_ns = 0.0;  ///< median wall time of one controller update (of every 16th)
   std::size_t steps = 0;              ///< control samples taken
+  std::size_t stiff_periods = 0;      ///< periods RK4 retook in more substeps (SimulationConfig::max_substeps)
   bool safe_state = false;            ///< the supervisor put the loop in the safe state
   double safe_state_time = 0.0;       ///< when [s]
   std::string fault_reason;           ///< the first detected fault (what, which joint, when)

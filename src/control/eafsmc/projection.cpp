@@ -56,6 +56,23 @@ void leak_rows(double* row, Eigen::Index R, Eigen::Index m, const double* b0, co
   }
 }
 
+// leak_rows for m = 2 (p = 6), two rows at a time: the 12 values of a row pair with their
+// coefficients laid out once, so the inner loop has a fixed length of 12 and no column test (the
+// compiler fills whole registers; the same operations on every value, so the same results bit for bit).
+void leak_rows_pairs(double* row, Eigen::Index R, const double* b0, const double* a, double aB) noexcept {
+  double c[12], o[12];
+  for (int k = 0; k < 12; ++k) {
+    const int col = k % 6;
+    c[k] = col < 2 ? a[col] : aB;
+    o[k] = b0[col];
+  }
+  Eigen::Index l = 0;
+  for (; l + 2 <= R; l += 2, row += 12)
+    for (int k = 0; k < 12; ++k) row[k] = o[k] + c[k] * (row[k] - o[k]);
+  if (l < R)
+    for (int k = 0; k < 6; ++k) row[k] = o[k] + c[k] * (row[k] - o[k]);
+}
+
 }  // namespace
 
 void Eafsmc::leak(double dt) noexcept {
@@ -68,8 +85,8 @@ void Eafsmc::leak(double dt) noexcept {
     leak_a_[j] = robust_.leak_factor(dt, std::abs(s_prev_[j]));
     aB = std::min(aB, leak_a_[j]);
   }
-  if (m == 2)  // two joints: the same loop with m and p known to the compiler (it vectorises it)
-    leak_rows<2>(st_.grid.data(), R, 2, b0_row_.data(), leak_a_.data(), aB);
+  if (m == 2)  // two joints: p = 6 known to the compiler, two rows per pass (it vectorises it)
+    leak_rows_pairs(st_.grid.data(), R, b0_row_.data(), leak_a_.data(), aB);
   else
     leak_rows<0>(st_.grid.data(), R, m, b0_row_.data(), leak_a_.data(), aB);
   if (c_.projection)

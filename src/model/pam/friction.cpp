@@ -7,6 +7,8 @@
 
 namespace pamctl::pam {
 
-double joint_friction(const FrictionParams& f, double dq) noexcept { return local::joint_friction(f, dq); }
+double joint_friction(const FrictionParams& f, double dq) noexcept {
+  return local::joint_friction(f, 1.0 / f.stribeck_velocity, 1.0 / f.smoothing_velocity, dq);
+}
 
 }  // namespace pamctl::pam

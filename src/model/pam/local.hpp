@@ -57,8 +57,9 @@ inline double wall_force(const MuscleConstants& c, double eps, double deps) noex
 // exp and tanh (whose expm1 costs more), within 4 ulp of 1 of std::tanh (absolute; tests/model/test_rig_accuracy.cpp).
 // The exponentials are skipped where their double result is exact without them: exp(−w²) is +0 for w² > 746
 // (underflow), tanh(v) is ±1 for |v| ≥ 22.
-inline double joint_friction(const FrictionParams& f, double dq) noexcept {
-  const double w = dq / f.stribeck_velocity, v = dq / f.smoothing_velocity;
+// inv_vs, inv_ve: 1/v_s and 1/v_ε (prepared once by the plant; the public function computes them).
+inline double joint_friction(const FrictionParams& f, double inv_vs, double inv_ve, double dq) noexcept {
+  const double w = dq * inv_vs, v = dq * inv_ve;
   const double stribeck = w * w > 746.0 ? 0.0 : std::exp(-w * w);
   double smooth = v >= 22.0 ? 1.0 : -1.0;
   if (std::abs(v) < 22.0) {
@@ -78,14 +79,15 @@ inline double power(double base, int p) noexcept {
   return rp;
 }
 
-// dz_i = dx (1 − |z_i/Δ_i|^P) when loading towards the slip threshold (dx z_i > 0), dx when
+// dz_i = dx (1 − |z_i/Δ_i|^P) (|z_i| times 1/Δ_i) when loading towards the slip threshold (dx z_i > 0), dx when
 // unloading or at rest (the element is elastic). Written without a branch on the element so the
 // compiler can vectorise it (the |z|/Δ of an unloading element is computed and not used); P is a
 // template parameter for the default sharpness so the power unrolls.
 template <int P>
-inline void slip_rates_p(const double* delta, std::size_t n, int p, const double* z, double dx, double* dz) noexcept {
+inline void slip_rates_p(const double* inv_delta, std::size_t n, int p, const double* z, double dx,
+                         double* dz) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
-    const double r = std::abs(z[i]) / delta[i];
+    const double r = std::abs(z[i]) * inv_delta[i];
     double rp;
     if constexpr (P == 8) {  // power(r, 8) step for step: 1 · ((r²)²)²
       const double r2 = r * r, r4 = r2 * r2;
@@ -99,7 +101,7 @@ inline void slip_rates_p(const double* delta, std::size_t n, int p, const double
 }
 
 inline void slip_rates(const MaxwellSlip& m, const double* z, double dx, double* dz) noexcept {
-  const auto& delta = m.thresholds();
+  const auto& delta = m.inverse_thresholds();
   if (m.sharpness() == 8)
     slip_rates_p<8>(delta.data(), delta.size(), 8, z, dx, dz);
   else

@@ -26,7 +26,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 namespace kernel {
 
 MuscleFactors muscle_factors(const MuscleConstants& c) noexcept {
-  return {c.area * c.l0, 3.0 * c.kv, c.force_scale * c.area};
+  return {c.area * c.l0, 3.0 * c.kv, c.force_scale * c.area, c.a / (3.0 * c.kv)};
 }
 
 }  // namespace kernel
@@ -65,13 +65,15 @@ double wall_force(const MuscleConstants& c, double eps, double deps) noexcept {
   return local::wall_force(c, eps, deps);
 }
 
-MaxwellSlip::MaxwellSlip(const HysteresisParams& p) : p_(p.sharpness) {
+MaxwellSlip::MaxwellSlip(const HysteresisParams& p) : inv_p_ref_(1.0 / p.p_ref), p_(p.sharpness) {
   const auto N = static_cast<std::size_t>(p.elements);
   delta_.resize(N);
   k_.resize(N);
+  inv_delta_.resize(N);
   for (std::size_t i = 0; i < N; ++i) {
     delta_[i] = static_cast<double>(i + 1) / static_cast<double>(N) * p.slip_range;
     k_[i] = p.width / (2.0 * static_cast<double>(N) * delta_[i]);
+    inv_delta_[i] = 1.0 / delta_[i];
   }
 }
 

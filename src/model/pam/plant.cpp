@@ -49,6 +49,11 @@ void PamArmPlant::init() {
     d.spool_rate = 2.0 * std::numbers::pi * J.valve.bandwidth_hz;
     d.sqrt_temp = std::sqrt(gas_.T0 / gas_.T);
     d.leak_flow = pam::kernel::flow_shape(0.5, 0.999);  // a sharp-edged hole (muscle-leak, muscle-burst)
+    d.rl0 = J.pulley_radius / d.mc.l0;
+    d.inv_vs = 1.0 / J.friction.stribeck_velocity;
+    d.inv_ve = 1.0 / J.friction.smoothing_velocity;
+    d.inv_up = 1.0 / (J.valve.u_max - J.valve.u_centre);
+    d.inv_dn = 1.0 / (J.valve.u_centre - J.valve.u_min);
     off += 3 + 2 * d.slip.size();
   }
   size_ = off;
@@ -113,10 +118,10 @@ namespace {
 // PamArmPlant::force() as a local inline function, for derivative() (see pam::local).
 inline double muscle_tension(const pam::MuscleConstants& mc, const pam::kernel::MuscleFactors& mf,
                              const pam::MaxwellSlip& slip, double patm, double p_abs, double eps, double deps,
-                             const double* z, const HysteresisParams& h) noexcept {
+                             const double* z) noexcept {
   const double pg = p_abs - patm;
   double f = pam::kernel::tondu_lopez_force(mc, mf, pg, eps);
-  if (slip.size() > 0) f -= std::max(0.0, pg) / h.p_ref * pam::local::slip_force(slip, z);
+  if (slip.size() > 0) f -= std::max(0.0, pg) * slip.inverse_p_ref() * pam::local::slip_force(slip, z);
   return std::max(0.0, f) + pam::local::wall_force(mc, eps, deps);
 }
 
@@ -124,10 +129,9 @@ inline double muscle_tension(const pam::MuscleConstants& mc, const pam::kernel::
 struct Strain {
   double ag = 0.0, an = 0.0, d_ag = 0.0, d_an = 0.0;
 };
-inline Strain strain(const PamJointConfig& J, double l0, double th, double dth) noexcept {
-  const double R = J.pulley_radius;
-  const double de_ag = R * dth / l0;
-  return {J.kappa0 + R * th / l0, J.kappa0 - R * th / l0, de_ag, -de_ag};
+inline Strain strain(const PamJointConfig& J, double rl0, double th, double dth) noexcept {
+  const double de_ag = dth * rl0;
+  return {J.kappa0 + th * rl0, J.kappa0 - th * rl0, de_ag, -de_ag};
 }
 
 // A joint's muscles this instant: absolute pressures [Pa], volumes with the dead volume [m³], V̇ [m³/s].
@@ -170,20 +174,20 @@ JointFault joint_fault(const std::vector<PamPlantFault>& faults, std::size_t j, 
 // one (both transmit τ_m there; the pulley moves with the joint); else it floats inside the band
 // at the secant zero of τ_m between the edges, at rest, and transmits nothing. Returns whether
 // the torque is transmitted; `s` gets the pulley's strains.
-bool backlash(const PamJointConfig& J, const pam::MuscleConstants& mc, const pam::kernel::MuscleFactors& mf,
+bool backlash(const PamJointConfig& J, const pam::MuscleConstants& mc, const pam::kernel::MuscleFactors& mf, double rl0,
               const pam::MaxwellSlip& slip, double patm, double gap, double th, double dth, const Chambers& c,
               const double* z_ag, const double* z_an, Strain& s) noexcept {
   const auto torque = [&](double thp) {
-    const Strain e = strain(J, mc.l0, thp, dth);
-    return J.pulley_radius * (muscle_tension(mc, mf, slip, patm, c.p_ag, e.ag, e.d_ag, z_ag, J.hysteresis) -
-                              muscle_tension(mc, mf, slip, patm, c.p_an, e.an, e.d_an, z_an, J.hysteresis));
+    const Strain e = strain(J, rl0, thp, dth);
+    return J.pulley_radius * (muscle_tension(mc, mf, slip, patm, c.p_ag, e.ag, e.d_ag, z_ag) -
+                              muscle_tension(mc, mf, slip, patm, c.p_an, e.an, e.d_an, z_an));
   };
   const double h = 0.5 * gap, hi = torque(th + h), lo = torque(th - h);
   if (hi >= 0.0 || lo <= 0.0) {
-    s = strain(J, mc.l0, hi >= 0.0 ? th + h : th - h, dth);
+    s = strain(J, rl0, hi >= 0.0 ? th + h : th - h, dth);
     return true;
   }
-  s = strain(J, mc.l0, th - h + gap * lo / (lo - hi), 0.0);
+  s = strain(J, rl0, th - h + gap * lo / (lo - hi), 0.0);
   return false;
 }
 
@@ -211,12 +215,12 @@ inline void regulator_rates(const ValveParams& V, double p_range, const pam::ker
 // Flow valve: the spool (first order towards the normalised command) and the ISO 6358 flows
 // through its metering edges (ξ > 0 opens supply → agonist and antagonist → exhaust, ξ < 0 the
 // others; conductance scaled by a blockage), minus the leaks, into the polytropic chambers.
-inline void flow_rates(const ValveParams& V, double spool_rate, const pam::kernel::Opening& open,
-                       const pam::kernel::FlowShape& flow, const pam::kernel::FlowShape& leak_flow, double sq,
-                       const Air& a, double u, double xi, const Chambers& c, const JointFault& f,
-                       double* out) noexcept {
+inline void flow_rates(const ValveParams& V, double spool_rate, double inv_up, double inv_dn,
+                       const pam::kernel::Opening& open, const pam::kernel::FlowShape& flow,
+                       const pam::kernel::FlowShape& leak_flow, double sq, const Air& a, double u, double xi,
+                       const Chambers& c, const JointFault& f, double* out) noexcept {
   const double uc = std::clamp(u, V.u_min, V.u_max) - V.u_centre;
-  double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
+  double s = uc * (uc >= 0.0 ? inv_up : inv_dn);
   if (V.invert) s = -s;
   out[2] = spool_rate * (s - xi);
   const double op = pam::kernel::valve_opening(xi, open), on = pam::kernel::valve_opening(-xi, open);
@@ -236,8 +240,8 @@ inline void flow_rates(const ValveParams& V, double spool_rate, const pam::kerne
 }  // namespace
 
 double PamArmPlant::force(const JointData& d, double p_abs, double eps, double deps, const double* z,
-                          const HysteresisParams& h) const noexcept {
-  return muscle_tension(d.mc, d.mf, d.slip, cfg_.atmospheric_pressure, p_abs, eps, deps, z, h);
+                          const HysteresisParams& /*h: d.slip holds its 1/p_ref*/) const noexcept {
+  return muscle_tension(d.mc, d.mf, d.slip, cfg_.atmospheric_pressure, p_abs, eps, deps, z);
 }
 
 // derivative() with the plant faults of cfg_.faults (docs/rig-robustness.md "Fault models"): the
@@ -256,10 +260,10 @@ void PamArmPlant::faulty_rates(double t, std::span<const double> x, std::span<co
     Chambers c{std::max(x[o], 1.0), std::max(x[o + 1], 1.0), 0.0, 0.0, 0.0, 0.0};
     const double* z_ag = x.data() + o + 3;
     const double* z_an = z_ag + N;
-    Strain e = strain(J, d.mc.l0, th, dth);
+    Strain e = strain(J, d.rl0, th, dth);
     JointFault f = joint_fault(cfg_.faults, j, t, gas_.rho0 * d.sqrt_temp);
     bool transmit = true;
-    if (f.gap > 0.0) transmit = backlash(J, d.mc, d.mf, d.slip, patm, f.gap, th, dth, c, z_ag, z_an, e);
+    if (f.gap > 0.0) transmit = backlash(J, d.mc, d.mf, d.rl0, d.slip, patm, f.gap, th, dth, c, z_ag, z_an, e);
     c.V_ag = pam::kernel::muscle_volume(d.mc, d.mf, e.ag) + d.mc.dead_volume;
     c.V_an = pam::kernel::muscle_volume(d.mc, d.mf, e.an) + d.mc.dead_volume;
     c.Vd_ag = pam::kernel::muscle_volume_slope(d.mc, d.mf, e.ag) * e.d_ag;
@@ -271,17 +275,18 @@ void PamArmPlant::faulty_rates(double t, std::span<const double> x, std::span<co
       f.safe_set = line;
       regulator_rates(J.valve, d.p_range, d.leak_flow, air, u[j], x[o + 2], c, f, dx.data() + o);
     } else {
-      flow_rates(J.valve, d.spool_rate, d.open, d.flow, d.leak_flow, d.sqrt_temp, air, u[j], x[o + 2], c, f,
-                 dx.data() + o);
+      flow_rates(J.valve, d.spool_rate, d.inv_up, d.inv_dn, d.open, d.flow, d.leak_flow, d.sqrt_temp, air, u[j],
+                 x[o + 2], c, f, dx.data() + o);
       if (sa != SafeAction::Hold) safety_rates(patm + line, c.p_ag, c.p_an, c.V_ag, c.V_an, dx.data() + o);
     }
     if (N > 0) {
       pam::local::slip_rates(d.slip, z_ag, e.d_ag, dx.data() + o + 3);
       pam::local::slip_rates(d.slip, z_an, e.d_an, dx.data() + o + 3 + N);
     }
-    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, c.p_ag, e.ag, e.d_ag, z_ag, J.hysteresis);
-    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, c.p_an, e.an, e.d_an, z_an, J.hysteresis);
-    tau[j] = (transmit ? J.pulley_radius * (F_ag - F_an) : 0.0) - pam::local::joint_friction(J.friction, dth);
+    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, c.p_ag, e.ag, e.d_ag, z_ag);
+    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, c.p_an, e.an, e.d_an, z_an);
+    tau[j] = (transmit ? J.pulley_radius * (F_ag - F_an) : 0.0) -
+             pam::local::joint_friction(J.friction, d.inv_vs, d.inv_ve, dth);
     if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
     dx[j] = dth;
   }
@@ -320,10 +325,10 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
     const auto& d = jd_[j];
     const auto& V = J.valve;
     const std::size_t o = d.offset, N = d.slip.size();
-    const double R = J.pulley_radius, l0 = d.mc.l0;
+    const double R = J.pulley_radius;
     const double th = x[j] - J.neutral_angle, dth = x[n + j];
-    const double e_ag = J.kappa0 + R * th / l0, e_an = J.kappa0 - R * th / l0;
-    const double de_ag = R * dth / l0, de_an = -de_ag;
+    const double e_ag = J.kappa0 + th * d.rl0, e_an = J.kappa0 - th * d.rl0;
+    const double de_ag = dth * d.rl0, de_an = -de_ag;
     const double p_ag = std::max(x[o], 1.0), p_an = std::max(x[o + 1], 1.0), xi = x[o + 2];
     const double* z_ag = x.data() + o + 3;
     const double* z_an = z_ag + N;
@@ -348,7 +353,7 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
     } else {
       // Spool: first order towards the normalised command.
       const double uc = std::clamp(u[j], V.u_min, V.u_max) - V.u_centre;
-      double s = uc >= 0.0 ? uc / (V.u_max - V.u_centre) : uc / (V.u_centre - V.u_min);
+      double s = uc * (uc >= 0.0 ? d.inv_up : d.inv_dn);
       if (V.invert) s = -s;
       dx[o + 2] = d.spool_rate * (s - xi);
 
@@ -374,9 +379,9 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
       pam::local::slip_rates(d.slip, z_ag, de_ag, dx.data() + o + 3);
       pam::local::slip_rates(d.slip, z_an, de_an, dx.data() + o + 3 + N);
     }
-    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag, J.hysteresis);
-    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an, J.hysteresis);
-    tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, dth);
+    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag);
+    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an);
+    tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, d.inv_vs, d.inv_ve, dth);
     if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
     dx[j] = dth;
   }
@@ -406,7 +411,7 @@ PamArmPlant::Pair PamArmPlant::pressures(std::span<const double> x, std::size_t 
 
 PamArmPlant::Pair PamArmPlant::contractions(std::span<const double> x, std::size_t j) const noexcept {
   const auto& J = cfg_.joints[j];
-  const double r = J.pulley_radius * (x[j] - J.neutral_angle) / jd_[j].mc.l0;
+  const double r = (x[j] - J.neutral_angle) * jd_[j].rl0;
   return {J.kappa0 + r, J.kappa0 - r};
 }
 
@@ -420,7 +425,7 @@ PamArmPlant::Pair PamArmPlant::muscle_forces(std::span<const double> x, std::siz
   const auto& J = cfg_.joints[j];
   const auto& d = jd_[j];
   const auto e = contractions(x, j);
-  const double de = J.pulley_radius * x[n_ + j] / d.mc.l0;
+  const double de = x[n_ + j] * d.rl0;
   const double* z = x.data() + d.offset + 3;
   return {force(d, std::max(x[d.offset], 1.0), e.ag, de, z, J.hysteresis),
           force(d, std::max(x[d.offset + 1], 1.0), e.an, -de, z + d.slip.size(), J.hysteresis)};
@@ -452,7 +457,7 @@ void PamArmPlant::internals(std::span<const double> x, double* out) const noexce
     out[5 * n + j] = f.ag;
     out[6 * n + j] = f.an;
     out[7 * n + j] = cfg_.joints[j].pulley_radius * (f.ag - f.an);
-    out[8 * n + j] = pam::joint_friction(cfg_.joints[j].friction, x[n + j]);
+    out[8 * n + j] = pam::local::joint_friction(cfg_.joints[j].friction, jd_[j].inv_vs, jd_[j].inv_ve, x[n + j]);
   }
 }
 

@@ -20,14 +20,16 @@ namespace pamctl::pam {
 namespace kernel {
 
 FlowShape flow_shape(double b, double r_lam) noexcept {
-  FlowShape f{b, 1.0 - b, r_lam, 1.0, 1.0 - r_lam};
+  FlowShape f{b, 1.0 - b, r_lam, 1.0, 1.0 - r_lam, 1.0 / (1.0 - b), 1.0};
   f.phi_lam = flow_sub(r_lam, f);
+  f.lam_slope = f.phi_lam / f.omr;
   return f;
 }
 
 Opening opening(double dead_band, double blend) noexcept {
-  Opening o{dead_band, dead_band + blend, 2.0 * blend, 0.5 * blend, 1.0};
+  Opening o{dead_band, dead_band + blend, 2.0 * blend, 0.5 * blend, 1.0, blend > 0.0 ? 1.0 / (2.0 * blend) : 0.0, 1.0};
   o.full = opening_raw(1.0, o);
+  o.inv_full = 1.0 / o.full;
   return o;
 }
 

@@ -89,23 +89,26 @@ class MaxwellSlip {
   /// Σ k_i z_i [N] (at p_ref); bounded by ±width/2.
   [[nodiscard]] double force(const double* z) const noexcept;
   [[nodiscard]] const std::vector<double>& thresholds() const noexcept { return delta_; }
+  [[nodiscard]] const std::vector<double>& inverse_thresholds() const noexcept { return inv_delta_; }  ///< 1/Δ_i
+  [[nodiscard]] double inverse_p_ref() const noexcept { return inv_p_ref_; }  ///< 1/p_ref [1/Pa]
   [[nodiscard]] const std::vector<double>& stiffnesses() const noexcept { return k_; }
   [[nodiscard]] int sharpness() const noexcept { return p_; }  ///< p
 
  private:
-  std::vector<double> delta_, k_;
+  std::vector<double> delta_, k_, inv_delta_;
+  double inv_p_ref_ = 0.0;
   int p_ = 8;
 };
 
 /// The plant's prepared kernels (docs/pam-accuracy.md "Simulation speed"): the formulas of the
-/// functions above with their configuration-only factors computed once. Every kernel performs
-/// the plain function's floating-point operations in the same order, so its result is bit for
-/// bit the plain function's (the public functions call the kernels with freshly computed factors).
+/// functions above with their configuration-only factors computed once, a division by such a
+/// factor as a multiplication by its reciprocal (issue 35). The public functions call the
+/// kernels with freshly computed factors: one arithmetic for both.
 namespace kernel {
 
-/// Muscle products: π r0² l0, 3 k_v, force_scale π r0².
+/// Muscle products: π r0² l0, 3 k_v, force_scale π r0², a / (3 k_v).
 struct MuscleFactors {
-  double area_l0 = 0, three_kv = 0, scaled_area = 0;
+  double area_l0 = 0, three_kv = 0, scaled_area = 0, a_three_kv = 0;
 };
 [[nodiscard]] MuscleFactors muscle_factors(const MuscleConstants& c) noexcept;
 
@@ -117,7 +120,7 @@ inline double tondu_lopez_force(const MuscleConstants& c, const MuscleFactors& m
 inline double muscle_volume(const MuscleConstants& c, const MuscleFactors& m, double eps) noexcept {
   const double e = std::clamp(eps, 0.0, c.eps_max);
   const double s = 1.0 - c.kv * e;
-  return m.area_l0 * (1.0 + c.a * (1.0 - s * s * s) / m.three_kv - c.b * e);
+  return m.area_l0 * (1.0 + m.a_three_kv * (1.0 - s * s * s) - c.b * e);
 }
 inline double muscle_volume_slope(const MuscleConstants& c, const MuscleFactors& m, double eps) noexcept {
   if (eps <= 0.0 || eps >= c.eps_max) return 0.0;

@@ -94,8 +94,11 @@ class PamArmPlant final : public Plant {
     pam::kernel::FlowShape flow;
     pam::kernel::FlowShape leak_flow;  ///< a leak orifice's (PamPlantFault::Kind::Leak): b = 0.5, r_lam = 0.999
     pam::kernel::Opening open;
-    double spool_rate = 0.0;  ///< 2π · valve bandwidth [1/s]
-    double sqrt_temp = 1.0;   ///< sqrt(T0/T) of the ISO 6358 mass flow C ρ0 sqrt(T0/T)
+    double spool_rate = 0.0;            ///< 2π · valve bandwidth [1/s]
+    double sqrt_temp = 1.0;             ///< sqrt(T0/T) of the ISO 6358 mass flow C ρ0 sqrt(T0/T)
+    double rl0 = 0.0;                   ///< R / l0: the contraction per radian [1/rad]
+    double inv_vs = 0.0, inv_ve = 0.0;  ///< 1/ω_s and 1/v_ε of the joint friction [s/rad]
+    double inv_up = 0.0, inv_dn = 0.0;  ///< flow valve: 1/(u_max − u_centre), 1/(u_centre − u_min) [1/V]
   };
   /// A switched safety valve's flows into a joint's chambers (flow valves), added to the pressure
   /// rates dx[0], dx[1], from the line at p_line (absolute: atmosphere for vent).

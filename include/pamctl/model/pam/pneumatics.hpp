@@ -121,26 +121,27 @@ struct RegulatorSetpoints {
 }
 
 /// The plant's prepared kernels (docs/pam-accuracy.md "Simulation speed"): the formulas of the
-/// functions above with their configuration-only factors computed once. Every kernel performs
-/// the plain function's floating-point operations in the same order, so its result is bit for
-/// bit the plain function's (the public functions call the kernels with freshly computed factors).
+/// functions above with their configuration-only factors computed once, and a division by such a
+/// factor as a multiplication by its reciprocal (issue 35: within an ulp or two of the quotient).
+/// The public functions call the kernels with freshly computed factors: one arithmetic for both.
 namespace kernel {
 
-/// ISO 6358 flow-function constants: b, 1 − b, r_lam, φ(r_lam), 1 − r_lam.
+/// ISO 6358 flow-function constants: b, 1 − b, r_lam, φ(r_lam), 1 − r_lam, 1/(1 − b) and the
+/// laminar end's slope φ(r_lam)/(1 − r_lam) (multiplications where the plain formula divides).
 struct FlowShape {
-  double b = 0, omb = 1, r_lam = 0, phi_lam = 1, omr = 1;
+  double b = 0, omb = 1, r_lam = 0, phi_lam = 1, omr = 1, inv_omb = 1, lam_slope = 1;
 };
 [[nodiscard]] FlowShape flow_shape(double b, double r_lam) noexcept;
 
 inline double flow_sub(double x, const FlowShape& f) noexcept {
-  const double s = (x - f.b) / f.omb;
+  const double s = (x - f.b) * f.inv_omb;
   return std::sqrt(std::max(0.0, 1.0 - s * s));
 }
 inline double flow_function(double r, const FlowShape& f) noexcept {
   if (r <= f.b) return 1.0;
   if (r >= 1.0) return 0.0;
   if (r <= f.r_lam) return flow_sub(r, f);
-  return f.phi_lam * (1.0 - r) / f.omr;  // laminar end: linear to 0 (finite slope at r = 1)
+  return f.lam_slope * (1.0 - r);  // laminar end: linear to 0 (finite slope at r = 1)
 }
 /// iso6358_mass_flow() with scale = C ρ0 sqrt(T0/T).
 inline double mass_flow(double scale, double p_a, double p_b, const FlowShape& f) noexcept {
@@ -152,17 +153,20 @@ inline double mass_flow(double scale, double p_a, double p_b, const FlowShape& f
   return -scale * p_b * flow_function(p_a / p_b, f);
 }
 
-/// Metering-edge opening constants: dead band d, d + w, 2w, w/2, raw opening at ξ = 1.
+/// Metering-edge opening constants: dead band d, d + w, 2w, w/2, raw opening at ξ = 1, and the
+/// reciprocals of 2w and of that opening.
 struct Opening {
-  double db = 0, db_bl = 0, two_bl = 0, half_bl = 0, full = 1;
+  double db = 0, db_bl = 0, two_bl = 0, half_bl = 0, full = 1, inv_two_bl = 0, inv_full = 1;
 };
 [[nodiscard]] Opening opening(double dead_band, double blend) noexcept;
 inline double opening_raw(double x, const Opening& o) noexcept {
   if (x <= o.db) return 0.0;
-  if (x < o.db_bl) return (x - o.db) * (x - o.db) / o.two_bl;
+  if (x < o.db_bl) return (x - o.db) * (x - o.db) * o.inv_two_bl;
   return x - o.db - o.half_bl;
 }
-inline double valve_opening(double xi, const Opening& o) noexcept { return opening_raw(std::min(xi, 1.0), o) / o.full; }
+inline double valve_opening(double xi, const Opening& o) noexcept {
+  return opening_raw(std::min(xi, 1.0), o) * o.inv_full;
+}
 
 }  // namespace kernel
 

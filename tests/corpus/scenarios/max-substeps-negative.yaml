@@ -1,0 +1,3 @@
+simulation:
+  substeps: 1
+  max_substeps: -3
