@@ -1,6 +1,7 @@
 #include "pamctl/report/plot.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -61,15 +62,50 @@ std::string numeric_log_columns(const std::string& script, std::size_t dof) {
   return out;
 }
 
+namespace {
+
+/// The work of a script for balancing the shares: its bytes (data blocks and commands) and a
+/// figure file's worth per output (pngcairo and svg set-up and rendering; measured on the
+/// reproduction's figures: a 900 px figure ≈ 60 kB of data block text).
+std::size_t script_work(const std::string& script) {
+  std::size_t outputs = 0;
+  for (std::size_t p = script.find("set output"); p != std::string::npos; p = script.find("set output", p + 1))
+    ++outputs;
+  return script.size() + 60000 * outputs;
+}
+
+}  // namespace
+
 void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir, unsigned jobs,
                           const std::function<void()>& done) {
-  parallel_for(scripts.size(), std::max(1u, jobs), [&](std::size_t i, unsigned id) {
+  if (scripts.empty()) return;
+  const std::size_t workers = std::min<std::size_t>(std::max(1u, jobs), scripts.size());
+  // The largest scripts first, each to the share with the least work so far; a share keeps the
+  // scripts' order.
+  std::vector<std::size_t> order(scripts.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<std::size_t> work(scripts.size());
+  for (std::size_t i = 0; i < scripts.size(); ++i) work[i] = script_work(scripts[i]);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return work[a] > work[b]; });
+  std::vector<std::vector<std::size_t>> share(workers);
+  std::vector<std::size_t> load(workers, 0);
+  for (const std::size_t i : order) {
+    const auto w = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    share[w].push_back(i);
+    load[w] += work[i];
+  }
+  static std::atomic<unsigned> next_dir{0};  // a work folder per process, also across concurrent calls
+  parallel_for(workers, static_cast<unsigned>(workers), [&](std::size_t w, unsigned) {
     try {
-      const auto sub = work_dir / (".gp" + std::to_string(id));
+      std::sort(share[w].begin(), share[w].end());
+      std::string text;
+      for (const std::size_t i : share[w]) text += scripts[i] + "\nreset session\n";
+      const auto sub = work_dir / (".gp" + std::to_string(next_dir++));
       std::filesystem::create_directories(sub);
-      run_gnuplot(scripts[i], sub);
+      run_gnuplot(text, sub);
       std::filesystem::remove_all(sub);
-      if (done) done();
+      if (done)
+        for (std::size_t k = 0; k < share[w].size(); ++k) done();
     } catch (const Interrupted&) {
       throw;
     } catch (const std::exception& e) {
@@ -255,11 +291,10 @@ std::vector<std::filesystem::path> plot_run(const RunPlotSpec& s) {
   return p.outputs;
 }
 
-std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& csv,
-                                                   const std::filesystem::path& out_dir,
-                                                   const std::vector<std::string>& names, const std::string& title,
-                                                   const std::string& stem, bool svg) {
-  std::vector<std::filesystem::path> written;
+PlotScript membership_plot_script(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                  const std::vector<std::string>& names, const std::string& title,
+                                  const std::string& stem, bool svg) {
+  PlotScript ps;
   std::ostringstream g;
   g << "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'sliding surface s_j [rad/s]'\n"
     << "set ylabel 'membership {/Symbol m}(s_j) [-]'\nset yrange [-0.05:1.05]\n";
@@ -274,16 +309,24 @@ std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& 
       g << (i ? ", " : "") << gnuplot_quote(csv) << " using 's':'" << names[i] << "' with lines lw 2 title '"
         << names[i] << "'";
     g << "\nunset output\n";
-    written.push_back(path);
+    ps.outputs.push_back(path);
   }
-  run_gnuplot(g.str(), out_dir);
-  return written;
+  ps.text = g.str();
+  return ps;
 }
 
-std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
-                                                 const std::vector<std::string>& outputs, const std::string& title,
-                                                 bool svg) {
-  std::vector<std::filesystem::path> written;
+std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& csv,
+                                                   const std::filesystem::path& out_dir,
+                                                   const std::vector<std::string>& names, const std::string& title,
+                                                   const std::string& stem, bool svg) {
+  const PlotScript ps = membership_plot_script(csv, out_dir, names, title, stem, svg);
+  run_gnuplot(ps.text, out_dir);
+  return ps.outputs;
+}
+
+PlotScript surfaces_plot_script(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                const std::vector<std::string>& outputs, const std::string& title, bool svg) {
+  PlotScript ps;
   std::ostringstream g;
   g << "set datafile separator ','\nset xlabel 's_1 [rad/s]'\nset ylabel 's_2 [rad/s]'\n"
     << "set view 60,30\nset pm3d at s\nset palette rgb 33,13,10\nunset key\nset hidden3d\n";
@@ -306,11 +349,19 @@ std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& cs
         << gnuplot_quote(title + ": adapted " + out + "(s)") << " noenhanced\nset zlabel " << gnuplot_quote(hat + unit)
         << " rotate noenhanced\n"
         << "splot " << gnuplot_quote(csv) << " using 's1':'s2':'" << out << "' with pm3d\nunset output\n";
-      written.push_back(path);
+      ps.outputs.push_back(path);
     }
   }
-  run_gnuplot(g.str(), out_dir);
-  return written;
+  ps.text = g.str();
+  return ps;
+}
+
+std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                                 const std::vector<std::string>& outputs, const std::string& title,
+                                                 bool svg) {
+  const PlotScript ps = surfaces_plot_script(csv, out_dir, outputs, title, svg);
+  run_gnuplot(ps.text, out_dir);
+  return ps.outputs;
 }
 
 }  // namespace pamctl

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -203,24 +204,27 @@ PaperRuns run_paper_study(const fs::path& root, const ReproduceOptions& opt, con
     for (const auto& sc : scs) jobs.push_back({ref, &sc, {}});
   const Scenario lit = reproduce_detail::literal_scenario();
   if (opt.progress) opt.progress->begin("reproduce: simulations", static_cast<double>(jobs.size() + 1), "runs");
-  parallel_for(jobs.size(), std::max(1u, std::min(4u, std::thread::hardware_concurrency())),
-               [&](std::size_t i, unsigned) {
-                 const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
-                 // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
-                 // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
-                 jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
-                 if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
-               });
+  // The paper-literal run (it diverges, the shortest) last, on the cores with the others.
+  parallel_for(
+      jobs.size() + 1, std::max(1u, std::min(4u, std::thread::hardware_concurrency())), [&](std::size_t i, unsigned) {
+        if (i == jobs.size()) {
+          out.literal =
+              run_scenario_in(lit, root / "runs" / "paper-steps" / reproduce_detail::literal_run_label(), no_plots);
+          if (opt.progress) opt.progress->advance("paper-literal EAFSMC");
+          return;
+        }
+        const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
+        // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
+        // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
+        jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
+        if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
+      });
+  if (opt.progress) opt.progress->end();
   for (auto& j : jobs) {
     auto& rows = j.ref == "paper-steps" ? res.steps : res.ellipse;
     auto& outs = j.ref == "paper-steps" ? out.steps : out.ellipse;
     rows.push_back(make_row(*j.sc, j.ref, j.out, late_from_of(j.ref == "paper-steps" ? steps : ellipse)));
     outs[j.sc->label] = std::move(j.out);
-  }
-  out.literal = run_scenario_in(lit, root / "runs" / "paper-steps" / reproduce_detail::literal_run_label(), no_plots);
-  if (opt.progress) {
-    opt.progress->advance("paper-literal EAFSMC");
-    opt.progress->end();
   }
   return out;
 }
@@ -325,27 +329,48 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
   write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
+
+  // ---- figures of the paper study: one gnuplot draws them while the rig studies run on the
+  // cores (it waits on the child most of the time); the studies' own figures after them.
+  const fs::path F = root / "figures";
+  fs::create_directories(F);
+  const reproduce_detail::FigureRuns fr{root, &scs, &res, &runs.steps, &runs.ellipse, &ellipse, {}};
+  std::future<double> paper_figures;  // its drawing time [s]
+  std::vector<fs::path> figs;
+  if (opt.figures)
+    paper_figures = std::async(std::launch::async, [&fr, &figs] {
+      const auto t = clock::now();
+      figs = reproduce_detail::draw_figures(fr, 1, nullptr);
+      return std::chrono::duration<double>(clock::now() - t).count();
+    });
   if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
   const auto campaign = robustness_campaign(root, opt, res);
   const auto faults = fault_campaign(root, opt, res);
   if (res.noise || campaign)
     res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
                                          res.campaign_tolerance);
-
-  // ---- figures
-  const auto t1 = clock::now();
-  std::vector<fs::path> figs;
-  const fs::path F = root / "figures";
-  fs::create_directories(F);
   if (opt.figures) {
-    reproduce_detail::FigureRuns fr{root, &scs, &res, &runs.steps, &runs.ellipse, &ellipse, {}};
-    if (res.noise) fr.extra.push_back(noise_robustness_plot_script(*res.noise, F));
+    const auto t1 = clock::now();
+    std::vector<PlotScript> extra;
+    if (res.noise) extra.push_back(noise_robustness_plot_script(*res.noise, F));
     if (campaign)
-      fr.extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
-                                              reproduce_detail::kRobustnessFigurePrefix));
-    figs = reproduce_detail::draw_figures(fr, opt.progress);
+      extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
+                                           reproduce_detail::kRobustnessFigurePrefix));
+    std::vector<std::string> texts;
+    for (const auto& ps : extra) texts.push_back(ps.text);
+    if (opt.progress)
+      opt.progress->begin("reproduce: figures", static_cast<double>(texts.size() + 1), "figure scripts");
+    run_gnuplot_parallel(texts, F, std::max(2u, std::thread::hardware_concurrency()), [&] {
+      if (opt.progress) opt.progress->advance();
+    });
+    const double paper_s = paper_figures.get();
+    if (opt.progress) {
+      opt.progress->advance("the paper study's figures");
+      opt.progress->end();
+    }
+    for (const auto& ps : extra) figs.insert(figs.end(), ps.outputs.begin(), ps.outputs.end());
+    res.figures_s = paper_s + std::chrono::duration<double>(clock::now() - t1).count();
   }
-  res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
 
   write_report(root, opt, res, steps, runs, campaign, faults, figs, F);
   for (const auto& e : fs::recursive_directory_iterator(root))

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "pamctl/report/plot.hpp"
 #include "pamctl/study/campaign.hpp"
 #include "pamctl/study/reproduce.hpp"
 #include "pamctl/study/reproduction_report.hpp"
@@ -55,8 +56,14 @@ struct FigureRuns {
   std::vector<PlotScript> extra;                               ///< more figures (the noise study's), drawn alongside
 };
 
-/// Draws every figure of the report into root/figures (PNG and SVG); returns the files drawn.
-std::vector<std::filesystem::path> draw_figures(const FigureRuns& runs, Progress* progress);
+/// The scripts of Figures 4–7 and 9–13 and the overlays (their data in them, thinned to the
+/// figures' pixel columns), each with the files it draws into root/figures.
+std::vector<PlotScript> paper_figure_scripts(const FigureRuns& runs);
+
+/// Draws every figure of the report into root/figures (PNG and SVG): paper_figure_scripts, Figure 8
+/// and the adapted surfaces, and runs.extra, on up to `workers` gnuplot processes; returns the
+/// files drawn.
+std::vector<std::filesystem::path> draw_figures(const FigureRuns& runs, unsigned workers, Progress* progress);
 
 /// The report's figures in the paper's order (Figure 8 after 7), then the ones the paper does
 /// not have; `eafsmc` is the adapted EAFSMC of paper-steps (its adapted estimates are figures).

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "controller_figures.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/fdi/summary_json.hpp"
 #include "pamctl/fuzzy/export.hpp"
@@ -112,12 +113,12 @@ void write_text_file_atomic(const std::filesystem::path& p, const std::string& t
   std::filesystem::rename(tmp, p);
 }
 
-std::vector<std::filesystem::path> write_controller_figures(const Controller& ctrl, const std::filesystem::path& dir,
-                                                            const std::string& title, bool svg) {
+std::vector<PlotScript> controller_figure_scripts(const Controller& ctrl, const std::filesystem::path& dir,
+                                                  const std::string& title, bool svg) {
   const auto memberships = introspect(ctrl).membership_figures();
   const auto outs = ctrl.dof() == 2 ? introspect(ctrl).adapted_surface_names() : std::vector<std::string>{};
-  std::vector<std::filesystem::path> written;
-  if (memberships.empty() && outs.empty()) return written;
+  std::vector<PlotScript> scripts;
+  if (memberships.empty() && outs.empty()) return scripts;
   const auto plots = dir / "plots";
   std::filesystem::create_directories(plots);
   // Membership functions (EAFSMC: Figure 8, the grid system and the single-input systems).
@@ -141,11 +142,10 @@ std::vector<std::filesystem::path> write_controller_figures(const Controller& ct
   };
   for (const auto& m : memberships) {
     const auto names = mf_csv(*m.partition, m.stem + ".csv");
-    for (auto& p : plot_membership(dir / (m.stem + ".csv"), plots, names, m.title, m.stem, svg))
-      written.push_back(std::move(p));
+    scripts.push_back(membership_plot_script(dir / (m.stem + ".csv"), plots, names, m.title, m.stem, svg));
   }
   // Adapted estimates (EAFSMC: F̂_j(s), b̂_jk(s)) over the (s1, s2) plane (2-joint controllers).
-  if (outs.empty()) return written;
+  if (outs.empty()) return scripts;
   {
     std::ofstream f(dir / "surfaces.csv");
     f << "s1,s2";
@@ -165,7 +165,17 @@ std::vector<std::filesystem::path> write_controller_figures(const Controller& ct
     }
     if (!f) throw std::runtime_error("cannot write surfaces.csv");
   }
-  for (auto& p : plot_surfaces(dir / "surfaces.csv", plots, outs, title, svg)) written.push_back(std::move(p));
+  scripts.push_back(surfaces_plot_script(dir / "surfaces.csv", plots, outs, title, svg));
+  return scripts;
+}
+
+std::vector<std::filesystem::path> write_controller_figures(const Controller& ctrl, const std::filesystem::path& dir,
+                                                            const std::string& title, bool svg) {
+  std::vector<std::filesystem::path> written;
+  for (const PlotScript& ps : controller_figure_scripts(ctrl, dir, title, svg)) {
+    run_gnuplot(ps.text, dir / "plots");
+    written.insert(written.end(), ps.outputs.begin(), ps.outputs.end());
+  }
   return written;
 }
 

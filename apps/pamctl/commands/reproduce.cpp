@@ -54,8 +54,10 @@ int reproduce(const ReproduceArgs& a) {
     std::printf("fault campaign: %.3f s (%zu runs; fault_campaign_faults.csv, fault_campaign.md)\n", r.fault_s,
                 r.fault_rows.size());
   if (opt.paper)
-    std::printf("\nreproduction: %.3f s without figures (simulations, metrics, data), %.3f s figures, %.3f s total\n",
-                r.compute_s, r.figures_s, wall);
+    std::printf(
+        "\nreproduction: %.3f s paper study (simulations, metrics, data), %.3f s figures (the paper study's drawn "
+        "alongside the rig studies), %.3f s total\n",
+        r.compute_s, r.figures_s, wall);
   else
     std::printf("%.3f s figures, %.3f s total\n", r.figures_s, wall);
   std::printf("report: %s and %s (%zu files)\n", (dir / "report.md").c_str(), (dir / "report.html").c_str(),

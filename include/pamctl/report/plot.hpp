@@ -72,6 +72,11 @@ std::vector<std::filesystem::path> plot_membership(const std::filesystem::path& 
                                                    const std::vector<std::string>& names, const std::string& title,
                                                    const std::string& stem, bool svg);
 
+/// The script plot_membership runs (its outputs in out_dir).
+PlotScript membership_plot_script(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                  const std::vector<std::string>& names, const std::string& title,
+                                  const std::string& stem, bool svg);
+
 /// Adapted estimates over the (s1, s2) plane, from a CSV with columns s1, s2, <outputs>
 /// written row by row on a grid (blank line between s1 values): one heat-map surface each.
 std::vector<std::filesystem::path> plot_surfaces(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
@@ -89,13 +94,20 @@ void run_gnuplot(const std::string& script, const std::filesystem::path& work_di
 /// scripts whose data files are logs written by the simulator.
 std::string numeric_log_columns(const std::string& script, std::size_t dof);
 
-/// Runs several independent gnuplot scripts concurrently (one process each, up to `jobs`);
-/// `done` (if set) is called after each script, from the worker threads. An interrupt stops
-/// the running gnuplot processes and throws Interrupted.
+/// Runs several independent gnuplot scripts on up to `jobs` gnuplot processes at once, each
+/// drawing its share of them one after the other (`reset session` between two: each script
+/// draws as in a process of its own; a process's start-up and font set-up cost once per share),
+/// the shares balanced by an estimate of their work (data bytes, figure files). `done` (if set)
+/// is called for each script once its process has ended, from the worker threads. An interrupt
+/// stops the running gnuplot processes and throws Interrupted.
 void run_gnuplot_parallel(const std::vector<std::string>& scripts, const std::filesystem::path& work_dir,
                           unsigned jobs = 2, const std::function<void()>& done = {});
 
 /// True when a gnuplot executable is on PATH.
 bool gnuplot_available();
+
+/// The script plot_surfaces runs (reads the header of the log.csv beside `csv` for the input's unit).
+PlotScript surfaces_plot_script(const std::filesystem::path& csv, const std::filesystem::path& out_dir,
+                                const std::vector<std::string>& outputs, const std::string& title, bool svg);
 
 }  // namespace pamctl
