@@ -119,8 +119,19 @@ NoiseRobustnessResult run_noise_robustness(const NoiseRobustnessOptions& opt) {
   res.runs.resize(n);
   if (opt.progress) opt.progress->begin("reproduce: noise robustness", static_cast<double>(n), "runs");
   res.threads = opt.threads ? opt.threads : std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  // The longest runs first (the sinusoid's 60 s before the steps' 20 s), so that the pool's last
+  // runs are short ones and no core waits long at the end; each result at its own index.
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto simulated = [&](std::size_t i) {
+    const std::string& ref = res.references[(i / res.sigma_counts.size()) % res.references.size()];
+    return ref == "sinusoid" ? res.sinusoid_duration : res.steps_duration;
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return simulated(a) > simulated(b); });
   try {
-    parallel_for(n, res.threads, [&](std::size_t i, unsigned) {
+    parallel_for(n, res.threads, [&](std::size_t o, unsigned) {
+      const std::size_t i = order[o];
       const std::size_t k = i % res.sigma_counts.size(), cr = i / res.sigma_counts.size();
       const std::string& c = res.controllers[cr / res.references.size()];
       const std::string& ref = res.references[cr % res.references.size()];

@@ -42,9 +42,11 @@ Signal signal(std::size_t n = 20001) {
 
 std::vector<std::size_t> all_rows(std::size_t n) { return every_nth_row(n, 1); }
 
-/// The column of x over [x0, x1] split into `columns`, as decimate_line defines it.
+/// The column of x over [x0, x1] split into `columns`, as decimate_line computes it (columns per
+/// unit of x, then the offset times that: the same rounding at a column's edge).
 std::size_t column_of(double x, double x0, double x1, std::size_t columns) {
-  return std::min(columns - 1, static_cast<std::size_t>((x - x0) * static_cast<double>(columns) / (x1 - x0)));
+  const double per = static_cast<double>(columns) / (x1 - x0);
+  return std::min(columns - 1, static_cast<std::size_t>((x - x0) * per));
 }
 
 }  // namespace

@@ -757,7 +757,8 @@ TEST(ReproduceCli, PrintsWhereTheReportIsAndTheTiming) {
   while (std::fgets(buf, sizeof buf, p)) out += buf;
   const int st = pclose(p);
   ASSERT_EQ(WEXITSTATUS(st), 0) << out;
-  EXPECT_NE(out.find("s without figures"), std::string::npos) << out;
+  EXPECT_NE(out.find("s paper study (simulations, metrics, data)"), std::string::npos) << out;
+  EXPECT_NE(out.find("s total"), std::string::npos) << out;
   EXPECT_NE(out.find((dir / "report.md").string()), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "report.html"));
   EXPECT_FALSE(fs::exists(dir / "noise_robustness.csv"));  // --no-noise
