@@ -65,13 +65,13 @@ std::string numeric_log_columns(const std::string& script, std::size_t dof) {
 namespace {
 
 /// The work of a script for balancing the shares: its bytes (data blocks and commands) and a
-/// figure file's worth per output (pngcairo and svg set-up and rendering; measured on the
-/// reproduction's figures: a 900 px figure ≈ 60 kB of data block text).
+/// figure file's worth per terminal it sets (measured on the reproduction's scripts: gnuplot
+/// reads data blocks at ≈ 14 MB/s and draws a figure file in ≈ 20–200 ms: ≈ 1 MB of block text).
 std::size_t script_work(const std::string& script) {
-  std::size_t outputs = 0;
-  for (std::size_t p = script.find("set output"); p != std::string::npos; p = script.find("set output", p + 1))
-    ++outputs;
-  return script.size() + 60000 * outputs;
+  std::size_t files = 0;
+  for (std::size_t p = script.find("set terminal"); p != std::string::npos; p = script.find("set terminal", p + 1))
+    ++files;
+  return script.size() + 1000000 * files;
 }
 
 }  // namespace
