@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <map>
 #include <sstream>
@@ -302,6 +303,48 @@ void write_report(const fs::path& root, const ReproduceOptions& opt, ReproduceRe
   write_text_file(root / "report.html", markdown_to_html(md, root, "pamctl reproduction"));
 }
 
+/// Figures drawn while the rig studies run: each job on a thread of its own (it mostly waits on
+/// its gnuplot), started as soon as its data is there.
+class FigureJobs {
+ public:
+  explicit FigureJobs(fs::path dir) : dir_(std::move(dir)) {}
+  void draw(std::function<std::vector<fs::path>()> job) {
+    jobs_.push_back(std::async(std::launch::async, [job = std::move(job)] {
+      const auto t = std::chrono::steady_clock::now();
+      std::vector<fs::path> files = job();
+      return std::pair(std::move(files), std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+    }));
+  }
+  /// A self-contained script (its data inline).
+  void draw(PlotScript ps) {
+    draw([dir = dir_, ps = std::move(ps)] {
+      run_gnuplot_parallel({ps.text}, dir, 1);
+      return ps.outputs;
+    });
+  }
+  /// Waits for every job (one progress unit each); returns the files drawn and puts the jobs'
+  /// drawing times, summed, into `seconds` (they overlap the studies and each other).
+  std::vector<fs::path> wait(Progress* progress, double& seconds) {
+    std::vector<fs::path> files;
+    if (jobs_.empty()) return files;
+    if (progress) progress->begin("reproduce: figures", static_cast<double>(jobs_.size()), "figure sets");
+    seconds = 0;
+    for (auto& j : jobs_) {
+      auto [f, s] = j.get();
+      files.insert(files.end(), f.begin(), f.end());
+      seconds += s;
+      if (progress) progress->advance();
+    }
+    jobs_.clear();
+    if (progress) progress->end();
+    return files;
+  }
+
+ private:
+  fs::path dir_;
+  std::vector<std::future<std::pair<std::vector<fs::path>, double>>> jobs_;  // after dir_: joined first
+};
+
 }  // namespace
 
 ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
@@ -330,47 +373,26 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
 
-  // ---- figures of the paper study: one gnuplot draws them while the rig studies run on the
-  // cores (it waits on the child most of the time); the studies' own figures after them.
+  // ---- figures: each set drawn by a gnuplot of its own as soon as its data is there, while
+  // the rig studies run on the cores; the last study's end waits only for what is left.
   const fs::path F = root / "figures";
   fs::create_directories(F);
   const reproduce_detail::FigureRuns fr{root, &scs, &res, &runs.steps, &runs.ellipse, &ellipse, {}};
-  std::future<double> paper_figures;  // its drawing time [s]
-  std::vector<fs::path> figs;
-  if (opt.figures)
-    paper_figures = std::async(std::launch::async, [&fr, &figs] {
-      const auto t = clock::now();
-      figs = reproduce_detail::draw_figures(fr, 1, nullptr);
-      return std::chrono::duration<double>(clock::now() - t).count();
-    });
-  if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
+  FigureJobs drawing(F);
+  if (opt.figures) drawing.draw([&fr] { return reproduce_detail::draw_figures(fr, 1, nullptr); });
+  if (opt.noise_robustness) {
+    const NoiseRobustnessResult& n = noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
+    if (opt.figures) drawing.draw(noise_robustness_plot_script(n, F));
+  }
   const auto campaign = robustness_campaign(root, opt, res);
+  if (campaign && opt.figures)
+    drawing.draw(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
+                                      reproduce_detail::kRobustnessFigurePrefix));
   const auto faults = fault_campaign(root, opt, res);
   if (res.noise || campaign)
     res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
                                          res.campaign_tolerance);
-  if (opt.figures) {
-    const auto t1 = clock::now();
-    std::vector<PlotScript> extra;
-    if (res.noise) extra.push_back(noise_robustness_plot_script(*res.noise, F));
-    if (campaign)
-      extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
-                                           reproduce_detail::kRobustnessFigurePrefix));
-    std::vector<std::string> texts;
-    for (const auto& ps : extra) texts.push_back(ps.text);
-    if (opt.progress)
-      opt.progress->begin("reproduce: figures", static_cast<double>(texts.size() + 1), "figure scripts");
-    run_gnuplot_parallel(texts, F, std::max(2u, std::thread::hardware_concurrency()), [&] {
-      if (opt.progress) opt.progress->advance();
-    });
-    const double paper_s = paper_figures.get();
-    if (opt.progress) {
-      opt.progress->advance("the paper study's figures");
-      opt.progress->end();
-    }
-    for (const auto& ps : extra) figs.insert(figs.end(), ps.outputs.begin(), ps.outputs.end());
-    res.figures_s = paper_s + std::chrono::duration<double>(clock::now() - t1).count();
-  }
+  const std::vector<fs::path> figs = drawing.wait(opt.progress, res.figures_s);
 
   write_report(root, opt, res, steps, runs, campaign, faults, figs, F);
   for (const auto& e : fs::recursive_directory_iterator(root))

@@ -55,8 +55,8 @@ int reproduce(const ReproduceArgs& a) {
                 r.fault_rows.size());
   if (opt.paper)
     std::printf(
-        "\nreproduction: %.3f s paper study (simulations, metrics, data), %.3f s figures (the paper study's drawn "
-        "alongside the rig studies), %.3f s total\n",
+        "\nreproduction: %.3f s paper study (simulations, metrics, data), %.3f s figures (drawn alongside the rig "
+        "studies), %.3f s total\n",
         r.compute_s, r.figures_s, wall);
   else
     std::printf("%.3f s figures, %.3f s total\n", r.figures_s, wall);
