@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -203,24 +205,27 @@ PaperRuns run_paper_study(const fs::path& root, const ReproduceOptions& opt, con
     for (const auto& sc : scs) jobs.push_back({ref, &sc, {}});
   const Scenario lit = reproduce_detail::literal_scenario();
   if (opt.progress) opt.progress->begin("reproduce: simulations", static_cast<double>(jobs.size() + 1), "runs");
-  parallel_for(jobs.size(), std::max(1u, std::min(4u, std::thread::hardware_concurrency())),
-               [&](std::size_t i, unsigned) {
-                 const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
-                 // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
-                 // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
-                 jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
-                 if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
-               });
+  // The paper-literal run (it diverges, the shortest) last, on the cores with the others.
+  parallel_for(
+      jobs.size() + 1, std::max(1u, std::min(4u, std::thread::hardware_concurrency())), [&](std::size_t i, unsigned) {
+        if (i == jobs.size()) {
+          out.literal =
+              run_scenario_in(lit, root / "runs" / "paper-steps" / reproduce_detail::literal_run_label(), no_plots);
+          if (opt.progress) opt.progress->advance("paper-literal EAFSMC");
+          return;
+        }
+        const Scenario s = study_scenario(jobs[i].ref, *jobs[i].sc);
+        // Every EAFSMC run with its V_j columns gets the a-posteriori Lyapunov check, as
+        // `pamctl run` of its config.yaml does, so re-running that config gives the same log.
+        jobs[i].out = run_scenario_in(s, root / "runs" / jobs[i].ref / jobs[i].sc->label, no_plots);
+        if (opt.progress) opt.progress->advance(jobs[i].sc->label + " on " + jobs[i].ref);
+      });
+  if (opt.progress) opt.progress->end();
   for (auto& j : jobs) {
     auto& rows = j.ref == "paper-steps" ? res.steps : res.ellipse;
     auto& outs = j.ref == "paper-steps" ? out.steps : out.ellipse;
     rows.push_back(make_row(*j.sc, j.ref, j.out, late_from_of(j.ref == "paper-steps" ? steps : ellipse)));
     outs[j.sc->label] = std::move(j.out);
-  }
-  out.literal = run_scenario_in(lit, root / "runs" / "paper-steps" / reproduce_detail::literal_run_label(), no_plots);
-  if (opt.progress) {
-    opt.progress->advance("paper-literal EAFSMC");
-    opt.progress->end();
   }
   return out;
 }
@@ -298,6 +303,48 @@ void write_report(const fs::path& root, const ReproduceOptions& opt, ReproduceRe
   write_text_file(root / "report.html", markdown_to_html(md, root, "pamctl reproduction"));
 }
 
+/// Figures drawn while the rig studies run: each job on a thread of its own (it mostly waits on
+/// its gnuplot), started as soon as its data is there.
+class FigureJobs {
+ public:
+  explicit FigureJobs(fs::path dir) : dir_(std::move(dir)) {}
+  void draw(std::function<std::vector<fs::path>()> job) {
+    jobs_.push_back(std::async(std::launch::async, [job = std::move(job)] {
+      const auto t = std::chrono::steady_clock::now();
+      std::vector<fs::path> files = job();
+      return std::pair(std::move(files), std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+    }));
+  }
+  /// A self-contained script (its data inline).
+  void draw(PlotScript ps) {
+    draw([dir = dir_, ps = std::move(ps)] {
+      run_gnuplot_parallel({ps.text}, dir, 1);
+      return ps.outputs;
+    });
+  }
+  /// Waits for every job (one progress unit each); returns the files drawn and puts the jobs'
+  /// drawing times, summed, into `seconds` (they overlap the studies and each other).
+  std::vector<fs::path> wait(Progress* progress, double& seconds) {
+    std::vector<fs::path> files;
+    if (jobs_.empty()) return files;
+    if (progress) progress->begin("reproduce: figures", static_cast<double>(jobs_.size()), "figure sets");
+    seconds = 0;
+    for (auto& j : jobs_) {
+      auto [f, s] = j.get();
+      files.insert(files.end(), f.begin(), f.end());
+      seconds += s;
+      if (progress) progress->advance();
+    }
+    jobs_.clear();
+    if (progress) progress->end();
+    return files;
+  }
+
+ private:
+  fs::path dir_;
+  std::vector<std::future<std::pair<std::vector<fs::path>, double>>> jobs_;  // after dir_: joined first
+};
+
 }  // namespace
 
 ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
@@ -325,27 +372,27 @@ ReproduceResult reproduce(const fs::path& dir, const ReproduceOptions& opt) {
   write_text_file(root / "table2-ellipse.md", table2_markdown(res.ellipse));
   write_text_file(root / "table2.csv", table2_csv(res.steps, res.ellipse));
   res.compute_s = std::chrono::duration<double>(clock::now() - t0).count();
-  if (opt.noise_robustness) (void)noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
+
+  // ---- figures: each set drawn by a gnuplot of its own as soon as its data is there, while
+  // the rig studies run on the cores; the last study's end waits only for what is left.
+  const fs::path F = root / "figures";
+  fs::create_directories(F);
+  const reproduce_detail::FigureRuns fr{root, &scs, &res, &runs.steps, &runs.ellipse, &ellipse, {}};
+  FigureJobs drawing(F);
+  if (opt.figures) drawing.draw([&fr] { return reproduce_detail::draw_figures(fr, 1, nullptr); });
+  if (opt.noise_robustness) {
+    const NoiseRobustnessResult& n = noise_study(root, opt, res);  // its own time (NoiseRobustnessResult::wall_s)
+    if (opt.figures) drawing.draw(noise_robustness_plot_script(n, F));
+  }
   const auto campaign = robustness_campaign(root, opt, res);
+  if (campaign && opt.figures)
+    drawing.draw(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
+                                      reproduce_detail::kRobustnessFigurePrefix));
   const auto faults = fault_campaign(root, opt, res);
   if (res.noise || campaign)
     res.rig_claims = evaluate_rig_claims(res.noise ? &*res.noise : nullptr, res.campaign_rows, res.campaign_stats,
                                          res.campaign_tolerance);
-
-  // ---- figures
-  const auto t1 = clock::now();
-  std::vector<fs::path> figs;
-  const fs::path F = root / "figures";
-  fs::create_directories(F);
-  if (opt.figures) {
-    reproduce_detail::FigureRuns fr{root, &scs, &res, &runs.steps, &runs.ellipse, &ellipse, {}};
-    if (res.noise) fr.extra.push_back(noise_robustness_plot_script(*res.noise, F));
-    if (campaign)
-      fr.extra.push_back(campaign_plot_script(campaign->campaign, campaign->rows, campaign->stats, F,
-                                              reproduce_detail::kRobustnessFigurePrefix));
-    figs = reproduce_detail::draw_figures(fr, opt.progress);
-  }
-  res.figures_s = std::chrono::duration<double>(clock::now() - t1).count();
+  const std::vector<fs::path> figs = drawing.wait(opt.progress, res.figures_s);
 
   write_report(root, opt, res, steps, runs, campaign, faults, figs, F);
   for (const auto& e : fs::recursive_directory_iterator(root))
