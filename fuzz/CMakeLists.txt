@@ -125,7 +125,8 @@ target_link_libraries(fuzz_scope_log PRIVATE pamctl_fuzz_lib)
 # src/study/ alone: they read and draw, never simulate).
 set(PAMCTL_FUZZ_CAMPAIGN_SOURCES ${PAMCTL_FUZZ_ROOT}/src/study/campaign_file.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign_limits.cpp
     ${PAMCTL_FUZZ_ROOT}/src/study/campaign_sampling.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign_rows.cpp
-    ${PAMCTL_FUZZ_ROOT}/src/study/campaign_faults.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign_rows_fdi.cpp)
+    ${PAMCTL_FUZZ_ROOT}/src/study/campaign_faults.cpp ${PAMCTL_FUZZ_ROOT}/src/study/campaign_rows_fdi.cpp
+    ${PAMCTL_FUZZ_ROOT}/src/study/campaign_check.cpp ${PAMCTL_FUZZ_ROOT}/src/parallel.cpp)
 add_executable(fuzz_campaign ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_campaign.cpp ${PAMCTL_FUZZ_CAMPAIGN_SOURCES})
 target_compile_options(fuzz_campaign PRIVATE ${PAMCTL_FUZZ_FLAGS})
 target_link_options(fuzz_campaign PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -36,12 +36,30 @@ std::string recv_text(const MPI_Status& st) {
   return s;
 }
 
+// Waits for `req` without spinning. Open MPI's blocking calls poll at full speed: a rank waiting
+// in MPI_Bcast, MPI_Recv or MPI_Finalize takes a core from the ranks still working (on a 2-core
+// machine, from rank 0's check or its worker). Back-off from 20 µs to 1 ms.
+void wait_asleep(MPI_Request& req) {
+  auto pause = std::chrono::microseconds(20);
+  for (int done = 0;;) {
+    MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    std::this_thread::sleep_for(pause);
+    pause = std::min(2 * pause, std::chrono::microseconds(1000));
+  }
+}
+
 // The campaign as one broadcast: four length-prefixed strings (empty: nothing to run).
 void broadcast(std::string& blob) {
   std::uint64_t n = blob.size();
-  MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  MPI_Request req = MPI_REQUEST_NULL;
+  MPI_Ibcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD, &req);
+  wait_asleep(req);
   blob.resize(n);
-  if (n) MPI_Bcast(blob.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (n) {
+    MPI_Ibcast(blob.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD, &req);
+    wait_asleep(req);
+  }
 }
 
 std::string pack(const std::vector<std::string>& parts) {
@@ -61,13 +79,38 @@ std::vector<std::string> unpack(const std::string& b) {
   return out;
 }
 
+// Indices handed to a worker rank ahead of its rows: it starts its next run as soon as it has
+// sent a row, without waiting for the dispatcher to wake up and answer (the answer is for the run
+// after). 180 rig runs on 2 ranks, scripts/campaign-efficiency.sh: see docs/campaigns.md.
+constexpr int kAhead = 2;
+
+// Waits for the next message from `source` without spinning (as wait_asleep).
+MPI_Status wait_message(int source) {
+  auto pause = std::chrono::microseconds(20);
+  for (;;) {
+    int flag = 0;
+    MPI_Status st;
+    MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+    if (flag) return st;
+    std::this_thread::sleep_for(pause);
+    pause = std::min(2 * pause, std::chrono::microseconds(1000));
+  }
+}
+
 }  // namespace
 
 Session::Session(int* argc, char*** argv) {
   int provided = 0;
   MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
 }
-Session::~Session() { MPI_Finalize(); }
+Session::~Session() {
+  // Every rank waits for the others asleep (a rank done early would otherwise spin in
+  // MPI_Finalize while rank 0 still runs and writes the result), then finalizes.
+  MPI_Request req = MPI_REQUEST_NULL;
+  MPI_Ibarrier(MPI_COMM_WORLD, &req);
+  wait_asleep(req);
+  MPI_Finalize();
+}
 
 int rank() {
   int r = 0;
@@ -88,16 +131,19 @@ int worker_main() {
   const std::filesystem::path base_dir = parts[3];
   Campaign c;
   try {
-    c = parse_campaign_with_base(parts[0], parts[1], base_dir, &parts[2], &base_dir);
+    // Rank 0 has checked this campaign's support against this base already: not again here
+    // (0.3 s for rig-robustness.yaml before this rank's first run).
+    c = parse_campaign_with_base(parts[0], parts[1], base_dir, &parts[2], &base_dir, {1, false});
   } catch (const std::exception& e) {
     send_text(e.what(), 0, kFailed);
     return 2;
   }
   send_text("", 0, kReady);
-  for (;;) {
+  for (;;) {  // up to kAhead indices are on their way: the next one is usually here already
+    const MPI_Status next = wait_message(0);
     MPI_Status st;
     std::uint64_t index = 0;
-    MPI_Recv(&index, 1, MPI_UINT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    MPI_Recv(&index, 1, MPI_UINT64_T, 0, next.MPI_TAG, MPI_COMM_WORLD, &st);
     if (st.MPI_TAG == kStop) return 0;
     try {
       const CampaignRow row = run_campaign_index(c, static_cast<std::size_t>(index));
@@ -151,10 +197,18 @@ CampaignExecutor WorkerPool::executor(unsigned local_threads) {
       done(row);
     };
     // The dispatcher: this (the main) thread is the only one that calls MPI. It polls (a blocking
-    // probe would spin a core that rank 0's workers use) with a back-off from 50 µs to 2 ms: a
-    // run takes tens of milliseconds, so a rank waits at most a few per cent of a run for its
-    // next index, while the dispatcher's wake-ups cost rank 0's workers little (360 rig runs on 2
-    // ranks, scripts/campaign-efficiency.sh: 12.65 s with a fixed 100 µs poll, 12.15 s with this).
+    // probe would spin a core that rank 0's workers use) with a back-off from 50 µs to 2 ms; each
+    // worker rank holds kAhead indices, so it does not wait for the dispatcher's answer between
+    // two runs, and the dispatcher's wake-ups cost rank 0's workers little.
+    std::vector<int> ahead(static_cast<std::size_t>(size()), 0);  // per rank: indices out, rows not back
+    const auto hand_out = [&](int to) {                           // false: no index left
+      const std::size_t k = q.take();
+      if (k >= q.count()) return false;
+      const std::uint64_t index = todo[k];
+      MPI_Send(&index, 1, MPI_UINT64_T, to, kWork, MPI_COMM_WORLD);
+      ++ahead[static_cast<std::size_t>(to)];
+      return true;
+    };
     const auto dispatch = [&] {
       auto pause = std::chrono::microseconds(50);
       while (waiting_ > 0) {
@@ -168,27 +222,27 @@ CampaignExecutor WorkerPool::executor(unsigned local_threads) {
         }
         pause = std::chrono::microseconds(50);
         const std::string text = recv_text(st);
+        const int from = st.MPI_SOURCE;
         if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {
           --waiting_;
           if (st.MPI_TAG == kFailed) q.fail(std::make_exception_ptr(std::runtime_error("MPI worker failed: " + text)));
           continue;
         }
         if (st.MPI_TAG == kResult) {
+          --ahead[static_cast<std::size_t>(from)];
           try {
-            const CampaignRow row =
-                parse_campaign_row(c, text, "the row from MPI rank " + std::to_string(st.MPI_SOURCE));
+            const CampaignRow row = parse_campaign_row(c, text, "the row from MPI rank " + std::to_string(from));
             std::lock_guard lk(mu);
             done(row);
           } catch (...) {
             q.fail(std::current_exception());
           }
         }
-        if (const std::size_t k = q.take(); k < q.count()) {
-          const std::uint64_t index = todo[k];
-          MPI_Send(&index, 1, MPI_UINT64_T, st.MPI_SOURCE, kWork, MPI_COMM_WORLD);
-        } else {
+        for (int n = st.MPI_TAG == kReady ? kAhead : 1; n > 0 && hand_out(from); --n) {
+        }
+        if (ahead[static_cast<std::size_t>(from)] == 0) {  // nothing left for it and all its rows back
           const std::uint64_t none = 0;
-          MPI_Send(&none, 1, MPI_UINT64_T, st.MPI_SOURCE, kStop, MPI_COMM_WORLD);
+          MPI_Send(&none, 1, MPI_UINT64_T, from, kStop, MPI_COMM_WORLD);
           --waiting_;
         }
       }

@@ -1,10 +1,12 @@
 #pragma once
 /// @file campaign_mpi.hpp
-/// `mpirun -np K pamctl-mpi campaign FILE -o DIR` (docs/campaigns.md): rank 0 reads the campaign,
-/// sends it to every rank, hands out run indices one at a time (a dynamic queue: a rank asks for
-/// the next run when it has sent its last row), runs some itself on its own worker threads, and
-/// writes the journal and the result exactly as the threaded campaign does. Only this binary
-/// links MPI; the library and the plain `pamctl` do not.
+/// `mpirun -np K pamctl-mpi campaign FILE -o DIR` (docs/campaigns.md): rank 0 reads and checks the
+/// campaign, sends it to every rank (which read it without checking it again), hands out run
+/// indices from a dynamic queue (each rank holds two: it sends a row and starts the next run at
+/// once, the answer to its row is the run after), runs some itself on its own worker threads, and
+/// writes the journal and the result exactly as the threaded campaign does. A rank that waits
+/// (for the campaign, an index, the others at the end) sleeps instead of spinning in Open MPI's
+/// blocking calls. Only this binary links MPI; the library and the plain `pamctl` do not.
 
 #include <memory>
 

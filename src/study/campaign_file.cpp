@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <utility>
 
 #include "../io/csv_fields.hpp"
 #include "../io/yaml_file.hpp"
+#include "campaign_check.hpp"
 #include "campaign_faults.hpp"
 #include "campaign_limits.hpp"
 #include "pamctl/control/registry.hpp"
@@ -32,14 +34,6 @@ namespace {
 
 using namespace campaign_detail;
 
-// A listed value that is a number as the scenario reader reads one (the whole text), finite.
-bool list_number(const std::string& s, double& v) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(v);
-}
-
 std::string line_prefix(const std::string& source, const YAML::Node& n) {
   const auto m = n.Mark();
   return m.is_null() ? source + ": " : source + ":" + std::to_string(m.line + 1) + ": ";
@@ -54,22 +48,6 @@ std::string flow_text(const YAML::Node& n) {
 }
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
-
-std::string kind_name(CampaignParameter::Kind k) {
-  switch (k) {
-    case CampaignParameter::Kind::Uniform:
-      return "uniform";
-    case CampaignParameter::Kind::Normal:
-      return "normal";
-    case CampaignParameter::Kind::LogNormal:
-      return "log_normal";
-    case CampaignParameter::Kind::Choice:
-      return "choice";
-    case CampaignParameter::Kind::Grid:
-      return "grid";
-  }
-  return "?";
-}
 
 struct Reader {
   std::string source;
@@ -189,69 +167,6 @@ CampaignParameter read_parameter(ConfigSection sec, const YAML::Node& node, std:
   read_distribution(sec, node, given.front(), p, words);
   sec.finish();
   return p;
-}
-
-// The values whose acceptance stands for the whole support: the ends (and a middle value, so an
-// integer key given a continuous distribution is caught). Of a list: the scenario reader checks
-// a number against a range and, for some keys, for being whole, so the smallest and the largest
-// number and the first that is not whole stand for every number listed; each different word or
-// list is tried once. Without this a list of 100 000 numbers was 100 000 scenario reads per
-// controller (minutes); now it is at most three plus the words.
-std::vector<std::pair<std::string, std::string>> support_probes(const CampaignParameter& p) {
-  std::vector<std::pair<std::string, std::string>> v;  // (what, value)
-  switch (p.kind) {
-    case CampaignParameter::Kind::Uniform:
-      v = {{"its low end", number_text(p.a)},
-           {"its high end", number_text(p.b)},
-           {"a value inside", number_text(0.5 * (p.a + p.b))}};
-      break;
-    case CampaignParameter::Kind::Normal:
-    case CampaignParameter::Kind::LogNormal: {
-      const bool normal = p.kind == CampaignParameter::Kind::Normal;
-      v = {{p.lo > (normal ? -1e300 : 0.0)
-                ? "its min"
-                : (normal ? "its lower tail (-1e300: give min)" : "its lower tail (near 0: give min)"),
-            number_text(normal ? p.lo : std::max(p.lo, 1e-300))},
-           {p.hi < 1e300 ? "its max" : "its upper tail (1e300: give max)", number_text(p.hi)},
-           {normal ? "its mean" : "its median", number_text(p.a)}};
-      break;
-    }
-    case CampaignParameter::Kind::Choice:
-    case CampaignParameter::Kind::Grid: {
-      std::size_t lo = p.values.size(), hi = lo, fraction = lo;
-      double vlo = 0, vhi = 0;
-      std::set<std::string> others;
-      std::vector<std::size_t> other_at;
-      for (std::size_t i = 0; i < p.values.size(); ++i) {
-        if (i % 4096 == 0) throw_if_interrupted();
-        double x = 0;
-        if (list_number(p.values[i], x)) {
-          if (lo == p.values.size() || x < vlo) lo = i, vlo = x;
-          if (hi == p.values.size() || x > vhi) hi = i, vhi = x;
-          if (fraction == p.values.size() && x != std::floor(x)) fraction = i;
-        } else if (others.insert(p.values[i]).second) {
-          other_at.push_back(i);
-        }
-      }
-      std::vector<std::size_t> at;
-      for (const std::size_t i : {lo, hi, fraction})
-        if (i < p.values.size() && std::find(at.begin(), at.end(), i) == at.end()) at.push_back(i);
-      at.insert(at.end(), other_at.begin(), other_at.end());
-      for (const std::size_t i : at) v.emplace_back("the value " + p.values[i], p.values[i]);
-      break;
-    }
-  }
-  return v;
-}
-
-// A scenario error of the generated text, without that text's line number (it means nothing in
-// the campaign file): "the scenario:13: unknown key 'plant.P3' …" → "unknown key 'plant.P3' …".
-std::string scenario_complaint(const std::string& what) {
-  const std::string lead = "the scenario:";
-  if (what.rfind(lead, 0) != 0) return what;
-  std::size_t i = lead.size();
-  while (i < what.size() && what[i] >= '0' && what[i] <= '9') ++i;
-  return i + 1 < what.size() && what[i] == ':' ? what.substr(i + 2) : what;
 }
 
 // The file's tree (after the size guards), and the keys of the campaign itself.
@@ -411,42 +326,6 @@ void check_totals(ConfigSection& top, const Campaign& c) {
                             " controllers); at most " + count_text(kMaxRuns));
 }
 
-// Schema check: every path, over its support (support_probes: a few values per parameter, not
-// one per listed value), for every controller.
-void check_schema(const Campaign& c, const Scenario& base, const Reader& rd) {
-  const std::string& source = rd.source;
-  std::vector<const CampaignParameter*> varied;
-  for (const auto* ps : {&c.random, &c.grid})
-    for (const auto& p : *ps) varied.push_back(&p);
-  std::vector<std::vector<std::pair<std::string, std::string>>> probes;
-  for (const auto* p : varied) probes.push_back(support_probes(*p));
-  for (std::size_t ci = 0; ci < c.controllers.size(); ++ci) {
-    throw_if_interrupted();
-    const std::string& type = c.controllers[ci];
-    const Scenario sc = with_controller(base, type);
-    const std::string who = " (controller " + type + ")";
-    Scenario fixed_sc;
-    try {
-      fixed_sc = apply_scenario_settings(sc, c.fixed, "the scenario", c.name);
-    } catch (const InputError& e) {
-      rd.fail(rd.root["set"], std::string("key 'set'") + who + ": " + scenario_complaint(e.what()));
-    }
-    for (std::size_t k = 0; k < varied.size(); ++k) {
-      const CampaignParameter& p = *varied[k];
-      for (const auto& [what, value] : probes[k]) {
-        throw_if_interrupted();
-        try {
-          (void)apply_scenario_settings(fixed_sc, {{p.path, value}}, "the scenario", c.name);
-        } catch (const InputError& e) {
-          throw InputError(source + ":" + std::to_string(p.line) + ": parameter '" + p.path + "' (" +
-                           kind_name(p.kind) + ")" + who + ": " + what + " = " + value +
-                           " is refused by the scenario: " + scenario_complaint(e.what()));
-        }
-      }
-    }
-  }
-}
-
 }  // namespace
 
 std::size_t Campaign::grid_points() const {
@@ -457,12 +336,14 @@ std::size_t Campaign::grid_points() const {
 
 std::string Campaign::fingerprint() const { return io::fingerprint_hex(file_text, base_yaml); }
 
-Campaign parse_campaign(const std::string& text, const std::string& source, const fs::path& base_dir) {
-  return parse_campaign_with_base(text, source, base_dir, nullptr, nullptr);
+Campaign parse_campaign(const std::string& text, const std::string& source, const fs::path& base_dir,
+                        const CampaignCheck& check) {
+  return parse_campaign_with_base(text, source, base_dir, nullptr, nullptr, check);
 }
 
 Campaign parse_campaign_with_base(const std::string& text, const std::string& source, const fs::path& base_dir,
-                                  const std::string* stored_base_yaml, const fs::path* stored_base_dir) {
+                                  const std::string* stored_base_yaml, const fs::path* stored_base_dir,
+                                  const CampaignCheck& check) {
   Reader rd{source, {}};
   Campaign c = read_head(text, source, rd);
   YAML::Node eff(YAML::NodeType::Map);
@@ -486,15 +367,17 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
   top.allow("faults");  // read once every other key is checked (campaign_faults.cpp)
   top.finish();
   check_totals(top, c);
-  check_schema(c, base, rd);
+  if (check.support)
+    check_support(
+        c, base, source, [&] { return line_prefix(source, std::as_const(rd.root)["set"]); }, check.threads);
   read_campaign_faults(rd.root, c, base);
   check_totals(top, c);
   return c;
 }
 
-Campaign load_campaign(const fs::path& file) {
+Campaign load_campaign(const fs::path& file, const CampaignCheck& check) {
   const io::YamlFile f = io::read_yaml_file(file, "campaign file", 1u << 20);
-  return parse_campaign(f.text, f.source, f.base_dir);
+  return parse_campaign(f.text, f.source, f.base_dir, check);
 }
 
 }  // namespace pamctl

@@ -57,7 +57,9 @@ void set_campaign_runner(const CampaignRunner& runner) { g_runner = runner; }
 
 Campaign read_campaign(const CampaignArgs& a) {
   if (a.file.empty()) throw InputError("campaign: name the campaign file (scenarios/campaigns/*.yaml)");
-  return load_campaign(a.file);
+  // The support check on the runs' threads (--threads; pamctl-mpi's rank 0: every hardware
+  // thread, the other ranks wait asleep meanwhile): it is the serial start before the first run.
+  return load_campaign(a.file, {a.threads, true});
 }
 
 CampaignOptions campaign_options(const CampaignArgs& a, const std::string& name) {

@@ -82,6 +82,15 @@ struct Campaign {
   [[nodiscard]] std::string fingerprint() const;
 };
 
+/// How parse_campaign checks the distributions' support against the scenario (below): on
+/// `threads` threads (parallel.hpp's parallel_for over the controllers; 0: every hardware thread;
+/// the same complaint, the first in controller order, whatever the count), or not at all
+/// (`support` false: a copy of a campaign already checked where it came from, an MPI rank's).
+struct CampaignCheck {
+  unsigned threads = 1;
+  bool support = true;
+};
+
 /// Parses a campaign file's text; `base_dir` resolves `base:`. Validates every path and every
 /// distribution's support against the scenario's schema (applies the extremes to the base for
 /// every controller; of a list: its smallest and largest number, its first fraction and each
@@ -89,12 +98,13 @@ struct Campaign {
 /// the limits (docs/campaigns.md: the name, counts of values, grid points and runs, magnitudes).
 /// Throws InputError naming the file, line, key and what is allowed; Interrupted when an
 /// interrupt is requested meanwhile.
-Campaign parse_campaign(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
-Campaign load_campaign(const std::filesystem::path& file);
+Campaign parse_campaign(const std::string& text, const std::string& source, const std::filesystem::path& base_dir,
+                        const CampaignCheck& check = {});
+Campaign load_campaign(const std::filesystem::path& file, const CampaignCheck& check = {});
 /// The same with the base given as stored text (a result's base.yaml: merge, MPI ranks):
 /// `base:` / `scenario:` are then not read again.
 Campaign parse_campaign_with_base(const std::string& text, const std::string& source,
                                   const std::filesystem::path& base_dir, const std::string* stored_base_yaml,
-                                  const std::filesystem::path* stored_base_dir);
+                                  const std::filesystem::path* stored_base_dir, const CampaignCheck& check = {});
 
 }  // namespace pamctl
