@@ -66,29 +66,53 @@ std::string bench_name(const benchmark::BenchmarkReporter::Run& r) {
   return r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args);
 }
 
-/// The display reporter (--benchmark_format's) with every repetition's run kept for the table.
+/// Nanoseconds per unit of a run's time_unit.
+double ns_per(benchmark::TimeUnit u) {
+  switch (u) {
+    case benchmark::kNanosecond:
+      return 1.0;
+    case benchmark::kMicrosecond:
+      return 1e3;
+    case benchmark::kMillisecond:
+      return 1e6;
+    case benchmark::kSecond:
+      return 1e9;
+  }
+  return NAN;
+}
+
+/// The display reporter (--benchmark_format's) with every repetition's run kept for the table
+/// (and each benchmark's median, for --benchmark_report_aggregates_only, which reports no runs).
 class Collector : public benchmark::BenchmarkReporter {
  public:
   explicit Collector(benchmark::BenchmarkReporter* display) : display_(display) {}
   bool ReportContext(const Context& c) override { return display_->ReportContext(c); }
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs)
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred) runs_[bench_name(r)].push_back(r);
+    for (const Run& r : runs) {
+      if (r.error_occurred) continue;
+      if (r.run_type == Run::RT_Iteration) runs_[bench_name(r)].push_back(r);
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") medians_[bench_name(r)] = r;
+    }
     display_->ReportRuns(runs);
   }
   void Finalize() override { display_->Finalize(); }
 
-  /// The values of a headline over the repetitions run (empty: not run).
+  /// The values of a headline over the repetitions run (their median alone when only it was
+  /// reported; empty: not run).
   [[nodiscard]] std::vector<double> values(const Headline& h) const {
+    std::vector<const Run*> from;
+    if (const auto it = runs_.find(h.bench); it != runs_.end()) {
+      for (const Run& r : it->second) from.push_back(&r);
+    } else if (const auto m = medians_.find(h.bench); m != medians_.end()) {
+      from.push_back(&m->second);
+    }
     std::vector<double> out;
-    const auto it = runs_.find(h.bench);
-    if (it == runs_.end()) return out;
-    for (const Run& r : it->second) {
+    for (const Run* r : from) {
       if (h.what == What::StepNs) {
-        out.push_back(r.iterations > 0 ? 1e9 * r.cpu_accumulated_time / static_cast<double>(r.iterations) : NAN);
+        out.push_back(r->GetAdjustedCPUTime() * ns_per(r->time_unit));
       } else {
-        const auto c = r.counters.find(h.counter);
-        out.push_back(c == r.counters.end() ? NAN : c->second.value);
+        const auto c = r->counters.find(h.counter);
+        out.push_back(c == r->counters.end() ? NAN : c->second.value);
       }
     }
     return out;
@@ -97,6 +121,7 @@ class Collector : public benchmark::BenchmarkReporter {
  private:
   benchmark::BenchmarkReporter* display_;
   std::map<std::string, std::vector<Run>> runs_;
+  std::map<std::string, Run> medians_;
 };
 
 /// Prints the headline table (`all`: every row, a missing one too; else the rows that ran, if
@@ -105,9 +130,7 @@ int print_headlines(const Collector& col, double wall_s, bool all) {
   const bool any = std::any_of(std::begin(kHeadlines), std::end(kHeadlines),
                                [&](const Headline& h) { return !col.values(h).empty(); });
   if (!all && !any) return 0;
-  std::printf(
-      "\nHeadline (this run; each row the median over its repetitions, the benchmarks interleaved; times and rates "
-      "per CPU second):\n");
+  std::printf("\nHeadline (this run; each row the median over its runs; times and rates per CPU second):\n");
   int bad = 0;
   for (const Headline& h : kHeadlines) {
     const std::vector<double> v = col.values(h);
