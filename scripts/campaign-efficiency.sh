@@ -7,6 +7,11 @@
 #
 # The campaign: scenarios/campaigns/rig-robustness.yaml cut to SAMPLES samples (9 controllers
 # each), no figures, no worst-run re-runs: only the runs are timed.
+#
+# MPI on one machine: Open MPI's shared-memory transport (--mca pml ob1 --mca btl self,vader)
+# unless OMPI_MCA_pml / OMPI_MCA_btl say otherwise. Its default first probes UCX, which costs
+# every rank ~0.25 s at start-up on this VM (mpirun -np 2 pamctl-mpi --version: 0.71-0.78 s
+# against 0.45-0.53 s) in T1 and T2 alike: a serial part that is Open MPI's, not the campaign's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -37,12 +42,15 @@ printf 'threads  1: %7.2f s\nthreads  2: %7.2f s   efficiency %.2f\n' "$t1" "$t2
 if [ -x "$mpi_bin" ] && command -v mpirun >/dev/null; then
   mpirun=(mpirun --oversubscribe)
   [ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)
+  [ -n "${OMPI_MCA_pml:-}" ] || mpirun+=(--mca pml ob1)
+  [ -n "${OMPI_MCA_btl:-}" ] || mpirun+=(--mca btl self,vader)
   r1=$(secs "${mpirun[@]}" -np 1 "$mpi_bin" "${common[@]}" -o "$work/r1")
   r2=$(secs "${mpirun[@]}" -np 2 "$mpi_bin" "${common[@]}" -o "$work/r2")
   cmp "$work/t1/runs.csv" "$work/r1/runs.csv"
   cmp "$work/t1/runs.csv" "$work/r2/runs.csv"
   printf 'ranks    1: %7.2f s   (rank 0: dispatcher + 1 worker thread)\nranks    2: %7.2f s   efficiency %.2f\n' \
     "$r1" "$r2" "$(awk -v a="$r1" -v b="$r2" 'BEGIN { print a / (2 * b) }')"
+  echo "ranks: ${mpirun[*]}"
 else
   echo "ranks: pamctl-mpi not built (libopenmpi-dev missing): MPI not measured"
 fi
