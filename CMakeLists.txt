@@ -177,15 +177,15 @@ pamctl_driver_code(pamctl_cli)
 
 # The MPI campaign runner (docs/campaigns.md): the same tool as pamctl, whose start_tool
 # (apps/pamctl/start_mpi.cpp) opens MPI's session and hands the campaign's runs out over MPI
-# (apps/pamctl/campaign_mpi.cpp); only these two files are compiled for it alone. Only this
-# executable links MPI; the library and `pamctl` stay MPI-free. Built when CMake finds MPI
-# (Debian libopenmpi-dev).
-option(PAMCTL_WITH_MPI "Build pamctl-mpi (campaigns over MPI) when MPI is found" ON)
+# (apps/pamctl/campaign_mpi.cpp), and a tuning's batches too (apps/pamctl/tune_mpi.cpp); only
+# these three files are compiled for it alone. Only this executable links MPI; the library and
+# `pamctl` stay MPI-free. Built when CMake finds MPI (Debian libopenmpi-dev).
+option(PAMCTL_WITH_MPI "Build pamctl-mpi (campaigns and tunings over MPI) when MPI is found" ON)
 if(PAMCTL_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 if(MPI_CXX_FOUND)
-  add_executable(pamctl_mpi apps/pamctl/start_mpi.cpp apps/pamctl/campaign_mpi.cpp)
+  add_executable(pamctl_mpi apps/pamctl/start_mpi.cpp apps/pamctl/campaign_mpi.cpp apps/pamctl/tune_mpi.cpp)
   set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi)
   target_link_libraries(pamctl_mpi PRIVATE pamctl_main pamctl_commands MPI::MPI_CXX)
   target_compile_options(pamctl_mpi PRIVATE ${PAMCTL_WARNINGS})

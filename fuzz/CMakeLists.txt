@@ -134,14 +134,15 @@ target_link_libraries(fuzz_campaign PRIVATE pamctl_fuzz_lib yaml-cpp)
 # Tuning files (src/tune/tuning_file.cpp: `pamctl tune`'s reader; it parses, never optimises or
 # simulates). The reader is compiled here, instrumented, over pamctl_fuzz_lib (which holds the
 # scenario key override it applies, io/key_override.cpp). The backend table it checks algorithm
-# names against (backends.cpp) and the two optimiser files that table points to are compiled for
+# names against (backends.cpp) and the three optimiser files that table points to are compiled for
 # the link only (-O0, uninstrumented), against NLopt and pagmo: linking pamctl_tune instead would
 # build the whole pamctl library a second time with clang (about 220 build steps).
 find_package(NLopt QUIET)
 find_package(Pagmo QUIET)
 if(TARGET NLopt::nlopt AND TARGET Pagmo::pagmo)
   add_library(pamctl_fuzz_tune_link OBJECT ${PAMCTL_FUZZ_ROOT}/src/tune/backends.cpp
-              ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_nlopt.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_pagmo.cpp)
+              ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_nlopt.cpp ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_pagmo.cpp
+              ${PAMCTL_FUZZ_ROOT}/src/tune/optimizer_cmaes.cpp)
   target_include_directories(pamctl_fuzz_tune_link PRIVATE ${PAMCTL_FUZZ_ROOT}/include)
   target_link_libraries(pamctl_fuzz_tune_link PRIVATE Eigen3::Eigen Boost::boost NLopt::nlopt Pagmo::pagmo)
   target_compile_options(pamctl_fuzz_tune_link PRIVATE -O0 -g0)

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "mpi_wire.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/parallel.hpp"
@@ -24,6 +25,9 @@ namespace {
 
 enum Tag : int { kReady = 1, kWork = 2, kStop = 3, kResult = 4, kInterrupted = 5, kFailed = 6 };
 
+}  // namespace
+
+// mpi_wire.hpp's messages.
 void send_text(const std::string& s, int to, int tag) {
   MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
 }
@@ -60,8 +64,6 @@ std::vector<std::string> unpack(const std::string& b) {
   }
   return out;
 }
-
-}  // namespace
 
 Session::Session(int* argc, char*** argv) {
   int provided = 0;

@@ -1,12 +1,14 @@
 /// @file start_mpi.cpp
-/// `pamctl-mpi`'s start (start.hpp): MPI's session for the whole process, and `campaign FILE`'s
-/// runs handed out over MPI (campaign_mpi.hpp) instead of run on this process's threads.
+/// `pamctl-mpi`'s start (start.hpp): MPI's session for the whole process, `campaign FILE`'s
+/// runs handed out over MPI (campaign_mpi.hpp) and `tune FILE`'s batches too (tune_mpi.hpp)
+/// instead of run on this process's threads.
 
 #include <memory>
 
 #include "campaign_mpi.hpp"
 #include "commands/campaign.hpp"
 #include "start.hpp"
+#include "tune_mpi.hpp"
 
 namespace pamctl::cli {
 
@@ -31,6 +33,8 @@ std::shared_ptr<void> start_tool(int* argc, char*** argv) {
   auto session = std::make_shared<mpi::Session>(argc, argv);
   set_campaign_runner(
       {"worker threads on rank 0 beside its dispatcher (default 1; every other rank runs one)", run_over_mpi});
+  set_tune_runner(
+      {"worker threads on rank 0 beside its dispatcher (default 1; every other rank runs one)", tune_over_mpi});
   return session;
 }
 

@@ -27,7 +27,10 @@ const Backend kBackends[] = {
     {"nlopt:LN_COBYLA", "NLopt COBYLA: local, linear models, constraints native", detail::run_nlopt},
     {"nlopt:GN_CRS2_LM", "NLopt CRS2 with local mutation: global (constraints through AUGLAG)", detail::run_nlopt},
     {"nlopt:GN_ISRES", "NLopt ISRES: global evolution strategy, constraints native", detail::run_nlopt},
-    {"pagmo:cmaes", "pagmo2 CMA-ES: global, covariance matrix adaptation (Kuri's death penalty)", detail::run_pagmo},
+    {"cmaes",
+     "pamctl's CMA-ES (Hansen's tutorial): global, a generation per batch, the default CMA-ES (Kuri's death penalty)",
+     detail::run_cmaes},
+    {"pagmo:cmaes", "pagmo2 CMA-ES: global, offspring one at a time (Kuri's death penalty)", detail::run_pagmo},
     {"pagmo:pso", "pagmo2 generational PSO: global, a generation per batch (Kuri's death penalty)", detail::run_pagmo},
 };
 
@@ -42,7 +45,8 @@ std::vector<std::pair<std::string, std::string>> algorithms() {
 namespace detail {
 
 std::string run_backend(const std::string& algorithm, const Problem& p) {
-  const std::string a = algorithm.substr(algorithm.find(':') + 1);
+  const auto colon = algorithm.find(':');
+  const std::string a = colon == std::string::npos ? algorithm : algorithm.substr(colon + 1);
   const auto* be =
       std::find_if(std::begin(kBackends), std::end(kBackends), [&](const Backend& b) { return algorithm == b.name; });
   if (be == std::end(kBackends)) throw InputError("unknown algorithm " + algorithm);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "pamctl/analysis/metrics.hpp"
 #include "pamctl/error.hpp"
@@ -154,18 +155,32 @@ Evaluation combine(const Tuning& t, std::vector<double> x, std::vector<CaseResul
   return e;
 }
 
-std::vector<Evaluation> evaluate(const Tuning& t, const std::vector<std::vector<double>>& points, unsigned threads) {
-  const std::size_t nc = t.cases.size(), total = points.size() * nc;
-  std::vector<CaseResult> results(total);
-  parallel_for(total, threads,
-               [&](std::size_t k, unsigned) { results[k] = run_case(t, t.cases[k % nc], points[k / nc]); });
+CaseExecutor case_thread_executor(unsigned threads) {
+  return [threads](const Tuning& t, const std::vector<std::vector<double>>& points) {
+    const std::size_t nc = t.cases.size();
+    std::vector<CaseResult> results(points.size() * nc);
+    parallel_for(results.size(), threads,
+                 [&](std::size_t k, unsigned) { results[k] = run_case(t, t.cases[k % nc], points[k / nc]); });
+    return results;
+  };
+}
+
+std::vector<Evaluation> evaluate(const Tuning& t, const std::vector<std::vector<double>>& points,
+                                 const CaseExecutor& exec) {
+  const std::size_t nc = t.cases.size();
+  const std::vector<CaseResult> results = points.empty() ? std::vector<CaseResult>{} : exec(t, points);
   throw_if_interrupted();
+  if (results.size() != points.size() * nc) throw std::logic_error("tune: the executor lost results of a batch");
   std::vector<Evaluation> out;
   for (std::size_t p = 0; p < points.size(); ++p)
     out.push_back(combine(t, points[p],
                           std::vector<CaseResult>(results.begin() + static_cast<long>(p * nc),
                                                   results.begin() + static_cast<long>((p + 1) * nc))));
   return out;
+}
+
+std::vector<Evaluation> evaluate(const Tuning& t, const std::vector<std::vector<double>>& points, unsigned threads) {
+  return evaluate(t, points, case_thread_executor(threads));
 }
 
 }  // namespace pamctl::tune

@@ -4,12 +4,12 @@
 /// algorithm's memory on, until the driver's budget is spent.
 ///
 /// Constraints: CMA-ES and PSO take none, so an infeasible point's fitness is Kuri's death
-/// penalty, written out here (not pagmo's unconstrain, so that the generation can still be
-/// evaluated in one batch): kInfeasible (1 + v/m) for v of m constraints violated, above every
-/// feasible objective. The driver reports the best feasible evaluation, never a penalised one.
-/// Parallel: the PSO evaluates a whole generation at once (a pagmo batch fitness evaluator that
-/// calls the driver's batch); pagmo's CMA-ES evaluates its offspring one by one (2.18 has no batch
-/// evaluation for it), so there the cases of one evaluation run in parallel.
+/// penalty (tune_internal.hpp: penalised(); not pagmo's unconstrain, so that the generation can
+/// still be evaluated in one batch). The driver reports the best feasible evaluation, never a
+/// penalised one. Parallel: the PSO evaluates a whole generation at once (a pagmo batch fitness
+/// evaluator that calls the driver's batch); pagmo's CMA-ES evaluates its offspring one by one
+/// (2.18 has no batch evaluation for it), so there only the cases of one evaluation run in
+/// parallel: backend `cmaes` (optimizer_cmaes.cpp) is the CMA-ES that batches its generations.
 
 #include <algorithm>
 #include <cmath>
@@ -28,14 +28,7 @@ namespace pamctl::tune::detail {
 
 namespace {
 
-constexpr double kInfeasible = 1e12;
-
-double fitness_of(const PointValue& v) {
-  std::size_t violated = 0;
-  for (const double c : v.constraints) violated += c > 0.0 ? 1 : 0;
-  if (violated == 0) return v.objective;
-  return kInfeasible * (1.0 + static_cast<double>(violated) / static_cast<double>(v.constraints.size()));
-}
+double fitness_of(const PointValue& v) { return penalised(v); }
 
 struct Udp {
   const Problem* p = nullptr;

@@ -55,6 +55,7 @@ class Driver {
         t0_(t0),
         journal_(std::move(journal)),
         rep_(rep),
+        exec_(opt.executor ? opt.executor : case_thread_executor(opt.threads)),
         job_(opt.out, opt.force || opt.resume, kTuningJob, t.name) {
     write_text_file(job_.path() / "tuning.yaml", t.file_text);
     write_text_file(job_.path() / "base.yaml", t.base_yaml);
@@ -117,7 +118,8 @@ class Driver {
   }
 
   // The optimiser's batch: the points already in the journal replayed (they must be the points
-  // asked for now), the others evaluated (in parallel) and journaled, in order.
+  // asked for now), the others evaluated (all their cases at once, on the executor) and
+  // journaled, in order.
   std::vector<PointValue> batch(const std::vector<std::vector<double>>& points) {
     throw_if_interrupted();
     if (evals_.size() >= t_.max_evaluations || (t_.max_wall_s > 0 && seconds_since(t0_) >= t_.max_wall_s))
@@ -135,7 +137,7 @@ class Driver {
         fresh.push_back(points[i]);
       }
     }
-    const std::vector<Evaluation> computed = evaluate(t_, fresh, opt_.threads);
+    const std::vector<Evaluation> computed = evaluate(t_, fresh, exec_);
     std::vector<PointValue> values;
     std::size_t next_fresh = 0;
     for (std::size_t i = 0; i < take; ++i) {
@@ -166,7 +168,7 @@ class Driver {
   void finish(const std::string& stop) {
     try {
       rep_.stop_reason = stop;
-      write_complete(t_, evals_, stop, job_.path(), opt_, rep_);
+      write_complete(t_, evals_, stop, job_.path(), opt_, exec_, rep_);
       job_.complete(state_text(t_, true, evals_.size()));
       rep_.complete = true;
     } catch (const Interrupted&) {
@@ -181,6 +183,7 @@ class Driver {
   Clock::time_point t0_;
   std::vector<Evaluation> journal_, evals_;
   TuneReport& rep_;
+  CaseExecutor exec_;
   JobFolder job_;
   double best_ = INFINITY;
 };

@@ -138,7 +138,7 @@ std::string tuned_yaml(const Tuning& t, const Evaluation& best, std::size_t eval
 }  // namespace
 
 void write_complete(const Tuning& t, const std::vector<Evaluation>& evals, const std::string& stop, const fs::path& dir,
-                    const TuneOptions& opt, TuneReport& rep) {
+                    const TuneOptions& opt, const CaseExecutor& exec, TuneReport& rep) {
   std::ostringstream hist;
   hist << csv_header(t) << "\n";
   for (std::size_t k = 0; k < evals.size(); ++k) hist << csv_row(t, k, evals[k]) << "\n";
@@ -181,12 +181,12 @@ void write_complete(const Tuning& t, const std::vector<Evaluation>& evals, const
   }
   // Default and tuned, re-run on the tuning cases and on the held-out ones.
   md << "\nRMSE and max |e|: of the worst joint over the metrics window.\n";
-  const auto pair = evaluate(t, {x0, best.x}, opt.threads);
+  const auto pair = evaluate(t, {x0, best.x}, exec);
   md << "\n## On the tuning cases\n\n" << comparison_table(t, t.cases, pair[0], pair[1]);
   if (!t.held_out.empty()) {
     Tuning h = t;
     h.cases = t.held_out;
-    const auto ho = evaluate(h, {x0, best.x}, opt.threads);
+    const auto ho = evaluate(h, {x0, best.x}, exec);
     md << "\n## On the held-out cases (not in the objective)\n\n" << comparison_table(h, h.cases, ho[0], ho[1]);
   } else {
     md << "\n(No held-out cases: over-fitting to the tuning cases is not checked.)\n";

@@ -18,8 +18,10 @@ inline constexpr const char* kHistory = "history.csv";
 std::string cell(double v);
 
 /// Writes history.csv, summary.md, tuned.yaml (when a feasible point was found) and figures/
-/// into `dir`; fills rep.found, best, best_x and tables.
+/// into `dir` (the default and tuned gains re-run on `exec`); fills rep.found, best, best_x and
+/// tables.
 void write_complete(const Tuning& t, const std::vector<Evaluation>& evals, const std::string& stop,
-                    const std::filesystem::path& dir, const TuneOptions& opt, TuneReport& rep);
+                    const std::filesystem::path& dir, const TuneOptions& opt, const CaseExecutor& exec,
+                    TuneReport& rep);
 
 }  // namespace pamctl::tune::detail

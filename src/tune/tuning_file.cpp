@@ -355,6 +355,11 @@ void read_goal(ConfigSection& top, Tuning& t) {
   t.algorithm = top.choice("algorithm", "nlopt:LN_BOBYQA", names);
   t.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 1L << 31));
   t.population = static_cast<std::size_t>(top.integer("population", 0, 0, 100000));
+  // The CMA-ES recombine the better half: pamctl's needs 2 points a generation, pagmo's 5.
+  const std::size_t least = t.algorithm == "cmaes" ? 2 : t.algorithm == "pagmo:cmaes" ? 5 : 1;
+  if (t.population > 0 && t.population < least)
+    top.fail("population", "0 (the default) or at least " + std::to_string(least) + " for algorithm " + t.algorithm +
+                               " (got " + std::to_string(t.population) + ")");
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 /// @file tune.cpp
 /// `pamctl tune FILE`: automatic gain tuning over the tuning file's cases (tune/tuning.hpp,
-/// docs/tuning.md); `--algorithms` lists the optimisers.
+/// docs/tuning.md); `--algorithms` lists the optimisers. The runner is the executable's (tune.hpp).
+
+#include "commands/tune.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -8,31 +10,48 @@
 #include "commands/command.hpp"
 #include "commands/common.hpp"
 #include "pamctl/error.hpp"
-#include "pamctl/study/progress.hpp"
-#include "pamctl/tune/tuning.hpp"
 
 namespace pamctl::cli {
 
 namespace {
 
-struct TuneArgs {
-  std::string file, out;
-  bool quiet = false, list = false;
-  tune::TuneOptions options;
-};
+/// `pamctl`'s runner: each batch on this process's threads (--threads; default every hardware thread).
+int run_on_threads(const TuneArgs& a, Progress& progress) {
+  if (a.list) return list_algorithms();
+  const tune::Tuning t = read_tuning(a);
+  const tune::TuneOptions o = tune_options(a, t, progress);
+  return tune_outcome(a, o, tune::run_tuning(t, o));
+}
+
+TuneRunner g_runner{"worker threads (default: every hardware thread)", run_on_threads};
 
 int tune_verb(const TuneArgs& a) {
-  if (a.list) {
-    for (const auto& [name, what] : tune::algorithms()) std::printf("%-18s %s\n", name.c_str(), what.c_str());
-    return kExitOk;
-  }
-  if (a.file.empty()) throw InputError("tune: name the tuning file (scenarios/tuning/*.yaml)");
-  const tune::Tuning t = tune::load_tuning(a.file);
   Progress progress = Progress::for_stderr(a.quiet);
+  return g_runner.run(a, progress);
+}
+
+}  // namespace
+
+void set_tune_runner(const TuneRunner& runner) { g_runner = runner; }
+
+int list_algorithms() {
+  for (const auto& [name, what] : tune::algorithms()) std::printf("%-18s %s\n", name.c_str(), what.c_str());
+  return kExitOk;
+}
+
+tune::Tuning read_tuning(const TuneArgs& a) {
+  if (a.file.empty()) throw InputError("tune: name the tuning file (scenarios/tuning/*.yaml)");
+  return tune::load_tuning(a.file);
+}
+
+tune::TuneOptions tune_options(const TuneArgs& a, const tune::Tuning& t, Progress& progress) {
   tune::TuneOptions o = a.options;
   o.out = output_dir(a.out, std::filesystem::path("results") / t.name);
   o.progress = &progress;
-  const tune::TuneReport r = tune::run_tuning(t, o);
+  return o;
+}
+
+int tune_outcome(const TuneArgs& a, const tune::TuneOptions& o, const tune::TuneReport& r) {
   if (!r.complete) {
     std::fprintf(stderr,
                  "\npamctl: interrupted: %zu evaluations kept in %s; continue with\n  pamctl tune %s -o %s --resume\n",
@@ -58,8 +77,6 @@ int tune_verb(const TuneArgs& a) {
   return kExitOk;
 }
 
-}  // namespace
-
 Command add_tune(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   auto& o = a->options;
@@ -69,8 +86,7 @@ Command add_tune(CLI::App& app) {
       exit_footer("the evaluations done so far stay in the output folder as an interrupted result (journal.csv, "
                   "tuning.json): continue it with --resume; a second Ctrl-C keeps them too."));
   sub->add_option("tuning", a->file, "tuning YAML file (scenarios/tuning/*.yaml)");
-  sub->add_option("--threads", o.threads, "worker threads (default: every hardware thread)")
-      ->check(CLI::Range(1, 1024));
+  sub->add_option("--threads", o.threads, g_runner.threads_help)->check(CLI::Range(1, 1024));
   sub->add_flag("--resume", o.resume, "continue an interrupted tuning in the output folder");
   sub->add_flag("--algorithms", a->list, "list the algorithms a tuning file may name, and exit");
   add_off_flag(*sub, "--no-plots", o.plots, "skip the convergence figure");

@@ -3,6 +3,7 @@
 /// One evaluation of `pamctl tune`: the gains at a point x on every case (in parallel), each
 /// case's cost from the objective's terms, then the worst or mean cost and the constraint values.
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,7 +42,19 @@ struct Evaluation {
 inline constexpr double kFailedCaseCost = 1e6;
 [[nodiscard]] Evaluation combine(const Tuning& t, std::vector<double> x, std::vector<CaseResult> cases);
 
-/// Runs every (point, case) pair on `threads` threads (0: every hardware thread).
+/// What runs a batch's (point, case) pairs: result k is run_case(t, t.cases[k % C], points[k / C])
+/// for C = t.cases.size(), the results by index (so they do not depend on who ran what). `pamctl`
+/// runs them on its threads (case_thread_executor); `pamctl-mpi` hands them out over MPI ranks
+/// (apps/pamctl/tune_mpi.cpp). Throws Interrupted when an interrupt left pairs not run.
+using CaseExecutor =
+    std::function<std::vector<CaseResult>(const Tuning& t, const std::vector<std::vector<double>>& points)>;
+/// The pairs on `threads` threads (0: every hardware thread), all of a batch's pairs at once.
+[[nodiscard]] CaseExecutor case_thread_executor(unsigned threads);
+
+/// Every (point, case) pair of the batch run by `exec`, combined per point.
+[[nodiscard]] std::vector<Evaluation> evaluate(const Tuning& t, const std::vector<std::vector<double>>& points,
+                                               const CaseExecutor& exec);
+/// The same on `threads` threads (0: every hardware thread).
 [[nodiscard]] std::vector<Evaluation> evaluate(const Tuning& t, const std::vector<std::vector<double>>& points,
                                                unsigned threads);
 

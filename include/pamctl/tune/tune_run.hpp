@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pamctl/tune/evaluate.hpp"
 #include "pamctl/tune/tuning_file.hpp"
 
 namespace pamctl {
@@ -21,7 +22,10 @@ namespace tune {
 struct TuneOptions {
   std::filesystem::path out;
   bool force = false, resume = false, plots = true;
-  unsigned threads = 0;
+  unsigned threads = 0;  ///< the executor's threads when `executor` is empty (0: every hardware thread)
+  /// What runs each batch's (point, case) pairs, a whole generation at once (empty: this
+  /// process's `threads`; pamctl-mpi: MPI ranks). The results do not depend on it.
+  CaseExecutor executor;
   Progress* progress = nullptr;
   /// Called after each evaluation with the count so far (tests: an interrupt at a chosen point).
   std::function<void(std::size_t)> on_evaluation;
