@@ -109,7 +109,7 @@ TEST(Cmaes, AnOptimumOnTheBoundaryAndEveryPointInTheCube) {
       ASSERT_GE(xi, 0.0);
       ASSERT_LE(xi, 1.0);
     }
-  EXPECT_NEAR(tr.best, 0.75, 1e-9);
+  EXPECT_NEAR(tr.best, 0.75, 1e-8);  // the objective tolerance: values flat within 1e-9
   for (const double xi : tr.best_x) EXPECT_LT(xi, 1e-6);
 }
 
@@ -189,5 +189,6 @@ TEST(Cmaes, ThePopulationKeyIsCheckedForTheAlgorithm) {
   EXPECT_EQ(error_of("cmaes", "2"), "(accepted)");
   EXPECT_EQ(error_of("cmaes", "0"), "(accepted)");
   EXPECT_EQ(error_of("nlopt:GN_ISRES", "1"), "(accepted)");
-  EXPECT_NE(error_of("cmaes:x", "0").find("allowed"), std::string::npos);
+  EXPECT_NE(error_of("cmaes:x", "0").find("expected one of nlopt:LN_BOBYQA, "), std::string::npos);
+  EXPECT_NE(error_of("cmaes:x", "0").find("did you mean 'cmaes'?"), std::string::npos);
 }

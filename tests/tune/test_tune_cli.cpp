@@ -243,6 +243,6 @@ TEST(TuneCli, ResumeAfterSigintGivesTheUninterruptedHistory) {
 TEST(TuneCli, AlgorithmsListsTheBackends) {
   const auto r = pamctl::testing::shell(kCli + " tune --algorithms 2>&1");
   EXPECT_EQ(r.rc, 0) << r.out;
-  for (const char* a : {"pagmo:cmaes", "pagmo:pso", "nlopt:LN_BOBYQA"})
+  for (const char* a : {"cmaes ", "pagmo:cmaes", "pagmo:pso", "nlopt:LN_BOBYQA"})
     EXPECT_NE(r.out.find(a), std::string::npos) << a << " in: " << r.out;
 }

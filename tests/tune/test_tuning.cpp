@@ -33,6 +33,12 @@ fs::path scratch(const std::string& name) {
 
 using pamctl::test::slurp;
 
+// An algorithm's name as a folder name ("pagmo:cmaes" → "pagmo-cmaes").
+std::string slug(std::string algo) {
+  std::replace(algo.begin(), algo.end(), ':', '-');
+  return algo;
+}
+
 // The smoke file with some lines replaced (base made absolute: the text is parsed from memory).
 std::string smoke_with(const std::vector<std::pair<std::string, std::string>>& edits) {
   std::string s = slurp(kSmoke);
@@ -80,7 +86,7 @@ TEST(Tuning, EveryAlgorithmFindsTheOptimumOfAKnownProblem) {
     p.constraints = 1;
     p.x0 = {0.1, 0.1, 0.1};
     p.seed = 7;
-    const bool global = name.find(":GN_") != std::string::npos || name.rfind("pagmo:", 0) == 0;
+    const bool global = name.find(":GN_") != std::string::npos || name.rfind("pagmo:", 0) == 0 || name == "cmaes";
     p.max_evaluations = global ? 6000 : 2000;
     std::size_t evaluations = 0;
     double best = INFINITY;
@@ -100,9 +106,8 @@ TEST(Tuning, EveryAlgorithmFindsTheOptimumOfAKnownProblem) {
       }
       return out;
     };
-    const std::string algo = name.substr(name.find(':') + 1);
     try {
-      (void)(name.rfind("nlopt:", 0) == 0 ? detail::run_nlopt(algo, p) : detail::run_pagmo(algo, p));
+      (void)detail::run_backend(name, p);
     } catch (const detail::BudgetSpent&) {
     }
     ASSERT_FALSE(best_x.empty()) << "no feasible point";
@@ -128,12 +133,11 @@ TEST(Tuning, OneGainTuningMatchesABruteForceSweep) {
   double sweep = INFINITY;
   for (const auto& e : evaluate(t, grid, 2))
     if (e.feasible()) sweep = std::min(sweep, e.objective);
-  for (const char* algo : {"nlopt:LN_BOBYQA", "nlopt:GN_CRS2_LM", "pagmo:cmaes"}) {
+  for (const std::string algo : {"nlopt:LN_BOBYQA", "nlopt:GN_CRS2_LM", "pagmo:cmaes", "cmaes"}) {
     SCOPED_TRACE(algo);
-    Tuning ta = smoke({one[0],
-                       {"algorithm: nlopt:LN_BOBYQA", std::string("algorithm: ") + algo},
-                       {"evaluations: 30", "evaluations: 100"}});
-    const fs::path d = scratch(std::string("sweep-") + (algo + 6));
+    Tuning ta =
+        smoke({one[0], {"algorithm: nlopt:LN_BOBYQA", "algorithm: " + algo}, {"evaluations: 30", "evaluations: 100"}});
+    const fs::path d = scratch("sweep-" + slug(algo));
     const TuneReport r = run_tuning(ta, options(d / "out"));
     ASSERT_TRUE(r.complete);
     ASSERT_TRUE(r.found);
@@ -168,23 +172,26 @@ TEST(Tuning, TunedResultBeatsTheDefaultAndRunsAsAScenario) {
 }
 
 TEST(Tuning, SameSeedSameTunedYaml) {
-  const fs::path d = scratch("seed");
-  const Tuning t = smoke({{"algorithm: nlopt:LN_BOBYQA", "algorithm: pagmo:cmaes"}, {"seed: 1", "seed: 5"}});
-  (void)run_tuning(t, options(d / "a"));
-  (void)run_tuning(t, options(d / "b"));
-  EXPECT_EQ(slurp(d / "a/tuned.yaml"), slurp(d / "b/tuned.yaml"));
-  EXPECT_EQ(slurp(d / "a/history.csv"), slurp(d / "b/history.csv"));
-  // Another seed explores other points.
-  const Tuning t2 = smoke({{"algorithm: nlopt:LN_BOBYQA", "algorithm: pagmo:cmaes"}, {"seed: 1", "seed: 6"}});
-  (void)run_tuning(t2, options(d / "c"));
-  EXPECT_NE(slurp(d / "a/history.csv"), slurp(d / "c/history.csv"));
+  for (const std::string algo : {"pagmo:cmaes", "cmaes"}) {
+    SCOPED_TRACE(algo);
+    const fs::path d = scratch("seed-" + slug(algo));
+    const Tuning t = smoke({{"algorithm: nlopt:LN_BOBYQA", "algorithm: " + algo}, {"seed: 1", "seed: 5"}});
+    (void)run_tuning(t, options(d / "a"));
+    (void)run_tuning(t, options(d / "b"));
+    EXPECT_EQ(slurp(d / "a/tuned.yaml"), slurp(d / "b/tuned.yaml"));
+    EXPECT_EQ(slurp(d / "a/history.csv"), slurp(d / "b/history.csv"));
+    // Another seed explores other points.
+    const Tuning t2 = smoke({{"algorithm: nlopt:LN_BOBYQA", "algorithm: " + algo}, {"seed: 1", "seed: 6"}});
+    (void)run_tuning(t2, options(d / "c"));
+    EXPECT_NE(slurp(d / "a/history.csv"), slurp(d / "c/history.csv"));
+  }
 }
 
 TEST(Tuning, ResumeEqualsAnUninterruptedRun) {
-  for (const char* algo : {"nlopt:LN_BOBYQA", "pagmo:pso"}) {
+  for (const std::string algo : {"nlopt:LN_BOBYQA", "pagmo:pso", "cmaes"}) {
     SCOPED_TRACE(algo);
-    const fs::path d = scratch(std::string("resume-") + (algo + 6));
-    const Tuning t = smoke({{"algorithm: nlopt:LN_BOBYQA", std::string("algorithm: ") + algo}});
+    const fs::path d = scratch("resume-" + slug(algo));
+    const Tuning t = smoke({{"algorithm: nlopt:LN_BOBYQA", "algorithm: " + algo}});
     (void)run_tuning(t, options(d / "straight"));
 
     TuneOptions cut = options(d / "cut");
@@ -208,7 +215,7 @@ TEST(Tuning, ResumeEqualsAnUninterruptedRun) {
     EXPECT_EQ(slurp(d / "cut/tuned.yaml"), slurp(d / "straight/tuned.yaml"));
     EXPECT_EQ(slurp(d / "cut/history.csv"), slurp(d / "straight/history.csv"));
     // Another tuning cannot resume it.
-    const fs::path d2 = scratch(std::string("resume-other-") + (algo + 6));
+    const fs::path d2 = scratch("resume-other-" + slug(algo));
     cut.out = d2 / "cut";
     (void)run_tuning(t, cut);
     clear_interrupt();
@@ -259,6 +266,7 @@ TEST(Tuning, BadFilesAreRefusedNamingTheKey) {
   // Objective, algorithm, controller, budget.
   bad({{"metric: rmse", "metric: rmsd"}}, "rmse, max_abs_e, iae, tv, energy");
   bad({{"algorithm: nlopt:LN_BOBYQA", "algorithm: nlopt:LN_NELDERMEAD"}}, "pagmo:cmaes");
+  bad({{"algorithm: nlopt:LN_BOBYQA", "algorithm: nlopt:LN_NELDERMEAD"}}, ", cmaes, ");
   bad({{"controller: sta", "controller: lqr"}}, "allowed: smc");
   bad({{"evaluations: 30", "evaluations: 0"}}, "budget.evaluations");
 }

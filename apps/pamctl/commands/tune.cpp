@@ -80,8 +80,8 @@ int tune_outcome(const TuneArgs& a, const tune::TuneOptions& o, const tune::Tune
 Command add_tune(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   auto& o = a->options;
-  auto* sub =
-      app.add_subcommand("tune", "automatic gain tuning: NLopt and pagmo2 optimisers over cases (docs/tuning.md)");
+  auto* sub = app.add_subcommand(
+      "tune", "automatic gain tuning: NLopt, pagmo2 and CMA-ES optimisers over cases (docs/tuning.md)");
   sub->footer(
       exit_footer("the evaluations done so far stay in the output folder as an interrupted result (journal.csv, "
                   "tuning.json): continue it with --resume; a second Ctrl-C keeps them too."));
