@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "mpi_wire.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/interrupt.hpp"
 #include "pamctl/parallel.hpp"
@@ -24,6 +25,9 @@ namespace {
 
 enum Tag : int { kReady = 1, kWork = 2, kStop = 3, kResult = 4, kInterrupted = 5, kFailed = 6 };
 
+}  // namespace
+
+// mpi_wire.hpp's messages.
 void send_text(const std::string& s, int to, int tag) {
   MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
 }
@@ -35,6 +39,8 @@ std::string recv_text(const MPI_Status& st) {
   MPI_Recv(s.data(), n, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   return s;
 }
+
+namespace {
 
 // Waits for `req` without spinning. Open MPI's blocking calls poll at full speed: a rank waiting
 // in MPI_Bcast, MPI_Recv or MPI_Finalize takes a core from the ranks still working (on a 2-core
@@ -48,6 +54,8 @@ void wait_asleep(MPI_Request& req) {
     pause = std::min(2 * pause, std::chrono::microseconds(1000));
   }
 }
+
+}  // namespace
 
 // The campaign as one broadcast: four length-prefixed strings (empty: nothing to run).
 void broadcast(std::string& blob) {
@@ -78,6 +86,8 @@ std::vector<std::string> unpack(const std::string& b) {
   }
   return out;
 }
+
+namespace {
 
 // Indices handed to a worker rank ahead of its rows: it starts its next run as soon as it has
 // sent a row, without waiting for the dispatcher to wake up and answer (the answer is for the run
