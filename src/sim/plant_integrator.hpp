@@ -104,22 +104,42 @@ class Rk4 {
   void stages_after_k1(System& f, const State& x, double t, double h) {
     const std::size_t n = x.size();
     const double a = 0.5 * h, zero = 0.0 * h;  // odeint: a_ij · dt
-    for (std::size_t i = 0; i < n; ++i) xt_[i] = 1.0 * x[i] + a * k1_[i];
+    sum2(xt_.data(), x.data(), a, k1_.data(), n);
     f(xt_, k2_, t + 0.5 * h);
-    for (std::size_t i = 0; i < n; ++i) xt_[i] = 1.0 * x[i] + zero * k1_[i] + a * k2_[i];
+    sum3(xt_.data(), x.data(), zero, k1_.data(), a, k2_.data(), n);
     f(xt_, k3_, t + 0.5 * h);
   }
   template <class System>
   void last_stage(System& f, State& x, double t, double h) {
     const std::size_t n = x.size();
     const double zero = 0.0 * h, one = 1.0 * h;
-    for (std::size_t i = 0; i < n; ++i) xt_[i] = 1.0 * x[i] + zero * k1_[i] + zero * k2_[i] + one * k3_[i];
+    sum4(xt_.data(), x.data(), zero, k1_.data(), zero, k2_.data(), one, k3_.data(), n);
     f(xt_, k4_, t + 1.0 * h);
     const double b0 = (1.0 / 6.0) * h, b1 = (1.0 / 3.0) * h, b2 = (1.0 / 3.0) * h, b3 = (1.0 / 6.0) * h;
-    for (std::size_t i = 0; i < n; ++i) x[i] = 1.0 * x[i] + b0 * k1_[i] + b1 * k2_[i] + b2 * k3_[i] + b3 * k4_[i];
+    sum5(x.data(), b0, k1_.data(), b1, k2_.data(), b2, k3_.data(), b3, k4_.data(), n);
   }
 
  private:
+  // odeint's scale_sumN, t = 1·x + a1 k1 + …, left to right, through restrict pointers (the state,
+  // the stages and the stage state are separate vectors), so the compiler vectorises them.
+  static void sum2(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1,
+                   std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i) t[i] = 1.0 * x[i] + a1 * k1[i];
+  }
+  static void sum3(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1,
+                   double a2, const double* __restrict k2, std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i) t[i] = 1.0 * x[i] + a1 * k1[i] + a2 * k2[i];
+  }
+  static void sum4(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1,
+                   double a2, const double* __restrict k2, double a3, const double* __restrict k3,
+                   std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i) t[i] = 1.0 * x[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i];
+  }
+  static void sum5(double* __restrict x, double b0, const double* __restrict k1, double b1,
+                   const double* __restrict k2, double b2, const double* __restrict k3, double b3,
+                   const double* __restrict k4, std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i) x[i] = 1.0 * x[i] + b0 * k1[i] + b1 * k2[i] + b2 * k3[i] + b3 * k4[i];
+  }
   State k1_, k2_, k3_, k4_, xt_;
 };
 

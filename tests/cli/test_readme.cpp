@@ -171,7 +171,7 @@ TEST(Readme, QuickTourRuns) {
     }
     ++ran;
   }
-  EXPECT_EQ(ran, 7u) << "the tour changed: update this count after checking the new lines run";
+  EXPECT_EQ(ran, 8u) << "the tour changed: update this count after checking the new lines run";
   expect_clean_results(dir);
   // Every folder the tour wrote is a marked pamctl result.
   ASSERT_TRUE(fs::is_directory(dir / "results"));

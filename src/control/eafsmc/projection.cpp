@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../../cpu_features.hpp"
 #include "pamctl/control/eafsmc.hpp"
 
 namespace pamctl {
@@ -59,7 +60,8 @@ void leak_rows(double* row, Eigen::Index R, Eigen::Index m, const double* b0, co
 // leak_rows for m = 2 (p = 6), two rows at a time: the 12 values of a row pair with their
 // coefficients laid out once, so the inner loop has a fixed length of 12 and no column test (the
 // compiler fills whole registers; the same operations on every value, so the same results bit for bit).
-void leak_rows_pairs(double* row, Eigen::Index R, const double* b0, const double* a, double aB) noexcept {
+[[gnu::always_inline]] inline void leak_rows_pairs_body(double* row, Eigen::Index R, const double* b0, const double* a,
+                                                      double aB) noexcept {
   double c[12], o[12];
   for (int k = 0; k < 12; ++k) {
     const int col = k % 6;
@@ -71,6 +73,17 @@ void leak_rows_pairs(double* row, Eigen::Index R, const double* b0, const double
     for (int k = 0; k < 12; ++k) row[k] = o[k] + c[k] * (row[k] - o[k]);
   if (l < R)
     for (int k = 0; k < 6; ++k) row[k] = o[k] + c[k] * (row[k] - o[k]);
+}
+// The same body in 256-bit registers where the CPU has AVX2 (no FMA: the same roundings).
+[[gnu::target("avx2")]] void leak_rows_pairs_avx2(double* row, Eigen::Index R, const double* b0, const double* a,
+                                                  double aB) noexcept {
+  leak_rows_pairs_body(row, R, b0, a, aB);
+}
+void leak_rows_pairs(double* row, Eigen::Index R, const double* b0, const double* a, double aB) noexcept {
+  if (detail::cpu_features().avx2)  // detected when the controller picked its kernels (construction)
+    leak_rows_pairs_avx2(row, R, b0, a, aB);
+  else
+    leak_rows_pairs_body(row, R, b0, a, aB);
 }
 
 }  // namespace
