@@ -126,18 +126,17 @@ class Rk4 {
                    std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) t[i] = 1.0 * x[i] + a1 * k1[i];
   }
-  static void sum3(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1,
-                   double a2, const double* __restrict k2, std::size_t n) noexcept {
+  static void sum3(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1, double a2,
+                   const double* __restrict k2, std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) t[i] = 1.0 * x[i] + a1 * k1[i] + a2 * k2[i];
   }
-  static void sum4(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1,
-                   double a2, const double* __restrict k2, double a3, const double* __restrict k3,
-                   std::size_t n) noexcept {
+  static void sum4(double* __restrict t, const double* __restrict x, double a1, const double* __restrict k1, double a2,
+                   const double* __restrict k2, double a3, const double* __restrict k3, std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) t[i] = 1.0 * x[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i];
   }
-  static void sum5(double* __restrict x, double b0, const double* __restrict k1, double b1,
-                   const double* __restrict k2, double b2, const double* __restrict k3, double b3,
-                   const double* __restrict k4, std::size_t n) noexcept {
+  static void sum5(double* __restrict x, double b0, const double* __restrict k1, double b1, const double* __restrict k2,
+                   double b2, const double* __restrict k3, double b3, const double* __restrict k4,
+                   std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) x[i] = 1.0 * x[i] + b0 * k1[i] + b1 * k2[i] + b2 * k3[i] + b3 * k4[i];
   }
   State k1_, k2_, k3_, k4_, xt_;

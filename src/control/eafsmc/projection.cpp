@@ -61,7 +61,7 @@ void leak_rows(double* row, Eigen::Index R, Eigen::Index m, const double* b0, co
 // coefficients laid out once, so the inner loop has a fixed length of 12 and no column test (the
 // compiler fills whole registers; the same operations on every value, so the same results bit for bit).
 [[gnu::always_inline]] inline void leak_rows_pairs_body(double* row, Eigen::Index R, const double* b0, const double* a,
-                                                      double aB) noexcept {
+                                                        double aB) noexcept {
   double c[12], o[12];
   for (int k = 0; k < 12; ++k) {
     const int col = k % 6;
