@@ -168,7 +168,7 @@ const std::vector<Case>& scenario_cases() {
        {":2: key 'simulation.substeps': expected an integer in [1, 100000] (got '2.5')"},
        ""},
       {"max-substeps-negative.yaml",
-       {":3: key 'simulation.max_substeps': expected an integer in [0, 100000] (got '-3')"},
+       {":3: key 'simulation.max_substeps': expected an integer in [0, 100000] (got -3)"},
        ""},
       // unknown keys at several depths
       {"unknown-key-top.yaml",
