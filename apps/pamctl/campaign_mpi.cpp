@@ -46,12 +46,11 @@ namespace {
 // in MPI_Bcast, MPI_Recv or MPI_Finalize takes a core from the ranks still working (on a 2-core
 // machine, from rank 0's check or its worker). Back-off from 20 µs to 1 ms.
 void wait_asleep(MPI_Request& req) {
-  auto pause = std::chrono::microseconds(20);
+  Backoff pause(std::chrono::microseconds(20), std::chrono::microseconds(1000));
   for (int done = 0;;) {
     MPI_Test(&req, &done, MPI_STATUS_IGNORE);
     if (done) return;
-    std::this_thread::sleep_for(pause);
-    pause = std::min(2 * pause, std::chrono::microseconds(1000));
+    pause.sleep();
   }
 }
 
@@ -94,20 +93,19 @@ namespace {
 // after). 180 rig runs on 2 ranks, scripts/campaign-efficiency.sh: see docs/campaigns.md.
 constexpr int kAhead = 2;
 
-// Waits for the next message from `source` without spinning (as wait_asleep).
-MPI_Status wait_message(int source) {
-  auto pause = std::chrono::microseconds(20);
-  for (;;) {
-    int flag = 0;
-    MPI_Status st;
-    MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-    if (flag) return st;
-    std::this_thread::sleep_for(pause);
-    pause = std::min(2 * pause, std::chrono::microseconds(1000));
-  }
+}  // namespace
+
+bool probe_message(int source, MPI_Status& st) {
+  int flag = 0;
+  MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+  return flag != 0;
 }
 
-}  // namespace
+MPI_Status wait_message(int source) {
+  Backoff pause(std::chrono::microseconds(20), std::chrono::microseconds(1000));
+  for (MPI_Status st;; pause.sleep())
+    if (probe_message(source, st)) return st;
+}
 
 Session::Session(int* argc, char*** argv) {
   int provided = 0;
@@ -220,17 +218,14 @@ CampaignExecutor WorkerPool::executor(unsigned local_threads) {
       return true;
     };
     const auto dispatch = [&] {
-      auto pause = std::chrono::microseconds(50);
+      Backoff pause(std::chrono::microseconds(50), std::chrono::microseconds(2000));
       while (waiting_ > 0) {
-        int flag = 0;
         MPI_Status st;
-        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-        if (!flag) {
-          std::this_thread::sleep_for(pause);
-          pause = std::min(2 * pause, std::chrono::microseconds(2000));
+        if (!probe_message(MPI_ANY_SOURCE, st)) {
+          pause.sleep();
           continue;
         }
-        pause = std::chrono::microseconds(50);
+        pause.reset();
         const std::string text = recv_text(st);
         const int from = st.MPI_SOURCE;
         if (st.MPI_TAG == kInterrupted || st.MPI_TAG == kFailed) {

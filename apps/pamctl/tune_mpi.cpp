@@ -68,21 +68,6 @@ const tune::Case& case_named(const tune::Tuning& t, const std::string& name) {
   throw std::runtime_error("no case named '" + name + "' in the tuning");
 }
 
-// Waits for a message from `source` without spinning a core: polls with a back-off from 50 µs to
-// 2 ms, as campaign_mpi.cpp's dispatcher does (a rank idle between batches leaves its core to
-// rank 0's workers on a shared machine).
-MPI_Status wait_for_message(int source) {
-  auto pause = std::chrono::microseconds(50);
-  for (;;) {
-    int flag = 0;
-    MPI_Status st;
-    MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-    if (flag) return st;
-    std::this_thread::sleep_for(pause);
-    pause = std::min(2 * pause, std::chrono::microseconds(2000));
-  }
-}
-
 // Ranks > 0: the tuning from rank 0, then the pairs it hands out until it says stop.
 int tune_worker_main() {
   std::string blob;
@@ -102,7 +87,7 @@ int tune_worker_main() {
   }
   send_text("", 0, kReady);
   for (;;) {
-    const MPI_Status st = wait_for_message(0);
+    const MPI_Status st = wait_message(0);
     const std::string text = recv_text(st);
     if (st.MPI_TAG == kStop) return 0;
     std::string k = "?";
@@ -219,19 +204,16 @@ std::vector<tune::CaseResult> Pool::run_batch(const tune::Tuning& t, const std::
   // become ready); rank 0's workers run the rest.
   const auto dispatch = [&] {
     bool drained = false;
-    auto pause = std::chrono::microseconds(50);
+    Backoff pause(std::chrono::microseconds(50), std::chrono::microseconds(2000));
     for (;;) {
       hand_out(t, points, q, drained);
       if (count(State::Busy) == 0 && (drained || count(State::Unready) == 0)) return;
-      int flag = 0;
       MPI_Status st;
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-      if (!flag) {
-        std::this_thread::sleep_for(pause);
-        pause = std::min(2 * pause, std::chrono::microseconds(2000));
+      if (!probe_message(MPI_ANY_SOURCE, st)) {
+        pause.sleep();
         continue;
       }
-      pause = std::chrono::microseconds(50);
+      pause.reset();
       receive(st, results, q);
     }
   };
@@ -248,7 +230,7 @@ void Pool::release() {
   }
   for (std::size_t r = 1; r < state_.size(); ++r) {
     while (state_[r] == State::Unready || state_[r] == State::Busy) {
-      const MPI_Status st = wait_for_message(static_cast<int>(r));
+      const MPI_Status st = wait_message(static_cast<int>(r));
       (void)recv_text(st);
       state_[r] = st.MPI_TAG == kReady || st.MPI_TAG == kResult ? State::Idle : State::Gone;
     }

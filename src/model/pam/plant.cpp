@@ -239,8 +239,7 @@ inline void flow_rates(const ValveParams& V, double spool_rate, double inv_up, d
 
 }  // namespace
 
-double PamArmPlant::force(const JointData& d, double p_abs, double eps, double deps, const double* z,
-                          const HysteresisParams& /*h: d.slip holds its 1/p_ref*/) const noexcept {
+double PamArmPlant::force(const JointData& d, double p_abs, double eps, double deps, const double* z) const noexcept {
   return muscle_tension(d.mc, d.mf, d.slip, cfg_.atmospheric_pressure, p_abs, eps, deps, z);
 }
 
@@ -422,13 +421,12 @@ PamArmPlant::Pair PamArmPlant::volumes(std::span<const double> x, std::size_t j)
 }
 
 PamArmPlant::Pair PamArmPlant::muscle_forces(std::span<const double> x, std::size_t j) const noexcept {
-  const auto& J = cfg_.joints[j];
   const auto& d = jd_[j];
   const auto e = contractions(x, j);
   const double de = x[n_ + j] * d.rl0;
   const double* z = x.data() + d.offset + 3;
-  return {force(d, std::max(x[d.offset], 1.0), e.ag, de, z, J.hysteresis),
-          force(d, std::max(x[d.offset + 1], 1.0), e.an, -de, z + d.slip.size(), J.hysteresis)};
+  return {force(d, std::max(x[d.offset], 1.0), e.ag, de, z),
+          force(d, std::max(x[d.offset + 1], 1.0), e.an, -de, z + d.slip.size())};
 }
 
 double PamArmPlant::muscle_torque(std::span<const double> x, std::size_t j) const noexcept {

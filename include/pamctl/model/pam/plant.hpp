@@ -107,8 +107,7 @@ class PamArmPlant final : public Plant {
   /// derivative() with the plant faults of cfg_.faults (derivative() itself runs the healthy rig).
   void faulty_rates(double t, std::span<const double> x, std::span<const double> u,
                     std::span<double> dx) const noexcept;
-  [[nodiscard]] double force(const JointData& d, double p_abs, double eps, double deps, const double* z,
-                             const HysteresisParams& h) const noexcept;
+  [[nodiscard]] double force(const JointData& d, double p_abs, double eps, double deps, const double* z) const noexcept;
 
   PamRigConfig cfg_;
   std::unique_ptr<RigidArm> arm_;
