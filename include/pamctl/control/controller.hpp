@@ -46,6 +46,7 @@ enum class ControlStatus : std::uint8_t {
   NonFinite,         ///< an input or the computed command was NaN/Inf
   EstimateSingular,  ///< an estimated input matrix could not be inverted
   InputOutOfRange,   ///< a fuzzy system's input lies where no rule fires
+  LawError,          ///< a law from outside the library (a plug-in, a Python law) raised an error: fault_detail()
 };
 
 [[nodiscard]] constexpr std::string_view to_string(ControlStatus s) noexcept {
@@ -58,6 +59,8 @@ enum class ControlStatus : std::uint8_t {
       return "estimated input matrix singular";
     case ControlStatus::InputOutOfRange:
       return "fuzzy input outside every membership function (no rule fires)";
+    case ControlStatus::LawError:
+      return "the law raised an error";
   }
   return "unknown";
 }
@@ -76,6 +79,12 @@ class Controller {
   /// periods (the contract above). Real-time safe: noexcept, no allocation, no I/O.
   virtual ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r,
                                VecRef u) noexcept = 0;
+
+  /// What went wrong in the last update that did not return Ok, beyond its status: the message
+  /// (and, for a Python law, the traceback) of an error a law from outside the library raised.
+  /// Empty for the built-in laws. The loops append it to the run's abort reason. The view stays
+  /// valid until the next update or reset; a wrapper returns its inner law's.
+  [[nodiscard]] virtual std::string_view fault_detail() const noexcept { return {}; }
 
   /// True for a law built on a sliding surface s = ė + λ e (paper eq 7–8); PID and CTC have none.
   [[nodiscard]] bool has_surface() const noexcept { return lambda_.size() > 0; }

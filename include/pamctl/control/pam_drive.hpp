@@ -73,6 +73,7 @@ class PamDrive final : public Controller {
   void reset(const Measurement& m, const ReferenceSample& r) override;
   ControlStatus update(double t, double dt, const Measurement& m, const ReferenceSample& r, VecRef u) noexcept override;
   void internals(double* out) const noexcept override;
+  [[nodiscard]] std::string_view fault_detail() const noexcept override { return inner_->fault_detail(); }
   /// The study hooks are the inner law's (one pointer), so that no caller needs to unwrap the drive.
   [[nodiscard]] const ControllerIntrospection* introspection() const noexcept override {
     return inner_->introspection();
