@@ -293,13 +293,12 @@ class RtLoop {
     const double tk = static_cast<double>(fault_k_) * cfg_.period;
     const std::string at = std::to_string(static_cast<double>(k_) * cfg_.period);
     if (res_.stop == RtStop::ControllerFault)
-      res_.stop_reason =
-          fault_outcome_.fault == SampleFault::Controller
-              ? std::string("controller '") + std::string(ctrl_.name()) +
-                    "': " + std::string(to_string(fault_outcome_.status)) + " at t = " + std::to_string(tk) +
-                    " s (sample " + std::to_string(fault_k_) + ")" +
-                    (ctrl_.fault_detail().empty() ? std::string() : ": " + std::string(ctrl_.fault_detail()))
-              : "non-finite command at t = " + std::to_string(tk) + " s";
+      res_.stop_reason = fault_outcome_.fault != SampleFault::Controller
+                             ? "non-finite command at t = " + std::to_string(tk) + " s"
+                             : std::string("controller '") + std::string(ctrl_.name()) +
+                                   "': " + std::string(to_string(fault_outcome_.status)) +
+                                   " at t = " + std::to_string(tk) + " s (sample " + std::to_string(fault_k_) + ")" +
+                                   fault_detail_suffix(ctrl_);
     else if (res_.stop == RtStop::HardwareError)
       res_.stop_reason = "hardware read/write failed at t = " + at + " s" +
                          (hw_.last_error().empty() ? std::string() : ": " + std::string(hw_.last_error()));

@@ -177,10 +177,9 @@ class SimLoop {
     const SampleOutcome o =
         parts_.sample(t, ctrl_, [&] { return timer_.update(ctrl_, t, cfg_.period, parts_.meas, parts_.r, parts_.u); });
     if (o.fault == SampleFault::Controller) {
-      const std::string_view detail = ctrl_.fault_detail();
       abort(t, std::string("controller '") + std::string(ctrl_.name()) + "': " + std::string(to_string(o.status)) +
                    " at t = " + std::to_string(t) + " s (sample " + std::to_string(k) + ")" +
-                   (detail.empty() ? std::string() : ": " + std::string(detail)));
+                   fault_detail_suffix(ctrl_));
       return false;
     }
     if (o.fault == SampleFault::NonFiniteCommand) {

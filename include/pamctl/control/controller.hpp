@@ -151,6 +151,12 @@ class Controller {
   SensingNoise sensing_noise_;
 };
 
+/// ": " + c.fault_detail(), or "" when it is empty: what an abort reason appends (not real-time).
+[[nodiscard]] inline std::string fault_detail_suffix(const Controller& c) {
+  const std::string_view d = c.fault_detail();
+  return d.empty() ? std::string() : ": " + std::string(d);
+}
+
 /// True when every entry of v is finite.
 [[nodiscard]] inline bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept { return v.allFinite(); }
 
