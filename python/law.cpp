@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "pamctl/control/registry.hpp"
+#include "pamctl/interrupt.hpp"
 
 namespace pamctl::python {
 
@@ -306,6 +307,10 @@ ControlStatus PythonLaw::update(double t, double dt, const Measurement& m, const
     const py::object out = update_(t, dt, m_obj_, r_obj_);
     return take_command(out, u);
   } catch (py::error_already_set& e) {
+    if (e.matches(PyExc_KeyboardInterrupt)) {  // Ctrl-C while the law ran: the run is interrupted
+      request_interrupt();                     // (the loop polls every 1024 samples; u keeps its value)
+      return ControlStatus::Ok;
+    }
     detail_ = describe(e);
   } catch (const std::exception& e) {
     detail_ = e.what();

@@ -6,6 +6,8 @@ Runs the 20 s paper-steps scenario (20 001 control samples, no Lyapunov repeat) 
   * pid          the built-in PID (C++),
   * pid-replica  the same PID in Python with numpy (tests/test_law.py: the same trajectory, bit
                  for bit),
+  * pd-gravity   the example law (examples/python-law/pd_gravity.py, its gravity term off on
+                 the horizontal arm): a PD in numpy, the "20 s paper-steps run with a Python PD",
   * python-zero  a Python law that returns a preallocated zero command: the boundary alone
                  (the GIL, the call, the checks), no numpy work,
 alternately for ROUNDS rounds (default 5), and prints the median wall time of each run, the
@@ -23,6 +25,8 @@ import numpy as np
 import pamctl
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "python-law"))
+from pd_gravity import PdGravity  # noqa: E402
 from test_law import PidReplica  # noqa: E402
 
 
@@ -37,7 +41,8 @@ class PythonZero(pamctl.Law):
 
 
 def main(rounds):
-    runs = {"pid": dict(controller="pid"), "pid-replica": dict(law=PidReplica), "python-zero": dict(law=PythonZero)}
+    runs = {"pid": dict(controller="pid"), "pid-replica": dict(law=PidReplica),
+            "pd-gravity": dict(law=PdGravity(gravity=False)), "python-zero": dict(law=PythonZero)}
     wall = {k: [] for k in runs}
     update_ns = {k: [] for k in runs}
     samples = 0

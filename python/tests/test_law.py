@@ -120,6 +120,22 @@ def test_an_exception_in_the_law_is_an_aborted_run_with_its_traceback(tmp_path):
     assert "ZeroDivisionError" in json.dumps(aborted)
 
 
+class Interrupts(pamctl.Law):
+    name = "interrupts"
+
+    def update(self, t, dt, m, r):
+        if t >= 1.0:
+            raise KeyboardInterrupt
+        return np.zeros(2)
+
+
+def test_ctrl_c_in_the_law_interrupts_the_call():
+    with pytest.raises(KeyboardInterrupt):
+        pamctl.run("paper-steps", law=Interrupts, lyapunov=False)
+    r = pamctl.run({"simulation": {"duration": 1}, "metrics": {"from": 0}}, controller="pid", lyapunov=False)
+    assert not r.aborted
+
+
 class BadReturn(pamctl.Law):
     name = "bad-return"
 
