@@ -235,6 +235,9 @@ def test_campaign_with_a_python_law_in_shards_equals_one_process(tmp_path):
                                    plots=False)
     assert merged["complete"] and merged["done"] == 8
     assert (tmp_path / "merged" / "runs.csv").read_text() == (tmp_path / "whole" / "runs.csv").read_text()
+    # threads take turns at the GIL: slower than processes, but the same result
+    two = pamctl.campaign(EXAMPLE / "campaign.yaml", law=PdGravity, out=tmp_path / "two", threads=2, plots=False)
+    assert two["complete"] and (tmp_path / "two" / "runs.csv").read_text() == (tmp_path / "whole" / "runs.csv").read_text()
     runs = (tmp_path / "whole" / "runs.csv").read_text()
     assert runs.count("pd-gravity") == 4 and runs.count("pid") >= 4
     with pytest.raises(pamctl.InputError, match="does not name the law 'fails-at-3s'"):
