@@ -112,6 +112,29 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(pamctl PRIVATE -fno-semantic-interposition)
 endif()
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS "PAMCTL_VERSION=\"${PROJECT_VERSION}\"")
+# Plug-in laws (include/pamctl/control/plugin.hpp, docs/own-law-cpp.md): the loader dlopen()s them
+# and compares their ABI descriptor, whose pamctl version is this macro on both sides.
+set_source_files_properties(src/control/plugin_loader.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PAMCTL_PLUGIN_VERSION=\"${PROJECT_VERSION}\"")
+target_link_libraries(pamctl PRIVATE ${CMAKE_DL_LIBS})
+# What a plug-in links (pamctl::plugin once installed): the headers, Eigen and the flags its ABI
+# descriptor must share with this build, but no library: its references to pamctl's symbols are
+# resolved from the executable that loads it (pamctl, pamctl-mpi and the test binary export
+# theirs, ENABLE_EXPORTS), so the process holds one copy of the library and one controller table.
+add_library(pamctl_plugin INTERFACE)
+add_library(pamctl::plugin ALIAS pamctl_plugin)
+set_target_properties(pamctl_plugin PROPERTIES EXPORT_NAME plugin)
+target_include_directories(pamctl_plugin INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pamctl_plugin INTERFACE Eigen3::Eigen)
+target_compile_features(pamctl_plugin INTERFACE cxx_std_20)
+target_compile_definitions(pamctl_plugin INTERFACE "PAMCTL_PLUGIN_VERSION=\"${PROJECT_VERSION}\"")
+if(PAMCTL_SANITIZE)  # the descriptor compares AddressSanitizer and Eigen's allocator
+  target_compile_options(pamctl_plugin INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_compile_definitions(pamctl_plugin INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  target_link_options(pamctl_plugin INTERFACE -fsanitize=address,undefined)
+endif()
 
 # The live scope (src/live/, issue 22): cpp-httplib (Debian libcpp-httplib-dev ships a compiled
 # library whose pkg-config file carries the feature macros its ABI depends on) and the page in
@@ -176,7 +199,7 @@ target_compile_options(pamctl_main PRIVATE ${PAMCTL_WARNINGS})
 pamctl_driver_code(pamctl_main)
 
 add_executable(pamctl_cli apps/pamctl/start_plain.cpp)
-set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl)
+set_target_properties(pamctl_cli PROPERTIES OUTPUT_NAME pamctl ENABLE_EXPORTS ON)  # plug-ins resolve pamctl from it
 target_link_libraries(pamctl_cli PRIVATE pamctl_main pamctl_commands)
 target_compile_options(pamctl_cli PRIVATE ${PAMCTL_WARNINGS})
 pamctl_driver_code(pamctl_cli)
@@ -192,7 +215,7 @@ if(PAMCTL_WITH_MPI)
 endif()
 if(MPI_CXX_FOUND)
   add_executable(pamctl_mpi apps/pamctl/start_mpi.cpp apps/pamctl/campaign_mpi.cpp apps/pamctl/tune_mpi.cpp)
-  set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi)
+  set_target_properties(pamctl_mpi PROPERTIES OUTPUT_NAME pamctl-mpi ENABLE_EXPORTS ON)
   target_link_libraries(pamctl_mpi PRIVATE pamctl_main pamctl_commands MPI::MPI_CXX)
   target_compile_options(pamctl_mpi PRIVATE ${PAMCTL_WARNINGS})
   pamctl_driver_code(pamctl_mpi)
@@ -214,7 +237,7 @@ if(PAMCTL_BUILD_PYTHON)
 endif()
 
 # ---- install / export --------------------------------------------------------
-install(TARGETS pamctl pamctl_identify pamctl_tune EXPORT pamctlTargets
+install(TARGETS pamctl pamctl_identify pamctl_tune pamctl_plugin EXPORT pamctlTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -35,6 +35,16 @@ cmake -S tests/consumer -B "$consumer/build" -G Ninja -DCMAKE_BUILD_TYPE=RelWith
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build "$consumer/build"
 "$consumer/build/pamctl_consumer"
+# A plug-in law built in its own project against the installed tree (examples/cpp-plugin/, the
+# README's commands): pamctl::plugin carries the sanitizer flags of this build (the ABI check
+# compares them), and the installed pamctl loads it in run and compare.
+cmake -S examples/cpp-plugin -B "$consumer/plugin" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_PREFIX_PATH="$consumer/prefix" >/dev/null
+cmake --build "$consumer/plugin"
+"$consumer/prefix/bin/pamctl" run paper-steps --plugin "$consumer/plugin/libpamctl_tsmc.so" --controller tsmc \
+  --no-plots -o "$consumer/run"
+"$consumer/prefix/bin/pamctl" compare paper-steps --plugin "$consumer/plugin/libpamctl_tsmc.so" \
+  --controllers smc,tsmc --no-plots -o "$consumer/compare"
 
 fuzz_seconds=${PAMCTL_FUZZ_SECONDS:-60}
 # The fuzz targets build (clang, ~130 s of both cores) at the lowest priority beside the browser

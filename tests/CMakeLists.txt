@@ -56,3 +56,37 @@ if(PAMCTL_OCTAVE)
 else()
   message(STATUS "octave not found: the Octave checks of log.mat and the FIS files (tests/octave/) are not registered")
 endif()
+
+# Plug-in laws (include/pamctl/control/plugin.hpp, docs/own-law-cpp.md), built as the tests'
+# artefacts: the example's terminal SMC (examples/cpp-plugin/, from its source), a plug-in whose
+# laws fail on purpose, one with a mismatched ABI descriptor, one that clashes with a built-in
+# name and a shared library that is no plug-in. Like a user's, they link pamctl::plugin only: the
+# test binary and pamctl export the library's symbols (ENABLE_EXPORTS).
+set_target_properties(pamctl_tests PROPERTIES ENABLE_EXPORTS ON)
+set(PAMCTL_TEST_PLUGINS tsmc ${PROJECT_SOURCE_DIR}/examples/cpp-plugin/tsmc.cpp
+  failing_laws ${CMAKE_CURRENT_SOURCE_DIR}/plugins/failing_laws.cpp
+  wrong_abi ${CMAKE_CURRENT_SOURCE_DIR}/plugins/wrong_abi.cpp
+  clash ${CMAKE_CURRENT_SOURCE_DIR}/plugins/clash.cpp
+  not_a_plugin ${CMAKE_CURRENT_SOURCE_DIR}/plugins/not_a_plugin.cpp)
+set(PAMCTL_TEST_PLUGIN_DEFS "PAMCTL_PLUGIN_VERSION=\"${PROJECT_VERSION}\"")
+while(PAMCTL_TEST_PLUGINS)
+  list(POP_FRONT PAMCTL_TEST_PLUGINS name src)
+  add_library(pamctl_plugin_${name} MODULE ${src})
+  target_link_libraries(pamctl_plugin_${name} PRIVATE pamctl_plugin)
+  target_compile_options(pamctl_plugin_${name} PRIVATE ${PAMCTL_WARNINGS})
+  set_target_properties(pamctl_plugin_${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+  add_dependencies(pamctl_tests pamctl_plugin_${name})
+  string(TOUPPER ${name} upper)
+  list(APPEND PAMCTL_TEST_PLUGIN_DEFS "PAMCTL_PLUGIN_${upper}=\"$<TARGET_FILE:pamctl_plugin_${name}>\"")
+endwhile()
+# Only the files that load them get the paths (a definition on the whole target recompiles every test).
+set_source_files_properties(control/test_plugin.cpp cli/test_cli_plugin.cpp PROPERTIES COMPILE_DEFINITIONS
+  "${PAMCTL_TEST_PLUGIN_DEFS}")
+# The plug-in route's per-sample cost against the same law compiled in (not a test: a timing).
+add_executable(pamctl_plugin_bench EXCLUDE_FROM_ALL plugins/route_bench.cpp)
+target_link_libraries(pamctl_plugin_bench PRIVATE pamctl)
+target_compile_options(pamctl_plugin_bench PRIVATE ${PAMCTL_WARNINGS})
+set_target_properties(pamctl_plugin_bench PROPERTIES ENABLE_EXPORTS ON)
+target_compile_definitions(pamctl_plugin_bench PRIVATE ${PAMCTL_TEST_PLUGIN_DEFS})
+add_dependencies(pamctl_plugin_bench pamctl_plugin_tsmc)

@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "pamctl/control/plugin_loader.hpp"
 #include "pamctl/io/config_reader.hpp"
 #include "pamctl/io/key_override.hpp"
 #include "pamctl/io/result_name.hpp"
@@ -109,6 +110,34 @@ YAML::Node load_one_document(const std::string& yaml_text, const std::string& so
   return root;
 }
 
+/// `plugins: [FILE, ...]`: plug-in laws (control/plugin_loader.hpp), relative to the scenario's
+/// folder, loaded before the controller sections are read (their types are then known); the
+/// effective configuration keeps them absolute, so config.yaml runs again from anywhere. Only a
+/// scenario that has the key allows it (the others' messages are unchanged).
+void read_plugins(ConfigSection& top, const YAML::Node& root, YAML::Node& eff, const std::filesystem::path& base_dir) {
+  if (!top.has("plugins")) return;
+  top.allow("plugins");
+  const YAML::Node list = root["plugins"];
+  const std::string expected =
+      "a list of plug-in files (shared libraries built with PAMCTL_PLUGIN, e.g. [build/libmylaw.so]), relative to "
+      "the scenario's folder";
+  if (!list.IsSequence() || list.size() == 0) top.fail("plugins", expected);
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (const auto& item : list) {
+    if (!item.IsScalar() || item.Scalar().empty()) top.fail("plugins", expected);
+    std::filesystem::path file = item.Scalar();
+    if (file.is_relative()) file = base_dir / file;
+    file = std::filesystem::absolute(file).lexically_normal();
+    try {
+      (void)load_plugin(file, "");
+    } catch (const InputError& e) {
+      top.fail("plugins", e.what());
+    }
+    out.push_back(file.string());
+  }
+  eff["plugins"] = out;
+}
+
 /// The rig's sensing and actuation (SPEC §1): 14400-count encoders, 12-bit D/A.
 void rig_loop_defaults(SimulationConfig& sim) {
   sim.sensors.encoder_counts = 14400;
@@ -137,6 +166,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   if (const std::string bad = result_name_problem(s.name); !bad.empty())
     top.fail("name", bad + " (allowed: " + kResultNameRule + "; the default output folder is results/<name>/)");
   s.description = top.text("description", s.description);
+  read_plugins(top, root, eff, base_dir);
   if (top.has("provenance")) {  // where the scenario's values came from (`pamctl tune` writes one): kept as given
     top.allow("provenance");
     if (!root["provenance"].IsMap())

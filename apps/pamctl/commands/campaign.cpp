@@ -117,7 +117,7 @@ Command add_campaign(CLI::App& app) {
   sub->add_flag("--mat", a->options.mat, "the worst runs' log.mat beside their log.csv (MATLAB/Simulink)");
   add_output_options(*sub, "results/<campaign name>", a->out, a->options.force, a->quiet);
   add_merge(*sub, *a);
-  return {sub, [a] { return campaign(*a); }};
+  return with_plugin_option({sub, [a] { return campaign(*a); }});
 }
 
 }  // namespace pamctl::cli

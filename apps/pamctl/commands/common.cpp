@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 
+#include "pamctl/control/plugin_loader.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/params.hpp"
 
@@ -128,6 +130,25 @@ void warn_if_open(const std::string& bind) {
                  "pamctl: warning: the live scope listens on %s, not only on this machine (127.0.0.1): anyone who "
                  "can reach it can watch the loop\n",
                  bind.c_str());
+}
+
+}  // namespace pamctl::cli
+
+namespace pamctl::cli {
+
+Command with_plugin_option(Command c) {
+  auto files = std::make_shared<std::vector<std::string>>();
+  c.app
+      ->add_option("--plugin", *files,
+                   "load a plug-in law: a shared library built with PAMCTL_PLUGIN against this pamctl "
+                   "(docs/own-law-cpp.md); repeatable")
+      ->type_name("FILE")
+      ->allow_extra_args(false);
+  c.run = [files, inner = std::move(c.run)] {
+    load_plugins(*files, "--plugin");
+    return inner();
+  };
+  return c;
 }
 
 }  // namespace pamctl::cli

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "commands/command.hpp"
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/live/scope.hpp"
 
@@ -62,5 +63,11 @@ void add_live_options(CLI::App& sub, LiveOptions& a, const char* port_names);
 void check_live_options(const LiveOptions& a);
 /// A warning on stderr when the scope listens beyond this machine.
 void warn_if_open(const std::string& bind);
+
+/// --plugin FILE, repeatable (one file per occurrence): plug-in laws (control/plugin_loader.hpp,
+/// docs/own-law-cpp.md) loaded before the verb runs, so its scenario, --controller(s), a
+/// campaign's runs and a tuning's evaluations (every MPI rank: each runs the verb) know their
+/// types. Returns the command with its run wrapped.
+[[nodiscard]] Command with_plugin_option(Command c);
 
 }  // namespace pamctl::cli

@@ -57,7 +57,7 @@ Command add_compare(CLI::App& app) {
   sub->add_flag("--mat", a->options.mat, "also write each run's log.mat (MATLAB/Simulink)");
   sub->add_option("--fuzzy-snapshots", a->fuzzy_snapshot_text,
                   "also write each fuzzy controller's systems at these times [s] to <controller>/fuzzy/at-<T>s/");
-  return {sub, [a] { return compare(*a); }};
+  return with_plugin_option({sub, [a] { return compare(*a); }});
 }
 
 }  // namespace pamctl::cli

@@ -8,6 +8,7 @@
 
 #include "commands/command.hpp"
 #include "commands/common.hpp"
+#include "pamctl/control/plugin_loader.hpp"
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
 
@@ -38,14 +39,18 @@ int controllers(const ControllersArgs& a) {
   if (a.type.empty()) {
     std::size_t w = 0;
     for (const auto& r : controller_registry()) w = std::max(w, r.name.size());
-    for (const auto& r : controller_registry())
-      std::printf("%-*s  %s%s\n", static_cast<int>(w), r.name.c_str(), r.summary.c_str(),
-                  r.needs_two_link_model ? " [two-link and pam-rig plants]" : "");
+    for (const auto& r : controller_registry()) {
+      const auto from = plugin_of(r.name);  // a plug-in's row says which file brought it
+      std::printf("%-*s  %s%s%s\n", static_cast<int>(w), r.name.c_str(), r.summary.c_str(),
+                  r.needs_two_link_model ? " [two-link and pam-rig plants]" : "",
+                  from.empty() ? "" : (" [plug-in " + from.string() + "]").c_str());
+    }
     std::printf("\n'pamctl controllers TYPE' lists a type's parameters (scenario keys under controller:).\n");
     return kExitOk;
   }
   const ControllerType& row = controller_type(a.type);
   const auto rows = controller_parameters(a.type, a.plant);
+  if (const auto from = plugin_of(a.type); !from.empty()) std::printf("(plug-in %s)\n", from.c_str());
   std::printf("%s: %s\nparameters under 'controller:' (type: %s), defaults for plant type %s", row.name.c_str(),
               row.summary.c_str(), row.name.c_str(), a.plant.c_str());
   std::printf(
@@ -69,7 +74,7 @@ Command add_controllers(CLI::App& app) {
   sub->add_flag("--markdown", a->markdown, "the list of types as a Markdown table (the README's)");
   sub->add_option("--plant", a->plant, "show the defaults for this plant type (default two-link)")
       ->check(CLI::IsMember({"two-link", "serial", "pam-rig"}));
-  return {sub, [a] { return controllers(*a); }};
+  return with_plugin_option({sub, [a] { return controllers(*a); }});
 }
 
 }  // namespace pamctl::cli

@@ -111,7 +111,7 @@ Command add_rt(CLI::App& app) {
   sub->add_flag("--mat", o.mat, "also write log.mat after the run (MATLAB/Simulink)");
   add_live_options(*sub, a->live, "--live-port");
   add_output_options(*sub, "results/<scenario name>-rt", a->out, o.force, a->quiet);
-  return {sub, [a] { return rt(*a); }};
+  return with_plugin_option({sub, [a] { return rt(*a); }});
 }
 
 }  // namespace pamctl::cli

@@ -188,7 +188,7 @@ Command add_run(CLI::App& app) {
   sub->add_option("--controller", a->controller,
                   "run with this controller type instead of the scenario's (its "
                   "controllers.<type> entry or the plant's defaults)");
-  return {sub, [a] { return run(*a); }};
+  return with_plugin_option({sub, [a] { return run(*a); }});
 }
 
 }  // namespace pamctl::cli

@@ -91,7 +91,7 @@ Command add_tune(CLI::App& app) {
   sub->add_flag("--algorithms", a->list, "list the algorithms a tuning file may name, and exit");
   add_off_flag(*sub, "--no-plots", o.plots, "skip the convergence figure");
   add_output_options(*sub, "results/<tuning name>", a->out, o.force, a->quiet);
-  return {sub, [a] { return tune_verb(*a); }};
+  return with_plugin_option({sub, [a] { return tune_verb(*a); }});
 }
 
 }  // namespace pamctl::cli
