@@ -139,11 +139,11 @@ class CountingSim : public hw::SimHardware {
   std::size_t allocations = 0, reads = 0;
 
  protected:
-  ReturnType on_read(double t, double period, std::span<double> states) noexcept override {
+  hw::ReturnType on_read(double t, double period, std::span<double> states) noexcept override {
     if (++reads == 100) counter_.emplace();
     return SimHardware::on_read(t, period, states);
   }
-  ReturnType on_write(double t, double period, std::span<const double> commands) noexcept override {
+  hw::ReturnType on_write(double t, double period, std::span<const double> commands) noexcept override {
     if (period == 0.0 && counter_) {
       allocations = counter_->count();
       counter_.reset();
