@@ -143,7 +143,8 @@ TEST(CliPlugin, CompareCampaignAndTuneRunThePluginsLaw) {
                                  << "budget: {evaluations: 8}\nalgorithm: nlopt:LN_BOBYQA\nseed: 1\n";
   const Proc tune = cli("tune " + (d / "tune.yaml").string() + " --plugin " + kTsmc + " -o " + (d / "tune").string());
   ASSERT_EQ(tune.rc, 0) << tune.out;
-  EXPECT_TRUE(fs::exists(d / "tune/journal.csv")) << tune.out;
+  EXPECT_TRUE(has(tune, "tune: 8 evaluations")) << tune.out;
+  EXPECT_TRUE(has(Proc{0, slurp(d / "tune/tuned.yaml")}, "type: tsmc")) << tune.out;
   fs::remove_all(d);
 }
 

@@ -95,9 +95,11 @@ TEST_F(Plugin, ItsParametersAreDeclaredWithUnitsAndRanges) {
   EXPECT_TRUE(has(error_of([] { (void)with("{type: tsmc, gamma: [1.5, 0.5]}"); }), "controller.gamma"));
 }
 
-// paper-steps (20 s of filtered 1 rad steps, RMSE over 2-20 s): measured 0.00147 / 0.00111 rad for
-// tsmc against the built-in smc's 0.00178 / 0.00128 rad (same K, A, boundary layer and estimate;
-// the terminal surface pulls small errors in harder than λ = 2 does).
+// paper-steps (20 s of filtered 1 rad steps, RMSE over 2-20 s): measured 0.000106 / 0.00173 rad
+// (joints 1 / 2) for tsmc against the built-in smc's 0.00178 / 0.00919 rad, with the same K, A,
+// boundary layer and estimate (the terminal surface pulls small errors in harder than λ = 2
+// does; control energy 10423 / 3465 against 9349 / 3630). The bounds leave room for another
+// compiler's rounding, not for another law.
 TEST_F(Plugin, TheExampleTracksPaperStepsAsWellAsTheBuiltInSmc) {
   const RunOutcome t = simulate_scenario(with("{type: tsmc}"));
   ASSERT_FALSE(t.sim.aborted) << t.sim.abort_reason;
@@ -105,9 +107,9 @@ TEST_F(Plugin, TheExampleTracksPaperStepsAsWellAsTheBuiltInSmc) {
   const RunOutcome s = simulate_scenario(builtin_scenario("paper-steps"));
   ASSERT_EQ(t.metrics.joints.size(), 2u);
   for (std::size_t j = 0; j < 2; ++j) {
-    EXPECT_LT(t.metrics.joints[j].rmse, 0.003) << j;
-    EXPECT_LT(t.metrics.joints[j].rmse, 1.2 * s.metrics.joints[j].rmse) << j;
-    EXPECT_LT(t.metrics.joints[j].max_abs_e, 0.03) << j;
+    EXPECT_LT(t.metrics.joints[j].rmse, 0.0025) << j;
+    EXPECT_LT(t.metrics.joints[j].rmse, 0.5 * s.metrics.joints[j].rmse) << j;
+    EXPECT_LT(t.metrics.joints[j].max_abs_e, 0.005) << j;
   }
 }
 
