@@ -113,9 +113,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS "PAMCTL_VERSION=\"${PROJECT_VERSION}\"")
 # Plug-in laws (include/pamctl/control/plugin.hpp, docs/own-law-cpp.md): the loader dlopen()s them
-# and compares their ABI descriptor, whose pamctl version is this macro on both sides.
-set_source_files_properties(src/control/plugin_loader.cpp PROPERTIES COMPILE_DEFINITIONS
-  "PAMCTL_PLUGIN_VERSION=\"${PROJECT_VERSION}\"")
+# and compares their ABI descriptor, whose pamctl version is the headers' kPluginPamctlVersion.
+file(STRINGS include/pamctl/control/plugin_abi.hpp _pamctl_plugin_version REGEX "kPluginPamctlVersion = ")
+if(NOT _pamctl_plugin_version MATCHES "\"${PROJECT_VERSION}\"")
+  message(FATAL_ERROR "include/pamctl/control/plugin_abi.hpp: kPluginPamctlVersion is not ${PROJECT_VERSION}")
+endif()
 target_link_libraries(pamctl PRIVATE ${CMAKE_DL_LIBS})
 # What a plug-in links (pamctl::plugin once installed): the headers, Eigen and the flags its ABI
 # descriptor must share with this build, but no library: its references to pamctl's symbols are
@@ -129,7 +131,6 @@ target_include_directories(pamctl_plugin INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pamctl_plugin INTERFACE Eigen3::Eigen)
 target_compile_features(pamctl_plugin INTERFACE cxx_std_20)
-target_compile_definitions(pamctl_plugin INTERFACE "PAMCTL_PLUGIN_VERSION=\"${PROJECT_VERSION}\"")
 if(PAMCTL_SANITIZE)  # the descriptor compares AddressSanitizer and Eigen's allocator
   target_compile_options(pamctl_plugin INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_compile_definitions(pamctl_plugin INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)

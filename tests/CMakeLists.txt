@@ -68,7 +68,7 @@ set(PAMCTL_TEST_PLUGINS tsmc ${PROJECT_SOURCE_DIR}/examples/cpp-plugin/tsmc.cpp
   wrong_abi ${CMAKE_CURRENT_SOURCE_DIR}/plugins/wrong_abi.cpp
   clash ${CMAKE_CURRENT_SOURCE_DIR}/plugins/clash.cpp
   not_a_plugin ${CMAKE_CURRENT_SOURCE_DIR}/plugins/not_a_plugin.cpp)
-set(PAMCTL_TEST_PLUGIN_DEFS "PAMCTL_PLUGIN_VERSION=\"${PROJECT_VERSION}\"")
+set(PAMCTL_TEST_PLUGIN_DEFS)
 while(PAMCTL_TEST_PLUGINS)
   list(POP_FRONT PAMCTL_TEST_PLUGINS name src)
   add_library(pamctl_plugin_${name} MODULE ${src})

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "pamctl/control/plugin_abi.hpp"
 #include "support/process.hpp"
 
 namespace fs = std::filesystem;
@@ -190,7 +191,8 @@ TEST(CliPlugin, RefusedPluginsExitTwoNamingTheFileAndWriteNothing) {
   };
   refused(PAMCTL_PLUGIN_WRONG_ABI,
           "refused: built for another pamctl or C++ toolchain (pamctl version: the plug-in "
-          "has '0.0.9', this pamctl '" PAMCTL_PLUGIN_VERSION "'");
+          "has '0.0.9', this pamctl '" +
+              std::string(pamctl::kPluginPamctlVersion) + "'");
   refused(PAMCTL_PLUGIN_NOT_A_PLUGIN, "not a pamctl plug-in: it has no pamctl_plugin_descriptor() entry point");
   refused(PAMCTL_PLUGIN_CLASH, "controller type 'smc' is a built-in controller of pamctl");
   refused((d / "missing.so").string(), "plug-in file '" + (d / "missing.so").string() + "' does not exist");

@@ -222,7 +222,9 @@ TEST(PluginRefusals, AMismatchedDescriptorIsRefusedNamingEachFieldAndNothingIsRe
   const std::string why = error_of([] { (void)load_plugin(PAMCTL_PLUGIN_WRONG_ABI, "--plugin"); });
   const std::string file = fs::canonical(PAMCTL_PLUGIN_WRONG_ABI).string();
   EXPECT_TRUE(has(why, "--plugin: " + file + ": refused: built for another pamctl or C++ toolchain (")) << why;
-  EXPECT_TRUE(has(why, "pamctl version: the plug-in has '0.0.9', this pamctl '" PAMCTL_PLUGIN_VERSION "'")) << why;
+  EXPECT_TRUE(
+      has(why, "pamctl version: the plug-in has '0.0.9', this pamctl '" + std::string(kPluginPamctlVersion) + "'"))
+      << why;
   EXPECT_TRUE(has(why, "_GLIBCXX_USE_CXX11_ABI: the plug-in has 0, this pamctl 1")) << why;
   EXPECT_TRUE(has(why, "sizeof(std::string): the plug-in has 8, this pamctl 32")) << why;
   EXPECT_TRUE(has(why, "rebuild the plug-in against this pamctl")) << why;

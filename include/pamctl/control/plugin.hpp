@@ -29,8 +29,7 @@
 /// their symbols (CMake ENABLE_EXPORTS) and the plug-in's references to pamctl (TwoLinkArm,
 /// check_declared's visitor, ...) are resolved from the executable that loads it, so there is one
 /// controller table and one copy of the library in the process. `pamctl::plugin` is an interface
-/// target: the headers, Eigen, the version macro below and, for a sanitized pamctl, the
-/// sanitizer flags.
+/// target: the headers, Eigen and, for a sanitized pamctl, the sanitizer flags.
 ///
 /// The ABI check: PAMCTL_PLUGIN's entry point returns a PluginDescriptor made from the headers
 /// and compiler flags the plug-in was built with; the loader compares it field by field with the
@@ -51,10 +50,6 @@
 #include "pamctl/control/plugin_abi.hpp"
 #include "pamctl/control/registry.hpp"
 #include "pamctl/error.hpp"
-
-#ifndef PAMCTL_PLUGIN_VERSION
-#error "PAMCTL_PLUGIN_VERSION is not defined: link the plug-in to the pamctl::plugin target (find_package(pamctl))"
-#endif
 
 namespace pamctl {
 
@@ -93,7 +88,7 @@ inline constexpr int kAsan = 0;
   PluginDescriptor d{};
   d.abi = kPluginAbi;
   d.size = sizeof(PluginDescriptor);
-  plugin_detail::copy_text(d.pamctl_version, PAMCTL_PLUGIN_VERSION);
+  plugin_detail::copy_text(d.pamctl_version, kPluginPamctlVersion);
   plugin_detail::copy_text(d.compiler, plugin_detail::kCompiler);
 #ifdef __GLIBCXX__
   d.libstdcxx = __GLIBCXX__;

@@ -7,6 +7,11 @@
 
 namespace pamctl {
 
+/// The pamctl version of these headers: the descriptor's pamctl_version on both sides (a plug-in
+/// compiled against another pamctl's headers says that one). CMakeLists.txt checks at configure
+/// time that it is project(pamctl VERSION ...).
+inline constexpr const char* kPluginPamctlVersion = "0.1.0";
+
 /// The plug-in ABI's number: raised when PluginDescriptor, the entry points or the meaning of a
 /// row change in a way the fields below do not show.
 inline constexpr std::uint32_t kPluginAbi = 1;
