@@ -118,6 +118,11 @@ TEST_F(Plugin, UpdateAllocatesNothing) {
   auto plant = make_plant(s);
   auto ref = make_reference(s);
   auto ctrl = make_controller(s);
+  {  // the interposed allocator sees the plug-in's allocations (its constructor's, made in the .so)
+    pamctl::testing::AllocationCounter c;
+    const auto probe = make_controller(s);
+    EXPECT_GT(c.count(), 5u);
+  }
   const auto n = pamctl::testing::closed_loop(*plant, *ref, *ctrl, 3000, s.simulation.period);
   EXPECT_EQ(n.not_ok, 0u);
   EXPECT_EQ(n.allocations, 0u);
@@ -269,7 +274,7 @@ TEST(PluginScenario, ThePluginsKeyLoadsThemRelativeToTheScenario) {
   EXPECT_TRUE(has(s.effective_yaml, "plugins:\n  - " + (d / "lib" / "libtsmc.so").string())) << s.effective_yaml;
   EXPECT_EQ(plugin_of("tsmc"), fs::canonical(d / "lib" / "libtsmc.so"));
   // The effective configuration reads back (compare, campaigns and tune re-read it).
-  EXPECT_EQ(with_settings(s, {{"simulation.duration", "2"}}, "test").controller.type, "tsmc");
+  EXPECT_EQ(with_settings(s, {{"simulation.duration", "4"}}, "test").controller.type, "tsmc");
   unregister_plugins();
   // Bad values name the key and what is allowed.
   std::ofstream(d / "one.yaml") << "plugins: lib/libtsmc.so\n";
