@@ -1,8 +1,8 @@
 // The per-sample cost of the plug-in route (docs/own-law-cpp.md "What it costs"): the example's
 // terminal SMC (examples/cpp-plugin/tsmc.cpp) compiled into this executable and the same source
 // dlopen()ed as a plug-in, their update() timed alternately on the same inputs, rounds of 20 000
-// calls; the built-in smc beside them for scale. Prints the median ns per update of each and
-// the plug-in/compiled-in ratio. Not a test (timing never is): run
+// calls; the built-in smc beside them for scale. Prints the median and fastest round's ns per
+// update of each and the plug-in/compiled-in ratios. Not a test (timing never is): run
 //   build/tests/pamctl_plugin_bench [rounds]
 #include <algorithm>
 #include <chrono>
@@ -50,7 +50,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int rounds = argc > 1 ? std::atoi(argv[1]) : 15;
+  const int rounds = argc > 1 ? std::atoi(argv[1]) : 101;
   std::vector<ControllerType> rows;
   pamctl_plugin_rows(&rows);  // this executable's own copy of the law
   const auto compiled_in = rows[0].make(rows[0].defaults("two-link"));
@@ -65,12 +65,14 @@ int main(int argc, char** argv) {
     b.push_back(time_updates(*plugged, 20000));
     s.push_back(time_updates(*smc, 20000));
   }
-  std::printf("ns per update (median of %d rounds of 20000, alternating; includes building the inputs)\n", rounds);
-  std::printf("tsmc compiled in: %.1f\ntsmc plug-in:     %.1f\nsmc built-in:     %.1f\n", median(a), median(b),
-              median(s));
+  const auto lo = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
+  std::printf("ns per update over %d alternating rounds of 20000 calls (inputs built in the loop): median, fastest\n",
+              rounds);
+  std::printf("tsmc compiled in: %7.1f %7.1f\ntsmc plug-in:     %7.1f %7.1f\nsmc built-in:     %7.1f %7.1f\n",
+              median(a), lo(a), median(b), lo(b), median(s), lo(s));
   std::vector<double> ratio;
   for (int i = 0; i < rounds; ++i) ratio.push_back(b[i] / a[i]);
-  std::printf("plug-in / compiled in: median %.3f (rounds %.3f .. %.3f)\n", median(ratio),
-              *std::min_element(ratio.begin(), ratio.end()), *std::max_element(ratio.begin(), ratio.end()));
+  std::printf("plug-in / compiled in: fastest %.3f, median of the rounds' ratios %.3f (%.3f .. %.3f)\n", lo(b) / lo(a),
+              median(ratio), lo(ratio), *std::max_element(ratio.begin(), ratio.end()));
   return 0;
 }
