@@ -129,12 +129,32 @@ void read_plugins(ConfigSection& top, const YAML::Node& root, YAML::Node& eff, c
     if (file.is_relative()) file = base_dir / file;
     file = std::filesystem::absolute(file).lexically_normal();
     try {
-      (void)load_plugin(file, "");
+      out.push_back(load_plugin(file, "").file.string());  // canonical: one name per library
     } catch (const InputError& e) {
       top.fail("plugins", e.what());
     }
-    out.push_back(file.string());
   }
+  eff["plugins"] = out;
+}
+
+/// The plug-ins whose types the scenario uses (controller.type, controllers:) but that came from
+/// the command line (--plugin) join `plugins:` in the effective configuration: config.yaml
+/// says where each law came from and runs again without the flag. Nothing for built-in types.
+void record_plugins(const Scenario& s, YAML::Node& eff) {
+  std::vector<std::string> files;
+  const YAML::Node& given_list = eff;  // const: a lookup adds no key
+  if (given_list["plugins"])
+    for (const auto& f : given_list["plugins"]) files.push_back(f.Scalar());
+  const std::size_t given = files.size();
+  const auto add = [&](const std::string& type) {
+    const std::filesystem::path f = plugin_of(type);
+    if (!f.empty() && std::find(files.begin(), files.end(), f.string()) == files.end()) files.push_back(f.string());
+  };
+  add(s.controller.type);
+  for (const auto& [type, c] : s.controllers) add(type);
+  if (files.size() == given) return;
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (const auto& f : files) out.push_back(f);
   eff["plugins"] = out;
 }
 
@@ -204,6 +224,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
   io::read_hardware(top, s.hardware);
   io::read_metrics(top.section("metrics"), s.metrics, sim, s.simulation.duration, s.simulation.surface_lambda, n);
   top.finish();
+  record_plugins(s, eff);
   YAML::Emitter out;
   out.SetDoublePrecision(15);
   out << eff;

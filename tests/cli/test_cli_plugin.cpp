@@ -89,7 +89,13 @@ TEST(CliPlugin, RunAndRtLockstepGiveTheSameLogAndTrackPaperSteps) {
   EXPECT_EQ(m["controller"], "tsmc");
   EXPECT_EQ(m["status"], "ok");
   for (int j = 0; j < 2; ++j) EXPECT_LT(m["joints"][j]["rmse_rad"].get<double>(), 0.003) << j;
-  EXPECT_TRUE(has(Proc{0, slurp(d / "run/config.yaml")}, "type: tsmc"));
+  // config.yaml names the plug-in that brought the law: it runs again without --plugin.
+  const std::string config = slurp(d / "run/config.yaml");
+  EXPECT_TRUE(has(Proc{0, config}, "type: tsmc")) << config;
+  EXPECT_TRUE(has(Proc{0, config}, "plugins:\n  - " + fs::canonical(kTsmc).string())) << config;
+  const Proc rerun = cli("run " + (d / "run/config.yaml").string() + " --no-plots -o " + (d / "rerun").string());
+  ASSERT_EQ(rerun.rc, 0) << rerun.out;
+  EXPECT_EQ(slurp(d / "rerun/log.csv"), slurp(d / "run/log.csv"));
   const Proc rt = cli("rt " + plain + " --lockstep --plugin " + kTsmc + " -o " + (d / "rt").string());
   ASSERT_EQ(rt.rc, 0) << rt.out;
   const Csv a = read_csv(d / "run/log.csv"), b = read_csv(d / "rt/log.csv");
@@ -109,7 +115,7 @@ TEST(CliPlugin, RunAndRtLockstepGiveTheSameLogAndTrackPaperSteps) {
   ASSERT_EQ(keyed.rc, 0) << keyed.out;
   EXPECT_EQ(slurp(d / "keyed/log.csv"), slurp(d / "run/log.csv"));
   // config.yaml holds the absolute path: it runs again from elsewhere.
-  EXPECT_TRUE(has(Proc{0, slurp(d / "keyed/config.yaml")}, (d / "lib/libtsmc.so").string()));
+  EXPECT_TRUE(has(Proc{0, slurp(d / "keyed/config.yaml")}, fs::canonical(d / "lib/libtsmc.so").string()));
   const Proc again = cli("run " + (d / "keyed/config.yaml").string() + " --no-plots -o " + (d / "again").string());
   ASSERT_EQ(again.rc, 0) << again.out;
   EXPECT_EQ(slurp(d / "again/log.csv"), slurp(d / "run/log.csv"));

@@ -101,7 +101,13 @@ TEST_F(Plugin, ItsParametersAreDeclaredWithUnitsAndRanges) {
 // does; control energy 10423 / 3465 against 9349 / 3630). The bounds leave room for another
 // compiler's rounding, not for another law.
 TEST_F(Plugin, TheExampleTracksPaperStepsAsWellAsTheBuiltInSmc) {
-  const RunOutcome t = simulate_scenario(with("{type: tsmc}"));
+  const Scenario ts = with("{type: tsmc}");
+  // The effective configuration names the plug-in the law came from (config.yaml reruns alone);
+  // a built-in's has no plugins key.
+  EXPECT_TRUE(has(ts.effective_yaml, "plugins:\n  - " + fs::canonical(PAMCTL_PLUGIN_TSMC).string()))
+      << ts.effective_yaml;
+  EXPECT_FALSE(has(builtin_scenario("paper-steps").effective_yaml, "plugins"));
+  const RunOutcome t = simulate_scenario(ts);
   ASSERT_FALSE(t.sim.aborted) << t.sim.abort_reason;
   EXPECT_EQ(t.controller, "tsmc");
   const RunOutcome s = simulate_scenario(builtin_scenario("paper-steps"));
@@ -271,7 +277,8 @@ TEST(PluginScenario, ThePluginsKeyLoadsThemRelativeToTheScenario) {
   std::ofstream(d / "s.yaml") << "plugins: [lib/libtsmc.so]\ncontroller: {type: tsmc, beta: 3}\n";
   const Scenario s = load_scenario(d / "s.yaml");
   EXPECT_EQ(s.controller.type, "tsmc");
-  EXPECT_TRUE(has(s.effective_yaml, "plugins:\n  - " + (d / "lib" / "libtsmc.so").string())) << s.effective_yaml;
+  EXPECT_TRUE(has(s.effective_yaml, "plugins:\n  - " + fs::canonical(d / "lib" / "libtsmc.so").string()))
+      << s.effective_yaml;
   EXPECT_EQ(plugin_of("tsmc"), fs::canonical(d / "lib" / "libtsmc.so"));
   // The effective configuration reads back (compare, campaigns and tune re-read it).
   EXPECT_EQ(with_settings(s, {{"simulation.duration", "4"}}, "test").controller.type, "tsmc");
