@@ -98,7 +98,8 @@ void* open_checked(const std::filesystem::path& file) {
     const char* why = dlerror();
     throw InputError(file.string() + ": cannot load the plug-in: " + (why ? why : "dlopen failed") +
                      " (a plug-in is a shared library built with PAMCTL_PLUGIN, plugin.hpp; an undefined symbol "
-                     "means it was built against another pamctl)");
+                     "means it was built against another pamctl, or that this program does not export pamctl's "
+                     "symbols: the pamctl and pamctl-mpi tools do, the Python module does not; docs/own-law-cpp.md)");
   }
   const auto fn = reinterpret_cast<DescriptorFn>(dlsym(handle, PAMCTL_PLUGIN_DESCRIPTOR_SYMBOL));
   if (fn == nullptr) {
