@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "alloc_counter.hpp"
 #include "pamctl/control/plugin_loader.hpp"
@@ -18,7 +20,9 @@
 #include "pamctl/error.hpp"
 #include "pamctl/hw/rt_loop.hpp"
 #include "pamctl/hw/sim_hardware.hpp"
+#include "pamctl/hw/udp_hardware.hpp"
 #include "pamctl/io/scenario.hpp"
+#include "pamctl/rig/plant_server.hpp"
 #include "pamctl/sim/simulator.hpp"
 #include "pamctl/study/run.hpp"
 #include "support/closed_loop.hpp"
@@ -192,6 +196,42 @@ TEST_F(Plugin, LockstepRealTimeLoopEqualsTheSimulation) {
   hw::SimHardware hw(*plant, s.simulation, hw::SimHardwareOptions{true});
   const hw::RtResult rt =
       hw::run_rt_loop(hw, *plant, *ref, *c2, s.simulation, s.simulation.duration, pamctl::test::free_running());
+  ASSERT_EQ(rt.stop, hw::RtStop::Completed) << rt.stop_reason;
+  ASSERT_EQ(rt.log.rows(), sim.log.rows());
+  for (std::size_t c = 0; c < sim.log.cols(); ++c) {
+    ASSERT_EQ(rt.log.names()[c], sim.log.names()[c]);
+    for (std::size_t k = 0; k < sim.log.rows(); ++k)
+      ASSERT_EQ(rt.log.at(k, c), sim.log.at(k, c)) << sim.log.names()[c] << " row " << k;
+  }
+}
+
+// The UDP backend (software in the loop: a plant server on a thread, lockstep) runs the plug-in's
+// law like the in-process backend: the log equals the simulation's.
+TEST_F(Plugin, LockstepOverUdpEqualsTheSimulation) {
+  const Scenario s = with("{type: tsmc}", 2.0);
+  auto plant = make_plant(s);
+  auto ref = make_reference(s);
+  auto c1 = make_controller(s);
+  const SimulationResult sim = simulate(*plant, *ref, *c1, s.simulation);
+  ASSERT_FALSE(sim.aborted) << sim.abort_reason;
+  std::atomic<bool> stop{false};
+  hw::PlantServerOptions o;
+  o.port = 0;
+  o.lockstep = true;
+  o.idle_timeout = 2.0;
+  o.hello_timeout = 10.0;
+  o.priority = 0;
+  o.lock_memory = false;
+  o.stop = &stop;
+  rig::PlantServer server(s, o);
+  std::thread serve([&] { (void)server.serve(); });
+  hw::UdpConfig u = s.hardware.udp;
+  u.port = server.port();
+  auto c2 = make_controller(s);
+  hw::UdpHardware hw(*plant, s.simulation, u, {true, 100000});
+  const hw::RtResult rt =
+      hw::run_rt_loop(hw, *plant, *ref, *c2, s.simulation, s.simulation.duration, pamctl::test::free_running());
+  serve.join();
   ASSERT_EQ(rt.stop, hw::RtStop::Completed) << rt.stop_reason;
   ASSERT_EQ(rt.log.rows(), sim.log.rows());
   for (std::size_t c = 0; c < sim.log.cols(); ++c) {
