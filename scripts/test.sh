@@ -45,6 +45,16 @@ cmake --build "$consumer/plugin"
   --no-plots -o "$consumer/run"
 "$consumer/prefix/bin/pamctl" compare paper-steps --plugin "$consumer/plugin/libpamctl_tsmc.so" \
   --controllers smc,tsmc --no-plots -o "$consumer/compare"
+# ... in a campaign, and in the real-time loop (lockstep on the sim backend, from run's config.yaml,
+# which names the plug-in): its log is run's, column for column (rt appends its rt.* columns).
+printf 'name: plugin-smoke\nbase: paper-steps\ncontrollers: [tsmc, smc]\nsamples: 2\nseed: 36\nset:\n  simulation.duration: 3\n  metrics.from: 1\nparameters:\n  - path: plant.P2\n    uniform: [1.8, 2.2]\n' \
+  >"$consumer/campaign.yaml"
+"$consumer/prefix/bin/pamctl" campaign "$consumer/campaign.yaml" --plugin "$consumer/plugin/libpamctl_tsmc.so" \
+  --no-plots -q -o "$consumer/campaign" >/dev/null
+"$consumer/prefix/bin/pamctl" rt "$consumer/run/config.yaml" --lockstep --priority 0 -o "$consumer/rt" >/dev/null
+cols=$(head -1 "$consumer/run/log.csv" | tr ',' '\n' | wc -l)
+cut -d, -f1-"$cols" "$consumer/rt/log.csv" | cmp - "$consumer/run/log.csv"
+echo "   the plug-in built against the installed tree ran in run, compare, campaign and rt --lockstep (log = run's)"
 
 fuzz_seconds=${PAMCTL_FUZZ_SECONDS:-60}
 # The fuzz targets build (clang, ~130 s of both cores) at the lowest priority beside the browser
