@@ -350,7 +350,9 @@ LawRegistrations::LawRegistrations(const py::object& laws) {
   if (laws.is_none()) return;
   const bool many = py::isinstance<py::list>(laws) || py::isinstance<py::tuple>(laws);
   const auto add = [this](const py::handle& law) {
-    rows_.push_back(std::make_unique<LawRegistration>(read_law(py::reinterpret_borrow<py::object>(law))));
+    std::shared_ptr<LawSource> src = read_law(py::reinterpret_borrow<py::object>(law));
+    origins_.push_back(src->origin);
+    rows_.push_back(std::make_unique<LawRegistration>(std::move(src)));
     types_.push_back(rows_.back()->type());
   };
   if (many)

@@ -121,10 +121,12 @@ class LawRegistrations {
  public:
   explicit LawRegistrations(const py::object& laws);
   [[nodiscard]] const std::vector<std::string>& types() const noexcept { return types_; }
+  /// "module.QualName" of each law, in the order of types().
+  [[nodiscard]] const std::vector<std::string>& origins() const noexcept { return origins_; }
 
  private:
   std::vector<std::unique_ptr<LawRegistration>> rows_;
-  std::vector<std::string> types_;
+  std::vector<std::string> types_, origins_;
 };
 
 /// The Python object inside a run's final controller (a PythonLaw, or one inside a PamDrive);

@@ -196,7 +196,12 @@ Result run_with(const py::object& scenario, const py::object& controller, bool l
   const pamctl::python::LawRegistrations laws(law);
   if (laws.types().size() > 1) throw py::value_error("run: law= is one law (compare runs several)");
   pamctl::Scenario s = to_scenario(scenario, controller);
-  if (!laws.types().empty()) s = pamctl::with_controller(s, laws.types()[0]);
+  if (!laws.types().empty()) {
+    s = pamctl::with_controller(s, laws.types()[0]);
+    // config.yaml names the class (a comment: the reader ignores it)
+    s.effective_yaml = "# controller " + laws.types()[0] + ": the Python law " + laws.origins()[0] +
+                       " (pamctl.run(..., law=...)); the pamctl tool cannot run it\n" + s.effective_yaml;
+  }
   return run_scenario(s, lyapunov, out, plots, force);
 }
 

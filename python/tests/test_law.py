@@ -168,6 +168,8 @@ def test_outputs_name_the_law_and_its_parameters(tmp_path):
     assert not r.aborted
     config = (out / "config.yaml").read_text()
     assert "type: pd-gravity" in config and "kp: [300, 150]" in config and "P2_hat: 2" in config
+    assert config.startswith("# controller pd-gravity: the Python law pd_gravity.PdGravity")
+    assert pamctl.run(out / "config.yaml", law=PdGravity, lyapunov=False).log["t"].shape == (2001,)  # it reads back
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["controller"] == "pd-gravity"
     assert "ctrl.g1" in (out / "log.csv").read_text().splitlines()[0]
