@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "pamctl/control/plugin_loader.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/study/campaign.hpp"
 
@@ -22,6 +23,12 @@ void check(bool ok, const char* what) {
   std::abort();
 }
 }  // namespace
+
+// A `plugins:` path in the input must never reach dlopen (plugin_loader.hpp).
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  pamctl::allow_plugin_loading(false);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view in(reinterpret_cast<const char*>(data), size);

@@ -7,8 +7,15 @@
 #include <exception>
 #include <string>
 
+#include "pamctl/control/plugin_loader.hpp"
 #include "pamctl/error.hpp"
 #include "pamctl/io/scenario.hpp"
+
+// A `plugins:` path in the input must never reach dlopen (plugin_loader.hpp).
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  pamctl::allow_plugin_loading(false);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // load_scenario() rejects files with NUL bytes or above 16 MiB before parsing; mirror that so

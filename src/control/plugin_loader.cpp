@@ -6,6 +6,7 @@
 
 #include <dlfcn.h>
 
+#include <atomic>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -19,6 +20,11 @@
 namespace pamctl {
 
 namespace {
+
+std::atomic<bool>& loading_allowed() {
+  static std::atomic<bool> allowed{true};
+  return allowed;
+}
 
 using DescriptorFn = const PluginDescriptor* (*)() noexcept;
 using RowsFn = void (*)(std::vector<ControllerType>*);
@@ -152,8 +158,12 @@ std::vector<std::string> plugin_mismatches(const PluginDescriptor& host, const P
   return out;
 }
 
+void allow_plugin_loading(bool allowed) noexcept { loading_allowed().store(allowed); }
+
 const LoadedPlugin& load_plugin(const std::filesystem::path& file, std::string_view origin) {
   const std::string where = origin.empty() ? std::string() : std::string(origin) + ": ";
+  if (!loading_allowed().load())
+    throw InputError(where + "plug-in file '" + file.string() + "': loading plug-ins is turned off in this process");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw InputError(where + "plug-in file '" + file.string() +

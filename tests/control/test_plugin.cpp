@@ -283,6 +283,16 @@ TEST(PluginRefusals, AMismatchedDescriptorIsRefusedNamingEachFieldAndNothingIsRe
   EXPECT_TRUE(loaded_plugins().empty());
 }
 
+// A process that reads untrusted scenarios (the fuzz targets) turns loading off: nothing is opened.
+TEST(PluginRefusals, LoadingTurnedOffRefusesEveryFile) {
+  allow_plugin_loading(false);
+  const std::string why = error_of([] { (void)load_plugin(PAMCTL_PLUGIN_TSMC, "x.yaml: key 'plugins'"); });
+  allow_plugin_loading(true);
+  EXPECT_TRUE(has(why, "x.yaml: key 'plugins': plug-in file '")) << why;
+  EXPECT_TRUE(has(why, "loading plug-ins is turned off in this process")) << why;
+  EXPECT_TRUE(loaded_plugins().empty());
+}
+
 TEST(PluginRefusals, MissingFilesLibrariesWithoutTheEntryPointAndNameClashesAreRefused) {
   EXPECT_TRUE(has(error_of([] { (void)load_plugin("/nonexistent/libx.so", "--plugin"); }),
                   "--plugin: plug-in file '/nonexistent/libx.so' does not exist or is not a file (expected a shared "

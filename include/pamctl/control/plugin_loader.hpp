@@ -36,6 +36,11 @@ struct LoadedPlugin {
 /// toolchain (every differing descriptor field, both values), or names a controller type that is
 /// taken (by a built-in or by another plug-in, both named); nothing is registered then.
 const LoadedPlugin& load_plugin(const std::filesystem::path& file, std::string_view origin = "--plugin");
+/// Turns loading off (false) or back on for this process. A reader of untrusted scenario files
+/// (the fuzz targets) turns it off, so that no `plugins:` path reaches dlopen, which runs a
+/// library's initialisers before its entry point can be checked; load_plugin then throws
+/// InputError naming the file.
+void allow_plugin_loading(bool allowed) noexcept;
 /// load_plugin for each file, in order.
 void load_plugins(const std::vector<std::string>& files, std::string_view origin = "--plugin");
 
