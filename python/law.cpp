@@ -53,13 +53,14 @@ std::vector<std::string> reserved_keys() {
 }
 
 /// One entry of `parameters`, its default taken from `holder` (an instance) when it has the attribute.
-LawParam read_param(const py::handle& p, const py::object& holder, bool from_instance, const std::string& who) {
+LawParam read_param(const py::handle& p, const py::object& holder, bool from_instance, const std::string& who,
+                    const std::vector<std::string>& reserved) {
   LawParam d;
   if (!py::hasattr(p, "key")) throw py::value_error(who + ": parameters holds " + text_of(p) + ", not a pamctl.Param");
   d.key = py::str(p.attr("key")).cast<std::string>();
   const std::string at = who + ": parameter '" + d.key + "'";
   if (!valid_key(d.key)) throw py::value_error(at + ": a key is a name (letters, digits, _)");
-  for (const auto& r : reserved_keys())
+  for (const auto& r : reserved)
     if (d.key == r) throw py::value_error(at + ": the controller section keeps '" + r + "' for itself");
   d.unit = py::hasattr(p, "unit") ? py::str(p.attr("unit")).cast<std::string>() : "";
   d.help = py::hasattr(p, "help") ? py::str(p.attr("help")).cast<std::string>() : "";
@@ -132,8 +133,9 @@ std::shared_ptr<LawSource> read_law(const py::object& law) {
   first = first.substr(first.find_first_not_of(" \n") == std::string::npos ? 0 : first.find_first_not_of(" \n"));
   first = first.substr(0, first.find('\n'));
   src->summary = (first.empty() ? "a law written in Python" : first) + " (Python: " + src->origin + ")";
+  const std::vector<std::string> reserved = reserved_keys();
   for (auto p : py::getattr(law, "parameters", py::tuple())) {
-    src->params.push_back(read_param(p, law, !src->is_class, who));
+    src->params.push_back(read_param(p, law, !src->is_class, who, reserved));
     for (std::size_t i = 0; i + 1 < src->params.size(); ++i)
       if (src->params[i].key == src->params.back().key)
         throw py::value_error(who + ": parameter '" + src->params.back().key + "' is declared twice");
@@ -273,9 +275,9 @@ ControlStatus PythonLaw::take_command(const py::handle& out, VecRef u) {
       detail_ = "update() of a law with signals returns (u, values); it returned " + text_of(out);
       return ControlStatus::LawError;
     }
-    command = py::tuple(py::reinterpret_borrow<py::object>(out))[0];
-    const auto s = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
-        py::tuple(py::reinterpret_borrow<py::object>(out))[1]);
+    const auto pair = py::reinterpret_borrow<py::tuple>(out);
+    command = pair[0];
+    const auto s = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(pair[1]);
     if (!s || s.ndim() != 1 || static_cast<std::size_t>(s.size()) != signals_.size()) {
       PyErr_Clear();
       detail_ = "update() returned signal values that are not " + std::to_string(signals_.size()) + " numbers";

@@ -9,12 +9,12 @@
 
 #include <algorithm>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "bindings.hpp"
 #include "law.hpp"
 #include "pamctl/error.hpp"
-#include "pamctl/interrupt.hpp"
 #include "pamctl/study/campaign_executor.hpp"
 #include "pamctl/study/campaign_file.hpp"
 #include "pamctl/study/campaign_merge.hpp"
@@ -26,18 +26,6 @@ namespace pamctl::python {
 
 namespace {
 
-/// "I/N" as (I, N); InputError naming the argument otherwise.
-std::pair<std::size_t, std::size_t> read_shard(const std::string& shard) {
-  const auto slash = shard.find('/');
-  const auto whole = [](const std::string& t) {
-    return !t.empty() && t.size() < 10 && std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
-  };
-  const std::string i = shard.substr(0, slash), n = slash == std::string::npos ? "" : shard.substr(slash + 1);
-  if (slash == std::string::npos || !whole(i) || !whole(n) || std::stoul(n) == 0 || std::stoul(i) >= std::stoul(n))
-    throw InputError("shard: I/N with whole numbers 0 <= I < N, e.g. \"0/4\" (got '" + shard + "')");
-  return {std::stoul(i), std::stoul(n)};
-}
-
 /// Every registered law must be one the file runs (a law it does not name would be ignored).
 void check_named(const LawRegistrations& laws, const std::vector<std::string>& named, const std::string& file,
                  const std::string& key) {
@@ -48,18 +36,6 @@ void check_named(const LawRegistrations& laws, const std::vector<std::string>& n
       throw InputError(file + ": " + key + " does not name the law '" + t + "' (it names " + list + "); add " + t +
                        " to " + key);
     }
-}
-
-template <class F>
-auto without_gil(F&& f) {
-  try {
-    py::gil_scoped_release unlocked;
-    return f();
-  } catch (const Interrupted&) {
-    clear_interrupt();
-    PyErr_SetNone(PyExc_KeyboardInterrupt);
-    throw py::error_already_set();
-  }
 }
 
 py::dict campaign_dict(const CampaignReport& r, const CampaignOptions& o) {
@@ -94,7 +70,7 @@ py::dict campaign(const py::object& file, const py::object& law, const py::objec
   const Campaign c = without_gil([&] { return load_campaign(path, {threads, true}); });
   check_named(laws, c.controllers, path.string(), "controllers");
   CampaignOptions o = campaign_options(out, c.name, resume, force, plots, worst_runs);
-  if (!shard.empty()) std::tie(o.shard, o.shards) = read_shard(shard);
+  if (!shard.empty()) std::tie(o.shard, o.shards) = parse_shard(shard, "shard");
   const CampaignReport r = without_gil([&] { return run_campaign(c, o, thread_executor(threads)); });
   return campaign_dict(r, o);
 }

@@ -4,6 +4,7 @@
 
 #include "pamctl/study/campaign_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -121,6 +122,18 @@ CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const
   }
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
+}
+
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& text, const std::string& what) {
+  const auto slash = text.find('/');
+  const auto whole = [](const std::string& t) {
+    return !t.empty() && t.size() < 10 &&
+           std::all_of(t.begin(), t.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  };
+  const std::string i = text.substr(0, slash), n = slash == std::string::npos ? "" : text.substr(slash + 1);
+  if (slash == std::string::npos || !whole(i) || !whole(n) || std::stoul(n) == 0 || std::stoul(i) >= std::stoul(n))
+    throw InputError(what + ": I/N with whole numbers 0 <= I < N, e.g. 0/4 (got '" + text + "')");
+  return {std::stoul(i), std::stoul(n)};
 }
 
 }  // namespace pamctl

@@ -24,6 +24,7 @@
 #include "pamctl/live/scope.hpp"
 #include "pamctl/sim/simulator.hpp"
 #include "pamctl/spsc_rows.hpp"
+#include "support/log_checks.hpp"
 #include "support/process.hpp"
 #include "support/rt_options.hpp"
 
@@ -247,11 +248,7 @@ void expect_lockstep_equals_simulate(const std::string& name, double duration) {
   ASSERT_EQ(rt.stop, RtStop::Completed) << rt.stop_reason;
   ASSERT_EQ(rt.log.rows(), sim.log.rows());
   ASSERT_EQ(rt.log.cols(), sim.log.cols() + rt_timing_names().size());
-  for (std::size_t c = 0; c < sim.log.cols(); ++c) {
-    ASSERT_EQ(rt.log.names()[c], sim.log.names()[c]);
-    for (std::size_t k = 0; k < sim.log.rows(); ++k)
-      ASSERT_EQ(rt.log.at(k, c), sim.log.at(k, c)) << sim.log.names()[c] << " row " << k;  // exact
-  }
+  ASSERT_TRUE(pamctl::testing::log_starts_with(rt.log, sim.log));  // exact
   const Metrics a = compute_metrics(sim.log, s.metrics, plant->input_name());
   const Metrics b = compute_metrics(rt.log, s.metrics, plant->input_name());
   ASSERT_EQ(a.joints.size(), b.joints.size());

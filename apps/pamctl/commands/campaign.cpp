@@ -3,9 +3,9 @@
 
 #include "commands/campaign.hpp"
 
-#include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <tuple>
 
 #include "commands/command.hpp"
 #include "commands/common.hpp"
@@ -65,18 +65,7 @@ Campaign read_campaign(const CampaignArgs& a) {
 CampaignOptions campaign_options(const CampaignArgs& a, const std::string& name) {
   CampaignOptions o = a.options;
   o.out = output_dir(a.out, std::filesystem::path("results") / name);
-  if (!a.shard.empty()) {
-    const auto slash = a.shard.find('/');
-    const auto whole = [](const std::string& t) {
-      return !t.empty() && t.size() < 10 &&
-             std::all_of(t.begin(), t.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
-    };
-    const std::string i = a.shard.substr(0, slash), n = slash == std::string::npos ? "" : a.shard.substr(slash + 1);
-    if (slash == std::string::npos || !whole(i) || !whole(n) || std::stoul(n) == 0 || std::stoul(i) >= std::stoul(n))
-      throw InputError("--shard: I/N with whole numbers 0 <= I < N, e.g. 0/4 (got '" + a.shard + "')");
-    o.shard = std::stoul(i);
-    o.shards = std::stoul(n);
-  }
+  if (!a.shard.empty()) std::tie(o.shard, o.shards) = parse_shard(a.shard, "--shard");
   return o;
 }
 

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "pamctl/study/campaign_executor.hpp"
 #include "pamctl/study/campaign_file.hpp"
@@ -40,5 +41,9 @@ struct CampaignReport {
 /// has ended writes nothing and throws Interrupted. Throws InputError when the target is refused
 /// or (resume) holds another campaign.
 CampaignReport run_campaign(const Campaign& c, const CampaignOptions& opt, const CampaignExecutor& exec);
+
+/// A shard given as "I/N" (whole numbers, 0 <= I < N) as {I, N}, for CampaignOptions::shard and
+/// shards; InputError "<what>: I/N with whole numbers 0 <= I < N, e.g. 0/4 (got '...')" otherwise.
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& text, const std::string& what);
 
 }  // namespace pamctl
