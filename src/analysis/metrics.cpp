@@ -8,7 +8,10 @@
 namespace pamctl {
 
 namespace {
-void fft(std::vector<std::complex<double>>& a) {
+// Radix-2 FFT in place. The twiddles of a stage are the recurrence w_{k+1} = w_k · w_len from
+// w_0 = 1, the same for every block of the stage: formed once per stage into `tw` (the values a
+// per-block recurrence gives, so the same results) instead of once per block.
+void fft(std::vector<std::complex<double>>& a, std::vector<std::complex<double>>& tw) {
   const std::size_t n = a.size();
   for (std::size_t i = 1, j = 0; i < n; ++i) {
     std::size_t bit = n >> 1;
@@ -16,18 +19,21 @@ void fft(std::vector<std::complex<double>>& a) {
     j ^= bit;
     if (i < j) std::swap(a[i], a[j]);
   }
+  tw.resize(n / 2);
   for (std::size_t len = 2; len <= n; len <<= 1) {
     const double ang = -2.0 * std::numbers::pi / static_cast<double>(len);
     const std::complex<double> wl(std::cos(ang), std::sin(ang));
-    for (std::size_t i = 0; i < n; i += len) {
-      std::complex<double> w(1.0);
+    std::complex<double> w(1.0);
+    for (std::size_t k = 0; k < len / 2; ++k) {
+      tw[k] = w;
+      w *= wl;
+    }
+    for (std::size_t i = 0; i < n; i += len)
       for (std::size_t k = 0; k < len / 2; ++k) {
-        const auto u = a[i + k], v = a[i + k + len / 2] * w;
+        const auto u = a[i + k], v = a[i + k + len / 2] * tw[k];
         a[i + k] = u + v;
         a[i + k + len / 2] = u - v;
-        w *= wl;
       }
-    }
   }
 }
 }  // namespace
@@ -40,12 +46,17 @@ double high_frequency_ratio(const std::vector<double>& x, double dt, double cuto
   mean /= static_cast<double>(n);
   std::size_t m = 1;
   while (m < n) m <<= 1;
-  std::vector<std::complex<double>> a(m, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double w = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n - 1));
-    a[i] = (x[i] - mean) * w;
+  // The Hann window of the last length (the joints of a run share it) and the buffers, per thread.
+  thread_local std::vector<double> window;
+  thread_local std::vector<std::complex<double>> a, tw;
+  if (window.size() != n) {
+    window.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      window[i] = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n - 1));
   }
-  fft(a);
+  a.assign(m, 0.0);
+  for (std::size_t i = 0; i < n; ++i) a[i] = (x[i] - mean) * window[i];
+  fft(a, tw);
   const double df = 1.0 / (static_cast<double>(m) * dt);
   double hi = 0, all = 0;
   for (std::size_t k = 1; k <= m / 2; ++k) {

@@ -56,7 +56,7 @@ bool ChamberObserver::advance(std::span<const double> q, std::span<const double>
       xs_[n_ + i] = (q[i] - q_prev_[i]) / dt;
     }
     for (std::size_t i = first_; i < N; ++i) xs_[i] = k ? base[i] + a * (*k)[i] : base[i];
-    plant_->derivative(t_ + s * dt, xs_, u_, out);
+    plant_->chamber_rates(t_ + s * dt, xs_, u_, out);  // rows ≥ first_: all it uses
   };
   for (int step = 0; step < m; ++step) {
     const double s0 = static_cast<double>(step) / m, s1 = static_cast<double>(step + 1) / m, sm = 0.5 * (s0 + s1);

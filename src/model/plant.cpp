@@ -26,6 +26,7 @@ RigidArmPlant::RigidArmPlant(std::unique_ptr<RigidArm> arm, Eigen::VectorXd q0, 
                                   " invalid (joint out of range or non-finite start/duration/torque)");
   if (!dist_.empty() && arm_->dof() > kMaxDisturbedJoints)
     throw std::invalid_argument("RigidArmPlant: disturbances supported up to 16 joints");
+  two_ = dynamic_cast<const TwoLinkArm*>(arm_.get());
 }
 
 void RigidArmPlant::initial_state(std::span<double> x) const {
@@ -38,6 +39,12 @@ void RigidArmPlant::initial_state(std::span<double> x) const {
 
 void RigidArmPlant::derivative(double t, std::span<const double> x, std::span<const double> u,
                                std::span<double> dx) const noexcept {
+  if (two_ && dist_.empty()) {  // the paper's arm: TwoLinkArm::forward_dynamics's arithmetic, called directly
+    dx[0] = x[2];
+    dx[1] = x[3];
+    two_->accelerations(x[0], x[1], x[2], x[3], u[0], u[1], dx.data() + 2);
+    return;
+  }
   const auto n = static_cast<Eigen::Index>(arm_->dof());
   const Eigen::Map<const Eigen::VectorXd> q(x.data(), n), dq(x.data() + n, n);
   Eigen::Map<Eigen::VectorXd> dqo(dx.data(), n), ddq(dx.data() + n, n);

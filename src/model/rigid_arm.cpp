@@ -23,21 +23,10 @@ Eigen::Vector2d TwoLinkArm::G(double q1, double q2) const noexcept {
 void TwoLinkArm::gravity(CVecRef q, VecRef G_out) const noexcept { G_out = G(q[0], q[1]); }
 
 void TwoLinkArm::forward_dynamics(CVecRef q, CVecRef dq, CVecRef tau, VecRef ddq) const noexcept {
-  // Hot path of the simulator (4 calls per RK4 step): one sin/cos pair, closed-form 2×2 solve.
-  const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
-  const double P1 = p_.P1, P2 = p_.P2, h = P2 * s2;
-  const double dq1 = dq[0], dq2 = dq[1];
-  double r1 = tau[0] + h * dq2 * dq1 + h * (dq1 + dq2) * dq2;  // τ − C1 q̇ (eq 6)
-  double r2 = tau[1] - h * dq1 * dq1;
-  if (p_.gravity) {
-    const Eigen::Vector2d g = G(q[0], q[1]);
-    r1 -= g[0];
-    r2 -= g[1];
-  }
-  const double m11 = P1 + 2.0 * P2 + 2.0 * P2 * c2, m12 = P2 * (1.0 + c2), m22 = P2;
-  const double det = m11 * m22 - m12 * m12;  // > 0: M is SPD for P1, P2 > 0
-  ddq[0] = (m22 * r1 - m12 * r2) / det;
-  ddq[1] = (m11 * r2 - m12 * r1) / det;
+  double a[2];
+  accelerations(q[0], q[1], dq[0], dq[1], tau[0], tau[1], a);
+  ddq[0] = a[0];
+  ddq[1] = a[1];
 }
 
 void TwoLinkArm::inverse_dynamics(CVecRef q, CVecRef dq, CVecRef ddq, VecRef tau) const noexcept {

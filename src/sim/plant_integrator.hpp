@@ -80,12 +80,21 @@ class Rk4 {
   // mode too small to matter (an unstable one grows until it counts) and a state at rest moved by
   // its neighbours only (k1_i = 0, a ratio of coupling terms) are left out.
   [[nodiscard]] double stiffness(const State& x, double h) const noexcept {
+    // Without branches (which of the states count changes from period to period and the
+    // branches were mispredicted): a state left out divides by 1 and is not selected; the same
+    // quotients and the same maximum as `if (!ok) continue; rho = std::max(rho, 2 d2 / d1)`.
     double rho = 0.0;
-    for (std::size_t i = 0; i < k1_.size(); ++i) {
-      const double d1 = std::abs(k2_[i] - k1_[i]), d2 = std::abs(k3_[i] - k2_[i]);
-      if (!(d1 > 1e-3 * std::max(std::abs(k1_[i]), std::abs(k2_[i])))) continue;
-      if (!(0.5 * h * d1 > 1e-5 * std::abs(x[i]) + 1e-12)) continue;
-      rho = std::max(rho, 2.0 * d2 / d1);
+    const std::size_t n = k1_.size();
+    const double* __restrict k1 = k1_.data();
+    const double* __restrict k2 = k2_.data();
+    const double* __restrict k3 = k3_.data();
+    const double* __restrict xs = x.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d1 = std::abs(k2[i] - k1[i]), d2 = std::abs(k3[i] - k2[i]);
+      const bool ok =
+          (d1 > 1e-3 * std::max(std::abs(k1[i]), std::abs(k2[i]))) & (0.5 * h * d1 > 1e-5 * std::abs(xs[i]) + 1e-12);
+      const double r = 2.0 * d2 / (ok ? d1 : 1.0);
+      rho = ok & (rho < r) ? r : rho;
     }
     return rho;
   }

@@ -78,6 +78,7 @@ class RigidArmPlant final : public Plant {
 
  private:
   std::unique_ptr<RigidArm> arm_;
+  const TwoLinkArm* two_ = nullptr;  ///< arm_ when it is the paper's arm: derivative() calls it directly
   Eigen::VectorXd q0_, dq0_;
   std::vector<TorquePulse> dist_;
   static constexpr std::size_t kMaxDisturbedJoints = 16;

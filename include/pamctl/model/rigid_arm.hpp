@@ -86,6 +86,25 @@ class TwoLinkArm final : public RigidArm {
     return c;
   }
   [[nodiscard]] Eigen::Vector2d G(double q1, double q2) const noexcept;
+  /// forward_dynamics on plain values: q̈ = M(q)⁻¹ (τ − C1 q̇ − G) in closed form, one sin/cos
+  /// pair and the 2 × 2 solve. The plants' hot path (4 calls per RK4 step) calls it directly: no
+  /// virtual dispatch and no Eigen::Ref temporaries. forward_dynamics() is this function.
+  void accelerations(double q1, double q2, double dq1, double dq2, double tau1, double tau2,
+                     double* ddq) const noexcept {
+    const double c2 = std::cos(q2), s2 = std::sin(q2);
+    const double P1 = p_.P1, P2 = p_.P2, h = P2 * s2;
+    double r1 = tau1 + h * dq2 * dq1 + h * (dq1 + dq2) * dq2;  // τ − C1 q̇ (eq 6)
+    double r2 = tau2 - h * dq1 * dq1;
+    if (p_.gravity) {
+      const Eigen::Vector2d g = G(q1, q2);
+      r1 -= g[0];
+      r2 -= g[1];
+    }
+    const double m11 = P1 + 2.0 * P2 + 2.0 * P2 * c2, m12 = P2 * (1.0 + c2), m22 = P2;
+    const double det = m11 * m22 - m12 * m12;  // > 0: M is SPD for P1, P2 > 0
+    ddq[0] = (m22 * r1 - m12 * r2) / det;
+    ddq[1] = (m11 * r2 - m12 * r1) / det;
+  }
   /// τ = M(q) a + C1(q, q̇) v (+ G(q) when the arm has gravity) in closed form: one sin/cos pair,
   /// no virtual dispatch, no temporaries (the model part of SMC eq 10 with a = q̈_r, v = q̇_r;
   /// inverse dynamics with a = q̈, v = q̇). Same operations as M(q2) * a + C1(q2, dq1, dq2) * v.

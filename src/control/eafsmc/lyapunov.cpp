@@ -16,13 +16,25 @@ namespace {
 // fixes p at compile time.
 template <Eigen::Index P>
 void squared_column_distances(const double* a, const double* b, Eigen::Index R, Eigen::Index p, double* acc) noexcept {
-  if constexpr (P > 0) p = P;
-  for (Eigen::Index c = 0; c < p; ++c) acc[c] = 0.0;
-  for (Eigen::Index l = 0; l < R; ++l, a += p, b += p)
-    for (Eigen::Index c = 0; c < p; ++c) {
-      const double d = a[c] - b[c];
-      acc[c] += d * d;
-    }
+  if constexpr (P > 0) {
+    // The sums in a local array the compiler keeps in registers (acc may alias a and b for all it
+    // knows, so summing into acc stores and reloads every column at every row): the same
+    // additions in the same order.
+    double sum[P] = {};
+    for (Eigen::Index l = 0; l < R; ++l, a += P, b += P)
+      for (Eigen::Index c = 0; c < P; ++c) {
+        const double d = a[c] - b[c];
+        sum[c] += d * d;
+      }
+    for (Eigen::Index c = 0; c < P; ++c) acc[c] = sum[c];
+  } else {
+    for (Eigen::Index c = 0; c < p; ++c) acc[c] = 0.0;
+    for (Eigen::Index l = 0; l < R; ++l, a += p, b += p)
+      for (Eigen::Index c = 0; c < p; ++c) {
+        const double d = a[c] - b[c];
+        acc[c] += d * d;
+      }
+  }
 }
 
 }  // namespace

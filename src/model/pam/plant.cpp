@@ -33,6 +33,7 @@ PamArmPlant::PamArmPlant(PamRigConfig cfg, std::unique_ptr<RigidArm> arm) : cfg_
 
 void PamArmPlant::init() {
   n_ = cfg_.joints.size();
+  two_ = dynamic_cast<const TwoLinkArm*>(arm_.get());
   gas_ = {cfg_.reference_density, cfg_.reference_temperature, cfg_.temperature};
   jd_.resize(n_);
   std::size_t off = 2 * n_;
@@ -289,8 +290,17 @@ void PamArmPlant::faulty_rates(double t, std::span<const double> x, std::span<co
     if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
     dx[j] = dth;
   }
+  arm_accelerations(x, tau.data(), dx);
+}
+
+void PamArmPlant::arm_accelerations(std::span<const double> x, const double* tau, std::span<double> dx) const noexcept {
+  const std::size_t n = n_;
+  if (two_) {  // TwoLinkArm::forward_dynamics's arithmetic, called directly
+    two_->accelerations(x[0], x[1], x[2], x[3], tau[0], tau[1], dx.data() + 2);
+    return;
+  }
   const auto ni = idx(n);
-  const Eigen::Map<const Eigen::VectorXd> q(x.data(), ni), dq(x.data() + n, ni), tv(tau.data(), ni);
+  const Eigen::Map<const Eigen::VectorXd> q(x.data(), ni), dq(x.data() + n, ni), tv(tau, ni);
   Eigen::Map<Eigen::VectorXd> ddq(dx.data() + n, ni);
   arm_->forward_dynamics(q, dq, tv, ddq);
 }
@@ -314,17 +324,29 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
                              std::span<double> dx) const noexcept {
   // Faults or a switched safety valve: the general path (the healthy rig's operations below, unchanged).
   if (!cfg_.faults.empty() || any_safety_) return faulty_rates(t, x, u, dx);
+  healthy_rates<true>(t, x, u, dx);
+}
+
+void PamArmPlant::chamber_rates(double t, std::span<const double> x, std::span<const double> u,
+                                std::span<double> dx) const noexcept {
+  if (!cfg_.faults.empty() || any_safety_) return faulty_rates(t, x, u, dx);
+  healthy_rates<false>(t, x, u, dx);
+}
+
+template <bool Mechanics>
+void PamArmPlant::healthy_rates(double t, std::span<const double> x, std::span<const double> u,
+                                std::span<double> dx) const noexcept {
   const std::size_t n = n_;
   const double patm = cfg_.atmospheric_pressure;
   const double ps = patm + cfg_.supply_at(t);
   const double npoly = cfg_.polytropic_index, RT = cfg_.gas_constant * cfg_.temperature;
-  std::array<double, kMaxJoints> tau{};
+  [[maybe_unused]] std::array<double, kMaxJoints> tau{};
   for (std::size_t j = 0; j < n; ++j) {
     const auto& J = cfg_.joints[j];
     const auto& d = jd_[j];
     const auto& V = J.valve;
     const std::size_t o = d.offset, N = d.slip.size();
-    const double R = J.pulley_radius;
+    [[maybe_unused]] const double R = J.pulley_radius;
     const double th = x[j] - J.neutral_angle, dth = x[n + j];
     const double e_ag = J.kappa0 + th * d.rl0, e_an = J.kappa0 - th * d.rl0;
     const double de_ag = dth * d.rl0, de_an = -de_ag;
@@ -378,16 +400,15 @@ void PamArmPlant::derivative(double t, std::span<const double> x, std::span<cons
       pam::local::slip_rates(d.slip, z_ag, de_ag, dx.data() + o + 3);
       pam::local::slip_rates(d.slip, z_an, de_an, dx.data() + o + 3 + N);
     }
-    const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag);
-    const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an);
-    tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, d.inv_vs, d.inv_ve, dth);
-    if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
-    dx[j] = dth;
+    if constexpr (Mechanics) {
+      const double F_ag = muscle_tension(d.mc, d.mf, d.slip, patm, p_ag, e_ag, de_ag, z_ag);
+      const double F_an = muscle_tension(d.mc, d.mf, d.slip, patm, p_an, e_an, de_an, z_an);
+      tau[j] = R * (F_ag - F_an) - pam::local::joint_friction(J.friction, d.inv_vs, d.inv_ve, dth);
+      if (!cfg_.disturbances.empty()) tau[j] += disturbance_torque(cfg_.disturbances, j, t);
+      dx[j] = dth;
+    }
   }
-  const auto ni = idx(n);
-  const Eigen::Map<const Eigen::VectorXd> q(x.data(), ni), dq(x.data() + n, ni), tv(tau.data(), ni);
-  Eigen::Map<Eigen::VectorXd> ddq(dx.data() + n, ni);
-  arm_->forward_dynamics(q, dq, tv, ddq);
+  if constexpr (Mechanics) arm_accelerations(x, tau.data(), dx);
 }
 
 void PamArmPlant::joints(std::span<const double> x, Measurement& m) const noexcept {

@@ -39,6 +39,11 @@ class PamArmPlant final : public Plant {
   void derivative(double t, std::span<const double> x, std::span<const double> u,
                   std::span<double> dx) const noexcept override;
   void joints(std::span<const double> x, Measurement& m) const noexcept override;
+  /// derivative()'s rows of the pneumatics only: the pressures, the valve state ξ and the
+  /// hysteresis elements (rows 2n and on, the same values); rows 0..2n − 1 (q̇, q̈) are not
+  /// written. The chamber observer's stages, whose q and q̇ come from the encoders, need no more.
+  void chamber_rates(double t, std::span<const double> x, std::span<const double> u,
+                     std::span<double> dx) const noexcept;
   [[nodiscard]] double input_min(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_min; }
   [[nodiscard]] double input_max(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_max; }
   [[nodiscard]] double neutral_input(std::size_t i) const noexcept override { return cfg_.joints[i].valve.u_centre; }
@@ -104,13 +109,20 @@ class PamArmPlant final : public Plant {
   /// rates dx[0], dx[1], from the line at p_line (absolute: atmosphere for vent).
   void safety_rates(double p_line, double p_ag, double p_an, double V_ag, double V_an, double* dx) const noexcept;
   void init();
+  /// The healthy rig's rates (no faults, every safety valve closed); Mechanics: also q̇ and q̈.
+  template <bool Mechanics>
+  void healthy_rates(double t, std::span<const double> x, std::span<const double> u,
+                     std::span<double> dx) const noexcept;
   /// derivative() with the plant faults of cfg_.faults (derivative() itself runs the healthy rig).
   void faulty_rates(double t, std::span<const double> x, std::span<const double> u,
                     std::span<double> dx) const noexcept;
+  /// dx[n..2n) = the arm's q̈ at x for the joint torques tau.
+  void arm_accelerations(std::span<const double> x, const double* tau, std::span<double> dx) const noexcept;
   [[nodiscard]] double force(const JointData& d, double p_abs, double eps, double deps, const double* z) const noexcept;
 
   PamRigConfig cfg_;
   std::unique_ptr<RigidArm> arm_;
+  const TwoLinkArm* two_ = nullptr;  ///< arm_ when it is the paper's arm (called directly, no Eigen::Ref)
   std::vector<JointData> jd_;
   std::size_t n_ = 0, size_ = 0;
   pam::GasConstants gas_;
