@@ -4,36 +4,61 @@
 #include <complex>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 namespace pamctl {
 
 namespace {
-// Radix-2 FFT in place. The twiddles of a stage are the recurrence w_{k+1} = w_k · w_len from
-// w_0 = 1, the same for every block of the stage: formed once per stage into `tw` (the values a
-// per-block recurrence gives, so the same results) instead of once per block.
-void fft(std::vector<std::complex<double>>& a, std::vector<std::complex<double>>& tw) {
-  const std::size_t n = a.size();
+// Radix-2 FFT in place, on the real and imaginary parts in separate arrays (so the butterflies of
+// a stage vectorise). The twiddles of a stage are the recurrence w_{k+1} = w_k · w_len from w_0 =
+// 1 (std::complex), the same for every block of the stage: formed once per stage. A butterfly is
+// std::complex's u ± v, v = a · w, written out: v = (a_r w_r − a_i w_i) + i (a_r w_i + a_i w_r),
+// GCC's product for finite values (its __muldc3 recovery is for NaN results only), the same
+// operations in the same order, so the same results as the std::complex version.
+struct FftBuffers {
+  std::vector<double> re, im, twr, twi;
+};
+
+void butterflies(double* __restrict ur, double* __restrict ui, double* __restrict vr_, double* __restrict vi_,
+                 const double* __restrict twr, const double* __restrict twi, std::size_t half) noexcept {
+  for (std::size_t k = 0; k < half; ++k) {
+    const double ar = vr_[k], ai = vi_[k];
+    const double vr = ar * twr[k] - ai * twi[k], vi = ar * twi[k] + ai * twr[k];
+    const double xr = ur[k], xi = ui[k];
+    ur[k] = xr + vr;
+    ui[k] = xi + vi;
+    vr_[k] = xr - vr;
+    vi_[k] = xi - vi;
+  }
+}
+
+void fft(FftBuffers& f) {
+  auto& re = f.re;
+  auto& im = f.im;
+  const std::size_t n = re.size();
   for (std::size_t i = 1, j = 0; i < n; ++i) {
     std::size_t bit = n >> 1;
     for (; j & bit; bit >>= 1) j ^= bit;
     j ^= bit;
-    if (i < j) std::swap(a[i], a[j]);
+    if (i < j) {
+      std::swap(re[i], re[j]);
+      std::swap(im[i], im[j]);
+    }
   }
-  tw.resize(n / 2);
+  f.twr.resize(n / 2);
+  f.twi.resize(n / 2);
   for (std::size_t len = 2; len <= n; len <<= 1) {
     const double ang = -2.0 * std::numbers::pi / static_cast<double>(len);
     const std::complex<double> wl(std::cos(ang), std::sin(ang));
     std::complex<double> w(1.0);
     for (std::size_t k = 0; k < len / 2; ++k) {
-      tw[k] = w;
+      f.twr[k] = w.real();
+      f.twi[k] = w.imag();
       w *= wl;
     }
     for (std::size_t i = 0; i < n; i += len)
-      for (std::size_t k = 0; k < len / 2; ++k) {
-        const auto u = a[i + k], v = a[i + k + len / 2] * tw[k];
-        a[i + k] = u + v;
-        a[i + k + len / 2] = u - v;
-      }
+      butterflies(re.data() + i, im.data() + i, re.data() + i + len / 2, im.data() + i + len / 2, f.twr.data(),
+                  f.twi.data(), len / 2);
   }
 }
 }  // namespace
@@ -48,19 +73,20 @@ double high_frequency_ratio(const std::vector<double>& x, double dt, double cuto
   while (m < n) m <<= 1;
   // The Hann window of the last length (the joints of a run share it) and the buffers, per thread.
   thread_local std::vector<double> window;
-  thread_local std::vector<std::complex<double>> a, tw;
+  thread_local FftBuffers f;
   if (window.size() != n) {
     window.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       window[i] = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n - 1));
   }
-  a.assign(m, 0.0);
-  for (std::size_t i = 0; i < n; ++i) a[i] = (x[i] - mean) * window[i];
-  fft(a, tw);
+  f.re.assign(m, 0.0);
+  f.im.assign(m, 0.0);
+  for (std::size_t i = 0; i < n; ++i) f.re[i] = (x[i] - mean) * window[i];
+  fft(f);
   const double df = 1.0 / (static_cast<double>(m) * dt);
   double hi = 0, all = 0;
   for (std::size_t k = 1; k <= m / 2; ++k) {
-    const double p = std::norm(a[k]);
+    const double p = f.re[k] * f.re[k] + f.im[k] * f.im[k];  // std::norm
     all += p;
     if (static_cast<double>(k) * df > cutoff_hz) hi += p;
   }

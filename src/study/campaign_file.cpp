@@ -25,6 +25,7 @@
 #include "pamctl/io/key_override.hpp"
 #include "pamctl/io/result_name.hpp"
 #include "pamctl/params.hpp"
+#include "pamctl/study/campaign_sampling.hpp"
 
 namespace fs = std::filesystem;
 
@@ -372,6 +373,7 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
         c, base, source, [&] { return line_prefix(source, std::as_const(rd.root)["set"]); }, check.threads);
   read_campaign_faults(rd.root, c, base);
   check_totals(top, c);
+  c.bases = campaign_bases(c);
   return c;
 }
 

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,6 +53,8 @@ struct CampaignFault {
   [[nodiscard]] std::size_t points() const { return values.empty() ? 1 : values.size(); }
 };
 
+struct CampaignBases;  // campaign_sampling.hpp
+
 struct Campaign {
   std::string name, description;
   std::string source;                    ///< the campaign file (messages)
@@ -73,6 +76,9 @@ struct Campaign {
   /// base or `set` (campaign_rows.hpp).
   bool fdi = false;
   bool base_faults = false;  ///< no `faults:` section, and the base (with `set`) injects faults of its own
+  /// The base with each controller switched in, made once by parse_campaign (every run starts
+  /// from one; campaign_scenario() makes it afresh where these fields have changed since).
+  std::shared_ptr<const CampaignBases> bases;
 
   [[nodiscard]] std::size_t grid_points() const;
   /// The fault axis: the magnitudes of every case summed (1 without a `faults:` section).

@@ -60,4 +60,16 @@ inline constexpr std::uint64_t kOnsetStream = 0x4641554C54ULL << 16;
 /// The scenario of run `index` (named <campaign>-<index>).
 [[nodiscard]] Scenario campaign_scenario(const Campaign& c, std::size_t index);
 
+/// with_controller(base, controller) for every controller of a campaign, with what they were made
+/// from (a Campaign's base, name and controllers), so that a run's scenario costs one parse,
+/// not three.
+struct CampaignBases {
+  std::string name, base_yaml, base_name;
+  std::filesystem::path base_dir;
+  std::vector<std::string> controllers;
+  std::vector<Scenario> scenarios;  ///< one per controller
+  [[nodiscard]] bool made_from(const Campaign& c) const;
+};
+[[nodiscard]] std::shared_ptr<const CampaignBases> campaign_bases(const Campaign& c);
+
 }  // namespace pamctl
