@@ -5,7 +5,7 @@
 //                               runs open loop for τ̂; recorded with EAFSMC's observer drive)
 //   BM_FdiWrite                 FaultDiagnoser::write, the sample's fdi.* log columns (pressures)
 //   BM_EafsmcControlSample      one EAFSMC control update on the rig (the rig's default set)
-//   BM_RigModelStep             one control period of the rig model (RK4, the rig scenario's 3 substeps)
+//   BM_RigModelStep             one control period of the rig model (rig default: RK4, retaken where stiff)
 // Each replays 10 s of a recorded healthy closed-loop run on the PAM rig: the soak's reference
 // (0.6 rad sinusoids at 0.1 / 0.13 Hz) and sensing (angle noise 5e-4 rad, pressure noise 1 kPa,
 // seed 2026), EAFSMC, recorded once with the loop's own sensing chain and integrator. A replay

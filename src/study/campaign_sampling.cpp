@@ -175,6 +175,8 @@ std::shared_ptr<const CampaignBases> campaign_bases(const Campaign& c) {
     for (const auto& type : c.controllers) b->scenarios.push_back(with_controller(base, type));
   } catch (const InputError&) {
     return nullptr;  // each run then meets the complaint itself (its row's error), as without the bases
+  } catch (const NumericalError&) {
+    return nullptr;
   }
   return b;
 }
