@@ -19,6 +19,7 @@
 #include "pamctl/io/scenario.hpp"
 #include "pamctl/parallel.hpp"
 #include "pamctl/params.hpp"
+#include "pamctl/study/campaign_sampling.hpp"
 
 namespace pamctl {
 
@@ -117,19 +118,22 @@ std::string scenario_complaint(const std::string& what) {
 // Every path, over its support (support_probes: a few values per parameter, not one per listed
 // value), for every controller: each controller's reads on one thread, its first refusal kept;
 // the first refusal in controller order is thrown once all have ended.
-void campaign_detail::check_support(const Campaign& c, const Scenario& base, const std::string& source,
-                                    const std::function<std::string()>& set_prefix, unsigned threads) {
+void campaign_detail::check_support(const Campaign& c, const std::string& source,
+                                    const std::function<std::string()>& set_prefix, unsigned threads,
+                                    std::vector<Scenario>& bases) {
   std::vector<const CampaignParameter*> varied;
   for (const auto* ps : {&c.random, &c.grid})
     for (const auto& p : *ps) varied.push_back(&p);
   std::vector<std::vector<std::pair<std::string, std::string>>> probes;
   for (const auto* p : varied) probes.push_back(support_probes(*p));
+  bases.assign(c.controllers.size(), Scenario{});
   std::vector<std::exception_ptr> refusal(c.controllers.size());
   std::vector<std::string> set_refusal(c.controllers.size());  // the complaint about 'set' (its line: set_prefix)
   const auto check = [&](std::size_t ci) {
     throw_if_interrupted();
     const std::string& type = c.controllers[ci];
-    const Scenario sc = with_controller(base, type);
+    bases[ci] = campaign_controller_base(c, ci);
+    const Scenario& sc = bases[ci];
     const std::string who = " (controller " + type + ")";
     Scenario fixed_sc;
     try {

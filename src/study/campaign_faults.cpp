@@ -185,10 +185,10 @@ void try_case(const CampaignFault& f, std::size_t i, const Campaign& c, const st
 
 }  // namespace
 
-void read_campaign_faults(const YAML::Node& root, Campaign& c, const Scenario& base) {
+void read_campaign_faults(const YAML::Node& root, Campaign& c) {
   std::vector<Scenario> fixed;
-  for (const auto& t : c.controllers)
-    fixed.push_back(apply_scenario_settings(with_controller(base, t), c.fixed, "the scenario", c.name));
+  for (const auto& base : c.bases->scenarios)
+    fixed.push_back(apply_scenario_settings(base, c.fixed, "the scenario", c.name));
   for (const auto& s : fixed) c.fdi = c.fdi || s.simulation.fdi.enabled;
   const YAML::Node fn = root["faults"];
   if (!fn || fn.IsNull()) {

@@ -25,9 +25,9 @@ inline constexpr double kEnvelopeFrom = 0.5;
 inline constexpr std::size_t kMaxFaultCases = 100;    // cases in `faults:`
 inline constexpr std::size_t kMaxFaultPoints = 1000;  // magnitudes of every case together
 
-/// Reads `faults:` of the campaign file `root` into c.faults (each case tried on the base with
+/// Reads `faults:` of the campaign file `root` into c.faults (each case tried on c.bases with
 /// `set` for every controller, at each magnitude and at its onset's ends), and sets c.fdi and
 /// c.base_faults. Throws InputError naming the file, line, key and what is allowed.
-void read_campaign_faults(const YAML::Node& root, Campaign& c, const Scenario& base);
+void read_campaign_faults(const YAML::Node& root, Campaign& c);
 
 }  // namespace pamctl::campaign_detail

@@ -368,12 +368,16 @@ Campaign parse_campaign_with_base(const std::string& text, const std::string& so
   top.allow("faults");  // read once every other key is checked (campaign_faults.cpp)
   top.finish();
   check_totals(top, c);
-  if (check.support)
+  std::vector<Scenario> bases;  // every controller's, which every run starts from
+  if (check.support) {
     check_support(
-        c, base, source, [&] { return line_prefix(source, std::as_const(rd.root)["set"]); }, check.threads);
-  read_campaign_faults(rd.root, c, base);
+        c, source, [&] { return line_prefix(source, std::as_const(rd.root)["set"]); }, check.threads, bases);
+  } else {
+    for (std::size_t ci = 0; ci < c.controllers.size(); ++ci) bases.push_back(campaign_controller_base(c, ci));
+  }
+  c.bases = campaign_bases(c, std::move(bases));
+  read_campaign_faults(rd.root, c);
   check_totals(top, c);
-  c.bases = campaign_bases(c);
   return c;
 }
 

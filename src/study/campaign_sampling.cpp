@@ -149,9 +149,9 @@ Scenario campaign_scenario(const Campaign& c, std::size_t index) {
   for (auto& kv : campaign_settings(c, index)) settings.push_back(std::move(kv));
   if (const CampaignFaultPoint f = campaign_fault_point(c, index); !f.scenario_faults.empty())
     settings.emplace_back("faults", f.scenario_faults);
-  const Scenario sc = c.bases && c.bases->made_from(c)
-                          ? c.bases->scenarios[id.controller]
-                          : with_controller(base_scenario(c), c.controllers[id.controller]);
+  Scenario made;
+  const Scenario& sc = c.bases && c.bases->made_from(c) ? c.bases->scenarios[id.controller]
+                                                        : (made = campaign_controller_base(c, id.controller));
   // The source names the campaign, not its file: a row's reason then reads the same whichever
   // copy of the campaign (file, shard, MPI message) the run was made from.
   return apply_scenario_settings(sc, settings, "campaign " + c.name + " run " + std::to_string(index),
@@ -163,21 +163,18 @@ bool CampaignBases::made_from(const Campaign& c) const {
          controllers == c.controllers;
 }
 
-std::shared_ptr<const CampaignBases> campaign_bases(const Campaign& c) {
+Scenario campaign_controller_base(const Campaign& c, std::size_t ci) {
+  return with_controller(base_scenario(c), c.controllers.at(ci));
+}
+
+std::shared_ptr<const CampaignBases> campaign_bases(const Campaign& c, std::vector<Scenario> scenarios) {
   auto b = std::make_shared<CampaignBases>();
   b->name = c.name;
   b->base_yaml = c.base_yaml;
   b->base_name = c.base_name;
   b->base_dir = c.base_dir;
   b->controllers = c.controllers;
-  try {
-    const Scenario base = base_scenario(c);
-    for (const auto& type : c.controllers) b->scenarios.push_back(with_controller(base, type));
-  } catch (const InputError&) {
-    return nullptr;  // each run then meets the complaint itself (its row's error), as without the bases
-  } catch (const NumericalError&) {
-    return nullptr;
-  }
+  b->scenarios = std::move(scenarios);
   return b;
 }
 

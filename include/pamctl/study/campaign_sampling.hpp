@@ -60,9 +60,12 @@ inline constexpr std::uint64_t kOnsetStream = 0x4641554C54ULL << 16;
 /// The scenario of run `index` (named <campaign>-<index>).
 [[nodiscard]] Scenario campaign_scenario(const Campaign& c, std::size_t index);
 
-/// with_controller(base, controller) for every controller of a campaign, with what they were made
-/// from (a Campaign's base, name and controllers), so that a run's scenario costs one parse,
-/// not three.
+/// The scenario every run of controller `ci` starts from: the campaign's base with that
+/// controller switched in (before `set` and the run's values).
+[[nodiscard]] Scenario campaign_controller_base(const Campaign& c, std::size_t ci);
+
+/// campaign_controller_base() of every controller of a campaign, with what they were made from
+/// (a Campaign's base, name and controllers), so that a run's scenario costs one parse, not three.
 struct CampaignBases {
   std::string name, base_yaml, base_name;
   std::filesystem::path base_dir;
@@ -70,6 +73,7 @@ struct CampaignBases {
   std::vector<Scenario> scenarios;  ///< one per controller
   [[nodiscard]] bool made_from(const Campaign& c) const;
 };
-[[nodiscard]] std::shared_ptr<const CampaignBases> campaign_bases(const Campaign& c);
+/// c's bases from `scenarios` (campaign_controller_base(c, ci) for every ci, in order).
+[[nodiscard]] std::shared_ptr<const CampaignBases> campaign_bases(const Campaign& c, std::vector<Scenario> scenarios);
 
 }  // namespace pamctl
