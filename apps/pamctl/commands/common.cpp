@@ -132,10 +132,6 @@ void warn_if_open(const std::string& bind) {
                  bind.c_str());
 }
 
-}  // namespace pamctl::cli
-
-namespace pamctl::cli {
-
 Command with_plugin_option(Command c) {
   auto files = std::make_shared<std::vector<std::string>>();
   c.app
