@@ -53,5 +53,6 @@ if(PAMCTL_BUILD_TESTS)
   endif()
   add_test(NAME python.pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${_pamctl_py_env}" TIMEOUT 600)
+  # COST: started early under -j (tests/CMakeLists.txt, octave.fis), not last of ~800 (15 s under ASan)
+  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${_pamctl_py_env}" TIMEOUT 600 COST 15)
 endif()

@@ -48,7 +48,10 @@ if(PAMCTL_OCTAVE)
     add_dependencies(pamctl_tests pamctl_fis_points)  # built with the tests
     add_test(NAME octave.fis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/octave/fis.sh $<TARGET_FILE:pamctl_fis_points>
                                      ${CMAKE_CURRENT_BINARY_DIR}/octave-fis)
-    set_tests_properties(octave.fis PROPERTIES TIMEOUT 300)
+    # COST: CTest starts the costliest tests first under -j. Without it (a fresh clone has no
+    # CTestCostData.txt) this one, registered last, started last and ran ~100 s alone under ASan
+    # (Octave's evalfis on the 2401-rule systems) while the other core idled.
+    set_tests_properties(octave.fis PROPERTIES TIMEOUT 300 COST 100)
   else()
     message(STATUS "octave's fuzzy-logic-toolkit not found (Debian: octave-fuzzy-logic-toolkit): "
                    "the Octave check of the FIS files (tests/octave/check_fis.m) is not registered")

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "pamctl/parallel.hpp"
 #include "pamctl/study/progress.hpp"
@@ -120,15 +121,22 @@ NoiseRobustnessResult run_noise_robustness(const NoiseRobustnessOptions& opt) {
   if (opt.progress) opt.progress->begin("reproduce: noise robustness", static_cast<double>(n), "runs");
   res.threads = opt.threads ? opt.threads : std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   // The longest runs first (the sinusoid's 60 s before the steps' 20 s), so that the pool's last
-  // runs are short ones and no core waits long at the end; each result at its own index.
+  // runs are short ones and no core waits long at the end; within a reference, σ by σ, every
+  // controller of a (reference, σ) cell one after the other, so that their step times are taken
+  // side by side (the rig's time-cost claim compares them cell by cell: rig_claims.cpp). Each
+  // result at its own index, so the order changes no result.
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  const std::size_t cell = res.sigma_counts.size();
   auto simulated = [&](std::size_t i) {
-    const std::string& ref = res.references[(i / res.sigma_counts.size()) % res.references.size()];
+    const std::string& ref = res.references[(i / cell) % res.references.size()];
     return ref == "sinusoid" ? res.sinusoid_duration : res.steps_duration;
   };
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return simulated(a) > simulated(b); });
+  auto key = [&](std::size_t i) {  // (−duration, reference, σ, controller)
+    const std::size_t cr = i / cell;
+    return std::make_tuple(-simulated(i), cr % res.references.size(), i % cell, cr / res.references.size());
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
   try {
     parallel_for(n, res.threads, [&](std::size_t o, unsigned) {
       const std::size_t i = order[o];

@@ -270,28 +270,49 @@ Claim RigContext::rules_claim() const {
   return c;
 }
 
-/// Time cost, on the PAM rig.
+/// Time cost, on the PAM rig. A controller's runs are measured while the machine's speed drifts
+/// (a shared VM, the other core busy with another run or gnuplot), so the verdict rests on the
+/// ratios of runs taken side by side: the noise study runs every controller of a (reference, σ)
+/// cell one after the other (noise_robustness.cpp), and EAFSMC is judged cheaper than a
+/// comparator when the median over the cells of its step / the comparator's is below 1. (The
+/// medians over all runs, the evidence, flipped from one reproduce run to the next at a 10 %
+/// difference.)
 Claim RigContext::time_cost_claim() const {
   Claim c{"EAFSMC has a lower ('medium') time cost than the comparators ('high') (Table 2), on the PAM rig", "", "", "",
           ""};
-  c.window = "noise study: median controller update of every run, median over the runs that completed";
+  c.window =
+      "noise study: median controller update of every run; the verdict from the runs of each (reference, σ) cell, "
+      "taken one after the other";
   Parts p;
-  auto med = [&](const std::string& id) -> std::optional<double> {
-    std::vector<double> v;
-    for (std::size_t ref = 0; noise && ref < noise->references.size(); ++ref)
-      for (std::size_t k = 0; k < noise->sigma_counts.size(); ++k)
-        if (const NoiseRun* r = nv.run(id, ref, k)) v.push_back(r->step_ns);
+  const auto median = [](std::vector<double> v) -> std::optional<double> {
     if (v.empty()) return std::nullopt;
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
+  // Every completed run's step of controller a (and b's in the same cell, when b is given): the
+  // steps themselves, or a's / b's per cell.
+  const auto steps = [&](const std::string& a, const std::string* b) {
+    std::vector<double> v;
+    for (std::size_t ref = 0; noise && ref < noise->references.size(); ++ref)
+      for (std::size_t k = 0; k < noise->sigma_counts.size(); ++k) {
+        const NoiseRun* ra = nv.run(a, ref, k);
+        const NoiseRun* rb = b ? nv.run(*b, ref, k) : nullptr;
+        if (ra && !b) v.push_back(ra->step_ns);
+        if (ra && rb && ra->step_ns > 0 && rb->step_ns > 0) v.push_back(ra->step_ns / rb->step_ns);
+      }
+    return v;
+  };
   if (have_noise)
-    if (const auto a = med("eafsmc")) {
+    if (const auto a = median(steps("eafsmc", nullptr))) {
       c.evidence = "median controller step on the rig: EAFSMC " + fmt(*a) + " ns";
-      for (const char* id : {"fsmc", "sofsmc", "asofsmc", "fcmac-smc", "smc"})
-        if (const auto b = med(id)) {
-          c.evidence += std::string("; ") + id + " " + fmt(*b) + " ns";
-          if (std::string(id) != "smc") p.add(*a < *b, std::string("against ") + id + " (" + vs(*a, *b) + " ns)");
+      for (const std::string id : {"fsmc", "sofsmc", "asofsmc", "fcmac-smc", "smc"})
+        if (const auto b = median(steps(id, nullptr))) {
+          c.evidence += "; " + id + " " + fmt(*b) + " ns";
+          if (id == "smc") continue;
+          const std::vector<double> r = steps("eafsmc", &id);
+          if (const auto q = median(r))
+            p.add(*q < 1.0, "against " + id + " (" + vs(*a, *b) + " ns; EAFSMC / " + id + " " + fmt(*q) +
+                                " side by side, the median of " + std::to_string(r.size()) + " cells)");
         }
     }
   p.judge(c);

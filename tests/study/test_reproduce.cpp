@@ -250,6 +250,24 @@ static void RigClaimsUseTheRunsNumbers() {
   const auto best = evaluate_rig_claims(&nd, result_->campaign_rows, stats, result_->campaign_tolerance);
   EXPECT_EQ(best[1].mark, kClaimConfirmed) << best[1].verdict;
   EXPECT_EQ(best[2].mark, kClaimConfirmed) << best[2].verdict;
+  // Time cost: judged by the per-cell ratios of runs taken side by side. Doctored steps: EAFSMC
+  // half of every comparator's in each cell, while the machine's speed drifts ×5 over the cells.
+  NoiseRobustnessResult nt = n;
+  for (auto& run : nt.runs) {
+    const double drift = 1.0 + 4.0 * run.sigma_counts / n.sigma_counts.back() + (run.reference == "steps" ? 0.5 : 0.0);
+    run.step_ns = (run.controller == "eafsmc" ? 100.0 : 200.0) * drift;
+  }
+  const auto cheap = evaluate_rig_claims(&nt, result_->campaign_rows, stats, result_->campaign_tolerance);
+  EXPECT_EQ(cheap[5].mark, kClaimConfirmed) << cheap[5].verdict;
+  EXPECT_NE(cheap[5].verdict.find("EAFSMC / fsmc 0.5 side by side, the median of"), std::string::npos)
+      << cheap[5].verdict;
+  // FSMC 10 % cheaper than EAFSMC in every cell: that part does not hold, the others still do.
+  for (auto& run : nt.runs)
+    if (run.controller == "fsmc") run.step_ns *= 0.45;
+  const auto dear = evaluate_rig_claims(&nt, result_->campaign_rows, stats, result_->campaign_tolerance);
+  EXPECT_EQ(dear[5].mark, kClaimPartly) << dear[5].verdict;
+  EXPECT_NE(dear[5].verdict.find("Does not hold: against fsmc"), std::string::npos) << dear[5].verdict;
+  EXPECT_NE(dear[5].verdict.find("EAFSMC / fsmc 1.11 side by side"), std::string::npos) << dear[5].verdict;
   // The report: rows at the top (before Table 2) and the section after the campaign's.
   const std::string md = slurp(dir_ / "report.md");
   const auto top = md.find("### On the PAM rig model");
