@@ -289,27 +289,32 @@ Claim RigContext::time_cost_claim() const {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  // Every completed run's step of controller a (and b's in the same cell, when b is given): the
-  // steps themselves, or a's / b's per cell.
-  const auto steps = [&](const std::string& a, const std::string* b) {
+  // Controller a's step in every (reference, σ) cell where it completed ...
+  const auto steps = [&](const std::string& a) {
+    std::vector<double> v;
+    for (std::size_t ref = 0; noise && ref < noise->references.size(); ++ref)
+      for (std::size_t k = 0; k < noise->sigma_counts.size(); ++k)
+        if (const NoiseRun* r = nv.run(a, ref, k)) v.push_back(r->step_ns);
+    return v;
+  };
+  // ... and a's step / b's in every cell where both completed with a timing.
+  const auto ratios = [&](const std::string& a, const std::string& b) {
     std::vector<double> v;
     for (std::size_t ref = 0; noise && ref < noise->references.size(); ++ref)
       for (std::size_t k = 0; k < noise->sigma_counts.size(); ++k) {
-        const NoiseRun* ra = nv.run(a, ref, k);
-        const NoiseRun* rb = b ? nv.run(*b, ref, k) : nullptr;
-        if (ra && !b) v.push_back(ra->step_ns);
+        const NoiseRun *ra = nv.run(a, ref, k), *rb = nv.run(b, ref, k);
         if (ra && rb && ra->step_ns > 0 && rb->step_ns > 0) v.push_back(ra->step_ns / rb->step_ns);
       }
     return v;
   };
   if (have_noise)
-    if (const auto a = median(steps("eafsmc", nullptr))) {
+    if (const auto a = median(steps("eafsmc"))) {
       c.evidence = "median controller step on the rig: EAFSMC " + fmt(*a) + " ns";
       for (const std::string id : {"fsmc", "sofsmc", "asofsmc", "fcmac-smc", "smc"})
-        if (const auto b = median(steps(id, nullptr))) {
+        if (const auto b = median(steps(id))) {
           c.evidence += "; " + id + " " + fmt(*b) + " ns";
           if (id == "smc") continue;
-          const std::vector<double> r = steps("eafsmc", &id);
+          const std::vector<double> r = ratios("eafsmc", id);
           if (const auto q = median(r))
             p.add(*q < 1.0, "against " + id + " (" + vs(*a, *b) + " ns; EAFSMC / " + id + " " + fmt(*q) +
                                 " side by side, the median of " + std::to_string(r.size()) + " cells)");
